@@ -11,16 +11,19 @@ use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use mupqbaf::analysis::Progress;
-use mupqbaf::mup::{MupFramework, Profile, State, TiePolicy};
-use mupqbaf::qbaf::{BaseScore, SemanticsKind};
+use std::collections::BTreeMap;
+
+use mupqbaf::mup::{MupFramework, State, TiePolicy};
+use mupqbaf::qbaf::SemanticsKind;
 use mupqbaf::service::Problem;
 use mupqbaf::service::analysis::{
     AnalysisLimits, CombinationsRequest, CombinationsResponse, Difference, SweepRequest, TIE,
     combinations_with_progress, sweep_with_progress,
 };
-use mupqbaf::service::dto::{Preferences, parse_preferences};
+use mupqbaf::service::dto::Preferences;
 use mupqbaf::service::evaluate::parse_json;
 use mupqbaf::service::framework::{FrameworkSpec, builtin_frameworks};
+use mupqbaf::service::session::CreateSession;
 
 #[derive(Args)]
 pub struct AnalyzeArgs {
@@ -231,40 +234,21 @@ fn load(c: &CommonArgs) -> Result<(MupFramework, State), Problem> {
             parse_json::<FrameworkSpec>(&bytes)?
         }
     };
-    let framework = spec.compile()?;
-    let q = framework.qbaf();
-    let mut explicit = vec![false; q.len()];
-    for id in &c.active {
-        let a = q.index_of(id).ok_or_else(|| {
-            Problem::invalid(
-                "active",
-                format!("{id:?} is not an argument of the framework"),
-            )
-            .with_argument(id)
-        })?;
-        explicit[a] = true;
-    }
-    let mut base = q.base_scores().to_vec();
+    let template = spec.template()?;
+    let mut base_scores = BTreeMap::new();
     for setting in &c.base_score {
         let field = "base-score";
         let (id, value) = setting.split_once('=').ok_or_else(|| {
             Problem::invalid(field, format!("{setting:?} is not of the form ID=X"))
         })?;
-        let a = q.index_of(id).ok_or_else(|| {
-            Problem::invalid(field, format!("{id:?} is not an argument of the framework"))
-                .with_argument(id)
-        })?;
         let score = value
             .trim()
             .parse::<f64>()
-            .map_err(|e| e.to_string())
-            .and_then(|v| BaseScore::new(v).map_err(|e| e.to_string()))
-            .map_err(|e| Problem::invalid(field, format!("{id}: {e}")).with_argument(id))?;
-        base[a] = score.get();
+            .map_err(|e| Problem::invalid(field, format!("{id}: {e}")).with_argument(id.trim()))?;
+        base_scores.insert(id.trim().to_string(), score);
     }
-    let option_ids = framework.option_ids();
-    let profile = match &c.preferences {
-        None => Profile::new(framework.users().to_vec(), option_ids.len()),
+    let preferences = match &c.preferences {
+        None => None,
         Some(text) => {
             let bytes = if text.trim_start().starts_with('{') {
                 text.as_bytes().to_vec()
@@ -273,18 +257,34 @@ fn load(c: &CommonArgs) -> Result<(MupFramework, State), Problem> {
                     Problem::invalid("preferences", format!("cannot read {text:?}: {e}"))
                 })?
             };
-            let prefs: Preferences = parse_json(&bytes)?;
-            parse_preferences(&prefs, framework.users(), &option_ids, "preferences", false)?
+            Some(parse_json::<Preferences>(&bytes)?)
         }
     };
-    let state = State {
-        explicit,
-        base,
-        profile,
-        semantics: c.semantics.unwrap_or(spec.semantics()),
-        tie_policy: c.tie_policy.clone().unwrap_or(spec.tie_policy()),
+    // The state is built as the service builds a new session, with the same checks.
+    let create = CreateSession {
+        framework: template.id().to_string(),
+        preferences,
+        active: Some(c.active.clone()),
+        base_scores: Some(base_scores),
+        semantics: c.semantics,
+        tie_policy: c.tie_policy.clone(),
+        actor: None,
     };
-    Ok((framework, state))
+    let session = create.resolve(&template).map_err(|mut p| {
+        // Name the flag rather than the session field it fills.
+        let flag = match p.field.as_deref() {
+            Some(f) if f.starts_with("base_scores") => Some("base-score"),
+            Some(f) if f.starts_with("active") => Some("active"),
+            Some("tie_policy") => Some("tie-policy"),
+            _ => None,
+        };
+        if let Some(flag) = flag {
+            p.field = Some(flag.to_string());
+        }
+        p
+    })?;
+    let state = session.next.state().clone();
+    Ok((session.next.framework().clone(), state))
 }
 
 fn outcome_keys(framework: &MupFramework) -> Vec<String> {

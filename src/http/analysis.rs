@@ -7,7 +7,7 @@ use axum::extract::{Path, State as Extract};
 use super::AppState;
 use super::error::{ApiError, JsonBodyErrors, NotFoundError, ServerErrors};
 use super::extract::ApiJson;
-use super::sessions::load;
+use crate::app::AppError;
 use crate::mup::{MupFramework, State};
 use crate::service::Problem;
 use crate::service::analysis::{
@@ -21,13 +21,14 @@ async fn run<T: Send + 'static>(
     id: &str,
     analysis: impl FnOnce(&MupFramework, &State, &AnalysisLimits) -> Result<T, Problem> + Send + 'static,
 ) -> Result<Json<T>, ApiError> {
-    let session = load(state, id).await?.session.clone();
+    let session = state.app().get(id).await?.session.clone();
     let limits = AnalysisLimits::new(state.config().max_patterns, state.config().max_points);
+    let span = tracing::Span::current();
     let result = tokio::task::spawn_blocking(move || {
-        analysis(session.framework(), session.state(), &limits)
+        span.in_scope(|| analysis(session.framework(), session.state(), &limits))
     })
     .await
-    .map_err(|e| ApiError::Internal(format!("analysis task failed: {e}")))??;
+    .map_err(AppError::Task)??;
     Ok(Json(result))
 }
 

@@ -10,8 +10,9 @@ use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use utoipa::openapi::{ContentBuilder, Ref, RefOr, ResponseBuilder, response::Response as Doc};
 
+use super::extract::etag;
+use crate::app::AppError;
 use crate::service::Problem;
-use crate::store::StoreError;
 
 /// The media type of problem documents.
 pub const PROBLEM_JSON: &str = "application/problem+json";
@@ -22,18 +23,55 @@ pub enum ApiError {
     /// The client's fault, or a documented refusal (404, 409, 412, 422 ...).
     #[error("{0}")]
     Problem(Problem),
-    /// The database failed: logged, answered with a 500 that reveals nothing internal.
-    #[error(transparent)]
-    Store(#[from] StoreError),
-    /// A bug or an impossible state, logged and answered with a 500.
-    #[error("internal error: {0}")]
-    Internal(String),
+    /// The server failed (the database, a bug, an impossible state): logged once with its causes,
+    /// answered with a 500 that reveals nothing internal.
+    #[error("internal error")]
+    Internal(#[source] Box<dyn std::error::Error + Send + Sync>),
 }
 
 impl From<Problem> for ApiError {
     fn from(p: Problem) -> Self {
         ApiError::Problem(p)
     }
+}
+
+impl From<AppError> for ApiError {
+    fn from(e: AppError) -> Self {
+        match e {
+            AppError::Invalid(p) => ApiError::Problem(p),
+            AppError::NotFound { what, id } => ApiError::Problem(Problem::not_found(what, &id)),
+            AppError::Stale { current } => ApiError::Problem(stale(current)),
+            AppError::Exists(id) => ApiError::Problem(
+                Problem::new(
+                    409,
+                    "framework-exists",
+                    "Framework exists",
+                    format!("a framework with id {id:?} exists already"),
+                )
+                .with_field("id"),
+            ),
+            AppError::Contended(id) => ApiError::Problem(Problem::new(
+                409,
+                "contended",
+                "Conflict",
+                format!("session {id} kept changing while this change was applied; retry"),
+            )),
+            other => ApiError::Internal(Box::new(other)),
+        }
+    }
+}
+
+/// 412: `If-Match` names another version than the current one.
+fn stale(version: i64) -> Problem {
+    Problem::new(
+        412,
+        "stale-version",
+        "Precondition failed",
+        format!(
+            "If-Match does not match the current version {version} (ETag {})",
+            etag(version)
+        ),
+    )
 }
 
 impl ApiError {
@@ -45,7 +83,7 @@ impl ApiError {
     pub fn problem(&self) -> Problem {
         match self {
             ApiError::Problem(p) => p.clone(),
-            ApiError::Store(_) | ApiError::Internal(_) => Problem::new(
+            ApiError::Internal(_) => Problem::new(
                 500,
                 "internal",
                 "Internal server error",
@@ -55,10 +93,23 @@ impl ApiError {
     }
 }
 
+/// An error and its causes, `outer: inner: innermost`.
+pub fn error_chain(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut out = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        out.push_str(": ");
+        out.push_str(&c.to_string());
+        cause = c.source();
+    }
+    out
+}
+
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
-        if !matches!(self, ApiError::Problem(_)) {
-            tracing::error!(error = %self, "request failed");
+        if let ApiError::Internal(e) = &self {
+            // The one place an internal error is logged, inside the request's span.
+            tracing::error!(error = %error_chain(e.as_ref()), "request failed");
         }
         problem_response(&self.problem())
     }

@@ -21,9 +21,12 @@ pub async fn evaluate(
     ApiJson(req): ApiJson<EvaluateRequest>,
 ) -> Result<Json<EvaluateResponse>, ApiError> {
     // Explanations can take milliseconds to seconds: keep them off the async workers.
-    let response = tokio::task::spawn_blocking(move || crate::service::evaluate::evaluate(&req))
-        .await
-        .map_err(|e| ApiError::Internal(format!("evaluation task failed: {e}")))??;
+    let span = tracing::Span::current();
+    let response = tokio::task::spawn_blocking(move || {
+        span.in_scope(|| crate::service::evaluate::evaluate(&req))
+    })
+    .await
+    .map_err(crate::app::AppError::Task)??;
     if let Some(d) = &response.decision {
         state.metrics().observe_decision(d.status);
     }

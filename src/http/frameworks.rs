@@ -10,10 +10,8 @@ use super::error::{
     ApiError, ConflictError, JsonBodyErrors, NotFoundError, QueryErrors, ServerErrors,
 };
 use super::extract::{ApiJson, ApiQuery, decode_cursor, encode_cursor, limit};
-use crate::service::Problem;
+use crate::app::store::FrameworkRecord;
 use crate::service::framework::FrameworkSpec;
-use crate::service::session::{Template, now};
-use crate::store::FrameworkRow;
 
 /// A stored framework: its specification plus where it came from.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
@@ -46,15 +44,14 @@ pub struct PageQuery {
     pub cursor: Option<String>,
 }
 
-fn view(row: FrameworkRow) -> Result<FrameworkView, ApiError> {
-    let spec = serde_json::from_str(&row.spec).map_err(|e| {
-        ApiError::Internal(format!("stored framework {} is unreadable: {e}", row.id))
-    })?;
-    Ok(FrameworkView {
-        spec,
-        builtin: row.builtin,
-        created_at: row.created_at,
-    })
+impl From<FrameworkRecord> for FrameworkView {
+    fn from(r: FrameworkRecord) -> Self {
+        FrameworkView {
+            spec: (&r.def).into(),
+            builtin: r.builtin,
+            created_at: r.created_at,
+        }
+    }
 }
 
 /// Creates a framework after checking ids, scores and the MUP-QBAF structure rules.
@@ -69,29 +66,12 @@ pub async fn create(
     State(state): State<AppState>,
     ApiJson(spec): ApiJson<FrameworkSpec>,
 ) -> Result<(StatusCode, HeaderMap, Json<FrameworkView>), ApiError> {
-    let template = Template::compile(spec)?;
-    let row = FrameworkRow {
-        id: template.spec.id.clone(),
-        spec: serde_json::to_string(&template.spec)
-            .map_err(|e| ApiError::Internal(e.to_string()))?,
-        builtin: false,
-        created_at: now().0,
-    };
-    if !state.store().insert_framework(&row).await? {
-        return Err(Problem::new(
-            409,
-            "framework-exists",
-            "Framework exists",
-            format!("a framework with id {:?} exists already", row.id),
-        )
-        .with_field("id")
-        .into());
-    }
+    let record = state.app().create_framework(spec.template()?).await?;
     let mut headers = HeaderMap::new();
-    if let Ok(v) = HeaderValue::from_str(&format!("/v1/frameworks/{}", row.id)) {
+    if let Ok(v) = HeaderValue::from_str(&format!("/v1/frameworks/{}", record.def.id)) {
         headers.insert(header::LOCATION, v);
     }
-    Ok((StatusCode::CREATED, headers, Json(view(row)?)))
+    Ok((StatusCode::CREATED, headers, Json(record.into())))
 }
 
 /// Lists frameworks in id order.
@@ -108,17 +88,14 @@ pub async fn list(
         .as_deref()
         .map(|c| decode_cursor('f', c))
         .transpose()?;
-    let mut rows = state
-        .store()
-        .list_frameworks(after.as_deref(), n + 1)
-        .await?;
-    let next = if rows.len() > n as usize {
-        rows.truncate(n as usize);
-        rows.last().map(|r| encode_cursor('f', &r.id))
+    let mut records = state.app().frameworks(after.as_deref(), n + 1).await?;
+    let next = if records.len() > n as usize {
+        records.truncate(n as usize);
+        records.last().map(|r| encode_cursor('f', &r.def.id))
     } else {
         None
     };
-    let items = rows.into_iter().map(view).collect::<Result<_, _>>()?;
+    let items = records.into_iter().map(Into::into).collect();
     Ok(Json(FrameworkList { items, next }))
 }
 
@@ -130,10 +107,5 @@ pub async fn get(
     State(state): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<Json<FrameworkView>, ApiError> {
-    let row = state
-        .store()
-        .get_framework(&id)
-        .await?
-        .ok_or_else(|| ApiError::not_found("framework", &id))?;
-    Ok(Json(view(row)?))
+    Ok(Json(state.app().framework(&id).await?.into()))
 }

@@ -3,9 +3,7 @@
 //! service layer or the store, map the result.
 
 pub mod analysis;
-pub mod cache;
 pub mod cli;
-pub mod commit;
 pub mod error;
 pub mod evaluate;
 pub mod extract;
@@ -14,10 +12,9 @@ pub mod metrics;
 pub mod ops;
 pub mod sessions;
 
-use std::collections::HashMap;
 use std::future::Future;
 use std::path::PathBuf;
-use std::sync::{Arc, RwLock};
+use std::sync::Arc;
 use std::time::Duration;
 
 use axum::Router;
@@ -32,12 +29,11 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 use utoipa_swagger_ui::{Config as SwaggerConfig, SwaggerUi};
 
-use crate::service::framework::{FrameworkSpec, builtin_frameworks};
-use crate::service::session::Template;
-use crate::store::{FrameworkRow, Store, StoreError};
-use cache::SessionCache;
-use commit::Committer;
-use error::ApiError;
+use crate::app::session::FrameworkDef;
+use crate::app::store::SessionStore;
+use crate::app::{AppError, Service};
+use crate::service::framework::builtin_frameworks;
+use crate::store::SqliteStore;
 use metrics::Metrics;
 
 /// Server settings (the `serve` flags).
@@ -83,53 +79,41 @@ pub struct AppState {
 }
 
 struct Inner {
-    store: Store,
+    app: Service,
     config: Config,
     metrics: Arc<Metrics>,
-    /// Compiled templates: frameworks never change once created.
-    templates: RwLock<HashMap<String, Arc<Template>>>,
-    sessions: Arc<SessionCache>,
-    committer: Committer,
     openapi_json: String,
 }
 
 impl AppState {
-    /// Opens the database (creating and migrating it) and makes sure the built-in frameworks exist.
-    pub async fn open(config: Config) -> Result<Self, StoreError> {
-        let store = Store::open(&config.database, config.max_connections).await?;
-        Self::with_store(store, config).await
+    /// Opens the SQLite database (creating and migrating it) and makes sure the built-in frameworks
+    /// exist.
+    pub async fn open(config: Config) -> Result<Self, AppError> {
+        let store = SqliteStore::open(&config.database, config.max_connections).await?;
+        Self::with_store(Arc::new(store), config).await
     }
 
-    /// Uses an opened store (e.g. an in-memory one).
-    pub async fn with_store(store: Store, config: Config) -> Result<Self, StoreError> {
-        let now = crate::service::session::now().0;
-        let rows: Vec<FrameworkRow> = builtin_frameworks()
-            .into_iter()
-            .map(|spec| FrameworkRow {
-                id: spec.id.clone(),
-                spec: serde_json::to_string(&spec).unwrap_or_default(),
-                builtin: true,
-                created_at: now.clone(),
-            })
-            .collect();
-        store.ensure_frameworks(&rows).await?;
-        let sessions = Arc::new(SessionCache::new(config.session_cache));
-        let committer = Committer::start(store.clone(), sessions.clone());
+    /// Serves from an opened store (another backend, an in-memory database).
+    pub async fn with_store(
+        store: Arc<dyn SessionStore>,
+        config: Config,
+    ) -> Result<Self, AppError> {
+        let app = Service::new(store, config.session_cache);
+        let builtins: Vec<FrameworkDef> = builtin_frameworks().iter().map(Into::into).collect();
+        app.ensure_frameworks(builtins).await?;
         Ok(Self {
             inner: Arc::new(Inner {
-                store,
-                sessions,
-                committer,
+                app,
                 config,
                 metrics: Arc::new(Metrics::default()),
-                templates: RwLock::new(HashMap::new()),
                 openapi_json: openapi_json(),
             }),
         })
     }
 
-    pub fn store(&self) -> &Store {
-        &self.inner.store
+    /// The session service.
+    pub fn app(&self) -> &Service {
+        &self.inner.app
     }
 
     pub fn config(&self) -> &Config {
@@ -138,44 +122,6 @@ impl AppState {
 
     pub fn metrics(&self) -> &Metrics {
         &self.inner.metrics
-    }
-
-    /// The compiled framework `id`, or `None` when there is none.
-    pub async fn template(&self, id: &str) -> Result<Option<Arc<Template>>, ApiError> {
-        if let Some(t) = self.read_templates().get(id) {
-            return Ok(Some(t.clone()));
-        }
-        let Some(row) = self.store().get_framework(id).await? else {
-            return Ok(None);
-        };
-        let spec: FrameworkSpec = serde_json::from_str(&row.spec)
-            .map_err(|e| ApiError::Internal(format!("stored framework {id} is unreadable: {e}")))?;
-        let template = Arc::new(Template::compile(spec).map_err(|p| {
-            ApiError::Internal(format!("stored framework {id} no longer compiles: {p}"))
-        })?);
-        self.inner
-            .templates
-            .write()
-            .unwrap_or_else(|e| e.into_inner())
-            .insert(id.to_string(), template.clone());
-        Ok(Some(template))
-    }
-
-    fn read_templates(&self) -> std::sync::RwLockReadGuard<'_, HashMap<String, Arc<Template>>> {
-        self.inner
-            .templates
-            .read()
-            .unwrap_or_else(|e| e.into_inner())
-    }
-
-    /// Where PATCH change sets go to be committed (in groups).
-    pub fn committer(&self) -> &Committer {
-        &self.inner.committer
-    }
-
-    /// The live-session cache (and the writer lock serialising session writes).
-    pub fn sessions(&self) -> &SessionCache {
-        &self.inner.sessions
     }
 
     pub fn openapi_json(&self) -> &str {
@@ -297,11 +243,10 @@ pub async fn serve(
     state: AppState,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
-    let store = state.store().clone();
-    let result = axum::serve(listener, app(state))
+    let result = axum::serve(listener, app(state.clone()))
         .with_graceful_shutdown(shutdown)
         .await;
-    store.close().await;
+    state.app().store().close().await;
     result
 }
 

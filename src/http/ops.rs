@@ -22,7 +22,7 @@ pub async fn healthz() -> &'static str {
         (status = 503, description = "The database is not reachable.", body = Problem, content_type = "application/problem+json")
     ))]
 pub async fn readyz(State(state): State<AppState>) -> Result<&'static str, ApiError> {
-    state.store().ping().await.map_err(|e| {
+    state.app().store().ping().await.map_err(|e| {
         tracing::warn!(error = %e, "readiness check failed");
         Problem::new(
             503,

@@ -1,8 +1,8 @@
 //! Sessions: create, list, get, PATCH change sets (with `ETag`/`If-Match`), delete, the current
-//! decision (optionally explained) and the event log.
+//! decision (optionally explained) and the event log. Each handler extracts, calls the session
+//! service (`app::sessions`) and maps the result to a status, headers and a body.
 
 use std::collections::BTreeMap;
-use std::sync::Arc;
 
 use axum::Json;
 use axum::body::Bytes;
@@ -12,8 +12,6 @@ use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
 
 use super::AppState;
-use super::cache::Entry;
-use super::commit::Work;
 use super::error::{
     ApiError, JsonBodyErrors, NotFoundError, PreconditionError, QueryErrors, ServerErrors,
 };
@@ -21,13 +19,14 @@ use super::extract::{
     ApiJson, ApiQuery, decode_cursor, encode_cursor, etag, flag, if_match_allows, limit,
     not_modified,
 };
-use crate::explain::{ExplainOptions, Explanation, explain_decision};
+use crate::app::sessions::Precondition;
+use crate::app::store::SessionSummaryRecord;
+use crate::app::{DecisionResult, Entry, Explain};
+use crate::explain::Explanation;
 use crate::service::Problem;
 use crate::service::session::{
-    ChangeSet, CreateSession, EventView, Session, SessionDecision, SessionMeta, SessionView,
-    Snapshot, Template, now,
+    ChangeSet, CreateSession, EventView, SessionDecision, SessionView, resolve,
 };
-use crate::store::{EventRow, SessionRow, Update, Updated};
 
 /// The header repeating the decision's `decision_id`.
 pub const X_DECISION_ID: HeaderName = HeaderName::from_static("x-decision-id");
@@ -113,25 +112,6 @@ pub struct DecisionQuery {
     pub counterfactuals: Option<String>,
 }
 
-fn meta(row: &SessionRow) -> SessionMeta {
-    SessionMeta {
-        id: row.id.clone(),
-        framework: row.framework.clone(),
-        version: row.version,
-        created_at: row.created_at.clone(),
-        updated_at: row.updated_at.clone(),
-    }
-}
-
-fn stored_decision(json: &str) -> Result<SessionDecision, ApiError> {
-    serde_json::from_str(json)
-        .map_err(|e| ApiError::Internal(format!("stored decision is unreadable: {e}")))
-}
-
-fn to_json<T: Serialize>(value: &T) -> Result<String, ApiError> {
-    serde_json::to_string(value).map_err(|e| ApiError::Internal(e.to_string()))
-}
-
 /// `ETag` and `X-Decision-Id` (and `Location` when given).
 fn session_headers(version: i64, decision_id: &str, location: Option<&str>) -> HeaderMap {
     let mut h = HeaderMap::new();
@@ -147,60 +127,15 @@ fn session_headers(version: i64, decision_id: &str, location: Option<&str>) -> H
     h
 }
 
-/// The template a stored session refers to; its absence is an internal inconsistency (foreign keys
-/// prevent it).
-async fn template_of(state: &AppState, framework: &str) -> Result<Arc<Template>, ApiError> {
-    state
-        .template(framework)
-        .await?
-        .ok_or_else(|| ApiError::Internal(format!("framework {framework} of a session is missing")))
+fn view(entry: &Entry) -> SessionView {
+    SessionView::new(&entry.meta, &entry.session, &entry.decision)
 }
 
-/// Rebuilds a stored session at its row's version.
-fn restore(template: &Template, row: &SessionRow) -> Result<Arc<Session>, ApiError> {
-    let snapshot: Snapshot = serde_json::from_str(&row.snapshot)
-        .map_err(|e| ApiError::Internal(format!("snapshot of {} is unreadable: {e}", row.id)))?;
-    let session = Session::restore(template, &snapshot).map_err(|p| {
-        ApiError::Internal(format!(
-            "snapshot of {} does not fit its framework: {p}",
-            row.id
-        ))
-    })?;
-    Ok(Arc::new(session))
-}
-
-async fn entry_from_db(state: &AppState, id: &str) -> Result<Arc<Entry>, ApiError> {
-    let row = state
-        .store()
-        .get_session(id)
-        .await?
-        .ok_or_else(|| ApiError::not_found("session", id))?;
-    let template = template_of(state, &row.framework).await?;
-    let session = restore(&template, &row)?;
-    Ok(Arc::new(Entry::new(
-        meta(&row),
-        session,
-        stored_decision(&row.decision)?,
-    )))
-}
-
-/// A session at its current version; 404 when unknown. A cache miss is filled under the writer
-/// lock, so it cannot race a concurrent change or delete.
-pub(super) async fn load(state: &AppState, id: &str) -> Result<Arc<Entry>, ApiError> {
-    let cache = state.sessions();
-    if let Some(e) = cache.get(id) {
-        return Ok(e);
-    }
-    if !cache.enabled() {
-        return entry_from_db(state, id).await;
-    }
-    let guard = cache.write().await;
-    if let Some(e) = cache.get(id) {
-        return Ok(e);
-    }
-    let entry = entry_from_db(state, id).await?;
-    cache.put(&guard, entry.clone());
-    Ok(entry)
+/// The `If-Match` precondition of a request, when it has one.
+fn if_match(headers: &HeaderMap) -> Option<impl Fn(i64) -> bool + Send + Sync + '_> {
+    headers
+        .contains_key(header::IF_MATCH)
+        .then_some(move |version| if_match_allows(headers, version))
 }
 
 /// Starts a session of a framework: the body is validated like a change set applied to the
@@ -220,56 +155,24 @@ pub async fn create(
     State(state): State<AppState>,
     ApiJson(req): ApiJson<CreateSession>,
 ) -> Result<(StatusCode, HeaderMap, Json<SessionView>), ApiError> {
-    let template = state.template(&req.framework).await?.ok_or_else(|| {
+    let app = state.app();
+    let template = app.template(&req.framework).await?.ok_or_else(|| {
         Problem::invalid(
             "framework",
             format!("no framework with id {:?}", req.framework),
         )
     })?;
-    let session = Arc::new(req.apply_to(&template)?);
-    let change = req.as_change_set();
-    let decision = SessionDecision::new(session.evaluate().decision);
-    let (time, ms) = now();
-    let id = uuid::Uuid::now_v7().to_string();
-    let decision_json = to_json(&decision)?;
-    let row = SessionRow {
-        id: id.clone(),
-        framework: template.spec.id.clone(),
-        version: 1,
-        snapshot: to_json(&session.snapshot())?,
-        decision: decision_json.clone(),
-        created_at: time.clone(),
-        created_ms: ms,
-        updated_at: time.clone(),
-    };
-    let event = EventRow {
-        session_id: id.clone(),
-        version: 1,
-        time,
-        actor: change.actor.clone(),
-        change: to_json(&change)?,
-        decision: decision_json,
-        decision_id: decision.decision_id.clone(),
-    };
-    let cache = state.sessions();
-    let guard = cache.write().await;
-    state.store().insert_session(&row, &event).await?;
-    cache.put(
-        &guard,
-        Arc::new(Entry::new(meta(&row), session.clone(), decision.clone())),
-    );
-    drop(guard);
-    state.metrics().observe_decision(decision.decision.status);
+    let resolved = req.resolve(&template)?;
+    let entry = app.create(&template, resolved).await?;
+    state
+        .metrics()
+        .observe_decision(entry.decision.decision.status);
     let headers = session_headers(
         1,
-        &decision.decision_id,
-        Some(&format!("/v1/sessions/{id}")),
+        &entry.decision.decision_id,
+        Some(&format!("/v1/sessions/{}", entry.meta.id)),
     );
-    Ok((
-        StatusCode::CREATED,
-        headers,
-        Json(session.view(meta(&row), decision)),
-    ))
+    Ok((StatusCode::CREATED, headers, Json(view(&entry))))
 }
 
 /// Lists sessions, newest first (ties broken by id), optionally of one framework.
@@ -281,7 +184,7 @@ pub async fn list(
     ApiQuery(q): ApiQuery<SessionQuery>,
 ) -> Result<Json<SessionList>, ApiError> {
     let n = limit(q.limit.as_deref())?;
-    let before = match q.cursor.as_deref() {
+    let after = match q.cursor.as_deref() {
         None => None,
         Some(c) => {
             let pos = decode_cursor('s', c)?;
@@ -294,35 +197,33 @@ pub async fn list(
             Some((ms, id))
         }
     };
-    let mut rows = state
-        .store()
-        .list_sessions(
-            q.framework.as_deref(),
-            before.as_ref().map(|(ms, id)| (*ms, id.as_str())),
-            n + 1,
-        )
+    let mut records = state
+        .app()
+        .list(q.framework.as_deref(), after, n + 1)
         .await?;
-    let next = if rows.len() > n as usize {
-        rows.truncate(n as usize);
-        rows.last()
-            .map(|r| encode_cursor('s', &format!("{}.{}", r.created_ms, r.id)))
+    let next = if records.len() > n as usize {
+        records.truncate(n as usize);
+        records
+            .last()
+            .map(|r| encode_cursor('s', &format!("{}.{}", r.meta.created_ms, r.meta.id)))
     } else {
         None
     };
-    let items = rows
-        .into_iter()
-        .map(|r| {
-            Ok(SessionSummary {
-                decision: stored_decision(&r.decision)?,
-                id: r.id,
-                framework: r.framework,
-                version: r.version,
-                created_at: r.created_at,
-                updated_at: r.updated_at,
-            })
-        })
-        .collect::<Result<_, ApiError>>()?;
+    let items = records.iter().map(SessionSummary::from).collect();
     Ok(Json(SessionList { items, next }))
+}
+
+impl From<&SessionSummaryRecord> for SessionSummary {
+    fn from(r: &SessionSummaryRecord) -> Self {
+        SessionSummary {
+            id: r.meta.id.clone(),
+            framework: r.meta.framework.clone(),
+            version: r.meta.version,
+            created_at: r.meta.created_at.clone(),
+            updated_at: r.meta.updated_at.clone(),
+            decision: (&r.decision).into(),
+        }
+    }
 }
 
 /// The session view.
@@ -341,15 +242,12 @@ pub async fn get(
     Path(id): Path<String>,
     request_headers: HeaderMap,
 ) -> Result<Response, ApiError> {
-    let entry = load(&state, &id).await?;
+    let entry = state.app().get(&id).await?;
     let headers = session_headers(entry.meta.version, &entry.decision.decision_id, None);
     if not_modified(&request_headers, entry.meta.version) {
         return Ok((StatusCode::NOT_MODIFIED, headers).into_response());
     }
-    let view = entry
-        .session
-        .view(entry.meta.clone(), entry.decision.clone());
-    Ok((headers, Json(view)).into_response())
+    Ok((headers, Json(view(&entry))).into_response())
 }
 
 /// Applies one change set atomically and records it as one event; the version increases by one.
@@ -372,58 +270,20 @@ pub async fn patch(
     headers: HeaderMap,
     ApiJson(change): ApiJson<ChangeSet>,
 ) -> Result<(HeaderMap, Json<SessionView>), ApiError> {
-    let current = state.sessions().get(&id);
-    // The framework of a session never changes, so it can be looked up before the transaction.
-    let framework = match &current {
-        Some(e) => e.meta.framework.clone(),
-        None => {
-            state
-                .store()
-                .get_session(&id)
-                .await?
-                .ok_or_else(|| ApiError::not_found("session", &id))?
-                .framework
-        }
-    };
-    let template = template_of(&state, &framework).await?;
-    let change_json = to_json(&change)?;
-    // Runs inside the commit transaction, against the row as it is then.
-    let work: Work = Box::new(move |row: &SessionRow| {
-        if !if_match_allows(&headers, row.version) {
-            return Err(stale(row.version));
-        }
-        let base = match current.filter(|e| e.meta.version == row.version) {
-            Some(e) => e.session.clone(),
-            None => restore(&template, row)?,
-        };
-        let next = Arc::new(base.apply(&change)?);
-        let decision = SessionDecision::new(next.evaluate().decision);
-        let (time, _) = now();
-        let decision_json = to_json(&decision)?;
-        let update = Update {
-            snapshot: to_json(&next.snapshot())?,
-            decision: decision_json.clone(),
-            updated_at: time.clone(),
-            event: EventRow {
-                session_id: row.id.clone(),
-                version: row.version + 1,
-                time,
-                actor: change.actor.clone(),
-                change: change_json,
-                decision: decision_json,
-                decision_id: decision.decision_id.clone(),
-            },
-        };
-        Ok((update, (next, decision)))
-    });
-    let (row, (next, decision)) = match state.committer().submit(id.clone(), work).await? {
-        Updated::Done(done) => done,
-        Updated::NotFound => return Err(ApiError::not_found("session", &id)),
-        Updated::Rejected(e) => return Err(e),
-    };
-    state.metrics().observe_decision(decision.decision.status);
-    let headers = session_headers(row.version, &decision.decision_id, None);
-    Ok((headers, Json(next.view(meta(&row), decision))))
+    let precondition = if_match(&headers);
+    let entry = state
+        .app()
+        .apply(
+            &id,
+            precondition.as_ref().map(|p| p as Precondition<'_>),
+            |session| resolve(session, &change),
+        )
+        .await?;
+    state
+        .metrics()
+        .observe_decision(entry.decision.decision.status);
+    let headers = session_headers(entry.meta.version, &entry.decision.decision_id, None);
+    Ok((headers, Json(view(&entry))))
 }
 
 /// Deletes a session and its event log. With `If-Match`, only if the session is still at that
@@ -439,39 +299,12 @@ pub async fn delete(
     Path(id): Path<String>,
     headers: HeaderMap,
 ) -> Result<StatusCode, ApiError> {
-    let cache = state.sessions();
-    // Session writes of this process hold this lock, so the version cannot change before the delete.
-    let guard = cache.write().await;
-    if headers.contains_key(header::IF_MATCH) {
-        let row = state
-            .store()
-            .get_session(&id)
-            .await?
-            .ok_or_else(|| ApiError::not_found("session", &id))?;
-        if !if_match_allows(&headers, row.version) {
-            return Err(stale(row.version));
-        }
-    }
-    let deleted = state.store().delete_session(&id).await?;
-    cache.remove(&guard, &id);
-    if !deleted {
-        return Err(ApiError::not_found("session", &id));
-    }
+    let precondition = if_match(&headers);
+    state
+        .app()
+        .delete(&id, precondition.as_ref().map(|p| p as Precondition<'_>))
+        .await?;
     Ok(StatusCode::NO_CONTENT)
-}
-
-/// 412: `If-Match` names another version than the current one.
-fn stale(version: i64) -> ApiError {
-    Problem::new(
-        412,
-        "stale-version",
-        "Precondition failed",
-        format!(
-            "If-Match does not match the current version {version} (ETag {})",
-            etag(version)
-        ),
-    )
-    .into()
 }
 
 /// The decision of the current state with every active argument's strength.
@@ -492,8 +325,13 @@ pub async fn decision(
     ApiQuery(q): ApiQuery<DecisionQuery>,
 ) -> Result<Response, ApiError> {
     let counterfactuals = flag(q.counterfactuals.as_deref(), "counterfactuals")?;
-    let explain = flag(q.explain.as_deref(), "explain")? || counterfactuals;
-    let entry = load(&state, &id).await?;
+    let explain = match (flag(q.explain.as_deref(), "explain")?, counterfactuals) {
+        (_, true) => Explain::WithCounterfactuals,
+        (true, false) => Explain::Relations,
+        (false, false) => Explain::None,
+    };
+    let app = state.app();
+    let entry = app.get(&id).await?;
     let mut headers = session_headers(entry.meta.version, &entry.decision.decision_id, None);
     if not_modified(&request_headers, entry.meta.version) {
         return Ok((StatusCode::NOT_MODIFIED, headers).into_response());
@@ -502,43 +340,22 @@ pub async fn decision(
         header::CONTENT_TYPE,
         HeaderValue::from_static("application/json"),
     );
-    let key = (explain, counterfactuals);
-    if let Some(body) = entry.response(key) {
-        return Ok((headers, body).into_response());
-    }
-    let view = if explain {
-        // Exact Shapley values are exponential in the reaching relations: off the async workers.
-        let entry = entry.clone();
-        tokio::task::spawn_blocking(move || decision_view(&entry, Some(counterfactuals)))
-            .await
-            .map_err(|e| ApiError::Internal(format!("explanation task failed: {e}")))?
-    } else {
-        decision_view(&entry, None)
-    };
-    let body =
-        Bytes::from(serde_json::to_vec(&view).map_err(|e| ApiError::Internal(e.to_string()))?);
-    entry.remember_response(key, body.clone());
-    Ok((headers, body).into_response())
+    let body = app.decision(&entry, explain, render_decision).await?;
+    Ok((headers, Bytes::clone(&body.0)).into_response())
 }
 
-/// The decision view of a session; `explain` = `Some(counterfactuals)` adds the explanation.
-fn decision_view(entry: &Entry, explain: Option<bool>) -> DecisionView {
-    let session = &entry.session;
-    let evaluation = session.evaluate();
-    let explanation = explain.map(|counterfactuals| {
-        let opts = ExplainOptions {
-            counterfactuals,
-            ..ExplainOptions::default()
-        };
-        let f = session.framework();
-        explain_decision(f, session.state(), &evaluation, f.options(), &opts)
-    });
-    DecisionView {
-        version: entry.meta.version,
-        decision: entry.decision.clone(),
-        strengths: session.active_strengths(&evaluation),
-        explanation,
-    }
+/// A serialised decision body (memoised by the session service per version).
+struct DecisionBody(Bytes);
+
+fn render_decision(result: &DecisionResult) -> DecisionBody {
+    let view = DecisionView {
+        version: result.version,
+        decision: (&result.decision).into(),
+        strengths: result.strengths.clone(),
+        explanation: result.explanation.clone(),
+    };
+    // A view of plain strings, numbers and maps always serialises.
+    DecisionBody(Bytes::from(serde_json::to_vec(&view).unwrap_or_default()))
 }
 
 /// The change log in ascending version: each accepted change set with its time, actor and the
@@ -558,31 +375,15 @@ pub async fn events(
             .parse::<i64>()
             .map_err(|_| Problem::invalid("cursor", "cursor is not one this list returned"))?,
     };
-    if state.store().get_session(&id).await?.is_none() {
-        return Err(ApiError::not_found("session", &id));
-    }
-    let mut rows = state.store().list_events(&id, after, n + 1).await?;
-    let next = if rows.len() > n as usize {
-        rows.truncate(n as usize);
-        rows.last()
-            .map(|r| encode_cursor('e', &r.version.to_string()))
+    let mut events = state.app().events(&id, after, n + 1).await?;
+    let next = if events.len() > n as usize {
+        events.truncate(n as usize);
+        events
+            .last()
+            .map(|e| encode_cursor('e', &e.version.to_string()))
     } else {
         None
     };
-    let items = rows
-        .into_iter()
-        .map(|r| {
-            let change: ChangeSet = serde_json::from_str(&r.change)
-                .map_err(|e| ApiError::Internal(format!("stored change set is unreadable: {e}")))?;
-            Ok(EventView {
-                version: r.version,
-                time: r.time,
-                actor: r.actor,
-                kind: if r.version == 1 { "created" } else { "changed" }.into(),
-                change,
-                decision: stored_decision(&r.decision)?,
-            })
-        })
-        .collect::<Result<_, ApiError>>()?;
+    let items = events.iter().map(EventView::from).collect();
     Ok(Json(EventList { items, next }))
 }

@@ -4,6 +4,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::app::session::{ArgumentDef, RelationDef};
 use crate::mup::{Activation, ArgumentInfo, Profile, Sign};
 use crate::qbaf::{ArgumentId, BaseScore, RelationKind};
 
@@ -150,4 +151,46 @@ pub fn parse_preferences(
         }
     }
     Ok(profile)
+}
+
+impl From<&ArgumentDto> for ArgumentDef {
+    fn from(a: &ArgumentDto) -> Self {
+        Self {
+            id: a.id.clone(),
+            base_score: a.base_score,
+            label: a.label.clone(),
+            owner: a.owner.clone(),
+            description: a.description.clone(),
+            activation: a.activation,
+        }
+    }
+}
+
+impl From<&ArgumentDef> for ArgumentDto {
+    fn from(a: &ArgumentDef) -> Self {
+        Self {
+            id: a.id.clone(),
+            base_score: a.base_score,
+            label: a.label.clone(),
+            owner: a.owner.clone(),
+            description: a.description.clone(),
+            activation: a.activation,
+        }
+    }
+}
+
+impl From<&RelationDto> for RelationDef {
+    fn from(r: &RelationDto) -> Self {
+        Self {
+            kind: r.kind,
+            from: r.from.clone(),
+            to: r.to.clone(),
+        }
+    }
+}
+
+impl From<&RelationDef> for RelationDto {
+    fn from(r: &RelationDef) -> Self {
+        Self::new(r.kind, &r.from, &r.to)
+    }
 }

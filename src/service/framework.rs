@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::app::session::{FrameworkDef, Template, UserDef};
 use crate::mup::{MupFramework, TiePolicy};
 use crate::qbaf::{Qbaf, QbafError, SemanticsKind};
 
@@ -53,17 +54,63 @@ pub fn builtin_frameworks() -> Vec<FrameworkSpec> {
     vec![spec]
 }
 
+impl From<&FrameworkSpec> for FrameworkDef {
+    fn from(s: &FrameworkSpec) -> Self {
+        Self {
+            id: s.id.clone(),
+            name: s.name.clone(),
+            description: s.description.clone(),
+            semantics: s.semantics,
+            tie_policy: s.tie_policy.clone(),
+            options: s.options.iter().map(Into::into).collect(),
+            users: s
+                .users
+                .iter()
+                .map(|u| UserDef {
+                    id: u.id.clone(),
+                    label: u.label.clone(),
+                })
+                .collect(),
+            arguments: s.arguments.iter().map(Into::into).collect(),
+            relations: s.relations.iter().map(Into::into).collect(),
+        }
+    }
+}
+
+impl From<&FrameworkDef> for FrameworkSpec {
+    fn from(d: &FrameworkDef) -> Self {
+        Self {
+            id: d.id.clone(),
+            name: d.name.clone(),
+            description: d.description.clone(),
+            semantics: d.semantics,
+            tie_policy: d.tie_policy.clone(),
+            options: d.options.iter().map(Into::into).collect(),
+            users: d
+                .users
+                .iter()
+                .map(|u| UserDto {
+                    id: u.id.clone(),
+                    label: u.label.clone(),
+                })
+                .collect(),
+            arguments: d.arguments.iter().map(Into::into).collect(),
+            relations: d.relations.iter().map(Into::into).collect(),
+        }
+    }
+}
+
 impl FrameworkSpec {
-    pub fn semantics(&self) -> SemanticsKind {
-        self.semantics.unwrap_or_default()
-    }
-
-    pub fn tie_policy(&self) -> TiePolicy {
-        self.tie_policy.clone().unwrap_or_default()
-    }
-
-    pub fn user_ids(&self) -> Vec<String> {
-        self.users.iter().map(|u| u.id.clone()).collect()
+    /// Validates the spec (every error names its field) and compiles it into a template.
+    pub fn template(&self) -> Result<Template, Problem> {
+        self.compile()?;
+        Template::compile(self.into()).map_err(|e| {
+            // `compile` checked everything the domain's compile checks.
+            Problem::invalid(
+                "id",
+                format!("framework {:?} does not compile: {e}", self.id),
+            )
+        })
     }
 
     /// Validates everything (ids, scores, relations, structure rules, tie policy) into a framework.

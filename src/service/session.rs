@@ -1,18 +1,21 @@
-//! Sessions (API.md "Sessions"): one interaction, a framework instance whose state changes over time
-//! through change sets (paper Sec. 4.2.4, dynamic changes). A session's state is its framework plus the
-//! ordered change sets applied to it; the stored snapshot is that state written as a single change set
-//! from the template, so restoring a snapshot and applying a change set share one validation path.
+//! Sessions at the edge (API.md "Sessions"): the wire shapes of creating and changing a session
+//! and of its views, and the resolution of a request against the current session into a domain
+//! [`Change`] (ids, scores and preferences checked, errors naming the field from the start). The
+//! use cases themselves are `app::sessions`.
 
 use std::collections::BTreeMap;
-use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use crate::mup::{Decision, Evaluation, MupFramework, State, TiePolicy};
+use crate::app::Resolved;
+use crate::app::session::{
+    self as domain, ApplyError, ArgumentDef, Change, Event, RelationDef, Session, SessionMeta,
+    Template,
+};
+use crate::mup::{Decision, TiePolicy};
 use crate::qbaf::{BaseScore, SemanticsKind};
 
 use super::dto::{ArgumentDto, Preferences, RelationDto, parse_preferences};
-use super::framework::FrameworkSpec;
 use super::problem::Problem;
 
 /// Longest accepted `actor`.
@@ -86,34 +89,6 @@ pub struct ChangeSet {
     pub actor: Option<String>,
 }
 
-impl CreateSession {
-    /// The session this body creates from `template`; errors name this body's fields.
-    pub fn apply_to(&self, template: &Template) -> Result<Session, Problem> {
-        Session::new(template)
-            .apply(&self.as_change_set())
-            .map_err(|mut p| {
-                // The change set calls `active` `activate`.
-                if let Some(rest) = p.field.as_deref().and_then(|f| f.strip_prefix("activate")) {
-                    p.field = Some(format!("active{rest}"));
-                }
-                p
-            })
-    }
-
-    /// The creation as the first change set of the session's log (version 1).
-    pub fn as_change_set(&self) -> ChangeSet {
-        ChangeSet {
-            activate: self.active.clone(),
-            base_scores: self.base_scores.clone(),
-            preferences: self.preferences.clone(),
-            semantics: self.semantics,
-            tie_policy: self.tie_policy.clone(),
-            actor: self.actor.clone(),
-            ..ChangeSet::default()
-        }
-    }
-}
-
 /// A session decision: the MUPCR decision plus the id the event log and `X-Decision-Id` repeat.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct SessionDecision {
@@ -124,12 +99,11 @@ pub struct SessionDecision {
     pub decision: Decision,
 }
 
-impl SessionDecision {
-    /// Gives a decision a fresh UUID v7.
-    pub fn new(decision: Decision) -> Self {
+impl From<&domain::SessionDecision> for SessionDecision {
+    fn from(d: &domain::SessionDecision) -> Self {
         Self {
-            decision_id: uuid::Uuid::now_v7().to_string(),
-            decision,
+            decision_id: d.decision_id.clone(),
+            decision: d.decision.clone(),
         }
     }
 }
@@ -167,16 +141,6 @@ pub struct SessionView {
     pub decision: SessionDecision,
 }
 
-/// Where a session row came from: the columns the view shows besides the state.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct SessionMeta {
-    pub id: String,
-    pub framework: String,
-    pub version: i64,
-    pub created_at: String,
-    pub updated_at: String,
-}
-
 /// One entry of `GET /v1/sessions/{id}/events`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct EventView {
@@ -195,343 +159,294 @@ pub struct EventView {
     pub decision: SessionDecision,
 }
 
-/// A session's stored state: the change set that turns the template's initial state into it.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Snapshot {
-    pub explicit: Vec<String>,
-    pub base_scores: BTreeMap<String, f64>,
-    pub preferences: Preferences,
-    #[serde(default)]
-    pub added_arguments: Vec<ArgumentDto>,
-    #[serde(default)]
-    pub added_relations: Vec<RelationDto>,
-    pub semantics: SemanticsKind,
-    pub tie_policy: TiePolicy,
+impl SessionView {
+    /// The view of `session` at the version `meta` describes.
+    pub fn new(meta: &SessionMeta, session: &Session, decision: &domain::SessionDecision) -> Self {
+        let state = session.state();
+        SessionView {
+            id: meta.id.clone(),
+            framework: meta.framework.clone(),
+            version: meta.version,
+            created_at: meta.created_at.clone(),
+            updated_at: meta.updated_at.clone(),
+            semantics: state.semantics,
+            tie_policy: state.tie_policy.clone(),
+            preferences: session.preferences(),
+            active: session.active_ids(),
+            explicit: session.explicit_ids(),
+            base_scores: session.base_scores(),
+            added_arguments: session
+                .added_arguments()
+                .iter()
+                .map(ArgumentDto::from)
+                .collect(),
+            added_relations: session
+                .added_relations()
+                .iter()
+                .map(RelationDto::from)
+                .collect(),
+            decision: decision.into(),
+        }
+    }
 }
 
-impl Snapshot {
-    fn as_change_set(&self) -> ChangeSet {
+impl From<&Event> for EventView {
+    fn from(e: &Event) -> Self {
+        EventView {
+            version: e.version,
+            time: e.time.clone(),
+            actor: e.actor.clone(),
+            kind: if e.version == 1 { "created" } else { "changed" }.into(),
+            change: ChangeSet::from_change(&e.change, e.actor.clone()),
+            decision: (&e.decision).into(),
+        }
+    }
+}
+
+impl ChangeSet {
+    /// A recorded change as the change set it amounts to.
+    pub fn from_change(c: &Change, actor: Option<String>) -> Self {
         ChangeSet {
-            activate: Some(self.explicit.clone()),
-            base_scores: Some(self.base_scores.clone()),
-            preferences: Some(self.preferences.clone()),
-            add_arguments: Some(self.added_arguments.clone()),
-            add_relations: Some(self.added_relations.clone()),
-            semantics: Some(self.semantics),
-            tie_policy: Some(self.tie_policy.clone()),
+            activate: c.activate.clone(),
+            deactivate: c.deactivate.clone(),
+            base_scores: c.base_scores.clone(),
+            preferences: c.preferences.clone(),
+            add_arguments: c
+                .add_arguments
+                .as_ref()
+                .map(|l| l.iter().map(ArgumentDto::from).collect()),
+            add_relations: c
+                .add_relations
+                .as_ref()
+                .map(|l| l.iter().map(RelationDto::from).collect()),
+            semantics: c.semantics,
+            tie_policy: c.tie_policy.clone(),
+            actor,
+        }
+    }
+}
+
+impl CreateSession {
+    /// The creation as the first change set of the session's log (version 1).
+    pub fn as_change_set(&self) -> ChangeSet {
+        ChangeSet {
+            activate: self.active.clone(),
+            base_scores: self.base_scores.clone(),
+            preferences: self.preferences.clone(),
+            semantics: self.semantics,
+            tie_policy: self.tie_policy.clone(),
+            actor: self.actor.clone(),
             ..ChangeSet::default()
         }
     }
+
+    /// Resolves this body against `template`'s initial state (nothing active, everyone
+    /// indifferent); errors name this body's fields.
+    pub fn resolve(&self, template: &Template) -> Result<Resolved, Problem> {
+        resolve(&Session::new(template), &self.as_change_set()).map_err(|mut p| {
+            // The change set calls `active` `activate`.
+            if let Some(rest) = p.field.as_deref().and_then(|f| f.strip_prefix("activate")) {
+                p.field = Some(format!("active{rest}"));
+            }
+            p
+        })
+    }
 }
 
-/// A compiled framework template.
-#[derive(Clone, Debug)]
-pub struct Template {
-    pub spec: FrameworkSpec,
-    pub framework: Arc<MupFramework>,
-}
-
-impl Template {
-    pub fn compile(spec: FrameworkSpec) -> Result<Self, Problem> {
-        let framework = Arc::new(spec.compile()?);
-        Ok(Self { spec, framework })
+/// Resolves a change set against `session`, validating all of it: every error is a 422 naming the
+/// field (and the argument ids) at fault. Within a change set, added arguments and relations come
+/// first (so the other fields may name them), then deactivations, activations, base scores,
+/// preferences, semantics and tie policy.
+pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Problem> {
+    if let Some(actor) = &change.actor {
+        validate_actor(actor)?;
     }
-}
+    let add_arguments = change
+        .add_arguments
+        .as_ref()
+        .map(|list| {
+            list.iter()
+                .enumerate()
+                .map(|(i, a)| {
+                    let field = format!("add_arguments[{i}]");
+                    a.check_owner(&field, session.framework().users())?;
+                    a.parse(&field)?;
+                    Ok(ArgumentDef::from(a))
+                })
+                .collect::<Result<Vec<_>, Problem>>()
+        })
+        .transpose()?;
+    let add_relations: Option<Vec<RelationDef>> = change
+        .add_relations
+        .as_ref()
+        .map(|l| l.iter().map(RelationDef::from).collect());
+    let extended = session
+        .extend(
+            add_arguments.as_deref().unwrap_or(&[]),
+            add_relations.as_deref().unwrap_or(&[]),
+        )
+        .map_err(apply_problem)?;
+    let f = extended.framework();
+    let q = f.qbaf();
 
-/// A session's live state: its (possibly extended) framework and the evaluation state.
-#[derive(Clone, Debug)]
-pub struct Session {
-    framework: Arc<MupFramework>,
-    state: State,
-    added_arguments: Vec<ArgumentDto>,
-    added_relations: Vec<RelationDto>,
-}
-
-impl Session {
-    /// The template's initial state: nothing activated, the template's base scores, every user
-    /// indifferent, the template's semantics and tie policy.
-    pub fn new(template: &Template) -> Self {
-        let f = &template.framework;
-        State {
-            explicit: vec![false; f.qbaf().len()],
-            base: f.qbaf().base_scores().to_vec(),
-            profile: crate::mup::Profile::new(f.users().to_vec(), f.options().len()),
-            semantics: template.spec.semantics(),
-            tie_policy: template.spec.tie_policy(),
+    let deactivate = resolve_ids(q, change.deactivate.as_deref(), "deactivate")?;
+    let activate = resolve_ids(q, change.activate.as_deref(), "activate")?;
+    for (i, &a) in deactivate.iter().enumerate() {
+        if f.is_option(a) {
+            return Err(Problem::invalid(
+                format!("deactivate[{i}]"),
+                format!("{} is an option; options are always active", q.id(a)),
+            )
+            .with_argument(q.id(a).as_str()));
         }
-        .into_session(template.framework.clone())
+        if let Some(j) = activate.iter().position(|&b| b == a) {
+            return Err(Problem::invalid(
+                format!("activate[{j}]"),
+                format!("{} is both activated and deactivated", q.id(a)),
+            )
+            .with_argument(q.id(a).as_str()));
+        }
+    }
+    for (j, &a) in activate.iter().enumerate() {
+        if f.is_option(a) {
+            return Err(Problem::invalid(
+                format!("activate[{j}]"),
+                format!("{} is an option; options are always active", q.id(a)),
+            )
+            .with_argument(q.id(a).as_str()));
+        }
     }
 
-    /// Rebuilds a stored session. A snapshot that no longer fits its template is a server-side
-    /// inconsistency, reported as the validation problem.
-    pub fn restore(template: &Template, snapshot: &Snapshot) -> Result<Self, Problem> {
-        Self::new(template).apply(&snapshot.as_change_set())
-    }
+    let base_scores = change
+        .base_scores
+        .as_ref()
+        .map(|scores| {
+            scores
+                .iter()
+                .map(|(id, &score)| {
+                    let field = format!("base_scores.{id}");
+                    if q.index_of(id).is_none() {
+                        return Err(Problem::invalid(&field, format!("unknown argument {id:?}"))
+                            .with_argument(id));
+                    }
+                    let score = BaseScore::new(score).map_err(|e| {
+                        Problem::invalid(&field, format!("argument {id}: {e}")).with_argument(id)
+                    })?;
+                    Ok((id.clone(), score.get()))
+                })
+                .collect::<Result<BTreeMap<_, _>, Problem>>()
+        })
+        .transpose()?;
 
-    pub fn framework(&self) -> &MupFramework {
-        &self.framework
-    }
-
-    pub fn state(&self) -> &State {
-        &self.state
-    }
-
-    /// Applies a change set to a copy, validating all of it first; `self` is never modified.
-    /// Every error is a 422 naming the field (and the argument ids) at fault.
-    pub fn apply(&self, change: &ChangeSet) -> Result<Self, Problem> {
-        if let Some(actor) = &change.actor {
-            validate_actor(actor)?;
-        }
-        let mut next = self.extended(
-            change.add_arguments.as_deref().unwrap_or(&[]),
-            change.add_relations.as_deref().unwrap_or(&[]),
-        )?;
-        let f = next.framework.clone();
-        let q = f.qbaf();
-
-        let deactivate = resolve_ids(q, change.deactivate.as_deref(), "deactivate")?;
-        let activate = resolve_ids(q, change.activate.as_deref(), "activate")?;
-        for (i, &a) in deactivate.iter().enumerate() {
-            if f.is_option(a) {
-                return Err(Problem::invalid(
-                    format!("deactivate[{i}]"),
-                    format!("{} is an option; options are always active", q.id(a)),
-                )
-                .with_argument(q.id(a).as_str()));
-            }
-            if let Some(j) = activate.iter().position(|&b| b == a) {
-                return Err(Problem::invalid(
-                    format!("activate[{j}]"),
-                    format!("{} is both activated and deactivated", q.id(a)),
-                )
-                .with_argument(q.id(a).as_str()));
-            }
-            next.state.explicit[a] = false;
-        }
-        for (j, &a) in activate.iter().enumerate() {
-            if f.is_option(a) {
-                return Err(Problem::invalid(
-                    format!("activate[{j}]"),
-                    format!("{} is an option; options are always active", q.id(a)),
-                )
-                .with_argument(q.id(a).as_str()));
-            }
-            next.state.explicit[a] = true;
-        }
-        // A derived argument cannot be switched off while a supporter keeps it active: accepting the
-        // change would record an event that changes nothing.
-        if !deactivate.is_empty() {
-            let active = f.resolve_active(&next.state.explicit);
-            for (i, &a) in deactivate.iter().enumerate() {
-                if active[a] {
-                    let t = f.topology();
-                    let supporters: Vec<&str> = t
-                        .supporters(t.position(a))
-                        .iter()
-                        .map(|&p| t.order()[p as usize] as usize)
-                        .filter(|&b| active[b])
-                        .map(|b| q.id(b).as_str())
-                        .collect();
-                    return Err(Problem::invalid(
-                        format!("deactivate[{i}]"),
-                        format!(
-                            "{} follows its supporters and stays active while {} is active; deactivate those instead",
-                            q.id(a),
-                            supporters.join(", ")
-                        ),
-                    )
-                    .with_argument(q.id(a).as_str()));
-                }
-            }
-        }
-
-        for (id, &score) in change.base_scores.iter().flatten() {
-            let field = format!("base_scores.{id}");
-            let a = q.index_of(id).ok_or_else(|| {
-                Problem::invalid(&field, format!("unknown argument {id:?}")).with_argument(id)
-            })?;
-            let score = BaseScore::new(score).map_err(|e| {
-                Problem::invalid(&field, format!("argument {id}: {e}")).with_argument(id)
-            })?;
-            next.state.base[a] = score.get();
-        }
-
-        if let Some(prefs) = &change.preferences {
+    // Each named user's row, completed over every option: what the preferences became.
+    let preferences = change
+        .preferences
+        .as_ref()
+        .map(|prefs| {
             let option_ids = f.option_ids();
             let stated = parse_preferences(prefs, f.users(), &option_ids, "preferences", false)?;
-            for (u, user) in f.users().iter().enumerate() {
-                if prefs.contains_key(user) {
-                    for k in 0..option_ids.len() {
-                        next.state.profile.set(u, k, stated.sign(u, k));
-                    }
-                }
-            }
-        }
+            Ok::<_, Problem>(
+                f.users()
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, user)| prefs.contains_key(*user))
+                    .map(|(u, user)| {
+                        let row = option_ids
+                            .iter()
+                            .enumerate()
+                            .map(|(k, o)| (o.to_string(), stated.sign(u, k)))
+                            .collect();
+                        (user.clone(), row)
+                    })
+                    .collect(),
+            )
+        })
+        .transpose()?;
 
-        if let Some(s) = change.semantics {
-            next.state.semantics = s;
-        }
-        if let Some(policy) = &change.tie_policy {
-            if let TiePolicy::Prefer(o) = policy
-                && !f.option_ids().contains(&o.as_str())
-            {
-                return Err(Problem::invalid(
-                    "tie_policy",
-                    format!(
-                        "prefer:{o} names no option (the options are {})",
-                        f.option_ids().join(", ")
-                    ),
-                ));
-            }
-            next.state.tie_policy = policy.clone();
-        }
-        Ok(next)
+    if let Some(TiePolicy::Prefer(o)) = &change.tie_policy
+        && !f.option_ids().contains(&o.as_str())
+    {
+        return Err(Problem::invalid(
+            "tie_policy",
+            format!(
+                "prefer:{o} names no option (the options are {})",
+                f.option_ids().join(", ")
+            ),
+        ));
     }
 
-    /// A copy with the added arguments and relations; the structure rules are re-checked.
-    fn extended(
-        &self,
-        arguments: &[ArgumentDto],
-        relations: &[RelationDto],
-    ) -> Result<Self, Problem> {
-        let mut next = self.clone();
-        if arguments.is_empty() && relations.is_empty() {
-            return Ok(next);
+    let resolved = Change {
+        add_arguments,
+        add_relations,
+        deactivate: change.deactivate.clone(),
+        activate: change.activate.clone(),
+        base_scores,
+        preferences,
+        semantics: change.semantics,
+        tie_policy: change.tie_policy.clone(),
+    };
+    // The additions are in `extended` already; the rest only sets values.
+    let next = extended
+        .apply(&Change {
+            add_arguments: None,
+            add_relations: None,
+            ..resolved.clone()
+        })
+        .map_err(apply_problem)?;
+
+    // A derived argument cannot be switched off while a supporter keeps it active: accepting the
+    // change would record an event that changes nothing.
+    if !deactivate.is_empty() {
+        let f = next.framework();
+        let active = f.resolve_active(&next.state().explicit);
+        for (i, &a) in deactivate.iter().enumerate() {
+            if active[a] {
+                let t = f.topology();
+                let supporters: Vec<&str> = t
+                    .supporters(t.position(a))
+                    .iter()
+                    .map(|&p| t.order()[p as usize] as usize)
+                    .filter(|&b| active[b])
+                    .map(|b| q.id(b).as_str())
+                    .collect();
+                return Err(Problem::invalid(
+                    format!("deactivate[{i}]"),
+                    format!(
+                        "{} follows its supporters and stays active while {} is active; deactivate those instead",
+                        q.id(a),
+                        supporters.join(", ")
+                    ),
+                )
+                .with_argument(q.id(a).as_str()));
+            }
         }
-        let parsed = arguments
-            .iter()
-            .enumerate()
-            .map(|(i, a)| {
-                let field = format!("add_arguments[{i}]");
-                a.check_owner(&field, self.framework.users())?;
-                a.parse(&field)
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        let scores: Vec<f64> = parsed.iter().map(|(_, s, _)| s.get()).collect();
-        let rels = relations
-            .iter()
-            .map(|r| (r.kind, r.from.clone(), r.to.clone()))
-            .collect();
-        let framework = self.framework.extend(parsed, rels).map_err(|e| {
+    }
+    Ok(Resolved {
+        change: resolved,
+        actor: change.actor.clone(),
+        next,
+    })
+}
+
+/// Additions that break a rule; the other variants cannot follow a successful resolution.
+fn apply_problem(e: ApplyError) -> Problem {
+    match e {
+        ApplyError::Extend(e) => {
             let mut p = Problem::from_extend(&e);
             // Structure errors name the template's lists; in a change set they come from these.
             if p.field.as_deref() == Some("relations") {
                 p.field = Some("add_relations".into());
             }
             p
-        })?;
-        next.state.explicit.resize(framework.qbaf().len(), false);
-        next.state.base.extend(scores);
-        next.framework = Arc::new(framework);
-        next.added_arguments.extend_from_slice(arguments);
-        next.added_relations.extend_from_slice(relations);
-        Ok(next)
-    }
-
-    /// Evaluates the current state (paper Alg. 1 over the active sub-framework).
-    pub fn evaluate(&self) -> Evaluation {
-        self.framework.evaluate(&self.state)
-    }
-
-    /// The state to store.
-    pub fn snapshot(&self) -> Snapshot {
-        Snapshot {
-            explicit: self.ids_where(&self.state.explicit),
-            base_scores: self.base_scores(),
-            preferences: self.preferences(),
-            added_arguments: self.added_arguments.clone(),
-            added_relations: self.added_relations.clone(),
-            semantics: self.state.semantics,
-            tie_policy: self.state.tie_policy.clone(),
+        }
+        ApplyError::InvalidArgument(id) => {
+            Problem::invalid("add_arguments", format!("argument {id:?} is invalid"))
+                .with_argument(id)
+        }
+        ApplyError::Unknown { field, id } => {
+            Problem::invalid(field, format!("unknown argument {id:?}")).with_argument(id)
         }
     }
-
-    /// The API view of this session.
-    pub fn view(&self, meta: SessionMeta, decision: SessionDecision) -> SessionView {
-        let active = self.framework.resolve_active(&self.state.explicit);
-        SessionView {
-            id: meta.id,
-            framework: meta.framework,
-            version: meta.version,
-            created_at: meta.created_at,
-            updated_at: meta.updated_at,
-            semantics: self.state.semantics,
-            tie_policy: self.state.tie_policy.clone(),
-            preferences: self.preferences(),
-            active: self.ids_where(&active),
-            explicit: self.ids_where(&self.state.explicit),
-            base_scores: self.base_scores(),
-            added_arguments: self.added_arguments.clone(),
-            added_relations: self.added_relations.clone(),
-            decision,
-        }
-    }
-
-    /// σ of every active argument (options included).
-    pub fn active_strengths(&self, evaluation: &Evaluation) -> BTreeMap<String, f64> {
-        let q = self.framework.qbaf();
-        (0..q.len())
-            .filter(|&a| evaluation.active[a])
-            .map(|a| (q.id(a).to_string(), evaluation.strengths[a]))
-            .collect()
-    }
-
-    /// Non-option argument ids whose flag is set, in framework order.
-    fn ids_where(&self, flags: &[bool]) -> Vec<String> {
-        let q = self.framework.qbaf();
-        (0..q.len())
-            .filter(|&a| flags[a] && !self.framework.is_option(a))
-            .map(|a| q.id(a).to_string())
-            .collect()
-    }
-
-    fn base_scores(&self) -> BTreeMap<String, f64> {
-        let q = self.framework.qbaf();
-        (0..q.len())
-            .map(|a| (q.id(a).to_string(), self.state.base[a]))
-            .collect()
-    }
-
-    /// p̂ for every declared user, every option filled in.
-    fn preferences(&self) -> Preferences {
-        let options = self.framework.option_ids();
-        let profile = &self.state.profile;
-        profile
-            .users()
-            .iter()
-            .enumerate()
-            .map(|(u, user)| {
-                let row = options
-                    .iter()
-                    .enumerate()
-                    .map(|(k, o)| (o.to_string(), profile.sign(u, k)))
-                    .collect();
-                (user.clone(), row)
-            })
-            .collect()
-    }
-}
-
-impl State {
-    fn into_session(self, framework: Arc<MupFramework>) -> Session {
-        Session {
-            framework,
-            state: self,
-            added_arguments: Vec::new(),
-            added_relations: Vec::new(),
-        }
-    }
-}
-
-/// The current time as RFC 3339 (UTC, millisecond precision) and as milliseconds since the epoch.
-pub fn now() -> (String, i64) {
-    // Fixed width (always three decimals), so timestamps also sort correctly as text.
-    const FORMAT: &[time::format_description::BorrowedFormatItem<'_>] = time::macros::format_description!(
-        "[year]-[month]-[day]T[hour]:[minute]:[second].[subsecond digits:3]Z"
-    );
-    let t = time::OffsetDateTime::now_utc();
-    let ms = (t.unix_timestamp_nanos() / 1_000_000) as i64;
-    (t.format(FORMAT).unwrap_or_default(), ms)
 }
 
 /// Argument indices for a list of ids; unknown ids are a 422 naming all of them.
@@ -582,31 +497,36 @@ fn validate_actor(actor: &str) -> Result<(), Problem> {
 mod tests {
     use super::*;
     use crate::service::framework::builtin_frameworks;
+    use crate::store::format::{decode_snapshot, encode_snapshot};
 
     fn template() -> Template {
-        Template::compile(builtin_frameworks().remove(0)).unwrap()
+        builtin_frameworks()[0].template().unwrap()
+    }
+
+    fn change(json: &str) -> ChangeSet {
+        serde_json::from_str(json).unwrap()
     }
 
     fn example1() -> ChangeSet {
-        serde_json::from_str(
+        change(
             r#"{"activate":["CG4","CG5","CR3"],
                 "preferences":{"caregiver":{"r":"+","not_r":"-"},"care_recipient":{"r":"-","not_r":"+"}}}"#,
         )
-        .unwrap()
+    }
+
+    /// `change` resolved against `s` and carried out.
+    fn apply(s: &Session, c: &ChangeSet) -> Result<Session, Problem> {
+        resolve(s, c).map(|r| r.next)
     }
 
     #[test]
     fn example_1_then_t3_with_t1_following() {
         let t = template();
-        let s = Session::new(&t).apply(&example1()).unwrap();
+        let s = apply(&Session::new(&t), &example1()).unwrap();
         let d = s.evaluate().decision;
         assert_eq!(d.selected.as_deref(), Some("r"));
         assert!((d.strengths["r"] - 0.6).abs() < 1e-12);
-        let change = ChangeSet {
-            activate: Some(vec!["T3".into()]),
-            ..Default::default()
-        };
-        let s2 = s.apply(&change).unwrap();
+        let s2 = apply(&s, &change(r#"{"activate":["T3"]}"#)).unwrap();
         let e = s2.evaluate();
         assert_eq!(e.decision.selected.as_deref(), Some("not_r"));
         // σ(r) = 0.5 − 0.5·0.01/1.01 (E(r) = −0.1 once T1 = 0.6 attacks r).
@@ -616,9 +536,14 @@ mod tests {
             framework: "frailty-repeat".into(),
             version: 2,
             created_at: "t".into(),
+            created_ms: 0,
             updated_at: "t".into(),
         };
-        let v = s2.view(meta, SessionDecision::new(e.decision));
+        let decision = domain::SessionDecision {
+            decision_id: "d".into(),
+            decision: e.decision,
+        };
+        let v = SessionView::new(&meta, &s2, &decision);
         assert_eq!(v.active, ["T1", "T3", "CG4", "CG5", "CR3"]);
         assert_eq!(v.explicit, ["T3", "CG4", "CG5", "CR3"]);
         assert_eq!(v.base_scores.len(), t.framework.qbaf().len());
@@ -627,20 +552,42 @@ mod tests {
     }
 
     #[test]
-    fn snapshot_round_trips() {
+    fn the_resolved_change_replays_to_the_same_session() {
         let t = template();
-        let change: ChangeSet = serde_json::from_str(
+        let c = change(
+            r#"{"activate":["CG1","CR2","X1"],"base_scores":{"CG1":0.9,"CR2":0.7,"X1":0.2},
+                "preferences":{"caregiver":{"r":"-"}},
+                "add_arguments":[{"id":"X1","owner":"caregiver"}],
+                "add_relations":[{"type":"attack","from":"X1","to":"CR2"}],
+                "semantics":"df_quad","tie_policy":"first","actor":"robot-1"}"#,
+        );
+        let start = Session::new(&t);
+        let resolved = resolve(&start, &c).unwrap();
+        assert_eq!(resolved.actor.as_deref(), Some("robot-1"));
+        // Preference rows are completed over every option: what they became.
+        let rows = resolved.change.preferences.as_ref().unwrap();
+        assert_eq!(rows["caregiver"].len(), 2);
+        assert_eq!(rows["caregiver"]["not_r"], crate::mup::Sign::Zero);
+        // Replaying the recorded change needs no request validation and gives the same state.
+        let replayed = start.apply(&resolved.change).unwrap();
+        assert_eq!(replayed.state(), resolved.next.state());
+        assert_eq!(ChangeSet::from_change(&resolved.change, None).actor, None);
+    }
+
+    #[test]
+    fn snapshot_round_trips_through_the_stored_format() {
+        let t = template();
+        let c = change(
             r#"{"activate":["CG1","CR2","X1"],"base_scores":{"CG1":0.9,"CR2":0.7,"X1":0.2},
                 "preferences":{"caregiver":{"r":"-","not_r":"+"}},
                 "add_arguments":[{"id":"X1","owner":"caregiver"}],
                 "add_relations":[{"type":"attack","from":"X1","to":"CR2"}],
                 "semantics":"df_quad","tie_policy":"first"}"#,
-        )
-        .unwrap();
-        let s = Session::new(&t).apply(&change).unwrap();
+        );
+        let s = apply(&Session::new(&t), &c).unwrap();
         let snap = s.snapshot();
-        let json = serde_json::to_string(&snap).unwrap();
-        let back = Session::restore(&t, &serde_json::from_str(&json).unwrap()).unwrap();
+        let back = Session::restore(&t, &decode_snapshot("s", &encode_snapshot(&snap)).unwrap())
+            .unwrap();
         assert_eq!(back.state(), s.state());
         assert_eq!(back.snapshot(), snap);
         assert_eq!(back.evaluate().decision, s.evaluate().decision);
@@ -653,8 +600,8 @@ mod tests {
     #[test]
     fn invalid_change_sets_name_the_field() {
         let t = template();
-        let s = Session::new(&t).apply(&example1()).unwrap();
-        let bad = |json: &str| s.apply(&serde_json::from_str(json).unwrap()).unwrap_err();
+        let s = apply(&Session::new(&t), &example1()).unwrap();
+        let bad = |json: &str| apply(&s, &change(json)).unwrap_err();
         let p = bad(r#"{"activate":["CG4","nope","zip"]}"#);
         assert_eq!((p.status, p.field.as_deref()), (422, Some("activate[1]")));
         assert_eq!(p.arguments, Some(vec!["nope".into(), "zip".into()]));
@@ -698,21 +645,15 @@ mod tests {
     #[test]
     fn a_supported_derived_argument_cannot_be_deactivated_alone() {
         let t = template();
-        let s = Session::new(&t)
-            .apply(&serde_json::from_str(r#"{"activate":["T3","CG4"]}"#).unwrap())
-            .unwrap();
-        let p = s
-            .apply(&serde_json::from_str(r#"{"deactivate":["T1"]}"#).unwrap())
-            .unwrap_err();
+        let s = apply(&Session::new(&t), &change(r#"{"activate":["T3","CG4"]}"#)).unwrap();
+        let p = apply(&s, &change(r#"{"deactivate":["T1"]}"#)).unwrap_err();
         assert_eq!(
             (p.status, p.field.as_deref(), p.argument.as_deref()),
             (422, Some("deactivate[0]"), Some("T1"))
         );
         assert!(p.detail.contains("T3"), "{}", p.detail);
         // Deactivating the supporter in the same change set is fine, and T1 follows it out.
-        let s = s
-            .apply(&serde_json::from_str(r#"{"deactivate":["T1","T3"]}"#).unwrap())
-            .unwrap();
+        let s = apply(&s, &change(r#"{"deactivate":["T1","T3"]}"#)).unwrap();
         let t1 = s.framework().qbaf().index_of("T1").unwrap();
         assert!(!s.evaluate().active[t1]);
     }
@@ -720,27 +661,11 @@ mod tests {
     #[test]
     fn preferences_replace_only_named_users() {
         let t = template();
-        let s = Session::new(&t).apply(&example1()).unwrap();
-        let s = s
-            .apply(&serde_json::from_str(r#"{"preferences":{"caregiver":{"not_r":"+"}}}"#).unwrap())
-            .unwrap();
+        let s = apply(&Session::new(&t), &example1()).unwrap();
+        let s = apply(&s, &change(r#"{"preferences":{"caregiver":{"not_r":"+"}}}"#)).unwrap();
         let p = s.preferences();
         assert_eq!(p["caregiver"]["r"], crate::mup::Sign::Zero);
         assert_eq!(p["caregiver"]["not_r"], crate::mup::Sign::Plus);
         assert_eq!(p["care_recipient"]["r"], crate::mup::Sign::Minus);
-    }
-}
-
-#[cfg(test)]
-mod time_tests {
-    #[test]
-    fn timestamps_have_fixed_width_milliseconds() {
-        let (text, ms) = super::now();
-        assert_eq!(text.len(), "2026-12-13T06:24:57.300Z".len(), "{text}");
-        assert!(text.ends_with('Z') && text.as_bytes()[19] == b'.', "{text}");
-        let parsed =
-            time::OffsetDateTime::parse(&text, &time::format_description::well_known::Rfc3339)
-                .unwrap();
-        assert_eq!((parsed.unix_timestamp_nanos() / 1_000_000) as i64, ms);
     }
 }

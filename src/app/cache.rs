@@ -1,0 +1,139 @@
+//! Live sessions kept compiled in memory, with derived results memoised per version. The store is
+//! the source of truth: an entry is only a copy of one version. Updates never move an entry back
+//! to an older version, and a fill that raced a deletion is dropped, so the cache cannot resurrect
+//! a deleted session or serve a version older than one it has served.
+
+use std::any::{Any, TypeId};
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+
+use super::session::{Session, SessionDecision, SessionMeta};
+
+/// Which explanation a decision read asks for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Explain {
+    None,
+    /// Relation Attribution Explanations of the options.
+    Relations,
+    /// RAE plus counterfactuals.
+    WithCounterfactuals,
+}
+
+type Memo = HashMap<(Explain, TypeId), Arc<dyn Any + Send + Sync>>;
+
+/// A session at one version, ready to serve.
+pub struct Entry {
+    pub meta: SessionMeta,
+    pub session: Arc<Session>,
+    /// The decision recorded for this version.
+    pub decision: SessionDecision,
+    memo: Mutex<Memo>,
+}
+
+impl std::fmt::Debug for Entry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Entry")
+            .field("meta", &self.meta)
+            .field("decision", &self.decision)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Entry {
+    pub fn new(meta: SessionMeta, session: Arc<Session>, decision: SessionDecision) -> Self {
+        Self {
+            meta,
+            session,
+            decision,
+            memo: Mutex::new(HashMap::new()),
+        }
+    }
+
+    /// A result derived from this version, memoised by (explain, result type): results are
+    /// deterministic functions of the version, so each is computed once.
+    pub(super) fn memo<R: Send + Sync + 'static>(&self, explain: Explain) -> Option<Arc<R>> {
+        let memo = self.memo.lock().unwrap_or_else(|e| e.into_inner());
+        memo.get(&(explain, TypeId::of::<R>()))
+            .cloned()
+            .and_then(|v| v.downcast::<R>().ok())
+    }
+
+    pub(super) fn remember<R: Send + Sync + 'static>(&self, explain: Explain, value: Arc<R>) {
+        self.memo
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert((explain, TypeId::of::<R>()), value);
+    }
+}
+
+/// Sessions by id; at most `capacity` entries (0 disables caching).
+pub struct SessionCache {
+    capacity: usize,
+    entries: Mutex<HashMap<String, Arc<Entry>>>,
+    /// Bumped by every removal: a fill that started before one may describe a deleted session.
+    removals: AtomicU64,
+}
+
+/// Taken before reading the store for a fill; [`SessionCache::fill`] drops the entry when a
+/// removal happened in between.
+#[derive(Clone, Copy, Debug)]
+pub struct FillTicket(u64);
+
+impl SessionCache {
+    pub fn new(capacity: usize) -> Self {
+        Self {
+            capacity,
+            entries: Mutex::new(HashMap::new()),
+            removals: AtomicU64::new(0),
+        }
+    }
+
+    pub fn get(&self, id: &str) -> Option<Arc<Entry>> {
+        self.lock().get(id).cloned()
+    }
+
+    pub fn ticket(&self) -> FillTicket {
+        FillTicket(self.removals.load(Ordering::Acquire))
+    }
+
+    /// Stores an entry read from the store, unless a removal happened since `ticket`.
+    pub fn fill(&self, ticket: FillTicket, entry: Arc<Entry>) {
+        let mut entries = self.lock();
+        if self.removals.load(Ordering::Acquire) == ticket.0 {
+            self.insert(&mut entries, entry);
+        }
+    }
+
+    /// Stores an entry this process has just written.
+    pub fn put(&self, entry: Arc<Entry>) {
+        let mut entries = self.lock();
+        self.insert(&mut entries, entry);
+    }
+
+    pub fn remove(&self, id: &str) {
+        let mut entries = self.lock();
+        self.removals.fetch_add(1, Ordering::AcqRel);
+        entries.remove(id);
+    }
+
+    fn insert(&self, entries: &mut HashMap<String, Arc<Entry>>, entry: Arc<Entry>) {
+        if self.capacity == 0 {
+            return;
+        }
+        if let Some(old) = entries.get(&entry.meta.id)
+            && old.meta.version >= entry.meta.version
+        {
+            return;
+        }
+        if entries.len() >= self.capacity && !entries.contains_key(&entry.meta.id) {
+            // Bounded memory: dropping everything is crude but cheap; entries refill on use.
+            entries.clear();
+        }
+        entries.insert(entry.meta.id.clone(), entry);
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, HashMap<String, Arc<Entry>>> {
+        self.entries.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}

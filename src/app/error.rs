@@ -1,0 +1,50 @@
+//! What the application layer's use cases can fail with.
+
+use super::session::{ApplyError, CompileError};
+use super::store::StoreError;
+use crate::service::Problem;
+
+#[derive(Debug, thiserror::Error)]
+pub enum AppError {
+    /// The request is invalid; the problem names the field.
+    #[error("{0}")]
+    Invalid(Problem),
+    #[error("no {what} with id {id:?}")]
+    NotFound { what: &'static str, id: String },
+    /// The precondition names another version than the current one.
+    #[error("the session is at version {current}")]
+    Stale { current: i64 },
+    /// A framework with this id exists already.
+    #[error("a framework with id {0:?} exists already")]
+    Exists(String),
+    /// Concurrent changes kept winning the race for this session.
+    #[error("session {0} changed concurrently too often")]
+    Contended(String),
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    /// Stored data that no longer fits its framework.
+    #[error("stored session {id} does not fit its framework")]
+    Restore {
+        id: String,
+        #[source]
+        source: ApplyError,
+    },
+    #[error("stored framework {id} does not compile")]
+    Compile {
+        id: String,
+        #[source]
+        source: CompileError,
+    },
+    /// A session refers to a framework the store does not have.
+    #[error("framework {0} of a stored session is missing")]
+    MissingFramework(String),
+    /// A computation on the blocking pool panicked or was cancelled.
+    #[error("background computation failed")]
+    Task(#[source] tokio::task::JoinError),
+}
+
+impl From<Problem> for AppError {
+    fn from(p: Problem) -> Self {
+        AppError::Invalid(p)
+    }
+}

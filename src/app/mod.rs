@@ -1,0 +1,14 @@
+//! The application layer: the session use cases ([`sessions::Service`]) over a storage seam
+//! ([`store::SessionStore`]), in domain types ([`session`]). It knows no HTTP and no SQL; the HTTP
+//! handlers and the CLI call it, and `crate::store` implements its store.
+
+pub mod cache;
+pub mod clock;
+pub mod error;
+pub mod session;
+pub mod sessions;
+pub mod store;
+
+pub use cache::{Entry, Explain};
+pub use error::AppError;
+pub use sessions::{DecisionResult, Resolved, Service};

@@ -1,0 +1,439 @@
+//! The domain of a session (API.md "Sessions"): a framework template, the live state of one
+//! interaction, and the resolved changes that move it (paper Sec. 4.2.4, dynamic changes).
+//!
+//! Values here are already validated: the edge (`service::session`) resolves a request against the
+//! current session into a [`Change`], and [`Session::apply`] carries it out without checking
+//! request rules again. Restoring from storage goes through the same `apply`, never through
+//! request validation.
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+use crate::mup::framework::ExtendError;
+use crate::mup::{
+    Activation, ArgumentInfo, Decision, Evaluation, MupFramework, Profile, Sign, State, TiePolicy,
+};
+use crate::qbaf::{ArgumentId, BaseScore, RelationKind, SemanticsKind};
+
+/// user id → option id → sign.
+pub type PreferenceRows = BTreeMap<String, BTreeMap<String, Sign>>;
+
+/// An argument as a template declares it or a change set adds it. `None` fields were not given
+/// (kept so a framework reads back exactly as it was created).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ArgumentDef {
+    pub id: String,
+    /// τ; 0.5 when absent.
+    pub base_score: Option<f64>,
+    pub label: Option<String>,
+    /// A user id, `task` or `option`.
+    pub owner: Option<String>,
+    pub description: Option<String>,
+    pub activation: Option<Activation>,
+}
+
+impl ArgumentDef {
+    /// The id, base score and metadata the framework is built from; `None` when the id or score is
+    /// invalid (the edge reports those with their field before this is called).
+    pub fn compile(&self) -> Option<(ArgumentId, BaseScore, ArgumentInfo)> {
+        let id = ArgumentId::parse(&self.id).ok()?;
+        let score = BaseScore::new(self.base_score.unwrap_or(0.5)).ok()?;
+        Some((id, score, self.info()))
+    }
+
+    pub fn info(&self) -> ArgumentInfo {
+        ArgumentInfo {
+            label: self.label.clone(),
+            owner: self.owner.clone(),
+            activation: self.activation.unwrap_or_default(),
+        }
+    }
+}
+
+/// An attack or support between two arguments, by id.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RelationDef {
+    pub kind: RelationKind,
+    pub from: String,
+    pub to: String,
+}
+
+/// A declared user of a framework.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UserDef {
+    pub id: String,
+    pub label: Option<String>,
+}
+
+/// A MUP-QBAF template as created: options, users, every argument that may occur, relations and
+/// the defaults of its sessions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameworkDef {
+    pub id: String,
+    pub name: String,
+    pub description: Option<String>,
+    pub semantics: Option<SemanticsKind>,
+    pub tie_policy: Option<TiePolicy>,
+    pub options: Vec<ArgumentDef>,
+    pub users: Vec<UserDef>,
+    pub arguments: Vec<ArgumentDef>,
+    pub relations: Vec<RelationDef>,
+}
+
+impl FrameworkDef {
+    pub fn semantics(&self) -> SemanticsKind {
+        self.semantics.unwrap_or_default()
+    }
+
+    pub fn tie_policy(&self) -> TiePolicy {
+        self.tie_policy.clone().unwrap_or_default()
+    }
+}
+
+/// A framework definition with its compiled framework. Frameworks never change once created.
+#[derive(Clone, Debug)]
+pub struct Template {
+    pub def: FrameworkDef,
+    pub framework: Arc<MupFramework>,
+}
+
+impl Template {
+    pub fn id(&self) -> &str {
+        &self.def.id
+    }
+}
+
+/// A resolved change set: every id exists, every score is in range, every preference row is
+/// complete (all options of the framework), and adding the arguments and relations keeps the
+/// structure rules. Absent fields were not part of the change set.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Change {
+    pub add_arguments: Option<Vec<ArgumentDef>>,
+    pub add_relations: Option<Vec<RelationDef>>,
+    pub deactivate: Option<Vec<String>>,
+    pub activate: Option<Vec<String>>,
+    /// New τ by argument id.
+    pub base_scores: Option<BTreeMap<String, f64>>,
+    /// The new preference row of each named user.
+    pub preferences: Option<PreferenceRows>,
+    pub semantics: Option<SemanticsKind>,
+    pub tie_policy: Option<TiePolicy>,
+}
+
+/// A session's state as stored: the change that turns its template's initial state into it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Snapshot {
+    pub explicit: Vec<String>,
+    pub base_scores: BTreeMap<String, f64>,
+    pub preferences: PreferenceRows,
+    pub added_arguments: Vec<ArgumentDef>,
+    pub added_relations: Vec<RelationDef>,
+    pub semantics: SemanticsKind,
+    pub tie_policy: TiePolicy,
+}
+
+impl Snapshot {
+    fn as_change(&self) -> Change {
+        Change {
+            add_arguments: Some(self.added_arguments.clone()),
+            add_relations: Some(self.added_relations.clone()),
+            deactivate: None,
+            activate: Some(self.explicit.clone()),
+            base_scores: Some(self.base_scores.clone()),
+            preferences: Some(self.preferences.clone()),
+            semantics: Some(self.semantics),
+            tie_policy: Some(self.tie_policy.clone()),
+        }
+    }
+}
+
+/// A MUPCR decision with the id the event log and `X-Decision-Id` repeat.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SessionDecision {
+    /// UUID v7: unique and sortable by time.
+    pub decision_id: String,
+    pub decision: Decision,
+}
+
+/// A session's identity and version (the columns beside its state).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SessionMeta {
+    pub id: String,
+    pub framework: String,
+    /// Accepted change sets so far (1 = just created).
+    pub version: i64,
+    /// RFC 3339, UTC.
+    pub created_at: String,
+    /// Creation time in milliseconds since the epoch: the list order.
+    pub created_ms: i64,
+    /// RFC 3339, UTC: time of the latest change set.
+    pub updated_at: String,
+}
+
+/// One accepted change set of a session's log (version 1 is the creation).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Event {
+    pub version: i64,
+    pub time: String,
+    /// Who made the change, when the request said.
+    pub actor: Option<String>,
+    pub change: Change,
+    /// The decision it led to.
+    pub decision: SessionDecision,
+}
+
+/// Why a resolved change could not be carried out. With changes resolved at the edge this only
+/// happens for stored data that no longer fits its framework.
+#[derive(Debug, thiserror::Error)]
+pub enum ApplyError {
+    #[error(transparent)]
+    Extend(#[from] ExtendError),
+    #[error("an added argument is invalid: {0:?}")]
+    InvalidArgument(String),
+    #[error("{field} names {id:?}, which is not in the session's framework")]
+    Unknown { field: &'static str, id: String },
+}
+
+/// A session's live state: its (possibly extended) framework and the evaluation state.
+#[derive(Clone, Debug)]
+pub struct Session {
+    framework: Arc<MupFramework>,
+    state: State,
+    added_arguments: Vec<ArgumentDef>,
+    added_relations: Vec<RelationDef>,
+}
+
+impl Session {
+    /// The template's initial state: nothing activated, the template's base scores, every user
+    /// indifferent, the template's semantics and tie policy.
+    pub fn new(template: &Template) -> Self {
+        let f = &template.framework;
+        Session {
+            state: State {
+                explicit: vec![false; f.qbaf().len()],
+                base: f.qbaf().base_scores().to_vec(),
+                profile: Profile::new(f.users().to_vec(), f.options().len()),
+                semantics: template.def.semantics(),
+                tie_policy: template.def.tie_policy(),
+            },
+            framework: template.framework.clone(),
+            added_arguments: Vec::new(),
+            added_relations: Vec::new(),
+        }
+    }
+
+    /// Rebuilds a stored session from its template.
+    pub fn restore(template: &Template, snapshot: &Snapshot) -> Result<Self, ApplyError> {
+        Self::new(template).apply(&snapshot.as_change())
+    }
+
+    pub fn framework(&self) -> &MupFramework {
+        &self.framework
+    }
+
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    pub fn added_arguments(&self) -> &[ArgumentDef] {
+        &self.added_arguments
+    }
+
+    pub fn added_relations(&self) -> &[RelationDef] {
+        &self.added_relations
+    }
+
+    /// A copy with the arguments and relations added (inactive); the structure rules are
+    /// re-checked, and the receiver is unchanged on error.
+    pub fn extend(
+        &self,
+        arguments: &[ArgumentDef],
+        relations: &[RelationDef],
+    ) -> Result<Self, ApplyError> {
+        let mut next = self.clone();
+        if arguments.is_empty() && relations.is_empty() {
+            return Ok(next);
+        }
+        let compiled = arguments
+            .iter()
+            .map(|a| {
+                a.compile()
+                    .ok_or_else(|| ApplyError::InvalidArgument(a.id.clone()))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let scores: Vec<f64> = compiled.iter().map(|(_, s, _)| s.get()).collect();
+        let relations_by_id = relations
+            .iter()
+            .map(|r| (r.kind, r.from.clone(), r.to.clone()))
+            .collect();
+        let framework = self.framework.extend(compiled, relations_by_id)?;
+        next.state.explicit.resize(framework.qbaf().len(), false);
+        next.state.base.extend(scores);
+        next.framework = Arc::new(framework);
+        next.added_arguments.extend_from_slice(arguments);
+        next.added_relations.extend_from_slice(relations);
+        Ok(next)
+    }
+
+    /// Carries out a resolved change on a copy: additions first, then deactivations, activations,
+    /// base scores, preference rows, semantics and tie policy.
+    pub fn apply(&self, change: &Change) -> Result<Self, ApplyError> {
+        let mut next = self.extend(
+            change.add_arguments.as_deref().unwrap_or(&[]),
+            change.add_relations.as_deref().unwrap_or(&[]),
+        )?;
+        let f = next.framework.clone();
+        let q = f.qbaf();
+        let index = |field: &'static str, id: &str| {
+            q.index_of(id).ok_or_else(|| ApplyError::Unknown {
+                field,
+                id: id.to_string(),
+            })
+        };
+        for id in change.deactivate.iter().flatten() {
+            next.state.explicit[index("deactivate", id)?] = false;
+        }
+        for id in change.activate.iter().flatten() {
+            let a = index("activate", id)?;
+            // Options are always active; a stored flag on one would be meaningless.
+            next.state.explicit[a] = !f.is_option(a);
+        }
+        for (id, &score) in change.base_scores.iter().flatten() {
+            next.state.base[index("base_scores", id)?] = score;
+        }
+        if let Some(rows) = &change.preferences {
+            let options = f.option_ids();
+            for (user, row) in rows {
+                let u = f.users().iter().position(|x| x == user).ok_or_else(|| {
+                    ApplyError::Unknown {
+                        field: "preferences",
+                        id: user.clone(),
+                    }
+                })?;
+                for (k, option) in options.iter().enumerate() {
+                    next.state
+                        .profile
+                        .set(u, k, row.get(*option).copied().unwrap_or_default());
+                }
+            }
+        }
+        if let Some(s) = change.semantics {
+            next.state.semantics = s;
+        }
+        if let Some(policy) = &change.tie_policy {
+            next.state.tie_policy = policy.clone();
+        }
+        Ok(next)
+    }
+
+    /// Evaluates the current state (paper Alg. 1 over the active sub-framework).
+    pub fn evaluate(&self) -> Evaluation {
+        self.framework.evaluate(&self.state)
+    }
+
+    /// The state to store.
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            explicit: self.explicit_ids(),
+            base_scores: self.base_scores(),
+            preferences: self.preferences(),
+            added_arguments: self.added_arguments.clone(),
+            added_relations: self.added_relations.clone(),
+            semantics: self.state.semantics,
+            tie_policy: self.state.tie_policy.clone(),
+        }
+    }
+
+    /// The effectively active non-option arguments, in framework order.
+    pub fn active_ids(&self) -> Vec<String> {
+        self.ids_where(&self.framework.resolve_active(&self.state.explicit))
+    }
+
+    /// The explicitly activated non-option arguments, in framework order.
+    pub fn explicit_ids(&self) -> Vec<String> {
+        self.ids_where(&self.state.explicit)
+    }
+
+    /// σ of every active argument (options included).
+    pub fn active_strengths(&self, evaluation: &Evaluation) -> BTreeMap<String, f64> {
+        let q = self.framework.qbaf();
+        (0..q.len())
+            .filter(|&a| evaluation.active[a])
+            .map(|a| (q.id(a).to_string(), evaluation.strengths[a]))
+            .collect()
+    }
+
+    /// τ of every argument (options, template and added arguments).
+    pub fn base_scores(&self) -> BTreeMap<String, f64> {
+        let q = self.framework.qbaf();
+        (0..q.len())
+            .map(|a| (q.id(a).to_string(), self.state.base[a]))
+            .collect()
+    }
+
+    /// p̂ for every declared user, every option filled in.
+    pub fn preferences(&self) -> PreferenceRows {
+        let options = self.framework.option_ids();
+        let profile = &self.state.profile;
+        profile
+            .users()
+            .iter()
+            .enumerate()
+            .map(|(u, user)| {
+                let row = options
+                    .iter()
+                    .enumerate()
+                    .map(|(k, o)| (o.to_string(), profile.sign(u, k)))
+                    .collect();
+                (user.clone(), row)
+            })
+            .collect()
+    }
+
+    /// Non-option argument ids whose flag is set, in framework order.
+    fn ids_where(&self, flags: &[bool]) -> Vec<String> {
+        let q = self.framework.qbaf();
+        (0..q.len())
+            .filter(|&a| flags[a] && !self.framework.is_option(a))
+            .map(|a| q.id(a).to_string())
+            .collect()
+    }
+}
+
+/// Why a stored definition no longer compiles (the edge validates definitions before they are
+/// stored, so this is an inconsistency, not a client error).
+#[derive(Debug, thiserror::Error)]
+pub enum CompileError {
+    #[error("argument {0:?} has an invalid id or base score")]
+    InvalidArgument(String),
+    #[error(transparent)]
+    Qbaf(#[from] crate::qbaf::QbafError),
+    #[error(transparent)]
+    Structure(#[from] crate::mup::StructureError),
+}
+
+impl Template {
+    /// Builds the framework of a definition: options first, then the other arguments, each in list
+    /// order. Request validation with field paths is the edge's (`service::framework::validate`).
+    pub fn compile(def: FrameworkDef) -> Result<Self, CompileError> {
+        let mut qbaf = crate::qbaf::Qbaf::default();
+        let mut info = Vec::new();
+        for a in def.options.iter().chain(&def.arguments) {
+            let (id, score, meta) = a
+                .compile()
+                .ok_or_else(|| CompileError::InvalidArgument(a.id.clone()))?;
+            qbaf.push_argument(id, score)?;
+            info.push(meta);
+        }
+        for (i, r) in def.relations.iter().enumerate() {
+            qbaf.push_relation(r.kind, &r.from, &r.to, i)?;
+        }
+        let options = (0..def.options.len()).collect();
+        let users = def.users.iter().map(|u| u.id.clone()).collect();
+        let framework = MupFramework::new(qbaf, options, info, users)?;
+        Ok(Self {
+            def,
+            framework: Arc::new(framework),
+        })
+    }
+}

@@ -1,0 +1,150 @@
+//! The storage seam of the session service: what a backend must provide, in domain types. The
+//! embedded SQLite backend is `crate::store::sqlite`; a backend shared by several processes
+//! implements the same trait.
+//!
+//! # Consistency contract
+//! - **Atomic appends.** [`SessionStore::append`] writes the new snapshot, decision and event of a
+//!   session in one transaction, and only if the session is still at `expected_version`: versions
+//!   go up by exactly one per accepted change set, and of several appends based on one version at
+//!   most one succeeds (the others get [`Append::Stale`] with the version they lost to). An append
+//!   that returned `Done` is durable (survives a crash or power loss once acknowledged).
+//! - **Read-your-writes.** Once a create, append or delete has returned, every later read through
+//!   the same store (any process sharing the database) sees it.
+//! - **Monotonic versions.** [`SessionStore::version`] never answers a version older than one an
+//!   earlier read returned, so a cache entry whose version equals it is current.
+//! - **Events are immutable.** A session's events are never rewritten; they go only with the
+//!   session ([`SessionStore::delete`]).
+//! - **Exclusivity.** [`SessionStore::exclusive`] is true only when no other process can write
+//!   the database (the embedded SQLite file). Then the session service may trust its own cache
+//!   without asking [`SessionStore::version`] on every read; otherwise it must.
+
+use async_trait::async_trait;
+
+use super::session::{Event, FrameworkDef, SessionDecision, SessionMeta, Snapshot};
+
+/// A database failure: never the client's fault, answered with a 500.
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    /// The backend failed (I/O, a full disk, a lost connection, a failed migration).
+    #[error("database error")]
+    Backend(#[source] Box<dyn std::error::Error + Send + Sync>),
+    /// A stored document that cannot be read in any known format.
+    #[error("stored {what} of {id} is unreadable")]
+    Format {
+        what: &'static str,
+        id: String,
+        #[source]
+        source: serde_json::Error,
+    },
+    /// The task committing appends has stopped (the server is shutting down).
+    #[error("the commit task has stopped")]
+    Stopped,
+}
+
+/// A stored framework template.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameworkRecord {
+    pub def: FrameworkDef,
+    /// Shipped with the server.
+    pub builtin: bool,
+    pub created_at: String,
+}
+
+/// A session's current state as stored.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SessionRecord {
+    pub meta: SessionMeta,
+    pub snapshot: Snapshot,
+    pub decision: SessionDecision,
+}
+
+/// A session in a list: identity, version and current decision (no state).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SessionSummaryRecord {
+    pub meta: SessionMeta,
+    pub decision: SessionDecision,
+}
+
+/// What one accepted change set writes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Commit {
+    pub snapshot: Snapshot,
+    pub updated_at: String,
+    /// Its `version` is `expected_version + 1`.
+    pub event: Event,
+}
+
+/// The outcome of [`SessionStore::append`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Append {
+    Done,
+    /// The session is at another version; nothing was written.
+    Stale {
+        current: i64,
+    },
+    NotFound,
+}
+
+/// The outcome of [`SessionStore::delete`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Delete {
+    Done,
+    Stale { current: i64 },
+    NotFound,
+}
+
+/// Where a session list starts: strictly after this `(created_ms, id)` in newest-first order.
+pub type ListCursor = (i64, String);
+
+/// Storage of frameworks, sessions and their event logs (see the module docs for the contract).
+#[async_trait]
+pub trait SessionStore: Send + Sync + 'static {
+    /// A cheap round trip: the readiness probe.
+    async fn ping(&self) -> Result<(), StoreError>;
+    /// Finishes pending writes and closes the database.
+    async fn close(&self);
+    /// True when no other process can write the database.
+    fn exclusive(&self) -> bool;
+
+    /// Inserts the frameworks that do not exist yet (the built-ins on every start).
+    async fn ensure_frameworks(&self, frameworks: &[FrameworkRecord]) -> Result<(), StoreError>;
+    /// Inserts a framework; `false` when its id exists already (nothing written).
+    async fn insert_framework(&self, framework: &FrameworkRecord) -> Result<bool, StoreError>;
+    async fn framework(&self, id: &str) -> Result<Option<FrameworkRecord>, StoreError>;
+    /// Frameworks in id order, strictly after `after`, at most `limit`.
+    async fn frameworks(
+        &self,
+        after: Option<&str>,
+        limit: u32,
+    ) -> Result<Vec<FrameworkRecord>, StoreError>;
+
+    /// Creates a session at version 1 with its creation event, atomically.
+    async fn create(&self, session: &SessionRecord, event: &Event) -> Result<(), StoreError>;
+    async fn load(&self, id: &str) -> Result<Option<SessionRecord>, StoreError>;
+    /// The current version alone (cache validation).
+    async fn version(&self, id: &str) -> Result<Option<i64>, StoreError>;
+    /// Records one accepted change set if the session is still at `expected_version`.
+    async fn append(
+        &self,
+        id: &str,
+        expected_version: i64,
+        commit: Commit,
+    ) -> Result<Append, StoreError>;
+    /// Deletes a session and its events; with `expected_version`, only at that version.
+    async fn delete(&self, id: &str, expected_version: Option<i64>) -> Result<Delete, StoreError>;
+    /// Sessions newest first (ties by descending id), optionally of one framework.
+    async fn list(
+        &self,
+        framework: Option<&str>,
+        after: Option<ListCursor>,
+        limit: u32,
+    ) -> Result<Vec<SessionSummaryRecord>, StoreError>;
+    /// A session's events in ascending version after `after_version`; `None` when the session does
+    /// not exist.
+    async fn events(
+        &self,
+        id: &str,
+        after_version: i64,
+        limit: u32,
+    ) -> Result<Option<Vec<Event>>, StoreError>;
+}

@@ -1,0 +1,482 @@
+//! The embedded default backend: one SQLite file through sqlx, in WAL mode with
+//! `synchronous=FULL` (a committed change set survives power loss). Queries are checked at run
+//! time, so building needs no `DATABASE_URL`.
+//!
+//! **Group commit.** Every transaction costs an `fsync`, and SQLite has one writer: committing each
+//! append alone would queue requests behind each other's `fsync`s. One task owns appends instead; it
+//! takes every append waiting in its queue and writes them, in arrival order, in one transaction
+//! (one `fsync`). Each append is still checked against its expected version on its own; a stale one
+//! writes nothing and does not affect the others. The CPU work of a change set (validation,
+//! evaluation) is done by the caller before it submits, so a batch holds the write lock only for
+//! the writes.
+
+use std::path::Path;
+use std::str::FromStr;
+use std::sync::Arc;
+use std::time::Duration;
+
+use async_trait::async_trait;
+use sqlx::sqlite::{
+    SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteRow,
+    SqliteSynchronous,
+};
+use sqlx::{Row, Sqlite, Transaction};
+use tokio::sync::{mpsc, oneshot};
+use tracing::Instrument;
+
+use super::format;
+use crate::app::session::{Event, SessionMeta};
+use crate::app::store::{
+    Append, Commit, Delete, FrameworkRecord, ListCursor, SessionRecord, SessionStore,
+    SessionSummaryRecord, StoreError,
+};
+
+/// The embedded migrations (`migrations/`), run at every start.
+pub static MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("./migrations");
+
+/// Most appends committed in one transaction.
+const MAX_BATCH: usize = 64;
+
+impl From<sqlx::Error> for StoreError {
+    fn from(e: sqlx::Error) -> Self {
+        StoreError::Backend(Box::new(e))
+    }
+}
+
+impl From<sqlx::migrate::MigrateError> for StoreError {
+    fn from(e: sqlx::migrate::MigrateError) -> Self {
+        StoreError::Backend(Box::new(e))
+    }
+}
+
+struct Job {
+    id: String,
+    expected_version: i64,
+    commit: Commit,
+    /// The request's span, so the batch's log lines name the requests they serve.
+    span: tracing::Span,
+    reply: oneshot::Sender<Result<Append, Arc<StoreError>>>,
+}
+
+/// A connection pool over one SQLite file, and the group-commit task.
+#[derive(Clone, Debug)]
+pub struct SqliteStore {
+    pool: SqlitePool,
+    appends: mpsc::Sender<Job>,
+}
+
+impl std::fmt::Debug for Job {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Job")
+            .field("id", &self.id)
+            .finish_non_exhaustive()
+    }
+}
+
+impl SqliteStore {
+    /// Opens (creating if missing) and migrates the database: WAL journal, `synchronous=FULL`,
+    /// foreign keys on, and a busy timeout so concurrent writers wait for each other instead of
+    /// failing. Must be called inside a Tokio runtime (it starts the commit task).
+    pub async fn open(path: &Path, max_connections: u32) -> Result<Self, StoreError> {
+        let options = SqliteConnectOptions::new()
+            .filename(path)
+            .create_if_missing(true)
+            .journal_mode(SqliteJournalMode::Wal)
+            .synchronous(SqliteSynchronous::Full)
+            .foreign_keys(true)
+            .busy_timeout(Duration::from_secs(10));
+        Self::connect(options, max_connections).await
+    }
+
+    /// Opens a database from an sqlx URL such as `sqlite::memory:` (tests, tools).
+    pub async fn open_url(url: &str) -> Result<Self, StoreError> {
+        let options = SqliteConnectOptions::from_str(url)?
+            .create_if_missing(true)
+            .foreign_keys(true);
+        Self::connect(options, 1).await
+    }
+
+    async fn connect(
+        options: SqliteConnectOptions,
+        max_connections: u32,
+    ) -> Result<Self, StoreError> {
+        let pool = SqlitePoolOptions::new()
+            .max_connections(max_connections.max(1))
+            .connect_with(options)
+            .await?;
+        MIGRATOR.run(&pool).await?;
+        let (appends, queue) = mpsc::channel(1024);
+        tokio::spawn(commit_loop(pool.clone(), queue));
+        Ok(Self { pool, appends })
+    }
+}
+
+#[async_trait]
+impl SessionStore for SqliteStore {
+    async fn ping(&self) -> Result<(), StoreError> {
+        sqlx::query("SELECT 1").execute(&self.pool).await?;
+        Ok(())
+    }
+
+    async fn close(&self) {
+        self.pool.close().await;
+    }
+
+    /// One server process per database file (README): this process is the only writer.
+    fn exclusive(&self) -> bool {
+        true
+    }
+
+    async fn ensure_frameworks(&self, frameworks: &[FrameworkRecord]) -> Result<(), StoreError> {
+        let mut tx = self.pool.begin().await?;
+        for f in frameworks {
+            sqlx::query(
+                "INSERT OR IGNORE INTO frameworks (id, spec, builtin, created_at) VALUES (?, ?, ?, ?)",
+            )
+            .bind(&f.def.id)
+            .bind(format::encode_framework(&f.def))
+            .bind(f.builtin)
+            .bind(&f.created_at)
+            .execute(&mut *tx)
+            .await?;
+        }
+        tx.commit().await?;
+        Ok(())
+    }
+
+    async fn insert_framework(&self, f: &FrameworkRecord) -> Result<bool, StoreError> {
+        let done = sqlx::query(
+            "INSERT INTO frameworks (id, spec, builtin, created_at) VALUES (?, ?, ?, ?) \
+             ON CONFLICT (id) DO NOTHING",
+        )
+        .bind(&f.def.id)
+        .bind(format::encode_framework(&f.def))
+        .bind(f.builtin)
+        .bind(&f.created_at)
+        .execute(&self.pool)
+        .await?;
+        Ok(done.rows_affected() == 1)
+    }
+
+    async fn framework(&self, id: &str) -> Result<Option<FrameworkRecord>, StoreError> {
+        let row = sqlx::query("SELECT id, spec, builtin, created_at FROM frameworks WHERE id = ?")
+            .bind(id)
+            .fetch_optional(&self.pool)
+            .await?;
+        row.map(|r| framework_record(&r)).transpose()
+    }
+
+    async fn frameworks(
+        &self,
+        after: Option<&str>,
+        limit: u32,
+    ) -> Result<Vec<FrameworkRecord>, StoreError> {
+        let rows = sqlx::query(
+            "SELECT id, spec, builtin, created_at FROM frameworks \
+             WHERE (?1 IS NULL OR id > ?1) ORDER BY id LIMIT ?2",
+        )
+        .bind(after)
+        .bind(limit)
+        .fetch_all(&self.pool)
+        .await?;
+        rows.iter().map(framework_record).collect()
+    }
+
+    async fn create(&self, session: &SessionRecord, event: &Event) -> Result<(), StoreError> {
+        let m = &session.meta;
+        let mut tx = self.pool.begin_with("BEGIN IMMEDIATE").await?;
+        sqlx::query(
+            "INSERT INTO sessions (id, framework, version, snapshot, decision, created_at, created_ms, updated_at) \
+             VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+        )
+        .bind(&m.id)
+        .bind(&m.framework)
+        .bind(m.version)
+        .bind(format::encode_snapshot(&session.snapshot))
+        .bind(format::encode_decision(&session.decision))
+        .bind(&m.created_at)
+        .bind(m.created_ms)
+        .bind(&m.updated_at)
+        .execute(&mut *tx)
+        .await?;
+        insert_event(&mut tx, &m.id, event).await?;
+        tx.commit().await?;
+        Ok(())
+    }
+
+    async fn load(&self, id: &str) -> Result<Option<SessionRecord>, StoreError> {
+        let row = sqlx::query(
+            "SELECT id, framework, version, snapshot, decision, created_at, created_ms, updated_at \
+             FROM sessions WHERE id = ?",
+        )
+        .bind(id)
+        .fetch_optional(&self.pool)
+        .await?;
+        let Some(row) = row else { return Ok(None) };
+        let meta = session_meta(&row)?;
+        let snapshot: String = row.try_get("snapshot")?;
+        let decision: String = row.try_get("decision")?;
+        Ok(Some(SessionRecord {
+            snapshot: format::decode_snapshot(&meta.id, &snapshot)?,
+            decision: format::decode_decision(&meta.id, &decision)?,
+            meta,
+        }))
+    }
+
+    async fn version(&self, id: &str) -> Result<Option<i64>, StoreError> {
+        let row = sqlx::query("SELECT version FROM sessions WHERE id = ?")
+            .bind(id)
+            .fetch_optional(&self.pool)
+            .await?;
+        Ok(row.map(|r| r.try_get("version")).transpose()?)
+    }
+
+    async fn append(
+        &self,
+        id: &str,
+        expected_version: i64,
+        commit: Commit,
+    ) -> Result<Append, StoreError> {
+        let (reply, answer) = oneshot::channel();
+        let job = Job {
+            id: id.to_string(),
+            expected_version,
+            commit,
+            span: tracing::Span::current(),
+            reply,
+        };
+        self.appends
+            .send(job)
+            .await
+            .map_err(|_| StoreError::Stopped)?;
+        match answer.await {
+            Ok(Ok(outcome)) => Ok(outcome),
+            // The batch failed as a whole; each of its requests reports the cause.
+            Ok(Err(e)) => Err(StoreError::Backend(Box::new(SharedError(e)))),
+            Err(_) => Err(StoreError::Stopped),
+        }
+    }
+
+    async fn delete(&self, id: &str, expected_version: Option<i64>) -> Result<Delete, StoreError> {
+        let done =
+            sqlx::query("DELETE FROM sessions WHERE id = ?1 AND (?2 IS NULL OR version = ?2)")
+                .bind(id)
+                .bind(expected_version)
+                .execute(&self.pool)
+                .await?;
+        if done.rows_affected() == 1 {
+            return Ok(Delete::Done);
+        }
+        Ok(match self.version(id).await? {
+            Some(current) => Delete::Stale { current },
+            None => Delete::NotFound,
+        })
+    }
+
+    async fn list(
+        &self,
+        framework: Option<&str>,
+        after: Option<ListCursor>,
+        limit: u32,
+    ) -> Result<Vec<SessionSummaryRecord>, StoreError> {
+        let (ms, id) = after.unzip();
+        let rows = sqlx::query(
+            "SELECT id, framework, version, decision, created_at, created_ms, updated_at \
+             FROM sessions \
+             WHERE (?1 IS NULL OR framework = ?1) \
+               AND (?2 IS NULL OR created_ms < ?2 OR (created_ms = ?2 AND id < ?3)) \
+             ORDER BY created_ms DESC, id DESC LIMIT ?4",
+        )
+        .bind(framework)
+        .bind(ms)
+        .bind(id)
+        .bind(limit)
+        .fetch_all(&self.pool)
+        .await?;
+        rows.iter()
+            .map(|r| {
+                let meta = session_meta(r)?;
+                let decision: String = r.try_get("decision")?;
+                Ok(SessionSummaryRecord {
+                    decision: format::decode_decision(&meta.id, &decision)?,
+                    meta,
+                })
+            })
+            .collect()
+    }
+
+    async fn events(
+        &self,
+        id: &str,
+        after_version: i64,
+        limit: u32,
+    ) -> Result<Option<Vec<Event>>, StoreError> {
+        // One read transaction: the session cannot vanish between the two queries.
+        let mut tx = self.pool.begin().await?;
+        if sqlx::query("SELECT 1 FROM sessions WHERE id = ?")
+            .bind(id)
+            .fetch_optional(&mut *tx)
+            .await?
+            .is_none()
+        {
+            return Ok(None);
+        }
+        let rows = sqlx::query(
+            "SELECT version, time, actor, change, decision FROM events \
+             WHERE session_id = ? AND version > ? ORDER BY version LIMIT ?",
+        )
+        .bind(id)
+        .bind(after_version)
+        .bind(limit)
+        .fetch_all(&mut *tx)
+        .await?;
+        tx.commit().await?;
+        let events = rows
+            .iter()
+            .map(|r| {
+                let change: String = r.try_get("change")?;
+                let decision: String = r.try_get("decision")?;
+                format::decode_event(
+                    id,
+                    r.try_get("version")?,
+                    r.try_get("time")?,
+                    r.try_get("actor")?,
+                    &change,
+                    &decision,
+                )
+            })
+            .collect::<Result<_, StoreError>>()?;
+        Ok(Some(events))
+    }
+}
+
+/// A batch failure shared by every request of the batch.
+#[derive(Debug)]
+struct SharedError(Arc<StoreError>);
+
+impl std::fmt::Display for SharedError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "committing the batch failed: {}", self.0)
+    }
+}
+
+impl std::error::Error for SharedError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        Some(self.0.as_ref())
+    }
+}
+
+async fn commit_loop(pool: SqlitePool, mut queue: mpsc::Receiver<Job>) {
+    while let Some(first) = queue.recv().await {
+        let mut jobs = vec![first];
+        while jobs.len() < MAX_BATCH {
+            match queue.try_recv() {
+                Ok(job) => jobs.push(job),
+                Err(_) => break,
+            }
+        }
+        let span = tracing::debug_span!("group_commit", batch = jobs.len());
+        match commit_batch(&pool, &jobs).instrument(span).await {
+            Ok(outcomes) => {
+                for (job, outcome) in jobs.into_iter().zip(outcomes) {
+                    // The requester may have gone (timeout); its change is committed regardless.
+                    let _ = job.reply.send(Ok(outcome));
+                }
+            }
+            Err(e) => {
+                let e = Arc::new(e);
+                for job in jobs {
+                    job.span.in_scope(|| {
+                        tracing::error!(error = %e, session = %job.id, "group commit failed");
+                    });
+                    let _ = job.reply.send(Err(e.clone()));
+                }
+            }
+        }
+    }
+}
+
+/// Writes the batch in one transaction; each job's outcome, in order. Two jobs on one session
+/// chain: the second sees the first's version.
+async fn commit_batch(pool: &SqlitePool, jobs: &[Job]) -> Result<Vec<Append>, StoreError> {
+    let mut tx = pool.begin_with("BEGIN IMMEDIATE").await?;
+    let mut outcomes = Vec::with_capacity(jobs.len());
+    for job in jobs {
+        let version = job.expected_version + 1;
+        let updated = sqlx::query(
+            "UPDATE sessions SET version = ?1, snapshot = ?2, decision = ?3, updated_at = ?4 \
+             WHERE id = ?5 AND version = ?6",
+        )
+        .bind(version)
+        .bind(format::encode_snapshot(&job.commit.snapshot))
+        .bind(format::encode_decision(&job.commit.event.decision))
+        .bind(&job.commit.updated_at)
+        .bind(&job.id)
+        .bind(job.expected_version)
+        .execute(&mut *tx)
+        .await?;
+        if updated.rows_affected() == 1 {
+            let event = Event {
+                version,
+                ..job.commit.event.clone()
+            };
+            insert_event(&mut tx, &job.id, &event).await?;
+            outcomes.push(Append::Done);
+            continue;
+        }
+        let current: Option<i64> = sqlx::query("SELECT version FROM sessions WHERE id = ?")
+            .bind(&job.id)
+            .fetch_optional(&mut *tx)
+            .await?
+            .map(|r| r.try_get("version"))
+            .transpose()?;
+        outcomes.push(match current {
+            Some(current) => Append::Stale { current },
+            None => Append::NotFound,
+        });
+    }
+    tx.commit().await?;
+    Ok(outcomes)
+}
+
+async fn insert_event(
+    tx: &mut Transaction<'_, Sqlite>,
+    session_id: &str,
+    e: &Event,
+) -> Result<(), StoreError> {
+    sqlx::query(
+        "INSERT INTO events (session_id, version, time, actor, change, decision, decision_id) \
+         VALUES (?, ?, ?, ?, ?, ?, ?)",
+    )
+    .bind(session_id)
+    .bind(e.version)
+    .bind(&e.time)
+    .bind(&e.actor)
+    .bind(format::encode_change(&e.change))
+    .bind(format::encode_decision(&e.decision))
+    .bind(&e.decision.decision_id)
+    .execute(&mut **tx)
+    .await?;
+    Ok(())
+}
+
+fn framework_record(r: &SqliteRow) -> Result<FrameworkRecord, StoreError> {
+    let id: String = r.try_get("id")?;
+    let spec: String = r.try_get("spec")?;
+    Ok(FrameworkRecord {
+        def: format::decode_framework(&id, &spec)?,
+        builtin: r.try_get("builtin")?,
+        created_at: r.try_get("created_at")?,
+    })
+}
+
+fn session_meta(r: &SqliteRow) -> Result<SessionMeta, StoreError> {
+    Ok(SessionMeta {
+        id: r.try_get("id")?,
+        framework: r.try_get("framework")?,
+        version: r.try_get("version")?,
+        created_at: r.try_get("created_at")?,
+        created_ms: r.try_get("created_ms")?,
+        updated_at: r.try_get("updated_at")?,
+    })
+}
