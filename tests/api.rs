@@ -118,6 +118,9 @@ impl Reply {
         assert!(self.body["type"].as_str().unwrap().starts_with("https://"));
         assert!(!self.body["title"].as_str().unwrap().is_empty());
         assert!(!self.body["detail"].as_str().unwrap().is_empty());
+        // Every problem names its occurrence: the request id the response header repeats.
+        assert!(!self.header("x-request-id").is_empty());
+        assert_eq!(self.body["instance"], self.header("x-request-id"));
         &self.body
     }
 }
@@ -1064,4 +1067,41 @@ async fn graceful_shutdown_finishes_in_flight_requests() {
     let points = body["points"].as_array().unwrap();
     assert_eq!(points.len(), 11);
     assert_eq!(points[10]["patterns"], 1 << 20);
+}
+
+#[tokio::test]
+async fn every_response_carries_a_request_id_and_problems_name_it() {
+    let (_dir, db) = temp_db();
+    let s = Server::start(&db).await;
+    // A made-up id: a UUID v7, different per request.
+    let a = s.get("/healthz").await;
+    let b = s.get("/healthz").await;
+    assert_eq!(a.header("x-request-id").len(), 36);
+    assert_ne!(a.header("x-request-id"), b.header("x-request-id"));
+    // A client's plausible id is kept, and is the problem document's `instance`.
+    let r = s
+        .client
+        .get(s.url("/v1/sessions/nope"))
+        .header("x-request-id", "robot-7.req-42")
+        .send()
+        .await
+        .unwrap();
+    let r = Reply::from(r).await;
+    assert_eq!(r.header("x-request-id"), "robot-7.req-42");
+    assert_eq!(r.problem(404)["instance"], "robot-7.req-42");
+    // An implausible one (spaces, quotes) is replaced, not echoed.
+    let r = s
+        .client
+        .get(s.url("/v1/frameworks/nope"))
+        .header("x-request-id", "a \"b\"")
+        .send()
+        .await
+        .unwrap();
+    let r = Reply::from(r).await;
+    assert_eq!(r.header("x-request-id").len(), 36);
+    r.problem(404);
+    // Errors made outside the handlers (unknown route, 405) carry it too.
+    s.get("/nowhere").await.problem(404);
+    s.send(Method::PUT, "/v1/sessions", None).await.problem(405);
+    s.stop().await;
 }

@@ -10,6 +10,7 @@ pub mod extract;
 pub mod frameworks;
 pub mod metrics;
 pub mod ops;
+pub mod request_id;
 pub mod sessions;
 
 use std::future::Future;
@@ -204,7 +205,8 @@ pub fn app(state: AppState) -> Router {
             metrics::track,
         ))
         .layer(tower::util::option_layer(cors(&config.cors_origins)))
-        .layer(TraceLayer::new_for_http())
+        .layer(TraceLayer::new_for_http().make_span_with(request_id::span))
+        .layer(axum::middleware::from_fn(request_id::assign))
         .with_state(state)
 }
 
@@ -227,11 +229,17 @@ fn cors(origins: &[String]) -> Option<CorsLayer> {
             Method::DELETE,
             Method::OPTIONS,
         ])
-        .allow_headers([header::CONTENT_TYPE, header::IF_MATCH, header::ACCEPT])
+        .allow_headers([
+            header::CONTENT_TYPE,
+            header::IF_MATCH,
+            header::ACCEPT,
+            request_id::X_REQUEST_ID,
+        ])
         .expose_headers([
             header::ETAG,
             header::LOCATION,
             HeaderName::from_static("x-decision-id"),
+            request_id::X_REQUEST_ID,
         ])
         .max_age(Duration::from_secs(600))
         .into()

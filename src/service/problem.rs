@@ -35,6 +35,11 @@ pub struct Problem {
     /// The offending relation.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub relation: Option<RelationDto>,
+    /// This occurrence: the request id (the `X-Request-Id` response header), to find it in the
+    /// server's log.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = "0193a1f2-5c3d-7e4f-8a9b-0c1d2e3f4a5b")]
+    pub instance: Option<String>,
 }
 
 impl Problem {
@@ -48,6 +53,7 @@ impl Problem {
             argument: None,
             arguments: None,
             relation: None,
+            instance: None,
         }
     }
 

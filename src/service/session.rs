@@ -586,8 +586,8 @@ mod tests {
         );
         let s = apply(&Session::new(&t), &c).unwrap();
         let snap = s.snapshot();
-        let back = Session::restore(&t, &decode_snapshot("s", &encode_snapshot(&snap)).unwrap())
-            .unwrap();
+        let back =
+            Session::restore(&t, &decode_snapshot("s", &encode_snapshot(&snap)).unwrap()).unwrap();
         assert_eq!(back.state(), s.state());
         assert_eq!(back.snapshot(), snap);
         assert_eq!(back.evaluate().decision, s.evaluate().decision);
@@ -662,7 +662,11 @@ mod tests {
     fn preferences_replace_only_named_users() {
         let t = template();
         let s = apply(&Session::new(&t), &example1()).unwrap();
-        let s = apply(&s, &change(r#"{"preferences":{"caregiver":{"not_r":"+"}}}"#)).unwrap();
+        let s = apply(
+            &s,
+            &change(r#"{"preferences":{"caregiver":{"not_r":"+"}}}"#),
+        )
+        .unwrap();
         let p = s.preferences();
         assert_eq!(p["caregiver"]["r"], crate::mup::Sign::Zero);
         assert_eq!(p["caregiver"]["not_r"], crate::mup::Sign::Plus);

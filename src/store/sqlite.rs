@@ -63,6 +63,8 @@ struct Job {
 pub struct SqliteStore {
     pool: SqlitePool,
     appends: mpsc::Sender<Job>,
+    /// Other processes may write the same file (see [`SqliteStore::shared`]).
+    shared: bool,
 }
 
 impl std::fmt::Debug for Job {
@@ -107,7 +109,18 @@ impl SqliteStore {
         MIGRATOR.run(&pool).await?;
         let (appends, queue) = mpsc::channel(1024);
         tokio::spawn(commit_loop(pool.clone(), queue));
-        Ok(Self { pool, appends })
+        Ok(Self {
+            pool,
+            appends,
+            shared: false,
+        })
+    }
+
+    /// Declares that other processes write the same file (SQLite serialises their transactions):
+    /// the session service then checks a cached session's version on every read.
+    pub fn shared(mut self, shared: bool) -> Self {
+        self.shared = shared;
+        self
     }
 }
 
@@ -122,9 +135,9 @@ impl SessionStore for SqliteStore {
         self.pool.close().await;
     }
 
-    /// One server process per database file (README): this process is the only writer.
+    /// One server process per database file (README) unless declared [`SqliteStore::shared`].
     fn exclusive(&self) -> bool {
-        true
+        !self.shared
     }
 
     async fn ensure_frameworks(&self, frameworks: &[FrameworkRecord]) -> Result<(), StoreError> {
@@ -386,10 +399,13 @@ async fn commit_loop(pool: SqlitePool, mut queue: mpsc::Receiver<Job>) {
             Err(e) => {
                 let e = Arc::new(e);
                 for job in jobs {
-                    job.span.in_scope(|| {
-                        tracing::error!(error = %e, session = %job.id, "group commit failed");
-                    });
-                    let _ = job.reply.send(Err(e.clone()));
+                    // Each waiting request logs the failure with its own error; one that has gone
+                    // (timed out) is logged here, in its span, so no failure goes unrecorded.
+                    if let Err(Err(e)) = job.reply.send(Err(e.clone())) {
+                        job.span.in_scope(|| {
+                            tracing::error!(error = %e, session = %job.id, "group commit failed");
+                        });
+                    }
                 }
             }
         }
@@ -479,4 +495,175 @@ fn session_meta(r: &SqliteRow) -> Result<SessionMeta, StoreError> {
         created_ms: r.try_get("created_ms")?,
         updated_at: r.try_get("updated_at")?,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeMap;
+
+    use super::*;
+    use crate::app::session::{Change, SessionDecision, Snapshot};
+    use crate::mup::{Case, Decision, DecisionStatus, TiePolicy};
+    use crate::qbaf::SemanticsKind;
+
+    fn snapshot(tag: &str) -> Snapshot {
+        Snapshot {
+            explicit: vec![tag.to_string()],
+            base_scores: BTreeMap::new(),
+            preferences: BTreeMap::new(),
+            added_arguments: Vec::new(),
+            added_relations: Vec::new(),
+            semantics: SemanticsKind::QuadraticEnergy,
+            tie_policy: TiePolicy::Report,
+        }
+    }
+
+    fn decision(id: &str) -> SessionDecision {
+        SessionDecision {
+            decision_id: id.to_string(),
+            decision: Decision {
+                status: DecisionStatus::Resolved,
+                selected: Some("r".into()),
+                tied: Vec::new(),
+                case: Case::Unclassified,
+                cases: Vec::new(),
+                warnings: Vec::new(),
+                candidates: vec!["r".into()],
+                strengths: BTreeMap::from([("r".to_string(), 0.5)]),
+                tie_policy: TiePolicy::Report,
+            },
+        }
+    }
+
+    fn event(version: i64, decision_id: &str) -> Event {
+        Event {
+            version,
+            time: "t".into(),
+            actor: Some("a".into()),
+            change: Change {
+                activate: Some(vec!["x".into()]),
+                ..Change::default()
+            },
+            decision: decision(decision_id),
+        }
+    }
+
+    fn commit(expected: i64, tag: &str) -> Commit {
+        Commit {
+            snapshot: snapshot(tag),
+            updated_at: "u".into(),
+            event: event(expected + 1, &format!("d-{tag}")),
+        }
+    }
+
+    async fn store_with(ids: &[(&str, i64)]) -> SqliteStore {
+        let s = SqliteStore::open_url("sqlite::memory:").await.unwrap();
+        sqlx::query("INSERT INTO frameworks VALUES ('f', '{}', 1, 't')")
+            .execute(&s.pool)
+            .await
+            .unwrap();
+        for &(id, ms) in ids {
+            let record = SessionRecord {
+                meta: SessionMeta {
+                    id: id.into(),
+                    framework: "f".into(),
+                    version: 1,
+                    created_at: "t".into(),
+                    created_ms: ms,
+                    updated_at: "t".into(),
+                },
+                snapshot: snapshot("0"),
+                decision: decision(&format!("d-{id}")),
+            };
+            s.create(&record, &event(1, &format!("d-{id}")))
+                .await
+                .unwrap();
+        }
+        s
+    }
+
+    #[tokio::test]
+    async fn sessions_page_newest_first_with_id_tie_break() {
+        let s = store_with(&[("a", 1), ("b", 2), ("c", 2), ("d", 3)]).await;
+        let page = s.list(None, None, 2).await.unwrap();
+        let ids: Vec<_> = page.iter().map(|r| r.meta.id.as_str()).collect();
+        assert_eq!(ids, ["d", "c"]);
+        let last = &page[1].meta;
+        let page = s
+            .list(Some("f"), Some((last.created_ms, last.id.clone())), 10)
+            .await
+            .unwrap();
+        let ids: Vec<_> = page.iter().map(|r| r.meta.id.as_str()).collect();
+        assert_eq!(ids, ["b", "a"]);
+        assert!(s.list(Some("g"), None, 10).await.unwrap().is_empty());
+    }
+
+    #[tokio::test]
+    async fn appends_are_conditional_on_the_version_and_chain_within_a_batch() {
+        let s = store_with(&[("a", 1), ("b", 1)]).await;
+        // Submitted together, so they share a batch: the second append on `a` sees the first's
+        // version, the stale one on `b` writes nothing, the unknown session is reported.
+        let (x, y, stale, missing) = tokio::join!(
+            s.append("a", 1, commit(1, "x")),
+            s.append("a", 2, commit(2, "y")),
+            s.append("b", 7, commit(7, "z")),
+            s.append("zz", 1, commit(1, "w")),
+        );
+        assert_eq!(x.unwrap(), Append::Done);
+        assert_eq!(y.unwrap(), Append::Done);
+        assert_eq!(stale.unwrap(), Append::Stale { current: 1 });
+        assert_eq!(missing.unwrap(), Append::NotFound);
+        let a = s.load("a").await.unwrap().unwrap();
+        assert_eq!((a.meta.version, a.snapshot.explicit[0].as_str()), (3, "y"));
+        assert_eq!(a.decision.decision_id, "d-y");
+        assert_eq!(s.version("b").await.unwrap(), Some(1));
+        let events = s.events("a", 0, 10).await.unwrap().unwrap();
+        assert_eq!(
+            events.iter().map(|e| e.version).collect::<Vec<_>>(),
+            [1, 2, 3]
+        );
+        assert_eq!(events[1].change.activate, Some(vec!["x".to_string()]));
+        assert_eq!(events[1].actor.as_deref(), Some("a"));
+        assert_eq!(s.events("a", 2, 10).await.unwrap().unwrap().len(), 1);
+        assert!(s.events("zz", 0, 10).await.unwrap().is_none());
+    }
+
+    #[tokio::test]
+    async fn deletes_are_conditional_and_take_the_events_along() {
+        let s = store_with(&[("a", 1)]).await;
+        assert_eq!(
+            s.delete("a", Some(4)).await.unwrap(),
+            Delete::Stale { current: 1 }
+        );
+        assert!(s.load("a").await.unwrap().is_some());
+        assert_eq!(s.delete("a", Some(1)).await.unwrap(), Delete::Done);
+        assert_eq!(s.delete("a", None).await.unwrap(), Delete::NotFound);
+        assert!(s.events("a", 0, 10).await.unwrap().is_none());
+        let n: i64 = sqlx::query("SELECT COUNT(*) AS n FROM events")
+            .fetch_one(&s.pool)
+            .await
+            .unwrap()
+            .get("n");
+        assert_eq!(n, 0);
+    }
+
+    #[tokio::test]
+    async fn documents_are_stored_tagged_with_their_format() {
+        let s = store_with(&[("a", 1)]).await;
+        let row = sqlx::query("SELECT snapshot, decision FROM sessions WHERE id = 'a'")
+            .fetch_one(&s.pool)
+            .await
+            .unwrap();
+        let snapshot: String = row.get("snapshot");
+        let decision: String = row.get("decision");
+        assert!(snapshot.starts_with("{\"format\":1,"), "{snapshot}");
+        assert!(decision.starts_with("{\"format\":1,"), "{decision}");
+        // A document this build cannot read is an error naming the row, not a default.
+        sqlx::query("UPDATE sessions SET snapshot = '{\"format\":9}' WHERE id = 'a'")
+            .execute(&s.pool)
+            .await
+            .unwrap();
+        let e = s.load("a").await.unwrap_err();
+        assert!(matches!(&e, StoreError::Format { what: "snapshot", id, .. } if id == "a"));
+    }
 }

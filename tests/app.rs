@@ -1,0 +1,141 @@
+//! The session service (`app::Service`) without HTTP: the same service over one SQLite file
+//! shared by two "processes" (two stores, two caches), concurrent changes, and the CLI-free use of
+//! the edge's resolution.
+
+use std::sync::Arc;
+
+use mupqbaf::app::{AppError, Explain, Service};
+use mupqbaf::service::framework::builtin_frameworks;
+use mupqbaf::service::session::{ChangeSet, CreateSession, resolve};
+use mupqbaf::store::SqliteStore;
+
+async fn service(path: &std::path::Path, shared: bool) -> Service {
+    let store = SqliteStore::open(path, 4).await.unwrap().shared(shared);
+    let app = Service::new(Arc::new(store), 64);
+    let builtins = builtin_frameworks().iter().map(Into::into).collect();
+    app.ensure_frameworks(builtins).await.unwrap();
+    app
+}
+
+fn change(json: &str) -> ChangeSet {
+    serde_json::from_str(json).unwrap()
+}
+
+async fn create(app: &Service) -> String {
+    let template = app.template("frailty-repeat").await.unwrap().unwrap();
+    let body: CreateSession = serde_json::from_str(
+        r#"{"framework":"frailty-repeat","active":["CG4","CG5","CR3"],
+            "preferences":{"caregiver":{"r":"+","not_r":"-"},"care_recipient":{"r":"-","not_r":"+"}}}"#,
+    )
+    .unwrap();
+    let resolved = body.resolve(&template).unwrap();
+    app.create(&template, resolved)
+        .await
+        .unwrap()
+        .meta
+        .id
+        .clone()
+}
+
+#[tokio::test]
+async fn two_processes_sharing_a_database_see_each_others_changes() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("shared.db");
+    let a = service(&db, true).await;
+    let b = service(&db, true).await;
+    let id = create(&a).await;
+    // B fills its cache at version 1 ...
+    let seen = b.get(&id).await.unwrap();
+    assert_eq!(seen.meta.version, 1);
+    assert_eq!(seen.decision.decision.selected.as_deref(), Some("r"));
+    // ... A changes the session; B's next read checks the version and serves the new state.
+    let c = change(r#"{"activate":["T3"]}"#);
+    let changed = a.apply(&id, None, |s| resolve(s, &c)).await.unwrap();
+    assert_eq!(changed.meta.version, 2);
+    let seen = b.get(&id).await.unwrap();
+    assert_eq!(seen.meta.version, 2);
+    assert_eq!(seen.decision.decision_id, changed.decision.decision_id);
+    assert_eq!(seen.decision.decision.selected.as_deref(), Some("not_r"));
+    // B's change based on its (now current) copy chains after A's.
+    let c = change(r#"{"deactivate":["T3"]}"#);
+    let after = b.apply(&id, None, |s| resolve(s, &c)).await.unwrap();
+    assert_eq!(after.meta.version, 3);
+    // A deletion by B is seen by A, whose cached copy would otherwise still answer.
+    b.delete(&id, None).await.unwrap();
+    assert!(matches!(
+        a.get(&id).await,
+        Err(AppError::NotFound {
+            what: "session",
+            ..
+        })
+    ));
+}
+
+#[tokio::test]
+async fn a_change_applies_to_the_current_version_and_a_conditional_one_to_its_version_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("race.db");
+    let a = service(&db, true).await;
+    let b = service(&db, true).await;
+    let id = create(&a).await;
+    // Both hold version 1 in their caches.
+    a.get(&id).await.unwrap();
+    b.get(&id).await.unwrap();
+    let c = change(r#"{"activate":["T3"]}"#);
+    a.apply(&id, None, |s| resolve(s, &c)).await.unwrap();
+    // B's unconditional change is re-resolved against version 2 and lands as version 3.
+    let c = change(r#"{"base_scores":{"CG4":0.9}}"#);
+    let e = b.apply(&id, None, |s| resolve(s, &c)).await.unwrap();
+    assert_eq!(e.meta.version, 3);
+    assert_eq!(e.session.active_ids(), ["T1", "T3", "CG4", "CG5", "CR3"]);
+    // A conditional change based on version 2 is refused with the version it lost to.
+    let c = change(r#"{"activate":["CG1"]}"#);
+    let only_2 = |v: i64| v == 2;
+    let r = a.apply(&id, Some(&only_2), |s| resolve(s, &c)).await;
+    assert!(matches!(r, Err(AppError::Stale { current: 3 })), "{r:?}");
+    let events = a.events(&id, 0, 10).await.unwrap();
+    assert_eq!(events.len(), 3);
+}
+
+#[tokio::test]
+async fn concurrent_unconditional_changes_are_all_recorded_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("many.db");
+    let app = Arc::new(service(&db, false).await);
+    let id = create(&app).await;
+    let scores = ["0.1", "0.2", "0.3", "0.4", "0.6", "0.7", "0.8", "0.9"];
+    let tasks: Vec<_> = scores
+        .iter()
+        .map(|x| {
+            let app = app.clone();
+            let id = id.clone();
+            let c = change(&format!(r#"{{"base_scores":{{"CG4":{x}}}}}"#));
+            tokio::spawn(async move {
+                app.apply(&id, None, |s| resolve(s, &c))
+                    .await
+                    .map(|e| e.meta.version)
+            })
+        })
+        .collect();
+    let mut versions = Vec::new();
+    for t in tasks {
+        versions.push(t.await.unwrap().unwrap());
+    }
+    versions.sort();
+    assert_eq!(versions, (2..=9).collect::<Vec<i64>>());
+    let events = app.events(&id, 0, 100).await.unwrap();
+    assert_eq!(events.len(), 9);
+    let current = app.get(&id).await.unwrap();
+    assert_eq!(current.meta.version, 9);
+    // The explained decision is computed once per version and memoised.
+    let first = app
+        .decision(&current, Explain::Relations, |r| r.explanation.clone())
+        .await
+        .unwrap();
+    let again = app
+        .decision(&current, Explain::Relations, |_| None)
+        .await
+        .unwrap();
+    assert!(first.is_some());
+    assert!(Arc::ptr_eq(&first, &again));
+}
