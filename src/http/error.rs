@@ -18,6 +18,8 @@ use crate::service::Problem;
 pub const PROBLEM_JSON: &str = "application/problem+json";
 
 /// Why a request failed.
+// Errors travel once per failed request; boxing the problem would buy nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, thiserror::Error)]
 pub enum ApiError {
     /// The client's fault, or a documented refusal (404, 409, 412, 422 ...).
