@@ -1,0 +1,378 @@
+//! Upgrade from release 0.1.0: `tests/fixtures/v0.1.0/mupqbaf.db` was written by the 0.1.0 server
+//! through its REST API (`tests/fixtures/make-v0.1.0.sh`), and `served.json` / `headers.json` record
+//! what that server served for it. This opens a copy of that database with the current code
+//! (in-process, as tests/api.rs does), checks every recorded GET answers exactly the same body and
+//! headers, the deleted session stays gone, a new change set is accepted on top of the old history,
+//! and both survive a restart.
+//!
+//! Bodies are compared as `serde_json::Value`s parsed by this test's serde_json (without
+//! `float_roundtrip`). 0.1.0 itself serves a few decision strengths one ULP apart before and after a
+//! restart, because it re-reads stored decisions with that same not correctly rounded float parser
+//! (`meta.json` lists those paths as `differs_after_restart`). Parsing the recorded text here goes
+//! through the same rounding, so those paths compare equal; a correctly rounded comparison would
+//! flag them against the current code.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use mupqbaf::http::{AppState, Config};
+use reqwest::{Client, StatusCode};
+use serde_json::{Map, Value, json};
+use tokio::sync::oneshot;
+use tokio::task::JoinHandle;
+
+const FIXTURE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/v0.1.0");
+
+/// The session the test changes, and the argument it activates (not active in the fixture).
+const PATCHED: &str = "ex1-history";
+const PATCH_ACTIVATES: &str = "T5";
+/// Sessions the test never changes, checked again after the restart.
+const UNTOUCHED: [&str; 2] = ["speed-history", "added-arguments"];
+
+struct Server {
+    base: String,
+    client: Client,
+    stop: Option<oneshot::Sender<()>>,
+    task: JoinHandle<std::io::Result<()>>,
+}
+
+impl Server {
+    async fn start(db: &Path) -> Self {
+        let state = AppState::open(Config {
+            database: db.to_path_buf(),
+            ..Config::default()
+        })
+        .await
+        .expect("the 0.1.0 database opens");
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let base = format!("http://{}", listener.local_addr().unwrap());
+        let (tx, rx) = oneshot::channel::<()>();
+        let task = tokio::spawn(mupqbaf::http::serve(listener, state, async {
+            let _ = rx.await;
+        }));
+        Server {
+            base,
+            client: Client::new(),
+            stop: Some(tx),
+            task,
+        }
+    }
+
+    /// Graceful shutdown; returns once the server has closed the database.
+    async fn stop(mut self) {
+        if let Some(tx) = self.stop.take() {
+            let _ = tx.send(());
+        }
+        (&mut self.task).await.unwrap().unwrap();
+    }
+
+    async fn get(&self, path: &str) -> Reply {
+        let r = self.client.get(format!("{}{path}", self.base)).send();
+        Reply::from(r.await.unwrap()).await
+    }
+
+    async fn patch(&self, path: &str, body: &Value, if_match: &str) -> Reply {
+        let r = self
+            .client
+            .patch(format!("{}{path}", self.base))
+            .header("if-match", if_match)
+            .json(body)
+            .send();
+        Reply::from(r.await.unwrap()).await
+    }
+}
+
+struct Reply {
+    status: StatusCode,
+    headers: reqwest::header::HeaderMap,
+    body: Value,
+    text: String,
+}
+
+impl Reply {
+    async fn from(r: reqwest::Response) -> Self {
+        let status = r.status();
+        let headers = r.headers().clone();
+        let text = r.text().await.unwrap();
+        let body = serde_json::from_str(&text).unwrap_or(Value::Null);
+        Reply {
+            status,
+            headers,
+            body,
+            text,
+        }
+    }
+
+    fn header(&self, name: &str) -> &str {
+        self.headers
+            .get(name)
+            .and_then(|v| v.to_str().ok())
+            .unwrap_or("")
+    }
+}
+
+/// What make-v0.1.0.sh recorded.
+struct Fixture {
+    served: Map<String, Value>,
+    headers: BTreeMap<String, BTreeMap<String, String>>,
+    sessions: BTreeMap<String, String>,
+    deleted: Vec<String>,
+}
+
+impl Fixture {
+    fn load() -> Self {
+        let read = |name: &str| -> Value {
+            let path = Path::new(FIXTURE).join(name);
+            let text = std::fs::read_to_string(&path)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        };
+        let served = match read("served.json") {
+            Value::Object(m) => m,
+            other => panic!("served.json is not an object: {other}"),
+        };
+        let headers = serde_json::from_value(read("headers.json")).expect("headers.json");
+        let meta = read("meta.json");
+        let sessions = serde_json::from_value(meta["sessions"].clone()).expect("meta.sessions");
+        let deleted = serde_json::from_value(meta["deleted"].clone()).expect("meta.deleted");
+        Fixture {
+            served,
+            headers,
+            sessions,
+            deleted,
+        }
+    }
+
+    fn id(&self, scenario: &str) -> &str {
+        self.sessions
+            .get(scenario)
+            .unwrap_or_else(|| panic!("no scenario {scenario} in meta.json"))
+    }
+
+    /// Recorded paths of one session (`/v1/sessions/{id}` and below).
+    fn paths_of<'a>(&'a self, id: &'a str) -> impl Iterator<Item = &'a String> + 'a {
+        let prefix = format!("/v1/sessions/{id}");
+        self.served.keys().filter(move |p| {
+            p.strip_prefix(&prefix)
+                .is_some_and(|rest| rest.is_empty() || rest.starts_with(['/', '?']))
+        })
+    }
+}
+
+/// A copy of the fixture database in a fresh directory (the fixture itself is never opened).
+fn copy_db() -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("mupqbaf.db");
+    std::fs::copy(Path::new(FIXTURE).join("mupqbaf.db"), &db).expect("copy the fixture database");
+    (dir, db)
+}
+
+/// `v` as JSON, cut to 240 characters (explanation summaries are long).
+fn short(v: &Value) -> String {
+    let text = v.to_string();
+    match text.char_indices().nth(240) {
+        Some((i, _)) => format!("{}...", &text[..i]),
+        None => text,
+    }
+}
+
+/// Every JSON pointer at which `expected` and `actual` differ (at most `max`), with both values.
+fn diff(expected: &Value, actual: &Value, at: &str, out: &mut Vec<String>, max: usize) {
+    if out.len() >= max || expected == actual {
+        return;
+    }
+    match (expected, actual) {
+        (Value::Object(e), Value::Object(a)) => {
+            for (k, ev) in e {
+                let here = format!("{at}/{}", k.replace('~', "~0").replace('/', "~1"));
+                match a.get(k) {
+                    Some(av) => diff(ev, av, &here, out, max),
+                    None => out.push(format!("{here}: missing, 0.1.0 served {}", short(ev))),
+                }
+            }
+            for (k, av) in a {
+                if !e.contains_key(k) && out.len() < max {
+                    out.push(format!(
+                        "{at}/{k}: new field {}, absent in 0.1.0",
+                        short(av)
+                    ));
+                }
+            }
+        }
+        (Value::Array(e), Value::Array(a)) if e.len() == a.len() => {
+            for (i, (ev, av)) in e.iter().zip(a).enumerate() {
+                diff(ev, av, &format!("{at}/{i}"), out, max);
+            }
+        }
+        _ => out.push(format!(
+            "{}: 0.1.0 served {}, now {}",
+            if at.is_empty() { "(whole body)" } else { at },
+            short(expected),
+            short(actual)
+        )),
+    }
+}
+
+/// GETs `path` and returns a description of every way it differs from `expected` (empty: identical).
+async fn compare(s: &Server, path: &str, expected: &Value) -> Vec<String> {
+    let r = s.get(path).await;
+    if r.status != StatusCode::OK {
+        return vec![format!("GET {path}: status {} ({})", r.status, r.text)];
+    }
+    let mut out = Vec::new();
+    diff(expected, &r.body, "", &mut out, 8);
+    out.into_iter()
+        .map(|d| format!("GET {path}: {d}"))
+        .collect()
+}
+
+/// Asserts the recorded bodies of `paths` are served unchanged, and the recorded headers.
+async fn assert_served(s: &Server, fx: &Fixture, paths: &[&String]) {
+    let mut mismatches = Vec::new();
+    for &path in paths {
+        mismatches.extend(compare(s, path, &fx.served[path]).await);
+        if let Some(want) = fx.headers.get(path) {
+            let r = s.get(path).await;
+            for (name, value) in want {
+                if r.header(name) != value {
+                    mismatches.push(format!(
+                        "GET {path}: header {name} was {value:?} in 0.1.0, now {:?}",
+                        r.header(name)
+                    ));
+                }
+            }
+        }
+    }
+    if !mismatches.is_empty() {
+        let mut msg = format!(
+            "{} difference(s) from what 0.1.0 served (tests/fixtures/v0.1.0/served.json):\n",
+            mismatches.len()
+        );
+        for m in &mismatches {
+            let _ = writeln!(msg, "  {m}");
+        }
+        panic!("{msg}");
+    }
+}
+
+#[tokio::test]
+async fn a_0_1_0_database_is_served_unchanged_and_accepts_new_changes() {
+    let fx = Fixture::load();
+    assert!(
+        fx.served.len() > 50,
+        "served.json has {} paths",
+        fx.served.len()
+    );
+    let (_dir, db) = copy_db();
+    let s = Server::start(&db).await;
+
+    // 1. Every recorded GET, body and headers.
+    let all: Vec<&String> = fx.served.keys().collect();
+    assert_served(&s, &fx, &all).await;
+
+    // 2. The deleted session stays gone.
+    for id in &fx.deleted {
+        for path in [
+            format!("/v1/sessions/{id}"),
+            format!("/v1/sessions/{id}/decision"),
+            format!("/v1/sessions/{id}/events"),
+        ] {
+            let r = s.get(&path).await;
+            assert_eq!(r.status, StatusCode::NOT_FOUND, "GET {path}: {}", r.text);
+            assert_eq!(r.header("content-type"), "application/problem+json");
+        }
+    }
+
+    // 3. A new change set on top of the 0.1.0 history, conditional on the recorded ETag.
+    let id = fx.id(PATCHED).to_string();
+    let path = format!("/v1/sessions/{id}");
+    let before = &fx.served[&path];
+    let etag = &fx.headers[&path]["etag"];
+    let old_decision = fx.headers[&path]["x-decision-id"].clone();
+    let version = before["version"].as_i64().unwrap();
+    assert_eq!(etag, &format!("\"{version}\""));
+    assert!(
+        !before["explicit"]
+            .as_array()
+            .unwrap()
+            .contains(&json!(PATCH_ACTIVATES)),
+        "{PATCH_ACTIVATES} is already active in {PATCHED}"
+    );
+    let change = json!({"activate": [PATCH_ACTIVATES], "actor": "upgrade-test"});
+    let patched = s.patch(&path, &change, etag).await;
+    assert_eq!(patched.status, StatusCode::OK, "{}", patched.text);
+    assert_eq!(patched.body["version"], version + 1);
+    assert_eq!(patched.header("etag"), format!("\"{}\"", version + 1));
+    let new_decision = patched.body["decision"]["decision_id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert_ne!(new_decision, old_decision);
+    assert_eq!(patched.header("x-decision-id"), new_decision);
+    // Decision ids are UUID v7: sortable by time, so the new one sorts after the recorded one.
+    assert!(
+        new_decision > old_decision,
+        "{new_decision} <= {old_decision}"
+    );
+    for field in ["id", "framework", "created_at", "preferences"] {
+        assert_eq!(patched.body[field], before[field], "{field}");
+    }
+    assert!(
+        patched.body["explicit"]
+            .as_array()
+            .unwrap()
+            .contains(&json!(PATCH_ACTIVATES))
+    );
+    // A second change based on the recorded (now stale) version is refused.
+    let stale = s.patch(&path, &change, etag).await;
+    assert_eq!(
+        stale.status,
+        StatusCode::PRECONDITION_FAILED,
+        "{}",
+        stale.text
+    );
+
+    let events_path = format!("{path}/events");
+    let old_events = fx.served[&events_path]["items"].as_array().unwrap();
+    let events = s.get(&events_path).await;
+    assert_eq!(events.status, StatusCode::OK, "{}", events.text);
+    let items = events.body["items"].as_array().unwrap();
+    assert_eq!(items.len(), old_events.len() + 1);
+    assert_eq!(
+        &items[..old_events.len()],
+        &old_events[..],
+        "earlier events changed"
+    );
+    let last = &items[old_events.len()];
+    assert_eq!(last["version"], version + 1);
+    assert_eq!(last["actor"], "upgrade-test");
+    assert_eq!(last["change"], change);
+    assert_eq!(last["decision"], patched.body["decision"]);
+    let view = s.get(&path).await;
+    assert_eq!(view.body, patched.body);
+    let decision = s.get(&format!("{path}/decision?explain=true")).await;
+    assert_eq!(decision.status, StatusCode::OK, "{}", decision.text);
+    assert_eq!(decision.body["decision"], patched.body["decision"]);
+    assert_eq!(decision.body["version"], version + 1);
+    let list = s.get("/v1/sessions").await;
+    s.stop().await;
+
+    // 4. Restart on the same file: the change and the untouched sessions are still there, unchanged.
+    let s = Server::start(&db).await;
+    assert_eq!(s.get(&path).await.body, view.body);
+    assert_eq!(s.get(&events_path).await.body, events.body);
+    assert_eq!(
+        s.get(&format!("{path}/decision?explain=true")).await.body,
+        decision.body
+    );
+    assert_eq!(s.get("/v1/sessions").await.body, list.body);
+    let untouched: Vec<&String> = UNTOUCHED
+        .iter()
+        .flat_map(|name| fx.paths_of(fx.id(name)))
+        .chain(fx.served.keys().filter(|p| p.starts_with("/v1/frameworks")))
+        .collect();
+    assert!(untouched.len() > 10);
+    assert_served(&s, &fx, &untouched).await;
+    s.stop().await;
+}
