@@ -205,12 +205,26 @@ fn diff(expected: &Value, actual: &Value, at: &str, out: &mut Vec<String>, max: 
                 diff(ev, av, &format!("{at}/{i}"), out, max);
             }
         }
+        // 0.1.0 read stored numbers back with serde_json's fast float parser, which can land one
+        // ULP off the stored text; what it served from a database read carries that error. The
+        // stored text is exact and is what is served now (float_roundtrip), so a recorded number
+        // may differ from today's by that one ULP, and by nothing more.
+        (Value::Number(e), Value::Number(a)) if one_ulp_apart(e, a) => {}
         _ => out.push(format!(
             "{}: 0.1.0 served {}, now {}",
             if at.is_empty() { "(whole body)" } else { at },
             short(expected),
             short(actual)
         )),
+    }
+}
+
+fn one_ulp_apart(e: &serde_json::Number, a: &serde_json::Number) -> bool {
+    match (e.as_f64(), a.as_f64()) {
+        (Some(e), Some(a)) if e.is_finite() && a.is_finite() && e.signum() == a.signum() => {
+            e.to_bits().abs_diff(a.to_bits()) <= 1
+        }
+        _ => false,
     }
 }
 
@@ -270,6 +284,24 @@ async fn a_0_1_0_database_is_served_unchanged_and_accepts_new_changes() {
     // 1. Every recorded GET, body and headers.
     let all: Vec<&String> = fx.served.keys().collect();
     assert_served(&s, &fx, &all).await;
+
+    // 1b. One decision, one value: the session view, its decision and the newest event now agree
+    // to the bit (0.1.0 could serve them one ULP apart, see `diff`).
+    for (name, id) in &fx.sessions {
+        let view = s.get(&format!("/v1/sessions/{id}")).await;
+        let decision = s.get(&format!("/v1/sessions/{id}/decision")).await;
+        let events = s.get(&format!("/v1/sessions/{id}/events?limit=1000")).await;
+        let last = events.body["items"]
+            .as_array()
+            .and_then(|l| l.last())
+            .cloned();
+        assert_eq!(view.body["decision"], decision.body["decision"], "{name}");
+        assert_eq!(
+            Some(&view.body["decision"]),
+            last.as_ref().map(|e| &e["decision"]),
+            "{name}"
+        );
+    }
 
     // 2. The deleted session stays gone.
     for id in &fx.deleted {
