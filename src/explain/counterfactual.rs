@@ -10,8 +10,6 @@
 
 use std::cell::RefCell;
 
-use serde::{Deserialize, Serialize};
-
 use crate::mup::{Activation, DecisionStatus, Evaluation, MupFramework, Selection, State, mupcr};
 use crate::with_semantics;
 
@@ -23,8 +21,7 @@ const BISECT_WIDTH: f64 = 2e-7;
 const REPORT_GRID: f64 = 1e6;
 
 /// A single change that flips the decision (API.md "Explanation").
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-#[serde(tag = "kind", rename_all = "snake_case")]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Counterfactual {
     /// Setting `argument`'s base score from `from` to `to` makes the decision `selected`.
     BaseScore {

@@ -17,7 +17,7 @@ pub use counterfactual::{Counterfactual, counterfactuals};
 pub use rae::{TopicAttribution, attribute, reaching};
 
 /// How the contributions were computed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
     /// Every topic's Shapley values were computed exactly.
@@ -27,37 +27,32 @@ pub enum Method {
 }
 
 /// One relation's contribution to each topic (API.md "Explanation").
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct RelationAttribution {
-    #[serde(rename = "type")]
-    #[schema(value_type = String, pattern = "^(attack|support)$", example = "attack")]
     pub kind: RelationKind,
     pub from: String,
     pub to: String,
     /// Topic id → Shapley value; exactly 0.0 when the relation has no path to the topic.
     pub contributions: BTreeMap<String, f64>,
     /// Topic id → standard error of the sampled estimate (0 for exact topics); only when sampled.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub std_error: Option<BTreeMap<String, f64>>,
 }
 
 /// Relation Attribution Explanations of a set of topics, with a summary and, on request,
 /// counterfactuals (API.md "Explanation").
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Explanation {
     pub method: Method,
     /// Permutations drawn per sampled topic (the largest count when several were sampled); 0 when
     /// exact.
     pub samples: u64,
     /// The seed of the sampler, when sampled: the same request gives the same estimates.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
     /// Every relation among active arguments, in framework order.
     pub relations: Vec<RelationAttribution>,
     /// Two or three sentences for the people involved.
     pub summary: String,
     /// Only when requested.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub counterfactuals: Option<Vec<Counterfactual>>,
 }
 

@@ -22,11 +22,11 @@ use super::extract::{
 use crate::app::sessions::Precondition;
 use crate::app::store::SessionSummaryRecord;
 use crate::app::{DecisionResult, Entry, Explain};
-use crate::explain::Explanation;
 use crate::service::Problem;
 use crate::service::session::{
     ChangeSet, CreateSession, EventView, SessionDecision, SessionView, resolve,
 };
+use crate::service::wire::Explanation;
 
 /// The header repeating the decision's `decision_id`.
 pub const X_DECISION_ID: HeaderName = HeaderName::from_static("x-decision-id");
@@ -352,7 +352,7 @@ fn render_decision(result: &DecisionResult) -> DecisionBody {
         version: result.version,
         decision: (&result.decision).into(),
         strengths: result.strengths.clone(),
-        explanation: result.explanation.clone(),
+        explanation: result.explanation.as_ref().map(Explanation::from),
     };
     // A view of plain strings, numbers and maps always serialises.
     DecisionBody(Bytes::from(serde_json::to_vec(&view).unwrap_or_default()))

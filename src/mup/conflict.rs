@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::preferences::{Profile, Sign};
 
 /// The preference situation MUPCR branches on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Case {
     /// An option is `+` for one user and `−` for another.
     #[serde(rename = "C.1")]

@@ -12,9 +12,7 @@ use crate::qbaf::{
 use crate::with_semantics;
 
 /// How an argument becomes active in a session (SPEC §3).
-#[derive(
-    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema,
-)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Activation {
     /// Active only when activated explicitly.

@@ -65,24 +65,8 @@ impl<'de> Deserialize<'de> for TiePolicy {
     }
 }
 
-impl utoipa::PartialSchema for TiePolicy {
-    fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
-        utoipa::openapi::ObjectBuilder::new()
-            .schema_type(utoipa::openapi::schema::Type::String)
-            .pattern(Some("^(report|first|prefer:[A-Za-z0-9_.:-]{1,64})$"))
-            .description(Some(
-                "What to do when options tie: `report` (status tie, selected null), `first` (first tied \
-                 option in framework order), `prefer:<option_id>` (that option when tied, else first).",
-            ))
-            .examples(["report"])
-            .into()
-    }
-}
-
-impl utoipa::ToSchema for TiePolicy {}
-
 /// Whether MUPCR found a unique maximum.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DecisionStatus {
     Resolved,
@@ -171,25 +155,22 @@ pub fn mupcr(
 }
 
 /// Something the decision's consumer should know, e.g. an inconsistent user (SPEC §5).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Warning {
     /// Machine-readable kind, e.g. `inconsistent_user`.
     pub kind: String,
     /// The user concerned.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub user: Option<String>,
     /// The option concerned.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub option: Option<String>,
     /// The user's preference for that option.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub preference: Option<Sign>,
     /// A sentence for people.
     pub message: String,
 }
 
-/// A MUPCR decision as the API shows it.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+/// A MUPCR decision, with options named by id.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Decision {
     pub status: DecisionStatus,
     /// The chosen option; null when tied and the tie policy is `report`.
@@ -210,7 +191,7 @@ pub struct Decision {
 }
 
 impl Decision {
-    /// Assembles the API view of a [`Selection`].
+    /// Names the options of a [`Selection`].
     pub fn new(
         selection: &Selection,
         option_ids: &[&str],

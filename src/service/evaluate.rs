@@ -5,12 +5,13 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::explain::{ExplainOptions, Explanation, explain_decision, explain_qbaf, rae};
-use crate::mup::{ArgumentInfo, Decision, MupFramework, Profile, State, TiePolicy};
+use crate::explain::{ExplainOptions, explain_decision, explain_qbaf, rae};
+use crate::mup::{ArgumentInfo, MupFramework, Profile, State, TiePolicy};
 use crate::qbaf::{Qbaf, SemanticsKind, SolverOptions, Topology};
 
 use super::dto::{ArgumentDto, Preferences, RelationDto, parse_preferences};
 use super::problem::Problem;
+use super::wire::{Decision, Explanation};
 
 /// Body of `POST /v1/evaluate`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
@@ -350,15 +351,10 @@ pub fn evaluate(req: &EvaluateRequest) -> Result<EvaluateResponse, Problem> {
             let e = framework.evaluate(state);
             if parsed.topics.is_some() || parsed.counterfactuals {
                 let topics = parsed.topics.as_deref().unwrap_or(&[]);
-                explanation = Some(explain_decision(
-                    framework,
-                    state,
-                    &e,
-                    topics,
-                    &parsed.explain,
-                ));
+                let ex = explain_decision(framework, state, &e, topics, &parsed.explain);
+                explanation = Some(Explanation::from(&ex));
             }
-            (e.strengths, true, 1, Some(e.decision))
+            (e.strengths, true, 1, Some(Decision::from(&e.decision)))
         }
         None => {
             let s = Topology::new(&parsed.qbaf).solve(
@@ -374,13 +370,14 @@ pub fn evaluate(req: &EvaluateRequest) -> Result<EvaluateResponse, Problem> {
                 ));
             }
             if let Some(topics) = &parsed.topics {
-                explanation = Some(explain_qbaf(
+                let ex = explain_qbaf(
                     &parsed.qbaf,
                     &parsed.info,
                     parsed.semantics,
                     topics,
                     &parsed.explain,
-                ));
+                );
+                explanation = Some(Explanation::from(&ex));
             }
             (s.strengths, s.converged, s.iterations, None)
         }
@@ -576,7 +573,7 @@ mod tests {
         let e = r.explanation.unwrap();
         assert!(e.relations.is_empty());
         let cf = e.counterfactuals.unwrap();
-        use crate::explain::Counterfactual as C;
+        use crate::service::wire::Counterfactual as C;
         // CG1 at 0.7 balances CR2 (a tie); r wins just below, beyond the ~3e-5 tie band.
         let to = cf
             .iter()

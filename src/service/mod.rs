@@ -7,5 +7,6 @@ pub mod evaluate;
 pub mod framework;
 pub mod problem;
 pub mod session;
+pub mod wire;
 
 pub use problem::Problem;

@@ -12,11 +12,12 @@ use crate::app::session::{
     self as domain, ApplyError, ArgumentDef, Change, Event, RelationDef, Session, SessionMeta,
     Template,
 };
-use crate::mup::{Decision, TiePolicy};
+use crate::mup::TiePolicy;
 use crate::qbaf::{BaseScore, SemanticsKind};
 
 use super::dto::{ArgumentDto, Preferences, RelationDto, parse_preferences};
 use super::problem::Problem;
+use super::wire::Decision;
 
 /// Longest accepted `actor`.
 pub const MAX_ACTOR_LEN: usize = 128;
@@ -103,7 +104,7 @@ impl From<&domain::SessionDecision> for SessionDecision {
     fn from(d: &domain::SessionDecision) -> Self {
         Self {
             decision_id: d.decision_id.clone(),
-            decision: d.decision.clone(),
+            decision: (&d.decision).into(),
         }
     }
 }

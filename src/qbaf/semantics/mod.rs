@@ -50,9 +50,7 @@ pub fn top_energy(att: impl Iterator<Item = f64>, sup: impl Iterator<Item = f64>
 }
 
 /// The semantics a request can name.
-#[derive(
-    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema,
-)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SemanticsKind {
     /// Potyka 2018, paper Eq. (1)-(2): sum aggregation, E²/(1+E²) influence.
