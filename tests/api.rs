@@ -296,6 +296,18 @@ async fn stale_if_match_is_412_and_changes_nothing() {
         .patch(&path, json!({"activate": ["T3"]}), Some("\"1\""))
         .await;
     stale.problem(412);
+    // The 412 carries the current ETag: the client learns the version without re-reading.
+    assert_eq!(stale.header("etag"), "\"2\"");
+    assert!(stale.body["detail"].as_str().unwrap().contains("\"2\""));
+    // An unquoted tag is a client bug, named as such (not "does not match version 2").
+    let bare = s.patch(&path, json!({"activate": ["T3"]}), Some("2")).await;
+    let p = bare.problem(400);
+    assert_eq!(p["field"], "If-Match");
+    assert!(
+        p["detail"].as_str().unwrap().contains("If-Match: \"2\""),
+        "{}",
+        bare.text
+    );
     // Weak tags never match (strong comparison).
     s.patch(&path, json!({"activate": ["T3"]}), Some("W/\"2\""))
         .await
@@ -371,7 +383,13 @@ async fn every_error_class_is_a_problem_document() {
         .send()
         .await
         .unwrap();
-    Reply::from(r).await.problem(413);
+    let too_big = Reply::from(r).await;
+    let p = too_big.problem(413);
+    assert!(
+        p["detail"].as_str().unwrap().contains("2097152 bytes"),
+        "{}",
+        too_big.text
+    );
     // 404: unknown route, unknown session, unknown framework.
     s.get("/v2/nothing").await.problem(404);
     s.get("/v1/sessions/0000").await.problem(404);

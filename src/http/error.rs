@@ -29,6 +29,10 @@ pub enum ApiError {
     /// answered with a 500 that reveals nothing internal.
     #[error("internal error")]
     Internal(#[source] Box<dyn std::error::Error + Send + Sync>),
+    /// 412: the session is at `current`; the response carries its `ETag` so the client can
+    /// re-read or rebase without another round trip.
+    #[error("the session is at version {0}")]
+    Stale(i64),
 }
 
 impl From<Problem> for ApiError {
@@ -42,7 +46,7 @@ impl From<AppError> for ApiError {
         match e {
             AppError::Invalid(p) => ApiError::Problem(p),
             AppError::NotFound { what, id } => ApiError::Problem(Problem::not_found(what, &id)),
-            AppError::Stale { current } => ApiError::Problem(stale(current)),
+            AppError::Stale { current } => ApiError::Stale(current),
             AppError::Exists(id) => ApiError::Problem(
                 Problem::new(
                     409,
@@ -85,6 +89,7 @@ impl ApiError {
     pub fn problem(&self) -> Problem {
         match self {
             ApiError::Problem(p) => p.clone(),
+            ApiError::Stale(current) => stale(*current),
             ApiError::Internal(_) => Problem::new(
                 500,
                 "internal",
@@ -113,7 +118,13 @@ impl IntoResponse for ApiError {
             // The one place an internal error is logged, inside the request's span.
             tracing::error!(error = %error_chain(e.as_ref()), "request failed");
         }
-        problem_response(&self.problem())
+        let mut res = problem_response(&self.problem());
+        if let ApiError::Stale(current) = self
+            && let Ok(v) = HeaderValue::from_str(&etag(current))
+        {
+            res.headers_mut().insert(header::ETAG, v);
+        }
+        res
     }
 }
 
@@ -143,6 +154,7 @@ pub async fn unknown_route(method: Method, uri: axum::http::Uri) -> ApiError {
 /// Turns every error response that is not a problem document yet (axum's 405 with `Allow`, tower's
 /// timeouts, rejected preflights) into one, keeping its status and headers.
 pub async fn problem_for_bare_errors(req: Request, next: Next) -> Response {
+    let limit = req.extensions().get::<super::extract::BodyLimit>().copied();
     let method = req.method().clone();
     let path = req.uri().path().to_string();
     let mut res = next.run(req).await;
@@ -167,7 +179,7 @@ pub async fn problem_for_bare_errors(req: Request, next: Next) -> Response {
             "timeout",
             format!("{method} {path} did not complete within the request timeout"),
         ),
-        StatusCode::PAYLOAD_TOO_LARGE => ("too-large", "the request body is too large".into()),
+        StatusCode::PAYLOAD_TOO_LARGE => ("too-large", super::extract::too_large(limit).detail),
         _ => ("http-error", format!("{method} {path}: {title}")),
     };
     let problem = Problem::new(status.as_u16(), slug, title, detail);

@@ -33,17 +33,37 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for ApiJson<T> {
             )
             .into());
         }
+        let limit = req.extensions().get::<BodyLimit>().copied();
         let bytes = Bytes::from_request(req, state).await.map_err(|rejection| {
             let status = rejection.status();
-            let (slug, title) = if status.as_u16() == 413 {
-                ("too-large", "Payload too large")
-            } else {
-                ("unreadable-body", "Unreadable body")
-            };
-            Problem::new(status.as_u16(), slug, title, rejection.body_text())
+            if status.as_u16() == 413 {
+                return too_large(limit);
+            }
+            Problem::new(
+                status.as_u16(),
+                "unreadable-body",
+                "Unreadable body",
+                rejection.body_text(),
+            )
         })?;
         Ok(ApiJson(parse_json(&bytes)?))
     }
+}
+
+/// The configured body limit, put in every request's extensions so a 413 can name it.
+#[derive(Clone, Copy, Debug)]
+pub struct BodyLimit(pub usize);
+
+/// 413, naming the limit when it is known.
+pub fn too_large(limit: Option<BodyLimit>) -> Problem {
+    let detail = match limit {
+        Some(BodyLimit(n)) => format!(
+            "the request body is larger than the server's limit of {n} bytes ({:.1} MiB; `serve --body-limit`)",
+            n as f64 / (1024.0 * 1024.0)
+        ),
+        None => "the request body is larger than the server's limit".to_string(),
+    };
+    Problem::new(413, "too-large", "Payload too large", detail)
 }
 
 /// `application/json` or any `application/*+json`, parameters ignored.
@@ -152,6 +172,31 @@ pub fn decode_cursor(kind: char, cursor: &str) -> Result<String, Problem> {
 /// The ETag of a session version: the version, quoted (a strong validator).
 pub fn etag(version: i64) -> String {
     format!("\"{version}\"")
+}
+
+/// Checks that every `If-Match` entry is an entity tag (`"3"`, `W/"3"`) or `*`: a bare `3` is a
+/// client bug that would otherwise read as "does not match" (RFC 9110 §8.8.3: ETags are quoted).
+pub fn check_if_match(headers: &HeaderMap) -> Result<(), Problem> {
+    for value in headers.get_all(header::IF_MATCH) {
+        let text = value.to_str().unwrap_or("");
+        for tag in text.split(',').map(str::trim) {
+            let opaque = tag.strip_prefix("W/").unwrap_or(tag);
+            let quoted = opaque.len() >= 2 && opaque.starts_with('"') && opaque.ends_with('"');
+            if !(tag == "*" || quoted) {
+                let hint = format!("\"{}\"", tag.trim_matches('"'));
+                return Err(Problem::new(
+                    400,
+                    "invalid-if-match",
+                    "Invalid If-Match",
+                    format!(
+                        "If-Match holds entity tags, which are quoted: send If-Match: {hint} (the ETag header exactly as received), not {tag}"
+                    ),
+                )
+                .with_field("If-Match"));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Whether `If-Match` (absent = unconditional) allows changing a resource at `version`. Strong

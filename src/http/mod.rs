@@ -207,6 +207,8 @@ pub fn app(state: AppState) -> Router {
         .layer(tower::util::option_layer(cors(&config.cors_origins)))
         .layer(TraceLayer::new_for_http().make_span_with(request_id::span))
         .layer(axum::middleware::from_fn(request_id::assign))
+        // Outermost, so every layer's 413 can name the limit.
+        .layer(axum::Extension(extract::BodyLimit(config.body_limit)))
         .with_state(state)
 }
 

@@ -16,8 +16,8 @@ use super::error::{
     ApiError, JsonBodyErrors, NotFoundError, PreconditionError, QueryErrors, ServerErrors,
 };
 use super::extract::{
-    ApiJson, ApiQuery, decode_cursor, encode_cursor, etag, flag, if_match_allows, limit,
-    not_modified,
+    ApiJson, ApiQuery, check_if_match, decode_cursor, encode_cursor, etag, flag, if_match_allows,
+    limit, not_modified,
 };
 use crate::app::sessions::Precondition;
 use crate::app::store::SessionSummaryRecord;
@@ -131,11 +131,14 @@ fn view(entry: &Entry) -> SessionView {
     SessionView::new(&entry.meta, &entry.session, &entry.decision)
 }
 
-/// The `If-Match` precondition of a request, when it has one.
-fn if_match(headers: &HeaderMap) -> Option<impl Fn(i64) -> bool + Send + Sync + '_> {
-    headers
+/// The `If-Match` precondition of a request, when it has one; a malformed one is a 400.
+fn if_match(
+    headers: &HeaderMap,
+) -> Result<Option<impl Fn(i64) -> bool + Send + Sync + '_>, ApiError> {
+    check_if_match(headers)?;
+    Ok(headers
         .contains_key(header::IF_MATCH)
-        .then_some(move |version| if_match_allows(headers, version))
+        .then_some(move |version| if_match_allows(headers, version)))
 }
 
 /// Starts a session of a framework: the body is validated like a change set applied to the
@@ -270,7 +273,7 @@ pub async fn patch(
     headers: HeaderMap,
     ApiJson(change): ApiJson<ChangeSet>,
 ) -> Result<(HeaderMap, Json<SessionView>), ApiError> {
-    let precondition = if_match(&headers);
+    let precondition = if_match(&headers)?;
     let entry = state
         .app()
         .apply(
@@ -299,7 +302,7 @@ pub async fn delete(
     Path(id): Path<String>,
     headers: HeaderMap,
 ) -> Result<StatusCode, ApiError> {
-    let precondition = if_match(&headers);
+    let precondition = if_match(&headers)?;
     state
         .app()
         .delete(&id, precondition.as_ref().map(|p| p as Precondition<'_>))

@@ -424,7 +424,9 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, Prob
             .strip_prefix("missing field `")
             .and_then(|rest| rest.split('`').next())
             .map(str::to_string);
-        let mut field = (path != "." && !path.is_empty()).then_some(path);
+        // `?` is serde_path_to_error's "somewhere unknown" (a syntax error): no field to name.
+        let mut field =
+            (inner.is_data() && path != "." && path != "?" && !path.is_empty()).then_some(path);
         if let Some(name) = missing {
             field = Some(match field {
                 Some(parent) => format!("{parent}.{name}"),
@@ -437,8 +439,7 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, Prob
                 slug,
                 title,
                 format!("the body must be a JSON object: {detail}"),
-            )
-            .with_field("");
+            );
         }
         let mut p = Problem::new(status, slug, title, detail);
         if let Some(f) = field {
