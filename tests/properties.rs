@@ -646,6 +646,25 @@ fn framework(net: &Net, k: usize) -> MupFramework {
 proptest! {
     #![proptest_config(cfg(1500))]
 
+    /// pro(o) ∪ con(o) is exactly "has a path to o" ([`Topology::reaching`], the one home of
+    /// reachability), over any activation: the parity search and the reachability rule agree.
+    #[test]
+    fn pro_con_cover_exactly_the_reaching_arguments(
+        net in mup_net(3, 10, score()),
+        mask in vec(any::<bool>(), 13),
+    ) {
+        let f = framework(&net, 3);
+        let active: Vec<bool> = (0..net.len()).map(|v| v < 3 || mask[v]).collect();
+        let pc = f.pro_con(&active);
+        for (k, (pro, con)) in pc.iter().enumerate() {
+            let o = f.options()[k];
+            let reach = f.topology().reaching(&[o], |v| active[v]);
+            for v in (0..net.len()).filter(|&v| v != o) {
+                prop_assert_eq!(pro[v] || con[v], reach[v], "option {} argument {}", o, v);
+            }
+        }
+    }
+
     /// `MupFramework::pro_con` agrees with path parity computed by dynamic programming.
     #[test]
     fn pro_con_is_path_parity(net in mup_net(3, 10, score())) {

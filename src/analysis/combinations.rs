@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use super::Progress;
 use super::factored::Factored;
 use crate::mup::select::TIE_TOLERANCE;
-use crate::mup::{Activation, DecisionStatus, MupFramework, State, mupcr};
+use crate::mup::{DecisionStatus, MupFramework, State, activation, mupcr};
 use crate::qbaf::Topology;
 use crate::qbaf::semantics::Semantics;
 use crate::with_semantics;
@@ -139,44 +139,25 @@ pub fn split_free(
     removed: &[bool],
     requested: Option<&[usize]>,
 ) -> (Vec<usize>, Vec<usize>) {
-    let reach = reaches_option(framework, removed);
     let gone = |a: usize| removed.get(a).copied().unwrap_or(false);
+    // Paths of kept arguments to an option (options reach themselves).
+    let reach = framework
+        .topology()
+        .reaching(framework.options(), |a| !gone(a));
     let candidates: Vec<usize> = match requested {
         Some(r) => r.iter().copied().filter(|&a| !gone(a)).collect(),
         None => (0..framework.qbaf().len())
-            .filter(|&a| {
-                !framework.is_option(a)
-                    && framework.info(a).activation != Activation::AnySupporter
-                    && !gone(a)
-            })
+            .filter(|&a| !framework.is_option(a) && !framework.is_derived(a) && !gone(a))
             .collect(),
     };
     candidates.into_iter().partition(|&a| reach[a])
 }
 
-/// `reach[a]`: a is kept and has a path of kept arguments to an option (options reach themselves).
-fn reaches_option(framework: &MupFramework, removed: &[bool]) -> Vec<bool> {
-    let t = framework.topology();
-    let gone = |p: usize| removed.get(t.order()[p] as usize).copied().unwrap_or(false);
-    let mut reach_pos = vec![false; t.len()];
-    // Reverse topological order: every successor is settled before its predecessors are marked.
-    for &o in framework.options() {
-        reach_pos[t.position(o)] = !gone(t.position(o));
-    }
-    for p in (0..t.len()).rev() {
-        if !reach_pos[p] {
-            continue;
-        }
-        for &q in t.attackers(p).iter().chain(t.supporters(p)) {
-            if !gone(q as usize) {
-                reach_pos[q as usize] = true;
-            }
-        }
-    }
-    t.to_arguments(&reach_pos)
-}
-
-/// How a position's activation is decided in every pattern.
+/// How a position's activation is decided in every pattern: [`activation::closure_positions`]
+/// specialised to an enumeration. What is constant across patterns (options, removed arguments,
+/// the session's explicit flags) is folded in once, so a toggled free argument only re-derives its
+/// descendants. The specialisation is checked against the closure itself: at every full evaluation
+/// in debug builds (`Plan::full`) and at every pattern in the unit tests below.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Kind {
     /// Constant: options (on), removed arguments (off), the session's setting for the others.
@@ -189,7 +170,12 @@ enum Kind {
 
 /// An enumeration compiled against a framework and a state, by topological position.
 pub(super) struct Plan<'a> {
+    framework: &'a MupFramework,
     pub(super) topo: &'a Topology,
+    /// The session's explicit activation and the enumeration's removed arguments, by argument
+    /// index, for checking the incremental activation against [`activation::closure`].
+    explicit: Vec<bool>,
+    removed: Vec<bool>,
     kind: Vec<Kind>,
     pub(super) base: Vec<f64>,
     /// Free position of each internal bit.
@@ -216,7 +202,7 @@ impl<'a> Plan<'a> {
                     Kind::Fixed(true)
                 } else if e.is_removed(a) {
                     Kind::Fixed(false)
-                } else if framework.info(a).activation == Activation::AnySupporter {
+                } else if framework.is_derived(a) {
                     Kind::Derived(explicit)
                 } else {
                     Kind::Fixed(explicit)
@@ -282,8 +268,13 @@ impl<'a> Plan<'a> {
             .into_iter()
             .map(|k| k as u32)
             .collect();
+        let mut explicit = state.explicit.clone();
+        explicit.resize(topo.len(), false);
         Plan {
+            framework,
             topo,
+            explicit,
+            removed: e.removed.clone(),
             kind,
             base: topo.to_positions(&state.base),
             free_pos,
@@ -300,6 +291,8 @@ impl<'a> Plan<'a> {
         }
     }
 
+    /// The activation of position `p` in pattern `mask`, its supporters' already updated in
+    /// `active`: the closure's rule with the constant parts precomputed in [`Kind`].
     #[inline]
     fn activation(&self, p: usize, mask: u64, active: &[bool]) -> bool {
         match self.kind[p] {
@@ -345,6 +338,21 @@ impl<'a> Plan<'a> {
         for p in 0..self.kind.len() {
             self.update::<S>(p, mask, active, sigma);
         }
+        debug_assert_eq!(
+            &*active,
+            &self.closure(mask)[..],
+            "incremental activation differs from activation::closure"
+        );
+    }
+
+    /// The effective activation of pattern `mask` (internal bits) by position, from the one home of
+    /// the rule: what [`Plan::activation`] must reproduce.
+    fn closure(&self, mask: u64) -> Vec<bool> {
+        let mut explicit = self.explicit.clone();
+        for (bit, &p) in self.free_pos.iter().enumerate() {
+            explicit[self.topo.order()[p as usize] as usize] = mask >> bit & 1 == 1;
+        }
+        activation::closure_positions(self.framework, &explicit, &self.removed)
     }
 
     /// The outcome index MUPCR gives: the option chosen alone, or `options` for a tie. Mirrors
@@ -494,8 +502,9 @@ pub fn enumerate_with(
         .filter(|_| e.free.len() < 64)
         .expect("fewer than 64 free arguments");
     assert!(
-        e.free.iter().all(|&a| !framework.is_option(a)
-            && framework.info(a).activation != Activation::AnySupporter),
+        e.free
+            .iter()
+            .all(|&a| !framework.is_option(a) && !framework.is_derived(a)),
         "options and any_supporter arguments cannot be free"
     );
     let plan = Plan::new(framework, state, e);
@@ -534,7 +543,7 @@ pub fn per_pattern(framework: &MupFramework, state: &State, e: &Enumeration) -> 
         for (k, &a) in e.free.iter().enumerate() {
             explicit[a] = mask >> k & 1 == 1;
         }
-        let active = effective_active(framework, &explicit, &e.removed);
+        let active = activation::closure(framework, &explicit, &e.removed);
         let sigma = framework.strengths(state.semantics, &state.base, &active);
         let strengths: Vec<f64> = options.iter().map(|&o| sigma[o]).collect();
         let s = mupcr(&strengths, &state.profile, &state.tie_policy, &ids);
@@ -569,21 +578,92 @@ pub fn per_pattern(framework: &MupFramework, state: &State, e: &Enumeration) -> 
     }
 }
 
-/// [`MupFramework::resolve_active`] with `removed` arguments forced off (before their dependants
-/// are resolved, so a removed supporter activates nothing).
-fn effective_active(framework: &MupFramework, explicit: &[bool], removed: &[bool]) -> Vec<bool> {
-    if !removed.iter().any(|&r| r) {
-        return framework.resolve_active(explicit);
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mup::{Activation, ArgumentInfo, Profile, TiePolicy};
+    use crate::qbaf::RelationKind::{Attack, Support};
+    use crate::qbaf::semantics::QuadraticEnergy;
+    use crate::qbaf::{Qbaf, SemanticsKind};
+
+    /// Two options; free x, y, z; derived d1 ← {x, y}, d2 ← {d1, k}, d3 ← z (explicitly active);
+    /// k removed; w explicitly active.
+    fn framework() -> (MupFramework, State, Enumeration) {
+        let ids = ["o1", "o2", "x", "y", "z", "d1", "d2", "d3", "k", "w"];
+        let q = Qbaf::of(
+            &ids,
+            &[
+                (Support, "x", "d1"),
+                (Support, "y", "d1"),
+                (Support, "d1", "d2"),
+                (Support, "k", "d2"),
+                (Support, "z", "d3"),
+                (Attack, "d2", "o1"),
+                (Support, "d3", "o2"),
+                (Attack, "w", "d1"),
+                (Support, "x", "o1"),
+            ],
+        );
+        let mut info = vec![ArgumentInfo::default(); ids.len()];
+        for derived in &mut info[5..8] {
+            derived.activation = Activation::AnySupporter;
+        }
+        let f = MupFramework::new(q, vec![0, 1], info, Vec::new()).unwrap();
+        let mut explicit = vec![false; ids.len()];
+        explicit[7] = true; // d3
+        explicit[9] = true; // w
+        let state = State {
+            explicit,
+            base: f.qbaf().base_scores().to_vec(),
+            profile: Profile::new(Vec::new(), 2),
+            semantics: SemanticsKind::QuadraticEnergy,
+            tie_policy: TiePolicy::Report,
+        };
+        let mut removed = vec![false; ids.len()];
+        removed[8] = true; // k
+        let e = Enumeration {
+            free: vec![2, 3, 4],
+            removed,
+            conditions: vec![5, 6],
+        };
+        (f, state, e)
     }
-    let t = framework.topology();
-    let mut active_pos = vec![false; t.len()];
-    for p in 0..t.len() {
-        let a = t.order()[p] as usize;
-        active_pos[p] = !removed.get(a).copied().unwrap_or(false)
-            && (framework.is_option(a)
-                || explicit.get(a).copied().unwrap_or(false)
-                || (framework.info(a).activation == Activation::AnySupporter
-                    && t.supporters(p).iter().any(|&q| active_pos[q as usize])));
+
+    /// The Gray-code walk's incremental activation equals [`activation::closure_positions`] at every
+    /// pattern (the specialised path is derived from the one home of the rule).
+    #[test]
+    fn incremental_activation_is_the_closure() {
+        let (f, state, e) = framework();
+        let plan = Plan::new(&f, &state, &e);
+        let n = f.topology().len();
+        let mut active = vec![false; n];
+        let mut sigma = vec![0.0; n];
+        let mut mask = 0u64;
+        plan.full::<QuadraticEnergy>(mask, &mut active, &mut sigma);
+        assert_eq!(active, plan.closure(mask));
+        for i in 1u64..1 << e.free.len() {
+            let bit = i.trailing_zeros() as usize;
+            mask ^= 1 << bit;
+            plan.toggled::<QuadraticEnergy>(bit, mask, &mut active, &mut sigma);
+            assert_eq!(active, plan.closure(mask), "pattern {mask:b}");
+        }
+        // The walk visited patterns where the chain is on and off.
+        let d2 = f.topology().position(6);
+        let on = (0u64..8).filter(|&m| plan.closure(m)[d2]).count();
+        assert!(on > 0 && on < 8, "{on}");
     }
-    t.to_arguments(&active_pos)
+
+    /// And the counts of every method agree with evaluating each pattern from scratch.
+    #[test]
+    fn methods_agree_with_per_pattern() {
+        let (f, state, e) = framework();
+        let reference = per_pattern(&f, &state, &e);
+        for method in [Method::GrayCode, Method::Factored, Method::Auto] {
+            let got = enumerate_with(&f, &state, &e, method, &());
+            assert_eq!(got.all.counts, reference.all.counts, "{method:?}");
+            for (g, r) in got.conditions.iter().zip(&reference.conditions) {
+                assert_eq!(g.counts, r.counts, "{method:?}");
+            }
+        }
+    }
 }

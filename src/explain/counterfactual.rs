@@ -12,7 +12,7 @@ use std::cell::RefCell;
 
 use serde::{Deserialize, Serialize};
 
-use crate::mup::{Activation, DecisionStatus, Evaluation, MupFramework, Selection, State, mupcr};
+use crate::mup::{DecisionStatus, Evaluation, MupFramework, Selection, State, activation, mupcr};
 use crate::with_semantics;
 
 /// The scan visits base scores `from ± k·SCAN_STEP` (and the ends 0 and 1).
@@ -95,8 +95,8 @@ pub fn counterfactuals(
     let ids = framework.option_ids();
     let qbaf = framework.qbaf();
     // Arguments whose every path to the options is cut by inactive ones cannot change anything.
-    let pro_con = framework.pro_con(&evaluation.active);
-    let reaches = |a: usize| pro_con.iter().any(|(pro, con)| pro[a] || con[a]);
+    let reach = t.reaching(framework.options(), |a| evaluation.active[a]);
+    let reaches = |a: usize| reach[a];
     let mut out = Vec::new();
     for a in 0..qbaf.len() {
         if !evaluation.active[a] || framework.is_option(a) || !reaches(a) {
@@ -116,7 +116,7 @@ pub fn counterfactuals(
         let Some(without) = remove(framework, &evaluation.active, &state.explicit, a) else {
             continue;
         };
-        if let Some(k) = probe.change(&probe.decide(&base_pos, &t.to_positions(&without))) {
+        if let Some(k) = probe.change(&probe.decide(&base_pos, &without)) {
             out.push(Counterfactual::Deactivate {
                 argument,
                 selected: ids[k].to_string(),
@@ -191,33 +191,22 @@ fn nearest_flip(
     best
 }
 
-/// Effective activation with `a` deactivated, as `PATCH {"deactivate": [a]}` would leave it: derived
-/// (`any_supporter`) arguments are re-derived without it. `None` when `a` is itself derived and one
-/// of its supporters is active, so it cannot be deactivated alone.
+/// Effective activation by position with `a` deactivated, as `PATCH {"deactivate": [a]}` would leave
+/// it: the [`activation::closure`] of the explicit flags without `a`, so derived (`any_supporter`)
+/// arguments are re-derived without it. `None` when `a` is itself derived and one of its supporters
+/// is active ([`activation::kept_active_by`]), so it cannot be deactivated alone.
 fn remove(
     framework: &MupFramework,
     active: &[bool],
     explicit: &[bool],
     a: usize,
 ) -> Option<Vec<bool>> {
-    let t = framework.topology();
-    let pa = t.position(a);
-    if framework.info(a).activation == Activation::AnySupporter
-        && t.supporters(pa)
-            .iter()
-            .any(|&q| active[t.order()[q as usize] as usize])
-    {
+    if !activation::kept_active_by(framework, active, a).is_empty() {
         return None;
     }
-    let mut by_pos = vec![false; t.len()];
-    for p in 0..t.len() {
-        let b = t.order()[p] as usize;
-        by_pos[p] = b != a
-            && active[b]
-            && (framework.is_option(b)
-                || explicit.get(b).copied().unwrap_or(false)
-                || (framework.info(b).activation == Activation::AnySupporter
-                    && t.supporters(p).iter().any(|&q| by_pos[q as usize])));
+    let mut explicit = explicit.to_vec();
+    if let Some(flag) = explicit.get_mut(a) {
+        *flag = false;
     }
-    Some(t.to_arguments(&by_pos))
+    Some(activation::closure_positions(framework, &explicit, &[]))
 }

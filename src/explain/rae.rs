@@ -143,30 +143,20 @@ pub fn attribute(
 
 /// Indices of the relations with a path to `topic` (b = topic or b reaches topic), in input order.
 pub fn reaching(n_args: usize, relations: &[Relation], topic: usize) -> Vec<usize> {
-    let anc = ancestors(n_args, relations, topic);
+    players(&ancestors(n_args, relations, topic), relations)
+}
+
+/// `anc[a]`: a = topic or a has a path to topic ([`Topology::reaching`] over `relations`).
+fn ancestors(n_args: usize, relations: &[Relation], topic: usize) -> Vec<bool> {
+    Topology::from_edges(n_args, relations.iter().map(|r| (r.kind, r.from, r.to)))
+        .reaching(&[topic], |_| true)
+}
+
+/// The relations whose target is in `anc` (the non-null players), in input order.
+fn players(anc: &[bool], relations: &[Relation]) -> Vec<usize> {
     (0..relations.len())
         .filter(|&i| anc[relations[i].to])
         .collect()
-}
-
-/// `anc[a]`: a = topic or a has a path to topic.
-fn ancestors(n_args: usize, relations: &[Relation], topic: usize) -> Vec<bool> {
-    let mut incoming: Vec<Vec<usize>> = vec![Vec::new(); n_args];
-    for r in relations {
-        incoming[r.to].push(r.from);
-    }
-    let mut anc = vec![false; n_args];
-    anc[topic] = true;
-    let mut stack = vec![topic];
-    while let Some(b) = stack.pop() {
-        for &a in &incoming[b] {
-            if !anc[a] {
-                anc[a] = true;
-                stack.push(a);
-            }
-        }
-    }
-    anc
 }
 
 /// The topic's ancestor subgraph: local nodes (topologically ordered when acyclic, topic last) and
@@ -187,9 +177,7 @@ impl Sub {
     fn new(base: &[f64], relations: &[Relation], topic: usize) -> Self {
         let n_args = base.len();
         let anc = ancestors(n_args, relations, topic);
-        let players: Vec<usize> = (0..relations.len())
-            .filter(|&i| anc[relations[i].to])
-            .collect();
+        let players = players(&anc, relations);
         let nodes: Vec<usize> = (0..n_args).filter(|&a| anc[a]).collect();
         let mut local = vec![usize::MAX; n_args];
         for (l, &a) in nodes.iter().enumerate() {

@@ -1,8 +1,7 @@
 //! A MUP-QBAF ⟨A, τ, R⁺, R⁻, O, U, p̂⟩ compiled for repeated evaluation: the structure is checked once,
 //! then sessions evaluate activation patterns, base scores and preferences against it.
 
-use serde::{Deserialize, Serialize};
-
+use super::activation::{self, Activation};
 use super::preferences::{Profile, Sign};
 use super::select::{Decision, Selection, TiePolicy, Warning, mupcr};
 use super::structure::{self, StructureError};
@@ -10,20 +9,6 @@ use crate::qbaf::{
     BaseScore, Qbaf, QbafError, RelationKind, SemanticsKind, SolverOptions, Topology,
 };
 use crate::with_semantics;
-
-/// How an argument becomes active in a session (SPEC §3).
-#[derive(
-    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema,
-)]
-#[serde(rename_all = "snake_case")]
-pub enum Activation {
-    /// Active only when activated explicitly.
-    #[default]
-    Explicit,
-    /// Active when activated explicitly or when at least one of its supporters is active
-    /// (the frailty template's T1 follows T2-T5).
-    AnySupporter,
-}
 
 /// What the decision layer needs to know about an argument besides its id and base score.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -174,25 +159,16 @@ impl MupFramework {
             .map_err(ExtendError::Structure)
     }
 
-    /// Effective activation: options always, explicit ones, and `any_supporter` arguments with an
-    /// active supporter (resolved in topological order, so chains of derived arguments work).
-    pub fn resolve_active(&self, explicit: &[bool]) -> Vec<bool> {
-        self.topology
-            .to_arguments(&self.resolve_active_positions(explicit))
+    /// Whether argument `i` is derived (`any_supporter`): it follows its supporters, so it is never a
+    /// free variable of the combination analysis.
+    pub fn is_derived(&self, i: usize) -> bool {
+        self.info[i].activation == Activation::AnySupporter
     }
 
-    /// [`MupFramework::resolve_active`] by topological position.
-    fn resolve_active_positions(&self, explicit: &[bool]) -> Vec<bool> {
-        let t = &self.topology;
-        let mut active_pos = vec![false; t.len()];
-        for p in 0..t.len() {
-            let a = t.order()[p] as usize;
-            active_pos[p] = self.is_option[a]
-                || explicit.get(a).copied().unwrap_or(false)
-                || (self.info[a].activation == Activation::AnySupporter
-                    && t.supporters(p).iter().any(|&q| active_pos[q as usize]));
-        }
-        active_pos
+    /// Effective activation of a session's explicit choices: [`activation::closure`] with nothing
+    /// removed.
+    pub fn resolve_active(&self, explicit: &[bool]) -> Vec<bool> {
+        activation::closure(self, explicit, &[])
     }
 
     /// σ by argument index for an effective activation (inactive arguments get 0).
@@ -206,7 +182,7 @@ impl MupFramework {
     pub fn evaluate(&self, state: &State) -> Evaluation {
         // The same pass as `strengths`, without converting the activation back and forth.
         let t = &self.topology;
-        let active_pos = self.resolve_active_positions(&state.explicit);
+        let active_pos = activation::closure_positions(self, &state.explicit, &[]);
         let active = t.to_arguments(&active_pos);
         let base_pos = t.to_positions(&state.base);
         let mut sigma = vec![0.0; t.len()];

@@ -25,6 +25,33 @@ pub enum TiePolicy {
     Prefer(String),
 }
 
+/// A `prefer:<option_id>` tie policy whose option is not one of the framework's options.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("prefer:{option} names no option (the options are {})", options.join(", "))]
+pub struct UnknownPreferredOption {
+    /// The option the policy names.
+    pub option: String,
+    /// The framework's options, in option order.
+    pub options: Vec<String>,
+}
+
+impl TiePolicy {
+    /// SPEC §5: `prefer:<option_id>` must name one of the framework's options (`option_ids`, in
+    /// option order); `report` and `first` always pass. The one home of this rule: framework
+    /// templates, sessions, `/v1/evaluate` and the CLI all check a policy with it.
+    pub fn check(&self, option_ids: &[&str]) -> Result<(), UnknownPreferredOption> {
+        match self {
+            TiePolicy::Prefer(o) if !option_ids.contains(&o.as_str()) => {
+                Err(UnknownPreferredOption {
+                    option: o.clone(),
+                    options: option_ids.iter().map(|&id| id.to_string()).collect(),
+                })
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 impl fmt::Display for TiePolicy {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -368,5 +395,25 @@ mod tests {
         assert!("prefer:".parse::<TiePolicy>().is_err());
         assert!("random".parse::<TiePolicy>().is_err());
         assert_eq!(TiePolicy::Prefer("x".into()).to_string(), "prefer:x");
+    }
+
+    #[test]
+    fn tie_policy_check_needs_a_known_option() {
+        let ids = ["r", "not_r"];
+        assert_eq!(TiePolicy::Report.check(&ids), Ok(()));
+        assert_eq!(TiePolicy::First.check(&ids), Ok(()));
+        assert_eq!(TiePolicy::Prefer("not_r".into()).check(&ids), Ok(()));
+        let err = TiePolicy::Prefer("maybe".into()).check(&ids).unwrap_err();
+        assert_eq!(
+            err,
+            UnknownPreferredOption {
+                option: "maybe".into(),
+                options: vec!["r".into(), "not_r".into()],
+            }
+        );
+        assert_eq!(
+            err.to_string(),
+            "prefer:maybe names no option (the options are r, not_r)"
+        );
     }
 }

@@ -43,44 +43,14 @@ pub fn check(qbaf: &Qbaf, is_option: &[bool]) -> Result<Topology, StructureError
             members: cycle.iter().map(|&i| qbaf.id(i).to_string()).collect(),
         });
     }
-    let reaches = reaches_option(&topology, is_option, None);
+    let options: Vec<usize> = (0..qbaf.len()).filter(|&i| is_option[i]).collect();
+    let reaches = topology.reaching(&options, |_| true);
     if let Some(i) = (0..qbaf.len()).find(|&i| !reaches[i]) {
         return Err(StructureError::NoPathToOption {
             argument: qbaf.id(i).to_string(),
         });
     }
     Ok(topology)
-}
-
-/// By argument index: is an option or has a path to one (through active arguments when `active` is
-/// given, by argument index).
-pub fn reaches_option(
-    topology: &Topology,
-    is_option: &[bool],
-    active: Option<&[bool]>,
-) -> Vec<bool> {
-    let n = topology.len();
-    let mut reach = vec![false; n]; // by position
-    let mut stack: Vec<usize> = (0..n)
-        .filter(|&p| {
-            let a = topology.order()[p] as usize;
-            is_option[a] && active.is_none_or(|act| act[a])
-        })
-        .collect();
-    for &p in &stack {
-        reach[p] = true;
-    }
-    while let Some(p) = stack.pop() {
-        for &q in topology.attackers(p).iter().chain(topology.supporters(p)) {
-            let q = q as usize;
-            let a = topology.order()[q] as usize;
-            if !reach[q] && active.is_none_or(|act| act[a]) {
-                reach[q] = true;
-                stack.push(q);
-            }
-        }
-    }
-    topology.to_arguments(&reach)
 }
 
 #[cfg(test)]

@@ -291,6 +291,22 @@ impl Qbaf {
     }
 }
 
+#[cfg(test)]
+impl Qbaf {
+    /// A small test QBAF: `ids` with the neutral base score 0.5, and `relations` as
+    /// `(kind, from, to)`. Panics on invalid input.
+    pub(crate) fn of(ids: &[&str], relations: &[(RelationKind, &str, &str)]) -> Qbaf {
+        let mut b = Qbaf::builder();
+        for id in ids {
+            b = b.argument(id, 0.5).expect("valid argument");
+        }
+        for &(kind, from, to) in relations {
+            b = b.relation(kind, from, to).expect("valid relation");
+        }
+        b.build()
+    }
+}
+
 /// Builds a [`Qbaf`] argument by argument, validating as it goes.
 #[derive(Default)]
 pub struct QbafBuilder {

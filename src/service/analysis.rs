@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::{self, Enumeration, Outcome, Progress, Tally};
-use crate::mup::{Activation, MupFramework, State};
+use crate::mup::{MupFramework, State};
 
 use super::problem::Problem;
 
@@ -234,7 +234,7 @@ fn prepare(
             for (i, &a) in vary.iter().enumerate() {
                 let why = if framework.is_option(a) {
                     "an option (options are always active)"
-                } else if framework.info(a).activation == Activation::AnySupporter {
+                } else if framework.is_derived(a) {
                     "derived (any_supporter): it follows its supporters in each pattern"
                 } else {
                     continue;

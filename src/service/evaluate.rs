@@ -269,14 +269,9 @@ impl EvaluateRequest {
                     None => Profile::new(Vec::new(), option_ids.len()),
                 };
                 let tie_policy = self.tie_policy.clone().unwrap_or_default();
-                if let TiePolicy::Prefer(o) = &tie_policy
-                    && !option_ids.contains(&o.as_str())
-                {
-                    return Err(Problem::invalid(
-                        "tie_policy",
-                        format!("prefer:{o} names no option"),
-                    ));
-                }
+                tie_policy.check(&option_ids).map_err(|e| {
+                    Problem::invalid("tie_policy", format!("prefer:{} names no option", e.option))
+                })?;
                 if let Some(t) = topics.as_mut()
                     && t.is_empty()
                 {

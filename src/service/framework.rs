@@ -133,13 +133,13 @@ impl FrameworkSpec {
         let options = (0..self.options.len()).collect();
         let framework = MupFramework::new(qbaf, options, info, users)
             .map_err(|e| Problem::from_structure(&e, "options"))?;
-        if let Some(TiePolicy::Prefer(o)) = &self.tie_policy
-            && !framework.option_ids().contains(&o.as_str())
-        {
-            return Err(Problem::invalid(
-                "tie_policy",
-                format!("prefer:{o} names no option of this framework"),
-            ));
+        if let Some(policy) = &self.tie_policy {
+            policy.check(&framework.option_ids()).map_err(|e| {
+                Problem::invalid(
+                    "tie_policy",
+                    format!("prefer:{} names no option of this framework", e.option),
+                )
+            })?;
         }
         Ok(framework)
     }
