@@ -20,7 +20,7 @@ fn frailty(c: &mut Criterion) {
     let (f, state) = common::frailty_scenario_2(|_| true);
     let q = f.qbaf();
     let t = f.topology();
-    let active = f.resolve_active(&state.explicit);
+    let active = mupqbaf::mup::activation::closure(&f, &state.explicit, &[]);
     let base_pos = t.to_positions(&state.base);
     let active_pos = t.to_positions(&active);
     let mut sigma = vec![0.0; t.len()];
@@ -46,7 +46,7 @@ fn frailty(c: &mut Criterion) {
     g.bench_function("mup_evaluate", |b| b.iter(|| f.evaluate(black_box(&state))));
     // The parts of an evaluation besides the pass, to see where the time goes.
     g.bench_function("part_resolve_active", |b| {
-        b.iter(|| f.resolve_active(black_box(&state.explicit)))
+        b.iter(|| mupqbaf::mup::activation::closure(&f, black_box(&state.explicit), &[]))
     });
     let option_strengths: Vec<f64> = {
         let s = f.strengths(state.semantics, &state.base, &active);

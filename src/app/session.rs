@@ -9,6 +9,7 @@
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
+use crate::mup::activation;
 use crate::mup::framework::ExtendError;
 use crate::mup::{
     Activation, ArgumentInfo, Decision, Evaluation, MupFramework, Profile, Sign, State, TiePolicy,
@@ -346,7 +347,11 @@ impl Session {
 
     /// The effectively active non-option arguments, in framework order.
     pub fn active_ids(&self) -> Vec<String> {
-        self.ids_where(&self.framework.resolve_active(&self.state.explicit))
+        self.ids_where(&activation::closure(
+            &self.framework,
+            &self.state.explicit,
+            &[],
+        ))
     }
 
     /// The explicitly activated non-option arguments, in framework order.

@@ -12,7 +12,7 @@ use crate::app::session::{
     self as domain, ApplyError, ArgumentDef, Change, Event, RelationDef, Session, SessionMeta,
     Template,
 };
-use crate::mup::TiePolicy;
+use crate::mup::{TiePolicy, activation};
 use crate::qbaf::{BaseScore, SemanticsKind};
 
 use super::dto::{ArgumentDto, Preferences, RelationDto, parse_preferences};
@@ -364,16 +364,10 @@ pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Proble
         })
         .transpose()?;
 
-    if let Some(TiePolicy::Prefer(o)) = &change.tie_policy
-        && !f.option_ids().contains(&o.as_str())
-    {
-        return Err(Problem::invalid(
-            "tie_policy",
-            format!(
-                "prefer:{o} names no option (the options are {})",
-                f.option_ids().join(", ")
-            ),
-        ));
+    if let Some(policy) = &change.tie_policy {
+        policy
+            .check(&f.option_ids())
+            .map_err(|e| Problem::invalid("tie_policy", e.to_string()))?;
     }
 
     let resolved = Change {
@@ -399,17 +393,11 @@ pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Proble
     // change would record an event that changes nothing.
     if !deactivate.is_empty() {
         let f = next.framework();
-        let active = f.resolve_active(&next.state().explicit);
+        let active = activation::closure(f, &next.state().explicit, &[]);
         for (i, &a) in deactivate.iter().enumerate() {
-            if active[a] {
-                let t = f.topology();
-                let supporters: Vec<&str> = t
-                    .supporters(t.position(a))
-                    .iter()
-                    .map(|&p| t.order()[p as usize] as usize)
-                    .filter(|&b| active[b])
-                    .map(|b| q.id(b).as_str())
-                    .collect();
+            let by = activation::kept_active_by(f, &active, a);
+            if !by.is_empty() {
+                let supporters: Vec<&str> = by.iter().map(|&b| q.id(b).as_str()).collect();
                 return Err(Problem::invalid(
                     format!("deactivate[{i}]"),
                     format!(
