@@ -36,7 +36,7 @@ async fn run<T: Send + 'static>(
 /// non-derived argument with a path to an option) under the session's preferences, base scores and
 /// semantics, and counts the selected options and ties. Requests above the server's pattern limit
 /// (`--max-patterns`, default 2^24) are refused with 422.
-#[utoipa::path(post, path = "/v1/sessions/{id}/analysis/combinations", tag = "sessions",
+#[utoipa::path(post, operation_id = "analyzeCombinations", path = "/v1/sessions/{id}/analysis/combinations", tag = "sessions",
     params(("id" = String, Path, description = "Session id")),
     request_body = CombinationsRequest,
     responses(
@@ -56,7 +56,7 @@ pub async fn combinations(
 
 /// The combination analysis repeated while one argument's base score runs over a grid
 /// (`from + k·step` up to and including `to`). Refused with 422 above the pattern or point limits.
-#[utoipa::path(post, path = "/v1/sessions/{id}/analysis/sweep", tag = "sessions",
+#[utoipa::path(post, operation_id = "analyzeSweep", path = "/v1/sessions/{id}/analysis/sweep", tag = "sessions",
     params(("id" = String, Path, description = "Session id")),
     request_body = SweepRequest,
     responses(

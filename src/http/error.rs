@@ -265,16 +265,53 @@ impl utoipa::IntoResponses for ConflictError {
     }
 }
 
-/// `If-Match` names an older version.
+/// `If-Match` names an older version, or is malformed.
 pub struct PreconditionError;
+
+const STALE: &str = "`If-Match` does not match the session's current version: another change came \
+    first. The response's `ETag` header is the current version; re-read the session and retry.";
 
 impl utoipa::IntoResponses for PreconditionError {
     fn responses() -> BTreeMap<String, RefOr<Doc>> {
-        responses(&[(
-            "412",
-            "`If-Match` does not match the session's current version (its ETag): another change \
-             came first. Re-read the session and retry.",
-        )])
+        responses(&[
+            ("412", STALE),
+            (
+                "400",
+                "`If-Match` is malformed: entity tags are quoted (`If-Match: \"3\"`), as the `ETag` \
+                 header sends them.",
+            ),
+        ])
+    }
+}
+
+/// [`PreconditionError`] of an endpoint that also reads a JSON body (listed after
+/// [`JsonBodyErrors`], whose 400 it extends).
+pub struct ConditionalBodyErrors;
+
+impl utoipa::IntoResponses for ConditionalBodyErrors {
+    fn responses() -> BTreeMap<String, RefOr<Doc>> {
+        responses(&[
+            ("412", STALE),
+            (
+                "400",
+                "The body is not well-formed JSON, or `If-Match` is malformed: entity tags are \
+                 quoted (`If-Match: \"3\"`), as the `ETag` header sends them.",
+            ),
+        ])
+    }
+}
+
+/// A method the path does not support (405, with `Allow`); every path can answer it.
+pub struct MethodError;
+
+const METHOD: (&str, &str) = (
+    "405",
+    "The path does not support this method; the `Allow` header lists those it does.",
+);
+
+impl utoipa::IntoResponses for MethodError {
+    fn responses() -> BTreeMap<String, RefOr<Doc>> {
+        responses(&[METHOD])
     }
 }
 
@@ -284,9 +321,11 @@ pub struct ServerErrors;
 impl utoipa::IntoResponses for ServerErrors {
     fn responses() -> BTreeMap<String, RefOr<Doc>> {
         responses(&[
+            METHOD,
             (
                 "500",
-                "The server failed (e.g. the database); details are in its log.",
+                "The server failed (e.g. the database); details are in its log, under the \
+                 problem's `instance` (the request id).",
             ),
             (
                 "503",

@@ -10,7 +10,7 @@ use crate::service::evaluate::{EvaluateRequest, EvaluateResponse};
 
 /// Evaluates a QBAF (cyclic graphs allowed, solved iteratively) or, with `options`, a MUP-QBAF with a
 /// MUPCR decision; optionally with explanations.
-#[utoipa::path(post, path = "/v1/evaluate", tag = "evaluate",
+#[utoipa::path(post, operation_id = "evaluate", path = "/v1/evaluate", tag = "evaluate",
     request_body = EvaluateRequest,
     responses(
         (status = 200, description = "Strengths, and the decision when options were given.", body = EvaluateResponse),

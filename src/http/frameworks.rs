@@ -11,16 +11,39 @@ use super::error::{
 };
 use super::extract::{ApiJson, ApiQuery, decode_cursor, encode_cursor, limit};
 use crate::app::store::FrameworkRecord;
-use crate::service::framework::FrameworkSpec;
+use crate::mup::TiePolicy;
+use crate::qbaf::SemanticsKind;
+use crate::service::dto::{ArgumentDto, RelationDto};
+use crate::service::framework::{FrameworkSpec, UserDto};
 
-/// A stored framework: its specification plus where it came from.
+/// A stored framework: its specification, as created, plus where it came from. Every list is
+/// sent (empty when the framework has none); optional settings only when they were given.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct FrameworkView {
-    #[serde(flatten)]
-    pub spec: FrameworkSpec,
+    #[schema(example = "frailty-repeat")]
+    pub id: String,
+    pub name: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub description: Option<String>,
+    /// Default semantics of its sessions (quadratic_energy when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub semantics: Option<SemanticsKind>,
+    /// Default tie policy of its sessions (`report` when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub tie_policy: Option<TiePolicy>,
+    /// Option arguments, in option order.
+    pub options: Vec<ArgumentDto>,
+    pub users: Vec<UserDto>,
+    /// Every non-option argument that may occur in a session.
+    pub arguments: Vec<ArgumentDto>,
+    pub relations: Vec<RelationDto>,
     /// Shipped with the server (e.g. `frailty-repeat`).
     pub builtin: bool,
     /// RFC 3339, UTC.
+    #[schema(format = DateTime)]
     pub created_at: String,
 }
 
@@ -29,6 +52,7 @@ pub struct FrameworkView {
 pub struct FrameworkList {
     pub items: Vec<FrameworkView>,
     /// Cursor of the next page; null on the last.
+    #[schema(required = true)]
     pub next: Option<String>,
 }
 
@@ -46,8 +70,17 @@ pub struct PageQuery {
 
 impl From<FrameworkRecord> for FrameworkView {
     fn from(r: FrameworkRecord) -> Self {
+        let spec = FrameworkSpec::from(&r.def);
         FrameworkView {
-            spec: (&r.def).into(),
+            id: spec.id,
+            name: spec.name,
+            description: spec.description,
+            semantics: spec.semantics,
+            tie_policy: spec.tie_policy,
+            options: spec.options,
+            users: spec.users,
+            arguments: spec.arguments,
+            relations: spec.relations,
             builtin: r.builtin,
             created_at: r.created_at,
         }
@@ -55,7 +88,7 @@ impl From<FrameworkRecord> for FrameworkView {
 }
 
 /// Creates a framework after checking ids, scores and the MUP-QBAF structure rules.
-#[utoipa::path(post, path = "/v1/frameworks", tag = "frameworks",
+#[utoipa::path(post, operation_id = "createFramework", path = "/v1/frameworks", tag = "frameworks",
     request_body = FrameworkSpec,
     responses(
         (status = 201, description = "Created.", body = FrameworkView,
@@ -75,7 +108,7 @@ pub async fn create(
 }
 
 /// Lists frameworks in id order.
-#[utoipa::path(get, path = "/v1/frameworks", tag = "frameworks",
+#[utoipa::path(get, operation_id = "listFrameworks", path = "/v1/frameworks", tag = "frameworks",
     params(PageQuery),
     responses((status = 200, description = "A page of frameworks.", body = FrameworkList), QueryErrors, ServerErrors))]
 pub async fn list(
@@ -100,7 +133,7 @@ pub async fn list(
 }
 
 /// One framework.
-#[utoipa::path(get, path = "/v1/frameworks/{id}", tag = "frameworks",
+#[utoipa::path(get, operation_id = "getFramework", path = "/v1/frameworks/{id}", tag = "frameworks",
     params(("id" = String, Path, description = "Framework id")),
     responses((status = 200, description = "The framework.", body = FrameworkView), NotFoundError, ServerErrors))]
 pub async fn get(

@@ -187,7 +187,8 @@ pub fn app(state: AppState) -> Router {
     let config = state.config().clone();
     let (router, _) = routes().split_for_parts();
     let docs: Router<AppState> = SwaggerUi::new("/docs")
-        .config(SwaggerConfig::from("/openapi.json"))
+        // No validator badge: it would send the document to an external service.
+        .config(SwaggerConfig::from("/openapi.json").validator_url("none"))
         .into();
     router
         .merge(docs)

@@ -5,21 +5,22 @@ use axum::http::{HeaderValue, header};
 use axum::response::{IntoResponse, Response};
 
 use super::AppState;
-use super::error::ApiError;
+use super::error::{ApiError, MethodError};
 use crate::service::Problem;
 
 /// Liveness: the process answers.
-#[utoipa::path(get, path = "/healthz", tag = "operations",
-    responses((status = 200, description = "The server is alive.", body = String, content_type = "text/plain")))]
+#[utoipa::path(get, operation_id = "healthz", path = "/healthz", tag = "operations",
+    responses((status = 200, description = "The server is alive.", body = String, content_type = "text/plain; charset=utf-8"), MethodError))]
 pub async fn healthz() -> &'static str {
     "ok\n"
 }
 
 /// Readiness: the database answers.
-#[utoipa::path(get, path = "/readyz", tag = "operations",
+#[utoipa::path(get, operation_id = "readyz", path = "/readyz", tag = "operations",
     responses(
-        (status = 200, description = "The database is reachable.", body = String, content_type = "text/plain"),
-        (status = 503, description = "The database is not reachable.", body = Problem, content_type = "application/problem+json")
+        (status = 200, description = "The database is reachable.", body = String, content_type = "text/plain; charset=utf-8"),
+        (status = 503, description = "The database is not reachable.", body = Problem, content_type = "application/problem+json"),
+        MethodError
     ))]
 pub async fn readyz(State(state): State<AppState>) -> Result<&'static str, ApiError> {
     state.app().store().ping().await.map_err(|e| {
@@ -36,9 +37,9 @@ pub async fn readyz(State(state): State<AppState>) -> Result<&'static str, ApiEr
 
 /// Prometheus metrics: `mupqbaf_http_requests_total`, `mupqbaf_http_request_duration_seconds`
 /// (by method and route pattern) and `mupqbaf_decisions_total` (by outcome).
-#[utoipa::path(get, path = "/metrics", tag = "operations",
+#[utoipa::path(get, operation_id = "metrics", path = "/metrics", tag = "operations",
     responses((status = 200, description = "Prometheus text exposition format 0.0.4.", body = String,
-        content_type = "text/plain; version=0.0.4")))]
+        content_type = "text/plain; version=0.0.4; charset=utf-8"), MethodError))]
 pub async fn metrics(State(state): State<AppState>) -> Response {
     (
         [(
@@ -52,8 +53,8 @@ pub async fn metrics(State(state): State<AppState>) -> Response {
 
 /// This OpenAPI 3.1 document (identical to the committed `openapi/openapi.json`). Interactive docs
 /// are at `/docs`.
-#[utoipa::path(get, path = "/openapi.json", tag = "operations",
-    responses((status = 200, description = "The OpenAPI document.", body = Object)))]
+#[utoipa::path(get, operation_id = "openapi", path = "/openapi.json", tag = "operations",
+    responses((status = 200, description = "The OpenAPI document.", body = Object), MethodError))]
 pub async fn openapi(State(state): State<AppState>) -> Response {
     (
         [(

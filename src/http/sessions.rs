@@ -13,7 +13,8 @@ use serde::{Deserialize, Serialize};
 
 use super::AppState;
 use super::error::{
-    ApiError, JsonBodyErrors, NotFoundError, PreconditionError, QueryErrors, ServerErrors,
+    ApiError, ConditionalBodyErrors, JsonBodyErrors, NotFoundError, PreconditionError, QueryErrors,
+    ServerErrors,
 };
 use super::extract::{
     ApiJson, ApiQuery, check_if_match, decode_cursor, encode_cursor, etag, flag, if_match_allows,
@@ -34,10 +35,13 @@ pub const X_DECISION_ID: HeaderName = HeaderName::from_static("x-decision-id");
 /// A session in a list: its identity, version and current decision.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct SessionSummary {
+    #[schema(format = Uuid)]
     pub id: String,
     pub framework: String,
     pub version: i64,
+    #[schema(format = DateTime)]
     pub created_at: String,
+    #[schema(format = DateTime)]
     pub updated_at: String,
     pub decision: SessionDecision,
 }
@@ -47,6 +51,7 @@ pub struct SessionSummary {
 pub struct SessionList {
     pub items: Vec<SessionSummary>,
     /// Cursor of the next page; null on the last.
+    #[schema(required = true)]
     pub next: Option<String>,
 }
 
@@ -55,6 +60,7 @@ pub struct SessionList {
 pub struct EventList {
     pub items: Vec<EventView>,
     /// Cursor of the next page; null on the last.
+    #[schema(required = true)]
     pub next: Option<String>,
 }
 
@@ -70,6 +76,7 @@ pub struct DecisionView {
     /// Relation Attribution Explanations of the options (with `explain=true`), and counterfactuals
     /// (with `counterfactuals=true`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub explanation: Option<Explanation>,
 }
 
@@ -143,7 +150,7 @@ fn if_match(
 
 /// Starts a session of a framework: the body is validated like a change set applied to the
 /// template's initial state (nothing active, everyone indifferent) and recorded as version 1.
-#[utoipa::path(post, path = "/v1/sessions", tag = "sessions",
+#[utoipa::path(post, operation_id = "createSession", path = "/v1/sessions", tag = "sessions",
     request_body = CreateSession,
     responses(
         (status = 201, description = "Created; the body is the session view.", body = SessionView,
@@ -179,7 +186,7 @@ pub async fn create(
 }
 
 /// Lists sessions, newest first (ties broken by id), optionally of one framework.
-#[utoipa::path(get, path = "/v1/sessions", tag = "sessions",
+#[utoipa::path(get, operation_id = "listSessions", path = "/v1/sessions", tag = "sessions",
     params(SessionQuery),
     responses((status = 200, description = "A page of sessions.", body = SessionList), QueryErrors, ServerErrors))]
 pub async fn list(
@@ -230,7 +237,7 @@ impl From<&SessionSummaryRecord> for SessionSummary {
 }
 
 /// The session view.
-#[utoipa::path(get, path = "/v1/sessions/{id}", tag = "sessions",
+#[utoipa::path(get, operation_id = "getSession", path = "/v1/sessions/{id}", tag = "sessions",
     params(("id" = String, Path, description = "Session id"),
         ("If-None-Match" = Option<String>, Header, description = "An ETag held by the client: 304 when still current")),
     responses(
@@ -255,7 +262,7 @@ pub async fn get(
 
 /// Applies one change set atomically and records it as one event; the version increases by one.
 /// With `If-Match: "<version>"` the change is made only if the session is still at that version.
-#[utoipa::path(patch, path = "/v1/sessions/{id}", tag = "sessions",
+#[utoipa::path(patch, operation_id = "changeSession", path = "/v1/sessions/{id}", tag = "sessions",
     params(
         ("id" = String, Path, description = "Session id"),
         ("If-Match" = Option<String>, Header, description = "The ETag the change is based on, e.g. \"3\"")
@@ -265,7 +272,7 @@ pub async fn get(
         (status = 200, description = "The session after the change.", body = SessionView,
             headers(("ETag" = String, description = "The new version, quoted"),
                     ("X-Decision-Id" = String, description = "The new decision's decision_id"))),
-        NotFoundError, PreconditionError, JsonBodyErrors, ServerErrors
+        NotFoundError, JsonBodyErrors, ConditionalBodyErrors, ServerErrors
     ))]
 pub async fn patch(
     State(state): State<AppState>,
@@ -291,7 +298,7 @@ pub async fn patch(
 
 /// Deletes a session and its event log. With `If-Match`, only if the session is still at that
 /// version.
-#[utoipa::path(delete, path = "/v1/sessions/{id}", tag = "sessions",
+#[utoipa::path(delete, operation_id = "deleteSession", path = "/v1/sessions/{id}", tag = "sessions",
     params(
         ("id" = String, Path, description = "Session id"),
         ("If-Match" = Option<String>, Header, description = "The ETag the deletion is based on, e.g. \"3\"")
@@ -311,7 +318,7 @@ pub async fn delete(
 }
 
 /// The decision of the current state with every active argument's strength.
-#[utoipa::path(get, path = "/v1/sessions/{id}/decision", tag = "sessions",
+#[utoipa::path(get, operation_id = "getDecision", path = "/v1/sessions/{id}/decision", tag = "sessions",
     params(("id" = String, Path, description = "Session id"), DecisionQuery,
         ("If-None-Match" = Option<String>, Header, description = "An ETag held by the client: 304 when still current")),
     responses(
@@ -363,7 +370,7 @@ fn render_decision(result: &DecisionResult) -> DecisionBody {
 
 /// The change log in ascending version: each accepted change set with its time, actor and the
 /// decision it led to (version 1 is the creation).
-#[utoipa::path(get, path = "/v1/sessions/{id}/events", tag = "sessions",
+#[utoipa::path(get, operation_id = "listEvents", path = "/v1/sessions/{id}/events", tag = "sessions",
     params(("id" = String, Path, description = "Session id"), EventQuery),
     responses((status = 200, description = "A page of events.", body = EventList), NotFoundError, QueryErrors, ServerErrors))]
 pub async fn events(

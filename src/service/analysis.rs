@@ -17,6 +17,7 @@ pub const TIE: &str = "tie";
 /// Body of `POST /v1/sessions/{id}/analysis/combinations`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(example = json!({"vary": ["T2", "T3", "T4", "T5", "CG1", "CR1"], "condition_on": ["T3"]}))]
 pub struct CombinationsRequest {
     /// Free arguments whose every activation pattern is evaluated. Default: every argument that is
     /// neither an option nor `any_supporter` and has a path to an option (after `remove`). Options
@@ -50,6 +51,7 @@ pub struct ConditionStatistics {
     /// The same as percentages (0-100) of `patterns`; all 0 when `patterns` is 0.
     pub percent: BTreeMap<String, f64>,
     /// Two-option frameworks with at least one pattern only; null otherwise.
+    #[schema(required = true)]
     pub difference: Option<Difference>,
 }
 
@@ -67,6 +69,7 @@ pub struct CombinationsResponse {
     /// The same as percentages (0-100).
     pub percent: BTreeMap<String, f64>,
     /// σ(o₁) − σ(o₂) over the patterns, for two-option frameworks; null otherwise.
+    #[schema(required = true)]
     pub difference: Option<Difference>,
     /// Per `condition_on` argument: the statistics over the patterns where it is active.
     pub conditions: BTreeMap<String, ConditionStatistics>,
@@ -76,6 +79,7 @@ pub struct CombinationsResponse {
 /// combination fields.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(example = json!({"argument": "CG4", "from": 0.0, "to": 1.0, "step": 0.25, "vary": ["T2", "T3", "CG1", "CR1"], "condition_on": ["T3"]}))]
 pub struct SweepRequest {
     /// The argument whose base score runs over the grid (not an option).
     #[schema(example = "T1")]

@@ -1,11 +1,9 @@
 //! Wire shapes shared by several endpoints (API.md "Shared shapes").
 
-use std::collections::BTreeMap;
-
 use serde::{Deserialize, Serialize};
 
 use crate::app::session::{ArgumentDef, RelationDef};
-use crate::mup::{Activation, ArgumentInfo, Profile, Sign};
+use crate::mup::{Activation, ArgumentInfo, Profile};
 use crate::qbaf::{ArgumentId, BaseScore, RelationKind};
 
 use super::problem::Problem;
@@ -106,8 +104,7 @@ fn present_number<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>,
     f64::deserialize(d).map(Some)
 }
 
-/// user id → option id → `"+"` | `"-"` | `"0"` (missing options mean `"0"`).
-pub type Preferences = BTreeMap<String, BTreeMap<String, Sign>>;
+pub use super::wire::Preferences;
 
 /// Builds p̂ over `users` (declared users first, then any named in `prefs`), validating user ids and
 /// that every named option is one. `field` is the request field holding the preferences.

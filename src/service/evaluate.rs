@@ -16,6 +16,7 @@ use super::wire::{Decision, Explanation};
 /// Body of `POST /v1/evaluate`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(example = json!({"arguments": [{"id": "r", "label": "Repeat the test"}, {"id": "not_r", "label": "Do not repeat the test"}, {"id": "CG4", "owner": "caregiver", "label": "The robot sometimes fails to measure tests accurately"}, {"id": "CG5", "owner": "caregiver", "label": "Allow retaking tests after failures"}, {"id": "CR3", "owner": "care_recipient", "label": "No time to repeat the tests"}, {"id": "T3", "owner": "task", "label": "Lost balance in the SPPB standing-balance test"}, {"id": "T1", "owner": "task", "label": "Risk of falling detected"}], "relations": [{"type": "support", "from": "CG4", "to": "r"}, {"type": "attack", "from": "CG4", "to": "not_r"}, {"type": "support", "from": "CG5", "to": "r"}, {"type": "attack", "from": "CG5", "to": "not_r"}, {"type": "attack", "from": "CR3", "to": "r"}, {"type": "support", "from": "CR3", "to": "not_r"}, {"type": "support", "from": "T3", "to": "T1"}, {"type": "attack", "from": "T1", "to": "r"}, {"type": "support", "from": "T1", "to": "not_r"}], "options": ["r", "not_r"], "preferences": {"caregiver": {"r": "+", "not_r": "-"}, "care_recipient": {"r": "-", "not_r": "+"}}, "explain": true}))]
 pub struct EvaluateRequest {
     pub arguments: Vec<ArgumentDto>,
     #[serde(default)]
@@ -28,7 +29,6 @@ pub struct EvaluateRequest {
     pub options: Option<Vec<String>>,
     /// user → option → sign; needs `options`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(value_type = Option<BTreeMap<String, BTreeMap<String, crate::mup::Sign>>>)]
     pub preferences: Option<Preferences>,
     /// Tie policy for the decision (default `report`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -129,9 +129,11 @@ pub struct EvaluateResponse {
     pub iterations: u32,
     /// Present when `options` were given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub decision: Option<Decision>,
     /// Present when `explain` or `counterfactuals` was true.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub explanation: Option<Explanation>,
     /// Remarks about how the request was handled.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -569,17 +571,19 @@ mod tests {
         let e = r.explanation.unwrap();
         assert!(e.relations.is_empty());
         let cf = e.counterfactuals.unwrap();
-        use crate::service::wire::Counterfactual as C;
+        use crate::service::wire::{
+            BaseScoreCounterfactual, Counterfactual as C, DeactivateCounterfactual, DeactivateKind,
+        };
         // CG1 at 0.7 balances CR2 (a tie); r wins just below, beyond the ~3e-5 tie band.
         let to = cf
             .iter()
             .find_map(|c| match c {
-                C::BaseScore {
+                C::BaseScore(BaseScoreCounterfactual {
                     argument,
                     to,
                     selected,
                     ..
-                } if argument == "CG1" => {
+                }) if argument == "CG1" => {
                     assert_eq!(selected, "r");
                     Some(*to)
                 }
@@ -587,14 +591,15 @@ mod tests {
             })
             .unwrap();
         assert!(to < 0.7 - 3e-5 && to > 0.699, "{to}");
-        assert!(cf.contains(&C::Deactivate {
+        assert!(cf.contains(&C::Deactivate(DeactivateCounterfactual {
+            kind: DeactivateKind::Deactivate,
             argument: "CG1".into(),
             selected: "r".into()
-        }));
+        })));
         // Removing CR2 only strengthens not_r.
         assert!(
             !cf.iter()
-                .any(|c| matches!(c, C::Deactivate { argument, .. } if argument == "CR2"))
+                .any(|c| matches!(c, C::Deactivate(d) if d.argument == "CR2"))
         );
     }
 

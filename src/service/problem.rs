@@ -11,7 +11,18 @@ use super::dto::RelationDto;
 /// Base of the `type` URIs; they identify the problem kind (they are not fetched).
 pub const TYPE_BASE: &str = "https://mupqbaf.org/problems/";
 
-/// An RFC 9457 problem document (`application/problem+json`).
+/// An RFC 9457 problem document (`application/problem+json`). `type` is
+/// `https://mupqbaf.org/problems/<kind>` (an identifier, not fetched), with these kinds:
+/// `malformed-json` (400, the body is not JSON), `unreadable-body` (400), `invalid-if-match` (400,
+/// an unquoted entity tag), `not-found` (404, no resource with this id), `unknown-route` (404),
+/// `method-not-allowed` (405), `framework-exists` (409), `contended` (409, the session kept
+/// changing; retry), `stale-version` (412, `If-Match` names another version; `ETag` has the
+/// current one), `too-large` (413), `unsupported-media-type` (415), `invalid-value` (422, a value
+/// is invalid; `field` names it), `invalid-query` (422), `unknown-argument` (422), `duplicate-argument`
+/// (422), `duplicate-relation` (422), `attack-and-support` (422), `invalid-structure` (422, a
+/// MUP-QBAF structure rule; `argument`/`arguments`/`relation` name what breaks it),
+/// `too-many-patterns` (422, an analysis above the server's limit), `internal` (500, details in the
+/// server log under `instance`), `timeout` (503), `not-ready` (503), `http-error` (any other status).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Problem {
     /// URI identifying the problem kind.

@@ -25,13 +25,13 @@ pub const MAX_ACTOR_LEN: usize = 128;
 /// Body of `POST /v1/sessions`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(example = json!({"framework": "frailty-repeat", "active": ["CG4", "CG5", "CR3"], "preferences": {"caregiver": {"r": "+", "not_r": "-"}, "care_recipient": {"r": "-", "not_r": "+"}}, "actor": "tablet"}))]
 pub struct CreateSession {
     /// Framework (template) id.
     #[schema(example = "frailty-repeat")]
     pub framework: String,
     /// user → option → sign, for the framework's declared users (missing options mean `"0"`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(value_type = Option<BTreeMap<String, BTreeMap<String, crate::mup::Sign>>>)]
     pub preferences: Option<Preferences>,
     /// Arguments to activate (options are always active and cannot be listed).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -56,6 +56,7 @@ pub struct CreateSession {
 /// deactivations, activations, base scores, preferences, semantics and tie policy.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(example = json!({"activate": ["T3"], "actor": "robot-1"}))]
 pub struct ChangeSet {
     /// Arguments to activate explicitly (options are always active and cannot be named here).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -70,7 +71,6 @@ pub struct ChangeSet {
     /// Replaces the preferences of each named user (options missing from a user's row become `"0"`);
     /// users not named keep theirs.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(value_type = Option<BTreeMap<String, BTreeMap<String, crate::mup::Sign>>>)]
     pub preferences: Option<Preferences>,
     /// New arguments for this session only (inactive until activated; the template is unchanged).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -94,7 +94,7 @@ pub struct ChangeSet {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct SessionDecision {
     /// UUID v7: unique and sortable by time.
-    #[schema(example = "01930c4e-8f5a-7b3c-9d2e-4f6a8b0c1d2e")]
+    #[schema(format = Uuid, example = "01930c4e-8f5a-7b3c-9d2e-4f6a8b0c1d2e")]
     pub decision_id: String,
     #[serde(flatten)]
     pub decision: Decision,
@@ -113,19 +113,21 @@ impl From<&domain::SessionDecision> for SessionDecision {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct SessionView {
     /// UUID v7.
+    #[schema(format = Uuid)]
     pub id: String,
     /// The framework (template) id.
     pub framework: String,
     /// Accepted change sets so far (1 = just created); the `ETag` repeats it.
     pub version: i64,
     /// RFC 3339, UTC.
+    #[schema(format = DateTime)]
     pub created_at: String,
     /// RFC 3339, UTC: time of the latest change set.
+    #[schema(format = DateTime)]
     pub updated_at: String,
     pub semantics: SemanticsKind,
     pub tie_policy: TiePolicy,
     /// p̂: every declared user's sign for every option.
-    #[schema(value_type = BTreeMap<String, BTreeMap<String, crate::mup::Sign>>)]
     pub preferences: Preferences,
     /// The effectively active non-option arguments, in framework order: explicitly activated ones and
     /// `any_supporter` ones with an active supporter. Options are always active and not listed.
@@ -148,8 +150,10 @@ pub struct EventView {
     /// The session version this change set produced (1 = creation).
     pub version: i64,
     /// RFC 3339, UTC.
+    #[schema(format = DateTime)]
     pub time: String,
     /// Who made the change, when given.
+    #[schema(required = true)]
     pub actor: Option<String>,
     /// `created` (version 1) or `changed`.
     #[schema(example = "changed")]
@@ -172,7 +176,7 @@ impl SessionView {
             updated_at: meta.updated_at.clone(),
             semantics: state.semantics,
             tie_policy: state.tie_policy.clone(),
-            preferences: session.preferences(),
+            preferences: Preferences(session.preferences()),
             active: session.active_ids(),
             explicit: session.explicit_ids(),
             base_scores: session.base_scores(),
@@ -211,7 +215,7 @@ impl ChangeSet {
             activate: c.activate.clone(),
             deactivate: c.deactivate.clone(),
             base_scores: c.base_scores.clone(),
-            preferences: c.preferences.clone(),
+            preferences: c.preferences.clone().map(Preferences),
             add_arguments: c
                 .add_arguments
                 .as_ref()

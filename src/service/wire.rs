@@ -9,6 +9,31 @@ use crate::explain::{self, Method};
 use crate::mup::{self, Case, DecisionStatus, Sign, TiePolicy};
 use crate::qbaf::RelationKind;
 
+/// user id → option id → sign: every user's preferences (p̂ in the paper, Sec. 4.2.1). In a
+/// request, options missing from a user's row mean `"0"`; a session shows every option.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(transparent)]
+#[schema(
+    value_type = BTreeMap<String, BTreeMap<String, Sign>>,
+    example = json!({"caregiver": {"r": "+", "not_r": "-"}, "care_recipient": {"r": "-", "not_r": "+"}})
+)]
+pub struct Preferences(pub BTreeMap<String, BTreeMap<String, Sign>>);
+
+impl<'a> IntoIterator for &'a Preferences {
+    type Item = (&'a String, &'a BTreeMap<String, Sign>);
+    type IntoIter = std::collections::btree_map::Iter<'a, String, BTreeMap<String, Sign>>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.0.iter()
+    }
+}
+
+impl std::ops::Deref for Preferences {
+    type Target = BTreeMap<String, BTreeMap<String, Sign>>;
+    fn deref(&self) -> &Self::Target {
+        &self.0
+    }
+}
+
 /// Something the decision's consumer should know, e.g. an inconsistent user (SPEC §5).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Warning {
@@ -16,12 +41,15 @@ pub struct Warning {
     pub kind: String,
     /// The user concerned.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub user: Option<String>,
     /// The option concerned.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub option: Option<String>,
     /// The user's preference for that option.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub preference: Option<Sign>,
     /// A sentence for people.
     pub message: String,
@@ -32,6 +60,7 @@ pub struct Warning {
 pub struct Decision {
     pub status: DecisionStatus,
     /// The chosen option; null when tied and the tie policy is `report`.
+    #[schema(required = true)]
     pub selected: Option<String>,
     /// Option ids sharing the maximum strength (empty when resolved).
     pub tied: Vec<String>,
@@ -60,6 +89,7 @@ pub struct RelationAttribution {
     pub contributions: BTreeMap<String, f64>,
     /// Topic id → standard error of the sampled estimate (0 for exact topics); only when sampled.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub std_error: Option<BTreeMap<String, f64>>,
 }
 
@@ -73,6 +103,7 @@ pub struct Explanation {
     pub samples: u64,
     /// The seed of the sampler, when sampled: the same request gives the same estimates.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub seed: Option<u64>,
     /// Every relation among active arguments, in framework order.
     pub relations: Vec<RelationAttribution>,
@@ -80,22 +111,54 @@ pub struct Explanation {
     pub summary: String,
     /// Only when requested.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub counterfactuals: Option<Vec<Counterfactual>>,
 }
 
-/// A single change that flips the decision (API.md "Explanation").
+/// A single change that flips the decision (API.md "Explanation"); `kind` tells which.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-#[serde(tag = "kind", rename_all = "snake_case")]
+#[serde(untagged)]
+#[schema(discriminator(property_name = "kind", mapping(
+    ("base_score" = "#/components/schemas/BaseScoreCounterfactual"),
+    ("deactivate" = "#/components/schemas/DeactivateCounterfactual")
+)))]
 pub enum Counterfactual {
-    /// Setting `argument`'s base score from `from` to `to` makes the decision `selected`.
-    BaseScore {
-        argument: String,
-        from: f64,
-        to: f64,
-        selected: String,
-    },
-    /// Removing `argument` (alone) makes the decision `selected`.
-    Deactivate { argument: String, selected: String },
+    BaseScore(BaseScoreCounterfactual),
+    Deactivate(DeactivateCounterfactual),
+}
+
+/// `base_score`: the only value of [`BaseScoreCounterfactual::kind`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum BaseScoreKind {
+    BaseScore,
+}
+
+/// `deactivate`: the only value of [`DeactivateCounterfactual::kind`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum DeactivateKind {
+    Deactivate,
+}
+
+/// Setting `argument`'s base score from `from` to `to` makes the decision `selected`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct BaseScoreCounterfactual {
+    #[schema(inline)]
+    pub kind: BaseScoreKind,
+    pub argument: String,
+    pub from: f64,
+    pub to: f64,
+    pub selected: String,
+}
+
+/// Removing `argument` (alone) makes the decision `selected`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct DeactivateCounterfactual {
+    #[schema(inline)]
+    pub kind: DeactivateKind,
+    pub argument: String,
+    pub selected: String,
 }
 
 impl From<&mup::Warning> for Warning {
@@ -146,17 +209,19 @@ impl From<&explain::Counterfactual> for Counterfactual {
                 from,
                 to,
                 selected,
-            } => Counterfactual::BaseScore {
+            } => Counterfactual::BaseScore(BaseScoreCounterfactual {
+                kind: BaseScoreKind::BaseScore,
                 argument: argument.clone(),
                 from: *from,
                 to: *to,
                 selected: selected.clone(),
-            },
+            }),
             explain::Counterfactual::Deactivate { argument, selected } => {
-                Counterfactual::Deactivate {
+                Counterfactual::Deactivate(DeactivateCounterfactual {
+                    kind: DeactivateKind::Deactivate,
                     argument: argument.clone(),
                     selected: selected.clone(),
-                }
+                })
             }
         }
     }
@@ -182,12 +247,21 @@ impl From<&explain::Explanation> for Explanation {
 /// serde names are. The core stays free of schema concerns; these impls are the API's.
 macro_rules! string_enum_schema {
     ($ty:ty, $name:literal, $description:literal, [$($value:literal),+ $(,)?]) => {
+        string_enum_schema!($ty, $name, $description, [$($value),+], None);
+    };
+    ($ty:ty, $name:literal, $description:literal, [$($value:literal),+ $(,)?], $varnames:expr) => {
         impl utoipa::PartialSchema for $ty {
             fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
+                let varnames: Option<&[&str]> = $varnames;
                 utoipa::openapi::ObjectBuilder::new()
                     .schema_type(utoipa::openapi::schema::Type::String)
                     .description(Some($description))
                     .enum_values(Some([$($value),+]))
+                    .extensions(varnames.map(|names| {
+                        utoipa::openapi::extensions::ExtensionsBuilder::new()
+                            .add("x-enum-varnames", names)
+                            .build()
+                    }))
                     .into()
             }
         }
@@ -203,8 +277,10 @@ macro_rules! string_enum_schema {
 string_enum_schema!(
     Sign,
     "Sign",
-    "A user's categorical preference for one option.",
-    ["+", "-", "0"]
+    "A user's categorical preference for one option: `+` (for it), `-` (against it), `0` \
+     (indifferent). Generated clients name them plus, minus and zero (`x-enum-varnames`).",
+    ["+", "-", "0"],
+    Some(&["plus", "minus", "zero"])
 );
 string_enum_schema!(
     crate::qbaf::SemanticsKind,
