@@ -9,6 +9,9 @@ use serde_json::{Value, json};
 use tokio::sync::oneshot;
 use tokio::task::JoinHandle;
 
+#[path = "support/openapi.rs"]
+mod openapi;
+
 /// Strengths are computed in closed form below; 1e-12 absorbs only float rounding of a few
 /// operations on values near 0.5.
 const EPS: f64 = 1e-12;
@@ -62,7 +65,7 @@ impl Server {
         if let Some(b) = body {
             req = req.json(&b);
         }
-        Reply::from(req.send().await.unwrap()).await
+        Reply::send(req).await
     }
 
     async fn get(&self, path: &str) -> Reply {
@@ -78,7 +81,7 @@ impl Server {
         if let Some(tag) = if_match {
             req = req.header("if-match", tag);
         }
-        Reply::from(req.send().await.unwrap()).await
+        Reply::send(req).await
     }
 }
 
@@ -90,10 +93,23 @@ struct Reply {
 }
 
 impl Reply {
-    async fn from(r: reqwest::Response) -> Self {
+    /// Sends the request and reads the reply, which must conform to the committed OpenAPI document
+    /// (status documented for the operation, content type and body as its schema says; see
+    /// tests/support/openapi.rs). Every request of these tests goes through here.
+    async fn send(req: reqwest::RequestBuilder) -> Self {
+        let (client, req) = req.build_split();
+        let req = req.expect("the request builds");
+        let method = req.method().clone();
+        let path = req.url().path().to_string();
+        let r = client.execute(req).await.unwrap();
         let status = r.status();
         let headers = r.headers().clone();
         let text = r.text().await.unwrap();
+        let content_type = headers
+            .get("content-type")
+            .and_then(|v| v.to_str().ok())
+            .unwrap_or("");
+        openapi::assert_conforms(method.as_str(), &path, status.as_u16(), content_type, &text);
         let body = serde_json::from_str(&text).unwrap_or(Value::Null);
         Reply {
             status,
@@ -310,23 +326,11 @@ async fn stale_if_match_is_412_and_changes_nothing() {
     assert_eq!(ok.body["version"], 3);
     // Conditional reads: 304 while the client's version is current, 200 once it is not.
     for p in [path.clone(), format!("{path}/decision?explain=true")] {
-        let fresh = s
-            .client
-            .get(s.url(&p))
-            .header("if-none-match", "\"3\"")
-            .send()
-            .await
-            .unwrap();
-        assert_eq!(fresh.status(), StatusCode::NOT_MODIFIED, "{p}");
-        assert_eq!(fresh.headers()["etag"], "\"3\"");
-        let stale = s
-            .client
-            .get(s.url(&p))
-            .header("if-none-match", "\"2\"")
-            .send()
-            .await
-            .unwrap();
-        assert_eq!(stale.status(), StatusCode::OK, "{p}");
+        let fresh = Reply::send(s.client.get(s.url(&p)).header("if-none-match", "\"3\"")).await;
+        assert_eq!(fresh.status, StatusCode::NOT_MODIFIED, "{p}");
+        assert_eq!(fresh.headers["etag"], "\"3\"");
+        let stale = Reply::send(s.client.get(s.url(&p)).header("if-none-match", "\"2\"")).await;
+        assert_eq!(stale.status, StatusCode::OK, "{p}");
     }
     s.stop().await;
 }
@@ -339,39 +343,36 @@ async fn every_error_class_is_a_problem_document() {
     let path = format!("/v1/sessions/{}", created.body["id"].as_str().unwrap());
 
     // 400: malformed JSON.
-    let r = s
-        .client
-        .patch(s.url(&path))
-        .header("content-type", "application/json")
-        .body("{\"activate\": [")
-        .send()
-        .await
-        .unwrap();
-    Reply::from(r).await.problem(400);
+    let r = Reply::send(
+        s.client
+            .patch(s.url(&path))
+            .header("content-type", "application/json")
+            .body("{\"activate\": ["),
+    )
+    .await;
+    r.problem(400);
     // 415: not JSON.
-    let r = s
-        .client
-        .patch(s.url(&path))
-        .header("content-type", "text/plain")
-        .body("{}")
-        .send()
-        .await
-        .unwrap();
-    Reply::from(r).await.problem(415);
+    let r = Reply::send(
+        s.client
+            .patch(s.url(&path))
+            .header("content-type", "text/plain")
+            .body("{}"),
+    )
+    .await;
+    r.problem(415);
     // 413: larger than the 2 MiB default limit.
     let big = format!(
         "{{\"arguments\": [], \"pad\": \"{}\"}}",
         "x".repeat(3 << 20)
     );
-    let r = s
-        .client
-        .post(s.url("/v1/evaluate"))
-        .header("content-type", "application/json")
-        .body(big)
-        .send()
-        .await
-        .unwrap();
-    Reply::from(r).await.problem(413);
+    let r = Reply::send(
+        s.client
+            .post(s.url("/v1/evaluate"))
+            .header("content-type", "application/json")
+            .body(big),
+    )
+    .await;
+    r.problem(413);
     // 404: unknown route, unknown session, unknown framework.
     s.get("/v2/nothing").await.problem(404);
     s.get("/v1/sessions/0000").await.problem(404);
@@ -696,23 +697,11 @@ async fn lists_paginate_and_filter() {
     assert_eq!(r.problem(422)["field"], "cursor");
 
     // Delete: a stale If-Match is refused; then 204, and the session is gone with its events.
-    let r = s
-        .client
-        .delete(s.url(&path))
-        .header("if-match", "\"1\"")
-        .send()
-        .await
-        .unwrap();
-    Reply::from(r).await.problem(412);
+    let r = Reply::send(s.client.delete(s.url(&path)).header("if-match", "\"1\"")).await;
+    r.problem(412);
     assert_eq!(s.get(&path).await.status, StatusCode::OK);
-    let r = s
-        .client
-        .delete(s.url(&path))
-        .header("if-match", "\"4\"")
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(r.status(), StatusCode::NO_CONTENT);
+    let r = Reply::send(s.client.delete(s.url(&path)).header("if-match", "\"4\"")).await;
+    assert_eq!(r.status, StatusCode::NO_CONTENT);
     s.get(&path).await.problem(404);
     let r = s
         .send(Method::DELETE, &format!("/v1/sessions/{}", ids[1]), None)
@@ -739,9 +728,7 @@ async fn concurrent_changes_are_serialised_without_losing_any() {
             let client = s.client.clone();
             let url = url.clone();
             let body = json!({"activate": [a]});
-            tokio::spawn(
-                async move { client.patch(url).json(&body).send().await.unwrap().status() },
-            )
+            tokio::spawn(async move { Reply::send(client.patch(url).json(&body)).await.status })
         })
         .collect();
     for t in tasks {
@@ -904,17 +891,16 @@ async fn cors_allows_only_the_configured_origins() {
         ..Config::default()
     })
     .await;
-    let preflight = s
-        .client
-        .request(Method::OPTIONS, s.url("/v1/sessions/x"))
-        .header("origin", "https://tablet.example.org")
-        .header("access-control-request-method", "PATCH")
-        .header("access-control-request-headers", "if-match, content-type")
-        .send()
-        .await
-        .unwrap();
-    assert!(preflight.status().is_success());
-    let h = preflight.headers();
+    let preflight = Reply::send(
+        s.client
+            .request(Method::OPTIONS, s.url("/v1/sessions/x"))
+            .header("origin", "https://tablet.example.org")
+            .header("access-control-request-method", "PATCH")
+            .header("access-control-request-headers", "if-match, content-type"),
+    )
+    .await;
+    assert!(preflight.status.is_success());
+    let h = &preflight.headers;
     assert_eq!(
         h["access-control-allow-origin"],
         "https://tablet.example.org"
@@ -925,14 +911,13 @@ async fn cors_allows_only_the_configured_origins() {
             .unwrap()
             .contains("PATCH")
     );
-    let r = s
-        .client
-        .get(s.url("/healthz"))
-        .header("origin", "https://tablet.example.org")
-        .send()
-        .await
-        .unwrap();
-    let expose = r.headers()["access-control-expose-headers"]
+    let r = Reply::send(
+        s.client
+            .get(s.url("/healthz"))
+            .header("origin", "https://tablet.example.org"),
+    )
+    .await;
+    let expose = r.headers["access-control-expose-headers"]
         .to_str()
         .unwrap()
         .to_ascii_lowercase();
@@ -940,27 +925,25 @@ async fn cors_allows_only_the_configured_origins() {
         expose.contains("etag") && expose.contains("x-decision-id"),
         "{expose}"
     );
-    let r = s
-        .client
-        .get(s.url("/healthz"))
-        .header("origin", "https://evil.example.com")
-        .send()
-        .await
-        .unwrap();
-    assert!(r.headers().get("access-control-allow-origin").is_none());
+    let r = Reply::send(
+        s.client
+            .get(s.url("/healthz"))
+            .header("origin", "https://evil.example.com"),
+    )
+    .await;
+    assert!(r.headers.get("access-control-allow-origin").is_none());
     s.stop().await;
 
     // Without configured origins there are no CORS headers at all.
     let (_dir, db) = temp_db();
     let s = Server::start(&db).await;
-    let r = s
-        .client
-        .get(s.url("/healthz"))
-        .header("origin", "https://tablet.example.org")
-        .send()
-        .await
-        .unwrap();
-    assert!(r.headers().get("access-control-allow-origin").is_none());
+    let r = Reply::send(
+        s.client
+            .get(s.url("/healthz"))
+            .header("origin", "https://tablet.example.org"),
+    )
+    .await;
+    assert!(r.headers.get("access-control-allow-origin").is_none());
     s.stop().await;
 }
 
@@ -1012,14 +995,9 @@ async fn concurrent_conditional_changes_have_exactly_one_winner() {
             let url = url.clone();
             let body = json!({"activate": [a]});
             tokio::spawn(async move {
-                let r = client
-                    .patch(url)
-                    .header("if-match", "\"1\"")
-                    .json(&body)
-                    .send()
-                    .await
-                    .unwrap();
-                r.status().as_u16()
+                let r =
+                    Reply::send(client.patch(url).header("if-match", "\"1\"").json(&body)).await;
+                r.status.as_u16()
             })
         })
         .collect();
@@ -1029,7 +1007,7 @@ async fn concurrent_conditional_changes_have_exactly_one_winner() {
     }
     statuses.sort();
     assert_eq!(statuses, [200, 412, 412, 412, 412]);
-    let now = Reply::from(s.client.get(&url).send().await.unwrap()).await;
+    let now = Reply::send(s.client.get(&url)).await;
     assert_eq!(now.body["version"], 2);
     assert_eq!(now.body["explicit"].as_array().unwrap().len(), 4);
     s.stop().await;
@@ -1052,13 +1030,12 @@ async fn graceful_shutdown_finishes_in_flight_requests() {
     ];
     let client = s.client.clone();
     let request = tokio::spawn(async move {
-        let r = client
-            .post(url)
-            .json(&json!({"argument": "T1", "from": 0.0, "to": 1.0, "step": 0.1, "vary": vary}))
-            .send()
-            .await
-            .unwrap();
-        (r.status(), r.json::<Value>().await.unwrap())
+        let r =
+            Reply::send(client.post(url).json(
+                &json!({"argument": "T1", "from": 0.0, "to": 1.0, "step": 0.1, "vary": vary}),
+            ))
+            .await;
+        (r.status, serde_json::from_str::<Value>(&r.text).unwrap())
     });
     tokio::time::sleep(std::time::Duration::from_millis(30)).await;
     s.stop().await;
@@ -1079,25 +1056,21 @@ async fn every_response_carries_a_request_id_and_problems_name_it() {
     assert_eq!(a.header("x-request-id").len(), 36);
     assert_ne!(a.header("x-request-id"), b.header("x-request-id"));
     // A client's plausible id is kept, and is the problem document's `instance`.
-    let r = s
-        .client
-        .get(s.url("/v1/sessions/nope"))
-        .header("x-request-id", "robot-7.req-42")
-        .send()
-        .await
-        .unwrap();
-    let r = Reply::from(r).await;
+    let r = Reply::send(
+        s.client
+            .get(s.url("/v1/sessions/nope"))
+            .header("x-request-id", "robot-7.req-42"),
+    )
+    .await;
     assert_eq!(r.header("x-request-id"), "robot-7.req-42");
     assert_eq!(r.problem(404)["instance"], "robot-7.req-42");
     // An implausible one (spaces, quotes) is replaced, not echoed.
-    let r = s
-        .client
-        .get(s.url("/v1/frameworks/nope"))
-        .header("x-request-id", "a \"b\"")
-        .send()
-        .await
-        .unwrap();
-    let r = Reply::from(r).await;
+    let r = Reply::send(
+        s.client
+            .get(s.url("/v1/frameworks/nope"))
+            .header("x-request-id", "a \"b\""),
+    )
+    .await;
     assert_eq!(r.header("x-request-id").len(), 36);
     r.problem(404);
     // Errors made outside the handlers (unknown route, 405) carry it too.

@@ -22,6 +22,9 @@ use serde_json::{Map, Value, json};
 use tokio::sync::oneshot;
 use tokio::task::JoinHandle;
 
+#[path = "support/openapi.rs"]
+mod openapi;
+
 const FIXTURE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/v0.1.0");
 
 /// The session the test changes, and the argument it activates (not active in the fixture).
@@ -68,8 +71,7 @@ impl Server {
     }
 
     async fn get(&self, path: &str) -> Reply {
-        let r = self.client.get(format!("{}{path}", self.base)).send();
-        Reply::from(r.await.unwrap()).await
+        Reply::send(self.client.get(format!("{}{path}", self.base))).await
     }
 
     async fn patch(&self, path: &str, body: &Value, if_match: &str) -> Reply {
@@ -77,9 +79,8 @@ impl Server {
             .client
             .patch(format!("{}{path}", self.base))
             .header("if-match", if_match)
-            .json(body)
-            .send();
-        Reply::from(r.await.unwrap()).await
+            .json(body);
+        Reply::send(r).await
     }
 }
 
@@ -91,10 +92,22 @@ struct Reply {
 }
 
 impl Reply {
-    async fn from(r: reqwest::Response) -> Self {
+    /// Sends the request and reads the reply, which must conform to the committed OpenAPI document
+    /// (tests/support/openapi.rs).
+    async fn send(req: reqwest::RequestBuilder) -> Self {
+        let (client, req) = req.build_split();
+        let req = req.expect("the request builds");
+        let method = req.method().clone();
+        let path = req.url().path().to_string();
+        let r = client.execute(req).await.unwrap();
         let status = r.status();
         let headers = r.headers().clone();
         let text = r.text().await.unwrap();
+        let content_type = headers
+            .get("content-type")
+            .and_then(|v| v.to_str().ok())
+            .unwrap_or("");
+        openapi::assert_conforms(method.as_str(), &path, status.as_u16(), content_type, &text);
         let body = serde_json::from_str(&text).unwrap_or(Value::Null);
         Reply {
             status,
