@@ -103,7 +103,11 @@ async fn concurrent_unconditional_changes_are_all_recorded_once() {
     let db = dir.path().join("many.db");
     let app = Arc::new(service(&db, false).await);
     let id = create(&app).await;
-    let scores = ["0.1", "0.2", "0.3", "0.4", "0.6", "0.7", "0.8", "0.9"];
+    // More concurrent writers than the service retries a lost race: changes of one session take
+    // turns in the process, so none is refused as contended.
+    let scores: Vec<String> = (1..=48)
+        .map(|i| format!("{:.3}", i as f64 / 50.0))
+        .collect();
     let tasks: Vec<_> = scores
         .iter()
         .map(|x| {
@@ -122,11 +126,11 @@ async fn concurrent_unconditional_changes_are_all_recorded_once() {
         versions.push(t.await.unwrap().unwrap());
     }
     versions.sort();
-    assert_eq!(versions, (2..=9).collect::<Vec<i64>>());
+    assert_eq!(versions, (2..=49).collect::<Vec<i64>>());
     let events = app.events(&id, 0, 100).await.unwrap();
-    assert_eq!(events.len(), 9);
+    assert_eq!(events.len(), 49);
     let current = app.get(&id).await.unwrap();
-    assert_eq!(current.meta.version, 9);
+    assert_eq!(current.meta.version, 49);
     // The explained decision is computed once per version and memoised.
     let first = app
         .decision(&current, Explain::Relations, |r| r.explanation.clone())

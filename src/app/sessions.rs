@@ -46,6 +46,9 @@ pub struct DecisionResult {
 /// A condition on the session's current version (`If-Match`).
 pub type Precondition<'a> = &'a (dyn Fn(i64) -> bool + Send + Sync);
 
+/// Stripes of the per-session write locks (a session's stripe is a hash of its id).
+const WRITE_STRIPES: usize = 1024;
+
 /// The application service over one store.
 pub struct Service {
     store: Arc<dyn SessionStore>,
@@ -53,6 +56,9 @@ pub struct Service {
     /// Compiled templates: frameworks never change once created.
     templates: RwLock<HashMap<String, Arc<Template>>>,
     sessions: SessionCache,
+    /// Changes of one session in this process take turns (read, resolve, append), so they chain
+    /// instead of racing for the same version; different sessions still share group commits.
+    writers: Vec<tokio::sync::Mutex<()>>,
 }
 
 impl Service {
@@ -67,7 +73,17 @@ impl Service {
             clock,
             templates: RwLock::new(HashMap::new()),
             sessions: SessionCache::new(cache),
+            writers: (0..WRITE_STRIPES)
+                .map(|_| tokio::sync::Mutex::new(()))
+                .collect(),
         }
+    }
+
+    fn writer(&self, id: &str) -> &tokio::sync::Mutex<()> {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        id.hash(&mut h);
+        &self.writers[(h.finish() as usize) % self.writers.len()]
     }
 
     pub fn store(&self) -> &dyn SessionStore {
@@ -219,14 +235,17 @@ impl Service {
     }
 
     /// Applies one change set atomically and records it as one event. `resolve` turns the request
-    /// into a [`Resolved`] change against the current session; it runs again when a concurrent
-    /// change wins the race (unless `precondition` is given: then that race is [`AppError::Stale`]).
+    /// into a [`Resolved`] change against the current session. Changes of one session made through
+    /// this process take turns; one that still loses the race to another process is resolved again
+    /// against the new version (unless `precondition` is given: then that race is
+    /// [`AppError::Stale`]).
     pub async fn apply(
         &self,
         id: &str,
         precondition: Option<Precondition<'_>>,
         resolve: impl Fn(&Session) -> Result<Resolved, Problem>,
     ) -> Result<Arc<Entry>, AppError> {
+        let _turn = self.writer(id).lock().await;
         for _ in 0..MAX_ATTEMPTS {
             let current = self.get(id).await?;
             let version = current.meta.version;
