@@ -1095,3 +1095,60 @@ async fn every_response_carries_a_request_id_and_problems_name_it() {
     s.send(Method::PUT, "/v1/sessions", None).await.problem(405);
     s.stop().await;
 }
+
+#[tokio::test]
+async fn bodies_are_one_json_object_and_a_change_must_change_something() {
+    let (_dir, db) = temp_db();
+    let s = Server::start(&db).await;
+    let created = s.post("/v1/sessions", example1_session()).await;
+    let path = format!("/v1/sessions/{}", created.body["id"].as_str().unwrap());
+    let raw = |method: Method, path: &str, body: &'static str| {
+        s.client
+            .request(method, s.url(path))
+            .header("content-type", "application/json")
+            .body(body)
+    };
+    // Data after the document is not ignored.
+    let r = Reply::send(raw(
+        Method::PATCH,
+        &path,
+        r#"{"activate": ["T3"]} {"x": 1}"#,
+    ))
+    .await;
+    let p = r.problem(400);
+    assert!(
+        p["detail"].as_str().unwrap().contains("after the JSON"),
+        "{}",
+        r.text
+    );
+    assert!(p.get("field").is_none(), "{}", r.text);
+    // A top-level array is not read as an object (it used to create a session).
+    let r = Reply::send(raw(Method::POST, "/v1/sessions", r#"["frailty-repeat"]"#)).await;
+    let p = r.problem(422);
+    assert!(
+        p["detail"].as_str().unwrap().contains("not an array"),
+        "{}",
+        r.text
+    );
+    let r = Reply::send(raw(Method::POST, "/v1/evaluate", "42")).await;
+    r.problem(422);
+    let list = s.get("/v1/sessions").await;
+    assert_eq!(list.body["items"].as_array().unwrap().len(), 1);
+    // A change set that changes nothing writes no event and no version.
+    for body in [
+        json!({}),
+        json!({"actor": "robot-1"}),
+        json!({"activate": [], "base_scores": {}}),
+    ] {
+        let r = s.patch(&path, body.clone(), None).await;
+        let p = r.problem(422);
+        assert!(
+            p["type"].as_str().unwrap().ends_with("empty-change"),
+            "{body}: {}",
+            r.text
+        );
+    }
+    let now = s.get(&path).await;
+    assert_eq!(now.body["version"], 1);
+    s.stop().await;
+}

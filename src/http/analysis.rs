@@ -37,7 +37,7 @@ async fn run<T: Send + 'static>(
 /// semantics, and counts the selected options and ties. Requests above the server's pattern limit
 /// (`--max-patterns`, default 2^24) are refused with 422.
 #[utoipa::path(post, operation_id = "analyzeCombinations", path = "/v1/sessions/{id}/analysis/combinations", tag = "sessions",
-    params(("id" = String, Path, description = "Session id")),
+    params(("id" = uuid::Uuid, Path, description = "Session id (UUID v7)")),
     request_body = CombinationsRequest,
     responses(
         (status = 200, description = "Exact counts over all patterns.", body = CombinationsResponse),
@@ -57,7 +57,7 @@ pub async fn combinations(
 /// The combination analysis repeated while one argument's base score runs over a grid
 /// (`from + k·step` up to and including `to`). Refused with 422 above the pattern or point limits.
 #[utoipa::path(post, operation_id = "analyzeSweep", path = "/v1/sessions/{id}/analysis/sweep", tag = "sessions",
-    params(("id" = String, Path, description = "Session id")),
+    params(("id" = uuid::Uuid, Path, description = "Session id (UUID v7)")),
     request_body = SweepRequest,
     responses(
         (status = 200, description = "One exact combination analysis per grid point.", body = SweepResponse),

@@ -209,8 +209,32 @@ fn doc(description: &str) -> RefOr<Doc> {
 
 fn responses(list: &[(&str, &str)]) -> BTreeMap<String, RefOr<Doc>> {
     list.iter()
-        .map(|(status, description)| (status.to_string(), doc(description)))
+        .map(|(status, description)| {
+            let response = if *status == "412" {
+                stale_doc(description)
+            } else {
+                doc(description)
+            };
+            (status.to_string(), response)
+        })
         .collect()
+}
+
+/// A 412 also carries the current version as its `ETag`.
+fn stale_doc(description: &str) -> RefOr<Doc> {
+    let mut etag = utoipa::openapi::header::Header::default();
+    etag.description = Some("The session's current version, quoted: \"4\"".into());
+    ResponseBuilder::new()
+        .description(description)
+        .header("ETag", etag)
+        .content(
+            PROBLEM_JSON,
+            ContentBuilder::new()
+                .schema(Some(Ref::from_schema_name("Problem")))
+                .build(),
+        )
+        .build()
+        .into()
 }
 
 /// Errors of an endpoint that reads a JSON body.

@@ -128,7 +128,7 @@ pub async fn track(
     next: Next,
 ) -> Response {
     let start = Instant::now();
-    let method = req.method().to_string();
+    let method = method_label(req.method()).to_string();
     let route = req
         .extensions()
         .get::<MatchedPath>()
@@ -143,9 +143,37 @@ pub async fn track(
     res
 }
 
+/// The method as a label: the standard ones by name, anything made up as `other`, so clients
+/// cannot grow the label space (and `/metrics`) without bound. Routes are bounded already: a
+/// matched route pattern, or `unmatched`.
+fn method_label(method: &axum::http::Method) -> &'static str {
+    use axum::http::Method;
+    match *method {
+        Method::GET => "GET",
+        Method::POST => "POST",
+        Method::PATCH => "PATCH",
+        Method::PUT => "PUT",
+        Method::DELETE => "DELETE",
+        Method::HEAD => "HEAD",
+        Method::OPTIONS => "OPTIONS",
+        Method::TRACE => "TRACE",
+        Method::CONNECT => "CONNECT",
+        _ => "other",
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn made_up_methods_share_one_label() {
+        let m = |s: &str| method_label(&axum::http::Method::from_bytes(s.as_bytes()).unwrap());
+        assert_eq!(m("GET"), "GET");
+        assert_eq!(m("PATCH"), "PATCH");
+        assert_eq!(m("FROBNICATE"), "other");
+        assert_eq!(m("XYZZY1"), "other");
+    }
 
     #[test]
     fn renders_cumulative_buckets() {

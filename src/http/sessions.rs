@@ -25,7 +25,7 @@ use crate::app::store::SessionSummaryRecord;
 use crate::app::{DecisionResult, Entry, Explain};
 use crate::service::Problem;
 use crate::service::session::{
-    ChangeSet, CreateSession, EventView, SessionDecision, SessionView, resolve,
+    ChangeSet, CreateSession, EventView, SessionDecision, SessionView, resolve_patch,
 };
 use crate::service::wire::Explanation;
 
@@ -238,7 +238,7 @@ impl From<&SessionSummaryRecord> for SessionSummary {
 
 /// The session view.
 #[utoipa::path(get, operation_id = "getSession", path = "/v1/sessions/{id}", tag = "sessions",
-    params(("id" = String, Path, description = "Session id"),
+    params(("id" = uuid::Uuid, Path, description = "Session id (UUID v7)"),
         ("If-None-Match" = Option<String>, Header, description = "An ETag held by the client: 304 when still current")),
     responses(
         (status = 200, description = "The session.", body = SessionView,
@@ -264,7 +264,7 @@ pub async fn get(
 /// With `If-Match: "<version>"` the change is made only if the session is still at that version.
 #[utoipa::path(patch, operation_id = "changeSession", path = "/v1/sessions/{id}", tag = "sessions",
     params(
-        ("id" = String, Path, description = "Session id"),
+        ("id" = uuid::Uuid, Path, description = "Session id (UUID v7)"),
         ("If-Match" = Option<String>, Header, description = "The ETag the change is based on, e.g. \"3\"")
     ),
     request_body = ChangeSet,
@@ -286,7 +286,7 @@ pub async fn patch(
         .apply(
             &id,
             precondition.as_ref().map(|p| p as Precondition<'_>),
-            |session| resolve(session, &change),
+            |session| resolve_patch(session, &change),
         )
         .await?;
     state
@@ -300,7 +300,7 @@ pub async fn patch(
 /// version.
 #[utoipa::path(delete, operation_id = "deleteSession", path = "/v1/sessions/{id}", tag = "sessions",
     params(
-        ("id" = String, Path, description = "Session id"),
+        ("id" = uuid::Uuid, Path, description = "Session id (UUID v7)"),
         ("If-Match" = Option<String>, Header, description = "The ETag the deletion is based on, e.g. \"3\"")
     ),
     responses((status = 204, description = "Deleted."), NotFoundError, PreconditionError, ServerErrors))]
@@ -319,7 +319,7 @@ pub async fn delete(
 
 /// The decision of the current state with every active argument's strength.
 #[utoipa::path(get, operation_id = "getDecision", path = "/v1/sessions/{id}/decision", tag = "sessions",
-    params(("id" = String, Path, description = "Session id"), DecisionQuery,
+    params(("id" = uuid::Uuid, Path, description = "Session id (UUID v7)"), DecisionQuery,
         ("If-None-Match" = Option<String>, Header, description = "An ETag held by the client: 304 when still current")),
     responses(
         (status = 200, description = "The current decision.", body = DecisionView,
@@ -371,7 +371,7 @@ fn render_decision(result: &DecisionResult) -> DecisionBody {
 /// The change log in ascending version: each accepted change set with its time, actor and the
 /// decision it led to (version 1 is the creation).
 #[utoipa::path(get, operation_id = "listEvents", path = "/v1/sessions/{id}/events", tag = "sessions",
-    params(("id" = String, Path, description = "Session id"), EventQuery),
+    params(("id" = uuid::Uuid, Path, description = "Session id (UUID v7)"), EventQuery),
     responses((status = 200, description = "A page of events.", body = EventList), NotFoundError, QueryErrors, ServerErrors))]
 pub async fn events(
     State(state): State<AppState>,

@@ -397,9 +397,29 @@ pub fn evaluate(req: &EvaluateRequest) -> Result<EvaluateResponse, Problem> {
 }
 
 /// Parses a JSON body with the offending path in the error (`arguments[2].base_score: ...`).
+/// Every body is one JSON object: an array or scalar at the top is refused (serde would read a
+/// struct from an array), and so is anything after the object.
 pub fn parse_json<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, Problem> {
     let de = &mut serde_json::Deserializer::from_slice(body);
-    serde_path_to_error::deserialize(de).map_err(|e| {
+    let first = body.trim_ascii_start().first().copied();
+    if first.is_some_and(|b| b != b'{')
+        && serde_json::from_slice::<serde::de::IgnoredAny>(body).is_ok()
+    {
+        let kind = match first {
+            Some(b'[') => "an array",
+            Some(b'"') => "a string",
+            Some(b't' | b'f') => "a boolean",
+            Some(b'n') => "null",
+            _ => "a number",
+        };
+        return Err(Problem::new(
+            422,
+            "invalid-value",
+            "Invalid value",
+            format!("the body must be a JSON object, not {kind}"),
+        ));
+    }
+    let value = serde_path_to_error::deserialize(&mut *de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
         // serde reports a type error before reading on, so `[1, 2` looks like a data error; a
@@ -443,7 +463,16 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, Prob
             p = p.with_field(f);
         }
         p
-    })
+    })?;
+    de.end().map_err(|e| {
+        Problem::new(
+            400,
+            "malformed-json",
+            "Malformed JSON",
+            format!("data after the JSON document: {e}"),
+        )
+    })?;
+    Ok(value)
 }
 
 #[cfg(test)]

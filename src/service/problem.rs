@@ -18,7 +18,7 @@ pub const TYPE_BASE: &str = "https://mupqbaf.org/problems/";
 /// `method-not-allowed` (405), `framework-exists` (409), `contended` (409, the session kept
 /// changing; retry), `stale-version` (412, `If-Match` names another version; `ETag` has the
 /// current one), `too-large` (413), `unsupported-media-type` (415), `invalid-value` (422, a value
-/// is invalid; `field` names it), `invalid-query` (422), `unknown-argument` (422), `duplicate-argument`
+/// is invalid; `field` names it), `invalid-query` (422), `empty-change` (422, a change set that changes nothing), `unknown-argument` (422), `duplicate-argument`
 /// (422), `duplicate-relation` (422), `attack-and-support` (422), `invalid-structure` (422, a
 /// MUP-QBAF structure rule; `argument`/`arguments`/`relation` name what breaks it),
 /// `too-many-patterns` (422, an analysis above the server's limit), `internal` (500, details in the

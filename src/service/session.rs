@@ -32,6 +32,7 @@ pub struct CreateSession {
     pub framework: String,
     /// user → option → sign, for the framework's declared users (missing options mean `"0"`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub preferences: Option<Preferences>,
     /// Arguments to activate (options are always active and cannot be listed).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -39,15 +40,19 @@ pub struct CreateSession {
     pub active: Option<Vec<String>>,
     /// Base scores τ overriding the template's, by argument id.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub base_scores: Option<BTreeMap<String, f64>>,
     /// Overrides the framework's semantics.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub semantics: Option<SemanticsKind>,
     /// Overrides the framework's tie policy.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub tie_policy: Option<TiePolicy>,
     /// Who created the session (recorded in the creation event).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub actor: Option<String>,
 }
 
@@ -60,29 +65,37 @@ pub struct CreateSession {
 pub struct ChangeSet {
     /// Arguments to activate explicitly (options are always active and cannot be named here).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub activate: Option<Vec<String>>,
     /// Arguments to deactivate. Options cannot be deactivated, nor an `any_supporter` argument while
     /// one of its supporters stays active (422 naming them).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub deactivate: Option<Vec<String>>,
     /// New base scores τ, by argument id (finite, in [0, 1]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub base_scores: Option<BTreeMap<String, f64>>,
     /// Replaces the preferences of each named user (options missing from a user's row become `"0"`);
     /// users not named keep theirs.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub preferences: Option<Preferences>,
     /// New arguments for this session only (inactive until activated; the template is unchanged).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub add_arguments: Option<Vec<ArgumentDto>>,
     /// New relations for this session only; the structure rules are re-checked.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub add_relations: Option<Vec<RelationDto>>,
     /// New semantics for the session.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub semantics: Option<SemanticsKind>,
     /// New tie policy for the session.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
     pub tie_policy: Option<TiePolicy>,
     /// Who made the change (robot, app, clinician), recorded in the event.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -256,6 +269,38 @@ impl CreateSession {
             p
         })
     }
+}
+
+impl ChangeSet {
+    /// Whether the change set changes nothing: no field but `actor`, or only empty lists and maps.
+    pub fn is_empty(&self) -> bool {
+        fn none<T>(list: &Option<Vec<T>>) -> bool {
+            list.as_ref().is_none_or(Vec::is_empty)
+        }
+        none(&self.activate)
+            && none(&self.deactivate)
+            && none(&self.add_arguments)
+            && none(&self.add_relations)
+            && self.base_scores.as_ref().is_none_or(BTreeMap::is_empty)
+            && self.preferences.as_ref().is_none_or(|p| p.is_empty())
+            && self.semantics.is_none()
+            && self.tie_policy.is_none()
+    }
+}
+
+/// Resolves a `PATCH` body: as [`resolve`], but a change set that changes nothing is refused, since
+/// it would record an event and a new version for nothing.
+pub fn resolve_patch(session: &Session, change: &ChangeSet) -> Result<Resolved, Problem> {
+    if change.is_empty() {
+        return Err(Problem::new(
+            422,
+            "empty-change",
+            "Empty change set",
+            "the change set changes nothing: give at least one of activate, deactivate, \
+             base_scores, preferences, add_arguments, add_relations, semantics or tie_policy",
+        ));
+    }
+    resolve(session, change)
 }
 
 /// Resolves a change set against `session`, validating all of it: every error is a 422 naming the

@@ -36,7 +36,7 @@ impl std::ops::Deref for Preferences {
 
 /// Something the decision's consumer should know, e.g. an inconsistent user (SPEC §5).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct Warning {
+pub struct DecisionWarning {
     /// Machine-readable kind, e.g. `inconsistent_user`.
     pub kind: String,
     /// The user concerned.
@@ -68,7 +68,7 @@ pub struct Decision {
     pub case: Case,
     /// Every matching conflict case (empty when none).
     pub cases: Vec<Case>,
-    pub warnings: Vec<Warning>,
+    pub warnings: Vec<DecisionWarning>,
     /// The option set MUPCR maximised over.
     pub candidates: Vec<String>,
     /// Option strengths.
@@ -161,7 +161,7 @@ pub struct DeactivateCounterfactual {
     pub selected: String,
 }
 
-impl From<&mup::Warning> for Warning {
+impl From<&mup::Warning> for DecisionWarning {
     fn from(w: &mup::Warning) -> Self {
         Self {
             kind: w.kind.clone(),
@@ -181,7 +181,7 @@ impl From<&mup::Decision> for Decision {
             tied: d.tied.clone(),
             case: d.case,
             cases: d.cases.clone(),
-            warnings: d.warnings.iter().map(Warning::from).collect(),
+            warnings: d.warnings.iter().map(DecisionWarning::from).collect(),
             candidates: d.candidates.clone(),
             strengths: d.strengths.clone(),
             tie_policy: d.tie_policy.clone(),
