@@ -1,0 +1,9 @@
+# openapi-python-client configuration for the Python client in clients/python/.
+# Generator version: openapi-python-client 0.29.1 with ruff 0.17.7 (pinned in python-requirements.txt).
+# Regenerate with: clients/generate-python.sh   (from the committed openapi/openapi.json)
+project_name_override: mupqbaf-client
+package_name_override: mupqbaf_client
+# The generator's default hooks, without ruff's cache directory in the output.
+post_hooks:
+  - "ruff check --no-cache --fix-only ."
+  - "ruff format --no-cache ."

@@ -1,0 +1,96 @@
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, TypeVar
+
+from attrs import define as _attrs_define
+from attrs import field as _attrs_field
+
+from ..models.counterfactual_type_0_kind import CounterfactualType0Kind
+
+T = TypeVar("T", bound="CounterfactualType0")
+
+
+@_attrs_define
+class CounterfactualType0:
+    """Setting `argument`'s base score from `from` to `to` makes the decision `selected`.
+
+    Attributes:
+        argument (str):
+        from_ (float):
+        kind (CounterfactualType0Kind):
+        selected (str):
+        to (float):
+    """
+
+    argument: str
+    from_: float
+    kind: CounterfactualType0Kind
+    selected: str
+    to: float
+    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        argument = self.argument
+
+        from_ = self.from_
+
+        kind = self.kind.value
+
+        selected = self.selected
+
+        to = self.to
+
+        field_dict: dict[str, Any] = {}
+        field_dict.update(self.additional_properties)
+        field_dict.update(
+            {
+                "argument": argument,
+                "from": from_,
+                "kind": kind,
+                "selected": selected,
+                "to": to,
+            }
+        )
+
+        return field_dict
+
+    @classmethod
+    def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
+        d = dict(src_dict)
+        argument = d.pop("argument")
+
+        from_ = d.pop("from")
+
+        kind = CounterfactualType0Kind(d.pop("kind"))
+
+        selected = d.pop("selected")
+
+        to = d.pop("to")
+
+        counterfactual_type_0 = cls(
+            argument=argument,
+            from_=from_,
+            kind=kind,
+            selected=selected,
+            to=to,
+        )
+
+        counterfactual_type_0.additional_properties = d
+        return counterfactual_type_0
+
+    @property
+    def additional_keys(self) -> list[str]:
+        return list(self.additional_properties.keys())
+
+    def __getitem__(self, key: str) -> Any:
+        return self.additional_properties[key]
+
+    def __setitem__(self, key: str, value: Any) -> None:
+        self.additional_properties[key] = value
+
+    def __delitem__(self, key: str) -> None:
+        del self.additional_properties[key]
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.additional_properties

@@ -1,0 +1,80 @@
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, TypeVar
+
+from attrs import define as _attrs_define
+from attrs import field as _attrs_field
+
+from ..models.counterfactual_type_1_kind import CounterfactualType1Kind
+
+T = TypeVar("T", bound="CounterfactualType1")
+
+
+@_attrs_define
+class CounterfactualType1:
+    """Removing `argument` (alone) makes the decision `selected`.
+
+    Attributes:
+        argument (str):
+        kind (CounterfactualType1Kind):
+        selected (str):
+    """
+
+    argument: str
+    kind: CounterfactualType1Kind
+    selected: str
+    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        argument = self.argument
+
+        kind = self.kind.value
+
+        selected = self.selected
+
+        field_dict: dict[str, Any] = {}
+        field_dict.update(self.additional_properties)
+        field_dict.update(
+            {
+                "argument": argument,
+                "kind": kind,
+                "selected": selected,
+            }
+        )
+
+        return field_dict
+
+    @classmethod
+    def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
+        d = dict(src_dict)
+        argument = d.pop("argument")
+
+        kind = CounterfactualType1Kind(d.pop("kind"))
+
+        selected = d.pop("selected")
+
+        counterfactual_type_1 = cls(
+            argument=argument,
+            kind=kind,
+            selected=selected,
+        )
+
+        counterfactual_type_1.additional_properties = d
+        return counterfactual_type_1
+
+    @property
+    def additional_keys(self) -> list[str]:
+        return list(self.additional_properties.keys())
+
+    def __getitem__(self, key: str) -> Any:
+        return self.additional_properties[key]
+
+    def __setitem__(self, key: str, value: Any) -> None:
+        self.additional_properties[key] = value
+
+    def __delitem__(self, key: str) -> None:
+        del self.additional_properties[key]
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.additional_properties

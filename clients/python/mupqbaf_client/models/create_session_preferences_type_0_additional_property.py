@@ -1,0 +1,54 @@
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, TypeVar
+
+from attrs import define as _attrs_define
+from attrs import field as _attrs_field
+
+from ..models.sign import Sign
+
+T = TypeVar("T", bound="CreateSessionPreferencesType0AdditionalProperty")
+
+
+@_attrs_define
+class CreateSessionPreferencesType0AdditionalProperty:
+    additional_properties: dict[str, Sign] = _attrs_field(init=False, factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+
+        field_dict: dict[str, Any] = {}
+        for prop_name, prop in self.additional_properties.items():
+            field_dict[prop_name] = prop.value
+
+        return field_dict
+
+    @classmethod
+    def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
+        d = dict(src_dict)
+        create_session_preferences_type_0_additional_property = cls()
+
+        additional_properties = {}
+        for prop_name, prop_dict in d.items():
+            additional_property = Sign(prop_dict)
+
+            additional_properties[prop_name] = additional_property
+
+        create_session_preferences_type_0_additional_property.additional_properties = additional_properties
+        return create_session_preferences_type_0_additional_property
+
+    @property
+    def additional_keys(self) -> list[str]:
+        return list(self.additional_properties.keys())
+
+    def __getitem__(self, key: str) -> Sign:
+        return self.additional_properties[key]
+
+    def __setitem__(self, key: str, value: Sign) -> None:
+        self.additional_properties[key] = value
+
+    def __delitem__(self, key: str) -> None:
+        del self.additional_properties[key]
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.additional_properties

@@ -1,0 +1,248 @@
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, TypeVar, cast
+
+from attrs import define as _attrs_define
+from attrs import field as _attrs_field
+
+from ..models.semantics_kind import SemanticsKind
+from ..types import UNSET, Unset
+
+if TYPE_CHECKING:
+    from ..models.argument_dto import ArgumentDto
+    from ..models.relation_dto import RelationDto
+    from ..models.user_dto import UserDto
+
+
+T = TypeVar("T", bound="FrameworkView")
+
+
+@_attrs_define
+class FrameworkView:
+    """A stored framework: its specification plus where it came from.
+
+    Attributes:
+        id (str):  Example: frailty-repeat.
+        name (str):
+        options (list[ArgumentDto]): Option arguments, in option order (base score 0.5 unless set).
+        builtin (bool): Shipped with the server (e.g. `frailty-repeat`).
+        created_at (str): RFC 3339, UTC.
+        arguments (list[ArgumentDto] | Unset): Every non-option argument that may occur in a session.
+        description (None | str | Unset):
+        relations (list[RelationDto] | Unset):
+        semantics (None | SemanticsKind | Unset):
+        tie_policy (None | str | Unset):
+        users (list[UserDto] | Unset):
+    """
+
+    id: str
+    name: str
+    options: list[ArgumentDto]
+    builtin: bool
+    created_at: str
+    arguments: list[ArgumentDto] | Unset = UNSET
+    description: None | str | Unset = UNSET
+    relations: list[RelationDto] | Unset = UNSET
+    semantics: None | SemanticsKind | Unset = UNSET
+    tie_policy: None | str | Unset = UNSET
+    users: list[UserDto] | Unset = UNSET
+    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        id = self.id
+
+        name = self.name
+
+        options = []
+        for options_item_data in self.options:
+            options_item = options_item_data.to_dict()
+            options.append(options_item)
+
+        builtin = self.builtin
+
+        created_at = self.created_at
+
+        arguments: list[dict[str, Any]] | Unset = UNSET
+        if not isinstance(self.arguments, Unset):
+            arguments = []
+            for arguments_item_data in self.arguments:
+                arguments_item = arguments_item_data.to_dict()
+                arguments.append(arguments_item)
+
+        description: None | str | Unset
+        if isinstance(self.description, Unset):
+            description = UNSET
+        else:
+            description = self.description
+
+        relations: list[dict[str, Any]] | Unset = UNSET
+        if not isinstance(self.relations, Unset):
+            relations = []
+            for relations_item_data in self.relations:
+                relations_item = relations_item_data.to_dict()
+                relations.append(relations_item)
+
+        semantics: None | str | Unset
+        if isinstance(self.semantics, Unset):
+            semantics = UNSET
+        elif isinstance(self.semantics, SemanticsKind):
+            semantics = self.semantics.value
+        else:
+            semantics = self.semantics
+
+        tie_policy: None | str | Unset
+        if isinstance(self.tie_policy, Unset):
+            tie_policy = UNSET
+        else:
+            tie_policy = self.tie_policy
+
+        users: list[dict[str, Any]] | Unset = UNSET
+        if not isinstance(self.users, Unset):
+            users = []
+            for users_item_data in self.users:
+                users_item = users_item_data.to_dict()
+                users.append(users_item)
+
+        field_dict: dict[str, Any] = {}
+        field_dict.update(self.additional_properties)
+        field_dict.update(
+            {
+                "id": id,
+                "name": name,
+                "options": options,
+                "builtin": builtin,
+                "created_at": created_at,
+            }
+        )
+        if arguments is not UNSET:
+            field_dict["arguments"] = arguments
+        if description is not UNSET:
+            field_dict["description"] = description
+        if relations is not UNSET:
+            field_dict["relations"] = relations
+        if semantics is not UNSET:
+            field_dict["semantics"] = semantics
+        if tie_policy is not UNSET:
+            field_dict["tie_policy"] = tie_policy
+        if users is not UNSET:
+            field_dict["users"] = users
+
+        return field_dict
+
+    @classmethod
+    def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
+        from ..models.argument_dto import ArgumentDto  # noqa: PLC0415
+        from ..models.relation_dto import RelationDto  # noqa: PLC0415
+        from ..models.user_dto import UserDto  # noqa: PLC0415
+
+        d = dict(src_dict)
+        id = d.pop("id")
+
+        name = d.pop("name")
+
+        options = []
+        _options = d.pop("options")
+        for options_item_data in _options:
+            options_item = ArgumentDto.from_dict(options_item_data)
+
+            options.append(options_item)
+
+        builtin = d.pop("builtin")
+
+        created_at = d.pop("created_at")
+
+        _arguments = d.pop("arguments", UNSET)
+        arguments: list[ArgumentDto] | Unset = UNSET
+        if _arguments is not UNSET:
+            arguments = []
+            for arguments_item_data in _arguments:
+                arguments_item = ArgumentDto.from_dict(arguments_item_data)
+
+                arguments.append(arguments_item)
+
+        def _parse_description(data: object) -> None | str | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(None | str | Unset, data)
+
+        description = _parse_description(d.pop("description", UNSET))
+
+        _relations = d.pop("relations", UNSET)
+        relations: list[RelationDto] | Unset = UNSET
+        if _relations is not UNSET:
+            relations = []
+            for relations_item_data in _relations:
+                relations_item = RelationDto.from_dict(relations_item_data)
+
+                relations.append(relations_item)
+
+        def _parse_semantics(data: object) -> None | SemanticsKind | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                semantics_type_0 = SemanticsKind(data)
+
+                return semantics_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | SemanticsKind | Unset, data)
+
+        semantics = _parse_semantics(d.pop("semantics", UNSET))
+
+        def _parse_tie_policy(data: object) -> None | str | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(None | str | Unset, data)
+
+        tie_policy = _parse_tie_policy(d.pop("tie_policy", UNSET))
+
+        _users = d.pop("users", UNSET)
+        users: list[UserDto] | Unset = UNSET
+        if _users is not UNSET:
+            users = []
+            for users_item_data in _users:
+                users_item = UserDto.from_dict(users_item_data)
+
+                users.append(users_item)
+
+        framework_view = cls(
+            id=id,
+            name=name,
+            options=options,
+            builtin=builtin,
+            created_at=created_at,
+            arguments=arguments,
+            description=description,
+            relations=relations,
+            semantics=semantics,
+            tie_policy=tie_policy,
+            users=users,
+        )
+
+        framework_view.additional_properties = d
+        return framework_view
+
+    @property
+    def additional_keys(self) -> list[str]:
+        return list(self.additional_properties.keys())
+
+    def __getitem__(self, key: str) -> Any:
+        return self.additional_properties[key]
+
+    def __setitem__(self, key: str, value: Any) -> None:
+        self.additional_properties[key] = value
+
+    def __delitem__(self, key: str) -> None:
+        del self.additional_properties[key]
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.additional_properties

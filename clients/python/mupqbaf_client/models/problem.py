@@ -1,0 +1,219 @@
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, TypeVar, cast
+
+from attrs import define as _attrs_define
+from attrs import field as _attrs_field
+
+from ..types import UNSET, Unset
+
+if TYPE_CHECKING:
+    from ..models.relation_dto import RelationDto
+
+
+T = TypeVar("T", bound="Problem")
+
+
+@_attrs_define
+class Problem:
+    """An RFC 9457 problem document (`application/problem+json`).
+
+    Attributes:
+        detail (str): What went wrong with this request, in a sentence a user can act on.
+        status (int): HTTP status code.
+        title (str): Short summary of the problem kind.
+        type_ (str): URI identifying the problem kind.
+        argument (None | str | Unset): The offending argument id.
+        arguments (list[str] | None | Unset): Several offending argument ids (e.g. a cycle's members).
+        field (None | str | Unset): The offending request field, as a path like `relations[3].to`.
+        instance (None | str | Unset): This occurrence: the request id (the `X-Request-Id` response header), to find it
+            in the
+            server's log. Example: 0193a1f2-5c3d-7e4f-8a9b-0c1d2e3f4a5b.
+        relation (None | RelationDto | Unset):
+    """
+
+    detail: str
+    status: int
+    title: str
+    type_: str
+    argument: None | str | Unset = UNSET
+    arguments: list[str] | None | Unset = UNSET
+    field: None | str | Unset = UNSET
+    instance: None | str | Unset = UNSET
+    relation: None | RelationDto | Unset = UNSET
+    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        from ..models.relation_dto import RelationDto  # noqa: PLC0415
+
+        detail = self.detail
+
+        status = self.status
+
+        title = self.title
+
+        type_ = self.type_
+
+        argument: None | str | Unset
+        if isinstance(self.argument, Unset):
+            argument = UNSET
+        else:
+            argument = self.argument
+
+        arguments: list[str] | None | Unset
+        if isinstance(self.arguments, Unset):
+            arguments = UNSET
+        elif isinstance(self.arguments, list):
+            arguments = self.arguments
+
+        else:
+            arguments = self.arguments
+
+        field: None | str | Unset
+        if isinstance(self.field, Unset):
+            field = UNSET
+        else:
+            field = self.field
+
+        instance: None | str | Unset
+        if isinstance(self.instance, Unset):
+            instance = UNSET
+        else:
+            instance = self.instance
+
+        relation: dict[str, Any] | None | Unset
+        if isinstance(self.relation, Unset):
+            relation = UNSET
+        elif isinstance(self.relation, RelationDto):
+            relation = self.relation.to_dict()
+        else:
+            relation = self.relation
+
+        field_dict: dict[str, Any] = {}
+        field_dict.update(self.additional_properties)
+        field_dict.update(
+            {
+                "detail": detail,
+                "status": status,
+                "title": title,
+                "type": type_,
+            }
+        )
+        if argument is not UNSET:
+            field_dict["argument"] = argument
+        if arguments is not UNSET:
+            field_dict["arguments"] = arguments
+        if field is not UNSET:
+            field_dict["field"] = field
+        if instance is not UNSET:
+            field_dict["instance"] = instance
+        if relation is not UNSET:
+            field_dict["relation"] = relation
+
+        return field_dict
+
+    @classmethod
+    def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
+        from ..models.relation_dto import RelationDto  # noqa: PLC0415
+
+        d = dict(src_dict)
+        detail = d.pop("detail")
+
+        status = d.pop("status")
+
+        title = d.pop("title")
+
+        type_ = d.pop("type")
+
+        def _parse_argument(data: object) -> None | str | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(None | str | Unset, data)
+
+        argument = _parse_argument(d.pop("argument", UNSET))
+
+        def _parse_arguments(data: object) -> list[str] | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, list):
+                    raise TypeError()
+                arguments_type_0 = cast(list[str], data)
+
+                return arguments_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(list[str] | None | Unset, data)
+
+        arguments = _parse_arguments(d.pop("arguments", UNSET))
+
+        def _parse_field(data: object) -> None | str | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(None | str | Unset, data)
+
+        field = _parse_field(d.pop("field", UNSET))
+
+        def _parse_instance(data: object) -> None | str | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(None | str | Unset, data)
+
+        instance = _parse_instance(d.pop("instance", UNSET))
+
+        def _parse_relation(data: object) -> None | RelationDto | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                relation_type_0 = RelationDto.from_dict(data)
+
+                return relation_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | RelationDto | Unset, data)
+
+        relation = _parse_relation(d.pop("relation", UNSET))
+
+        problem = cls(
+            detail=detail,
+            status=status,
+            title=title,
+            type_=type_,
+            argument=argument,
+            arguments=arguments,
+            field=field,
+            instance=instance,
+            relation=relation,
+        )
+
+        problem.additional_properties = d
+        return problem
+
+    @property
+    def additional_keys(self) -> list[str]:
+        return list(self.additional_properties.keys())
+
+    def __getitem__(self, key: str) -> Any:
+        return self.additional_properties[key]
+
+    def __setitem__(self, key: str, value: Any) -> None:
+        self.additional_properties[key] = value
+
+    def __delitem__(self, key: str) -> None:
+        del self.additional_properties[key]
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.additional_properties

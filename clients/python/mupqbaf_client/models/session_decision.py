@@ -1,0 +1,175 @@
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, TypeVar, cast
+
+from attrs import define as _attrs_define
+from attrs import field as _attrs_field
+
+from ..models.case import Case
+from ..models.decision_status import DecisionStatus
+from ..types import UNSET, Unset
+
+if TYPE_CHECKING:
+    from ..models.decision_strengths import DecisionStrengths
+    from ..models.warning import Warning_
+
+
+T = TypeVar("T", bound="SessionDecision")
+
+
+@_attrs_define
+class SessionDecision:
+    """A session decision: the MUPCR decision plus the id the event log and `X-Decision-Id` repeat.
+
+    Attributes:
+        candidates (list[str]): The option set MUPCR maximised over.
+        case (Case): The preference situation MUPCR branches on.
+        cases (list[Case]): Every matching conflict case (empty when none).
+        status (DecisionStatus): Whether MUPCR found a unique maximum.
+        strengths (DecisionStrengths): Option strengths.
+        tie_policy (str): What to do when options tie: `report` (status tie, selected null), `first` (first tied option
+            in framework order), `prefer:<option_id>` (that option when tied, else first).
+        tied (list[str]): Option ids sharing the maximum strength (empty when resolved).
+        warnings (list[Warning_]):
+        decision_id (str): UUID v7: unique and sortable by time. Example: 01930c4e-8f5a-7b3c-9d2e-4f6a8b0c1d2e.
+        selected (None | str | Unset): The chosen option; null when tied and the tie policy is `report`.
+    """
+
+    candidates: list[str]
+    case: Case
+    cases: list[Case]
+    status: DecisionStatus
+    strengths: DecisionStrengths
+    tie_policy: str
+    tied: list[str]
+    warnings: list[Warning_]
+    decision_id: str
+    selected: None | str | Unset = UNSET
+    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        candidates = self.candidates
+
+        case = self.case.value
+
+        cases = []
+        for cases_item_data in self.cases:
+            cases_item = cases_item_data.value
+            cases.append(cases_item)
+
+        status = self.status.value
+
+        strengths = self.strengths.to_dict()
+
+        tie_policy = self.tie_policy
+
+        tied = self.tied
+
+        warnings = []
+        for warnings_item_data in self.warnings:
+            warnings_item = warnings_item_data.to_dict()
+            warnings.append(warnings_item)
+
+        decision_id = self.decision_id
+
+        selected: None | str | Unset
+        if isinstance(self.selected, Unset):
+            selected = UNSET
+        else:
+            selected = self.selected
+
+        field_dict: dict[str, Any] = {}
+        field_dict.update(self.additional_properties)
+        field_dict.update(
+            {
+                "candidates": candidates,
+                "case": case,
+                "cases": cases,
+                "status": status,
+                "strengths": strengths,
+                "tie_policy": tie_policy,
+                "tied": tied,
+                "warnings": warnings,
+                "decision_id": decision_id,
+            }
+        )
+        if selected is not UNSET:
+            field_dict["selected"] = selected
+
+        return field_dict
+
+    @classmethod
+    def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
+        from ..models.decision_strengths import DecisionStrengths  # noqa: PLC0415
+        from ..models.warning import Warning_  # noqa: PLC0415
+
+        d = dict(src_dict)
+        candidates = cast(list[str], d.pop("candidates"))
+
+        case = Case(d.pop("case"))
+
+        cases = []
+        _cases = d.pop("cases")
+        for cases_item_data in _cases:
+            cases_item = Case(cases_item_data)
+
+            cases.append(cases_item)
+
+        status = DecisionStatus(d.pop("status"))
+
+        strengths = DecisionStrengths.from_dict(d.pop("strengths"))
+
+        tie_policy = d.pop("tie_policy")
+
+        tied = cast(list[str], d.pop("tied"))
+
+        warnings = []
+        _warnings = d.pop("warnings")
+        for warnings_item_data in _warnings:
+            warnings_item = Warning_.from_dict(warnings_item_data)
+
+            warnings.append(warnings_item)
+
+        decision_id = d.pop("decision_id")
+
+        def _parse_selected(data: object) -> None | str | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(None | str | Unset, data)
+
+        selected = _parse_selected(d.pop("selected", UNSET))
+
+        session_decision = cls(
+            candidates=candidates,
+            case=case,
+            cases=cases,
+            status=status,
+            strengths=strengths,
+            tie_policy=tie_policy,
+            tied=tied,
+            warnings=warnings,
+            decision_id=decision_id,
+            selected=selected,
+        )
+
+        session_decision.additional_properties = d
+        return session_decision
+
+    @property
+    def additional_keys(self) -> list[str]:
+        return list(self.additional_properties.keys())
+
+    def __getitem__(self, key: str) -> Any:
+        return self.additional_properties[key]
+
+    def __setitem__(self, key: str, value: Any) -> None:
+        self.additional_properties[key] = value
+
+    def __delitem__(self, key: str) -> None:
+        del self.additional_properties[key]
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.additional_properties
