@@ -31,7 +31,7 @@ from mupqbaf_client.api.sessions import create as create_session
 from mupqbaf_client.api.sessions import decision as get_decision
 from mupqbaf_client.api.sessions import events as list_events
 from mupqbaf_client.api.sessions import get as get_session
-from mupqbaf_client.api.sessions import patch as patch_session
+from mupqbaf_client.api.sessions import patch as change_session
 from mupqbaf_client.models import ChangeSet, CreateSession, DecisionView, EventList, Explanation, Problem, SessionView
 from mupqbaf_client.types import Response
 
@@ -74,10 +74,12 @@ def strengths(view: SessionView | DecisionView) -> dict[str, float]:
     return dict(view.decision.strengths.additional_properties)
 
 
-def report(client: Client, session_id: str, etag: str, change: ChangeSet, what: str) -> tuple[SessionView, str]:
-    """Sends one observation as a conditional change; on 412 re-reads the session and tries again."""
+def report(client: Client, session: SessionView, etag: str, change: ChangeSet, what: str) -> tuple[SessionView, str]:
+    """Sends one observation as a conditional change to `session`, held at `etag`; on 412 re-reads the
+    session and tries again. Returns the new session view and its ETag."""
+    session_id = session.id
     for attempt in range(1, MAX_ATTEMPTS + 1):
-        response = patch_session.sync_detailed(session_id, client=client, body=change, if_match=etag)
+        response = change_session.sync_detailed(session_id, client=client, body=change, if_match=etag)
         if response.status_code == 412:
             print(f"  {what}: 412 with If-Match {etag} (attempt {attempt}), re-reading the session")
             current = get_session.sync_detailed(session_id, client=client)
@@ -117,12 +119,12 @@ def run(base_url: str) -> None:
         # 2. The caregiver's tablet changes the session before the robot writes (the robot still holds "1").
         #    Neutral for the decision: it restates CG4's base score.
         tablet = ChangeSet.from_dict({"base_scores": {"CG4": 0.5}, "actor": TABLET})
-        by_tablet = patch_session.sync_detailed(sid, client=client, body=tablet, if_match='"1"')
+        by_tablet = change_session.sync_detailed(sid, client=client, body=tablet, if_match='"1"')
         expect(by_tablet, 200, SessionView, "tablet change")
         print(f"tablet changed the session: now {etag_of(by_tablet)}")
 
         # 3. The robot observes a lost balance (T3); it still holds ETag "1", so the first try gets a 412.
-        session, etag = report(client, sid, etag, ChangeSet(activate=["T3"], actor=ROBOT), "observation T3")
+        session, etag = report(client, session, etag, ChangeSet(activate=["T3"], actor=ROBOT), "observation T3")
         print(f"after T3: version {session.version}, active {session.active}, decision {session.decision.selected}")
         check(etag == '"3"' and session.version == 3, f"expected version 3 after the retry, got {session.version}")
         check("T1" in session.active and "T3" in session.active, f"T1 follows T3, active: {session.active}")
@@ -131,7 +133,7 @@ def run(base_url: str) -> None:
 
         # 4. The robot is surer of the balance loss: a base-score change, made conditionally.
         change = ChangeSet.from_dict({"base_scores": {"T3": 0.9}, "actor": ROBOT})
-        session, etag = report(client, sid, etag, change, "base score T3")
+        session, etag = report(client, session, etag, change, "base score T3")
         print(f"T3 at 0.9: version {session.version}, decision {session.decision.selected}, {strengths(session)}")
         check(session.base_scores["T3"] == 0.9, f"T3's base score is 0.9, got {session.base_scores['T3']}")
         check(session.decision.selected == "not_r", f"still not_r, got {session.decision.selected}")
@@ -165,7 +167,7 @@ def run(base_url: str) -> None:
         before = session.preferences.to_dict()
         try:
             change = ChangeSet(preferences=session.preferences, actor=TABLET)
-            response = patch_session.sync_detailed(sid, client=client, body=change, if_match=etag_of(current))
+            response = change_session.sync_detailed(sid, client=client, body=change, if_match=etag_of(current))
         except TypeError as error:
             raise Failed(
                 f"the session's preferences ({type(session.preferences).__name__}) cannot be sent back in a"
