@@ -44,7 +44,7 @@ fail() {
 }
 
 stage_start setup
-# shellcheck source=python-env.sh
+# shellcheck source-path=SCRIPTDIR
 . "$ROOT/.ci/python-env.sh"
 stage_end
 

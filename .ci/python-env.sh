@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Sourced by .ci/python-client.sh and clients/generate-python.sh: makes sure a Python 3.11+ with
 # venv support exists (Debian's python3, python3-venv and python3-pip, installed with apt only when
 # missing) and that the venv at $MUPQBAF_VENV (default: ${XDG_CACHE_HOME:-$HOME/.cache}/mupqbaf-ci/venv,
@@ -23,7 +24,7 @@ if ! "$MUPQBAF_VENV/bin/python" -c 'import sys; assert sys.version_info >= (3, 1
   fi
   python3 -c 'import sys; assert sys.version_info >= (3, 11)' 2>/dev/null || {
     echo "python-env: the generated client needs Python >= 3.11; python3 is $(python3 --version 2>&1)" >&2
-    return 1 2>/dev/null || exit 1
+    return 1
   }
   # Debian ships venv's ensurepip (and so pip inside venvs) in python3-venv.
   python3 -c 'import ensurepip, venv' 2>/dev/null || _apt_install python3-venv python3-pip
@@ -40,5 +41,6 @@ if ! cmp -s "$_req" "$_stamp"; then
 fi
 
 export PATH="$MUPQBAF_VENV/bin:$PATH"
+# shellcheck disable=SC2034 # for the callers
 PY="$MUPQBAF_VENV/bin/python"
 unset _req _stamp

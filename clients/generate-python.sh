@@ -10,7 +10,7 @@
 # part of the API is missing from the client.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-# shellcheck source=../.ci/python-env.sh
+# shellcheck source-path=SCRIPTDIR/..
 . "$ROOT/.ci/python-env.sh"
 
 target=${1:-$ROOT/clients/python}
