@@ -27,11 +27,7 @@ import httpx
 from mupqbaf_client import Client
 
 # The endpoint modules are named after the document's operation ids.
-from mupqbaf_client.api.sessions import create as create_session
-from mupqbaf_client.api.sessions import decision as get_decision
-from mupqbaf_client.api.sessions import events as list_events
-from mupqbaf_client.api.sessions import get as get_session
-from mupqbaf_client.api.sessions import patch as change_session
+from mupqbaf_client.api.sessions import change_session, create_session, get_decision, get_session, list_events
 from mupqbaf_client.models import ChangeSet, CreateSession, DecisionView, EventList, Explanation, Problem, SessionView
 from mupqbaf_client.types import Response
 

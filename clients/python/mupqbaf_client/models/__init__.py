@@ -2,11 +2,11 @@
 
 from .activation import Activation
 from .argument_dto import ArgumentDto
+from .base_score_counterfactual import BaseScoreCounterfactual
+from .base_score_counterfactual_kind import BaseScoreCounterfactualKind
 from .case import Case
 from .change_set import ChangeSet
-from .change_set_base_scores_type_0 import ChangeSetBaseScoresType0
-from .change_set_preferences_type_0 import ChangeSetPreferencesType0
-from .change_set_preferences_type_0_additional_property import ChangeSetPreferencesType0AdditionalProperty
+from .change_set_base_scores import ChangeSetBaseScores
 from .combinations_request import CombinationsRequest
 from .combinations_response import CombinationsResponse
 from .combinations_response_conditions import CombinationsResponseConditions
@@ -15,23 +15,18 @@ from .combinations_response_percent import CombinationsResponsePercent
 from .condition_statistics import ConditionStatistics
 from .condition_statistics_outcomes import ConditionStatisticsOutcomes
 from .condition_statistics_percent import ConditionStatisticsPercent
-from .counterfactual_type_0 import CounterfactualType0
-from .counterfactual_type_0_kind import CounterfactualType0Kind
-from .counterfactual_type_1 import CounterfactualType1
-from .counterfactual_type_1_kind import CounterfactualType1Kind
 from .create_session import CreateSession
-from .create_session_base_scores_type_0 import CreateSessionBaseScoresType0
-from .create_session_preferences_type_0 import CreateSessionPreferencesType0
-from .create_session_preferences_type_0_additional_property import CreateSessionPreferencesType0AdditionalProperty
+from .create_session_base_scores import CreateSessionBaseScores
+from .deactivate_counterfactual import DeactivateCounterfactual
+from .deactivate_counterfactual_kind import DeactivateCounterfactualKind
 from .decision import Decision
 from .decision_status import DecisionStatus
 from .decision_strengths import DecisionStrengths
 from .decision_view import DecisionView
 from .decision_view_strengths import DecisionViewStrengths
+from .decision_warning import DecisionWarning
 from .difference import Difference
 from .evaluate_request import EvaluateRequest
-from .evaluate_request_preferences_type_0 import EvaluateRequestPreferencesType0
-from .evaluate_request_preferences_type_0_additional_property import EvaluateRequestPreferencesType0AdditionalProperty
 from .evaluate_response import EvaluateResponse
 from .evaluate_response_strengths import EvaluateResponseStrengths
 from .event_list import EventList
@@ -42,10 +37,12 @@ from .framework_spec import FrameworkSpec
 from .framework_view import FrameworkView
 from .method import Method
 from .openapi_response_200 import OpenapiResponse200
+from .preferences import Preferences
+from .preferences_additional_property import PreferencesAdditionalProperty
 from .problem import Problem
 from .relation_attribution import RelationAttribution
 from .relation_attribution_contributions import RelationAttributionContributions
-from .relation_attribution_std_error_type_0 import RelationAttributionStdErrorType0
+from .relation_attribution_std_error import RelationAttributionStdError
 from .relation_dto import RelationDto
 from .semantics_kind import SemanticsKind
 from .session_decision import SessionDecision
@@ -53,24 +50,21 @@ from .session_list import SessionList
 from .session_summary import SessionSummary
 from .session_view import SessionView
 from .session_view_base_scores import SessionViewBaseScores
-from .session_view_preferences import SessionViewPreferences
-from .session_view_preferences_additional_property import SessionViewPreferencesAdditionalProperty
 from .sign import Sign
 from .solver_settings import SolverSettings
 from .sweep_point import SweepPoint
 from .sweep_request import SweepRequest
 from .sweep_response import SweepResponse
 from .user_dto import UserDto
-from .warning import Warning_
 
 __all__ = (
     "Activation",
     "ArgumentDto",
+    "BaseScoreCounterfactual",
+    "BaseScoreCounterfactualKind",
     "Case",
     "ChangeSet",
-    "ChangeSetBaseScoresType0",
-    "ChangeSetPreferencesType0",
-    "ChangeSetPreferencesType0AdditionalProperty",
+    "ChangeSetBaseScores",
     "CombinationsRequest",
     "CombinationsResponse",
     "CombinationsResponseConditions",
@@ -79,23 +73,18 @@ __all__ = (
     "ConditionStatistics",
     "ConditionStatisticsOutcomes",
     "ConditionStatisticsPercent",
-    "CounterfactualType0",
-    "CounterfactualType0Kind",
-    "CounterfactualType1",
-    "CounterfactualType1Kind",
     "CreateSession",
-    "CreateSessionBaseScoresType0",
-    "CreateSessionPreferencesType0",
-    "CreateSessionPreferencesType0AdditionalProperty",
+    "CreateSessionBaseScores",
+    "DeactivateCounterfactual",
+    "DeactivateCounterfactualKind",
     "Decision",
     "DecisionStatus",
     "DecisionStrengths",
     "DecisionView",
     "DecisionViewStrengths",
+    "DecisionWarning",
     "Difference",
     "EvaluateRequest",
-    "EvaluateRequestPreferencesType0",
-    "EvaluateRequestPreferencesType0AdditionalProperty",
     "EvaluateResponse",
     "EvaluateResponseStrengths",
     "EventList",
@@ -106,10 +95,12 @@ __all__ = (
     "FrameworkView",
     "Method",
     "OpenapiResponse200",
+    "Preferences",
+    "PreferencesAdditionalProperty",
     "Problem",
     "RelationAttribution",
     "RelationAttributionContributions",
-    "RelationAttributionStdErrorType0",
+    "RelationAttributionStdError",
     "RelationDto",
     "SemanticsKind",
     "SessionDecision",
@@ -117,13 +108,10 @@ __all__ = (
     "SessionSummary",
     "SessionView",
     "SessionViewBaseScores",
-    "SessionViewPreferences",
-    "SessionViewPreferencesAdditionalProperty",
     "Sign",
     "SolverSettings",
     "SweepPoint",
     "SweepRequest",
     "SweepResponse",
     "UserDto",
-    "Warning_",
 )

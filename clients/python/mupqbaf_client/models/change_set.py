@@ -10,8 +10,8 @@ from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
     from ..models.argument_dto import ArgumentDto
-    from ..models.change_set_base_scores_type_0 import ChangeSetBaseScoresType0
-    from ..models.change_set_preferences_type_0 import ChangeSetPreferencesType0
+    from ..models.change_set_base_scores import ChangeSetBaseScores
+    from ..models.preferences import Preferences
     from ..models.relation_dto import RelationDto
 
 
@@ -24,47 +24,44 @@ class ChangeSet:
     change set, added arguments and relations come first (so the other fields may name them), then
     deactivations, activations, base scores, preferences, semantics and tie policy.
 
+        Example:
+            {'activate': ['T3'], 'actor': 'robot-1'}
+
         Attributes:
-            activate (list[str] | None | Unset): Arguments to activate explicitly (options are always active and cannot be
-                named here).
+            activate (list[str] | Unset): Arguments to activate explicitly (options are always active and cannot be named
+                here).
             actor (None | str | Unset): Who made the change (robot, app, clinician), recorded in the event. Example:
                 robot-1.
-            add_arguments (list[ArgumentDto] | None | Unset): New arguments for this session only (inactive until activated;
-                the template is unchanged).
-            add_relations (list[RelationDto] | None | Unset): New relations for this session only; the structure rules are
-                re-checked.
-            base_scores (ChangeSetBaseScoresType0 | None | Unset): New base scores τ, by argument id (finite, in [0, 1]).
-            deactivate (list[str] | None | Unset): Arguments to deactivate. Options cannot be deactivated, nor an
-                `any_supporter` argument while
+            add_arguments (list[ArgumentDto] | Unset): New arguments for this session only (inactive until activated; the
+                template is unchanged).
+            add_relations (list[RelationDto] | Unset): New relations for this session only; the structure rules are re-
+                checked.
+            base_scores (ChangeSetBaseScores | Unset): New base scores τ, by argument id (finite, in [0, 1]).
+            deactivate (list[str] | Unset): Arguments to deactivate. Options cannot be deactivated, nor an `any_supporter`
+                argument while
                 one of its supporters stays active (422 naming them).
-            preferences (ChangeSetPreferencesType0 | None | Unset): Replaces the preferences of each named user (options
-                missing from a user's row become `"0"`);
-                users not named keep theirs.
-            semantics (None | SemanticsKind | Unset):
-            tie_policy (None | str | Unset):
+            preferences (Preferences | Unset): user id → option id → sign: every user's preferences (p̂ in the paper, Sec.
+                4.2.1). In a
+                request, options missing from a user's row mean `"0"`; a session shows every option. Example: {'care_recipient':
+                {'not_r': '+', 'r': '-'}, 'caregiver': {'not_r': '-', 'r': '+'}}.
+            semantics (SemanticsKind | Unset): The semantics a request can name.
+            tie_policy (str | Unset): What to do when options tie: `report` (status tie, selected null), `first` (first tied
+                option in framework order), `prefer:<option_id>` (that option when tied, else first).
     """
 
-    activate: list[str] | None | Unset = UNSET
+    activate: list[str] | Unset = UNSET
     actor: None | str | Unset = UNSET
-    add_arguments: list[ArgumentDto] | None | Unset = UNSET
-    add_relations: list[RelationDto] | None | Unset = UNSET
-    base_scores: ChangeSetBaseScoresType0 | None | Unset = UNSET
-    deactivate: list[str] | None | Unset = UNSET
-    preferences: ChangeSetPreferencesType0 | None | Unset = UNSET
-    semantics: None | SemanticsKind | Unset = UNSET
-    tie_policy: None | str | Unset = UNSET
+    add_arguments: list[ArgumentDto] | Unset = UNSET
+    add_relations: list[RelationDto] | Unset = UNSET
+    base_scores: ChangeSetBaseScores | Unset = UNSET
+    deactivate: list[str] | Unset = UNSET
+    preferences: Preferences | Unset = UNSET
+    semantics: SemanticsKind | Unset = UNSET
+    tie_policy: str | Unset = UNSET
 
     def to_dict(self) -> dict[str, Any]:
-        from ..models.change_set_base_scores_type_0 import ChangeSetBaseScoresType0  # noqa: PLC0415
-        from ..models.change_set_preferences_type_0 import ChangeSetPreferencesType0  # noqa: PLC0415
-
-        activate: list[str] | None | Unset
-        if isinstance(self.activate, Unset):
-            activate = UNSET
-        elif isinstance(self.activate, list):
-            activate = self.activate
-
-        else:
+        activate: list[str] | Unset = UNSET
+        if not isinstance(self.activate, Unset):
             activate = self.activate
 
         actor: None | str | Unset
@@ -73,68 +70,37 @@ class ChangeSet:
         else:
             actor = self.actor
 
-        add_arguments: list[dict[str, Any]] | None | Unset
-        if isinstance(self.add_arguments, Unset):
-            add_arguments = UNSET
-        elif isinstance(self.add_arguments, list):
+        add_arguments: list[dict[str, Any]] | Unset = UNSET
+        if not isinstance(self.add_arguments, Unset):
             add_arguments = []
-            for add_arguments_type_0_item_data in self.add_arguments:
-                add_arguments_type_0_item = add_arguments_type_0_item_data.to_dict()
-                add_arguments.append(add_arguments_type_0_item)
+            for add_arguments_item_data in self.add_arguments:
+                add_arguments_item = add_arguments_item_data.to_dict()
+                add_arguments.append(add_arguments_item)
 
-        else:
-            add_arguments = self.add_arguments
-
-        add_relations: list[dict[str, Any]] | None | Unset
-        if isinstance(self.add_relations, Unset):
-            add_relations = UNSET
-        elif isinstance(self.add_relations, list):
+        add_relations: list[dict[str, Any]] | Unset = UNSET
+        if not isinstance(self.add_relations, Unset):
             add_relations = []
-            for add_relations_type_0_item_data in self.add_relations:
-                add_relations_type_0_item = add_relations_type_0_item_data.to_dict()
-                add_relations.append(add_relations_type_0_item)
+            for add_relations_item_data in self.add_relations:
+                add_relations_item = add_relations_item_data.to_dict()
+                add_relations.append(add_relations_item)
 
-        else:
-            add_relations = self.add_relations
-
-        base_scores: dict[str, Any] | None | Unset
-        if isinstance(self.base_scores, Unset):
-            base_scores = UNSET
-        elif isinstance(self.base_scores, ChangeSetBaseScoresType0):
+        base_scores: dict[str, Any] | Unset = UNSET
+        if not isinstance(self.base_scores, Unset):
             base_scores = self.base_scores.to_dict()
-        else:
-            base_scores = self.base_scores
 
-        deactivate: list[str] | None | Unset
-        if isinstance(self.deactivate, Unset):
-            deactivate = UNSET
-        elif isinstance(self.deactivate, list):
+        deactivate: list[str] | Unset = UNSET
+        if not isinstance(self.deactivate, Unset):
             deactivate = self.deactivate
 
-        else:
-            deactivate = self.deactivate
-
-        preferences: dict[str, Any] | None | Unset
-        if isinstance(self.preferences, Unset):
-            preferences = UNSET
-        elif isinstance(self.preferences, ChangeSetPreferencesType0):
+        preferences: dict[str, Any] | Unset = UNSET
+        if not isinstance(self.preferences, Unset):
             preferences = self.preferences.to_dict()
-        else:
-            preferences = self.preferences
 
-        semantics: None | str | Unset
-        if isinstance(self.semantics, Unset):
-            semantics = UNSET
-        elif isinstance(self.semantics, SemanticsKind):
+        semantics: str | Unset = UNSET
+        if not isinstance(self.semantics, Unset):
             semantics = self.semantics.value
-        else:
-            semantics = self.semantics
 
-        tie_policy: None | str | Unset
-        if isinstance(self.tie_policy, Unset):
-            tie_policy = UNSET
-        else:
-            tie_policy = self.tie_policy
+        tie_policy = self.tie_policy
 
         field_dict: dict[str, Any] = {}
 
@@ -163,28 +129,12 @@ class ChangeSet:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         from ..models.argument_dto import ArgumentDto  # noqa: PLC0415
-        from ..models.change_set_base_scores_type_0 import ChangeSetBaseScoresType0  # noqa: PLC0415
-        from ..models.change_set_preferences_type_0 import ChangeSetPreferencesType0  # noqa: PLC0415
+        from ..models.change_set_base_scores import ChangeSetBaseScores  # noqa: PLC0415
+        from ..models.preferences import Preferences  # noqa: PLC0415
         from ..models.relation_dto import RelationDto  # noqa: PLC0415
 
         d = dict(src_dict)
-
-        def _parse_activate(data: object) -> list[str] | None | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            try:
-                if not isinstance(data, list):
-                    raise TypeError()
-                activate_type_0 = cast(list[str], data)
-
-                return activate_type_0
-            except (TypeError, ValueError, AttributeError, KeyError):
-                pass
-            return cast(list[str] | None | Unset, data)
-
-        activate = _parse_activate(d.pop("activate", UNSET))
+        activate = cast(list[str], d.pop("activate", UNSET))
 
         def _parse_actor(data: object) -> None | str | Unset:
             if data is None:
@@ -195,126 +145,48 @@ class ChangeSet:
 
         actor = _parse_actor(d.pop("actor", UNSET))
 
-        def _parse_add_arguments(data: object) -> list[ArgumentDto] | None | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            try:
-                if not isinstance(data, list):
-                    raise TypeError()
-                add_arguments_type_0 = []
-                _add_arguments_type_0 = data
-                for add_arguments_type_0_item_data in _add_arguments_type_0:
-                    add_arguments_type_0_item = ArgumentDto.from_dict(add_arguments_type_0_item_data)
+        _add_arguments = d.pop("add_arguments", UNSET)
+        add_arguments: list[ArgumentDto] | Unset = UNSET
+        if _add_arguments is not UNSET:
+            add_arguments = []
+            for add_arguments_item_data in _add_arguments:
+                add_arguments_item = ArgumentDto.from_dict(add_arguments_item_data)
 
-                    add_arguments_type_0.append(add_arguments_type_0_item)
+                add_arguments.append(add_arguments_item)
 
-                return add_arguments_type_0
-            except (TypeError, ValueError, AttributeError, KeyError):
-                pass
-            return cast(list[ArgumentDto] | None | Unset, data)
+        _add_relations = d.pop("add_relations", UNSET)
+        add_relations: list[RelationDto] | Unset = UNSET
+        if _add_relations is not UNSET:
+            add_relations = []
+            for add_relations_item_data in _add_relations:
+                add_relations_item = RelationDto.from_dict(add_relations_item_data)
 
-        add_arguments = _parse_add_arguments(d.pop("add_arguments", UNSET))
+                add_relations.append(add_relations_item)
 
-        def _parse_add_relations(data: object) -> list[RelationDto] | None | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            try:
-                if not isinstance(data, list):
-                    raise TypeError()
-                add_relations_type_0 = []
-                _add_relations_type_0 = data
-                for add_relations_type_0_item_data in _add_relations_type_0:
-                    add_relations_type_0_item = RelationDto.from_dict(add_relations_type_0_item_data)
+        _base_scores = d.pop("base_scores", UNSET)
+        base_scores: ChangeSetBaseScores | Unset
+        if isinstance(_base_scores, Unset):
+            base_scores = UNSET
+        else:
+            base_scores = ChangeSetBaseScores.from_dict(_base_scores)
 
-                    add_relations_type_0.append(add_relations_type_0_item)
+        deactivate = cast(list[str], d.pop("deactivate", UNSET))
 
-                return add_relations_type_0
-            except (TypeError, ValueError, AttributeError, KeyError):
-                pass
-            return cast(list[RelationDto] | None | Unset, data)
+        _preferences = d.pop("preferences", UNSET)
+        preferences: Preferences | Unset
+        if isinstance(_preferences, Unset):
+            preferences = UNSET
+        else:
+            preferences = Preferences.from_dict(_preferences)
 
-        add_relations = _parse_add_relations(d.pop("add_relations", UNSET))
+        _semantics = d.pop("semantics", UNSET)
+        semantics: SemanticsKind | Unset
+        if isinstance(_semantics, Unset):
+            semantics = UNSET
+        else:
+            semantics = SemanticsKind(_semantics)
 
-        def _parse_base_scores(data: object) -> ChangeSetBaseScoresType0 | None | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            try:
-                if not isinstance(data, dict):
-                    raise TypeError()
-                base_scores_type_0 = ChangeSetBaseScoresType0.from_dict(data)
-
-                return base_scores_type_0
-            except (TypeError, ValueError, AttributeError, KeyError):
-                pass
-            return cast(ChangeSetBaseScoresType0 | None | Unset, data)
-
-        base_scores = _parse_base_scores(d.pop("base_scores", UNSET))
-
-        def _parse_deactivate(data: object) -> list[str] | None | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            try:
-                if not isinstance(data, list):
-                    raise TypeError()
-                deactivate_type_0 = cast(list[str], data)
-
-                return deactivate_type_0
-            except (TypeError, ValueError, AttributeError, KeyError):
-                pass
-            return cast(list[str] | None | Unset, data)
-
-        deactivate = _parse_deactivate(d.pop("deactivate", UNSET))
-
-        def _parse_preferences(data: object) -> ChangeSetPreferencesType0 | None | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            try:
-                if not isinstance(data, dict):
-                    raise TypeError()
-                preferences_type_0 = ChangeSetPreferencesType0.from_dict(data)
-
-                return preferences_type_0
-            except (TypeError, ValueError, AttributeError, KeyError):
-                pass
-            return cast(ChangeSetPreferencesType0 | None | Unset, data)
-
-        preferences = _parse_preferences(d.pop("preferences", UNSET))
-
-        def _parse_semantics(data: object) -> None | SemanticsKind | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            try:
-                if not isinstance(data, str):
-                    raise TypeError()
-                semantics_type_0 = SemanticsKind(data)
-
-                return semantics_type_0
-            except (TypeError, ValueError, AttributeError, KeyError):
-                pass
-            return cast(None | SemanticsKind | Unset, data)
-
-        semantics = _parse_semantics(d.pop("semantics", UNSET))
-
-        def _parse_tie_policy(data: object) -> None | str | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            return cast(None | str | Unset, data)
-
-        tie_policy = _parse_tie_policy(d.pop("tie_policy", UNSET))
+        tie_policy = d.pop("tie_policy", UNSET)
 
         change_set = cls(
             activate=activate,

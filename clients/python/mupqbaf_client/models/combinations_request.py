@@ -14,6 +14,9 @@ T = TypeVar("T", bound="CombinationsRequest")
 class CombinationsRequest:
     """Body of `POST /v1/sessions/{id}/analysis/combinations`.
 
+    Example:
+        {'condition_on': ['T3'], 'vary': ['T2', 'T3', 'T4', 'T5', 'CG1', 'CR1']}
+
     Attributes:
         condition_on (list[str] | None | Unset): Arguments for which the statistics are repeated over the patterns where
             they are active. Example: ['T1'].

@@ -6,8 +6,6 @@ from typing import TYPE_CHECKING, Any, TypeVar, cast
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
-from ..types import UNSET, Unset
-
 if TYPE_CHECKING:
     from ..models.condition_statistics_outcomes import ConditionStatisticsOutcomes
     from ..models.condition_statistics_percent import ConditionStatisticsPercent
@@ -22,20 +20,26 @@ class ConditionStatistics:
     """The statistics restricted to the patterns where one argument is (effectively) active.
 
     Attributes:
+        difference (Difference | None):
         outcomes (ConditionStatisticsOutcomes): Patterns per selected option, and `tie`.
         patterns (int): Patterns where the argument is active.
         percent (ConditionStatisticsPercent): The same as percentages (0-100) of `patterns`; all 0 when `patterns` is 0.
-        difference (Difference | None | Unset):
     """
 
+    difference: Difference | None
     outcomes: ConditionStatisticsOutcomes
     patterns: int
     percent: ConditionStatisticsPercent
-    difference: Difference | None | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         from ..models.difference import Difference  # noqa: PLC0415
+
+        difference: dict[str, Any] | None
+        if isinstance(self.difference, Difference):
+            difference = self.difference.to_dict()
+        else:
+            difference = self.difference
 
         outcomes = self.outcomes.to_dict()
 
@@ -43,25 +47,16 @@ class ConditionStatistics:
 
         percent = self.percent.to_dict()
 
-        difference: dict[str, Any] | None | Unset
-        if isinstance(self.difference, Unset):
-            difference = UNSET
-        elif isinstance(self.difference, Difference):
-            difference = self.difference.to_dict()
-        else:
-            difference = self.difference
-
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
         field_dict.update(
             {
+                "difference": difference,
                 "outcomes": outcomes,
                 "patterns": patterns,
                 "percent": percent,
             }
         )
-        if difference is not UNSET:
-            field_dict["difference"] = difference
 
         return field_dict
 
@@ -72,16 +67,9 @@ class ConditionStatistics:
         from ..models.difference import Difference  # noqa: PLC0415
 
         d = dict(src_dict)
-        outcomes = ConditionStatisticsOutcomes.from_dict(d.pop("outcomes"))
 
-        patterns = d.pop("patterns")
-
-        percent = ConditionStatisticsPercent.from_dict(d.pop("percent"))
-
-        def _parse_difference(data: object) -> Difference | None | Unset:
+        def _parse_difference(data: object) -> Difference | None:
             if data is None:
-                return data
-            if isinstance(data, Unset):
                 return data
             try:
                 if not isinstance(data, dict):
@@ -91,15 +79,21 @@ class ConditionStatistics:
                 return difference_type_0
             except (TypeError, ValueError, AttributeError, KeyError):
                 pass
-            return cast(Difference | None | Unset, data)
+            return cast(Difference | None, data)
 
-        difference = _parse_difference(d.pop("difference", UNSET))
+        difference = _parse_difference(d.pop("difference"))
+
+        outcomes = ConditionStatisticsOutcomes.from_dict(d.pop("outcomes"))
+
+        patterns = d.pop("patterns")
+
+        percent = ConditionStatisticsPercent.from_dict(d.pop("percent"))
 
         condition_statistics = cls(
+            difference=difference,
             outcomes=outcomes,
             patterns=patterns,
             percent=percent,
-            difference=difference,
         )
 
         condition_statistics.additional_properties = d

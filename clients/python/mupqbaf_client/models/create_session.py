@@ -9,8 +9,8 @@ from ..models.semantics_kind import SemanticsKind
 from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
-    from ..models.create_session_base_scores_type_0 import CreateSessionBaseScoresType0
-    from ..models.create_session_preferences_type_0 import CreateSessionPreferencesType0
+    from ..models.create_session_base_scores import CreateSessionBaseScores
+    from ..models.preferences import Preferences
 
 
 T = TypeVar("T", bound="CreateSession")
@@ -20,31 +20,34 @@ T = TypeVar("T", bound="CreateSession")
 class CreateSession:
     """Body of `POST /v1/sessions`.
 
+    Example:
+        {'active': ['CG4', 'CG5', 'CR3'], 'actor': 'tablet', 'framework': 'frailty-repeat', 'preferences':
+            {'care_recipient': {'not_r': '+', 'r': '-'}, 'caregiver': {'not_r': '-', 'r': '+'}}}
+
     Attributes:
         framework (str): Framework (template) id. Example: frailty-repeat.
         active (list[str] | None | Unset): Arguments to activate (options are always active and cannot be listed).
             Example: ['CG4', 'CG5', 'CR3'].
-        actor (None | str | Unset): Who created the session (recorded in the creation event).
-        base_scores (CreateSessionBaseScoresType0 | None | Unset): Base scores τ overriding the template's, by argument
-            id.
-        preferences (CreateSessionPreferencesType0 | None | Unset): user → option → sign, for the framework's declared
-            users (missing options mean `"0"`).
-        semantics (None | SemanticsKind | Unset):
-        tie_policy (None | str | Unset):
+        actor (str | Unset): Who created the session (recorded in the creation event).
+        base_scores (CreateSessionBaseScores | Unset): Base scores τ overriding the template's, by argument id.
+        preferences (Preferences | Unset): user id → option id → sign: every user's preferences (p̂ in the paper, Sec.
+            4.2.1). In a
+            request, options missing from a user's row mean `"0"`; a session shows every option. Example: {'care_recipient':
+            {'not_r': '+', 'r': '-'}, 'caregiver': {'not_r': '-', 'r': '+'}}.
+        semantics (SemanticsKind | Unset): The semantics a request can name.
+        tie_policy (str | Unset): What to do when options tie: `report` (status tie, selected null), `first` (first tied
+            option in framework order), `prefer:<option_id>` (that option when tied, else first).
     """
 
     framework: str
     active: list[str] | None | Unset = UNSET
-    actor: None | str | Unset = UNSET
-    base_scores: CreateSessionBaseScoresType0 | None | Unset = UNSET
-    preferences: CreateSessionPreferencesType0 | None | Unset = UNSET
-    semantics: None | SemanticsKind | Unset = UNSET
-    tie_policy: None | str | Unset = UNSET
+    actor: str | Unset = UNSET
+    base_scores: CreateSessionBaseScores | Unset = UNSET
+    preferences: Preferences | Unset = UNSET
+    semantics: SemanticsKind | Unset = UNSET
+    tie_policy: str | Unset = UNSET
 
     def to_dict(self) -> dict[str, Any]:
-        from ..models.create_session_base_scores_type_0 import CreateSessionBaseScoresType0  # noqa: PLC0415
-        from ..models.create_session_preferences_type_0 import CreateSessionPreferencesType0  # noqa: PLC0415
-
         framework = self.framework
 
         active: list[str] | None | Unset
@@ -56,41 +59,21 @@ class CreateSession:
         else:
             active = self.active
 
-        actor: None | str | Unset
-        if isinstance(self.actor, Unset):
-            actor = UNSET
-        else:
-            actor = self.actor
+        actor = self.actor
 
-        base_scores: dict[str, Any] | None | Unset
-        if isinstance(self.base_scores, Unset):
-            base_scores = UNSET
-        elif isinstance(self.base_scores, CreateSessionBaseScoresType0):
+        base_scores: dict[str, Any] | Unset = UNSET
+        if not isinstance(self.base_scores, Unset):
             base_scores = self.base_scores.to_dict()
-        else:
-            base_scores = self.base_scores
 
-        preferences: dict[str, Any] | None | Unset
-        if isinstance(self.preferences, Unset):
-            preferences = UNSET
-        elif isinstance(self.preferences, CreateSessionPreferencesType0):
+        preferences: dict[str, Any] | Unset = UNSET
+        if not isinstance(self.preferences, Unset):
             preferences = self.preferences.to_dict()
-        else:
-            preferences = self.preferences
 
-        semantics: None | str | Unset
-        if isinstance(self.semantics, Unset):
-            semantics = UNSET
-        elif isinstance(self.semantics, SemanticsKind):
+        semantics: str | Unset = UNSET
+        if not isinstance(self.semantics, Unset):
             semantics = self.semantics.value
-        else:
-            semantics = self.semantics
 
-        tie_policy: None | str | Unset
-        if isinstance(self.tie_policy, Unset):
-            tie_policy = UNSET
-        else:
-            tie_policy = self.tie_policy
+        tie_policy = self.tie_policy
 
         field_dict: dict[str, Any] = {}
 
@@ -116,8 +99,8 @@ class CreateSession:
 
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
-        from ..models.create_session_base_scores_type_0 import CreateSessionBaseScoresType0  # noqa: PLC0415
-        from ..models.create_session_preferences_type_0 import CreateSessionPreferencesType0  # noqa: PLC0415
+        from ..models.create_session_base_scores import CreateSessionBaseScores  # noqa: PLC0415
+        from ..models.preferences import Preferences  # noqa: PLC0415
 
         d = dict(src_dict)
         framework = d.pop("framework")
@@ -139,74 +122,30 @@ class CreateSession:
 
         active = _parse_active(d.pop("active", UNSET))
 
-        def _parse_actor(data: object) -> None | str | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            return cast(None | str | Unset, data)
+        actor = d.pop("actor", UNSET)
 
-        actor = _parse_actor(d.pop("actor", UNSET))
+        _base_scores = d.pop("base_scores", UNSET)
+        base_scores: CreateSessionBaseScores | Unset
+        if isinstance(_base_scores, Unset):
+            base_scores = UNSET
+        else:
+            base_scores = CreateSessionBaseScores.from_dict(_base_scores)
 
-        def _parse_base_scores(data: object) -> CreateSessionBaseScoresType0 | None | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            try:
-                if not isinstance(data, dict):
-                    raise TypeError()
-                base_scores_type_0 = CreateSessionBaseScoresType0.from_dict(data)
+        _preferences = d.pop("preferences", UNSET)
+        preferences: Preferences | Unset
+        if isinstance(_preferences, Unset):
+            preferences = UNSET
+        else:
+            preferences = Preferences.from_dict(_preferences)
 
-                return base_scores_type_0
-            except (TypeError, ValueError, AttributeError, KeyError):
-                pass
-            return cast(CreateSessionBaseScoresType0 | None | Unset, data)
+        _semantics = d.pop("semantics", UNSET)
+        semantics: SemanticsKind | Unset
+        if isinstance(_semantics, Unset):
+            semantics = UNSET
+        else:
+            semantics = SemanticsKind(_semantics)
 
-        base_scores = _parse_base_scores(d.pop("base_scores", UNSET))
-
-        def _parse_preferences(data: object) -> CreateSessionPreferencesType0 | None | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            try:
-                if not isinstance(data, dict):
-                    raise TypeError()
-                preferences_type_0 = CreateSessionPreferencesType0.from_dict(data)
-
-                return preferences_type_0
-            except (TypeError, ValueError, AttributeError, KeyError):
-                pass
-            return cast(CreateSessionPreferencesType0 | None | Unset, data)
-
-        preferences = _parse_preferences(d.pop("preferences", UNSET))
-
-        def _parse_semantics(data: object) -> None | SemanticsKind | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            try:
-                if not isinstance(data, str):
-                    raise TypeError()
-                semantics_type_0 = SemanticsKind(data)
-
-                return semantics_type_0
-            except (TypeError, ValueError, AttributeError, KeyError):
-                pass
-            return cast(None | SemanticsKind | Unset, data)
-
-        semantics = _parse_semantics(d.pop("semantics", UNSET))
-
-        def _parse_tie_policy(data: object) -> None | str | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            return cast(None | str | Unset, data)
-
-        tie_policy = _parse_tie_policy(d.pop("tie_policy", UNSET))
+        tie_policy = d.pop("tie_policy", UNSET)
 
         create_session = cls(
             framework=framework,

@@ -8,11 +8,10 @@ from attrs import field as _attrs_field
 
 from ..models.case import Case
 from ..models.decision_status import DecisionStatus
-from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
     from ..models.decision_strengths import DecisionStrengths
-    from ..models.warning import Warning_
+    from ..models.decision_warning import DecisionWarning
 
 
 T = TypeVar("T", bound="Decision")
@@ -26,24 +25,24 @@ class Decision:
         candidates (list[str]): The option set MUPCR maximised over.
         case (Case): The preference situation MUPCR branches on.
         cases (list[Case]): Every matching conflict case (empty when none).
+        selected (None | str): The chosen option; null when tied and the tie policy is `report`.
         status (DecisionStatus): Whether MUPCR found a unique maximum.
         strengths (DecisionStrengths): Option strengths.
         tie_policy (str): What to do when options tie: `report` (status tie, selected null), `first` (first tied option
             in framework order), `prefer:<option_id>` (that option when tied, else first).
         tied (list[str]): Option ids sharing the maximum strength (empty when resolved).
-        warnings (list[Warning_]):
-        selected (None | str | Unset): The chosen option; null when tied and the tie policy is `report`.
+        warnings (list[DecisionWarning]):
     """
 
     candidates: list[str]
     case: Case
     cases: list[Case]
+    selected: None | str
     status: DecisionStatus
     strengths: DecisionStrengths
     tie_policy: str
     tied: list[str]
-    warnings: list[Warning_]
-    selected: None | str | Unset = UNSET
+    warnings: list[DecisionWarning]
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -55,6 +54,9 @@ class Decision:
         for cases_item_data in self.cases:
             cases_item = cases_item_data.value
             cases.append(cases_item)
+
+        selected: None | str
+        selected = self.selected
 
         status = self.status.value
 
@@ -69,12 +71,6 @@ class Decision:
             warnings_item = warnings_item_data.to_dict()
             warnings.append(warnings_item)
 
-        selected: None | str | Unset
-        if isinstance(self.selected, Unset):
-            selected = UNSET
-        else:
-            selected = self.selected
-
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
         field_dict.update(
@@ -82,6 +78,7 @@ class Decision:
                 "candidates": candidates,
                 "case": case,
                 "cases": cases,
+                "selected": selected,
                 "status": status,
                 "strengths": strengths,
                 "tie_policy": tie_policy,
@@ -89,15 +86,13 @@ class Decision:
                 "warnings": warnings,
             }
         )
-        if selected is not UNSET:
-            field_dict["selected"] = selected
 
         return field_dict
 
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         from ..models.decision_strengths import DecisionStrengths  # noqa: PLC0415
-        from ..models.warning import Warning_  # noqa: PLC0415
+        from ..models.decision_warning import DecisionWarning  # noqa: PLC0415
 
         d = dict(src_dict)
         candidates = cast(list[str], d.pop("candidates"))
@@ -111,6 +106,13 @@ class Decision:
 
             cases.append(cases_item)
 
+        def _parse_selected(data: object) -> None | str:
+            if data is None:
+                return data
+            return cast(None | str, data)
+
+        selected = _parse_selected(d.pop("selected"))
+
         status = DecisionStatus(d.pop("status"))
 
         strengths = DecisionStrengths.from_dict(d.pop("strengths"))
@@ -122,29 +124,20 @@ class Decision:
         warnings = []
         _warnings = d.pop("warnings")
         for warnings_item_data in _warnings:
-            warnings_item = Warning_.from_dict(warnings_item_data)
+            warnings_item = DecisionWarning.from_dict(warnings_item_data)
 
             warnings.append(warnings_item)
-
-        def _parse_selected(data: object) -> None | str | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            return cast(None | str | Unset, data)
-
-        selected = _parse_selected(d.pop("selected", UNSET))
 
         decision = cls(
             candidates=candidates,
             case=case,
             cases=cases,
+            selected=selected,
             status=status,
             strengths=strengths,
             tie_policy=tie_policy,
             tied=tied,
             warnings=warnings,
-            selected=selected,
         )
 
         decision.additional_properties = d

@@ -1,7 +1,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any, TypeVar, cast
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
@@ -26,31 +26,27 @@ class DecisionView:
             repeat.
         strengths (DecisionViewStrengths): σ of every active argument, options included.
         version (int): The session version this decision belongs to (the `ETag`).
-        explanation (Explanation | None | Unset):
+        explanation (Explanation | Unset): Relation Attribution Explanations of a set of topics, with a summary and, on
+            request,
+            counterfactuals (API.md "Explanation").
     """
 
     decision: SessionDecision
     strengths: DecisionViewStrengths
     version: int
-    explanation: Explanation | None | Unset = UNSET
+    explanation: Explanation | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
-        from ..models.explanation import Explanation  # noqa: PLC0415
-
         decision = self.decision.to_dict()
 
         strengths = self.strengths.to_dict()
 
         version = self.version
 
-        explanation: dict[str, Any] | None | Unset
-        if isinstance(self.explanation, Unset):
-            explanation = UNSET
-        elif isinstance(self.explanation, Explanation):
+        explanation: dict[str, Any] | Unset = UNSET
+        if not isinstance(self.explanation, Unset):
             explanation = self.explanation.to_dict()
-        else:
-            explanation = self.explanation
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
@@ -79,22 +75,12 @@ class DecisionView:
 
         version = d.pop("version")
 
-        def _parse_explanation(data: object) -> Explanation | None | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            try:
-                if not isinstance(data, dict):
-                    raise TypeError()
-                explanation_type_0 = Explanation.from_dict(data)
-
-                return explanation_type_0
-            except (TypeError, ValueError, AttributeError, KeyError):
-                pass
-            return cast(Explanation | None | Unset, data)
-
-        explanation = _parse_explanation(d.pop("explanation", UNSET))
+        _explanation = d.pop("explanation", UNSET)
+        explanation: Explanation | Unset
+        if isinstance(_explanation, Unset):
+            explanation = UNSET
+        else:
+            explanation = Explanation.from_dict(_explanation)
 
         decision_view = cls(
             decision=decision,

@@ -10,7 +10,7 @@ from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
     from ..models.argument_dto import ArgumentDto
-    from ..models.evaluate_request_preferences_type_0 import EvaluateRequestPreferencesType0
+    from ..models.preferences import Preferences
     from ..models.relation_dto import RelationDto
     from ..models.solver_settings import SolverSettings
 
@@ -22,6 +22,19 @@ T = TypeVar("T", bound="EvaluateRequest")
 class EvaluateRequest:
     """Body of `POST /v1/evaluate`.
 
+    Example:
+        {'arguments': [{'id': 'r', 'label': 'Repeat the test'}, {'id': 'not_r', 'label': 'Do not repeat the test'},
+            {'id': 'CG4', 'label': 'The robot sometimes fails to measure tests accurately', 'owner': 'caregiver'}, {'id':
+            'CG5', 'label': 'Allow retaking tests after failures', 'owner': 'caregiver'}, {'id': 'CR3', 'label': 'No time to
+            repeat the tests', 'owner': 'care_recipient'}, {'id': 'T3', 'label': 'Lost balance in the SPPB standing-balance
+            test', 'owner': 'task'}, {'id': 'T1', 'label': 'Risk of falling detected', 'owner': 'task'}], 'explain': True,
+            'options': ['r', 'not_r'], 'preferences': {'care_recipient': {'not_r': '+', 'r': '-'}, 'caregiver': {'not_r':
+            '-', 'r': '+'}}, 'relations': [{'from': 'CG4', 'to': 'r', 'type': 'support'}, {'from': 'CG4', 'to': 'not_r',
+            'type': 'attack'}, {'from': 'CG5', 'to': 'r', 'type': 'support'}, {'from': 'CG5', 'to': 'not_r', 'type':
+            'attack'}, {'from': 'CR3', 'to': 'r', 'type': 'attack'}, {'from': 'CR3', 'to': 'not_r', 'type': 'support'},
+            {'from': 'T3', 'to': 'T1', 'type': 'support'}, {'from': 'T1', 'to': 'r', 'type': 'attack'}, {'from': 'T1', 'to':
+            'not_r', 'type': 'support'}]}
+
     Attributes:
         arguments (list[ArgumentDto]):
         counterfactuals (bool | None | Unset): Smallest single changes that flip the decision; needs `options`. The
@@ -30,7 +43,7 @@ class EvaluateRequest:
         explain (bool | None | Unset): Include Relation Attribution Explanations.
         options (list[str] | None | Unset): Ids of option arguments: when given, the QBAF must be a MUP-QBAF and a
             decision is made.
-        preferences (EvaluateRequestPreferencesType0 | None | Unset): user → option → sign; needs `options`.
+        preferences (None | Preferences | Unset):
         relations (list[RelationDto] | Unset):
         samples (int | None | Unset): Sampled explanations: a fixed number of permutations per topic instead of drawing
             until every
@@ -49,7 +62,7 @@ class EvaluateRequest:
     counterfactuals: bool | None | Unset = UNSET
     explain: bool | None | Unset = UNSET
     options: list[str] | None | Unset = UNSET
-    preferences: EvaluateRequestPreferencesType0 | None | Unset = UNSET
+    preferences: None | Preferences | Unset = UNSET
     relations: list[RelationDto] | Unset = UNSET
     samples: int | None | Unset = UNSET
     seed: int | None | Unset = UNSET
@@ -60,7 +73,7 @@ class EvaluateRequest:
     topics: list[str] | None | Unset = UNSET
 
     def to_dict(self) -> dict[str, Any]:
-        from ..models.evaluate_request_preferences_type_0 import EvaluateRequestPreferencesType0  # noqa: PLC0415
+        from ..models.preferences import Preferences  # noqa: PLC0415
         from ..models.solver_settings import SolverSettings  # noqa: PLC0415
 
         arguments = []
@@ -92,7 +105,7 @@ class EvaluateRequest:
         preferences: dict[str, Any] | None | Unset
         if isinstance(self.preferences, Unset):
             preferences = UNSET
-        elif isinstance(self.preferences, EvaluateRequestPreferencesType0):
+        elif isinstance(self.preferences, Preferences):
             preferences = self.preferences.to_dict()
         else:
             preferences = self.preferences
@@ -190,7 +203,7 @@ class EvaluateRequest:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         from ..models.argument_dto import ArgumentDto  # noqa: PLC0415
-        from ..models.evaluate_request_preferences_type_0 import EvaluateRequestPreferencesType0  # noqa: PLC0415
+        from ..models.preferences import Preferences  # noqa: PLC0415
         from ..models.relation_dto import RelationDto  # noqa: PLC0415
         from ..models.solver_settings import SolverSettings  # noqa: PLC0415
 
@@ -237,7 +250,7 @@ class EvaluateRequest:
 
         options = _parse_options(d.pop("options", UNSET))
 
-        def _parse_preferences(data: object) -> EvaluateRequestPreferencesType0 | None | Unset:
+        def _parse_preferences(data: object) -> None | Preferences | Unset:
             if data is None:
                 return data
             if isinstance(data, Unset):
@@ -245,12 +258,12 @@ class EvaluateRequest:
             try:
                 if not isinstance(data, dict):
                     raise TypeError()
-                preferences_type_0 = EvaluateRequestPreferencesType0.from_dict(data)
+                preferences_type_0 = Preferences.from_dict(data)
 
                 return preferences_type_0
             except (TypeError, ValueError, AttributeError, KeyError):
                 pass
-            return cast(EvaluateRequestPreferencesType0 | None | Unset, data)
+            return cast(None | Preferences | Unset, data)
 
         preferences = _parse_preferences(d.pop("preferences", UNSET))
 

@@ -27,8 +27,10 @@ class EvaluateResponse:
         iterations (int): Topological passes (1 on acyclic graphs) or RK4 steps (cyclic graphs).
         semantics (SemanticsKind): The semantics a request can name.
         strengths (EvaluateResponseStrengths): σ of every argument.
-        decision (Decision | None | Unset):
-        explanation (Explanation | None | Unset):
+        decision (Decision | Unset): A MUPCR decision as the API shows it.
+        explanation (Explanation | Unset): Relation Attribution Explanations of a set of topics, with a summary and, on
+            request,
+            counterfactuals (API.md "Explanation").
         notes (list[str] | Unset): Remarks about how the request was handled.
     """
 
@@ -36,15 +38,12 @@ class EvaluateResponse:
     iterations: int
     semantics: SemanticsKind
     strengths: EvaluateResponseStrengths
-    decision: Decision | None | Unset = UNSET
-    explanation: Explanation | None | Unset = UNSET
+    decision: Decision | Unset = UNSET
+    explanation: Explanation | Unset = UNSET
     notes: list[str] | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
-        from ..models.decision import Decision  # noqa: PLC0415
-        from ..models.explanation import Explanation  # noqa: PLC0415
-
         converged = self.converged
 
         iterations = self.iterations
@@ -53,21 +52,13 @@ class EvaluateResponse:
 
         strengths = self.strengths.to_dict()
 
-        decision: dict[str, Any] | None | Unset
-        if isinstance(self.decision, Unset):
-            decision = UNSET
-        elif isinstance(self.decision, Decision):
+        decision: dict[str, Any] | Unset = UNSET
+        if not isinstance(self.decision, Unset):
             decision = self.decision.to_dict()
-        else:
-            decision = self.decision
 
-        explanation: dict[str, Any] | None | Unset
-        if isinstance(self.explanation, Unset):
-            explanation = UNSET
-        elif isinstance(self.explanation, Explanation):
+        explanation: dict[str, Any] | Unset = UNSET
+        if not isinstance(self.explanation, Unset):
             explanation = self.explanation.to_dict()
-        else:
-            explanation = self.explanation
 
         notes: list[str] | Unset = UNSET
         if not isinstance(self.notes, Unset):
@@ -107,39 +98,19 @@ class EvaluateResponse:
 
         strengths = EvaluateResponseStrengths.from_dict(d.pop("strengths"))
 
-        def _parse_decision(data: object) -> Decision | None | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            try:
-                if not isinstance(data, dict):
-                    raise TypeError()
-                decision_type_0 = Decision.from_dict(data)
+        _decision = d.pop("decision", UNSET)
+        decision: Decision | Unset
+        if isinstance(_decision, Unset):
+            decision = UNSET
+        else:
+            decision = Decision.from_dict(_decision)
 
-                return decision_type_0
-            except (TypeError, ValueError, AttributeError, KeyError):
-                pass
-            return cast(Decision | None | Unset, data)
-
-        decision = _parse_decision(d.pop("decision", UNSET))
-
-        def _parse_explanation(data: object) -> Explanation | None | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            try:
-                if not isinstance(data, dict):
-                    raise TypeError()
-                explanation_type_0 = Explanation.from_dict(data)
-
-                return explanation_type_0
-            except (TypeError, ValueError, AttributeError, KeyError):
-                pass
-            return cast(Explanation | None | Unset, data)
-
-        explanation = _parse_explanation(d.pop("explanation", UNSET))
+        _explanation = d.pop("explanation", UNSET)
+        explanation: Explanation | Unset
+        if isinstance(_explanation, Unset):
+            explanation = UNSET
+        else:
+            explanation = Explanation.from_dict(_explanation)
 
         notes = cast(list[str], d.pop("notes", UNSET))
 

@@ -1,7 +1,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any, TypeVar, cast
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
@@ -10,8 +10,8 @@ from ..models.method import Method
 from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
-    from ..models.counterfactual_type_0 import CounterfactualType0
-    from ..models.counterfactual_type_1 import CounterfactualType1
+    from ..models.base_score_counterfactual import BaseScoreCounterfactual
+    from ..models.deactivate_counterfactual import DeactivateCounterfactual
     from ..models.relation_attribution import RelationAttribution
 
 
@@ -29,20 +29,20 @@ class Explanation:
             samples (int): Permutations drawn per sampled topic (the largest count when several were sampled); 0 when
                 exact.
             summary (str): Two or three sentences for the people involved.
-            counterfactuals (list[CounterfactualType0 | CounterfactualType1] | None | Unset): Only when requested.
-            seed (int | None | Unset): The seed of the sampler, when sampled: the same request gives the same estimates.
+            counterfactuals (list[BaseScoreCounterfactual | DeactivateCounterfactual] | Unset): Only when requested.
+            seed (int | Unset): The seed of the sampler, when sampled: the same request gives the same estimates.
     """
 
     method: Method
     relations: list[RelationAttribution]
     samples: int
     summary: str
-    counterfactuals: list[CounterfactualType0 | CounterfactualType1] | None | Unset = UNSET
-    seed: int | None | Unset = UNSET
+    counterfactuals: list[BaseScoreCounterfactual | DeactivateCounterfactual] | Unset = UNSET
+    seed: int | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
-        from ..models.counterfactual_type_0 import CounterfactualType0  # noqa: PLC0415
+        from ..models.base_score_counterfactual import BaseScoreCounterfactual  # noqa: PLC0415
 
         method = self.method.value
 
@@ -55,28 +55,19 @@ class Explanation:
 
         summary = self.summary
 
-        counterfactuals: list[dict[str, Any]] | None | Unset
-        if isinstance(self.counterfactuals, Unset):
-            counterfactuals = UNSET
-        elif isinstance(self.counterfactuals, list):
+        counterfactuals: list[dict[str, Any]] | Unset = UNSET
+        if not isinstance(self.counterfactuals, Unset):
             counterfactuals = []
-            for counterfactuals_type_0_item_data in self.counterfactuals:
-                counterfactuals_type_0_item: dict[str, Any]
-                if isinstance(counterfactuals_type_0_item_data, CounterfactualType0):
-                    counterfactuals_type_0_item = counterfactuals_type_0_item_data.to_dict()
+            for counterfactuals_item_data in self.counterfactuals:
+                counterfactuals_item: dict[str, Any]
+                if isinstance(counterfactuals_item_data, BaseScoreCounterfactual):
+                    counterfactuals_item = counterfactuals_item_data.to_dict()
                 else:
-                    counterfactuals_type_0_item = counterfactuals_type_0_item_data.to_dict()
+                    counterfactuals_item = counterfactuals_item_data.to_dict()
 
-                counterfactuals.append(counterfactuals_type_0_item)
+                counterfactuals.append(counterfactuals_item)
 
-        else:
-            counterfactuals = self.counterfactuals
-
-        seed: int | None | Unset
-        if isinstance(self.seed, Unset):
-            seed = UNSET
-        else:
-            seed = self.seed
+        seed = self.seed
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
@@ -97,8 +88,8 @@ class Explanation:
 
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
-        from ..models.counterfactual_type_0 import CounterfactualType0  # noqa: PLC0415
-        from ..models.counterfactual_type_1 import CounterfactualType1  # noqa: PLC0415
+        from ..models.base_score_counterfactual import BaseScoreCounterfactual  # noqa: PLC0415
+        from ..models.deactivate_counterfactual import DeactivateCounterfactual  # noqa: PLC0415
         from ..models.relation_attribution import RelationAttribution  # noqa: PLC0415
 
         d = dict(src_dict)
@@ -115,52 +106,32 @@ class Explanation:
 
         summary = d.pop("summary")
 
-        def _parse_counterfactuals(data: object) -> list[CounterfactualType0 | CounterfactualType1] | None | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            try:
-                if not isinstance(data, list):
-                    raise TypeError()
-                counterfactuals_type_0 = []
-                _counterfactuals_type_0 = data
-                for counterfactuals_type_0_item_data in _counterfactuals_type_0:
+        _counterfactuals = d.pop("counterfactuals", UNSET)
+        counterfactuals: list[BaseScoreCounterfactual | DeactivateCounterfactual] | Unset = UNSET
+        if _counterfactuals is not UNSET:
+            counterfactuals = []
+            for counterfactuals_item_data in _counterfactuals:
 
-                    def _parse_counterfactuals_type_0_item(data: object) -> CounterfactualType0 | CounterfactualType1:
-                        try:
-                            if not isinstance(data, dict):
-                                raise TypeError()
-                            componentsschemas_counterfactual_type_0 = CounterfactualType0.from_dict(data)
-
-                            return componentsschemas_counterfactual_type_0
-                        except (TypeError, ValueError, AttributeError, KeyError):
-                            pass
+                def _parse_counterfactuals_item(data: object) -> BaseScoreCounterfactual | DeactivateCounterfactual:
+                    try:
                         if not isinstance(data, dict):
                             raise TypeError()
-                        componentsschemas_counterfactual_type_1 = CounterfactualType1.from_dict(data)
+                        componentsschemas_counterfactual_type_0 = BaseScoreCounterfactual.from_dict(data)
 
-                        return componentsschemas_counterfactual_type_1
+                        return componentsschemas_counterfactual_type_0
+                    except (TypeError, ValueError, AttributeError, KeyError):
+                        pass
+                    if not isinstance(data, dict):
+                        raise TypeError()
+                    componentsschemas_counterfactual_type_1 = DeactivateCounterfactual.from_dict(data)
 
-                    counterfactuals_type_0_item = _parse_counterfactuals_type_0_item(counterfactuals_type_0_item_data)
+                    return componentsschemas_counterfactual_type_1
 
-                    counterfactuals_type_0.append(counterfactuals_type_0_item)
+                counterfactuals_item = _parse_counterfactuals_item(counterfactuals_item_data)
 
-                return counterfactuals_type_0
-            except (TypeError, ValueError, AttributeError, KeyError):
-                pass
-            return cast(list[CounterfactualType0 | CounterfactualType1] | None | Unset, data)
+                counterfactuals.append(counterfactuals_item)
 
-        counterfactuals = _parse_counterfactuals(d.pop("counterfactuals", UNSET))
-
-        def _parse_seed(data: object) -> int | None | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            return cast(int | None | Unset, data)
-
-        seed = _parse_seed(d.pop("seed", UNSET))
+        seed = d.pop("seed", UNSET)
 
         explanation = cls(
             method=method,

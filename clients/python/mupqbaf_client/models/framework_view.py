@@ -1,7 +1,8 @@
 from __future__ import annotations
 
+import datetime
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any, TypeVar, cast
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
@@ -20,36 +21,47 @@ T = TypeVar("T", bound="FrameworkView")
 
 @_attrs_define
 class FrameworkView:
-    """A stored framework: its specification plus where it came from.
+    """A stored framework: its specification, as created, plus where it came from. Every list is
+    sent (empty when the framework has none); optional settings only when they were given.
 
-    Attributes:
-        id (str):  Example: frailty-repeat.
-        name (str):
-        options (list[ArgumentDto]): Option arguments, in option order (base score 0.5 unless set).
-        builtin (bool): Shipped with the server (e.g. `frailty-repeat`).
-        created_at (str): RFC 3339, UTC.
-        arguments (list[ArgumentDto] | Unset): Every non-option argument that may occur in a session.
-        description (None | str | Unset):
-        relations (list[RelationDto] | Unset):
-        semantics (None | SemanticsKind | Unset):
-        tie_policy (None | str | Unset):
-        users (list[UserDto] | Unset):
+        Attributes:
+            arguments (list[ArgumentDto]): Every non-option argument that may occur in a session.
+            builtin (bool): Shipped with the server (e.g. `frailty-repeat`).
+            created_at (datetime.datetime): RFC 3339, UTC.
+            id (str):  Example: frailty-repeat.
+            name (str):
+            options (list[ArgumentDto]): Option arguments, in option order.
+            relations (list[RelationDto]):
+            users (list[UserDto]):
+            description (str | Unset):
+            semantics (SemanticsKind | Unset): The semantics a request can name.
+            tie_policy (str | Unset): What to do when options tie: `report` (status tie, selected null), `first` (first tied
+                option in framework order), `prefer:<option_id>` (that option when tied, else first).
     """
 
+    arguments: list[ArgumentDto]
+    builtin: bool
+    created_at: datetime.datetime
     id: str
     name: str
     options: list[ArgumentDto]
-    builtin: bool
-    created_at: str
-    arguments: list[ArgumentDto] | Unset = UNSET
-    description: None | str | Unset = UNSET
-    relations: list[RelationDto] | Unset = UNSET
-    semantics: None | SemanticsKind | Unset = UNSET
-    tie_policy: None | str | Unset = UNSET
-    users: list[UserDto] | Unset = UNSET
+    relations: list[RelationDto]
+    users: list[UserDto]
+    description: str | Unset = UNSET
+    semantics: SemanticsKind | Unset = UNSET
+    tie_policy: str | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
+        arguments = []
+        for arguments_item_data in self.arguments:
+            arguments_item = arguments_item_data.to_dict()
+            arguments.append(arguments_item)
+
+        builtin = self.builtin
+
+        created_at = self.created_at.isoformat()
+
         id = self.id
 
         name = self.name
@@ -59,74 +71,44 @@ class FrameworkView:
             options_item = options_item_data.to_dict()
             options.append(options_item)
 
-        builtin = self.builtin
+        relations = []
+        for relations_item_data in self.relations:
+            relations_item = relations_item_data.to_dict()
+            relations.append(relations_item)
 
-        created_at = self.created_at
+        users = []
+        for users_item_data in self.users:
+            users_item = users_item_data.to_dict()
+            users.append(users_item)
 
-        arguments: list[dict[str, Any]] | Unset = UNSET
-        if not isinstance(self.arguments, Unset):
-            arguments = []
-            for arguments_item_data in self.arguments:
-                arguments_item = arguments_item_data.to_dict()
-                arguments.append(arguments_item)
+        description = self.description
 
-        description: None | str | Unset
-        if isinstance(self.description, Unset):
-            description = UNSET
-        else:
-            description = self.description
-
-        relations: list[dict[str, Any]] | Unset = UNSET
-        if not isinstance(self.relations, Unset):
-            relations = []
-            for relations_item_data in self.relations:
-                relations_item = relations_item_data.to_dict()
-                relations.append(relations_item)
-
-        semantics: None | str | Unset
-        if isinstance(self.semantics, Unset):
-            semantics = UNSET
-        elif isinstance(self.semantics, SemanticsKind):
+        semantics: str | Unset = UNSET
+        if not isinstance(self.semantics, Unset):
             semantics = self.semantics.value
-        else:
-            semantics = self.semantics
 
-        tie_policy: None | str | Unset
-        if isinstance(self.tie_policy, Unset):
-            tie_policy = UNSET
-        else:
-            tie_policy = self.tie_policy
-
-        users: list[dict[str, Any]] | Unset = UNSET
-        if not isinstance(self.users, Unset):
-            users = []
-            for users_item_data in self.users:
-                users_item = users_item_data.to_dict()
-                users.append(users_item)
+        tie_policy = self.tie_policy
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
         field_dict.update(
             {
+                "arguments": arguments,
+                "builtin": builtin,
+                "created_at": created_at,
                 "id": id,
                 "name": name,
                 "options": options,
-                "builtin": builtin,
-                "created_at": created_at,
+                "relations": relations,
+                "users": users,
             }
         )
-        if arguments is not UNSET:
-            field_dict["arguments"] = arguments
         if description is not UNSET:
             field_dict["description"] = description
-        if relations is not UNSET:
-            field_dict["relations"] = relations
         if semantics is not UNSET:
             field_dict["semantics"] = semantics
         if tie_policy is not UNSET:
             field_dict["tie_policy"] = tie_policy
-        if users is not UNSET:
-            field_dict["users"] = users
 
         return field_dict
 
@@ -137,6 +119,17 @@ class FrameworkView:
         from ..models.user_dto import UserDto  # noqa: PLC0415
 
         d = dict(src_dict)
+        arguments = []
+        _arguments = d.pop("arguments")
+        for arguments_item_data in _arguments:
+            arguments_item = ArgumentDto.from_dict(arguments_item_data)
+
+            arguments.append(arguments_item)
+
+        builtin = d.pop("builtin")
+
+        created_at = datetime.datetime.fromisoformat(d.pop("created_at"))
+
         id = d.pop("id")
 
         name = d.pop("name")
@@ -148,84 +141,43 @@ class FrameworkView:
 
             options.append(options_item)
 
-        builtin = d.pop("builtin")
+        relations = []
+        _relations = d.pop("relations")
+        for relations_item_data in _relations:
+            relations_item = RelationDto.from_dict(relations_item_data)
 
-        created_at = d.pop("created_at")
+            relations.append(relations_item)
 
-        _arguments = d.pop("arguments", UNSET)
-        arguments: list[ArgumentDto] | Unset = UNSET
-        if _arguments is not UNSET:
-            arguments = []
-            for arguments_item_data in _arguments:
-                arguments_item = ArgumentDto.from_dict(arguments_item_data)
+        users = []
+        _users = d.pop("users")
+        for users_item_data in _users:
+            users_item = UserDto.from_dict(users_item_data)
 
-                arguments.append(arguments_item)
+            users.append(users_item)
 
-        def _parse_description(data: object) -> None | str | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            return cast(None | str | Unset, data)
+        description = d.pop("description", UNSET)
 
-        description = _parse_description(d.pop("description", UNSET))
+        _semantics = d.pop("semantics", UNSET)
+        semantics: SemanticsKind | Unset
+        if isinstance(_semantics, Unset):
+            semantics = UNSET
+        else:
+            semantics = SemanticsKind(_semantics)
 
-        _relations = d.pop("relations", UNSET)
-        relations: list[RelationDto] | Unset = UNSET
-        if _relations is not UNSET:
-            relations = []
-            for relations_item_data in _relations:
-                relations_item = RelationDto.from_dict(relations_item_data)
-
-                relations.append(relations_item)
-
-        def _parse_semantics(data: object) -> None | SemanticsKind | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            try:
-                if not isinstance(data, str):
-                    raise TypeError()
-                semantics_type_0 = SemanticsKind(data)
-
-                return semantics_type_0
-            except (TypeError, ValueError, AttributeError, KeyError):
-                pass
-            return cast(None | SemanticsKind | Unset, data)
-
-        semantics = _parse_semantics(d.pop("semantics", UNSET))
-
-        def _parse_tie_policy(data: object) -> None | str | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            return cast(None | str | Unset, data)
-
-        tie_policy = _parse_tie_policy(d.pop("tie_policy", UNSET))
-
-        _users = d.pop("users", UNSET)
-        users: list[UserDto] | Unset = UNSET
-        if _users is not UNSET:
-            users = []
-            for users_item_data in _users:
-                users_item = UserDto.from_dict(users_item_data)
-
-                users.append(users_item)
+        tie_policy = d.pop("tie_policy", UNSET)
 
         framework_view = cls(
+            arguments=arguments,
+            builtin=builtin,
+            created_at=created_at,
             id=id,
             name=name,
             options=options,
-            builtin=builtin,
-            created_at=created_at,
-            arguments=arguments,
-            description=description,
             relations=relations,
+            users=users,
+            description=description,
             semantics=semantics,
             tie_policy=tie_policy,
-            users=users,
         )
 
         framework_view.additional_properties = d

@@ -17,20 +17,32 @@ T = TypeVar("T", bound="Problem")
 
 @_attrs_define
 class Problem:
-    """An RFC 9457 problem document (`application/problem+json`).
+    """An RFC 9457 problem document (`application/problem+json`). `type` is
+    `https://mupqbaf.org/problems/<kind>` (an identifier, not fetched), with these kinds:
+    `malformed-json` (400, the body is not JSON), `unreadable-body` (400), `invalid-if-match` (400,
+    an unquoted entity tag), `not-found` (404, no resource with this id), `unknown-route` (404),
+    `method-not-allowed` (405), `framework-exists` (409), `contended` (409, the session kept
+    changing; retry), `stale-version` (412, `If-Match` names another version; `ETag` has the
+    current one), `too-large` (413), `unsupported-media-type` (415), `invalid-value` (422, a value
+    is invalid; `field` names it), `invalid-query` (422), `empty-change` (422, a change set that changes nothing),
+    `unknown-argument` (422), `duplicate-argument`
+    (422), `duplicate-relation` (422), `attack-and-support` (422), `invalid-structure` (422, a
+    MUP-QBAF structure rule; `argument`/`arguments`/`relation` name what breaks it),
+    `too-many-patterns` (422, an analysis above the server's limit), `internal` (500, details in the
+    server log under `instance`), `timeout` (503), `not-ready` (503), `http-error` (any other status).
 
-    Attributes:
-        detail (str): What went wrong with this request, in a sentence a user can act on.
-        status (int): HTTP status code.
-        title (str): Short summary of the problem kind.
-        type_ (str): URI identifying the problem kind.
-        argument (None | str | Unset): The offending argument id.
-        arguments (list[str] | None | Unset): Several offending argument ids (e.g. a cycle's members).
-        field (None | str | Unset): The offending request field, as a path like `relations[3].to`.
-        instance (None | str | Unset): This occurrence: the request id (the `X-Request-Id` response header), to find it
-            in the
-            server's log. Example: 0193a1f2-5c3d-7e4f-8a9b-0c1d2e3f4a5b.
-        relation (None | RelationDto | Unset):
+        Attributes:
+            detail (str): What went wrong with this request, in a sentence a user can act on.
+            status (int): HTTP status code.
+            title (str): Short summary of the problem kind.
+            type_ (str): URI identifying the problem kind.
+            argument (None | str | Unset): The offending argument id.
+            arguments (list[str] | None | Unset): Several offending argument ids (e.g. a cycle's members).
+            field (None | str | Unset): The offending request field, as a path like `relations[3].to`.
+            instance (None | str | Unset): This occurrence: the request id (the `X-Request-Id` response header), to find it
+                in the
+                server's log. Example: 0193a1f2-5c3d-7e4f-8a9b-0c1d2e3f4a5b.
+            relation (None | RelationDto | Unset):
     """
 
     detail: str

@@ -1,7 +1,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any, TypeVar, cast
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
@@ -10,7 +10,7 @@ from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
     from ..models.relation_attribution_contributions import RelationAttributionContributions
-    from ..models.relation_attribution_std_error_type_0 import RelationAttributionStdErrorType0
+    from ..models.relation_attribution_std_error import RelationAttributionStdError
 
 
 T = TypeVar("T", bound="RelationAttribution")
@@ -26,20 +26,18 @@ class RelationAttribution:
         from_ (str):
         to (str):
         type_ (str):  Example: attack.
-        std_error (None | RelationAttributionStdErrorType0 | Unset): Topic id → standard error of the sampled estimate
-            (0 for exact topics); only when sampled.
+        std_error (RelationAttributionStdError | Unset): Topic id → standard error of the sampled estimate (0 for exact
+            topics); only when sampled.
     """
 
     contributions: RelationAttributionContributions
     from_: str
     to: str
     type_: str
-    std_error: None | RelationAttributionStdErrorType0 | Unset = UNSET
+    std_error: RelationAttributionStdError | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
-        from ..models.relation_attribution_std_error_type_0 import RelationAttributionStdErrorType0  # noqa: PLC0415
-
         contributions = self.contributions.to_dict()
 
         from_ = self.from_
@@ -48,13 +46,9 @@ class RelationAttribution:
 
         type_ = self.type_
 
-        std_error: dict[str, Any] | None | Unset
-        if isinstance(self.std_error, Unset):
-            std_error = UNSET
-        elif isinstance(self.std_error, RelationAttributionStdErrorType0):
+        std_error: dict[str, Any] | Unset = UNSET
+        if not isinstance(self.std_error, Unset):
             std_error = self.std_error.to_dict()
-        else:
-            std_error = self.std_error
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
@@ -74,7 +68,7 @@ class RelationAttribution:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         from ..models.relation_attribution_contributions import RelationAttributionContributions  # noqa: PLC0415
-        from ..models.relation_attribution_std_error_type_0 import RelationAttributionStdErrorType0  # noqa: PLC0415
+        from ..models.relation_attribution_std_error import RelationAttributionStdError  # noqa: PLC0415
 
         d = dict(src_dict)
         contributions = RelationAttributionContributions.from_dict(d.pop("contributions"))
@@ -85,22 +79,12 @@ class RelationAttribution:
 
         type_ = d.pop("type")
 
-        def _parse_std_error(data: object) -> None | RelationAttributionStdErrorType0 | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            try:
-                if not isinstance(data, dict):
-                    raise TypeError()
-                std_error_type_0 = RelationAttributionStdErrorType0.from_dict(data)
-
-                return std_error_type_0
-            except (TypeError, ValueError, AttributeError, KeyError):
-                pass
-            return cast(None | RelationAttributionStdErrorType0 | Unset, data)
-
-        std_error = _parse_std_error(d.pop("std_error", UNSET))
+        _std_error = d.pop("std_error", UNSET)
+        std_error: RelationAttributionStdError | Unset
+        if isinstance(_std_error, Unset):
+            std_error = UNSET
+        else:
+            std_error = RelationAttributionStdError.from_dict(_std_error)
 
         relation_attribution = cls(
             contributions=contributions,

@@ -1,7 +1,9 @@
 from __future__ import annotations
 
+import datetime
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any, TypeVar
+from uuid import UUID
 
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
@@ -18,33 +20,33 @@ class SessionSummary:
     """A session in a list: its identity, version and current decision.
 
     Attributes:
-        created_at (str):
+        created_at (datetime.datetime):
         decision (SessionDecision): A session decision: the MUPCR decision plus the id the event log and `X-Decision-Id`
             repeat.
         framework (str):
-        id (str):
-        updated_at (str):
+        id (UUID):
+        updated_at (datetime.datetime):
         version (int):
     """
 
-    created_at: str
+    created_at: datetime.datetime
     decision: SessionDecision
     framework: str
-    id: str
-    updated_at: str
+    id: UUID
+    updated_at: datetime.datetime
     version: int
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
-        created_at = self.created_at
+        created_at = self.created_at.isoformat()
 
         decision = self.decision.to_dict()
 
         framework = self.framework
 
-        id = self.id
+        id = str(self.id)
 
-        updated_at = self.updated_at
+        updated_at = self.updated_at.isoformat()
 
         version = self.version
 
@@ -68,15 +70,15 @@ class SessionSummary:
         from ..models.session_decision import SessionDecision  # noqa: PLC0415
 
         d = dict(src_dict)
-        created_at = d.pop("created_at")
+        created_at = datetime.datetime.fromisoformat(d.pop("created_at"))
 
         decision = SessionDecision.from_dict(d.pop("decision"))
 
         framework = d.pop("framework")
 
-        id = d.pop("id")
+        id = UUID(d.pop("id"))
 
-        updated_at = d.pop("updated_at")
+        updated_at = datetime.datetime.fromisoformat(d.pop("updated_at"))
 
         version = d.pop("version")
 

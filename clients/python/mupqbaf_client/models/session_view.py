@@ -1,7 +1,9 @@
 from __future__ import annotations
 
+import datetime
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any, TypeVar, cast
+from uuid import UUID
 
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
@@ -10,10 +12,10 @@ from ..models.semantics_kind import SemanticsKind
 
 if TYPE_CHECKING:
     from ..models.argument_dto import ArgumentDto
+    from ..models.preferences import Preferences
     from ..models.relation_dto import RelationDto
     from ..models.session_decision import SessionDecision
     from ..models.session_view_base_scores import SessionViewBaseScores
-    from ..models.session_view_preferences import SessionViewPreferences
 
 
 T = TypeVar("T", bound="SessionView")
@@ -31,17 +33,20 @@ class SessionView:
         added_relations (list[RelationDto]): Relations added to this session by change sets.
         base_scores (SessionViewBaseScores): The current base score τ of every argument (options, template and added
             arguments).
-        created_at (str): RFC 3339, UTC.
+        created_at (datetime.datetime): RFC 3339, UTC.
         decision (SessionDecision): A session decision: the MUPCR decision plus the id the event log and `X-Decision-Id`
             repeat.
         explicit (list[str]): The explicitly activated non-option arguments, in framework order.
         framework (str): The framework (template) id.
-        id (str): UUID v7.
-        preferences (SessionViewPreferences): p̂: every declared user's sign for every option.
+        id (UUID): UUID v7.
+        preferences (Preferences): user id → option id → sign: every user's preferences (p̂ in the paper, Sec. 4.2.1).
+            In a
+            request, options missing from a user's row mean `"0"`; a session shows every option. Example: {'care_recipient':
+            {'not_r': '+', 'r': '-'}, 'caregiver': {'not_r': '-', 'r': '+'}}.
         semantics (SemanticsKind): The semantics a request can name.
         tie_policy (str): What to do when options tie: `report` (status tie, selected null), `first` (first tied option
             in framework order), `prefer:<option_id>` (that option when tied, else first).
-        updated_at (str): RFC 3339, UTC: time of the latest change set.
+        updated_at (datetime.datetime): RFC 3339, UTC: time of the latest change set.
         version (int): Accepted change sets so far (1 = just created); the `ETag` repeats it.
     """
 
@@ -49,15 +54,15 @@ class SessionView:
     added_arguments: list[ArgumentDto]
     added_relations: list[RelationDto]
     base_scores: SessionViewBaseScores
-    created_at: str
+    created_at: datetime.datetime
     decision: SessionDecision
     explicit: list[str]
     framework: str
-    id: str
-    preferences: SessionViewPreferences
+    id: UUID
+    preferences: Preferences
     semantics: SemanticsKind
     tie_policy: str
-    updated_at: str
+    updated_at: datetime.datetime
     version: int
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
@@ -76,7 +81,7 @@ class SessionView:
 
         base_scores = self.base_scores.to_dict()
 
-        created_at = self.created_at
+        created_at = self.created_at.isoformat()
 
         decision = self.decision.to_dict()
 
@@ -84,7 +89,7 @@ class SessionView:
 
         framework = self.framework
 
-        id = self.id
+        id = str(self.id)
 
         preferences = self.preferences.to_dict()
 
@@ -92,7 +97,7 @@ class SessionView:
 
         tie_policy = self.tie_policy
 
-        updated_at = self.updated_at
+        updated_at = self.updated_at.isoformat()
 
         version = self.version
 
@@ -122,10 +127,10 @@ class SessionView:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         from ..models.argument_dto import ArgumentDto  # noqa: PLC0415
+        from ..models.preferences import Preferences  # noqa: PLC0415
         from ..models.relation_dto import RelationDto  # noqa: PLC0415
         from ..models.session_decision import SessionDecision  # noqa: PLC0415
         from ..models.session_view_base_scores import SessionViewBaseScores  # noqa: PLC0415
-        from ..models.session_view_preferences import SessionViewPreferences  # noqa: PLC0415
 
         d = dict(src_dict)
         active = cast(list[str], d.pop("active"))
@@ -146,7 +151,7 @@ class SessionView:
 
         base_scores = SessionViewBaseScores.from_dict(d.pop("base_scores"))
 
-        created_at = d.pop("created_at")
+        created_at = datetime.datetime.fromisoformat(d.pop("created_at"))
 
         decision = SessionDecision.from_dict(d.pop("decision"))
 
@@ -154,15 +159,15 @@ class SessionView:
 
         framework = d.pop("framework")
 
-        id = d.pop("id")
+        id = UUID(d.pop("id"))
 
-        preferences = SessionViewPreferences.from_dict(d.pop("preferences"))
+        preferences = Preferences.from_dict(d.pop("preferences"))
 
         semantics = SemanticsKind(d.pop("semantics"))
 
         tie_policy = d.pop("tie_policy")
 
-        updated_at = d.pop("updated_at")
+        updated_at = datetime.datetime.fromisoformat(d.pop("updated_at"))
 
         version = d.pop("version")
 

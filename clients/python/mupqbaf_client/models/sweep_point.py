@@ -6,8 +6,6 @@ from typing import TYPE_CHECKING, Any, TypeVar, cast
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
-from ..types import UNSET, Unset
-
 if TYPE_CHECKING:
     from ..models.combinations_response_conditions import CombinationsResponseConditions
     from ..models.combinations_response_outcomes import CombinationsResponseOutcomes
@@ -25,6 +23,7 @@ class SweepPoint:
     Attributes:
         conditions (CombinationsResponseConditions): Per `condition_on` argument: the statistics over the patterns where
             it is active.
+        difference (Difference | None):
         ignored (list[str]): Free arguments not enumerated because they have no path to an option (after `remove`).
         outcomes (CombinationsResponseOutcomes): Patterns per selected option, and `tie` (a tie whatever the tie
             policy).
@@ -32,23 +31,28 @@ class SweepPoint:
         percent (CombinationsResponsePercent): The same as percentages (0-100).
         varied (list[str]): The enumerated free arguments.
         base_score (float):
-        difference (Difference | None | Unset):
     """
 
     conditions: CombinationsResponseConditions
+    difference: Difference | None
     ignored: list[str]
     outcomes: CombinationsResponseOutcomes
     patterns: int
     percent: CombinationsResponsePercent
     varied: list[str]
     base_score: float
-    difference: Difference | None | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         from ..models.difference import Difference  # noqa: PLC0415
 
         conditions = self.conditions.to_dict()
+
+        difference: dict[str, Any] | None
+        if isinstance(self.difference, Difference):
+            difference = self.difference.to_dict()
+        else:
+            difference = self.difference
 
         ignored = self.ignored
 
@@ -62,19 +66,12 @@ class SweepPoint:
 
         base_score = self.base_score
 
-        difference: dict[str, Any] | None | Unset
-        if isinstance(self.difference, Unset):
-            difference = UNSET
-        elif isinstance(self.difference, Difference):
-            difference = self.difference.to_dict()
-        else:
-            difference = self.difference
-
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
         field_dict.update(
             {
                 "conditions": conditions,
+                "difference": difference,
                 "ignored": ignored,
                 "outcomes": outcomes,
                 "patterns": patterns,
@@ -83,8 +80,6 @@ class SweepPoint:
                 "base_score": base_score,
             }
         )
-        if difference is not UNSET:
-            field_dict["difference"] = difference
 
         return field_dict
 
@@ -98,6 +93,21 @@ class SweepPoint:
         d = dict(src_dict)
         conditions = CombinationsResponseConditions.from_dict(d.pop("conditions"))
 
+        def _parse_difference(data: object) -> Difference | None:
+            if data is None:
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                difference_type_0 = Difference.from_dict(data)
+
+                return difference_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(Difference | None, data)
+
+        difference = _parse_difference(d.pop("difference"))
+
         ignored = cast(list[str], d.pop("ignored"))
 
         outcomes = CombinationsResponseOutcomes.from_dict(d.pop("outcomes"))
@@ -110,32 +120,15 @@ class SweepPoint:
 
         base_score = d.pop("base_score")
 
-        def _parse_difference(data: object) -> Difference | None | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            try:
-                if not isinstance(data, dict):
-                    raise TypeError()
-                difference_type_0 = Difference.from_dict(data)
-
-                return difference_type_0
-            except (TypeError, ValueError, AttributeError, KeyError):
-                pass
-            return cast(Difference | None | Unset, data)
-
-        difference = _parse_difference(d.pop("difference", UNSET))
-
         sweep_point = cls(
             conditions=conditions,
+            difference=difference,
             ignored=ignored,
             outcomes=outcomes,
             patterns=patterns,
             percent=percent,
             varied=varied,
             base_score=base_score,
-            difference=difference,
         )
 
         sweep_point.additional_properties = d

@@ -15,6 +15,10 @@ class SweepRequest:
     """Body of `POST /v1/sessions/{id}/analysis/sweep`: a grid for one argument's base score, plus the
     combination fields.
 
+        Example:
+            {'argument': 'CG4', 'condition_on': ['T3'], 'from': 0.0, 'step': 0.25, 'to': 1.0, 'vary': ['T2', 'T3', 'CG1',
+                'CR1']}
+
         Attributes:
             argument (str): The argument whose base score runs over the grid (not an option). Example: T1.
             from_ (float): First grid value, in [0, 1]. Example: 0.0.

@@ -43,6 +43,11 @@ def _parse_response(
 
         return response_400
 
+    if response.status_code == 405:
+        response_405 = Problem.from_dict(response.json())
+
+        return response_405
+
     if response.status_code == 413:
         response_413 = Problem.from_dict(response.json())
 
@@ -94,7 +99,20 @@ def sync_detailed(
     MUPCR decision; optionally with explanations.
 
     Args:
-        body (EvaluateRequest): Body of `POST /v1/evaluate`.
+        body (EvaluateRequest): Body of `POST /v1/evaluate`. Example: {'arguments': [{'id': 'r',
+            'label': 'Repeat the test'}, {'id': 'not_r', 'label': 'Do not repeat the test'}, {'id':
+            'CG4', 'label': 'The robot sometimes fails to measure tests accurately', 'owner':
+            'caregiver'}, {'id': 'CG5', 'label': 'Allow retaking tests after failures', 'owner':
+            'caregiver'}, {'id': 'CR3', 'label': 'No time to repeat the tests', 'owner':
+            'care_recipient'}, {'id': 'T3', 'label': 'Lost balance in the SPPB standing-balance test',
+            'owner': 'task'}, {'id': 'T1', 'label': 'Risk of falling detected', 'owner': 'task'}],
+            'explain': True, 'options': ['r', 'not_r'], 'preferences': {'care_recipient': {'not_r':
+            '+', 'r': '-'}, 'caregiver': {'not_r': '-', 'r': '+'}}, 'relations': [{'from': 'CG4',
+            'to': 'r', 'type': 'support'}, {'from': 'CG4', 'to': 'not_r', 'type': 'attack'}, {'from':
+            'CG5', 'to': 'r', 'type': 'support'}, {'from': 'CG5', 'to': 'not_r', 'type': 'attack'},
+            {'from': 'CR3', 'to': 'r', 'type': 'attack'}, {'from': 'CR3', 'to': 'not_r', 'type':
+            'support'}, {'from': 'T3', 'to': 'T1', 'type': 'support'}, {'from': 'T1', 'to': 'r',
+            'type': 'attack'}, {'from': 'T1', 'to': 'not_r', 'type': 'support'}]}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -124,7 +142,20 @@ def sync(
     MUPCR decision; optionally with explanations.
 
     Args:
-        body (EvaluateRequest): Body of `POST /v1/evaluate`.
+        body (EvaluateRequest): Body of `POST /v1/evaluate`. Example: {'arguments': [{'id': 'r',
+            'label': 'Repeat the test'}, {'id': 'not_r', 'label': 'Do not repeat the test'}, {'id':
+            'CG4', 'label': 'The robot sometimes fails to measure tests accurately', 'owner':
+            'caregiver'}, {'id': 'CG5', 'label': 'Allow retaking tests after failures', 'owner':
+            'caregiver'}, {'id': 'CR3', 'label': 'No time to repeat the tests', 'owner':
+            'care_recipient'}, {'id': 'T3', 'label': 'Lost balance in the SPPB standing-balance test',
+            'owner': 'task'}, {'id': 'T1', 'label': 'Risk of falling detected', 'owner': 'task'}],
+            'explain': True, 'options': ['r', 'not_r'], 'preferences': {'care_recipient': {'not_r':
+            '+', 'r': '-'}, 'caregiver': {'not_r': '-', 'r': '+'}}, 'relations': [{'from': 'CG4',
+            'to': 'r', 'type': 'support'}, {'from': 'CG4', 'to': 'not_r', 'type': 'attack'}, {'from':
+            'CG5', 'to': 'r', 'type': 'support'}, {'from': 'CG5', 'to': 'not_r', 'type': 'attack'},
+            {'from': 'CR3', 'to': 'r', 'type': 'attack'}, {'from': 'CR3', 'to': 'not_r', 'type':
+            'support'}, {'from': 'T3', 'to': 'T1', 'type': 'support'}, {'from': 'T1', 'to': 'r',
+            'type': 'attack'}, {'from': 'T1', 'to': 'not_r', 'type': 'support'}]}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -149,7 +180,20 @@ async def asyncio_detailed(
     MUPCR decision; optionally with explanations.
 
     Args:
-        body (EvaluateRequest): Body of `POST /v1/evaluate`.
+        body (EvaluateRequest): Body of `POST /v1/evaluate`. Example: {'arguments': [{'id': 'r',
+            'label': 'Repeat the test'}, {'id': 'not_r', 'label': 'Do not repeat the test'}, {'id':
+            'CG4', 'label': 'The robot sometimes fails to measure tests accurately', 'owner':
+            'caregiver'}, {'id': 'CG5', 'label': 'Allow retaking tests after failures', 'owner':
+            'caregiver'}, {'id': 'CR3', 'label': 'No time to repeat the tests', 'owner':
+            'care_recipient'}, {'id': 'T3', 'label': 'Lost balance in the SPPB standing-balance test',
+            'owner': 'task'}, {'id': 'T1', 'label': 'Risk of falling detected', 'owner': 'task'}],
+            'explain': True, 'options': ['r', 'not_r'], 'preferences': {'care_recipient': {'not_r':
+            '+', 'r': '-'}, 'caregiver': {'not_r': '-', 'r': '+'}}, 'relations': [{'from': 'CG4',
+            'to': 'r', 'type': 'support'}, {'from': 'CG4', 'to': 'not_r', 'type': 'attack'}, {'from':
+            'CG5', 'to': 'r', 'type': 'support'}, {'from': 'CG5', 'to': 'not_r', 'type': 'attack'},
+            {'from': 'CR3', 'to': 'r', 'type': 'attack'}, {'from': 'CR3', 'to': 'not_r', 'type':
+            'support'}, {'from': 'T3', 'to': 'T1', 'type': 'support'}, {'from': 'T1', 'to': 'r',
+            'type': 'attack'}, {'from': 'T1', 'to': 'not_r', 'type': 'support'}]}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -177,7 +221,20 @@ async def asyncio(
     MUPCR decision; optionally with explanations.
 
     Args:
-        body (EvaluateRequest): Body of `POST /v1/evaluate`.
+        body (EvaluateRequest): Body of `POST /v1/evaluate`. Example: {'arguments': [{'id': 'r',
+            'label': 'Repeat the test'}, {'id': 'not_r', 'label': 'Do not repeat the test'}, {'id':
+            'CG4', 'label': 'The robot sometimes fails to measure tests accurately', 'owner':
+            'caregiver'}, {'id': 'CG5', 'label': 'Allow retaking tests after failures', 'owner':
+            'caregiver'}, {'id': 'CR3', 'label': 'No time to repeat the tests', 'owner':
+            'care_recipient'}, {'id': 'T3', 'label': 'Lost balance in the SPPB standing-balance test',
+            'owner': 'task'}, {'id': 'T1', 'label': 'Risk of falling detected', 'owner': 'task'}],
+            'explain': True, 'options': ['r', 'not_r'], 'preferences': {'care_recipient': {'not_r':
+            '+', 'r': '-'}, 'caregiver': {'not_r': '-', 'r': '+'}}, 'relations': [{'from': 'CG4',
+            'to': 'r', 'type': 'support'}, {'from': 'CG4', 'to': 'not_r', 'type': 'attack'}, {'from':
+            'CG5', 'to': 'r', 'type': 'support'}, {'from': 'CG5', 'to': 'not_r', 'type': 'attack'},
+            {'from': 'CR3', 'to': 'r', 'type': 'attack'}, {'from': 'CR3', 'to': 'not_r', 'type':
+            'support'}, {'from': 'T3', 'to': 'T1', 'type': 'support'}, {'from': 'T1', 'to': 'r',
+            'type': 'attack'}, {'from': 'T1', 'to': 'not_r', 'type': 'support'}]}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

@@ -6,6 +6,7 @@ import httpx
 from ... import errors
 from ...client import AuthenticatedClient, Client
 from ...models.openapi_response_200 import OpenapiResponse200
+from ...models.problem import Problem
 from ...types import Response
 
 
@@ -19,11 +20,18 @@ def _get_kwargs() -> dict[str, Any]:
     return _kwargs
 
 
-def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Response) -> OpenapiResponse200 | None:
+def _parse_response(
+    *, client: AuthenticatedClient | Client, response: httpx.Response
+) -> OpenapiResponse200 | Problem | None:
     if response.status_code == 200:
         response_200 = OpenapiResponse200.from_dict(response.json())
 
         return response_200
+
+    if response.status_code == 405:
+        response_405 = Problem.from_dict(response.json())
+
+        return response_405
 
     if client.raise_on_unexpected_status:
         raise errors.UnexpectedStatus(response.status_code, response.content)
@@ -31,7 +39,9 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
         return None
 
 
-def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Response) -> Response[OpenapiResponse200]:
+def _build_response(
+    *, client: AuthenticatedClient | Client, response: httpx.Response
+) -> Response[OpenapiResponse200 | Problem]:
     return Response(
         status_code=HTTPStatus(response.status_code),
         content=response.content,
@@ -43,7 +53,7 @@ def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 def sync_detailed(
     *,
     client: AuthenticatedClient | Client,
-) -> Response[OpenapiResponse200]:
+) -> Response[OpenapiResponse200 | Problem]:
     """This OpenAPI 3.1 document (identical to the committed `openapi/openapi.json`). Interactive docs
     are at `/docs`.
 
@@ -52,7 +62,7 @@ def sync_detailed(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[OpenapiResponse200]
+        Response[OpenapiResponse200 | Problem]
     """
 
     kwargs = _get_kwargs()
@@ -67,7 +77,7 @@ def sync_detailed(
 def sync(
     *,
     client: AuthenticatedClient | Client,
-) -> OpenapiResponse200 | None:
+) -> OpenapiResponse200 | Problem | None:
     """This OpenAPI 3.1 document (identical to the committed `openapi/openapi.json`). Interactive docs
     are at `/docs`.
 
@@ -76,7 +86,7 @@ def sync(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        OpenapiResponse200
+        OpenapiResponse200 | Problem
     """
 
     return sync_detailed(
@@ -87,7 +97,7 @@ def sync(
 async def asyncio_detailed(
     *,
     client: AuthenticatedClient | Client,
-) -> Response[OpenapiResponse200]:
+) -> Response[OpenapiResponse200 | Problem]:
     """This OpenAPI 3.1 document (identical to the committed `openapi/openapi.json`). Interactive docs
     are at `/docs`.
 
@@ -96,7 +106,7 @@ async def asyncio_detailed(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[OpenapiResponse200]
+        Response[OpenapiResponse200 | Problem]
     """
 
     kwargs = _get_kwargs()
@@ -109,7 +119,7 @@ async def asyncio_detailed(
 async def asyncio(
     *,
     client: AuthenticatedClient | Client,
-) -> OpenapiResponse200 | None:
+) -> OpenapiResponse200 | Problem | None:
     """This OpenAPI 3.1 document (identical to the committed `openapi/openapi.json`). Interactive docs
     are at `/docs`.
 
@@ -118,7 +128,7 @@ async def asyncio(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        OpenapiResponse200
+        OpenapiResponse200 | Problem
     """
 
     return (

@@ -1,18 +1,16 @@
 from http import HTTPStatus
 from typing import Any
-from urllib.parse import quote
 
 import httpx
 
 from ... import errors
 from ...client import AuthenticatedClient, Client
-from ...models.event_list import EventList
+from ...models.framework_list import FrameworkList
 from ...models.problem import Problem
 from ...types import UNSET, Response, Unset
 
 
 def _get_kwargs(
-    id: str,
     *,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
@@ -28,25 +26,25 @@ def _get_kwargs(
 
     _kwargs: dict[str, Any] = {
         "method": "get",
-        "url": "/v1/sessions/{id}/events".format(
-            id=quote(str(id), safe=""),
-        ),
+        "url": "/v1/frameworks",
         "params": params,
     }
 
     return _kwargs
 
 
-def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Response) -> EventList | Problem | None:
+def _parse_response(
+    *, client: AuthenticatedClient | Client, response: httpx.Response
+) -> FrameworkList | Problem | None:
     if response.status_code == 200:
-        response_200 = EventList.from_dict(response.json())
+        response_200 = FrameworkList.from_dict(response.json())
 
         return response_200
 
-    if response.status_code == 404:
-        response_404 = Problem.from_dict(response.json())
+    if response.status_code == 405:
+        response_405 = Problem.from_dict(response.json())
 
-        return response_404
+        return response_405
 
     if response.status_code == 422:
         response_422 = Problem.from_dict(response.json())
@@ -69,7 +67,9 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
         return None
 
 
-def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Response) -> Response[EventList | Problem]:
+def _build_response(
+    *, client: AuthenticatedClient | Client, response: httpx.Response
+) -> Response[FrameworkList | Problem]:
     return Response(
         status_code=HTTPStatus(response.status_code),
         content=response.content,
@@ -79,17 +79,14 @@ def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 
 
 def sync_detailed(
-    id: str,
     *,
     client: AuthenticatedClient | Client,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
-) -> Response[EventList | Problem]:
-    """The change log in ascending version: each accepted change set with its time, actor and the
-    decision it led to (version 1 is the creation).
+) -> Response[FrameworkList | Problem]:
+    """Lists frameworks in id order.
 
     Args:
-        id (str):
         limit (int | Unset):
         cursor (str | Unset):
 
@@ -98,11 +95,10 @@ def sync_detailed(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[EventList | Problem]
+        Response[FrameworkList | Problem]
     """
 
     kwargs = _get_kwargs(
-        id=id,
         limit=limit,
         cursor=cursor,
     )
@@ -115,17 +111,14 @@ def sync_detailed(
 
 
 def sync(
-    id: str,
     *,
     client: AuthenticatedClient | Client,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
-) -> EventList | Problem | None:
-    """The change log in ascending version: each accepted change set with its time, actor and the
-    decision it led to (version 1 is the creation).
+) -> FrameworkList | Problem | None:
+    """Lists frameworks in id order.
 
     Args:
-        id (str):
         limit (int | Unset):
         cursor (str | Unset):
 
@@ -134,11 +127,10 @@ def sync(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        EventList | Problem
+        FrameworkList | Problem
     """
 
     return sync_detailed(
-        id=id,
         client=client,
         limit=limit,
         cursor=cursor,
@@ -146,17 +138,14 @@ def sync(
 
 
 async def asyncio_detailed(
-    id: str,
     *,
     client: AuthenticatedClient | Client,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
-) -> Response[EventList | Problem]:
-    """The change log in ascending version: each accepted change set with its time, actor and the
-    decision it led to (version 1 is the creation).
+) -> Response[FrameworkList | Problem]:
+    """Lists frameworks in id order.
 
     Args:
-        id (str):
         limit (int | Unset):
         cursor (str | Unset):
 
@@ -165,11 +154,10 @@ async def asyncio_detailed(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[EventList | Problem]
+        Response[FrameworkList | Problem]
     """
 
     kwargs = _get_kwargs(
-        id=id,
         limit=limit,
         cursor=cursor,
     )
@@ -180,17 +168,14 @@ async def asyncio_detailed(
 
 
 async def asyncio(
-    id: str,
     *,
     client: AuthenticatedClient | Client,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
-) -> EventList | Problem | None:
-    """The change log in ascending version: each accepted change set with its time, actor and the
-    decision it led to (version 1 is the creation).
+) -> FrameworkList | Problem | None:
+    """Lists frameworks in id order.
 
     Args:
-        id (str):
         limit (int | Unset):
         cursor (str | Unset):
 
@@ -199,12 +184,11 @@ async def asyncio(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        EventList | Problem
+        FrameworkList | Problem
     """
 
     return (
         await asyncio_detailed(
-            id=id,
             client=client,
             limit=limit,
             cursor=cursor,

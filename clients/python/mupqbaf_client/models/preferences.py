@@ -7,21 +7,23 @@ from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
 if TYPE_CHECKING:
-    from ..models.evaluate_request_preferences_type_0_additional_property import (
-        EvaluateRequestPreferencesType0AdditionalProperty,
-    )
+    from ..models.preferences_additional_property import PreferencesAdditionalProperty
 
 
-T = TypeVar("T", bound="EvaluateRequestPreferencesType0")
+T = TypeVar("T", bound="Preferences")
 
 
 @_attrs_define
-class EvaluateRequestPreferencesType0:
-    """user → option → sign; needs `options`."""
+class Preferences:
+    """user id → option id → sign: every user's preferences (p̂ in the paper, Sec. 4.2.1). In a
+    request, options missing from a user's row mean `"0"`; a session shows every option.
 
-    additional_properties: dict[str, EvaluateRequestPreferencesType0AdditionalProperty] = _attrs_field(
-        init=False, factory=dict
-    )
+        Example:
+            {'care_recipient': {'not_r': '+', 'r': '-'}, 'caregiver': {'not_r': '-', 'r': '+'}}
+
+    """
+
+    additional_properties: dict[str, PreferencesAdditionalProperty] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
 
@@ -33,30 +35,28 @@ class EvaluateRequestPreferencesType0:
 
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
-        from ..models.evaluate_request_preferences_type_0_additional_property import (
-            EvaluateRequestPreferencesType0AdditionalProperty,  # noqa: PLC0415
-        )
+        from ..models.preferences_additional_property import PreferencesAdditionalProperty  # noqa: PLC0415
 
         d = dict(src_dict)
-        evaluate_request_preferences_type_0 = cls()
+        preferences = cls()
 
         additional_properties = {}
         for prop_name, prop_dict in d.items():
-            additional_property = EvaluateRequestPreferencesType0AdditionalProperty.from_dict(prop_dict)
+            additional_property = PreferencesAdditionalProperty.from_dict(prop_dict)
 
             additional_properties[prop_name] = additional_property
 
-        evaluate_request_preferences_type_0.additional_properties = additional_properties
-        return evaluate_request_preferences_type_0
+        preferences.additional_properties = additional_properties
+        return preferences
 
     @property
     def additional_keys(self) -> list[str]:
         return list(self.additional_properties.keys())
 
-    def __getitem__(self, key: str) -> EvaluateRequestPreferencesType0AdditionalProperty:
+    def __getitem__(self, key: str) -> PreferencesAdditionalProperty:
         return self.additional_properties[key]
 
-    def __setitem__(self, key: str, value: EvaluateRequestPreferencesType0AdditionalProperty) -> None:
+    def __setitem__(self, key: str, value: PreferencesAdditionalProperty) -> None:
         self.additional_properties[key] = value
 
     def __delitem__(self, key: str) -> None:

@@ -6,26 +6,26 @@ from typing import Any, TypeVar
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
-from ..models.counterfactual_type_0_kind import CounterfactualType0Kind
+from ..models.base_score_counterfactual_kind import BaseScoreCounterfactualKind
 
-T = TypeVar("T", bound="CounterfactualType0")
+T = TypeVar("T", bound="BaseScoreCounterfactual")
 
 
 @_attrs_define
-class CounterfactualType0:
+class BaseScoreCounterfactual:
     """Setting `argument`'s base score from `from` to `to` makes the decision `selected`.
 
     Attributes:
         argument (str):
         from_ (float):
-        kind (CounterfactualType0Kind):
+        kind (BaseScoreCounterfactualKind): `base_score`: the only value of [`BaseScoreCounterfactual::kind`].
         selected (str):
         to (float):
     """
 
     argument: str
     from_: float
-    kind: CounterfactualType0Kind
+    kind: BaseScoreCounterfactualKind
     selected: str
     to: float
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
@@ -62,13 +62,13 @@ class CounterfactualType0:
 
         from_ = d.pop("from")
 
-        kind = CounterfactualType0Kind(d.pop("kind"))
+        kind = BaseScoreCounterfactualKind(d.pop("kind"))
 
         selected = d.pop("selected")
 
         to = d.pop("to")
 
-        counterfactual_type_0 = cls(
+        base_score_counterfactual = cls(
             argument=argument,
             from_=from_,
             kind=kind,
@@ -76,8 +76,8 @@ class CounterfactualType0:
             to=to,
         )
 
-        counterfactual_type_0.additional_properties = d
-        return counterfactual_type_0
+        base_score_counterfactual.additional_properties = d
+        return base_score_counterfactual
 
     @property
     def additional_keys(self) -> list[str]:

@@ -1,6 +1,7 @@
 from http import HTTPStatus
 from typing import Any
 from urllib.parse import quote
+from uuid import UUID
 
 import httpx
 
@@ -13,7 +14,7 @@ from ...types import UNSET, Response, Unset
 
 
 def _get_kwargs(
-    id: str,
+    id: UUID,
     *,
     body: ChangeSet,
     if_match: None | str | Unset = UNSET,
@@ -52,6 +53,11 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
         response_404 = Problem.from_dict(response.json())
 
         return response_404
+
+    if response.status_code == 405:
+        response_405 = Problem.from_dict(response.json())
+
+        return response_405
 
     if response.status_code == 412:
         response_412 = Problem.from_dict(response.json())
@@ -101,7 +107,7 @@ def _build_response(
 
 
 def sync_detailed(
-    id: str,
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
     body: ChangeSet,
@@ -111,13 +117,14 @@ def sync_detailed(
     With `If-Match: "<version>"` the change is made only if the session is still at that version.
 
     Args:
-        id (str):
+        id (UUID):
         if_match (None | str | Unset):
         body (ChangeSet): Body of `PATCH /v1/sessions/{id}`: one change set, applied atomically
             (all or nothing). Within a
             change set, added arguments and relations come first (so the other fields may name them),
             then
-            deactivations, activations, base scores, preferences, semantics and tie policy.
+            deactivations, activations, base scores, preferences, semantics and tie policy. Example:
+            {'activate': ['T3'], 'actor': 'robot-1'}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -141,7 +148,7 @@ def sync_detailed(
 
 
 def sync(
-    id: str,
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
     body: ChangeSet,
@@ -151,13 +158,14 @@ def sync(
     With `If-Match: "<version>"` the change is made only if the session is still at that version.
 
     Args:
-        id (str):
+        id (UUID):
         if_match (None | str | Unset):
         body (ChangeSet): Body of `PATCH /v1/sessions/{id}`: one change set, applied atomically
             (all or nothing). Within a
             change set, added arguments and relations come first (so the other fields may name them),
             then
-            deactivations, activations, base scores, preferences, semantics and tie policy.
+            deactivations, activations, base scores, preferences, semantics and tie policy. Example:
+            {'activate': ['T3'], 'actor': 'robot-1'}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -176,7 +184,7 @@ def sync(
 
 
 async def asyncio_detailed(
-    id: str,
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
     body: ChangeSet,
@@ -186,13 +194,14 @@ async def asyncio_detailed(
     With `If-Match: "<version>"` the change is made only if the session is still at that version.
 
     Args:
-        id (str):
+        id (UUID):
         if_match (None | str | Unset):
         body (ChangeSet): Body of `PATCH /v1/sessions/{id}`: one change set, applied atomically
             (all or nothing). Within a
             change set, added arguments and relations come first (so the other fields may name them),
             then
-            deactivations, activations, base scores, preferences, semantics and tie policy.
+            deactivations, activations, base scores, preferences, semantics and tie policy. Example:
+            {'activate': ['T3'], 'actor': 'robot-1'}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -214,7 +223,7 @@ async def asyncio_detailed(
 
 
 async def asyncio(
-    id: str,
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
     body: ChangeSet,
@@ -224,13 +233,14 @@ async def asyncio(
     With `If-Match: "<version>"` the change is made only if the session is still at that version.
 
     Args:
-        id (str):
+        id (UUID):
         if_match (None | str | Unset):
         body (ChangeSet): Body of `PATCH /v1/sessions/{id}`: one change set, applied atomically
             (all or nothing). Within a
             change set, added arguments and relations come first (so the other fields may name them),
             then
-            deactivations, activations, base scores, preferences, semantics and tie policy.
+            deactivations, activations, base scores, preferences, semantics and tie policy. Example:
+            {'activate': ['T3'], 'actor': 'robot-1'}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

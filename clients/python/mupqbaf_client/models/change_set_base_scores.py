@@ -6,12 +6,12 @@ from typing import Any, TypeVar
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
-T = TypeVar("T", bound="CreateSessionBaseScoresType0")
+T = TypeVar("T", bound="ChangeSetBaseScores")
 
 
 @_attrs_define
-class CreateSessionBaseScoresType0:
-    """Base scores τ overriding the template's, by argument id."""
+class ChangeSetBaseScores:
+    """New base scores τ, by argument id (finite, in [0, 1])."""
 
     additional_properties: dict[str, float] = _attrs_field(init=False, factory=dict)
 
@@ -25,10 +25,10 @@ class CreateSessionBaseScoresType0:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         d = dict(src_dict)
-        create_session_base_scores_type_0 = cls()
+        change_set_base_scores = cls()
 
-        create_session_base_scores_type_0.additional_properties = d
-        return create_session_base_scores_type_0
+        change_set_base_scores.additional_properties = d
+        return change_set_base_scores
 
     @property
     def additional_keys(self) -> list[str]:

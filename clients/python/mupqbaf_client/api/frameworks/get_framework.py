@@ -6,66 +6,42 @@ import httpx
 
 from ... import errors
 from ...client import AuthenticatedClient, Client
+from ...models.framework_view import FrameworkView
 from ...models.problem import Problem
-from ...models.sweep_request import SweepRequest
-from ...models.sweep_response import SweepResponse
 from ...types import Response
 
 
 def _get_kwargs(
     id: str,
-    *,
-    body: SweepRequest,
 ) -> dict[str, Any]:
-    headers: dict[str, Any] = {}
 
     _kwargs: dict[str, Any] = {
-        "method": "post",
-        "url": "/v1/sessions/{id}/analysis/sweep".format(
+        "method": "get",
+        "url": "/v1/frameworks/{id}".format(
             id=quote(str(id), safe=""),
         ),
     }
 
-    _kwargs["json"] = body.to_dict()
-
-    headers["Content-Type"] = "application/json"
-
-    _kwargs["headers"] = headers
     return _kwargs
 
 
 def _parse_response(
     *, client: AuthenticatedClient | Client, response: httpx.Response
-) -> Problem | SweepResponse | None:
+) -> FrameworkView | Problem | None:
     if response.status_code == 200:
-        response_200 = SweepResponse.from_dict(response.json())
+        response_200 = FrameworkView.from_dict(response.json())
 
         return response_200
-
-    if response.status_code == 400:
-        response_400 = Problem.from_dict(response.json())
-
-        return response_400
 
     if response.status_code == 404:
         response_404 = Problem.from_dict(response.json())
 
         return response_404
 
-    if response.status_code == 413:
-        response_413 = Problem.from_dict(response.json())
+    if response.status_code == 405:
+        response_405 = Problem.from_dict(response.json())
 
-        return response_413
-
-    if response.status_code == 415:
-        response_415 = Problem.from_dict(response.json())
-
-        return response_415
-
-    if response.status_code == 422:
-        response_422 = Problem.from_dict(response.json())
-
-        return response_422
+        return response_405
 
     if response.status_code == 500:
         response_500 = Problem.from_dict(response.json())
@@ -85,7 +61,7 @@ def _parse_response(
 
 def _build_response(
     *, client: AuthenticatedClient | Client, response: httpx.Response
-) -> Response[Problem | SweepResponse]:
+) -> Response[FrameworkView | Problem]:
     return Response(
         status_code=HTTPStatus(response.status_code),
         content=response.content,
@@ -98,28 +74,22 @@ def sync_detailed(
     id: str,
     *,
     client: AuthenticatedClient | Client,
-    body: SweepRequest,
-) -> Response[Problem | SweepResponse]:
-    """The combination analysis repeated while one argument's base score runs over a grid
-    (`from + k·step` up to and including `to`). Refused with 422 above the pattern or point limits.
+) -> Response[FrameworkView | Problem]:
+    """One framework.
 
     Args:
         id (str):
-        body (SweepRequest): Body of `POST /v1/sessions/{id}/analysis/sweep`: a grid for one
-            argument's base score, plus the
-            combination fields.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[Problem | SweepResponse]
+        Response[FrameworkView | Problem]
     """
 
     kwargs = _get_kwargs(
         id=id,
-        body=body,
     )
 
     response = client.get_httpx_client().request(
@@ -133,29 +103,23 @@ def sync(
     id: str,
     *,
     client: AuthenticatedClient | Client,
-    body: SweepRequest,
-) -> Problem | SweepResponse | None:
-    """The combination analysis repeated while one argument's base score runs over a grid
-    (`from + k·step` up to and including `to`). Refused with 422 above the pattern or point limits.
+) -> FrameworkView | Problem | None:
+    """One framework.
 
     Args:
         id (str):
-        body (SweepRequest): Body of `POST /v1/sessions/{id}/analysis/sweep`: a grid for one
-            argument's base score, plus the
-            combination fields.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Problem | SweepResponse
+        FrameworkView | Problem
     """
 
     return sync_detailed(
         id=id,
         client=client,
-        body=body,
     ).parsed
 
 
@@ -163,28 +127,22 @@ async def asyncio_detailed(
     id: str,
     *,
     client: AuthenticatedClient | Client,
-    body: SweepRequest,
-) -> Response[Problem | SweepResponse]:
-    """The combination analysis repeated while one argument's base score runs over a grid
-    (`from + k·step` up to and including `to`). Refused with 422 above the pattern or point limits.
+) -> Response[FrameworkView | Problem]:
+    """One framework.
 
     Args:
         id (str):
-        body (SweepRequest): Body of `POST /v1/sessions/{id}/analysis/sweep`: a grid for one
-            argument's base score, plus the
-            combination fields.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[Problem | SweepResponse]
+        Response[FrameworkView | Problem]
     """
 
     kwargs = _get_kwargs(
         id=id,
-        body=body,
     )
 
     response = await client.get_async_httpx_client().request(**kwargs)
@@ -196,29 +154,23 @@ async def asyncio(
     id: str,
     *,
     client: AuthenticatedClient | Client,
-    body: SweepRequest,
-) -> Problem | SweepResponse | None:
-    """The combination analysis repeated while one argument's base score runs over a grid
-    (`from + k·step` up to and including `to`). Refused with 422 above the pattern or point limits.
+) -> FrameworkView | Problem | None:
+    """One framework.
 
     Args:
         id (str):
-        body (SweepRequest): Body of `POST /v1/sessions/{id}/analysis/sweep`: a grid for one
-            argument's base score, plus the
-            combination fields.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Problem | SweepResponse
+        FrameworkView | Problem
     """
 
     return (
         await asyncio_detailed(
             id=id,
             client=client,
-            body=body,
         )
     ).parsed

@@ -1,29 +1,25 @@
 from http import HTTPStatus
 from typing import Any
-from urllib.parse import quote
 
 import httpx
 
 from ... import errors
 from ...client import AuthenticatedClient, Client
-from ...models.combinations_request import CombinationsRequest
-from ...models.combinations_response import CombinationsResponse
+from ...models.create_session import CreateSession
 from ...models.problem import Problem
+from ...models.session_view import SessionView
 from ...types import Response
 
 
 def _get_kwargs(
-    id: str,
     *,
-    body: CombinationsRequest,
+    body: CreateSession,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
 
     _kwargs: dict[str, Any] = {
         "method": "post",
-        "url": "/v1/sessions/{id}/analysis/combinations".format(
-            id=quote(str(id), safe=""),
-        ),
+        "url": "/v1/sessions",
     }
 
     _kwargs["json"] = body.to_dict()
@@ -34,23 +30,21 @@ def _get_kwargs(
     return _kwargs
 
 
-def _parse_response(
-    *, client: AuthenticatedClient | Client, response: httpx.Response
-) -> CombinationsResponse | Problem | None:
-    if response.status_code == 200:
-        response_200 = CombinationsResponse.from_dict(response.json())
+def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Response) -> Problem | SessionView | None:
+    if response.status_code == 201:
+        response_201 = SessionView.from_dict(response.json())
 
-        return response_200
+        return response_201
 
     if response.status_code == 400:
         response_400 = Problem.from_dict(response.json())
 
         return response_400
 
-    if response.status_code == 404:
-        response_404 = Problem.from_dict(response.json())
+    if response.status_code == 405:
+        response_405 = Problem.from_dict(response.json())
 
-        return response_404
+        return response_405
 
     if response.status_code == 413:
         response_413 = Problem.from_dict(response.json())
@@ -85,7 +79,7 @@ def _parse_response(
 
 def _build_response(
     *, client: AuthenticatedClient | Client, response: httpx.Response
-) -> Response[CombinationsResponse | Problem]:
+) -> Response[Problem | SessionView]:
     return Response(
         status_code=HTTPStatus(response.status_code),
         content=response.content,
@@ -95,30 +89,27 @@ def _build_response(
 
 
 def sync_detailed(
-    id: str,
     *,
     client: AuthenticatedClient | Client,
-    body: CombinationsRequest,
-) -> Response[CombinationsResponse | Problem]:
-    """Enumerates every activation pattern of the free arguments (default: every non-option,
-    non-derived argument with a path to an option) under the session's preferences, base scores and
-    semantics, and counts the selected options and ties. Requests above the server's pattern limit
-    (`--max-patterns`, default 2^24) are refused with 422.
+    body: CreateSession,
+) -> Response[Problem | SessionView]:
+    """Starts a session of a framework: the body is validated like a change set applied to the
+    template's initial state (nothing active, everyone indifferent) and recorded as version 1.
 
     Args:
-        id (str):
-        body (CombinationsRequest): Body of `POST /v1/sessions/{id}/analysis/combinations`.
+        body (CreateSession): Body of `POST /v1/sessions`. Example: {'active': ['CG4', 'CG5',
+            'CR3'], 'actor': 'tablet', 'framework': 'frailty-repeat', 'preferences':
+            {'care_recipient': {'not_r': '+', 'r': '-'}, 'caregiver': {'not_r': '-', 'r': '+'}}}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[CombinationsResponse | Problem]
+        Response[Problem | SessionView]
     """
 
     kwargs = _get_kwargs(
-        id=id,
         body=body,
     )
 
@@ -130,60 +121,54 @@ def sync_detailed(
 
 
 def sync(
-    id: str,
     *,
     client: AuthenticatedClient | Client,
-    body: CombinationsRequest,
-) -> CombinationsResponse | Problem | None:
-    """Enumerates every activation pattern of the free arguments (default: every non-option,
-    non-derived argument with a path to an option) under the session's preferences, base scores and
-    semantics, and counts the selected options and ties. Requests above the server's pattern limit
-    (`--max-patterns`, default 2^24) are refused with 422.
+    body: CreateSession,
+) -> Problem | SessionView | None:
+    """Starts a session of a framework: the body is validated like a change set applied to the
+    template's initial state (nothing active, everyone indifferent) and recorded as version 1.
 
     Args:
-        id (str):
-        body (CombinationsRequest): Body of `POST /v1/sessions/{id}/analysis/combinations`.
+        body (CreateSession): Body of `POST /v1/sessions`. Example: {'active': ['CG4', 'CG5',
+            'CR3'], 'actor': 'tablet', 'framework': 'frailty-repeat', 'preferences':
+            {'care_recipient': {'not_r': '+', 'r': '-'}, 'caregiver': {'not_r': '-', 'r': '+'}}}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        CombinationsResponse | Problem
+        Problem | SessionView
     """
 
     return sync_detailed(
-        id=id,
         client=client,
         body=body,
     ).parsed
 
 
 async def asyncio_detailed(
-    id: str,
     *,
     client: AuthenticatedClient | Client,
-    body: CombinationsRequest,
-) -> Response[CombinationsResponse | Problem]:
-    """Enumerates every activation pattern of the free arguments (default: every non-option,
-    non-derived argument with a path to an option) under the session's preferences, base scores and
-    semantics, and counts the selected options and ties. Requests above the server's pattern limit
-    (`--max-patterns`, default 2^24) are refused with 422.
+    body: CreateSession,
+) -> Response[Problem | SessionView]:
+    """Starts a session of a framework: the body is validated like a change set applied to the
+    template's initial state (nothing active, everyone indifferent) and recorded as version 1.
 
     Args:
-        id (str):
-        body (CombinationsRequest): Body of `POST /v1/sessions/{id}/analysis/combinations`.
+        body (CreateSession): Body of `POST /v1/sessions`. Example: {'active': ['CG4', 'CG5',
+            'CR3'], 'actor': 'tablet', 'framework': 'frailty-repeat', 'preferences':
+            {'care_recipient': {'not_r': '+', 'r': '-'}, 'caregiver': {'not_r': '-', 'r': '+'}}}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[CombinationsResponse | Problem]
+        Response[Problem | SessionView]
     """
 
     kwargs = _get_kwargs(
-        id=id,
         body=body,
     )
 
@@ -193,31 +178,28 @@ async def asyncio_detailed(
 
 
 async def asyncio(
-    id: str,
     *,
     client: AuthenticatedClient | Client,
-    body: CombinationsRequest,
-) -> CombinationsResponse | Problem | None:
-    """Enumerates every activation pattern of the free arguments (default: every non-option,
-    non-derived argument with a path to an option) under the session's preferences, base scores and
-    semantics, and counts the selected options and ties. Requests above the server's pattern limit
-    (`--max-patterns`, default 2^24) are refused with 422.
+    body: CreateSession,
+) -> Problem | SessionView | None:
+    """Starts a session of a framework: the body is validated like a change set applied to the
+    template's initial state (nothing active, everyone indifferent) and recorded as version 1.
 
     Args:
-        id (str):
-        body (CombinationsRequest): Body of `POST /v1/sessions/{id}/analysis/combinations`.
+        body (CreateSession): Body of `POST /v1/sessions`. Example: {'active': ['CG4', 'CG5',
+            'CR3'], 'actor': 'tablet', 'framework': 'frailty-repeat', 'preferences':
+            {'care_recipient': {'not_r': '+', 'r': '-'}, 'caregiver': {'not_r': '-', 'r': '+'}}}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        CombinationsResponse | Problem
+        Problem | SessionView
     """
 
     return (
         await asyncio_detailed(
-            id=id,
             client=client,
             body=body,
         )

@@ -6,12 +6,12 @@ from typing import Any, TypeVar
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
-T = TypeVar("T", bound="ChangeSetBaseScoresType0")
+T = TypeVar("T", bound="RelationAttributionStdError")
 
 
 @_attrs_define
-class ChangeSetBaseScoresType0:
-    """New base scores τ, by argument id (finite, in [0, 1])."""
+class RelationAttributionStdError:
+    """Topic id → standard error of the sampled estimate (0 for exact topics); only when sampled."""
 
     additional_properties: dict[str, float] = _attrs_field(init=False, factory=dict)
 
@@ -25,10 +25,10 @@ class ChangeSetBaseScoresType0:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         d = dict(src_dict)
-        change_set_base_scores_type_0 = cls()
+        relation_attribution_std_error = cls()
 
-        change_set_base_scores_type_0.additional_properties = d
-        return change_set_base_scores_type_0
+        relation_attribution_std_error.additional_properties = d
+        return relation_attribution_std_error
 
     @property
     def additional_keys(self) -> list[str]:

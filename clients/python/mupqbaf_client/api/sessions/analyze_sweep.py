@@ -1,25 +1,30 @@
 from http import HTTPStatus
 from typing import Any
+from urllib.parse import quote
+from uuid import UUID
 
 import httpx
 
 from ... import errors
 from ...client import AuthenticatedClient, Client
-from ...models.create_session import CreateSession
 from ...models.problem import Problem
-from ...models.session_view import SessionView
+from ...models.sweep_request import SweepRequest
+from ...models.sweep_response import SweepResponse
 from ...types import Response
 
 
 def _get_kwargs(
+    id: UUID,
     *,
-    body: CreateSession,
+    body: SweepRequest,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
 
     _kwargs: dict[str, Any] = {
         "method": "post",
-        "url": "/v1/sessions",
+        "url": "/v1/sessions/{id}/analysis/sweep".format(
+            id=quote(str(id), safe=""),
+        ),
     }
 
     _kwargs["json"] = body.to_dict()
@@ -30,16 +35,28 @@ def _get_kwargs(
     return _kwargs
 
 
-def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Response) -> Problem | SessionView | None:
-    if response.status_code == 201:
-        response_201 = SessionView.from_dict(response.json())
+def _parse_response(
+    *, client: AuthenticatedClient | Client, response: httpx.Response
+) -> Problem | SweepResponse | None:
+    if response.status_code == 200:
+        response_200 = SweepResponse.from_dict(response.json())
 
-        return response_201
+        return response_200
 
     if response.status_code == 400:
         response_400 = Problem.from_dict(response.json())
 
         return response_400
+
+    if response.status_code == 404:
+        response_404 = Problem.from_dict(response.json())
+
+        return response_404
+
+    if response.status_code == 405:
+        response_405 = Problem.from_dict(response.json())
+
+        return response_405
 
     if response.status_code == 413:
         response_413 = Problem.from_dict(response.json())
@@ -74,7 +91,7 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 
 def _build_response(
     *, client: AuthenticatedClient | Client, response: httpx.Response
-) -> Response[Problem | SessionView]:
+) -> Response[Problem | SweepResponse]:
     return Response(
         status_code=HTTPStatus(response.status_code),
         content=response.content,
@@ -84,25 +101,31 @@ def _build_response(
 
 
 def sync_detailed(
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    body: CreateSession,
-) -> Response[Problem | SessionView]:
-    """Starts a session of a framework: the body is validated like a change set applied to the
-    template's initial state (nothing active, everyone indifferent) and recorded as version 1.
+    body: SweepRequest,
+) -> Response[Problem | SweepResponse]:
+    """The combination analysis repeated while one argument's base score runs over a grid
+    (`from + k·step` up to and including `to`). Refused with 422 above the pattern or point limits.
 
     Args:
-        body (CreateSession): Body of `POST /v1/sessions`.
+        id (UUID):
+        body (SweepRequest): Body of `POST /v1/sessions/{id}/analysis/sweep`: a grid for one
+            argument's base score, plus the
+            combination fields. Example: {'argument': 'CG4', 'condition_on': ['T3'], 'from': 0.0,
+            'step': 0.25, 'to': 1.0, 'vary': ['T2', 'T3', 'CG1', 'CR1']}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[Problem | SessionView]
+        Response[Problem | SweepResponse]
     """
 
     kwargs = _get_kwargs(
+        id=id,
         body=body,
     )
 
@@ -114,50 +137,62 @@ def sync_detailed(
 
 
 def sync(
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    body: CreateSession,
-) -> Problem | SessionView | None:
-    """Starts a session of a framework: the body is validated like a change set applied to the
-    template's initial state (nothing active, everyone indifferent) and recorded as version 1.
+    body: SweepRequest,
+) -> Problem | SweepResponse | None:
+    """The combination analysis repeated while one argument's base score runs over a grid
+    (`from + k·step` up to and including `to`). Refused with 422 above the pattern or point limits.
 
     Args:
-        body (CreateSession): Body of `POST /v1/sessions`.
+        id (UUID):
+        body (SweepRequest): Body of `POST /v1/sessions/{id}/analysis/sweep`: a grid for one
+            argument's base score, plus the
+            combination fields. Example: {'argument': 'CG4', 'condition_on': ['T3'], 'from': 0.0,
+            'step': 0.25, 'to': 1.0, 'vary': ['T2', 'T3', 'CG1', 'CR1']}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Problem | SessionView
+        Problem | SweepResponse
     """
 
     return sync_detailed(
+        id=id,
         client=client,
         body=body,
     ).parsed
 
 
 async def asyncio_detailed(
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    body: CreateSession,
-) -> Response[Problem | SessionView]:
-    """Starts a session of a framework: the body is validated like a change set applied to the
-    template's initial state (nothing active, everyone indifferent) and recorded as version 1.
+    body: SweepRequest,
+) -> Response[Problem | SweepResponse]:
+    """The combination analysis repeated while one argument's base score runs over a grid
+    (`from + k·step` up to and including `to`). Refused with 422 above the pattern or point limits.
 
     Args:
-        body (CreateSession): Body of `POST /v1/sessions`.
+        id (UUID):
+        body (SweepRequest): Body of `POST /v1/sessions/{id}/analysis/sweep`: a grid for one
+            argument's base score, plus the
+            combination fields. Example: {'argument': 'CG4', 'condition_on': ['T3'], 'from': 0.0,
+            'step': 0.25, 'to': 1.0, 'vary': ['T2', 'T3', 'CG1', 'CR1']}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[Problem | SessionView]
+        Response[Problem | SweepResponse]
     """
 
     kwargs = _get_kwargs(
+        id=id,
         body=body,
     )
 
@@ -167,26 +202,32 @@ async def asyncio_detailed(
 
 
 async def asyncio(
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    body: CreateSession,
-) -> Problem | SessionView | None:
-    """Starts a session of a framework: the body is validated like a change set applied to the
-    template's initial state (nothing active, everyone indifferent) and recorded as version 1.
+    body: SweepRequest,
+) -> Problem | SweepResponse | None:
+    """The combination analysis repeated while one argument's base score runs over a grid
+    (`from + k·step` up to and including `to`). Refused with 422 above the pattern or point limits.
 
     Args:
-        body (CreateSession): Body of `POST /v1/sessions`.
+        id (UUID):
+        body (SweepRequest): Body of `POST /v1/sessions/{id}/analysis/sweep`: a grid for one
+            argument's base score, plus the
+            combination fields. Example: {'argument': 'CG4', 'condition_on': ['T3'], 'from': 0.0,
+            'step': 0.25, 'to': 1.0, 'vary': ['T2', 'T3', 'CG1', 'CR1']}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Problem | SessionView
+        Problem | SweepResponse
     """
 
     return (
         await asyncio_detailed(
+            id=id,
             client=client,
             body=body,
         )

@@ -1,50 +1,60 @@
 from http import HTTPStatus
-from typing import Any
+from typing import Any, cast
+from urllib.parse import quote
+from uuid import UUID
 
 import httpx
 
 from ... import errors
 from ...client import AuthenticatedClient, Client
-from ...models.framework_list import FrameworkList
 from ...models.problem import Problem
 from ...types import UNSET, Response, Unset
 
 
 def _get_kwargs(
+    id: UUID,
     *,
-    limit: int | Unset = UNSET,
-    cursor: str | Unset = UNSET,
+    if_match: None | str | Unset = UNSET,
 ) -> dict[str, Any]:
-
-    params: dict[str, Any] = {}
-
-    params["limit"] = limit
-
-    params["cursor"] = cursor
-
-    params = {k: v for k, v in params.items() if v is not UNSET and v is not None}
+    headers: dict[str, Any] = {}
+    if not isinstance(if_match, Unset):
+        headers["If-Match"] = if_match
 
     _kwargs: dict[str, Any] = {
-        "method": "get",
-        "url": "/v1/frameworks",
-        "params": params,
+        "method": "delete",
+        "url": "/v1/sessions/{id}".format(
+            id=quote(str(id), safe=""),
+        ),
     }
 
+    _kwargs["headers"] = headers
     return _kwargs
 
 
-def _parse_response(
-    *, client: AuthenticatedClient | Client, response: httpx.Response
-) -> FrameworkList | Problem | None:
-    if response.status_code == 200:
-        response_200 = FrameworkList.from_dict(response.json())
+def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Response) -> Any | Problem | None:
+    if response.status_code == 204:
+        response_204 = cast(Any, None)
+        return response_204
 
-        return response_200
+    if response.status_code == 400:
+        response_400 = Problem.from_dict(response.json())
 
-    if response.status_code == 422:
-        response_422 = Problem.from_dict(response.json())
+        return response_400
 
-        return response_422
+    if response.status_code == 404:
+        response_404 = Problem.from_dict(response.json())
+
+        return response_404
+
+    if response.status_code == 405:
+        response_405 = Problem.from_dict(response.json())
+
+        return response_405
+
+    if response.status_code == 412:
+        response_412 = Problem.from_dict(response.json())
+
+        return response_412
 
     if response.status_code == 500:
         response_500 = Problem.from_dict(response.json())
@@ -62,9 +72,7 @@ def _parse_response(
         return None
 
 
-def _build_response(
-    *, client: AuthenticatedClient | Client, response: httpx.Response
-) -> Response[FrameworkList | Problem]:
+def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Response) -> Response[Any | Problem]:
     return Response(
         status_code=HTTPStatus(response.status_code),
         content=response.content,
@@ -74,28 +82,29 @@ def _build_response(
 
 
 def sync_detailed(
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    limit: int | Unset = UNSET,
-    cursor: str | Unset = UNSET,
-) -> Response[FrameworkList | Problem]:
-    """Lists frameworks in id order.
+    if_match: None | str | Unset = UNSET,
+) -> Response[Any | Problem]:
+    """Deletes a session and its event log. With `If-Match`, only if the session is still at that
+    version.
 
     Args:
-        limit (int | Unset):
-        cursor (str | Unset):
+        id (UUID):
+        if_match (None | str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[FrameworkList | Problem]
+        Response[Any | Problem]
     """
 
     kwargs = _get_kwargs(
-        limit=limit,
-        cursor=cursor,
+        id=id,
+        if_match=if_match,
     )
 
     response = client.get_httpx_client().request(
@@ -106,55 +115,57 @@ def sync_detailed(
 
 
 def sync(
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    limit: int | Unset = UNSET,
-    cursor: str | Unset = UNSET,
-) -> FrameworkList | Problem | None:
-    """Lists frameworks in id order.
+    if_match: None | str | Unset = UNSET,
+) -> Any | Problem | None:
+    """Deletes a session and its event log. With `If-Match`, only if the session is still at that
+    version.
 
     Args:
-        limit (int | Unset):
-        cursor (str | Unset):
+        id (UUID):
+        if_match (None | str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        FrameworkList | Problem
+        Any | Problem
     """
 
     return sync_detailed(
+        id=id,
         client=client,
-        limit=limit,
-        cursor=cursor,
+        if_match=if_match,
     ).parsed
 
 
 async def asyncio_detailed(
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    limit: int | Unset = UNSET,
-    cursor: str | Unset = UNSET,
-) -> Response[FrameworkList | Problem]:
-    """Lists frameworks in id order.
+    if_match: None | str | Unset = UNSET,
+) -> Response[Any | Problem]:
+    """Deletes a session and its event log. With `If-Match`, only if the session is still at that
+    version.
 
     Args:
-        limit (int | Unset):
-        cursor (str | Unset):
+        id (UUID):
+        if_match (None | str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[FrameworkList | Problem]
+        Response[Any | Problem]
     """
 
     kwargs = _get_kwargs(
-        limit=limit,
-        cursor=cursor,
+        id=id,
+        if_match=if_match,
     )
 
     response = await client.get_async_httpx_client().request(**kwargs)
@@ -163,29 +174,30 @@ async def asyncio_detailed(
 
 
 async def asyncio(
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    limit: int | Unset = UNSET,
-    cursor: str | Unset = UNSET,
-) -> FrameworkList | Problem | None:
-    """Lists frameworks in id order.
+    if_match: None | str | Unset = UNSET,
+) -> Any | Problem | None:
+    """Deletes a session and its event log. With `If-Match`, only if the session is still at that
+    version.
 
     Args:
-        limit (int | Unset):
-        cursor (str | Unset):
+        id (UUID):
+        if_match (None | str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        FrameworkList | Problem
+        Any | Problem
     """
 
     return (
         await asyncio_detailed(
+            id=id,
             client=client,
-            limit=limit,
-            cursor=cursor,
+            if_match=if_match,
         )
     ).parsed

@@ -1,25 +1,30 @@
 from http import HTTPStatus
 from typing import Any
+from urllib.parse import quote
+from uuid import UUID
 
 import httpx
 
 from ... import errors
 from ...client import AuthenticatedClient, Client
-from ...models.framework_spec import FrameworkSpec
-from ...models.framework_view import FrameworkView
+from ...models.combinations_request import CombinationsRequest
+from ...models.combinations_response import CombinationsResponse
 from ...models.problem import Problem
 from ...types import Response
 
 
 def _get_kwargs(
+    id: UUID,
     *,
-    body: FrameworkSpec,
+    body: CombinationsRequest,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
 
     _kwargs: dict[str, Any] = {
         "method": "post",
-        "url": "/v1/frameworks",
+        "url": "/v1/sessions/{id}/analysis/combinations".format(
+            id=quote(str(id), safe=""),
+        ),
     }
 
     _kwargs["json"] = body.to_dict()
@@ -32,21 +37,26 @@ def _get_kwargs(
 
 def _parse_response(
     *, client: AuthenticatedClient | Client, response: httpx.Response
-) -> FrameworkView | Problem | None:
-    if response.status_code == 201:
-        response_201 = FrameworkView.from_dict(response.json())
+) -> CombinationsResponse | Problem | None:
+    if response.status_code == 200:
+        response_200 = CombinationsResponse.from_dict(response.json())
 
-        return response_201
+        return response_200
 
     if response.status_code == 400:
         response_400 = Problem.from_dict(response.json())
 
         return response_400
 
-    if response.status_code == 409:
-        response_409 = Problem.from_dict(response.json())
+    if response.status_code == 404:
+        response_404 = Problem.from_dict(response.json())
 
-        return response_409
+        return response_404
+
+    if response.status_code == 405:
+        response_405 = Problem.from_dict(response.json())
+
+        return response_405
 
     if response.status_code == 413:
         response_413 = Problem.from_dict(response.json())
@@ -81,7 +91,7 @@ def _parse_response(
 
 def _build_response(
     *, client: AuthenticatedClient | Client, response: httpx.Response
-) -> Response[FrameworkView | Problem]:
+) -> Response[CombinationsResponse | Problem]:
     return Response(
         status_code=HTTPStatus(response.status_code),
         content=response.content,
@@ -91,25 +101,31 @@ def _build_response(
 
 
 def sync_detailed(
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    body: FrameworkSpec,
-) -> Response[FrameworkView | Problem]:
-    """Creates a framework after checking ids, scores and the MUP-QBAF structure rules.
+    body: CombinationsRequest,
+) -> Response[CombinationsResponse | Problem]:
+    """Enumerates every activation pattern of the free arguments (default: every non-option,
+    non-derived argument with a path to an option) under the session's preferences, base scores and
+    semantics, and counts the selected options and ties. Requests above the server's pattern limit
+    (`--max-patterns`, default 2^24) are refused with 422.
 
     Args:
-        body (FrameworkSpec): A MUP-QBAF template: the options, users, every argument that may
-            occur and the relations.
+        id (UUID):
+        body (CombinationsRequest): Body of `POST /v1/sessions/{id}/analysis/combinations`.
+            Example: {'condition_on': ['T3'], 'vary': ['T2', 'T3', 'T4', 'T5', 'CG1', 'CR1']}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[FrameworkView | Problem]
+        Response[CombinationsResponse | Problem]
     """
 
     kwargs = _get_kwargs(
+        id=id,
         body=body,
     )
 
@@ -121,50 +137,62 @@ def sync_detailed(
 
 
 def sync(
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    body: FrameworkSpec,
-) -> FrameworkView | Problem | None:
-    """Creates a framework after checking ids, scores and the MUP-QBAF structure rules.
+    body: CombinationsRequest,
+) -> CombinationsResponse | Problem | None:
+    """Enumerates every activation pattern of the free arguments (default: every non-option,
+    non-derived argument with a path to an option) under the session's preferences, base scores and
+    semantics, and counts the selected options and ties. Requests above the server's pattern limit
+    (`--max-patterns`, default 2^24) are refused with 422.
 
     Args:
-        body (FrameworkSpec): A MUP-QBAF template: the options, users, every argument that may
-            occur and the relations.
+        id (UUID):
+        body (CombinationsRequest): Body of `POST /v1/sessions/{id}/analysis/combinations`.
+            Example: {'condition_on': ['T3'], 'vary': ['T2', 'T3', 'T4', 'T5', 'CG1', 'CR1']}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        FrameworkView | Problem
+        CombinationsResponse | Problem
     """
 
     return sync_detailed(
+        id=id,
         client=client,
         body=body,
     ).parsed
 
 
 async def asyncio_detailed(
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    body: FrameworkSpec,
-) -> Response[FrameworkView | Problem]:
-    """Creates a framework after checking ids, scores and the MUP-QBAF structure rules.
+    body: CombinationsRequest,
+) -> Response[CombinationsResponse | Problem]:
+    """Enumerates every activation pattern of the free arguments (default: every non-option,
+    non-derived argument with a path to an option) under the session's preferences, base scores and
+    semantics, and counts the selected options and ties. Requests above the server's pattern limit
+    (`--max-patterns`, default 2^24) are refused with 422.
 
     Args:
-        body (FrameworkSpec): A MUP-QBAF template: the options, users, every argument that may
-            occur and the relations.
+        id (UUID):
+        body (CombinationsRequest): Body of `POST /v1/sessions/{id}/analysis/combinations`.
+            Example: {'condition_on': ['T3'], 'vary': ['T2', 'T3', 'T4', 'T5', 'CG1', 'CR1']}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[FrameworkView | Problem]
+        Response[CombinationsResponse | Problem]
     """
 
     kwargs = _get_kwargs(
+        id=id,
         body=body,
     )
 
@@ -174,26 +202,32 @@ async def asyncio_detailed(
 
 
 async def asyncio(
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    body: FrameworkSpec,
-) -> FrameworkView | Problem | None:
-    """Creates a framework after checking ids, scores and the MUP-QBAF structure rules.
+    body: CombinationsRequest,
+) -> CombinationsResponse | Problem | None:
+    """Enumerates every activation pattern of the free arguments (default: every non-option,
+    non-derived argument with a path to an option) under the session's preferences, base scores and
+    semantics, and counts the selected options and ties. Requests above the server's pattern limit
+    (`--max-patterns`, default 2^24) are refused with 422.
 
     Args:
-        body (FrameworkSpec): A MUP-QBAF template: the options, users, every argument that may
-            occur and the relations.
+        id (UUID):
+        body (CombinationsRequest): Body of `POST /v1/sessions/{id}/analysis/combinations`.
+            Example: {'condition_on': ['T3'], 'vary': ['T2', 'T3', 'T4', 'T5', 'CG1', 'CR1']}.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        FrameworkView | Problem
+        CombinationsResponse | Problem
     """
 
     return (
         await asyncio_detailed(
+            id=id,
             client=client,
             body=body,
         )

@@ -8,11 +8,11 @@ from attrs import field as _attrs_field
 
 from ..models.sign import Sign
 
-T = TypeVar("T", bound="CreateSessionPreferencesType0AdditionalProperty")
+T = TypeVar("T", bound="PreferencesAdditionalProperty")
 
 
 @_attrs_define
-class CreateSessionPreferencesType0AdditionalProperty:
+class PreferencesAdditionalProperty:
     additional_properties: dict[str, Sign] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -26,7 +26,7 @@ class CreateSessionPreferencesType0AdditionalProperty:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         d = dict(src_dict)
-        create_session_preferences_type_0_additional_property = cls()
+        preferences_additional_property = cls()
 
         additional_properties = {}
         for prop_name, prop_dict in d.items():
@@ -34,8 +34,8 @@ class CreateSessionPreferencesType0AdditionalProperty:
 
             additional_properties[prop_name] = additional_property
 
-        create_session_preferences_type_0_additional_property.additional_properties = additional_properties
-        return create_session_preferences_type_0_additional_property
+        preferences_additional_property.additional_properties = additional_properties
+        return preferences_additional_property
 
     @property
     def additional_keys(self) -> list[str]:

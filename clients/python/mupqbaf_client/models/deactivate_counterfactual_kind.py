@@ -1,7 +1,7 @@
 from enum import StrEnum
 
 
-class CounterfactualType1Kind(StrEnum):
+class DeactivateCounterfactualKind(StrEnum):
     DEACTIVATE = "deactivate"
 
     def __str__(self) -> str:

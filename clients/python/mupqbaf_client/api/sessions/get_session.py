@@ -1,51 +1,58 @@
 from http import HTTPStatus
-from typing import Any
+from typing import Any, cast
+from urllib.parse import quote
+from uuid import UUID
 
 import httpx
 
 from ... import errors
 from ...client import AuthenticatedClient, Client
 from ...models.problem import Problem
-from ...models.session_list import SessionList
+from ...models.session_view import SessionView
 from ...types import UNSET, Response, Unset
 
 
 def _get_kwargs(
+    id: UUID,
     *,
-    framework: str | Unset = UNSET,
-    limit: int | Unset = UNSET,
-    cursor: str | Unset = UNSET,
+    if_none_match: None | str | Unset = UNSET,
 ) -> dict[str, Any]:
-
-    params: dict[str, Any] = {}
-
-    params["framework"] = framework
-
-    params["limit"] = limit
-
-    params["cursor"] = cursor
-
-    params = {k: v for k, v in params.items() if v is not UNSET and v is not None}
+    headers: dict[str, Any] = {}
+    if not isinstance(if_none_match, Unset):
+        headers["If-None-Match"] = if_none_match
 
     _kwargs: dict[str, Any] = {
         "method": "get",
-        "url": "/v1/sessions",
-        "params": params,
+        "url": "/v1/sessions/{id}".format(
+            id=quote(str(id), safe=""),
+        ),
     }
 
+    _kwargs["headers"] = headers
     return _kwargs
 
 
-def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Response) -> Problem | SessionList | None:
+def _parse_response(
+    *, client: AuthenticatedClient | Client, response: httpx.Response
+) -> Any | Problem | SessionView | None:
     if response.status_code == 200:
-        response_200 = SessionList.from_dict(response.json())
+        response_200 = SessionView.from_dict(response.json())
 
         return response_200
 
-    if response.status_code == 422:
-        response_422 = Problem.from_dict(response.json())
+    if response.status_code == 304:
+        response_304 = cast(Any, None)
+        return response_304
 
-        return response_422
+    if response.status_code == 404:
+        response_404 = Problem.from_dict(response.json())
+
+        return response_404
+
+    if response.status_code == 405:
+        response_405 = Problem.from_dict(response.json())
+
+        return response_405
 
     if response.status_code == 500:
         response_500 = Problem.from_dict(response.json())
@@ -65,7 +72,7 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 
 def _build_response(
     *, client: AuthenticatedClient | Client, response: httpx.Response
-) -> Response[Problem | SessionList]:
+) -> Response[Any | Problem | SessionView]:
     return Response(
         status_code=HTTPStatus(response.status_code),
         content=response.content,
@@ -75,31 +82,28 @@ def _build_response(
 
 
 def sync_detailed(
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    framework: str | Unset = UNSET,
-    limit: int | Unset = UNSET,
-    cursor: str | Unset = UNSET,
-) -> Response[Problem | SessionList]:
-    """Lists sessions, newest first (ties broken by id), optionally of one framework.
+    if_none_match: None | str | Unset = UNSET,
+) -> Response[Any | Problem | SessionView]:
+    """The session view.
 
     Args:
-        framework (str | Unset):
-        limit (int | Unset):
-        cursor (str | Unset):
+        id (UUID):
+        if_none_match (None | str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[Problem | SessionList]
+        Response[Any | Problem | SessionView]
     """
 
     kwargs = _get_kwargs(
-        framework=framework,
-        limit=limit,
-        cursor=cursor,
+        id=id,
+        if_none_match=if_none_match,
     )
 
     response = client.get_httpx_client().request(
@@ -110,61 +114,55 @@ def sync_detailed(
 
 
 def sync(
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    framework: str | Unset = UNSET,
-    limit: int | Unset = UNSET,
-    cursor: str | Unset = UNSET,
-) -> Problem | SessionList | None:
-    """Lists sessions, newest first (ties broken by id), optionally of one framework.
+    if_none_match: None | str | Unset = UNSET,
+) -> Any | Problem | SessionView | None:
+    """The session view.
 
     Args:
-        framework (str | Unset):
-        limit (int | Unset):
-        cursor (str | Unset):
+        id (UUID):
+        if_none_match (None | str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Problem | SessionList
+        Any | Problem | SessionView
     """
 
     return sync_detailed(
+        id=id,
         client=client,
-        framework=framework,
-        limit=limit,
-        cursor=cursor,
+        if_none_match=if_none_match,
     ).parsed
 
 
 async def asyncio_detailed(
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    framework: str | Unset = UNSET,
-    limit: int | Unset = UNSET,
-    cursor: str | Unset = UNSET,
-) -> Response[Problem | SessionList]:
-    """Lists sessions, newest first (ties broken by id), optionally of one framework.
+    if_none_match: None | str | Unset = UNSET,
+) -> Response[Any | Problem | SessionView]:
+    """The session view.
 
     Args:
-        framework (str | Unset):
-        limit (int | Unset):
-        cursor (str | Unset):
+        id (UUID):
+        if_none_match (None | str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[Problem | SessionList]
+        Response[Any | Problem | SessionView]
     """
 
     kwargs = _get_kwargs(
-        framework=framework,
-        limit=limit,
-        cursor=cursor,
+        id=id,
+        if_none_match=if_none_match,
     )
 
     response = await client.get_async_httpx_client().request(**kwargs)
@@ -173,32 +171,29 @@ async def asyncio_detailed(
 
 
 async def asyncio(
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    framework: str | Unset = UNSET,
-    limit: int | Unset = UNSET,
-    cursor: str | Unset = UNSET,
-) -> Problem | SessionList | None:
-    """Lists sessions, newest first (ties broken by id), optionally of one framework.
+    if_none_match: None | str | Unset = UNSET,
+) -> Any | Problem | SessionView | None:
+    """The session view.
 
     Args:
-        framework (str | Unset):
-        limit (int | Unset):
-        cursor (str | Unset):
+        id (UUID):
+        if_none_match (None | str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Problem | SessionList
+        Any | Problem | SessionView
     """
 
     return (
         await asyncio_detailed(
+            id=id,
             client=client,
-            framework=framework,
-            limit=limit,
-            cursor=cursor,
+            if_none_match=if_none_match,
         )
     ).parsed

@@ -1,30 +1,42 @@
 from http import HTTPStatus
 from typing import Any, cast
 from urllib.parse import quote
+from uuid import UUID
 
 import httpx
 
 from ... import errors
 from ...client import AuthenticatedClient, Client
+from ...models.decision_view import DecisionView
 from ...models.problem import Problem
-from ...models.session_view import SessionView
 from ...types import UNSET, Response, Unset
 
 
 def _get_kwargs(
-    id: str,
+    id: UUID,
     *,
+    explain: bool | Unset = UNSET,
+    counterfactuals: bool | Unset = UNSET,
     if_none_match: None | str | Unset = UNSET,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
     if not isinstance(if_none_match, Unset):
         headers["If-None-Match"] = if_none_match
 
+    params: dict[str, Any] = {}
+
+    params["explain"] = explain
+
+    params["counterfactuals"] = counterfactuals
+
+    params = {k: v for k, v in params.items() if v is not UNSET and v is not None}
+
     _kwargs: dict[str, Any] = {
         "method": "get",
-        "url": "/v1/sessions/{id}".format(
+        "url": "/v1/sessions/{id}/decision".format(
             id=quote(str(id), safe=""),
         ),
+        "params": params,
     }
 
     _kwargs["headers"] = headers
@@ -33,9 +45,9 @@ def _get_kwargs(
 
 def _parse_response(
     *, client: AuthenticatedClient | Client, response: httpx.Response
-) -> Any | Problem | SessionView | None:
+) -> Any | DecisionView | Problem | None:
     if response.status_code == 200:
-        response_200 = SessionView.from_dict(response.json())
+        response_200 = DecisionView.from_dict(response.json())
 
         return response_200
 
@@ -47,6 +59,16 @@ def _parse_response(
         response_404 = Problem.from_dict(response.json())
 
         return response_404
+
+    if response.status_code == 405:
+        response_405 = Problem.from_dict(response.json())
+
+        return response_405
+
+    if response.status_code == 422:
+        response_422 = Problem.from_dict(response.json())
+
+        return response_422
 
     if response.status_code == 500:
         response_500 = Problem.from_dict(response.json())
@@ -66,7 +88,7 @@ def _parse_response(
 
 def _build_response(
     *, client: AuthenticatedClient | Client, response: httpx.Response
-) -> Response[Any | Problem | SessionView]:
+) -> Response[Any | DecisionView | Problem]:
     return Response(
         status_code=HTTPStatus(response.status_code),
         content=response.content,
@@ -76,15 +98,19 @@ def _build_response(
 
 
 def sync_detailed(
-    id: str,
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
+    explain: bool | Unset = UNSET,
+    counterfactuals: bool | Unset = UNSET,
     if_none_match: None | str | Unset = UNSET,
-) -> Response[Any | Problem | SessionView]:
-    """The session view.
+) -> Response[Any | DecisionView | Problem]:
+    """The decision of the current state with every active argument's strength.
 
     Args:
-        id (str):
+        id (UUID):
+        explain (bool | Unset):
+        counterfactuals (bool | Unset):
         if_none_match (None | str | Unset):
 
     Raises:
@@ -92,11 +118,13 @@ def sync_detailed(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[Any | Problem | SessionView]
+        Response[Any | DecisionView | Problem]
     """
 
     kwargs = _get_kwargs(
         id=id,
+        explain=explain,
+        counterfactuals=counterfactuals,
         if_none_match=if_none_match,
     )
 
@@ -108,15 +136,19 @@ def sync_detailed(
 
 
 def sync(
-    id: str,
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
+    explain: bool | Unset = UNSET,
+    counterfactuals: bool | Unset = UNSET,
     if_none_match: None | str | Unset = UNSET,
-) -> Any | Problem | SessionView | None:
-    """The session view.
+) -> Any | DecisionView | Problem | None:
+    """The decision of the current state with every active argument's strength.
 
     Args:
-        id (str):
+        id (UUID):
+        explain (bool | Unset):
+        counterfactuals (bool | Unset):
         if_none_match (None | str | Unset):
 
     Raises:
@@ -124,26 +156,32 @@ def sync(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Any | Problem | SessionView
+        Any | DecisionView | Problem
     """
 
     return sync_detailed(
         id=id,
         client=client,
+        explain=explain,
+        counterfactuals=counterfactuals,
         if_none_match=if_none_match,
     ).parsed
 
 
 async def asyncio_detailed(
-    id: str,
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
+    explain: bool | Unset = UNSET,
+    counterfactuals: bool | Unset = UNSET,
     if_none_match: None | str | Unset = UNSET,
-) -> Response[Any | Problem | SessionView]:
-    """The session view.
+) -> Response[Any | DecisionView | Problem]:
+    """The decision of the current state with every active argument's strength.
 
     Args:
-        id (str):
+        id (UUID):
+        explain (bool | Unset):
+        counterfactuals (bool | Unset):
         if_none_match (None | str | Unset):
 
     Raises:
@@ -151,11 +189,13 @@ async def asyncio_detailed(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[Any | Problem | SessionView]
+        Response[Any | DecisionView | Problem]
     """
 
     kwargs = _get_kwargs(
         id=id,
+        explain=explain,
+        counterfactuals=counterfactuals,
         if_none_match=if_none_match,
     )
 
@@ -165,15 +205,19 @@ async def asyncio_detailed(
 
 
 async def asyncio(
-    id: str,
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
+    explain: bool | Unset = UNSET,
+    counterfactuals: bool | Unset = UNSET,
     if_none_match: None | str | Unset = UNSET,
-) -> Any | Problem | SessionView | None:
-    """The session view.
+) -> Any | DecisionView | Problem | None:
+    """The decision of the current state with every active argument's strength.
 
     Args:
-        id (str):
+        id (UUID):
+        explain (bool | Unset):
+        counterfactuals (bool | Unset):
         if_none_match (None | str | Unset):
 
     Raises:
@@ -181,13 +225,15 @@ async def asyncio(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Any | Problem | SessionView
+        Any | DecisionView | Problem
     """
 
     return (
         await asyncio_detailed(
             id=id,
             client=client,
+            explain=explain,
+            counterfactuals=counterfactuals,
             if_none_match=if_none_match,
         )
     ).parsed

@@ -1,49 +1,63 @@
 from http import HTTPStatus
-from typing import Any, cast
+from typing import Any
 from urllib.parse import quote
+from uuid import UUID
 
 import httpx
 
 from ... import errors
 from ...client import AuthenticatedClient, Client
+from ...models.event_list import EventList
 from ...models.problem import Problem
 from ...types import UNSET, Response, Unset
 
 
 def _get_kwargs(
-    id: str,
+    id: UUID,
     *,
-    if_match: None | str | Unset = UNSET,
+    limit: int | Unset = UNSET,
+    cursor: str | Unset = UNSET,
 ) -> dict[str, Any]:
-    headers: dict[str, Any] = {}
-    if not isinstance(if_match, Unset):
-        headers["If-Match"] = if_match
+
+    params: dict[str, Any] = {}
+
+    params["limit"] = limit
+
+    params["cursor"] = cursor
+
+    params = {k: v for k, v in params.items() if v is not UNSET and v is not None}
 
     _kwargs: dict[str, Any] = {
-        "method": "delete",
-        "url": "/v1/sessions/{id}".format(
+        "method": "get",
+        "url": "/v1/sessions/{id}/events".format(
             id=quote(str(id), safe=""),
         ),
+        "params": params,
     }
 
-    _kwargs["headers"] = headers
     return _kwargs
 
 
-def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Response) -> Any | Problem | None:
-    if response.status_code == 204:
-        response_204 = cast(Any, None)
-        return response_204
+def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Response) -> EventList | Problem | None:
+    if response.status_code == 200:
+        response_200 = EventList.from_dict(response.json())
+
+        return response_200
 
     if response.status_code == 404:
         response_404 = Problem.from_dict(response.json())
 
         return response_404
 
-    if response.status_code == 412:
-        response_412 = Problem.from_dict(response.json())
+    if response.status_code == 405:
+        response_405 = Problem.from_dict(response.json())
 
-        return response_412
+        return response_405
+
+    if response.status_code == 422:
+        response_422 = Problem.from_dict(response.json())
+
+        return response_422
 
     if response.status_code == 500:
         response_500 = Problem.from_dict(response.json())
@@ -61,7 +75,7 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
         return None
 
 
-def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Response) -> Response[Any | Problem]:
+def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Response) -> Response[EventList | Problem]:
     return Response(
         status_code=HTTPStatus(response.status_code),
         content=response.content,
@@ -71,29 +85,32 @@ def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 
 
 def sync_detailed(
-    id: str,
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    if_match: None | str | Unset = UNSET,
-) -> Response[Any | Problem]:
-    """Deletes a session and its event log. With `If-Match`, only if the session is still at that
-    version.
+    limit: int | Unset = UNSET,
+    cursor: str | Unset = UNSET,
+) -> Response[EventList | Problem]:
+    """The change log in ascending version: each accepted change set with its time, actor and the
+    decision it led to (version 1 is the creation).
 
     Args:
-        id (str):
-        if_match (None | str | Unset):
+        id (UUID):
+        limit (int | Unset):
+        cursor (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[Any | Problem]
+        Response[EventList | Problem]
     """
 
     kwargs = _get_kwargs(
         id=id,
-        if_match=if_match,
+        limit=limit,
+        cursor=cursor,
     )
 
     response = client.get_httpx_client().request(
@@ -104,57 +121,63 @@ def sync_detailed(
 
 
 def sync(
-    id: str,
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    if_match: None | str | Unset = UNSET,
-) -> Any | Problem | None:
-    """Deletes a session and its event log. With `If-Match`, only if the session is still at that
-    version.
+    limit: int | Unset = UNSET,
+    cursor: str | Unset = UNSET,
+) -> EventList | Problem | None:
+    """The change log in ascending version: each accepted change set with its time, actor and the
+    decision it led to (version 1 is the creation).
 
     Args:
-        id (str):
-        if_match (None | str | Unset):
+        id (UUID):
+        limit (int | Unset):
+        cursor (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Any | Problem
+        EventList | Problem
     """
 
     return sync_detailed(
         id=id,
         client=client,
-        if_match=if_match,
+        limit=limit,
+        cursor=cursor,
     ).parsed
 
 
 async def asyncio_detailed(
-    id: str,
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    if_match: None | str | Unset = UNSET,
-) -> Response[Any | Problem]:
-    """Deletes a session and its event log. With `If-Match`, only if the session is still at that
-    version.
+    limit: int | Unset = UNSET,
+    cursor: str | Unset = UNSET,
+) -> Response[EventList | Problem]:
+    """The change log in ascending version: each accepted change set with its time, actor and the
+    decision it led to (version 1 is the creation).
 
     Args:
-        id (str):
-        if_match (None | str | Unset):
+        id (UUID):
+        limit (int | Unset):
+        cursor (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[Any | Problem]
+        Response[EventList | Problem]
     """
 
     kwargs = _get_kwargs(
         id=id,
-        if_match=if_match,
+        limit=limit,
+        cursor=cursor,
     )
 
     response = await client.get_async_httpx_client().request(**kwargs)
@@ -163,30 +186,33 @@ async def asyncio_detailed(
 
 
 async def asyncio(
-    id: str,
+    id: UUID,
     *,
     client: AuthenticatedClient | Client,
-    if_match: None | str | Unset = UNSET,
-) -> Any | Problem | None:
-    """Deletes a session and its event log. With `If-Match`, only if the session is still at that
-    version.
+    limit: int | Unset = UNSET,
+    cursor: str | Unset = UNSET,
+) -> EventList | Problem | None:
+    """The change log in ascending version: each accepted change set with its time, actor and the
+    decision it led to (version 1 is the creation).
 
     Args:
-        id (str):
-        if_match (None | str | Unset):
+        id (UUID):
+        limit (int | Unset):
+        cursor (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Any | Problem
+        EventList | Problem
     """
 
     return (
         await asyncio_detailed(
             id=id,
             client=client,
-            if_match=if_match,
+            limit=limit,
+            cursor=cursor,
         )
     ).parsed

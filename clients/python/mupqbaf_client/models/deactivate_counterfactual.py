@@ -6,23 +6,23 @@ from typing import Any, TypeVar
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
-from ..models.counterfactual_type_1_kind import CounterfactualType1Kind
+from ..models.deactivate_counterfactual_kind import DeactivateCounterfactualKind
 
-T = TypeVar("T", bound="CounterfactualType1")
+T = TypeVar("T", bound="DeactivateCounterfactual")
 
 
 @_attrs_define
-class CounterfactualType1:
+class DeactivateCounterfactual:
     """Removing `argument` (alone) makes the decision `selected`.
 
     Attributes:
         argument (str):
-        kind (CounterfactualType1Kind):
+        kind (DeactivateCounterfactualKind): `deactivate`: the only value of [`DeactivateCounterfactual::kind`].
         selected (str):
     """
 
     argument: str
-    kind: CounterfactualType1Kind
+    kind: DeactivateCounterfactualKind
     selected: str
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
@@ -50,18 +50,18 @@ class CounterfactualType1:
         d = dict(src_dict)
         argument = d.pop("argument")
 
-        kind = CounterfactualType1Kind(d.pop("kind"))
+        kind = DeactivateCounterfactualKind(d.pop("kind"))
 
         selected = d.pop("selected")
 
-        counterfactual_type_1 = cls(
+        deactivate_counterfactual = cls(
             argument=argument,
             kind=kind,
             selected=selected,
         )
 
-        counterfactual_type_1.additional_properties = d
-        return counterfactual_type_1
+        deactivate_counterfactual.additional_properties = d
+        return deactivate_counterfactual
 
     @property
     def additional_keys(self) -> list[str]:

@@ -1,42 +1,56 @@
 from http import HTTPStatus
 from typing import Any
-from urllib.parse import quote
 
 import httpx
 
 from ... import errors
 from ...client import AuthenticatedClient, Client
-from ...models.framework_view import FrameworkView
 from ...models.problem import Problem
-from ...types import Response
+from ...models.session_list import SessionList
+from ...types import UNSET, Response, Unset
 
 
 def _get_kwargs(
-    id: str,
+    *,
+    framework: str | Unset = UNSET,
+    limit: int | Unset = UNSET,
+    cursor: str | Unset = UNSET,
 ) -> dict[str, Any]:
+
+    params: dict[str, Any] = {}
+
+    params["framework"] = framework
+
+    params["limit"] = limit
+
+    params["cursor"] = cursor
+
+    params = {k: v for k, v in params.items() if v is not UNSET and v is not None}
 
     _kwargs: dict[str, Any] = {
         "method": "get",
-        "url": "/v1/frameworks/{id}".format(
-            id=quote(str(id), safe=""),
-        ),
+        "url": "/v1/sessions",
+        "params": params,
     }
 
     return _kwargs
 
 
-def _parse_response(
-    *, client: AuthenticatedClient | Client, response: httpx.Response
-) -> FrameworkView | Problem | None:
+def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Response) -> Problem | SessionList | None:
     if response.status_code == 200:
-        response_200 = FrameworkView.from_dict(response.json())
+        response_200 = SessionList.from_dict(response.json())
 
         return response_200
 
-    if response.status_code == 404:
-        response_404 = Problem.from_dict(response.json())
+    if response.status_code == 405:
+        response_405 = Problem.from_dict(response.json())
 
-        return response_404
+        return response_405
+
+    if response.status_code == 422:
+        response_422 = Problem.from_dict(response.json())
+
+        return response_422
 
     if response.status_code == 500:
         response_500 = Problem.from_dict(response.json())
@@ -56,7 +70,7 @@ def _parse_response(
 
 def _build_response(
     *, client: AuthenticatedClient | Client, response: httpx.Response
-) -> Response[FrameworkView | Problem]:
+) -> Response[Problem | SessionList]:
     return Response(
         status_code=HTTPStatus(response.status_code),
         content=response.content,
@@ -66,25 +80,31 @@ def _build_response(
 
 
 def sync_detailed(
-    id: str,
     *,
     client: AuthenticatedClient | Client,
-) -> Response[FrameworkView | Problem]:
-    """One framework.
+    framework: str | Unset = UNSET,
+    limit: int | Unset = UNSET,
+    cursor: str | Unset = UNSET,
+) -> Response[Problem | SessionList]:
+    """Lists sessions, newest first (ties broken by id), optionally of one framework.
 
     Args:
-        id (str):
+        framework (str | Unset):
+        limit (int | Unset):
+        cursor (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[FrameworkView | Problem]
+        Response[Problem | SessionList]
     """
 
     kwargs = _get_kwargs(
-        id=id,
+        framework=framework,
+        limit=limit,
+        cursor=cursor,
     )
 
     response = client.get_httpx_client().request(
@@ -95,49 +115,61 @@ def sync_detailed(
 
 
 def sync(
-    id: str,
     *,
     client: AuthenticatedClient | Client,
-) -> FrameworkView | Problem | None:
-    """One framework.
+    framework: str | Unset = UNSET,
+    limit: int | Unset = UNSET,
+    cursor: str | Unset = UNSET,
+) -> Problem | SessionList | None:
+    """Lists sessions, newest first (ties broken by id), optionally of one framework.
 
     Args:
-        id (str):
+        framework (str | Unset):
+        limit (int | Unset):
+        cursor (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        FrameworkView | Problem
+        Problem | SessionList
     """
 
     return sync_detailed(
-        id=id,
         client=client,
+        framework=framework,
+        limit=limit,
+        cursor=cursor,
     ).parsed
 
 
 async def asyncio_detailed(
-    id: str,
     *,
     client: AuthenticatedClient | Client,
-) -> Response[FrameworkView | Problem]:
-    """One framework.
+    framework: str | Unset = UNSET,
+    limit: int | Unset = UNSET,
+    cursor: str | Unset = UNSET,
+) -> Response[Problem | SessionList]:
+    """Lists sessions, newest first (ties broken by id), optionally of one framework.
 
     Args:
-        id (str):
+        framework (str | Unset):
+        limit (int | Unset):
+        cursor (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[FrameworkView | Problem]
+        Response[Problem | SessionList]
     """
 
     kwargs = _get_kwargs(
-        id=id,
+        framework=framework,
+        limit=limit,
+        cursor=cursor,
     )
 
     response = await client.get_async_httpx_client().request(**kwargs)
@@ -146,26 +178,32 @@ async def asyncio_detailed(
 
 
 async def asyncio(
-    id: str,
     *,
     client: AuthenticatedClient | Client,
-) -> FrameworkView | Problem | None:
-    """One framework.
+    framework: str | Unset = UNSET,
+    limit: int | Unset = UNSET,
+    cursor: str | Unset = UNSET,
+) -> Problem | SessionList | None:
+    """Lists sessions, newest first (ties broken by id), optionally of one framework.
 
     Args:
-        id (str):
+        framework (str | Unset):
+        limit (int | Unset):
+        cursor (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        FrameworkView | Problem
+        Problem | SessionList
     """
 
     return (
         await asyncio_detailed(
-            id=id,
             client=client,
+            framework=framework,
+            limit=limit,
+            cursor=cursor,
         )
     ).parsed

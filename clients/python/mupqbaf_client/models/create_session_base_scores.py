@@ -6,12 +6,12 @@ from typing import Any, TypeVar
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
-T = TypeVar("T", bound="RelationAttributionStdErrorType0")
+T = TypeVar("T", bound="CreateSessionBaseScores")
 
 
 @_attrs_define
-class RelationAttributionStdErrorType0:
-    """Topic id → standard error of the sampled estimate (0 for exact topics); only when sampled."""
+class CreateSessionBaseScores:
+    """Base scores τ overriding the template's, by argument id."""
 
     additional_properties: dict[str, float] = _attrs_field(init=False, factory=dict)
 
@@ -25,10 +25,10 @@ class RelationAttributionStdErrorType0:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         d = dict(src_dict)
-        relation_attribution_std_error_type_0 = cls()
+        create_session_base_scores = cls()
 
-        relation_attribution_std_error_type_0.additional_properties = d
-        return relation_attribution_std_error_type_0
+        create_session_base_scores.additional_properties = d
+        return create_session_base_scores
 
     @property
     def additional_keys(self) -> list[str]:

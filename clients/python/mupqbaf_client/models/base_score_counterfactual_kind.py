@@ -1,7 +1,7 @@
 from enum import StrEnum
 
 
-class CounterfactualType0Kind(StrEnum):
+class BaseScoreCounterfactualKind(StrEnum):
     BASE_SCORE = "base_score"
 
     def __str__(self) -> str:

@@ -1,0 +1,237 @@
+from http import HTTPStatus
+from typing import Any
+
+import httpx
+
+from ... import errors
+from ...client import AuthenticatedClient, Client
+from ...models.framework_spec import FrameworkSpec
+from ...models.framework_view import FrameworkView
+from ...models.problem import Problem
+from ...types import Response
+
+
+def _get_kwargs(
+    *,
+    body: FrameworkSpec,
+) -> dict[str, Any]:
+    headers: dict[str, Any] = {}
+
+    _kwargs: dict[str, Any] = {
+        "method": "post",
+        "url": "/v1/frameworks",
+    }
+
+    _kwargs["json"] = body.to_dict()
+
+    headers["Content-Type"] = "application/json"
+
+    _kwargs["headers"] = headers
+    return _kwargs
+
+
+def _parse_response(
+    *, client: AuthenticatedClient | Client, response: httpx.Response
+) -> FrameworkView | Problem | None:
+    if response.status_code == 201:
+        response_201 = FrameworkView.from_dict(response.json())
+
+        return response_201
+
+    if response.status_code == 400:
+        response_400 = Problem.from_dict(response.json())
+
+        return response_400
+
+    if response.status_code == 405:
+        response_405 = Problem.from_dict(response.json())
+
+        return response_405
+
+    if response.status_code == 409:
+        response_409 = Problem.from_dict(response.json())
+
+        return response_409
+
+    if response.status_code == 413:
+        response_413 = Problem.from_dict(response.json())
+
+        return response_413
+
+    if response.status_code == 415:
+        response_415 = Problem.from_dict(response.json())
+
+        return response_415
+
+    if response.status_code == 422:
+        response_422 = Problem.from_dict(response.json())
+
+        return response_422
+
+    if response.status_code == 500:
+        response_500 = Problem.from_dict(response.json())
+
+        return response_500
+
+    if response.status_code == 503:
+        response_503 = Problem.from_dict(response.json())
+
+        return response_503
+
+    if client.raise_on_unexpected_status:
+        raise errors.UnexpectedStatus(response.status_code, response.content)
+    else:
+        return None
+
+
+def _build_response(
+    *, client: AuthenticatedClient | Client, response: httpx.Response
+) -> Response[FrameworkView | Problem]:
+    return Response(
+        status_code=HTTPStatus(response.status_code),
+        content=response.content,
+        headers=response.headers,
+        parsed=_parse_response(client=client, response=response),
+    )
+
+
+def sync_detailed(
+    *,
+    client: AuthenticatedClient | Client,
+    body: FrameworkSpec,
+) -> Response[FrameworkView | Problem]:
+    """Creates a framework after checking ids, scores and the MUP-QBAF structure rules.
+
+    Args:
+        body (FrameworkSpec): A MUP-QBAF template: the options, users, every argument that may
+            occur and the relations. Example: {'arguments': [{'base_score': 0.6, 'id': 'N1', 'label':
+            'The ward round is running late', 'owner': 'nurse'}, {'base_score': 0.7, 'id': 'P1',
+            'label': 'Fast motion frightens me', 'owner': 'patient'}, {'base_score': 0.8, 'id': 'O1',
+            'label': 'An obstacle is in the corridor', 'owner': 'task'}], 'id': 'robot-speed', 'name':
+            'Move fast or slow', 'options': [{'id': 'fast', 'label': 'Move fast'}, {'id': 'slow',
+            'label': 'Move slowly'}], 'relations': [{'from': 'N1', 'to': 'fast', 'type': 'support'},
+            {'from': 'P1', 'to': 'fast', 'type': 'attack'}, {'from': 'P1', 'to': 'slow', 'type':
+            'support'}, {'from': 'O1', 'to': 'fast', 'type': 'attack'}], 'tie_policy': 'prefer:slow',
+            'users': [{'id': 'nurse', 'label': 'Nurse'}, {'id': 'patient', 'label': 'Patient'}]}.
+
+    Raises:
+        errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
+        httpx.TimeoutException: If the request takes longer than Client.timeout.
+
+    Returns:
+        Response[FrameworkView | Problem]
+    """
+
+    kwargs = _get_kwargs(
+        body=body,
+    )
+
+    response = client.get_httpx_client().request(
+        **kwargs,
+    )
+
+    return _build_response(client=client, response=response)
+
+
+def sync(
+    *,
+    client: AuthenticatedClient | Client,
+    body: FrameworkSpec,
+) -> FrameworkView | Problem | None:
+    """Creates a framework after checking ids, scores and the MUP-QBAF structure rules.
+
+    Args:
+        body (FrameworkSpec): A MUP-QBAF template: the options, users, every argument that may
+            occur and the relations. Example: {'arguments': [{'base_score': 0.6, 'id': 'N1', 'label':
+            'The ward round is running late', 'owner': 'nurse'}, {'base_score': 0.7, 'id': 'P1',
+            'label': 'Fast motion frightens me', 'owner': 'patient'}, {'base_score': 0.8, 'id': 'O1',
+            'label': 'An obstacle is in the corridor', 'owner': 'task'}], 'id': 'robot-speed', 'name':
+            'Move fast or slow', 'options': [{'id': 'fast', 'label': 'Move fast'}, {'id': 'slow',
+            'label': 'Move slowly'}], 'relations': [{'from': 'N1', 'to': 'fast', 'type': 'support'},
+            {'from': 'P1', 'to': 'fast', 'type': 'attack'}, {'from': 'P1', 'to': 'slow', 'type':
+            'support'}, {'from': 'O1', 'to': 'fast', 'type': 'attack'}], 'tie_policy': 'prefer:slow',
+            'users': [{'id': 'nurse', 'label': 'Nurse'}, {'id': 'patient', 'label': 'Patient'}]}.
+
+    Raises:
+        errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
+        httpx.TimeoutException: If the request takes longer than Client.timeout.
+
+    Returns:
+        FrameworkView | Problem
+    """
+
+    return sync_detailed(
+        client=client,
+        body=body,
+    ).parsed
+
+
+async def asyncio_detailed(
+    *,
+    client: AuthenticatedClient | Client,
+    body: FrameworkSpec,
+) -> Response[FrameworkView | Problem]:
+    """Creates a framework after checking ids, scores and the MUP-QBAF structure rules.
+
+    Args:
+        body (FrameworkSpec): A MUP-QBAF template: the options, users, every argument that may
+            occur and the relations. Example: {'arguments': [{'base_score': 0.6, 'id': 'N1', 'label':
+            'The ward round is running late', 'owner': 'nurse'}, {'base_score': 0.7, 'id': 'P1',
+            'label': 'Fast motion frightens me', 'owner': 'patient'}, {'base_score': 0.8, 'id': 'O1',
+            'label': 'An obstacle is in the corridor', 'owner': 'task'}], 'id': 'robot-speed', 'name':
+            'Move fast or slow', 'options': [{'id': 'fast', 'label': 'Move fast'}, {'id': 'slow',
+            'label': 'Move slowly'}], 'relations': [{'from': 'N1', 'to': 'fast', 'type': 'support'},
+            {'from': 'P1', 'to': 'fast', 'type': 'attack'}, {'from': 'P1', 'to': 'slow', 'type':
+            'support'}, {'from': 'O1', 'to': 'fast', 'type': 'attack'}], 'tie_policy': 'prefer:slow',
+            'users': [{'id': 'nurse', 'label': 'Nurse'}, {'id': 'patient', 'label': 'Patient'}]}.
+
+    Raises:
+        errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
+        httpx.TimeoutException: If the request takes longer than Client.timeout.
+
+    Returns:
+        Response[FrameworkView | Problem]
+    """
+
+    kwargs = _get_kwargs(
+        body=body,
+    )
+
+    response = await client.get_async_httpx_client().request(**kwargs)
+
+    return _build_response(client=client, response=response)
+
+
+async def asyncio(
+    *,
+    client: AuthenticatedClient | Client,
+    body: FrameworkSpec,
+) -> FrameworkView | Problem | None:
+    """Creates a framework after checking ids, scores and the MUP-QBAF structure rules.
+
+    Args:
+        body (FrameworkSpec): A MUP-QBAF template: the options, users, every argument that may
+            occur and the relations. Example: {'arguments': [{'base_score': 0.6, 'id': 'N1', 'label':
+            'The ward round is running late', 'owner': 'nurse'}, {'base_score': 0.7, 'id': 'P1',
+            'label': 'Fast motion frightens me', 'owner': 'patient'}, {'base_score': 0.8, 'id': 'O1',
+            'label': 'An obstacle is in the corridor', 'owner': 'task'}], 'id': 'robot-speed', 'name':
+            'Move fast or slow', 'options': [{'id': 'fast', 'label': 'Move fast'}, {'id': 'slow',
+            'label': 'Move slowly'}], 'relations': [{'from': 'N1', 'to': 'fast', 'type': 'support'},
+            {'from': 'P1', 'to': 'fast', 'type': 'attack'}, {'from': 'P1', 'to': 'slow', 'type':
+            'support'}, {'from': 'O1', 'to': 'fast', 'type': 'attack'}], 'tie_policy': 'prefer:slow',
+            'users': [{'id': 'nurse', 'label': 'Nurse'}, {'id': 'patient', 'label': 'Patient'}]}.
+
+    Raises:
+        errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
+        httpx.TimeoutException: If the request takes longer than Client.timeout.
+
+    Returns:
+        FrameworkView | Problem
+    """
+
+    return (
+        await asyncio_detailed(
+            client=client,
+            body=body,
+        )
+    ).parsed
