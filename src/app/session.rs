@@ -176,8 +176,10 @@ pub struct SessionMeta {
 pub struct Event {
     pub version: i64,
     pub time: String,
-    /// Who made the change, when the request said.
+    /// Who made the change: the API key's name when keys are on, else what the request said.
     pub actor: Option<String>,
+    /// With API keys on, the `actor` the request named (a person the key's holder acted for).
+    pub on_behalf_of: Option<String>,
     pub change: Change,
     /// The decision it led to.
     pub decision: SessionDecision,

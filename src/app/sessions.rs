@@ -29,8 +29,22 @@ pub struct Resolved {
     pub change: Change,
     /// Who made the change.
     pub actor: Option<String>,
+    /// Whom the actor acted for (see [`Event::on_behalf_of`]).
+    pub on_behalf_of: Option<String>,
     /// The session after the change.
     pub next: Session,
+}
+
+impl Resolved {
+    /// Attributes the change to an authenticated caller: `name` becomes the actor, and the actor
+    /// the request named is kept as whom it acted for.
+    pub fn by(mut self, name: Option<&str>) -> Self {
+        if let Some(name) = name {
+            self.on_behalf_of = self.actor.take();
+            self.actor = Some(name.to_string());
+        }
+        self
+    }
 }
 
 /// A session's decision with every active argument's strength, and the explanation asked for.
@@ -201,6 +215,7 @@ impl Service {
             version: 1,
             time: now.text,
             actor: resolved.actor,
+            on_behalf_of: resolved.on_behalf_of,
             change: resolved.change,
             decision: decision.clone(),
         };
@@ -267,6 +282,7 @@ impl Service {
                     version: version + 1,
                     time: now.text.clone(),
                     actor: resolved.actor,
+                    on_behalf_of: resolved.on_behalf_of,
                     change: resolved.change,
                     decision: decision.clone(),
                 },

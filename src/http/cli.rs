@@ -53,6 +53,11 @@ pub struct ServeArgs {
     /// Write the bound address to this file once listening (for scripts using port 0).
     #[arg(long)]
     pub port_file: Option<PathBuf>,
+    /// API keys file: a JSON array of {"name", "role", "key_sha256"} (roles robot, clinician,
+    /// admin; key_sha256 = hex SHA-256 of the key). Clients send `Authorization: Bearer <key>`.
+    /// Re-read on SIGHUP. Without it the server runs open.
+    #[arg(long, env = "MUPQBAF_API_KEYS")]
+    pub api_keys: Option<PathBuf>,
 }
 
 impl ServeArgs {
@@ -65,6 +70,7 @@ impl ServeArgs {
             max_patterns: self.max_patterns,
             max_points: self.max_points,
             session_cache: self.session_cache,
+            api_keys: self.api_keys.clone(),
             ..Config::default()
         }
     }
@@ -115,9 +121,43 @@ async fn run(args: &ServeArgs) -> Result<(), Box<dyn std::error::Error>> {
         std::fs::write(path, addr.to_string())?;
     }
     tracing::info!(%addr, database = %config.database.display(), "mupqbaf listening");
+    match state.keys() {
+        Some(ring) => {
+            tracing::info!(keys = ring.current().len(), "API keys required (--api-keys)");
+            watch_keys(ring.clone());
+        }
+        None if !addr.ip().is_loopback() => tracing::warn!(
+            %addr,
+            "no --api-keys: anyone who can reach this address can change decisions and delete sessions"
+        ),
+        None => {}
+    }
     super::serve(listener, state, super::shutdown_signal()).await?;
     tracing::info!("stopped");
     Ok(())
+}
+
+/// Re-reads the keys file on SIGHUP; a file that does not load leaves the keys in force.
+fn watch_keys(ring: super::auth::KeyRing) {
+    #[cfg(unix)]
+    tokio::spawn(async move {
+        use tokio::signal::unix::{SignalKind, signal};
+        let Ok(mut hup) = signal(SignalKind::hangup()) else {
+            tracing::error!("cannot listen for SIGHUP: API keys will not be reloaded");
+            return;
+        };
+        while hup.recv().await.is_some() {
+            match ring.reload() {
+                Ok(n) => tracing::info!(keys = n, "API keys reloaded"),
+                Err(e) => tracing::error!(
+                    error = %super::error::error_chain(&e),
+                    "API keys not reloaded; the previous keys stay in force"
+                ),
+            }
+        }
+    });
+    #[cfg(not(unix))]
+    let _ = ring;
 }
 
 /// `mupqbaf healthcheck`: GET /healthz on the server `MUPQBAF_LISTEN` names (a wildcard address

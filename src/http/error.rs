@@ -325,6 +325,26 @@ impl utoipa::IntoResponses for ConditionalBodyErrors {
     }
 }
 
+/// The refusals of an operation that needs a key when API keys are on (operations that list
+/// [`ServerErrors`] have them already).
+pub struct AuthErrors;
+
+const UNAUTHORIZED: (&str, &str) = (
+    "401",
+    "With API keys on (`--api-keys`): no key, or a key the server does not know. \
+     `WWW-Authenticate` says how to authenticate.",
+);
+const FORBIDDEN: (&str, &str) = (
+    "403",
+    "With API keys on: the key's role may not do this (robot < clinician < admin).",
+);
+
+impl utoipa::IntoResponses for AuthErrors {
+    fn responses() -> BTreeMap<String, RefOr<Doc>> {
+        responses(&[UNAUTHORIZED, FORBIDDEN])
+    }
+}
+
 /// A method the path does not support (405, with `Allow`); every path can answer it.
 pub struct MethodError;
 
@@ -346,6 +366,8 @@ impl utoipa::IntoResponses for ServerErrors {
     fn responses() -> BTreeMap<String, RefOr<Doc>> {
         responses(&[
             METHOD,
+            UNAUTHORIZED,
+            FORBIDDEN,
             (
                 "500",
                 "The server failed (e.g. the database); details are in its log, under the \

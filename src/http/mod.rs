@@ -3,6 +3,7 @@
 //! service layer or the store, map the result.
 
 pub mod analysis;
+pub mod auth;
 pub mod cli;
 pub mod error;
 pub mod evaluate;
@@ -56,6 +57,8 @@ pub struct Config {
     pub session_cache: usize,
     /// SQLite connections in the pool.
     pub max_connections: u32,
+    /// API keys file (`--api-keys`); `None` runs the server open.
+    pub api_keys: Option<PathBuf>,
 }
 
 impl Default for Config {
@@ -69,6 +72,7 @@ impl Default for Config {
             max_points: 1001,
             session_cache: 4096,
             max_connections: 8,
+            api_keys: None,
         }
     }
 }
@@ -81,16 +85,28 @@ pub struct AppState {
 
 struct Inner {
     app: Service,
+    keys: Option<auth::KeyRing>,
     config: Config,
     metrics: Arc<Metrics>,
     openapi_json: String,
 }
 
+/// Why the server could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum StartError {
+    #[error(transparent)]
+    App(#[from] AppError),
+    #[error(transparent)]
+    Keys(#[from] auth::KeysError),
+}
+
 impl AppState {
     /// Opens the SQLite database (creating and migrating it) and makes sure the built-in frameworks
     /// exist.
-    pub async fn open(config: Config) -> Result<Self, AppError> {
-        let store = SqliteStore::open(&config.database, config.max_connections).await?;
+    pub async fn open(config: Config) -> Result<Self, StartError> {
+        let store = SqliteStore::open(&config.database, config.max_connections)
+            .await
+            .map_err(AppError::from)?;
         Self::with_store(Arc::new(store), config).await
     }
 
@@ -98,13 +114,19 @@ impl AppState {
     pub async fn with_store(
         store: Arc<dyn SessionStore>,
         config: Config,
-    ) -> Result<Self, AppError> {
+    ) -> Result<Self, StartError> {
+        let keys = config
+            .api_keys
+            .as_deref()
+            .map(auth::KeyRing::open)
+            .transpose()?;
         let app = Service::new(store, config.session_cache);
         let builtins: Vec<FrameworkDef> = builtin_frameworks().iter().map(Into::into).collect();
         app.ensure_frameworks(builtins).await?;
         Ok(Self {
             inner: Arc::new(Inner {
                 app,
+                keys,
                 config,
                 metrics: Arc::new(Metrics::default()),
                 openapi_json: openapi_json(),
@@ -119,6 +141,11 @@ impl AppState {
 
     pub fn config(&self) -> &Config {
         &self.inner.config
+    }
+
+    /// The API keys in force, when the server runs with keys.
+    pub fn keys(&self) -> Option<&auth::KeyRing> {
+        self.inner.keys.as_ref()
     }
 
     pub fn metrics(&self) -> &Metrics {
@@ -185,7 +212,14 @@ pub fn openapi_json() -> String {
 /// metrics, timeout, body limit, CORS, tracing).
 pub fn app(state: AppState) -> Router {
     let config = state.config().clone();
-    let (router, _) = routes().split_for_parts();
+    let (mut router, _) = routes().split_for_parts();
+    if let Some(ring) = state.keys() {
+        // After routing, so the layer sees the matched route; unknown routes stay plain 404s.
+        router = router.route_layer(axum::middleware::from_fn_with_state(
+            ring.clone(),
+            auth::authenticate,
+        ));
+    }
     let docs: Router<AppState> = SwaggerUi::new("/docs")
         // No validator badge: it would send the document to an external service.
         .config(SwaggerConfig::from("/openapi.json").validator_url("none"))
@@ -236,6 +270,8 @@ fn cors(origins: &[String]) -> Option<CorsLayer> {
             header::CONTENT_TYPE,
             header::IF_MATCH,
             header::ACCEPT,
+            header::AUTHORIZATION,
+            header::IF_NONE_MATCH,
             request_id::X_REQUEST_ID,
         ])
         .expose_headers([

@@ -5,7 +5,7 @@ use axum::http::{HeaderValue, header};
 use axum::response::{IntoResponse, Response};
 
 use super::AppState;
-use super::error::{ApiError, MethodError};
+use super::error::{ApiError, AuthErrors, MethodError};
 use crate::service::Problem;
 
 /// Liveness: the process answers.
@@ -39,7 +39,7 @@ pub async fn readyz(State(state): State<AppState>) -> Result<&'static str, ApiEr
 /// (by method and route pattern) and `mupqbaf_decisions_total` (by outcome).
 #[utoipa::path(get, operation_id = "metrics", path = "/metrics", tag = "operations",
     responses((status = 200, description = "Prometheus text exposition format 0.0.4.", body = String,
-        content_type = "text/plain; version=0.0.4; charset=utf-8"), MethodError))]
+        content_type = "text/plain; version=0.0.4; charset=utf-8"), AuthErrors, MethodError))]
 pub async fn metrics(State(state): State<AppState>) -> Response {
     (
         [(

@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 
-use axum::Json;
+use axum::{Extension, Json};
 use axum::body::Bytes;
 use axum::extract::{Path, State};
 use axum::http::{HeaderMap, HeaderName, HeaderValue, StatusCode, header};
@@ -12,6 +12,7 @@ use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
 
 use super::AppState;
+use super::auth::Principal;
 use super::error::{
     ApiError, ConditionalBodyErrors, JsonBodyErrors, NotFoundError, PreconditionError, QueryErrors,
     ServerErrors,
@@ -134,6 +135,11 @@ fn session_headers(version: i64, decision_id: &str, location: Option<&str>) -> H
     h
 }
 
+/// The authenticated caller's name (API keys on).
+fn name(principal: &Option<Extension<Principal>>) -> Option<&str> {
+    principal.as_ref().map(|Extension(p)| p.name.as_str())
+}
+
 fn view(entry: &Entry) -> SessionView {
     SessionView::new(&entry.meta, &entry.session, &entry.decision)
 }
@@ -163,6 +169,7 @@ fn if_match(
     ))]
 pub async fn create(
     State(state): State<AppState>,
+    principal: Option<Extension<Principal>>,
     ApiJson(req): ApiJson<CreateSession>,
 ) -> Result<(StatusCode, HeaderMap, Json<SessionView>), ApiError> {
     let app = state.app();
@@ -172,7 +179,7 @@ pub async fn create(
             format!("no framework with id {:?}", req.framework),
         )
     })?;
-    let resolved = req.resolve(&template)?;
+    let resolved = req.resolve(&template)?.by(name(&principal));
     let entry = app.create(&template, resolved).await?;
     state
         .metrics()
@@ -278,6 +285,7 @@ pub async fn patch(
     State(state): State<AppState>,
     Path(id): Path<String>,
     headers: HeaderMap,
+    principal: Option<Extension<Principal>>,
     ApiJson(change): ApiJson<ChangeSet>,
 ) -> Result<(HeaderMap, Json<SessionView>), ApiError> {
     let precondition = if_match(&headers)?;
@@ -286,7 +294,7 @@ pub async fn patch(
         .apply(
             &id,
             precondition.as_ref().map(|p| p as Precondition<'_>),
-            |session| resolve_patch(session, &change),
+            |session| resolve_patch(session, &change).map(|r| r.by(name(&principal))),
         )
         .await?;
     state

@@ -168,6 +168,10 @@ pub struct EventView {
     /// Who made the change, when given.
     #[schema(required = true)]
     pub actor: Option<String>,
+    /// With API keys on, `actor` is the key's name and this is the actor the request named.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub on_behalf_of: Option<String>,
     /// `created` (version 1) or `changed`.
     #[schema(example = "changed")]
     pub kind: String,
@@ -214,6 +218,7 @@ impl From<&Event> for EventView {
             version: e.version,
             time: e.time.clone(),
             actor: e.actor.clone(),
+            on_behalf_of: e.on_behalf_of.clone(),
             kind: if e.version == 1 { "created" } else { "changed" }.into(),
             change: ChangeSet::from_change(&e.change, e.actor.clone()),
             decision: (&e.decision).into(),
@@ -462,6 +467,7 @@ pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Proble
     Ok(Resolved {
         change: resolved,
         actor: change.actor.clone(),
+        on_behalf_of: None,
         next,
     })
 }

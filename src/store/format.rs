@@ -114,6 +114,10 @@ pub struct StoredChangeV1 {
     pub semantics: Option<SemanticsKind>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tie_policy: Option<TiePolicy>,
+    /// The event's "acting for" (API keys on); kept with the change so the events table keeps
+    /// its 0.1.0 columns.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub on_behalf_of: Option<String>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -166,6 +170,11 @@ fn encode<D: Document>(value: &D::Domain) -> String {
 
 /// Reads a stored document of a known format into its domain value.
 fn decode<D: Document>(id: &str, json: &str) -> Result<D::Domain, StoreError> {
+    decode_document::<D>(id, json).map(D::into_domain)
+}
+
+/// Reads a stored document of a known format.
+fn decode_document<D: Document>(id: &str, json: &str) -> Result<D, StoreError> {
     let fail = |source| StoreError::Format {
         what: D::WHAT,
         id: id.to_string(),
@@ -178,7 +187,7 @@ fn decode<D: Document>(id: &str, json: &str) -> Result<D::Domain, StoreError> {
             doc.format()
         ))));
     }
-    Ok(doc.into_domain())
+    Ok(doc)
 }
 
 macro_rules! codec {
@@ -359,6 +368,7 @@ impl Document for StoredChangeV1 {
             preferences: c.preferences.clone(),
             semantics: c.semantics,
             tie_policy: c.tie_policy.clone(),
+            on_behalf_of: None,
         }
     }
     fn into_domain(self) -> Change {
@@ -435,6 +445,13 @@ impl Document for StoredDecisionV1 {
     }
 }
 
+/// An event's `change` document: its change and whom its actor acted for.
+pub fn encode_event_change(e: &Event) -> String {
+    let mut doc = StoredChangeV1::from_domain(&e.change);
+    doc.on_behalf_of = e.on_behalf_of.clone();
+    serde_json::to_string(&doc).unwrap_or_default()
+}
+
 /// Decodes an event's stored columns.
 pub fn decode_event(
     session_id: &str,
@@ -445,11 +462,13 @@ pub fn decode_event(
     decision: &str,
 ) -> Result<Event, StoreError> {
     let row = format!("{session_id} v{version}");
+    let mut doc = decode_document::<StoredChangeV1>(&row, change)?;
     Ok(Event {
         version,
         time,
         actor,
-        change: decode_change(&row, change)?,
+        on_behalf_of: doc.on_behalf_of.take(),
+        change: doc.into_domain(),
         decision: decode_decision(&row, decision)?,
     })
 }

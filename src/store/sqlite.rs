@@ -468,7 +468,7 @@ async fn insert_event(
     .bind(e.version)
     .bind(&e.time)
     .bind(&e.actor)
-    .bind(format::encode_change(&e.change))
+    .bind(format::encode_event_change(e))
     .bind(format::encode_decision(&e.decision))
     .bind(&e.decision.decision_id)
     .execute(&mut **tx)
@@ -540,6 +540,7 @@ mod tests {
             version,
             time: "t".into(),
             actor: Some("a".into()),
+            on_behalf_of: None,
             change: Change {
                 activate: Some(vec!["x".into()]),
                 ..Change::default()

@@ -1,0 +1,171 @@
+//! API keys with roles against the real server (a temporary SQLite file, a keys file): 401 without
+//! or with an unknown key, 403 for a role that may not, the key's name as the event's actor, open
+//! probes, and a reload that takes effect. Every response is checked against the OpenAPI document.
+
+use mupqbaf::http::{AppState, Config};
+use reqwest::{Client, Method, StatusCode};
+use serde_json::{Value, json};
+use sha2::{Digest, Sha256};
+
+#[path = "support/openapi.rs"]
+mod openapi;
+
+const KEYS: [(&str, &str, &str); 3] = [
+    ("robot-7", "robot", "robot-key-7"),
+    ("nurse-ana", "clinician", "clinician-key"),
+    ("ops", "admin", "admin-key"),
+];
+
+fn keys_file(dir: &std::path::Path, keys: &[(&str, &str, &str)]) -> std::path::PathBuf {
+    let list: Vec<Value> = keys
+        .iter()
+        .map(|(name, role, key)| {
+            let digest: String = Sha256::digest(key.as_bytes())
+                .iter()
+                .map(|b| format!("{b:02x}"))
+                .collect();
+            json!({"name": name, "role": role, "key_sha256": digest})
+        })
+        .collect();
+    let path = dir.join("keys.json");
+    std::fs::write(&path, serde_json::to_string(&list).unwrap()).unwrap();
+    path
+}
+
+struct Reply {
+    status: StatusCode,
+    headers: reqwest::header::HeaderMap,
+    body: Value,
+}
+
+async fn call(
+    client: &Client,
+    base: &str,
+    method: Method,
+    path: &str,
+    key: Option<&str>,
+    body: Option<Value>,
+) -> Reply {
+    let mut req = client.request(method.clone(), format!("{base}{path}"));
+    if let Some(k) = key {
+        req = req.bearer_auth(k);
+    }
+    if let Some(b) = body {
+        req = req.json(&b);
+    }
+    let r = req.send().await.unwrap();
+    let status = r.status();
+    let headers = r.headers().clone();
+    let ct = headers
+        .get("content-type")
+        .and_then(|v| v.to_str().ok())
+        .unwrap_or("")
+        .to_string();
+    let text = r.text().await.unwrap();
+    openapi::assert_conforms(method.as_str(), path, status.as_u16(), &ct, &text);
+    Reply {
+        status,
+        headers,
+        body: serde_json::from_str(&text).unwrap_or(Value::Null),
+    }
+}
+
+#[tokio::test]
+async fn keys_and_roles_decide_who_may_do_what() {
+    let dir = tempfile::tempdir().unwrap();
+    let keys = keys_file(dir.path(), &KEYS);
+    let state = AppState::open(Config {
+        database: dir.path().join("db.sqlite"),
+        api_keys: Some(keys.clone()),
+        ..Config::default()
+    })
+    .await
+    .expect("server starts");
+    let ring = state.keys().expect("keys configured").clone();
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let base = format!("http://{}", listener.local_addr().unwrap());
+    let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
+    let server = tokio::spawn(mupqbaf::http::serve(listener, state, async {
+        let _ = stopped.await;
+    }));
+    let c = Client::new();
+    let robot = Some("robot-key-7");
+    let nurse = Some("clinician-key");
+    let admin = Some("admin-key");
+
+    // Probes stay open; everything else needs a key.
+    assert_eq!(call(&c, &base, Method::GET, "/healthz", None, None).await.status, 200);
+    assert_eq!(call(&c, &base, Method::GET, "/readyz", None, None).await.status, 200);
+    let r = call(&c, &base, Method::GET, "/v1/sessions", None, None).await;
+    assert_eq!(r.status, StatusCode::UNAUTHORIZED);
+    assert!(r.headers["www-authenticate"].to_str().unwrap().starts_with("Bearer"));
+    assert!(r.body["type"].as_str().unwrap().ends_with("unauthorized"));
+    let r = call(&c, &base, Method::GET, "/v1/sessions", Some("guess"), None).await;
+    assert_eq!(r.status, StatusCode::UNAUTHORIZED);
+
+    // A robot creates and changes a session; the event names the key, the request's actor is
+    // kept as whom it acted for.
+    let body = json!({"framework": "frailty-repeat", "active": ["CG4", "CG5", "CR3"],
+        "preferences": {"caregiver": {"r": "+", "not_r": "-"}, "care_recipient": {"r": "-", "not_r": "+"}},
+        "actor": "tablet"});
+    let r = call(&c, &base, Method::POST, "/v1/sessions", robot, Some(body)).await;
+    assert_eq!(r.status, StatusCode::CREATED);
+    let path = format!("/v1/sessions/{}", r.body["id"].as_str().unwrap());
+    let change = json!({"activate": ["T3"], "actor": "carer-jo"});
+    let r = call(&c, &base, Method::PATCH, &path, robot, Some(change)).await;
+    assert_eq!(r.status, StatusCode::OK);
+    let r = call(&c, &base, Method::GET, &format!("{path}/decision"), robot, None).await;
+    assert_eq!(r.body["decision"]["selected"], "not_r");
+
+    // A robot may not read the audit trail or lists, delete, or create frameworks.
+    for (method, p) in [
+        (Method::GET, format!("{path}/events")),
+        (Method::GET, "/v1/sessions".to_string()),
+        (Method::DELETE, path.clone()),
+        (Method::GET, "/metrics".to_string()),
+    ] {
+        let r = call(&c, &base, method.clone(), &p, robot, None).await;
+        assert_eq!(r.status, StatusCode::FORBIDDEN, "{method} {p}");
+        assert!(r.body["detail"].as_str().unwrap().contains("robot-7"));
+        assert!(
+            r.headers["www-authenticate"]
+                .to_str()
+                .unwrap()
+                .contains("insufficient_scope")
+        );
+    }
+
+    // A clinician reads the audit trail: the key's name is the actor.
+    let r = call(&c, &base, Method::GET, &format!("{path}/events"), nurse, None).await;
+    assert_eq!(r.status, StatusCode::OK);
+    let items = r.body["items"].as_array().unwrap();
+    assert_eq!(
+        (&items[0]["actor"], &items[0]["on_behalf_of"]),
+        (&json!("robot-7"), &json!("tablet"))
+    );
+    assert_eq!(
+        (&items[1]["actor"], &items[1]["on_behalf_of"]),
+        (&json!("robot-7"), &json!("carer-jo"))
+    );
+    let r = call(&c, &base, Method::DELETE, &path, nurse, None).await;
+    assert_eq!(r.status, StatusCode::FORBIDDEN);
+
+    // A reload replaces the keys: the robot's key stops working, a new one starts.
+    keys_file(dir.path(), &[("ops", "admin", "admin-key"), ("robot-8", "robot", "robot-key-8")]);
+    assert_eq!(ring.reload().unwrap(), 2);
+    let r = call(&c, &base, Method::GET, &path, robot, None).await;
+    assert_eq!(r.status, StatusCode::UNAUTHORIZED);
+    let r = call(&c, &base, Method::GET, &path, Some("robot-key-8"), None).await;
+    assert_eq!(r.status, StatusCode::OK);
+    // A file that does not load leaves the keys in force.
+    std::fs::write(&keys, "not json").unwrap();
+    assert!(ring.reload().is_err());
+    let r = call(&c, &base, Method::GET, &path, Some("robot-key-8"), None).await;
+    assert_eq!(r.status, StatusCode::OK);
+
+    // An admin may delete.
+    let r = call(&c, &base, Method::DELETE, &path, admin, None).await;
+    assert_eq!(r.status, StatusCode::NO_CONTENT);
+    let _ = stop.send(());
+    server.await.unwrap().unwrap();
+}
