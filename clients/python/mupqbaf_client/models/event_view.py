@@ -7,6 +7,8 @@ from typing import TYPE_CHECKING, Any, TypeVar, cast
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
+from ..types import UNSET, Unset
+
 if TYPE_CHECKING:
     from ..models.change_set import ChangeSet
     from ..models.session_decision import SessionDecision
@@ -31,6 +33,7 @@ class EventView:
         kind (str): `created` (version 1) or `changed`. Example: changed.
         time (datetime.datetime): RFC 3339, UTC.
         version (int): The session version this change set produced (1 = creation).
+        on_behalf_of (str | Unset): With API keys on, `actor` is the key's name and this is the actor the request named.
     """
 
     actor: None | str
@@ -39,6 +42,7 @@ class EventView:
     kind: str
     time: datetime.datetime
     version: int
+    on_behalf_of: str | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -55,6 +59,8 @@ class EventView:
 
         version = self.version
 
+        on_behalf_of = self.on_behalf_of
+
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
         field_dict.update(
@@ -67,6 +73,8 @@ class EventView:
                 "version": version,
             }
         )
+        if on_behalf_of is not UNSET:
+            field_dict["on_behalf_of"] = on_behalf_of
 
         return field_dict
 
@@ -94,6 +102,8 @@ class EventView:
 
         version = d.pop("version")
 
+        on_behalf_of = d.pop("on_behalf_of", UNSET)
+
         event_view = cls(
             actor=actor,
             change=change,
@@ -101,6 +111,7 @@ class EventView:
             kind=kind,
             time=time,
             version=version,
+            on_behalf_of=on_behalf_of,
         )
 
         event_view.additional_properties = d

@@ -20,7 +20,8 @@ class Problem:
     """An RFC 9457 problem document (`application/problem+json`). `type` is
     `https://mupqbaf.org/problems/<kind>` (an identifier, not fetched), with these kinds:
     `malformed-json` (400, the body is not JSON), `unreadable-body` (400), `invalid-if-match` (400,
-    an unquoted entity tag), `not-found` (404, no resource with this id), `unknown-route` (404),
+    an unquoted entity tag), `unauthorized` (401, no or an unknown API key), `forbidden` (403, the key's role may not do
+    this), `not-found` (404, no resource with this id), `unknown-route` (404),
     `method-not-allowed` (405), `framework-exists` (409), `contended` (409, the session kept
     changing; retry), `stale-version` (412, `If-Match` names another version; `ETag` has the
     current one), `too-large` (413), `unsupported-media-type` (415), `invalid-value` (422, a value
