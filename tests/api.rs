@@ -1152,3 +1152,23 @@ async fn bodies_are_one_json_object_and_a_change_must_change_something() {
     assert_eq!(now.body["version"], 1);
     s.stop().await;
 }
+
+#[tokio::test]
+async fn null_is_not_absent_in_session_bodies() {
+    let (_dir, db) = temp_db();
+    let s = Server::start(&db).await;
+    let mut body = example1_session();
+    body["tie_policy"] = Value::Null;
+    let r = s.post("/v1/sessions", body).await;
+    assert_eq!(r.problem(422)["field"], "tie_policy", "{}", r.text);
+    let created = s.post("/v1/sessions", example1_session()).await;
+    let path = format!("/v1/sessions/{}", created.body["id"].as_str().unwrap());
+    let r = s
+        .patch(&path, json!({"activate": ["T3"], "actor": null}), None)
+        .await;
+    assert_eq!(r.problem(422)["field"], "actor", "{}", r.text);
+    let r = s.patch(&path, json!({"activate": null}), None).await;
+    assert_eq!(r.problem(422)["field"], "activate", "{}", r.text);
+    assert_eq!(s.get(&path).await.body["version"], 1);
+    s.stop().await;
+}

@@ -94,11 +94,26 @@ async fn keys_and_roles_decide_who_may_do_what() {
     let admin = Some("admin-key");
 
     // Probes stay open; everything else needs a key.
-    assert_eq!(call(&c, &base, Method::GET, "/healthz", None, None).await.status, 200);
-    assert_eq!(call(&c, &base, Method::GET, "/readyz", None, None).await.status, 200);
+    assert_eq!(
+        call(&c, &base, Method::GET, "/healthz", None, None)
+            .await
+            .status,
+        200
+    );
+    assert_eq!(
+        call(&c, &base, Method::GET, "/readyz", None, None)
+            .await
+            .status,
+        200
+    );
     let r = call(&c, &base, Method::GET, "/v1/sessions", None, None).await;
     assert_eq!(r.status, StatusCode::UNAUTHORIZED);
-    assert!(r.headers["www-authenticate"].to_str().unwrap().starts_with("Bearer"));
+    assert!(
+        r.headers["www-authenticate"]
+            .to_str()
+            .unwrap()
+            .starts_with("Bearer")
+    );
     assert!(r.body["type"].as_str().unwrap().ends_with("unauthorized"));
     let r = call(&c, &base, Method::GET, "/v1/sessions", Some("guess"), None).await;
     assert_eq!(r.status, StatusCode::UNAUTHORIZED);
@@ -114,7 +129,15 @@ async fn keys_and_roles_decide_who_may_do_what() {
     let change = json!({"activate": ["T3"], "actor": "carer-jo"});
     let r = call(&c, &base, Method::PATCH, &path, robot, Some(change)).await;
     assert_eq!(r.status, StatusCode::OK);
-    let r = call(&c, &base, Method::GET, &format!("{path}/decision"), robot, None).await;
+    let r = call(
+        &c,
+        &base,
+        Method::GET,
+        &format!("{path}/decision"),
+        robot,
+        None,
+    )
+    .await;
     assert_eq!(r.body["decision"]["selected"], "not_r");
 
     // A robot may not read the audit trail or lists, delete, or create frameworks.
@@ -136,7 +159,15 @@ async fn keys_and_roles_decide_who_may_do_what() {
     }
 
     // A clinician reads the audit trail: the key's name is the actor.
-    let r = call(&c, &base, Method::GET, &format!("{path}/events"), nurse, None).await;
+    let r = call(
+        &c,
+        &base,
+        Method::GET,
+        &format!("{path}/events"),
+        nurse,
+        None,
+    )
+    .await;
     assert_eq!(r.status, StatusCode::OK);
     let items = r.body["items"].as_array().unwrap();
     assert_eq!(
@@ -151,7 +182,13 @@ async fn keys_and_roles_decide_who_may_do_what() {
     assert_eq!(r.status, StatusCode::FORBIDDEN);
 
     // A reload replaces the keys: the robot's key stops working, a new one starts.
-    keys_file(dir.path(), &[("ops", "admin", "admin-key"), ("robot-8", "robot", "robot-key-8")]);
+    keys_file(
+        dir.path(),
+        &[
+            ("ops", "admin", "admin-key"),
+            ("robot-8", "robot", "robot-key-8"),
+        ],
+    );
     assert_eq!(ring.reload().unwrap(), 2);
     let r = call(&c, &base, Method::GET, &path, robot, None).await;
     assert_eq!(r.status, StatusCode::UNAUTHORIZED);

@@ -103,9 +103,13 @@ impl Keys {
                 name: e.name.clone(),
                 reason: reason.to_string(),
             };
-            if e.name.is_empty() || e.name.chars().count() > 64 || e.name.chars().any(char::is_control)
+            if e.name.is_empty()
+                || e.name.chars().count() > 64
+                || e.name.chars().any(char::is_control)
             {
-                return Err(fail("the name must be 1-64 characters without control characters"));
+                return Err(fail(
+                    "the name must be 1-64 characters without control characters",
+                ));
             }
             if keys.entries.iter().any(|(p, _)| p.name == e.name) {
                 return Err(fail("the name is used twice"));
@@ -211,10 +215,18 @@ fn required_role(method: &Method, route: &str) -> Option<Role> {
     }
 }
 
-fn refuse(status: u16, slug: &str, title: &str, detail: String, challenge: &'static str) -> Response {
+fn refuse(
+    status: u16,
+    slug: &str,
+    title: &str,
+    detail: String,
+    challenge: &'static str,
+) -> Response {
     let mut res = problem_response(&Problem::new(status, slug, title, detail));
-    res.headers_mut()
-        .insert(header::WWW_AUTHENTICATE, HeaderValue::from_static(challenge));
+    res.headers_mut().insert(
+        header::WWW_AUTHENTICATE,
+        HeaderValue::from_static(challenge),
+    );
     res
 }
 
@@ -232,7 +244,10 @@ pub async fn authenticate(State(ring): State<KeyRing>, mut req: Request, next: N
         .headers()
         .get(header::AUTHORIZATION)
         .and_then(|v| v.to_str().ok())
-        .and_then(|v| v.strip_prefix("Bearer ").or_else(|| v.strip_prefix("bearer ")))
+        .and_then(|v| {
+            v.strip_prefix("Bearer ")
+                .or_else(|| v.strip_prefix("bearer "))
+        })
         .map(str::trim);
     let Some(key) = presented else {
         return refuse(
@@ -301,7 +316,10 @@ mod tests {
         assert_eq!(keys.identify("s3cret "), None);
         assert_eq!(keys.identify(&d), None);
         std::fs::write(&path, r#"[{"name":"x","role":"robot","key_sha256":"abc"}]"#).unwrap();
-        assert!(matches!(Keys::load(&path), Err(KeysError::Entry { index: 0, .. })));
+        assert!(matches!(
+            Keys::load(&path),
+            Err(KeysError::Entry { index: 0, .. })
+        ));
         std::fs::write(&path, r#"[{"name":"x","role":"root","key_sha256":"abc"}]"#).unwrap();
         assert!(matches!(Keys::load(&path), Err(KeysError::Parse { .. })));
     }
@@ -322,7 +340,10 @@ mod tests {
             required_role(&Method::DELETE, "/v1/sessions/{id}"),
             Some(Role::Admin)
         );
-        assert_eq!(required_role(&Method::POST, "/v1/frameworks"), Some(Role::Admin));
+        assert_eq!(
+            required_role(&Method::POST, "/v1/frameworks"),
+            Some(Role::Admin)
+        );
         assert_eq!(required_role(&Method::GET, "/metrics"), Some(Role::Admin));
         assert!(Role::Robot < Role::Clinician && Role::Clinician < Role::Admin);
     }

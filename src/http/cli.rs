@@ -123,7 +123,10 @@ async fn run(args: &ServeArgs) -> Result<(), Box<dyn std::error::Error>> {
     tracing::info!(%addr, database = %config.database.display(), "mupqbaf listening");
     match state.keys() {
         Some(ring) => {
-            tracing::info!(keys = ring.current().len(), "API keys required (--api-keys)");
+            tracing::info!(
+                keys = ring.current().len(),
+                "API keys required (--api-keys)"
+            );
             watch_keys(ring.clone());
         }
         None if !addr.ip().is_loopback() => tracing::warn!(

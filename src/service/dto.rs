@@ -104,6 +104,14 @@ fn present_number<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>,
     f64::deserialize(d).map(Some)
 }
 
+/// An optional field that, when present, must hold a value: `null` is refused (422 naming the
+/// field) rather than read as "absent", as the document says (the fields are not nullable).
+pub fn present<'de, D: serde::Deserializer<'de>, T: Deserialize<'de>>(
+    d: D,
+) -> Result<Option<T>, D::Error> {
+    T::deserialize(d).map(Some)
+}
+
 pub use super::wire::Preferences;
 
 /// Builds p̂ over `users` (declared users first, then any named in `prefs`), validating user ids and

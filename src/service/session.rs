@@ -15,7 +15,7 @@ use crate::app::session::{
 use crate::mup::{TiePolicy, activation};
 use crate::qbaf::{BaseScore, SemanticsKind};
 
-use super::dto::{ArgumentDto, Preferences, RelationDto, parse_preferences};
+use super::dto::{ArgumentDto, Preferences, RelationDto, parse_preferences, present};
 use super::problem::Problem;
 use super::wire::Decision;
 
@@ -28,30 +28,56 @@ pub const MAX_ACTOR_LEN: usize = 128;
 #[schema(example = json!({"framework": "frailty-repeat", "active": ["CG4", "CG5", "CR3"], "preferences": {"caregiver": {"r": "+", "not_r": "-"}, "care_recipient": {"r": "-", "not_r": "+"}}, "actor": "tablet"}))]
 pub struct CreateSession {
     /// Framework (template) id.
+    #[schema(nullable = false)]
     #[schema(example = "frailty-repeat")]
     pub framework: String,
     /// user → option → sign, for the framework's declared users (missing options mean `"0"`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     #[schema(nullable = false)]
     pub preferences: Option<Preferences>,
     /// Arguments to activate (options are always active and cannot be listed).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    #[schema(nullable = false)]
     #[schema(example = json!(["CG4", "CG5", "CR3"]))]
     pub active: Option<Vec<String>>,
     /// Base scores τ overriding the template's, by argument id.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     #[schema(nullable = false)]
     pub base_scores: Option<BTreeMap<String, f64>>,
     /// Overrides the framework's semantics.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     #[schema(nullable = false)]
     pub semantics: Option<SemanticsKind>,
     /// Overrides the framework's tie policy.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     #[schema(nullable = false)]
     pub tie_policy: Option<TiePolicy>,
     /// Who created the session (recorded in the creation event).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     #[schema(nullable = false)]
     pub actor: Option<String>,
 }
@@ -64,41 +90,78 @@ pub struct CreateSession {
 #[schema(example = json!({"activate": ["T3"], "actor": "robot-1"}))]
 pub struct ChangeSet {
     /// Arguments to activate explicitly (options are always active and cannot be named here).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     #[schema(nullable = false)]
     pub activate: Option<Vec<String>>,
     /// Arguments to deactivate. Options cannot be deactivated, nor an `any_supporter` argument while
     /// one of its supporters stays active (422 naming them).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     #[schema(nullable = false)]
     pub deactivate: Option<Vec<String>>,
     /// New base scores τ, by argument id (finite, in [0, 1]).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     #[schema(nullable = false)]
     pub base_scores: Option<BTreeMap<String, f64>>,
     /// Replaces the preferences of each named user (options missing from a user's row become `"0"`);
     /// users not named keep theirs.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     #[schema(nullable = false)]
     pub preferences: Option<Preferences>,
     /// New arguments for this session only (inactive until activated; the template is unchanged).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     #[schema(nullable = false)]
     pub add_arguments: Option<Vec<ArgumentDto>>,
     /// New relations for this session only; the structure rules are re-checked.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     #[schema(nullable = false)]
     pub add_relations: Option<Vec<RelationDto>>,
     /// New semantics for the session.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     #[schema(nullable = false)]
     pub semantics: Option<SemanticsKind>,
     /// New tie policy for the session.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     #[schema(nullable = false)]
     pub tie_policy: Option<TiePolicy>,
     /// Who made the change (robot, app, clinician), recorded in the event.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    #[schema(nullable = false)]
     #[schema(example = "robot-1")]
     pub actor: Option<String>,
 }

@@ -30,8 +30,7 @@ class ChangeSet:
         Attributes:
             activate (list[str] | Unset): Arguments to activate explicitly (options are always active and cannot be named
                 here).
-            actor (None | str | Unset): Who made the change (robot, app, clinician), recorded in the event. Example:
-                robot-1.
+            actor (str | Unset): Who made the change (robot, app, clinician), recorded in the event. Example: robot-1.
             add_arguments (list[ArgumentDto] | Unset): New arguments for this session only (inactive until activated; the
                 template is unchanged).
             add_relations (list[RelationDto] | Unset): New relations for this session only; the structure rules are re-
@@ -50,7 +49,7 @@ class ChangeSet:
     """
 
     activate: list[str] | Unset = UNSET
-    actor: None | str | Unset = UNSET
+    actor: str | Unset = UNSET
     add_arguments: list[ArgumentDto] | Unset = UNSET
     add_relations: list[RelationDto] | Unset = UNSET
     base_scores: ChangeSetBaseScores | Unset = UNSET
@@ -64,11 +63,7 @@ class ChangeSet:
         if not isinstance(self.activate, Unset):
             activate = self.activate
 
-        actor: None | str | Unset
-        if isinstance(self.actor, Unset):
-            actor = UNSET
-        else:
-            actor = self.actor
+        actor = self.actor
 
         add_arguments: list[dict[str, Any]] | Unset = UNSET
         if not isinstance(self.add_arguments, Unset):
@@ -136,14 +131,7 @@ class ChangeSet:
         d = dict(src_dict)
         activate = cast(list[str], d.pop("activate", UNSET))
 
-        def _parse_actor(data: object) -> None | str | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            return cast(None | str | Unset, data)
-
-        actor = _parse_actor(d.pop("actor", UNSET))
+        actor = d.pop("actor", UNSET)
 
         _add_arguments = d.pop("add_arguments", UNSET)
         add_arguments: list[ArgumentDto] | Unset = UNSET

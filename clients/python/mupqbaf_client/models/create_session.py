@@ -26,8 +26,8 @@ class CreateSession:
 
     Attributes:
         framework (str): Framework (template) id. Example: frailty-repeat.
-        active (list[str] | None | Unset): Arguments to activate (options are always active and cannot be listed).
-            Example: ['CG4', 'CG5', 'CR3'].
+        active (list[str] | Unset): Arguments to activate (options are always active and cannot be listed). Example:
+            ['CG4', 'CG5', 'CR3'].
         actor (str | Unset): Who created the session (recorded in the creation event).
         base_scores (CreateSessionBaseScores | Unset): Base scores τ overriding the template's, by argument id.
         preferences (Preferences | Unset): user id → option id → sign: every user's preferences (p̂ in the paper, Sec.
@@ -40,7 +40,7 @@ class CreateSession:
     """
 
     framework: str
-    active: list[str] | None | Unset = UNSET
+    active: list[str] | Unset = UNSET
     actor: str | Unset = UNSET
     base_scores: CreateSessionBaseScores | Unset = UNSET
     preferences: Preferences | Unset = UNSET
@@ -50,13 +50,8 @@ class CreateSession:
     def to_dict(self) -> dict[str, Any]:
         framework = self.framework
 
-        active: list[str] | None | Unset
-        if isinstance(self.active, Unset):
-            active = UNSET
-        elif isinstance(self.active, list):
-            active = self.active
-
-        else:
+        active: list[str] | Unset = UNSET
+        if not isinstance(self.active, Unset):
             active = self.active
 
         actor = self.actor
@@ -105,22 +100,7 @@ class CreateSession:
         d = dict(src_dict)
         framework = d.pop("framework")
 
-        def _parse_active(data: object) -> list[str] | None | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            try:
-                if not isinstance(data, list):
-                    raise TypeError()
-                active_type_0 = cast(list[str], data)
-
-                return active_type_0
-            except (TypeError, ValueError, AttributeError, KeyError):
-                pass
-            return cast(list[str] | None | Unset, data)
-
-        active = _parse_active(d.pop("active", UNSET))
+        active = cast(list[str], d.pop("active", UNSET))
 
         actor = d.pop("actor", UNSET)
 
