@@ -89,7 +89,7 @@ pub struct SessionQuery {
     /// Only sessions of this framework.
     pub framework: Option<String>,
     /// Items per page: default 100, larger than 1000 clamped to 1000.
-    #[param(value_type = Option<u32>, minimum = 1)]
+    #[param(value_type = Option<u64>, minimum = 1)]
     pub limit: Option<String>,
     /// The `next` of the previous page.
     pub cursor: Option<String>,
@@ -101,7 +101,7 @@ pub struct SessionQuery {
 #[into_params(parameter_in = Query)]
 pub struct EventQuery {
     /// Items per page: default 100, larger than 1000 clamped to 1000.
-    #[param(value_type = Option<u32>, minimum = 1)]
+    #[param(value_type = Option<u64>, minimum = 1)]
     pub limit: Option<String>,
     /// The `next` of the previous page.
     pub cursor: Option<String>,
@@ -272,7 +272,8 @@ pub async fn get(
 #[utoipa::path(patch, operation_id = "changeSession", path = "/v1/sessions/{id}", tag = "sessions",
     params(
         ("id" = uuid::Uuid, Path, description = "Session id (UUID v7)"),
-        ("If-Match" = Option<String>, Header, description = "The ETag the change is based on, e.g. \"3\"")
+        ("If-Match" = Option<String>, Header, nullable = false, pattern = r#"^\s*(\*|(W/)?"[^"]*"(\s*,\s*(W/)?"[^"]*")*)\s*$"#,
+            description = "The ETag the change is based on, quoted as sent: \"3\"")
     ),
     request_body = ChangeSet,
     responses(
@@ -309,7 +310,8 @@ pub async fn patch(
 #[utoipa::path(delete, operation_id = "deleteSession", path = "/v1/sessions/{id}", tag = "sessions",
     params(
         ("id" = uuid::Uuid, Path, description = "Session id (UUID v7)"),
-        ("If-Match" = Option<String>, Header, description = "The ETag the deletion is based on, e.g. \"3\"")
+        ("If-Match" = Option<String>, Header, nullable = false, pattern = r#"^\s*(\*|(W/)?"[^"]*"(\s*,\s*(W/)?"[^"]*")*)\s*$"#,
+            description = "The ETag the deletion is based on, quoted as sent: \"3\"")
     ),
     responses((status = 204, description = "Deleted."), NotFoundError, PreconditionError, ServerErrors))]
 pub async fn delete(

@@ -17,7 +17,7 @@ def _get_kwargs(
     id: UUID,
     *,
     body: ChangeSet,
-    if_match: None | str | Unset = UNSET,
+    if_match: str | Unset = UNSET,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
     if not isinstance(if_match, Unset):
@@ -121,14 +121,14 @@ def sync_detailed(
     *,
     client: AuthenticatedClient | Client,
     body: ChangeSet,
-    if_match: None | str | Unset = UNSET,
+    if_match: str | Unset = UNSET,
 ) -> Response[Problem | SessionView]:
     """Applies one change set atomically and records it as one event; the version increases by one.
     With `If-Match: "<version>"` the change is made only if the session is still at that version.
 
     Args:
         id (UUID):
-        if_match (None | str | Unset):
+        if_match (str | Unset):
         body (ChangeSet): Body of `PATCH /v1/sessions/{id}`: one change set, applied atomically
             (all or nothing). Within a
             change set, added arguments and relations come first (so the other fields may name them),
@@ -162,14 +162,14 @@ def sync(
     *,
     client: AuthenticatedClient | Client,
     body: ChangeSet,
-    if_match: None | str | Unset = UNSET,
+    if_match: str | Unset = UNSET,
 ) -> Problem | SessionView | None:
     """Applies one change set atomically and records it as one event; the version increases by one.
     With `If-Match: "<version>"` the change is made only if the session is still at that version.
 
     Args:
         id (UUID):
-        if_match (None | str | Unset):
+        if_match (str | Unset):
         body (ChangeSet): Body of `PATCH /v1/sessions/{id}`: one change set, applied atomically
             (all or nothing). Within a
             change set, added arguments and relations come first (so the other fields may name them),
@@ -198,14 +198,14 @@ async def asyncio_detailed(
     *,
     client: AuthenticatedClient | Client,
     body: ChangeSet,
-    if_match: None | str | Unset = UNSET,
+    if_match: str | Unset = UNSET,
 ) -> Response[Problem | SessionView]:
     """Applies one change set atomically and records it as one event; the version increases by one.
     With `If-Match: "<version>"` the change is made only if the session is still at that version.
 
     Args:
         id (UUID):
-        if_match (None | str | Unset):
+        if_match (str | Unset):
         body (ChangeSet): Body of `PATCH /v1/sessions/{id}`: one change set, applied atomically
             (all or nothing). Within a
             change set, added arguments and relations come first (so the other fields may name them),
@@ -237,14 +237,14 @@ async def asyncio(
     *,
     client: AuthenticatedClient | Client,
     body: ChangeSet,
-    if_match: None | str | Unset = UNSET,
+    if_match: str | Unset = UNSET,
 ) -> Problem | SessionView | None:
     """Applies one change set atomically and records it as one event; the version increases by one.
     With `If-Match: "<version>"` the change is made only if the session is still at that version.
 
     Args:
         id (UUID):
-        if_match (None | str | Unset):
+        if_match (str | Unset):
         body (ChangeSet): Body of `PATCH /v1/sessions/{id}`: one change set, applied atomically
             (all or nothing). Within a
             change set, added arguments and relations come first (so the other fields may name them),
