@@ -33,6 +33,9 @@ pub enum ApiError {
     /// re-read or rebase without another round trip.
     #[error("the session is at version {0}")]
     Stale(i64),
+    /// 412 for an `If-Match` that is not an entity tag, with the current `ETag`.
+    #[error("{0}")]
+    Unmatchable(Problem, i64),
 }
 
 impl From<Problem> for ApiError {
@@ -90,6 +93,7 @@ impl ApiError {
         match self {
             ApiError::Problem(p) => p.clone(),
             ApiError::Stale(current) => stale(*current),
+            ApiError::Unmatchable(p, _) => p.clone(),
             ApiError::Internal(_) => Problem::new(
                 500,
                 "internal",
@@ -119,7 +123,7 @@ impl IntoResponse for ApiError {
             tracing::error!(error = %error_chain(e.as_ref()), "request failed");
         }
         let mut res = problem_response(&self.problem());
-        if let ApiError::Stale(current) = self
+        if let ApiError::Stale(current) | ApiError::Unmatchable(_, current) = self
             && let Ok(v) = HeaderValue::from_str(&etag(current))
         {
             res.headers_mut().insert(header::ETAG, v);
@@ -293,18 +297,13 @@ impl utoipa::IntoResponses for ConflictError {
 pub struct PreconditionError;
 
 const STALE: &str = "`If-Match` does not match the session's current version: another change came \
-    first. The response's `ETag` header is the current version; re-read the session and retry.";
+    first (`stale-version`), or it is not an entity tag (`invalid-if-match`: tags are quoted, \
+    `If-Match: \"3\"`, as the `ETag` header sends them). The response's `ETag` header is the current \
+    version; re-read the session and retry.";
 
 impl utoipa::IntoResponses for PreconditionError {
     fn responses() -> BTreeMap<String, RefOr<Doc>> {
-        responses(&[
-            ("412", STALE),
-            (
-                "400",
-                "`If-Match` is malformed: entity tags are quoted (`If-Match: \"3\"`), as the `ETag` \
-                 header sends them.",
-            ),
-        ])
+        responses(&[("412", STALE)])
     }
 }
 
@@ -314,14 +313,7 @@ pub struct ConditionalBodyErrors;
 
 impl utoipa::IntoResponses for ConditionalBodyErrors {
     fn responses() -> BTreeMap<String, RefOr<Doc>> {
-        responses(&[
-            ("412", STALE),
-            (
-                "400",
-                "The body is not well-formed JSON, or `If-Match` is malformed: entity tags are \
-                 quoted (`If-Match: \"3\"`), as the `ETag` header sends them.",
-            ),
-        ])
+        responses(&[("412", STALE)])
     }
 }
 

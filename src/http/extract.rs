@@ -107,24 +107,20 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequestParts<S> for ApiQuery<T> {
     }
 }
 
-/// `limit`: default 100, at least 1, larger than 1000 clamped to 1000.
+/// `limit`: default 100, a positive 64-bit integer (as documented), larger than 1000 clamped to
+/// 1000.
 pub fn limit(raw: Option<&str>) -> Result<u32, Problem> {
     let Some(raw) = raw else {
         return Ok(DEFAULT_LIMIT);
     };
-    match raw.parse::<u64>() {
-        Ok(n) if n > 0 => Ok(n.min(u64::from(MAX_LIMIT)) as u32),
-        // Too many digits for u64 is still a (very) large positive integer: clamp it too.
-        Err(_)
-            if !raw.is_empty()
-                && raw.bytes().all(|b| b.is_ascii_digit())
-                && raw.bytes().any(|b| b != b'0') =>
-        {
-            Ok(MAX_LIMIT)
-        }
+    match raw.parse::<i64>() {
+        Ok(n) if n > 0 => Ok(n.min(i64::from(MAX_LIMIT)) as u32),
         _ => Err(Problem::invalid(
             "limit",
-            format!("limit must be a positive integer, not {raw:?}"),
+            format!(
+                "limit must be an integer from 1 to {}, not {raw:?}",
+                i64::MAX
+            ),
         )),
     }
 }
@@ -184,8 +180,9 @@ pub fn check_if_match(headers: &HeaderMap) -> Result<(), Problem> {
             let quoted = opaque.len() >= 2 && opaque.starts_with('"') && opaque.ends_with('"');
             if !(tag == "*" || quoted) {
                 let hint = format!("\"{}\"", tag.trim_matches('"'));
+                // 412, not 400: the precondition fails, and the detail says why.
                 return Err(Problem::new(
-                    400,
+                    412,
                     "invalid-if-match",
                     "Invalid If-Match",
                     format!(
@@ -255,7 +252,8 @@ mod tests {
             Some("limit")
         );
         assert!(limit(Some("-1")).is_err());
-        assert_eq!(limit(Some("99999999999999999999999")).unwrap(), 1000);
+        assert_eq!(limit(Some("9223372036854775807")).unwrap(), 1000);
+        assert!(limit(Some("9223372036854775808")).is_err());
         assert!(limit(Some("000")).is_err());
         assert!(limit(Some("1e3")).is_err());
     }

@@ -89,7 +89,7 @@ pub struct SessionQuery {
     /// Only sessions of this framework.
     pub framework: Option<String>,
     /// Items per page: default 100, larger than 1000 clamped to 1000.
-    #[param(value_type = Option<u64>, minimum = 1)]
+    #[param(value_type = Option<i64>, minimum = 1)]
     pub limit: Option<String>,
     /// The `next` of the previous page.
     pub cursor: Option<String>,
@@ -101,7 +101,7 @@ pub struct SessionQuery {
 #[into_params(parameter_in = Query)]
 pub struct EventQuery {
     /// Items per page: default 100, larger than 1000 clamped to 1000.
-    #[param(value_type = Option<u64>, minimum = 1)]
+    #[param(value_type = Option<i64>, minimum = 1)]
     pub limit: Option<String>,
     /// The `next` of the previous page.
     pub cursor: Option<String>,
@@ -144,11 +144,17 @@ fn view(entry: &Entry) -> SessionView {
     SessionView::new(&entry.meta, &entry.session, &entry.decision)
 }
 
-/// The `If-Match` precondition of a request, when it has one; a malformed one is a 400.
-fn if_match(
-    headers: &HeaderMap,
-) -> Result<Option<impl Fn(i64) -> bool + Send + Sync + '_>, ApiError> {
-    check_if_match(headers)?;
+/// The `If-Match` precondition of a request, when it has one. One that is not an entity tag is a
+/// 412 saying so, with the session's current `ETag` (so the client can fix it without a re-read).
+async fn if_match<'a>(
+    state: &AppState,
+    id: &str,
+    headers: &'a HeaderMap,
+) -> Result<Option<impl Fn(i64) -> bool + Send + Sync + 'a>, ApiError> {
+    if let Err(p) = check_if_match(headers) {
+        let current = state.app().get(id).await?.meta.version;
+        return Err(ApiError::Unmatchable(p, current));
+    }
     Ok(headers
         .contains_key(header::IF_MATCH)
         .then_some(move |version| if_match_allows(headers, version)))
@@ -289,7 +295,7 @@ pub async fn patch(
     principal: Option<Extension<Principal>>,
     ApiJson(change): ApiJson<ChangeSet>,
 ) -> Result<(HeaderMap, Json<SessionView>), ApiError> {
-    let precondition = if_match(&headers)?;
+    let precondition = if_match(&state, &id, &headers).await?;
     let entry = state
         .app()
         .apply(
@@ -319,7 +325,7 @@ pub async fn delete(
     Path(id): Path<String>,
     headers: HeaderMap,
 ) -> Result<StatusCode, ApiError> {
-    let precondition = if_match(&headers)?;
+    let precondition = if_match(&state, &id, &headers).await?;
     state
         .app()
         .delete(&id, precondition.as_ref().map(|p| p as Precondition<'_>))
