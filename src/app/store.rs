@@ -36,6 +36,10 @@ pub enum StoreError {
         #[source]
         source: serde_json::Error,
     },
+    /// The disk (or the database's size limit) is full: nothing was written. The store reports
+    /// itself not ready ([`SessionStore::ping`]) until a write succeeds again.
+    #[error("the database's disk is full")]
+    Full(#[source] Box<dyn std::error::Error + Send + Sync>),
     /// The task committing appends has stopped (the server is shutting down).
     #[error("the commit task has stopped")]
     Stopped,
@@ -99,7 +103,7 @@ pub type ListCursor = (i64, String);
 /// Storage of frameworks, sessions and their event logs (see the module docs for the contract).
 #[async_trait]
 pub trait SessionStore: Send + Sync + 'static {
-    /// A cheap round trip: the readiness probe.
+    /// A cheap round trip: the readiness probe. Fails while the last write found the disk full.
     async fn ping(&self) -> Result<(), StoreError>;
     /// Finishes pending writes and closes the database.
     async fn close(&self);

@@ -12,6 +12,7 @@ use utoipa::openapi::{ContentBuilder, Ref, RefOr, ResponseBuilder, response::Res
 
 use super::extract::etag;
 use crate::app::AppError;
+use crate::app::store::StoreError;
 use crate::service::Problem;
 
 /// The media type of problem documents.
@@ -65,6 +66,16 @@ impl From<AppError> for ApiError {
                 "Conflict",
                 format!("session {id} kept changing while this change was applied; retry"),
             )),
+            AppError::Store(StoreError::Full(source)) => {
+                tracing::error!(error = %error_chain(source.as_ref()), "write refused: disk full");
+                ApiError::Problem(Problem::new(
+                    507,
+                    "storage-full",
+                    "Insufficient storage",
+                    "the server's disk is full, so nothing was written; retry once space is freed \
+                     (GET /readyz answers 200 again after the next successful write)",
+                ))
+            }
             other => ApiError::Internal(Box::new(other)),
         }
     }
@@ -366,9 +377,32 @@ impl utoipa::IntoResponses for ServerErrors {
                  problem's `instance` (the request id).",
             ),
             (
+                "507",
+                "The server's disk is full: nothing was written (`storage-full`); `/readyz` is \
+                 503 until a write succeeds again.",
+            ),
+            (
                 "503",
                 "The request did not complete within the request timeout (default 30 s).",
             ),
         ])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_full_disk_is_a_507_problem_and_other_store_errors_stay_internal() {
+        let full = AppError::Store(StoreError::Full("disk".into()));
+        let p = ApiError::from(full).problem();
+        assert_eq!((p.status, p.type_.ends_with("storage-full")), (507, true));
+        let other = AppError::Store(StoreError::Backend("io".into()));
+        let e = ApiError::from(other);
+        assert!(matches!(e, ApiError::Internal(_)));
+        assert_eq!(e.problem().status, 500);
+        // The internal cause stays out of the document.
+        assert!(!e.problem().detail.contains("io"));
     }
 }

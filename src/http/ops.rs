@@ -6,6 +6,7 @@ use axum::response::{IntoResponse, Response};
 
 use super::AppState;
 use super::error::{ApiError, AuthErrors, MethodError};
+use crate::app::store::StoreError;
 use crate::service::Problem;
 
 /// Liveness: the process answers.
@@ -19,18 +20,19 @@ pub async fn healthz() -> &'static str {
 #[utoipa::path(get, operation_id = "readyz", path = "/readyz", tag = "operations",
     responses(
         (status = 200, description = "The database is reachable.", body = String, content_type = "text/plain; charset=utf-8"),
-        (status = 503, description = "The database is not reachable.", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "The database is not reachable, or the last write found its disk full.", body = Problem, content_type = "application/problem+json"),
         MethodError
     ))]
 pub async fn readyz(State(state): State<AppState>) -> Result<&'static str, ApiError> {
     state.app().store().ping().await.map_err(|e| {
         tracing::warn!(error = %e, "readiness check failed");
-        Problem::new(
-            503,
-            "not-ready",
-            "Not ready",
-            "the database is not reachable",
-        )
+        let detail = match e {
+            StoreError::Full(_) => {
+                "the database's disk is full: changes are refused until a write succeeds again"
+            }
+            _ => "the database is not reachable",
+        };
+        Problem::new(503, "not-ready", "Not ready", detail)
     })?;
     Ok("ready\n")
 }

@@ -23,7 +23,7 @@ pub const TYPE_BASE: &str = "https://mupqbaf.org/problems/";
 /// (422), `duplicate-relation` (422), `attack-and-support` (422), `invalid-structure` (422, a
 /// MUP-QBAF structure rule; `argument`/`arguments`/`relation` name what breaks it),
 /// `too-many-patterns` (422, an analysis above the server's limit), `internal` (500, details in the
-/// server log under `instance`), `timeout` (503), `not-ready` (503), `http-error` (any other status).
+/// server log under `instance`), `storage-full` (507, the disk is full; nothing was written), `timeout` (503), `not-ready` (503), `http-error` (any other status).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Problem {
     /// URI identifying the problem kind.

@@ -39,7 +39,41 @@ const MAX_BATCH: usize = 64;
 
 impl From<sqlx::Error> for StoreError {
     fn from(e: sqlx::Error) -> Self {
-        StoreError::Backend(Box::new(e))
+        // SQLITE_FULL (13): the disk, or `max_page_count`, is full.
+        let full = e
+            .as_database_error()
+            .and_then(|d| d.code())
+            .is_some_and(|c| c == "13");
+        if full {
+            StoreError::Full(Box::new(e))
+        } else {
+            StoreError::Backend(Box::new(e))
+        }
+    }
+}
+
+/// Whether the last write found the disk full (shared by the pool's users and the commit task).
+#[derive(Clone, Debug, Default)]
+struct Fullness(Arc<std::sync::atomic::AtomicBool>);
+
+impl Fullness {
+    /// Records a write's outcome and passes it on.
+    fn track<T>(&self, result: Result<T, StoreError>) -> Result<T, StoreError> {
+        use std::sync::atomic::Ordering;
+        match &result {
+            Ok(_) => self.0.store(false, Ordering::Release),
+            Err(StoreError::Full(_)) => {
+                if !self.0.swap(true, Ordering::AcqRel) {
+                    tracing::error!("the database's disk is full: changes are refused (507)");
+                }
+            }
+            Err(_) => {}
+        }
+        result
+    }
+
+    fn is_full(&self) -> bool {
+        self.0.load(std::sync::atomic::Ordering::Acquire)
     }
 }
 
@@ -63,6 +97,7 @@ struct Job {
 pub struct SqliteStore {
     pool: SqlitePool,
     appends: mpsc::Sender<Job>,
+    full: Fullness,
     /// Other processes may write the same file (see [`SqliteStore::shared`]).
     shared: bool,
 }
@@ -108,10 +143,12 @@ impl SqliteStore {
             .await?;
         MIGRATOR.run(&pool).await?;
         let (appends, queue) = mpsc::channel(1024);
-        tokio::spawn(commit_loop(pool.clone(), queue));
+        let full = Fullness::default();
+        tokio::spawn(commit_loop(pool.clone(), queue, full.clone()));
         Ok(Self {
             pool,
             appends,
+            full,
             shared: false,
         })
     }
@@ -124,10 +161,43 @@ impl SqliteStore {
     }
 }
 
+impl SqliteStore {
+    async fn insert_session(
+        &self,
+        session: &SessionRecord,
+        event: &Event,
+    ) -> Result<(), StoreError> {
+        let m = &session.meta;
+        let mut tx = self.pool.begin_with("BEGIN IMMEDIATE").await?;
+        sqlx::query(
+            "INSERT INTO sessions (id, framework, version, snapshot, decision, created_at, created_ms, updated_at) \
+             VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+        )
+        .bind(&m.id)
+        .bind(&m.framework)
+        .bind(m.version)
+        .bind(format::encode_snapshot(&session.snapshot))
+        .bind(format::encode_decision(&session.decision))
+        .bind(&m.created_at)
+        .bind(m.created_ms)
+        .bind(&m.updated_at)
+        .execute(&mut *tx)
+        .await?;
+        insert_event(&mut tx, &m.id, event).await?;
+        tx.commit().await?;
+        Ok(())
+    }
+}
+
 #[async_trait]
 impl SessionStore for SqliteStore {
     async fn ping(&self) -> Result<(), StoreError> {
         sqlx::query("SELECT 1").execute(&self.pool).await?;
+        if self.full.is_full() {
+            return Err(StoreError::Full(
+                "the last write found the disk full".into(),
+            ));
+        }
         Ok(())
     }
 
@@ -196,25 +266,7 @@ impl SessionStore for SqliteStore {
     }
 
     async fn create(&self, session: &SessionRecord, event: &Event) -> Result<(), StoreError> {
-        let m = &session.meta;
-        let mut tx = self.pool.begin_with("BEGIN IMMEDIATE").await?;
-        sqlx::query(
-            "INSERT INTO sessions (id, framework, version, snapshot, decision, created_at, created_ms, updated_at) \
-             VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
-        )
-        .bind(&m.id)
-        .bind(&m.framework)
-        .bind(m.version)
-        .bind(format::encode_snapshot(&session.snapshot))
-        .bind(format::encode_decision(&session.decision))
-        .bind(&m.created_at)
-        .bind(m.created_ms)
-        .bind(&m.updated_at)
-        .execute(&mut *tx)
-        .await?;
-        insert_event(&mut tx, &m.id, event).await?;
-        tx.commit().await?;
-        Ok(())
+        self.full.track(self.insert_session(session, event).await)
     }
 
     async fn load(&self, id: &str) -> Result<Option<SessionRecord>, StoreError> {
@@ -265,6 +317,9 @@ impl SessionStore for SqliteStore {
         match answer.await {
             Ok(Ok(outcome)) => Ok(outcome),
             // The batch failed as a whole; each of its requests reports the cause.
+            Ok(Err(e)) if matches!(*e, StoreError::Full(_)) => {
+                Err(StoreError::Full(Box::new(SharedError(e))))
+            }
             Ok(Err(e)) => Err(StoreError::Backend(Box::new(SharedError(e)))),
             Err(_) => Err(StoreError::Stopped),
         }
@@ -379,7 +434,7 @@ impl std::error::Error for SharedError {
     }
 }
 
-async fn commit_loop(pool: SqlitePool, mut queue: mpsc::Receiver<Job>) {
+async fn commit_loop(pool: SqlitePool, mut queue: mpsc::Receiver<Job>, full: Fullness) {
     while let Some(first) = queue.recv().await {
         let mut jobs = vec![first];
         while jobs.len() < MAX_BATCH {
@@ -389,7 +444,7 @@ async fn commit_loop(pool: SqlitePool, mut queue: mpsc::Receiver<Job>) {
             }
         }
         let span = tracing::debug_span!("group_commit", batch = jobs.len());
-        match commit_batch(&pool, &jobs).instrument(span).await {
+        match full.track(commit_batch(&pool, &jobs).instrument(span).await) {
             Ok(outcomes) => {
                 for (job, outcome) in jobs.into_iter().zip(outcomes) {
                     // The requester may have gone (timeout); its change is committed regardless.
@@ -505,6 +560,7 @@ mod tests {
     use crate::app::session::{Change, SessionDecision, Snapshot};
     use crate::mup::{Case, Decision, DecisionStatus, TiePolicy};
     use crate::qbaf::SemanticsKind;
+    use sqlx::AssertSqlSafe;
 
     fn snapshot(tag: &str) -> Snapshot {
         Snapshot {
@@ -646,6 +702,36 @@ mod tests {
             .unwrap()
             .get("n");
         assert_eq!(n, 0);
+    }
+
+    #[tokio::test]
+    async fn a_full_disk_refuses_writes_and_readiness_until_a_write_succeeds() {
+        // `max_page_count` makes SQLite answer SQLITE_FULL exactly as a full disk does. The
+        // in-memory store has one connection, so the pragma holds for every statement below.
+        let s = store_with(&[("a", 1)]).await;
+        let pages: i64 = sqlx::query("PRAGMA page_count")
+            .fetch_one(&s.pool)
+            .await
+            .unwrap()
+            .get(0);
+        sqlx::query(AssertSqlSafe(format!("PRAGMA max_page_count = {pages}")))
+            .execute(&s.pool)
+            .await
+            .unwrap();
+        let mut big = commit(1, "x");
+        big.snapshot.explicit = (0..20_000).map(|i| format!("argument-{i}")).collect();
+        let e = s.append("a", 1, big.clone()).await.unwrap_err();
+        assert!(matches!(e, StoreError::Full(_)), "{e:?}");
+        assert!(matches!(s.ping().await, Err(StoreError::Full(_))));
+        // Nothing was written.
+        assert_eq!(s.version("a").await.unwrap(), Some(1));
+        // Space again: the next write succeeds and the store is ready.
+        sqlx::query("PRAGMA max_page_count = 1073741823")
+            .execute(&s.pool)
+            .await
+            .unwrap();
+        assert_eq!(s.append("a", 1, big).await.unwrap(), Append::Done);
+        s.ping().await.unwrap();
     }
 
     #[tokio::test]

@@ -30,7 +30,8 @@ class Problem:
     (422), `duplicate-relation` (422), `attack-and-support` (422), `invalid-structure` (422, a
     MUP-QBAF structure rule; `argument`/`arguments`/`relation` name what breaks it),
     `too-many-patterns` (422, an analysis above the server's limit), `internal` (500, details in the
-    server log under `instance`), `timeout` (503), `not-ready` (503), `http-error` (any other status).
+    server log under `instance`), `storage-full` (507, the disk is full; nothing was written), `timeout` (503), `not-
+    ready` (503), `http-error` (any other status).
 
         Attributes:
             detail (str): What went wrong with this request, in a sentence a user can act on.
