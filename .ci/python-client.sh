@@ -6,7 +6,7 @@
 #   validate   openapi-spec-validator openapi/openapi.json
 #   generate   regenerates the client from openapi/openapi.json into a temporary directory and fails,
 #              showing the diff, when it differs from the committed clients/python/
-#   build      cargo build --bin mupqbaf (CARGO_TARGET_DIR is honoured)
+#   build      cargo test --no-run: the binary as the tests build it (CARGO_TARGET_DIR is honoured)
 #   robot      starts the server on a free loopback port with a temporary SQLite database, installs
 #              the committed client into the venv (pip install ./clients/python) and runs
 #              examples/robot_loop.py against it; the server is stopped on exit
@@ -66,7 +66,9 @@ fi
 stage_end
 
 stage_start build
-cargo build --quiet --bin mupqbaf || fail "cargo build"
+# The binary as `cargo test` builds it (dev-dependency features unified), so after the tests
+# this is a no-op rather than a second build of the dependencies.
+cargo test --quiet --no-run || fail "cargo test --no-run"
 target_dir=$(cargo metadata --format-version 1 --no-deps |
   "$PY" -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')
 BIN="$target_dir/debug/mupqbaf"

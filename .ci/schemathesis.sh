@@ -3,7 +3,7 @@
 #   setup   Python 3 with venv (python3-venv via apt only when missing) and schemathesis==$ST_VERSION
 #           from PyPI in its own venv outside the clone, ${XDG_CACHE_HOME:-$HOME/.cache}/mupqbaf-ci/schemathesis
 #           (installed only when missing or at another version)
-#   build   cargo build --bin mupqbaf (debug, as cargo test builds it; CARGO_TARGET_DIR is honoured)
+#   build   cargo test --no-run: the debug binary as the tests build it (CARGO_TARGET_DIR is honoured)
 #   server  starts it on a free loopback port (127.0.0.1:0, --port-file) with a temporary database
 #   fuzz    schemathesis run http://ADDR/openapi.json with every check (--checks all) and every phase
 #           (examples, coverage, fuzzing, stateful), bounded by --max-examples and a hard timeout
@@ -81,7 +81,9 @@ fi
 stage_end
 
 stage_start build
-cargo build --quiet --bin mupqbaf || fail "cargo build"
+# The binary as `cargo test` builds it (dev-dependency features unified), so after the tests
+# this is a no-op rather than a second build of the dependencies.
+cargo test --quiet --no-run || fail "cargo test --no-run"
 target_dir=$(cargo metadata --format-version 1 --no-deps |
   "$ST_VENV/bin/python" -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')
 BIN="$target_dir/debug/mupqbaf"
