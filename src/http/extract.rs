@@ -107,20 +107,25 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequestParts<S> for ApiQuery<T> {
     }
 }
 
-/// `limit`: default 100, a positive 64-bit integer (as documented), larger than 1000 clamped to
-/// 1000.
+/// `limit`: default 100, a positive integer; larger than 1000 is clamped to 1000 (API.md), however
+/// many digits it has.
 pub fn limit(raw: Option<&str>) -> Result<u32, Problem> {
     let Some(raw) = raw else {
         return Ok(DEFAULT_LIMIT);
     };
-    match raw.parse::<i64>() {
-        Ok(n) if n > 0 => Ok(n.min(i64::from(MAX_LIMIT)) as u32),
+    match raw.parse::<u64>() {
+        Ok(n) if n > 0 => Ok(n.min(u64::from(MAX_LIMIT)) as u32),
+        // Too many digits for u64 is still a (very) large positive integer: clamp it too.
+        Err(_)
+            if !raw.is_empty()
+                && raw.bytes().all(|b| b.is_ascii_digit())
+                && raw.bytes().any(|b| b != b'0') =>
+        {
+            Ok(MAX_LIMIT)
+        }
         _ => Err(Problem::invalid(
             "limit",
-            format!(
-                "limit must be an integer from 1 to {}, not {raw:?}",
-                i64::MAX
-            ),
+            format!("limit must be a positive integer, not {raw:?}"),
         )),
     }
 }
@@ -252,8 +257,8 @@ mod tests {
             Some("limit")
         );
         assert!(limit(Some("-1")).is_err());
-        assert_eq!(limit(Some("9223372036854775807")).unwrap(), 1000);
-        assert!(limit(Some("9223372036854775808")).is_err());
+        assert_eq!(limit(Some("9223372036854775808")).unwrap(), 1000);
+        assert_eq!(limit(Some("99999999999999999999999")).unwrap(), 1000);
         assert!(limit(Some("000")).is_err());
         assert!(limit(Some("1e3")).is_err());
     }
