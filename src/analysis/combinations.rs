@@ -19,6 +19,7 @@ use super::factored::Factored;
 use crate::mup::select::TIE_TOLERANCE;
 use crate::mup::{DecisionStatus, MupFramework, State, activation, mupcr};
 use crate::qbaf::Topology;
+use crate::qbaf::interrupt::{self, interrupted};
 use crate::qbaf::semantics::Semantics;
 use crate::with_semantics;
 
@@ -413,6 +414,9 @@ impl<'a> Plan<'a> {
         self.full::<S>(mask, &mut active, &mut sigma);
         self.record(&sigma, &active, &mut all, &mut conds);
         for i in start + 1..start + len {
+            if i % 1024 == 0 && interrupted() {
+                break;
+            }
             let bit = i.trailing_zeros() as usize;
             mask ^= 1 << bit;
             self.toggled::<S>(bit, mask, &mut active, &mut sigma);
@@ -434,10 +438,11 @@ impl<'a> Plan<'a> {
         let chunk_bits = bits.saturating_sub(12).min(12);
         let chunks = 1u64 << chunk_bits;
         let len = total >> chunk_bits;
+        let token = interrupt::current();
         let parts: Vec<(Tally, Vec<Tally>)> = (0..chunks)
             .into_par_iter()
             .map(|c| {
-                let part = self.chunk::<S>(c * len, len, shift);
+                let part = interrupt::carry(&token, || self.chunk::<S>(c * len, len, shift));
                 progress.advance(len);
                 part
             })

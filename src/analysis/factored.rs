@@ -17,6 +17,7 @@ use rayon::prelude::*;
 
 use super::Progress;
 use super::combinations::{Plan, Tally};
+use crate::qbaf::interrupt::{self, interrupted};
 use crate::qbaf::semantics::Semantics;
 
 /// Groups with more distinct results than this are not worth tabulating.
@@ -208,12 +209,13 @@ impl Factored {
         // Fixed chunking (a function of the combination count only) keeps the sums deterministic.
         let chunks = (self.combos / 2048).clamp(1, 4096);
         let len = self.combos.div_ceil(chunks);
+        let token = interrupt::current();
         let parts: Vec<(Tally, Vec<Tally>)> = (0..chunks)
             .into_par_iter()
             .map(|c| {
                 let start = c * len;
                 let end = (start + len).min(self.combos);
-                let part = self.chunk::<S>(plan, start, end, shift);
+                let part = interrupt::carry(&token, || self.chunk::<S>(plan, start, end, shift));
                 progress.advance(part.0.patterns);
                 part
             })
@@ -246,7 +248,10 @@ impl Factored {
         for (c, &d) in self.clusters.iter().zip(&digits) {
             c.apply(d, &mut sigma);
         }
-        for _ in start..end {
+        for i in start..end {
+            if i % 1024 == 0 && interrupted() {
+                break;
+            }
             for &o in &plan.option_pos {
                 let o = o as usize;
                 sigma[o] = plan.topo.strength_at::<S>(o, plan.base[o], &sigma);

@@ -38,6 +38,9 @@ pub enum AppError {
     /// A session refers to a framework the store does not have.
     #[error("framework {0} of a stored session is missing")]
     MissingFramework(String),
+    /// A computation was refused (busy), stopped (deadline) or failed.
+    #[error(transparent)]
+    Work(#[from] super::work::WorkError),
     /// A computation on the blocking pool panicked or was cancelled.
     #[error("background computation failed")]
     Task(#[source] tokio::task::JoinError),

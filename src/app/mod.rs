@@ -8,6 +8,7 @@ pub mod error;
 pub mod session;
 pub mod sessions;
 pub mod store;
+pub mod work;
 
 pub use cache::{Entry, Explain};
 pub use error::AppError;

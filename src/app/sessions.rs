@@ -16,6 +16,7 @@ use super::store::{
     Append, Commit, Delete, FrameworkRecord, ListCursor, SessionRecord, SessionStore,
     SessionSummaryRecord,
 };
+use super::work::{Cost, WorkLimits, Workers};
 use crate::explain::{ExplainOptions, Explanation, explain_decision};
 use crate::service::Problem;
 
@@ -73,7 +74,13 @@ pub struct Service {
     /// Changes of one session in this process take turns (read, resolve, append), so they chain
     /// instead of racing for the same version; different sessions still share group commits.
     writers: Vec<tokio::sync::Mutex<()>>,
+    /// Where computations run (see [`super::work`]).
+    work: Workers,
 }
+
+/// Explanations of sessions with at most this many relations are light work (the frailty
+/// framework has 30; its explained decision takes about 0.1 ms).
+pub const LIGHT_EXPLAIN_RELATIONS: usize = 64;
 
 impl Service {
     /// `cache` = sessions kept compiled in memory (0 = none).
@@ -90,7 +97,19 @@ impl Service {
             writers: (0..WRITE_STRIPES)
                 .map(|_| tokio::sync::Mutex::new(()))
                 .collect(),
+            work: Workers::new(WorkLimits::default()),
         }
+    }
+
+    /// Replaces the default heavy-work pool, queue and deadline.
+    pub fn with_work_limits(mut self, limits: WorkLimits) -> Self {
+        self.work = Workers::new(limits);
+        self
+    }
+
+    /// Runs computations off the async workers, bounded (see [`super::work`]).
+    pub fn workers(&self) -> &Workers {
+        &self.work
     }
 
     fn writer(&self, id: &str) -> &tokio::sync::Mutex<()> {
@@ -377,11 +396,16 @@ impl Service {
         let result = if explain == Explain::None {
             decision_result(entry, explain)
         } else {
+            let relations = entry.session.framework().qbaf().relations().len();
+            let cost = if relations <= LIGHT_EXPLAIN_RELATIONS {
+                Cost::Light
+            } else {
+                Cost::Heavy
+            };
             let entry = entry.clone();
-            let span = tracing::Span::current();
-            tokio::task::spawn_blocking(move || span.in_scope(|| decision_result(&entry, explain)))
-                .await
-                .map_err(AppError::Task)?
+            self.work
+                .run(cost, move || decision_result(&entry, explain))
+                .await?
         };
         let rendered = Arc::new(render(&result));
         entry.remember(explain, rendered.clone());

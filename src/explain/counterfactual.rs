@@ -11,6 +11,7 @@
 use std::cell::RefCell;
 
 use crate::mup::{DecisionStatus, Evaluation, MupFramework, Selection, State, activation, mupcr};
+use crate::qbaf::interrupt::interrupted;
 use crate::with_semantics;
 
 /// The scan visits base scores `from ± k·SCAN_STEP` (and the ends 0 and 1).
@@ -96,6 +97,9 @@ pub fn counterfactuals(
     let reaches = |a: usize| reach[a];
     let mut out = Vec::new();
     for a in 0..qbaf.len() {
+        if interrupted() {
+            break;
+        }
         if !evaluation.active[a] || framework.is_option(a) || !reaches(a) {
             continue;
         }

@@ -11,6 +11,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::mup::{ArgumentInfo, Evaluation, MupFramework, State};
+use crate::qbaf::interrupt::interrupted;
 use crate::qbaf::{Qbaf, Relation, RelationKind, SemanticsKind};
 
 pub use counterfactual::{Counterfactual, counterfactuals};
@@ -115,7 +116,18 @@ impl Attributions {
         };
         let per_topic = unique
             .iter()
-            .map(|&t| attribute(base, &relations, t, semantics, &budget))
+            .map(|&t| {
+                if interrupted() {
+                    // Cut short: the caller drops the result (qbaf::interrupt).
+                    return rae::TopicAttribution {
+                        contributions: vec![0.0; relations.len()],
+                        std_error: None,
+                        samples: 0,
+                        players: 0,
+                    };
+                }
+                attribute(base, &relations, t, semantics, &budget)
+            })
             .collect();
         Self {
             topics: unique,

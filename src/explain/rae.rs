@@ -18,6 +18,7 @@ use rand::seq::SliceRandom;
 use rand_pcg::Pcg64;
 use rayon::prelude::*;
 
+use crate::qbaf::interrupt::{self, interrupted};
 use crate::qbaf::semantics::{Semantics, SemanticsKind};
 use crate::qbaf::{Relation, RelationKind, SolverOptions, Topology};
 use crate::with_semantics;
@@ -461,7 +462,12 @@ impl Exact {
         let (both, without) = weights(self.n);
         let v0 = self.c.node::<S>(self.topic, &[], |_| false);
         let bounds = |i: u64| i * outer_masks / chunks;
-        let run = |i: u64| self.chunk::<S, F>(bounds(i), bounds(i + 1), v0, &both, &without);
+        let token = interrupt::current();
+        let run = |i: u64| {
+            interrupt::carry(&token, || {
+                self.chunk::<S, F>(bounds(i), bounds(i + 1), v0, &both, &without)
+            })
+        };
         let parts: Vec<Partial> = if chunks == 1 {
             vec![run(0)]
         } else {
@@ -523,6 +529,9 @@ impl Exact {
             }
         }
         for g in g_lo..g_hi {
+            if interrupted() {
+                break;
+            }
             if g > g_lo {
                 let j = g.trailing_zeros() as usize;
                 h ^= 1 << j;
@@ -611,22 +620,28 @@ fn exact_cyclic(sub: &Sub, kind: SemanticsKind) -> Vec<f64> {
     let v0 = value_general(sub, kind, |_| false);
     let total = 1u64 << n;
     let chunks = CHUNKS.min(total);
+    let token = interrupt::current();
     let parts: Vec<(Vec<f64>, f64)> = (0..chunks)
         .into_par_iter()
         .map(|i| {
-            let mut acc = vec![0.0; n];
-            let mut wo = 0.0;
-            for mask in i * total / chunks..(i + 1) * total / chunks {
-                let v = value_general(sub, kind, |k| mask >> k & 1 == 1) - v0;
-                let size = mask.count_ones() as usize;
-                for (k, a) in acc.iter_mut().enumerate() {
-                    if mask >> k & 1 == 1 {
-                        *a += both[size] * v;
+            interrupt::carry(&token, || {
+                let mut acc = vec![0.0; n];
+                let mut wo = 0.0;
+                for mask in i * total / chunks..(i + 1) * total / chunks {
+                    if interrupted() {
+                        break;
                     }
+                    let v = value_general(sub, kind, |k| mask >> k & 1 == 1) - v0;
+                    let size = mask.count_ones() as usize;
+                    for (k, a) in acc.iter_mut().enumerate() {
+                        if mask >> k & 1 == 1 {
+                            *a += both[size] * v;
+                        }
+                    }
+                    wo += without[size] * v;
                 }
-                wo += without[size] * v;
-            }
-            (acc, wo)
+                (acc, wo)
+            })
         })
         .collect();
     let mut phi = vec![0.0; n];
@@ -679,7 +694,10 @@ impl<S: Semantics> Marginals for AcyclicMarginals<S> {
         let mut on = vec![false; perm.len()];
         let mut sigma = self.sigma0.clone();
         let mut prev = sigma[self.topic];
-        for &k in perm {
+        for (i, &k) in perm.iter().enumerate() {
+            if i % 256 == 0 && interrupted() {
+                return;
+            }
             on[k] = true;
             for &p in &self.downstream[k] {
                 sigma[p] = self.c.node::<S>(p, &sigma, |b| on[b as usize]);
@@ -702,6 +720,9 @@ impl Marginals for CyclicMarginals<'_> {
         let mut on = vec![false; perm.len()];
         let mut prev = value_general(self.sub, self.kind, |_| false);
         for &k in perm {
+            if interrupted() {
+                return;
+            }
             on[k] = true;
             let v = value_general(self.sub, self.kind, |j| on[j]);
             out[k] = v - prev;
@@ -770,6 +791,9 @@ fn batch(game: &dyn Marginals, n: usize, seed: u64, stream: u64, b: u64, pairs: 
     let mut fwd = vec![0.0; n];
     let mut rev = vec![0.0; n];
     for _ in 0..pairs {
+        if interrupted() {
+            break;
+        }
         // A uniform permutation: every coalition size, including the largest, is reachable (unlike
         // drawing sizes with randrange(0, n−1)).
         perm.shuffle(&mut rng);
@@ -825,10 +849,14 @@ fn sample(
             break;
         }
         next_batch += round;
+        let token = interrupt::current();
         let parts: Vec<Moments> = batches
             .par_iter()
-            .map(|&(b, p)| batch(game, n, budget.seed, stream, b, p))
+            .map(|&(b, p)| interrupt::carry(&token, || batch(game, n, budget.seed, stream, b, p)))
             .collect();
+        if interrupted() {
+            break;
+        }
         for p in &parts {
             total.add(p);
         }

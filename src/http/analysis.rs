@@ -8,14 +8,15 @@ use super::AppState;
 use super::error::{ApiError, JsonBodyErrors, NotFoundError, ServerErrors};
 use super::extract::ApiJson;
 use crate::app::AppError;
+use crate::app::work::Cost;
 use crate::mup::{MupFramework, State};
 use crate::service::Problem;
 use crate::service::analysis::{
     AnalysisLimits, CombinationsRequest, CombinationsResponse, SweepRequest, SweepResponse,
 };
 
-/// Runs an analysis of session `id` on the blocking pool (it may enumerate millions of patterns)
-/// with the server's limits.
+/// Runs an analysis of session `id` as heavy work (it may enumerate millions of patterns) with the
+/// server's limits.
 async fn run<T: Send + 'static>(
     state: &AppState,
     id: &str,
@@ -23,12 +24,14 @@ async fn run<T: Send + 'static>(
 ) -> Result<Json<T>, ApiError> {
     let session = state.app().get(id).await?.session.clone();
     let limits = AnalysisLimits::new(state.config().max_patterns, state.config().max_points);
-    let span = tracing::Span::current();
-    let result = tokio::task::spawn_blocking(move || {
-        span.in_scope(|| analysis(session.framework(), session.state(), &limits))
-    })
-    .await
-    .map_err(AppError::Task)??;
+    let result = state
+        .app()
+        .workers()
+        .run(Cost::Heavy, move || {
+            analysis(session.framework(), session.state(), &limits)
+        })
+        .await
+        .map_err(AppError::from)??;
     Ok(Json(result))
 }
 

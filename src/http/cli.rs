@@ -58,11 +58,30 @@ pub struct ServeArgs {
     /// Re-read on SIGHUP. Without it the server runs open.
     #[arg(long, env = "MUPQBAF_API_KEYS")]
     pub api_keys: Option<PathBuf>,
+    /// Heavy computations (explanations of large graphs, counterfactuals, analyses, long cyclic
+    /// solves) running at once; default one per core.
+    #[arg(long, env = "MUPQBAF_HEAVY_WORKERS")]
+    pub heavy_workers: Option<usize>,
+    /// Heavy computations that may wait for a worker; beyond them requests get 503 with
+    /// Retry-After. Default four per worker.
+    #[arg(long, env = "MUPQBAF_HEAVY_QUEUE")]
+    pub heavy_queue: Option<usize>,
+    /// Seconds in-flight requests may take to finish after SIGTERM/SIGINT; then their
+    /// computations are stopped and the process exits.
+    #[arg(long, env = "MUPQBAF_SHUTDOWN_GRACE", default_value_t = 10)]
+    pub shutdown_grace: u64,
 }
 
 impl ServeArgs {
     fn config(&self) -> Config {
+        let workers = self
+            .heavy_workers
+            .unwrap_or(Config::default().heavy_workers)
+            .max(1);
         Config {
+            heavy_workers: workers,
+            heavy_queue: self.heavy_queue.unwrap_or(4 * workers),
+            shutdown_grace: Duration::from_secs(self.shutdown_grace),
             database: self.database.clone(),
             body_limit: self.body_limit,
             request_timeout: Duration::from_secs(self.request_timeout.max(1)),
@@ -103,7 +122,11 @@ pub fn serve(args: &ServeArgs) -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    match runtime.block_on(run(args)) {
+    let result = runtime.block_on(run(args));
+    // Dropping a runtime waits for its blocking tasks without limit; stopped computations end
+    // within milliseconds, and nothing else may hold the exit up.
+    runtime.shutdown_timeout(Duration::from_secs(1));
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             tracing::error!(error = %e, "server failed");
@@ -135,9 +158,48 @@ async fn run(args: &ServeArgs) -> Result<(), Box<dyn std::error::Error>> {
         ),
         None => {}
     }
-    super::serve(listener, state, super::shutdown_signal()).await?;
+    serve_with_grace(listener, state, config.shutdown_grace).await?;
     tracing::info!("stopped");
     Ok(())
+}
+
+/// Serves until SIGINT/SIGTERM, then lets in-flight requests finish for up to `grace`; after it,
+/// running and queued computations are stopped (their requests answer 503) and the server gives
+/// connections two more seconds before it returns anyway.
+async fn serve_with_grace(
+    listener: tokio::net::TcpListener,
+    state: AppState,
+    grace: Duration,
+) -> std::io::Result<()> {
+    let (tx, rx) = tokio::sync::watch::channel(false);
+    tokio::spawn(async move {
+        super::shutdown_signal().await;
+        let _ = tx.send(true);
+    });
+    let signalled = |mut rx: tokio::sync::watch::Receiver<bool>| async move {
+        let _ = rx.wait_for(|stop| *stop).await;
+    };
+    let serving = super::serve(listener, state.clone(), signalled(rx.clone()));
+    tokio::pin!(serving);
+    tokio::select! {
+        result = &mut serving => return result,
+        () = async { signalled(rx).await; tokio::time::sleep(grace).await } => {}
+    }
+    let workers = state.app().workers();
+    tracing::warn!(
+        grace_s = grace.as_secs(),
+        heavy = workers.admitted(),
+        "shutdown grace period over: stopping in-flight computations"
+    );
+    workers.stop_all();
+    match tokio::time::timeout(Duration::from_secs(2), &mut serving).await {
+        Ok(result) => result,
+        Err(_) => {
+            tracing::warn!("connections still open after the grace period; exiting anyway");
+            state.app().store().close().await;
+            Ok(())
+        }
+    }
 }
 
 /// Re-reads the keys file on SIGHUP; a file that does not load leaves the keys in force.

@@ -13,6 +13,7 @@ use utoipa::openapi::{ContentBuilder, Ref, RefOr, ResponseBuilder, response::Res
 use super::extract::etag;
 use crate::app::AppError;
 use crate::app::store::StoreError;
+use crate::app::work::WorkError;
 use crate::service::Problem;
 
 /// The media type of problem documents.
@@ -37,6 +38,9 @@ pub enum ApiError {
     /// 412 for an `If-Match` that is not an entity tag, with the current `ETag`.
     #[error("{0}")]
     Unmatchable(Problem, i64),
+    /// 503 with `Retry-After` (seconds): the heavy-work queue is full.
+    #[error("{0}")]
+    Busy(Problem, u64),
 }
 
 impl From<Problem> for ApiError {
@@ -76,6 +80,39 @@ impl From<AppError> for ApiError {
                      (GET /readyz answers 200 again after the next successful write)",
                 ))
             }
+            AppError::Work(WorkError::Busy {
+                retry_after,
+                waiting,
+            }) => ApiError::Busy(
+                Problem::new(
+                    503,
+                    "busy",
+                    "Service unavailable",
+                    format!(
+                        "the server is busy with {waiting} heavy computations (explanations, \
+                         counterfactuals, analyses, large or cyclic graphs); retry after \
+                         {retry_after} s"
+                    ),
+                ),
+                retry_after,
+            ),
+            AppError::Work(WorkError::TimedOut(limit)) => ApiError::Problem(Problem::new(
+                503,
+                "timeout",
+                "Service unavailable",
+                format!(
+                    "the computation took longer than {} s and was stopped; ask for less (fewer \
+                     arguments, no counterfactuals, an explanation with `samples`, a coarser sweep)",
+                    limit.as_secs()
+                ),
+            )),
+            AppError::Work(WorkError::ShuttingDown) => ApiError::Problem(Problem::new(
+                503,
+                "shutting-down",
+                "Service unavailable",
+                "the server is shutting down and stopped this computation; retry on another \
+                 replica or once it is back",
+            )),
             other => ApiError::Internal(Box::new(other)),
         }
     }
@@ -104,7 +141,7 @@ impl ApiError {
         match self {
             ApiError::Problem(p) => p.clone(),
             ApiError::Stale(current) => stale(*current),
-            ApiError::Unmatchable(p, _) => p.clone(),
+            ApiError::Unmatchable(p, _) | ApiError::Busy(p, _) => p.clone(),
             ApiError::Internal(_) => Problem::new(
                 500,
                 "internal",
@@ -138,6 +175,10 @@ impl IntoResponse for ApiError {
             && let Ok(v) = HeaderValue::from_str(&etag(current))
         {
             res.headers_mut().insert(header::ETAG, v);
+        }
+        if let ApiError::Busy(_, seconds) = self {
+            res.headers_mut()
+                .insert(header::RETRY_AFTER, HeaderValue::from(seconds));
         }
         res
     }
@@ -225,10 +266,10 @@ fn doc(description: &str) -> RefOr<Doc> {
 fn responses(list: &[(&str, &str)]) -> BTreeMap<String, RefOr<Doc>> {
     list.iter()
         .map(|(status, description)| {
-            let response = if *status == "412" {
-                stale_doc(description)
-            } else {
-                doc(description)
+            let response = match *status {
+                "412" => stale_doc(description),
+                "503" => busy_doc(description),
+                _ => doc(description),
             };
             (status.to_string(), response)
         })
@@ -237,11 +278,28 @@ fn responses(list: &[(&str, &str)]) -> BTreeMap<String, RefOr<Doc>> {
 
 /// A 412 also carries the current version as its `ETag`.
 fn stale_doc(description: &str) -> RefOr<Doc> {
-    let mut etag = utoipa::openapi::header::Header::default();
-    etag.description = Some("The session's current version, quoted: \"4\"".into());
+    doc_with_header(
+        description,
+        "ETag",
+        "The session's current version, quoted: \"4\"",
+    )
+}
+
+/// A 503 may carry `Retry-After`.
+fn busy_doc(description: &str) -> RefOr<Doc> {
+    doc_with_header(
+        description,
+        "Retry-After",
+        "Seconds to wait before retrying; sent when the heavy-work queue is full (`busy`).",
+    )
+}
+
+fn doc_with_header(description: &str, name: &str, meaning: &str) -> RefOr<Doc> {
+    let mut header = utoipa::openapi::header::Header::default();
+    header.description = Some(meaning.into());
     ResponseBuilder::new()
         .description(description)
-        .header("ETag", etag)
+        .header(name, header)
         .content(
             PROBLEM_JSON,
             ContentBuilder::new()
@@ -383,7 +441,9 @@ impl utoipa::IntoResponses for ServerErrors {
             ),
             (
                 "503",
-                "The request did not complete within the request timeout (default 30 s).",
+                "The request did not complete within the request timeout (default 30 s; its \
+                 computation was stopped: `timeout`), the heavy-work queue is full (`busy`, with \
+                 `Retry-After`), or the server is shutting down.",
             ),
         ])
     }

@@ -6,6 +6,7 @@ use axum::extract::State;
 use super::AppState;
 use super::error::{ApiError, JsonBodyErrors, ServerErrors};
 use super::extract::ApiJson;
+use crate::app::AppError;
 use crate::service::evaluate::{EvaluateRequest, EvaluateResponse};
 
 /// Evaluates a QBAF (cyclic graphs allowed, solved iteratively) or, with `options`, a MUP-QBAF with a
@@ -20,13 +21,14 @@ pub async fn evaluate(
     State(state): State<AppState>,
     ApiJson(req): ApiJson<EvaluateRequest>,
 ) -> Result<Json<EvaluateResponse>, ApiError> {
-    // Explanations can take milliseconds to seconds: keep them off the async workers.
-    let span = tracing::Span::current();
-    let response = tokio::task::spawn_blocking(move || {
-        span.in_scope(|| crate::service::evaluate::evaluate(&req))
-    })
-    .await
-    .map_err(crate::app::AppError::Task)??;
+    // Off the async workers, stopped at the deadline or when the client goes away; large or
+    // explained requests wait their turn in the heavy-work queue.
+    let response = state
+        .app()
+        .workers()
+        .run(req.cost(), move || crate::service::evaluate::evaluate(&req))
+        .await
+        .map_err(AppError::from)??;
     if let Some(d) = &response.decision {
         state.metrics().observe_decision(d.status);
     }

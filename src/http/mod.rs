@@ -33,6 +33,7 @@ use utoipa_swagger_ui::{Config as SwaggerConfig, SwaggerUi};
 
 use crate::app::session::FrameworkDef;
 use crate::app::store::SessionStore;
+use crate::app::work::WorkLimits;
 use crate::app::{AppError, Service};
 use crate::service::framework::builtin_frameworks;
 use crate::store::SqliteStore;
@@ -59,6 +60,12 @@ pub struct Config {
     pub max_connections: u32,
     /// API keys file (`--api-keys`); `None` runs the server open.
     pub api_keys: Option<PathBuf>,
+    /// Heavy computations running at once (default: one per core).
+    pub heavy_workers: usize,
+    /// Heavy computations waiting for a worker before requests are refused with 503.
+    pub heavy_queue: usize,
+    /// After SIGTERM, how long in-flight requests may take before they are stopped.
+    pub shutdown_grace: Duration,
 }
 
 impl Default for Config {
@@ -73,6 +80,9 @@ impl Default for Config {
             session_cache: 4096,
             max_connections: 8,
             api_keys: None,
+            heavy_workers: WorkLimits::default().workers,
+            heavy_queue: WorkLimits::default().queue,
+            shutdown_grace: Duration::from_secs(10),
         }
     }
 }
@@ -120,7 +130,11 @@ impl AppState {
             .as_deref()
             .map(auth::KeyRing::open)
             .transpose()?;
-        let app = Service::new(store, config.session_cache);
+        let app = Service::new(store, config.session_cache).with_work_limits(WorkLimits {
+            workers: config.heavy_workers,
+            queue: config.heavy_queue,
+            deadline: config.request_timeout,
+        });
         let builtins: Vec<FrameworkDef> = builtin_frameworks().iter().map(Into::into).collect();
         app.ensure_frameworks(builtins).await?;
         Ok(Self {

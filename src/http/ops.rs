@@ -38,7 +38,9 @@ pub async fn readyz(State(state): State<AppState>) -> Result<&'static str, ApiEr
 }
 
 /// Prometheus metrics: `mupqbaf_http_requests_total`, `mupqbaf_http_request_duration_seconds`
-/// (by method and route pattern) and `mupqbaf_decisions_total` (by outcome).
+/// (by method and route pattern), `mupqbaf_decisions_total` (by outcome), and the heavy-work queue
+/// (`mupqbaf_heavy_work_admitted`, `mupqbaf_heavy_work_completed_total`,
+/// `mupqbaf_heavy_work_refused_total`, `mupqbaf_work_stopped_total`).
 #[utoipa::path(get, operation_id = "metrics", path = "/metrics", tag = "operations",
     responses((status = 200, description = "Prometheus text exposition format 0.0.4.", body = String,
         content_type = "text/plain; version=0.0.4; charset=utf-8"), AuthErrors, MethodError))]
@@ -48,9 +50,33 @@ pub async fn metrics(State(state): State<AppState>) -> Response {
             header::CONTENT_TYPE,
             HeaderValue::from_static("text/plain; version=0.0.4; charset=utf-8"),
         )],
-        state.metrics().render(),
+        state.metrics().render() + &work_metrics(state.app().workers()),
     )
         .into_response()
+}
+
+fn work_metrics(w: &crate::app::work::Workers) -> String {
+    use std::sync::atomic::Ordering::Relaxed;
+    let s = w.stats();
+    format!(
+        "# HELP mupqbaf_heavy_work_admitted Heavy computations waiting or running now.\n\
+         # TYPE mupqbaf_heavy_work_admitted gauge\n\
+         mupqbaf_heavy_work_admitted {}\n\
+         # HELP mupqbaf_heavy_work_completed_total Heavy computations that finished.\n\
+         # TYPE mupqbaf_heavy_work_completed_total counter\n\
+         mupqbaf_heavy_work_completed_total {}\n\
+         # HELP mupqbaf_heavy_work_refused_total Heavy computations refused with 503 (queue full).\n\
+         # TYPE mupqbaf_heavy_work_refused_total counter\n\
+         mupqbaf_heavy_work_refused_total {}\n\
+         # HELP mupqbaf_work_stopped_total Computations stopped before they finished (deadline, \
+         client gone, shutdown).\n\
+         # TYPE mupqbaf_work_stopped_total counter\n\
+         mupqbaf_work_stopped_total {}\n",
+        w.admitted(),
+        s.heavy_done.load(Relaxed),
+        s.refused.load(Relaxed),
+        s.stopped.load(Relaxed),
+    )
 }
 
 /// This OpenAPI 3.1 document (identical to the committed `openapi/openapi.json`). Interactive docs

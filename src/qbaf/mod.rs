@@ -2,6 +2,7 @@
 //! and the solvers that compute strengths.
 
 pub mod graph;
+pub mod interrupt;
 mod reach;
 pub mod semantics;
 pub mod solve;

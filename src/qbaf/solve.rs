@@ -301,6 +301,9 @@ impl Topology {
             (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let mut tmp = vec![0.0; n];
         for step in 1..=opts.max_steps {
+            if super::interrupt::interrupted() {
+                return (false, step);
+            }
             self.derivative::<S>(base, active, sigma, &mut k1);
             for p in 0..n {
                 tmp[p] = sigma[p] + 0.5 * h * k1[p];

@@ -5,6 +5,8 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::app::sessions::LIGHT_EXPLAIN_RELATIONS;
+use crate::app::work::Cost;
 use crate::explain::{ExplainOptions, explain_decision, explain_qbaf, rae};
 use crate::mup::{ArgumentInfo, MupFramework, Profile, State, TiePolicy};
 use crate::qbaf::{Qbaf, SemanticsKind, SolverOptions, Topology};
@@ -69,7 +71,8 @@ pub struct SolverSettings {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 0.1)]
     pub step: Option<f64>,
-    /// Stop once the largest |dσ/dt| is below this (default 1e-10).
+    /// Stop once the largest |dσ/dt| is below this (default 1e-10). Values below 1e-15, which
+    /// double precision cannot resolve on strengths in [0, 1], are raised to 1e-15.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 1e-10)]
     pub epsilon: Option<f64>,
@@ -81,6 +84,17 @@ pub struct SolverSettings {
 
 /// The largest step cap a request may ask for (each step costs four passes over the graph).
 pub const MAX_SOLVER_STEPS: u32 = 1_000_000;
+
+/// The smallest tolerance the solver works to: a step of 1e-15 on a strength in [0, 1] is a few
+/// units in the last place, so smaller tolerances only burn steps.
+pub const MIN_SOLVER_EPSILON: f64 = 1e-15;
+
+/// Requests with more arguments plus relations than this are heavy work (`app::work`).
+pub const LIGHT_SIZE: usize = 2_000;
+
+/// Requests whose (arguments + relations) × `max_steps` exceeds this are heavy work: a cyclic
+/// graph may need every step.
+pub const LIGHT_SOLVER_WORK: usize = 20_000_000;
 
 impl SolverSettings {
     /// Validates the settings over the defaults.
@@ -102,7 +116,7 @@ impl SolverSettings {
                     "epsilon must be a positive number",
                 ));
             }
-            o.epsilon = e;
+            o.epsilon = e.max(MIN_SOLVER_EPSILON);
         }
         if let Some(m) = self.max_steps {
             if !(1..=MAX_SOLVER_STEPS).contains(&m) {
@@ -114,6 +128,24 @@ impl SolverSettings {
             o.max_steps = m;
         }
         Ok(o)
+    }
+}
+
+impl EvaluateRequest {
+    /// Whether answering may take long (see `app::work`): large graphs, explanations beyond the
+    /// ward-sized, and long possible cyclic solves are heavy; everything else is light.
+    pub fn cost(&self) -> Cost {
+        let size = self.arguments.len() + self.relations.len();
+        let steps = self
+            .solver
+            .as_ref()
+            .and_then(|s| s.max_steps)
+            .unwrap_or(SolverOptions::default().max_steps) as usize;
+        let explains = self.explain == Some(true) || self.counterfactuals == Some(true);
+        let heavy = size > LIGHT_SIZE
+            || size.saturating_mul(steps) > LIGHT_SOLVER_WORK
+            || (explains && self.relations.len() > LIGHT_EXPLAIN_RELATIONS);
+        if heavy { Cost::Heavy } else { Cost::Light }
     }
 }
 

@@ -15,7 +15,9 @@ class SolverSettings:
     """RK4 settings for cyclic graphs: dσ/dt = f(σ) − σ is integrated from σ(0) = τ.
 
     Attributes:
-        epsilon (float | None | Unset): Stop once the largest |dσ/dt| is below this (default 1e-10). Example: 1e-10.
+        epsilon (float | None | Unset): Stop once the largest |dσ/dt| is below this (default 1e-10). Values below 1e-15,
+            which
+            double precision cannot resolve on strengths in [0, 1], are raised to 1e-15. Example: 1e-10.
         max_steps (int | None | Unset): Give up after this many steps (default 100000, at most 1000000) and report
             `converged: false`.
         step (float | None | Unset): Step size h (default 0.1), 0 < h ≤ 1. Example: 0.1.

@@ -59,7 +59,9 @@ def sync_detailed(
     client: AuthenticatedClient | Client,
 ) -> Response[Problem | str]:
     """Prometheus metrics: `mupqbaf_http_requests_total`, `mupqbaf_http_request_duration_seconds`
-    (by method and route pattern) and `mupqbaf_decisions_total` (by outcome).
+    (by method and route pattern), `mupqbaf_decisions_total` (by outcome), and the heavy-work queue
+    (`mupqbaf_heavy_work_admitted`, `mupqbaf_heavy_work_completed_total`,
+    `mupqbaf_heavy_work_refused_total`, `mupqbaf_work_stopped_total`).
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -83,7 +85,9 @@ def sync(
     client: AuthenticatedClient | Client,
 ) -> Problem | str | None:
     """Prometheus metrics: `mupqbaf_http_requests_total`, `mupqbaf_http_request_duration_seconds`
-    (by method and route pattern) and `mupqbaf_decisions_total` (by outcome).
+    (by method and route pattern), `mupqbaf_decisions_total` (by outcome), and the heavy-work queue
+    (`mupqbaf_heavy_work_admitted`, `mupqbaf_heavy_work_completed_total`,
+    `mupqbaf_heavy_work_refused_total`, `mupqbaf_work_stopped_total`).
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -103,7 +107,9 @@ async def asyncio_detailed(
     client: AuthenticatedClient | Client,
 ) -> Response[Problem | str]:
     """Prometheus metrics: `mupqbaf_http_requests_total`, `mupqbaf_http_request_duration_seconds`
-    (by method and route pattern) and `mupqbaf_decisions_total` (by outcome).
+    (by method and route pattern), `mupqbaf_decisions_total` (by outcome), and the heavy-work queue
+    (`mupqbaf_heavy_work_admitted`, `mupqbaf_heavy_work_completed_total`,
+    `mupqbaf_heavy_work_refused_total`, `mupqbaf_work_stopped_total`).
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -125,7 +131,9 @@ async def asyncio(
     client: AuthenticatedClient | Client,
 ) -> Problem | str | None:
     """Prometheus metrics: `mupqbaf_http_requests_total`, `mupqbaf_http_request_duration_seconds`
-    (by method and route pattern) and `mupqbaf_decisions_total` (by outcome).
+    (by method and route pattern), `mupqbaf_decisions_total` (by outcome), and the heavy-work queue
+    (`mupqbaf_heavy_work_admitted`, `mupqbaf_heavy_work_completed_total`,
+    `mupqbaf_heavy_work_refused_total`, `mupqbaf_work_stopped_total`).
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
