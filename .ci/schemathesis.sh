@@ -122,6 +122,15 @@ else
   cat >"$WORK/schemathesis.toml" <<'EOF'
 [checks.positive_data_acceptance]
 expected-statuses = ["2xx", "3xx", "401", "403", "404", "409", "412", "422", "429", "5xx"]
+
+# The coverage phase of Schemathesis 4.32.5 labels some cases "Default positive test case" whose
+# If-Match header it generated in negative mode (the case's own metadata says `header: negative`,
+# e.g. `If-Match: 0`, which breaks the documented pattern); the 400 they rightly get would fail
+# positive_data_acceptance (the tool's bug class, schemathesis#4592). Only there, 400 is accepted;
+# the fuzzing and stateful phases, and negative_data_rejection everywhere, stay strict.
+[[operations]]
+include-operation-id = ["changeSession", "deleteSession"]
+phases.coverage.checks.positive_data_acceptance.expected-statuses = ["2xx", "3xx", "400", "401", "403", "404", "409", "412", "422", "429", "5xx"]
 EOF
 fi
 mkdir -p "$REPORT_DIR"

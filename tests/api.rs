@@ -315,10 +315,10 @@ async fn stale_if_match_is_412_and_changes_nothing() {
     // The 412 carries the current ETag: the client learns the version without re-reading.
     assert_eq!(stale.header("etag"), "\"2\"");
     assert!(stale.body["detail"].as_str().unwrap().contains("\"2\""));
-    // An unquoted tag is a client bug, named as such (not "does not match version 2"), with the
-    // current ETag.
+    // An unquoted tag is a malformed header (400), named as such (not "does not match version 2"),
+    // with the current ETag.
     let bare = s.patch(&path, json!({"activate": ["T3"]}), Some("2")).await;
-    let p = bare.problem(412);
+    let p = bare.problem(400);
     assert_eq!(p["field"], "If-Match");
     assert!(p["type"].as_str().unwrap().ends_with("invalid-if-match"));
     assert_eq!(bare.header("etag"), "\"2\"");

@@ -35,7 +35,7 @@ pub enum ApiError {
     /// re-read or rebase without another round trip.
     #[error("the session is at version {0}")]
     Stale(i64),
-    /// 412 for an `If-Match` that is not an entity tag, with the current `ETag`.
+    /// 400 for an `If-Match` that is not an entity tag, with the current `ETag`.
     #[error("{0}")]
     Unmatchable(Problem, i64),
     /// 503 with `Retry-After` (seconds): the heavy-work queue is full.
@@ -268,6 +268,7 @@ fn responses(list: &[(&str, &str)]) -> BTreeMap<String, RefOr<Doc>> {
         .map(|(status, description)| {
             let response = match *status {
                 "412" => stale_doc(description),
+                "400" if description.contains("invalid-if-match") => stale_doc(description),
                 "503" => busy_doc(description),
                 _ => doc(description),
             };
@@ -366,13 +367,16 @@ impl utoipa::IntoResponses for ConflictError {
 pub struct PreconditionError;
 
 const STALE: &str = "`If-Match` does not match the session's current version: another change came \
-    first (`stale-version`), or it is not an entity tag (`invalid-if-match`: tags are quoted, \
-    `If-Match: \"3\"`, as the `ETag` header sends them). The response's `ETag` header is the current \
-    version; re-read the session and retry.";
+    first (`stale-version`). The response's `ETag` header is the current version; re-read the \
+    session and retry.";
+
+const UNMATCHABLE: &str = "`If-Match` is not an entity tag (`invalid-if-match`): tags are quoted, \
+    `If-Match: \"3\"`, as the `ETag` header sends them. The response's `ETag` header is the current \
+    version.";
 
 impl utoipa::IntoResponses for PreconditionError {
     fn responses() -> BTreeMap<String, RefOr<Doc>> {
-        responses(&[("412", STALE)])
+        responses(&[("400", UNMATCHABLE), ("412", STALE)])
     }
 }
 
@@ -382,7 +386,13 @@ pub struct ConditionalBodyErrors;
 
 impl utoipa::IntoResponses for ConditionalBodyErrors {
     fn responses() -> BTreeMap<String, RefOr<Doc>> {
-        responses(&[("412", STALE)])
+        responses(&[
+            (
+                "400",
+                &format!("The body is not well-formed JSON, or {UNMATCHABLE}"),
+            ),
+            ("412", STALE),
+        ])
     }
 }
 

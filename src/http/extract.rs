@@ -185,9 +185,10 @@ pub fn check_if_match(headers: &HeaderMap) -> Result<(), Problem> {
             let quoted = opaque.len() >= 2 && opaque.starts_with('"') && opaque.ends_with('"');
             if !(tag == "*" || quoted) {
                 let hint = format!("\"{}\"", tag.trim_matches('"'));
-                // 412, not 400: the precondition fails, and the detail says why.
+                // 400: the header is malformed (it breaks the documented pattern), which is not a
+                // failed precondition; the detail shows the quoted form.
                 return Err(Problem::new(
-                    412,
+                    400,
                     "invalid-if-match",
                     "Invalid If-Match",
                     format!(

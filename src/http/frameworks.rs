@@ -62,7 +62,7 @@ pub struct FrameworkList {
 #[into_params(parameter_in = Query)]
 pub struct PageQuery {
     /// Items per page: default 100, larger than 1000 clamped to 1000.
-    #[param(value_type = Option<i64>, minimum = 1)]
+    #[param(value_type = Option<u128>, minimum = 1)]
     pub limit: Option<String>,
     /// The `next` of the previous page.
     pub cursor: Option<String>,

@@ -89,7 +89,7 @@ pub struct SessionQuery {
     /// Only sessions of this framework.
     pub framework: Option<String>,
     /// Items per page: default 100, larger than 1000 clamped to 1000.
-    #[param(value_type = Option<i64>, minimum = 1)]
+    #[param(value_type = Option<u128>, minimum = 1)]
     pub limit: Option<String>,
     /// The `next` of the previous page.
     pub cursor: Option<String>,
@@ -101,7 +101,7 @@ pub struct SessionQuery {
 #[into_params(parameter_in = Query)]
 pub struct EventQuery {
     /// Items per page: default 100, larger than 1000 clamped to 1000.
-    #[param(value_type = Option<i64>, minimum = 1)]
+    #[param(value_type = Option<u128>, minimum = 1)]
     pub limit: Option<String>,
     /// The `next` of the previous page.
     pub cursor: Option<String>,
@@ -145,7 +145,7 @@ fn view(entry: &Entry) -> SessionView {
 }
 
 /// The `If-Match` precondition of a request, when it has one. One that is not an entity tag is a
-/// 412 saying so, with the session's current `ETag` (so the client can fix it without a re-read).
+/// 400 saying so, with the session's current `ETag` (so the client can fix it without a re-read).
 async fn if_match<'a>(
     state: &AppState,
     id: &str,
@@ -279,6 +279,7 @@ pub async fn get(
     params(
         ("id" = uuid::Uuid, Path, description = "Session id (UUID v7)"),
         ("If-Match" = Option<String>, Header, nullable = false, pattern = r#"^\s*(\*|(W/)?"[^"]*"(\s*,\s*(W/)?"[^"]*")*)\s*$"#,
+            example = json!("\"1\""),
             description = "The ETag the change is based on, quoted as sent: \"3\"")
     ),
     request_body = ChangeSet,
@@ -317,6 +318,7 @@ pub async fn patch(
     params(
         ("id" = uuid::Uuid, Path, description = "Session id (UUID v7)"),
         ("If-Match" = Option<String>, Header, nullable = false, pattern = r#"^\s*(\*|(W/)?"[^"]*"(\s*,\s*(W/)?"[^"]*")*)\s*$"#,
+            example = json!("\"1\""),
             description = "The ETag the deletion is based on, quoted as sent: \"3\"")
     ),
     responses((status = 204, description = "Deleted."), NotFoundError, PreconditionError, ServerErrors))]

@@ -13,7 +13,7 @@ pub const TYPE_BASE: &str = "https://mupqbaf.org/problems/";
 
 /// An RFC 9457 problem document (`application/problem+json`). `type` is
 /// `https://mupqbaf.org/problems/<kind>` (an identifier, not fetched), with these kinds:
-/// `malformed-json` (400, the body is not JSON), `unreadable-body` (400), `invalid-if-match` (412,
+/// `malformed-json` (400, the body is not JSON), `unreadable-body` (400), `invalid-if-match` (400,
 /// an unquoted entity tag), `unauthorized` (401, no or an unknown API key), `forbidden` (403, the key's role may not do
 /// this), `not-found` (404, no resource with this id), `unknown-route` (404),
 /// `method-not-allowed` (405), `framework-exists` (409), `contended` (409, the session kept
