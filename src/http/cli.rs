@@ -58,6 +58,35 @@ pub struct ServeArgs {
     /// Re-read on SIGHUP. Without it the server runs open.
     #[arg(long, env = "MUPQBAF_API_KEYS")]
     pub api_keys: Option<PathBuf>,
+    #[command(flatten)]
+    pub connections: ConnArgs,
+}
+
+/// The connection limits of `serve` (README "Limits").
+#[derive(Clone, Debug, clap::Args)]
+pub struct ConnArgs {
+    /// Most HTTP connections open at once; more are answered 503 and closed (lowered to the
+    /// open-file limit, ulimit -n, less 128).
+    #[arg(long, env = "MUPQBAF_MAX_CONNECTIONS", default_value_t = 1024)]
+    pub max_connections: usize,
+    /// Seconds a client may take to send a request's headers (from connecting, or from a later
+    /// request's first byte); then the connection is closed.
+    #[arg(long, env = "MUPQBAF_HEADER_READ_TIMEOUT", default_value_t = 10)]
+    pub header_read_timeout: u64,
+    /// Seconds a keep-alive connection may stay idle between requests before it is closed.
+    #[arg(long, env = "MUPQBAF_IDLE_TIMEOUT", default_value_t = 60)]
+    pub idle_timeout: u64,
+}
+
+impl ConnArgs {
+    fn limits(&self) -> super::conn::ConnLimits {
+        super::conn::ConnLimits {
+            max_connections: self.max_connections.max(1),
+            header_read_timeout: Duration::from_secs(self.header_read_timeout.max(1)),
+            idle_timeout: Duration::from_secs(self.idle_timeout.max(1)),
+        }
+        .fitted_to_fd_limit()
+    }
 }
 
 impl ServeArgs {
@@ -71,6 +100,7 @@ impl ServeArgs {
             max_points: self.max_points,
             session_cache: self.session_cache,
             api_keys: self.api_keys.clone(),
+            connections: self.connections.limits(),
             ..Config::default()
         }
     }

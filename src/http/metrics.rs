@@ -1,9 +1,11 @@
 //! A small Prometheus registry: request counts and latency histograms by method and route pattern
-//! (the `MatchedPath`, so ids do not explode the label space), and decisions by outcome.
+//! (the `MatchedPath`, so ids do not explode the label space), decisions by outcome, and the
+//! connections the accept loop opened, refused and timed out.
 
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use axum::extract::{MatchedPath, Request, State};
@@ -31,10 +33,35 @@ struct Inner {
     decisions: BTreeMap<&'static str, u64>,
 }
 
+/// What happened to a connection (`http::conn`); each a fixed label.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ConnEvent {
+    Opened,
+    Closed,
+    /// Beyond `--max-connections`: answered 503 and closed.
+    Refused,
+    /// `accept` failed (e.g. out of file descriptors).
+    AcceptFailed,
+    HeaderTimeout,
+    IdleTimeout,
+}
+
+/// Connection counters, updated without the registry's lock.
+#[derive(Default)]
+struct Connections {
+    opened: AtomicU64,
+    closed: AtomicU64,
+    refused: AtomicU64,
+    accept_failed: AtomicU64,
+    header_timeout: AtomicU64,
+    idle_timeout: AtomicU64,
+}
+
 /// The registry; cheap to update from every request (one short critical section).
 #[derive(Default)]
 pub struct Metrics {
     inner: Mutex<Inner>,
+    connections: Connections,
 }
 
 impl Metrics {
@@ -64,6 +91,65 @@ impl Metrics {
         };
         let mut m = self.inner.lock().unwrap_or_else(|e| e.into_inner());
         *m.decisions.entry(outcome).or_default() += 1;
+    }
+
+    /// Counts one connection event.
+    pub fn observe_connection(&self, event: ConnEvent) {
+        let c = &self.connections;
+        let counter = match event {
+            ConnEvent::Opened => &c.opened,
+            ConnEvent::Closed => &c.closed,
+            ConnEvent::Refused => &c.refused,
+            ConnEvent::AcceptFailed => &c.accept_failed,
+            ConnEvent::HeaderTimeout => &c.header_timeout,
+            ConnEvent::IdleTimeout => &c.idle_timeout,
+        };
+        counter.fetch_add(1, Ordering::Relaxed);
+    }
+
+    fn render_connections(&self, out: &mut String) {
+        let c = &self.connections;
+        let get = |a: &AtomicU64| a.load(Ordering::Relaxed);
+        let (opened, closed) = (get(&c.opened), get(&c.closed));
+        out.push_str("# HELP mupqbaf_http_connections_open HTTP connections open now.\n");
+        out.push_str("# TYPE mupqbaf_http_connections_open gauge\n");
+        let _ = writeln!(
+            out,
+            "mupqbaf_http_connections_open {}",
+            opened.saturating_sub(closed)
+        );
+        out.push_str("# HELP mupqbaf_http_connections_total HTTP connections accepted and served.\n");
+        out.push_str("# TYPE mupqbaf_http_connections_total counter\n");
+        let _ = writeln!(out, "mupqbaf_http_connections_total {opened}");
+        out.push_str(
+            "# HELP mupqbaf_http_connections_refused_total Connections not served, by reason: \
+             max_connections (answered 503 and closed), accept_error (accept failed, e.g. out of \
+             file descriptors).\n",
+        );
+        out.push_str("# TYPE mupqbaf_http_connections_refused_total counter\n");
+        for (reason, n) in [
+            ("max_connections", get(&c.refused)),
+            ("accept_error", get(&c.accept_failed)),
+        ] {
+            let _ = writeln!(
+                out,
+                "mupqbaf_http_connections_refused_total{{reason=\"{reason}\"}} {n}"
+            );
+        }
+        out.push_str(
+            "# HELP mupqbaf_http_connection_timeouts_total Connections closed by a timeout, by \
+             kind: header_read (--header-read-timeout), idle (--idle-timeout).\n",
+        );
+        out.push_str("# TYPE mupqbaf_http_connection_timeouts_total counter\n");
+        for (kind, n) in [
+            ("header_read", get(&c.header_timeout)),
+            ("idle", get(&c.idle_timeout)),
+        ] {
+            let _ = writeln!(
+                out,
+                "mupqbaf_http_connection_timeouts_total{{kind=\"{kind}\"}} {n}"
+            );
+        }
     }
 
     /// The Prometheus text exposition format (version 0.0.4).
@@ -113,6 +199,7 @@ impl Metrics {
             let n = m.decisions.get(outcome).copied().unwrap_or(0);
             let _ = writeln!(out, "mupqbaf_decisions_total{{outcome=\"{outcome}\"}} {n}");
         }
+        self.render_connections(&mut out);
         out
     }
 }
@@ -190,5 +277,22 @@ mod tests {
         assert!(text.contains("route=\"/healthz\",le=\"+Inf\"} 2"));
         assert!(text.contains("mupqbaf_decisions_total{outcome=\"tie\"} 1"));
         assert!(text.contains("mupqbaf_decisions_total{outcome=\"resolved\"} 0"));
+    }
+
+    #[test]
+    fn renders_connection_counters() {
+        let m = Metrics::default();
+        m.observe_connection(ConnEvent::Opened);
+        m.observe_connection(ConnEvent::Opened);
+        m.observe_connection(ConnEvent::Closed);
+        m.observe_connection(ConnEvent::Refused);
+        m.observe_connection(ConnEvent::IdleTimeout);
+        let text = m.render();
+        assert!(text.contains("mupqbaf_http_connections_open 1\n"));
+        assert!(text.contains("mupqbaf_http_connections_total 2\n"));
+        assert!(text.contains("mupqbaf_http_connections_refused_total{reason=\"max_connections\"} 1"));
+        assert!(text.contains("mupqbaf_http_connections_refused_total{reason=\"accept_error\"} 0"));
+        assert!(text.contains("mupqbaf_http_connection_timeouts_total{kind=\"idle\"} 1"));
+        assert!(text.contains("mupqbaf_http_connection_timeouts_total{kind=\"header_read\"} 0"));
     }
 }

@@ -5,10 +5,12 @@
 pub mod analysis;
 pub mod auth;
 pub mod cli;
+pub mod conn;
 pub mod error;
 pub mod evaluate;
 pub mod extract;
 pub mod frameworks;
+pub mod head;
 pub mod metrics;
 pub mod ops;
 pub mod request_id;
@@ -59,6 +61,9 @@ pub struct Config {
     pub max_connections: u32,
     /// API keys file (`--api-keys`); `None` runs the server open.
     pub api_keys: Option<PathBuf>,
+    /// Open connections and their timeouts (`--max-connections`, `--header-read-timeout`,
+    /// `--idle-timeout`).
+    pub connections: conn::ConnLimits,
 }
 
 impl Default for Config {
@@ -73,6 +78,7 @@ impl Default for Config {
             session_cache: 4096,
             max_connections: 8,
             api_keys: None,
+            connections: conn::ConnLimits::default(),
         }
     }
 }
@@ -235,6 +241,7 @@ pub fn app(state: AppState) -> Router {
         // A panicking handler (a bug) answers 500, made a problem document by the next layer out.
         .layer(tower_http::catch_panic::CatchPanicLayer::new())
         .layer(axum::middleware::from_fn(error::problem_for_bare_errors))
+        .layer(axum::middleware::from_fn(head::check))
         .layer(axum::middleware::from_fn_with_state(
             state.inner.metrics.clone(),
             metrics::track,
@@ -284,15 +291,16 @@ fn cors(origins: &[String]) -> Option<CorsLayer> {
         .into()
 }
 
-/// Serves until `shutdown` resolves, then stops accepting and lets in-flight requests finish.
+/// Serves until `shutdown` resolves, then stops accepting and lets in-flight requests finish
+/// (`conn::run`: connection limits, timeouts, graceful shutdown of every open connection).
 pub async fn serve(
     listener: TcpListener,
     state: AppState,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
-    let result = axum::serve(listener, app(state.clone()))
-        .with_graceful_shutdown(shutdown)
-        .await;
+    let limits = state.config().connections.clone();
+    let metrics = state.inner.metrics.clone();
+    let result = conn::run(listener, app(state.clone()), limits, metrics, shutdown).await;
     state.app().store().close().await;
     result
 }

@@ -47,11 +47,25 @@ pub struct Problem {
     /// The offending relation.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub relation: Option<RelationDto>,
+    /// The server limit the request exceeds, with its configured value (413, 414, 422, 431 and 503
+    /// refusals of a limit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limit: Option<ProblemLimit>,
     /// This occurrence: the request id (the `X-Request-Id` response header), to find it in the
     /// server's log.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = "0193a1f2-5c3d-7e4f-8a9b-0c1d2e3f4a5b")]
     pub instance: Option<String>,
+}
+
+/// A server limit: its name (the `serve` flag without dashes, in snake case, or a fixed limit's
+/// name) and the value in force.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct ProblemLimit {
+    #[schema(example = "max_framework_arguments")]
+    pub name: String,
+    #[schema(example = 10000)]
+    pub value: u64,
 }
 
 impl Problem {
@@ -65,8 +79,18 @@ impl Problem {
             argument: None,
             arguments: None,
             relation: None,
+            limit: None,
             instance: None,
         }
+    }
+
+    /// Names the limit this request exceeds.
+    pub fn with_limit(mut self, name: &str, value: u64) -> Self {
+        self.limit = Some(ProblemLimit {
+            name: name.to_string(),
+            value,
+        });
+        self
     }
 
     /// 422: a well-formed request whose values are invalid.
