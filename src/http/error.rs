@@ -348,17 +348,31 @@ impl utoipa::IntoResponses for AuthErrors {
     }
 }
 
-/// A method the path does not support (405, with `Allow`); every path can answer it.
+/// What every path can answer: a method it does not support (405, with `Allow`), a request head
+/// over the limits (414, 431), and a connection beyond `--max-connections` (503).
 pub struct MethodError;
 
 const METHOD: (&str, &str) = (
     "405",
     "The path does not support this method; the `Allow` header lists those it does.",
 );
+const URI_TOO_LONG: (&str, &str) = (
+    "414",
+    "The request target (path and query) is longer than 8 KiB (`uri-too-long`, `limit` \
+     `max_uri_bytes`).",
+);
+const HEADERS_TOO_LARGE: (&str, &str) = (
+    "431",
+    "The header section is larger than 16 KiB (names, values and 4 bytes per field; limit \
+     `max_header_bytes`) or has more than 100 fields (`max_header_fields`): \
+     `headers-too-large`. One beyond 64 KiB is refused without a body.",
+);
+const OVERLOADED: &str = "The server is at its connection limit (`too-many-connections`, \
+    `--max-connections`; `Retry-After` and `Connection: close`).";
 
 impl utoipa::IntoResponses for MethodError {
     fn responses() -> BTreeMap<String, RefOr<Doc>> {
-        responses(&[METHOD])
+        responses(&[METHOD, URI_TOO_LONG, HEADERS_TOO_LARGE, ("503", OVERLOADED)])
     }
 }
 
@@ -369,6 +383,8 @@ impl utoipa::IntoResponses for ServerErrors {
     fn responses() -> BTreeMap<String, RefOr<Doc>> {
         responses(&[
             METHOD,
+            URI_TOO_LONG,
+            HEADERS_TOO_LARGE,
             UNAUTHORIZED,
             FORBIDDEN,
             (
@@ -383,7 +399,9 @@ impl utoipa::IntoResponses for ServerErrors {
             ),
             (
                 "503",
-                "The request did not complete within the request timeout (default 30 s).",
+                "The request did not complete within the request timeout (default 30 s, \
+                 `timeout`), or the server is at its connection limit (`too-many-connections`, \
+                 `--max-connections`; `Retry-After` and `Connection: close`).",
             ),
         ])
     }

@@ -20,8 +20,9 @@ pub async fn healthz() -> &'static str {
 #[utoipa::path(get, operation_id = "readyz", path = "/readyz", tag = "operations",
     responses(
         (status = 200, description = "The database is reachable.", body = String, content_type = "text/plain; charset=utf-8"),
-        (status = 503, description = "The database is not reachable, or the last write found its disk full.", body = Problem, content_type = "application/problem+json"),
-        MethodError
+        // After MethodError, whose 503 (the connection limit) this one replaces and names.
+        MethodError,
+        (status = 503, description = "The database is not reachable, or the last write found its disk full (`not-ready`); or the server is at its connection limit (`too-many-connections`).", body = Problem, content_type = "application/problem+json")
     ))]
 pub async fn readyz(State(state): State<AppState>) -> Result<&'static str, ApiError> {
     state.app().store().ping().await.map_err(|e| {
@@ -38,7 +39,10 @@ pub async fn readyz(State(state): State<AppState>) -> Result<&'static str, ApiEr
 }
 
 /// Prometheus metrics: `mupqbaf_http_requests_total`, `mupqbaf_http_request_duration_seconds`
-/// (by method and route pattern) and `mupqbaf_decisions_total` (by outcome).
+/// (by method and route pattern), `mupqbaf_decisions_total` (by outcome), and the connections:
+/// `mupqbaf_http_connections_open`, `mupqbaf_http_connections_total`,
+/// `mupqbaf_http_connections_refused_total` (by reason), `mupqbaf_http_connection_timeouts_total`
+/// (by kind).
 #[utoipa::path(get, operation_id = "metrics", path = "/metrics", tag = "operations",
     responses((status = 200, description = "Prometheus text exposition format 0.0.4.", body = String,
         content_type = "text/plain; version=0.0.4; charset=utf-8"), AuthErrors, MethodError))]

@@ -18,12 +18,12 @@ pub const TYPE_BASE: &str = "https://mupqbaf.org/problems/";
 /// this), `not-found` (404, no resource with this id), `unknown-route` (404),
 /// `method-not-allowed` (405), `framework-exists` (409), `contended` (409, the session kept
 /// changing; retry), `stale-version` (412, `If-Match` names another version; `ETag` has the
-/// current one), `too-large` (413), `unsupported-media-type` (415), `invalid-value` (422, a value
+/// current one), `too-large` (413), `uri-too-long` (414), `headers-too-large` (431), `limit-exceeded` (413 or 422, a growth limit of the server; `limit` names it), `unsupported-media-type` (415), `invalid-value` (422, a value
 /// is invalid; `field` names it), `invalid-query` (422), `empty-change` (422, a change set that changes nothing), `unknown-argument` (422), `duplicate-argument`
 /// (422), `duplicate-relation` (422), `attack-and-support` (422), `invalid-structure` (422, a
 /// MUP-QBAF structure rule; `argument`/`arguments`/`relation` name what breaks it),
 /// `too-many-patterns` (422, an analysis above the server's limit), `internal` (500, details in the
-/// server log under `instance`), `storage-full` (507, the disk is full; nothing was written), `timeout` (503), `not-ready` (503), `http-error` (any other status).
+/// server log under `instance`), `storage-full` (507, the disk is full; nothing was written), `timeout` (503), `too-many-connections` (503, at `--max-connections`), `not-ready` (503), `http-error` (any other status).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Problem {
     /// URI identifying the problem kind.

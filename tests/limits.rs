@@ -1,0 +1,395 @@
+//! Connection and request-head limits against the real server (issue 10, items 4 and 7): slow
+//! headers are cut off, idle keep-alive connections are closed, connections beyond
+//! `--max-connections` are answered 503 and counted, SIGTERM lets an in-flight request finish, and
+//! too-long URIs and too-large header sections are 414/431 problem documents. Raw sockets drive the
+//! connection tests (reqwest would hide them); every HTTP answer is checked against the OpenAPI
+//! document.
+
+use std::io::{Read, Write};
+use std::net::{SocketAddr, TcpStream};
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use mupqbaf::http::conn::ConnLimits;
+use mupqbaf::http::{AppState, Config};
+use serde_json::Value;
+use tokio::sync::oneshot;
+
+#[path = "support/openapi.rs"]
+mod openapi;
+
+/// A server on 127.0.0.1:0 in this process, with a temporary SQLite file.
+struct Server {
+    addr: SocketAddr,
+    stop: Option<oneshot::Sender<()>>,
+    task: tokio::task::JoinHandle<std::io::Result<()>>,
+    _dir: tempfile::TempDir,
+}
+
+impl Server {
+    async fn start(connections: ConnLimits) -> Self {
+        let dir = tempfile::tempdir().unwrap();
+        let config = Config {
+            database: dir.path().join("limits.db"),
+            connections,
+            ..Config::default()
+        };
+        let state = AppState::open(config).await.expect("database opens");
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let addr = listener.local_addr().unwrap();
+        let (tx, rx) = oneshot::channel::<()>();
+        let task = tokio::spawn(mupqbaf::http::serve(listener, state, async {
+            let _ = rx.await;
+        }));
+        Server {
+            addr,
+            stop: Some(tx),
+            task,
+            _dir: dir,
+        }
+    }
+
+    async fn stop(mut self) {
+        if let Some(tx) = self.stop.take() {
+            let _ = tx.send(());
+        }
+        (&mut self.task).await.unwrap().unwrap();
+    }
+
+    /// One request on a fresh connection (`Connection: close`), checked against the document.
+    async fn call(&self, method: &str, path: &str, extra_headers: &str) -> Answer {
+        let addr = self.addr;
+        let request = format!(
+            "{method} {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n{extra_headers}\r\n"
+        );
+        let (method, path) = (method.to_string(), path.to_string());
+        tokio::task::spawn_blocking(move || {
+            let mut s = connect(addr);
+            s.write_all(request.as_bytes()).unwrap();
+            let answer = read_answer(&mut s).expect("an answer");
+            answer.conforms(&method, &path);
+            answer
+        })
+        .await
+        .unwrap()
+    }
+
+    async fn metric(&self, line_prefix: &str) -> u64 {
+        let m = self.call("GET", "/metrics", "").await;
+        assert_eq!(m.status, 200);
+        m.body
+            .lines()
+            .find_map(|l| l.strip_prefix(line_prefix))
+            .unwrap_or_else(|| panic!("no {line_prefix} in /metrics:\n{}", m.body))
+            .trim()
+            .parse()
+            .unwrap()
+    }
+}
+
+fn connect(addr: SocketAddr) -> TcpStream {
+    let s = TcpStream::connect(addr).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+    s
+}
+
+#[derive(Debug)]
+struct Answer {
+    status: u16,
+    headers: Vec<(String, String)>,
+    body: String,
+}
+
+impl Answer {
+    fn header(&self, name: &str) -> Option<&str> {
+        self.headers
+            .iter()
+            .find(|(n, _)| n.eq_ignore_ascii_case(name))
+            .map(|(_, v)| v.as_str())
+    }
+
+    fn json(&self) -> Value {
+        serde_json::from_str(&self.body).unwrap_or(Value::Null)
+    }
+
+    fn conforms(&self, method: &str, path: &str) {
+        let path = path.split('?').next().unwrap_or(path);
+        let content_type = self.header("content-type").unwrap_or("");
+        openapi::assert_conforms(method, path, self.status, content_type, &self.body);
+    }
+}
+
+/// Reads one response (head, then a `Content-Length` body); `None` when the server closed the
+/// connection before a response.
+fn read_answer(s: &mut TcpStream) -> Option<Answer> {
+    let mut buf = Vec::new();
+    let mut chunk = [0u8; 8192];
+    let head_end = loop {
+        if let Some(i) = buf.windows(4).position(|w| w == b"\r\n\r\n") {
+            break i + 4;
+        }
+        match s.read(&mut chunk) {
+            Ok(0) | Err(_) => return None,
+            Ok(n) => buf.extend_from_slice(&chunk[..n]),
+        }
+    };
+    let head = String::from_utf8_lossy(&buf[..head_end]).to_string();
+    let mut lines = head.split("\r\n");
+    let status = lines.next()?.split_whitespace().nth(1)?.parse().ok()?;
+    let headers: Vec<(String, String)> = lines
+        .filter_map(|l| l.split_once(':'))
+        .map(|(n, v)| (n.trim().to_string(), v.trim().to_string()))
+        .collect();
+    let length: usize = headers
+        .iter()
+        .find(|(n, _)| n.eq_ignore_ascii_case("content-length"))
+        .and_then(|(_, v)| v.parse().ok())
+        .unwrap_or(0);
+    while buf.len() < head_end + length {
+        match s.read(&mut chunk) {
+            Ok(0) | Err(_) => break,
+            Ok(n) => buf.extend_from_slice(&chunk[..n]),
+        }
+    }
+    let body = String::from_utf8_lossy(&buf[head_end..]).to_string();
+    Some(Answer {
+        status,
+        headers,
+        body,
+    })
+}
+
+/// True when the server has closed the connection (EOF or reset) within `within`.
+fn closed_within(s: &mut TcpStream, within: Duration) -> bool {
+    s.set_read_timeout(Some(within)).unwrap();
+    let mut b = [0u8; 64];
+    match s.read(&mut b) {
+        Ok(0) => true,
+        Ok(_) => false,
+        Err(e) => !matches!(
+            e.kind(),
+            std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+        ),
+    }
+}
+
+fn limits(max: usize, header_secs: u64, idle_secs: u64) -> ConnLimits {
+    ConnLimits {
+        max_connections: max,
+        header_read_timeout: Duration::from_secs(header_secs),
+        idle_timeout: Duration::from_secs(idle_secs),
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn slow_headers_are_cut_off_at_the_header_read_timeout() {
+    let server = Server::start(limits(64, 1, 30)).await;
+    let addr = server.addr;
+    let cut = tokio::task::spawn_blocking(move || {
+        let mut s = connect(addr);
+        let start = Instant::now();
+        // One byte every 100 ms: the head would take ~6 s, well past the 1 s limit.
+        let head = b"GET /healthz HTTP/1.1\r\nHost: x\r\nX-Slow: aaaaaaaaaaaaaaaaaaaaaaaa\r\n\r\n";
+        for b in head {
+            if s.write_all(&[*b]).is_err() {
+                break;
+            }
+            if closed_within(&mut s, Duration::from_millis(100)) {
+                break;
+            }
+        }
+        start.elapsed()
+    })
+    .await
+    .unwrap();
+    assert!(
+        cut >= Duration::from_millis(900) && cut < Duration::from_secs(4),
+        "cut after {cut:?}"
+    );
+    // A connection that sends nothing at all is closed by the same timeout.
+    let silent = tokio::task::spawn_blocking(move || {
+        let mut s = connect(addr);
+        let start = Instant::now();
+        assert!(closed_within(&mut s, Duration::from_secs(5)));
+        start.elapsed()
+    })
+    .await
+    .unwrap();
+    assert!(silent >= Duration::from_millis(900), "{silent:?}");
+    assert_eq!(
+        server
+            .metric("mupqbaf_http_connection_timeouts_total{kind=\"header_read\"}")
+            .await,
+        2
+    );
+    // The server still answers.
+    assert_eq!(server.call("GET", "/healthz", "").await.status, 200);
+    server.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_idle_keep_alive_connection_is_closed_after_the_idle_timeout() {
+    let server = Server::start(limits(64, 10, 1)).await;
+    let addr = server.addr;
+    let idle_for = tokio::task::spawn_blocking(move || {
+        let mut s = connect(addr);
+        // Requests 600 ms apart keep the connection open past the 1 s idle timeout: idleness is
+        // counted from the last response, not from the connection's start.
+        for _ in 0..3 {
+            s.write_all(b"GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n")
+                .unwrap();
+            let a = read_answer(&mut s).expect("answered on the kept-alive connection");
+            assert_eq!(a.status, 200);
+            a.conforms("GET", "/healthz");
+            std::thread::sleep(Duration::from_millis(600));
+        }
+        let start = Instant::now();
+        assert!(closed_within(&mut s, Duration::from_secs(5)), "not closed");
+        start.elapsed() + Duration::from_millis(600)
+    })
+    .await
+    .unwrap();
+    assert!(
+        idle_for >= Duration::from_millis(900) && idle_for < Duration::from_secs(3),
+        "closed after {idle_for:?} idle"
+    );
+    assert_eq!(
+        server
+            .metric("mupqbaf_http_connection_timeouts_total{kind=\"idle\"}")
+            .await,
+        1
+    );
+    server.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn connections_beyond_the_limit_are_answered_503_and_counted() {
+    let server = Server::start(limits(8, 30, 30)).await;
+    let addr = server.addr;
+    let mut idle: Vec<TcpStream> = (0..8).map(|_| connect(addr)).collect();
+    // Let the server accept all eight before the ninth arrives.
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let refused = server.call("GET", "/healthz", "").await;
+    assert_eq!(refused.status, 503, "{refused:?}");
+    assert_eq!(refused.header("connection"), Some("close"));
+    assert_eq!(refused.header("retry-after"), Some("1"));
+    let p = refused.json();
+    assert_eq!(
+        p["type"],
+        "https://mupqbaf.org/problems/too-many-connections"
+    );
+    assert!(p["detail"].as_str().unwrap().contains("--max-connections"));
+    // One idle client leaves: the next request is served, and the refusal was counted.
+    drop(idle.pop());
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    assert_eq!(server.call("GET", "/healthz", "").await.status, 200);
+    assert_eq!(
+        server
+            .metric("mupqbaf_http_connections_refused_total{reason=\"max_connections\"}")
+            .await,
+        1
+    );
+    assert_eq!(server.metric("mupqbaf_http_connections_open").await, 8);
+    drop(idle);
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn a_long_uri_is_a_414_and_large_headers_a_431_problem() {
+    let server = Server::start(ConnLimits::default()).await;
+    let q = "a".repeat(mupqbaf::http::head::MAX_URI_BYTES);
+    let long = server.call("GET", &format!("/healthz?q={q}"), "").await;
+    assert_eq!(long.status, 414, "{long:?}");
+    let p = long.json();
+    assert_eq!(p["type"], "https://mupqbaf.org/problems/uri-too-long");
+    assert_eq!(p["limit"]["name"], "max_uri_bytes");
+    assert_eq!(p["limit"]["value"], 8192);
+    assert!(p["instance"].is_string(), "{p}");
+    // Just under the limit is served.
+    let under = "a".repeat(mupqbaf::http::head::MAX_URI_BYTES - "/healthz?q=".len());
+    let ok = server.call("GET", &format!("/healthz?q={under}"), "").await;
+    assert_eq!(ok.status, 200);
+
+    // 17 KiB of headers: above the 16 KiB limit, far below hyper's 64 KiB buffer.
+    let big = format!("X-Big: {}\r\n", "b".repeat(17 * 1024));
+    let large = server.call("GET", "/v1/frameworks", &big).await;
+    assert_eq!(large.status, 431, "{large:?}");
+    let p = large.json();
+    assert_eq!(p["type"], "https://mupqbaf.org/problems/headers-too-large");
+    assert_eq!(p["limit"]["name"], "max_header_bytes");
+    assert!(p["detail"].as_str().unwrap().contains("16384"));
+
+    let many: String = (0..120).map(|i| format!("X-H{i}: v\r\n")).collect();
+    let counted = server.call("GET", "/healthz", &many).await;
+    assert_eq!(counted.status, 431, "{counted:?}");
+    assert_eq!(counted.json()["limit"]["name"], "max_header_fields");
+    server.stop().await;
+}
+
+/// SIGTERM with a request in flight (its body half sent): the request is answered, the listener
+/// closes, and the process exits 0.
+#[cfg(unix)]
+#[test]
+fn sigterm_lets_an_in_flight_request_finish() {
+    use std::process::{Command, Stdio};
+    let dir = tempfile::tempdir().unwrap();
+    let port_file = dir.path().join("port");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mupqbaf"))
+        .arg("serve")
+        .args(["--listen", "127.0.0.1:0", "--port-file"])
+        .arg(&port_file)
+        .arg("--database")
+        .arg(dir.path().join("db.sqlite"))
+        .env("RUST_LOG", "warn")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let addr = wait_for_port(&port_file);
+    let body = br#"{"arguments":[{"id":"a","base_score":0.5},{"id":"b","base_score":0.25}],"relations":[{"type":"attack","from":"b","to":"a"}]}"#;
+    let mut s = connect(addr);
+    write!(
+        s,
+        "POST /v1/evaluate HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n",
+        body.len()
+    )
+    .unwrap();
+    s.write_all(&body[..20]).unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    let kill = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    std::thread::sleep(Duration::from_millis(300));
+    // Stopped accepting: a new connection is refused.
+    assert!(TcpStream::connect(addr).is_err(), "still accepting");
+    s.write_all(&body[20..]).unwrap();
+    let a = read_answer(&mut s).expect("the in-flight request is answered");
+    assert_eq!(a.status, 200, "{a:?}");
+    a.conforms("POST", "/v1/evaluate");
+    assert!(a.json()["strengths"]["a"].is_number());
+    let deadline = Instant::now() + Duration::from_secs(20);
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        assert!(Instant::now() < deadline, "the server did not exit");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    assert!(status.success(), "{status}");
+}
+
+fn wait_for_port(path: &Path) -> SocketAddr {
+    let deadline = Instant::now() + Duration::from_secs(60);
+    loop {
+        if let Ok(text) = std::fs::read_to_string(path)
+            && let Ok(addr) = text.trim().parse()
+        {
+            return addr;
+        }
+        assert!(Instant::now() < deadline, "no port file");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
