@@ -143,3 +143,58 @@ async fn concurrent_unconditional_changes_are_all_recorded_once() {
     assert!(first.is_some());
     assert!(Arc::ptr_eq(&first, &again));
 }
+
+/// The session cache keeps to its byte budget as well as its count: sessions that added many
+/// arguments weigh more, so fewer of them stay cached, and they are still served (from the store).
+#[tokio::test]
+async fn the_session_cache_is_bounded_by_estimated_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = SqliteStore::open(&dir.path().join("cache.db"), 4)
+        .await
+        .unwrap();
+    const BUDGET: usize = 400_000;
+    let app = Service::new(Arc::new(store), 64).with_cache_bytes(BUDGET);
+    let builtins = builtin_frameworks().iter().map(Into::into).collect();
+    app.ensure_frameworks(builtins).await.unwrap();
+    let added: Vec<String> = (0..300)
+        .map(|i| format!(r#"{{"id":"X{i}","owner":"caregiver","label":"added {i}"}}"#))
+        .collect();
+    let relations: Vec<String> = (0..300)
+        .map(|i| format!(r#"{{"type":"attack","from":"X{i}","to":"CR2"}}"#))
+        .collect();
+    let grow = change(&format!(
+        r#"{{"add_arguments":[{}],"add_relations":[{}]}}"#,
+        added.join(","),
+        relations.join(",")
+    ));
+    let mut ids = Vec::new();
+    for _ in 0..12 {
+        let id = create(&app).await;
+        let grown = app.apply(&id, None, |s| resolve(s, &grow)).await.unwrap();
+        assert!(
+            grown.session.estimated_bytes() > BUDGET / 12,
+            "each is heavy"
+        );
+        let _ = app
+            .decision(&grown, Explain::Relations, |r| r.explanation.clone())
+            .await
+            .unwrap();
+        let (cached, bytes) = app.cache_usage();
+        assert!(bytes <= BUDGET, "{bytes} bytes cached, budget {BUDGET}");
+        assert!(cached >= 1);
+        ids.push(id);
+    }
+    let (cached, _) = app.cache_usage();
+    assert!(
+        cached < 12,
+        "the budget, not the count (64), bounded the cache: {cached}"
+    );
+    // Evicted sessions are read back from the store.
+    for id in &ids {
+        assert_eq!(
+            app.get(id).await.unwrap().session.added_arguments().len(),
+            300
+        );
+    }
+    assert!(app.cache_usage().1 <= BUDGET);
+}

@@ -246,6 +246,35 @@ impl Session {
         &self.added_relations
     }
 
+    /// Estimated heap bytes this session holds beyond what it shares with its template: its state
+    /// and, once it added arguments or relations, its own copy of the framework. An estimate for
+    /// the cache's byte budget (per-item costs of the compiled graph, measured roughly), not an
+    /// exact count.
+    pub fn estimated_bytes(&self) -> usize {
+        const PER_ARGUMENT: usize = 160;
+        const PER_RELATION: usize = 96;
+        const STATE_PER_ARGUMENT: usize = 16;
+        let q = self.framework.qbaf();
+        let mut bytes = 512 + q.len() * STATE_PER_ARGUMENT;
+        if !(self.added_arguments.is_empty() && self.added_relations.is_empty()) {
+            bytes += q.len() * PER_ARGUMENT + q.relations().len() * PER_RELATION;
+            bytes += self
+                .added_arguments
+                .iter()
+                .map(|a| {
+                    std::mem::size_of::<ArgumentDef>()
+                        + a.id.len()
+                        + [&a.label, &a.owner, &a.description]
+                            .iter()
+                            .map(|s| s.as_ref().map_or(0, String::len))
+                            .sum::<usize>()
+                })
+                .sum::<usize>();
+            bytes += self.added_relations.len() * (std::mem::size_of::<RelationDef>() + 32);
+        }
+        bytes
+    }
+
     /// A copy with the arguments and relations added (inactive); the structure rules are
     /// re-checked, and the receiver is unchanged on error.
     pub fn extend(

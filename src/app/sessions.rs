@@ -93,6 +93,17 @@ impl Service {
         }
     }
 
+    /// Bounds the session cache by estimated bytes (`--session-cache-bytes`) as well as by count.
+    pub fn with_cache_bytes(mut self, bytes: usize) -> Self {
+        self.sessions = SessionCache::with_budget(self.sessions.capacity(), bytes);
+        self
+    }
+
+    /// Sessions cached and their estimated bytes (memoised results included).
+    pub fn cache_usage(&self) -> (usize, usize) {
+        (self.sessions.len(), self.sessions.bytes())
+    }
+
     fn writer(&self, id: &str) -> &tokio::sync::Mutex<()> {
         use std::hash::{Hash, Hasher};
         let mut h = std::collections::hash_map::DefaultHasher::new();

@@ -60,6 +60,67 @@ pub struct ServeArgs {
     pub api_keys: Option<PathBuf>,
     #[command(flatten)]
     pub connections: ConnArgs,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+}
+
+/// The growth limits of `serve` (README "Limits"); exceeding one is a 422 naming it.
+#[derive(Clone, Debug, clap::Args)]
+pub struct LimitArgs {
+    /// Most arguments (options included) in one framework.
+    #[arg(
+        long,
+        env = "MUPQBAF_MAX_FRAMEWORK_ARGUMENTS",
+        default_value_t = 10_000
+    )]
+    pub max_framework_arguments: usize,
+    /// Most relations in one framework.
+    #[arg(
+        long,
+        env = "MUPQBAF_MAX_FRAMEWORK_RELATIONS",
+        default_value_t = 50_000
+    )]
+    pub max_framework_relations: usize,
+    /// Most arguments in one POST /v1/evaluate.
+    #[arg(long, env = "MUPQBAF_MAX_EVALUATE_ARGUMENTS", default_value_t = 10_000)]
+    pub max_evaluate_arguments: usize,
+    /// Most relations in one POST /v1/evaluate.
+    #[arg(long, env = "MUPQBAF_MAX_EVALUATE_RELATIONS", default_value_t = 50_000)]
+    pub max_evaluate_relations: usize,
+    /// Most arguments one session may add (add_arguments), over all its change sets.
+    #[arg(
+        long,
+        env = "MUPQBAF_MAX_SESSION_ADDED_ARGUMENTS",
+        default_value_t = 1_000
+    )]
+    pub max_session_added_arguments: usize,
+    /// Most relations one session may add (add_relations), over all its change sets.
+    #[arg(
+        long,
+        env = "MUPQBAF_MAX_SESSION_ADDED_RELATIONS",
+        default_value_t = 5_000
+    )]
+    pub max_session_added_relations: usize,
+    /// Most explanation topics in one request.
+    #[arg(long, env = "MUPQBAF_MAX_TOPICS", default_value_t = 64)]
+    pub max_topics: usize,
+    /// Estimated bytes of compiled sessions kept in memory (with --session-cache as a count).
+    #[arg(long, env = "MUPQBAF_SESSION_CACHE_BYTES", default_value_t = 256 * 1024 * 1024)]
+    pub session_cache_bytes: usize,
+}
+
+impl LimitArgs {
+    fn limits(&self) -> crate::service::limits::Limits {
+        crate::service::limits::Limits {
+            max_framework_arguments: self.max_framework_arguments,
+            max_framework_relations: self.max_framework_relations,
+            max_evaluate_arguments: self.max_evaluate_arguments,
+            max_evaluate_relations: self.max_evaluate_relations,
+            max_session_added_arguments: self.max_session_added_arguments,
+            max_session_added_relations: self.max_session_added_relations,
+            max_topics: self.max_topics,
+        }
+    }
 }
 
 /// The connection limits of `serve` (README "Limits").
@@ -101,6 +162,8 @@ impl ServeArgs {
             session_cache: self.session_cache,
             api_keys: self.api_keys.clone(),
             connections: self.connections.limits(),
+            limits: self.limits.limits(),
+            session_cache_bytes: self.limits.session_cache_bytes,
             ..Config::default()
         }
     }

@@ -20,6 +20,7 @@ pub async fn evaluate(
     State(state): State<AppState>,
     ApiJson(req): ApiJson<EvaluateRequest>,
 ) -> Result<Json<EvaluateResponse>, ApiError> {
+    state.config().limits.check_evaluate(&req)?;
     // Explanations can take milliseconds to seconds: keep them off the async workers.
     let span = tracing::Span::current();
     let response = tokio::task::spawn_blocking(move || {

@@ -99,6 +99,7 @@ pub async fn create(
     State(state): State<AppState>,
     ApiJson(spec): ApiJson<FrameworkSpec>,
 ) -> Result<(StatusCode, HeaderMap, Json<FrameworkView>), ApiError> {
+    state.config().limits.check_framework(&spec)?;
     let record = state.app().create_framework(spec.template()?).await?;
     let mut headers = HeaderMap::new();
     if let Ok(v) = HeaderValue::from_str(&format!("/v1/frameworks/{}", record.def.id)) {

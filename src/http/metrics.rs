@@ -118,7 +118,9 @@ impl Metrics {
             "mupqbaf_http_connections_open {}",
             opened.saturating_sub(closed)
         );
-        out.push_str("# HELP mupqbaf_http_connections_total HTTP connections accepted and served.\n");
+        out.push_str(
+            "# HELP mupqbaf_http_connections_total HTTP connections accepted and served.\n",
+        );
         out.push_str("# TYPE mupqbaf_http_connections_total counter\n");
         let _ = writeln!(out, "mupqbaf_http_connections_total {opened}");
         out.push_str(
@@ -290,7 +292,9 @@ mod tests {
         let text = m.render();
         assert!(text.contains("mupqbaf_http_connections_open 1\n"));
         assert!(text.contains("mupqbaf_http_connections_total 2\n"));
-        assert!(text.contains("mupqbaf_http_connections_refused_total{reason=\"max_connections\"} 1"));
+        assert!(
+            text.contains("mupqbaf_http_connections_refused_total{reason=\"max_connections\"} 1")
+        );
         assert!(text.contains("mupqbaf_http_connections_refused_total{reason=\"accept_error\"} 0"));
         assert!(text.contains("mupqbaf_http_connection_timeouts_total{kind=\"idle\"} 1"));
         assert!(text.contains("mupqbaf_http_connection_timeouts_total{kind=\"header_read\"} 0"));

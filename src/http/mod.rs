@@ -64,6 +64,10 @@ pub struct Config {
     /// Open connections and their timeouts (`--max-connections`, `--header-read-timeout`,
     /// `--idle-timeout`).
     pub connections: conn::ConnLimits,
+    /// Growth limits: framework, evaluation and session sizes (`--max-framework-arguments` ...).
+    pub limits: crate::service::limits::Limits,
+    /// Estimated bytes the session cache may hold (`--session-cache-bytes`), besides its count.
+    pub session_cache_bytes: usize,
 }
 
 impl Default for Config {
@@ -79,6 +83,8 @@ impl Default for Config {
             max_connections: 8,
             api_keys: None,
             connections: conn::ConnLimits::default(),
+            limits: crate::service::limits::Limits::default(),
+            session_cache_bytes: 256 * 1024 * 1024,
         }
     }
 }
@@ -126,7 +132,8 @@ impl AppState {
             .as_deref()
             .map(auth::KeyRing::open)
             .transpose()?;
-        let app = Service::new(store, config.session_cache);
+        let app =
+            Service::new(store, config.session_cache).with_cache_bytes(config.session_cache_bytes);
         let builtins: Vec<FrameworkDef> = builtin_frameworks().iter().map(Into::into).collect();
         app.ensure_frameworks(builtins).await?;
         Ok(Self {

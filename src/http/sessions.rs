@@ -301,7 +301,11 @@ pub async fn patch(
         .apply(
             &id,
             precondition.as_ref().map(|p| p as Precondition<'_>),
-            |session| resolve_patch(session, &change).map(|r| r.by(name(&principal))),
+            |session| {
+                let limits = &state.config().limits;
+                limits.check_growth(session, &change)?;
+                resolve_patch(session, &change).map(|r| r.by(name(&principal)))
+            },
         )
         .await?;
     state

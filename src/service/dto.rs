@@ -24,11 +24,14 @@ pub struct ArgumentDto {
     #[schema(minimum = 0.0, maximum = 1.0, example = 0.5)]
     pub base_score: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(max_length = 256)]
     pub label: Option<String>,
     /// A user id, `task` or `option`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(max_length = 256)]
     pub owner: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(max_length = 4096)]
     pub description: Option<String>,
     /// `explicit` (default) or `any_supporter` (active when any supporter is).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -38,6 +41,14 @@ pub struct ArgumentDto {
 impl ArgumentDto {
     /// Validates the id and base score; `field` is this argument's path, e.g. `arguments[2]`.
     pub fn parse(&self, field: &str) -> Result<(ArgumentId, BaseScore, ArgumentInfo), Problem> {
+        use super::limits::{MAX_DESCRIPTION_CHARS, MAX_NAME_CHARS, check_length};
+        let text = |name: &str, value: &Option<String>, max| {
+            check_length(&format!("{field}.{name}"), value.as_deref(), max)
+                .map_err(|p| p.with_argument(&self.id))
+        };
+        text("label", &self.label, MAX_NAME_CHARS)?;
+        text("owner", &self.owner, MAX_NAME_CHARS)?;
+        text("description", &self.description, MAX_DESCRIPTION_CHARS)?;
         let id = ArgumentId::parse(&self.id).map_err(|e| {
             Problem::invalid(format!("{field}.id"), e.to_string()).with_argument(&self.id)
         })?;

@@ -16,6 +16,7 @@ pub struct UserDto {
     #[schema(pattern = "^[A-Za-z0-9_.:-]{1,64}$", example = "caregiver")]
     pub id: String,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(max_length = 256)]
     pub label: Option<String>,
 }
 
@@ -26,8 +27,10 @@ pub struct UserDto {
 pub struct FrameworkSpec {
     #[schema(pattern = "^[A-Za-z0-9_.:-]{1,64}$", example = "frailty-repeat")]
     pub id: String,
+    #[schema(max_length = 256)]
     pub name: String,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(max_length = 4096)]
     pub description: Option<String>,
     /// Default semantics of its sessions (quadratic_energy when absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -122,6 +125,20 @@ impl FrameworkSpec {
                 "id",
                 format!("framework id {:?} {reason}", self.id),
             ));
+        }
+        use super::limits::{MAX_DESCRIPTION_CHARS, MAX_NAME_CHARS, check_length};
+        check_length("name", Some(&self.name), MAX_NAME_CHARS)?;
+        check_length(
+            "description",
+            self.description.as_deref(),
+            MAX_DESCRIPTION_CHARS,
+        )?;
+        for (i, u) in self.users.iter().enumerate() {
+            check_length(
+                &format!("users[{i}].label"),
+                u.label.as_deref(),
+                MAX_NAME_CHARS,
+            )?;
         }
         if self.options.is_empty() {
             return Err(Problem::invalid(

@@ -5,6 +5,7 @@ pub mod analysis;
 pub mod dto;
 pub mod evaluate;
 pub mod framework;
+pub mod limits;
 pub mod problem;
 pub mod session;
 pub mod wire;

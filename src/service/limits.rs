@@ -1,0 +1,179 @@
+//! Growth limits (README "Limits"): how large one framework, one evaluation and one session may
+//! become, and how long names, labels and descriptions may be. Exceeding one is a 422
+//! `limit-exceeded` problem whose `field` names the request list and whose `limit` names the limit
+//! and its value; nothing is changed.
+//!
+//! The counts are server flags ([`Limits`]); the lengths are fixed ([`MAX_NAME_CHARS`],
+//! [`MAX_DESCRIPTION_CHARS`]) and stated as `maxLength` in the OpenAPI document.
+
+use crate::app::session::Session;
+
+use super::evaluate::EvaluateRequest;
+use super::framework::FrameworkSpec;
+use super::problem::Problem;
+use super::session::ChangeSet;
+
+/// Longest framework name, argument or user label, or argument owner, in characters.
+pub const MAX_NAME_CHARS: usize = 256;
+/// Longest framework or argument description, in characters.
+pub const MAX_DESCRIPTION_CHARS: usize = 4096;
+
+/// The configurable counts (the `serve` flags of the same names).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Limits {
+    /// Arguments (options included) of one framework (`POST /v1/frameworks`).
+    pub max_framework_arguments: usize,
+    /// Relations of one framework.
+    pub max_framework_relations: usize,
+    /// Arguments of one `POST /v1/evaluate`.
+    pub max_evaluate_arguments: usize,
+    /// Relations of one `POST /v1/evaluate`.
+    pub max_evaluate_relations: usize,
+    /// Arguments a session may add (`add_arguments`), in total over all its change sets.
+    pub max_session_added_arguments: usize,
+    /// Relations a session may add (`add_relations`), in total over all its change sets.
+    pub max_session_added_relations: usize,
+    /// Explanation topics of one request (`topics`).
+    pub max_topics: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            max_framework_arguments: 10_000,
+            max_framework_relations: 50_000,
+            max_evaluate_arguments: 10_000,
+            max_evaluate_relations: 50_000,
+            max_session_added_arguments: 1_000,
+            max_session_added_relations: 5_000,
+            max_topics: 64,
+        }
+    }
+}
+
+/// 422: `field` holds `count` items where `name` allows `max`.
+pub fn exceeded(field: &str, name: &str, count: usize, max: usize, what: &str) -> Problem {
+    Problem::new(
+        422,
+        "limit-exceeded",
+        "Limit exceeded",
+        format!("{what}: {count}, more than the server's limit {name} = {max}"),
+    )
+    .with_field(field)
+    .with_limit(name, max as u64)
+}
+
+fn at_most(field: &str, name: &str, count: usize, max: usize, what: &str) -> Result<(), Problem> {
+    if count > max {
+        Err(exceeded(field, name, count, max, what))
+    } else {
+        Ok(())
+    }
+}
+
+/// A text field no longer than `max` characters.
+pub fn check_length(field: &str, value: Option<&str>, max: usize) -> Result<(), Problem> {
+    let Some(v) = value else { return Ok(()) };
+    // Bytes bound characters from above: count characters only when the bytes could exceed.
+    if v.len() <= max {
+        return Ok(());
+    }
+    let chars = v.chars().count();
+    if chars <= max {
+        return Ok(());
+    }
+    let name = if max == MAX_DESCRIPTION_CHARS {
+        "max_description_chars"
+    } else {
+        "max_name_chars"
+    };
+    Err(Problem::new(
+        422,
+        "limit-exceeded",
+        "Limit exceeded",
+        format!("{field} has {chars} characters; at most {max} are accepted"),
+    )
+    .with_field(field)
+    .with_limit(name, max as u64))
+}
+
+impl Limits {
+    /// A framework's size (before anything else is validated, so a huge one costs little).
+    pub fn check_framework(&self, spec: &FrameworkSpec) -> Result<(), Problem> {
+        let arguments = spec.options.len() + spec.arguments.len();
+        at_most(
+            "arguments",
+            "max_framework_arguments",
+            arguments,
+            self.max_framework_arguments,
+            "options and arguments",
+        )?;
+        at_most(
+            "relations",
+            "max_framework_relations",
+            spec.relations.len(),
+            self.max_framework_relations,
+            "relations",
+        )
+    }
+
+    /// An evaluation's size and topics.
+    pub fn check_evaluate(&self, req: &EvaluateRequest) -> Result<(), Problem> {
+        at_most(
+            "arguments",
+            "max_evaluate_arguments",
+            req.arguments.len(),
+            self.max_evaluate_arguments,
+            "arguments",
+        )?;
+        at_most(
+            "relations",
+            "max_evaluate_relations",
+            req.relations.len(),
+            self.max_evaluate_relations,
+            "relations",
+        )?;
+        at_most(
+            "topics",
+            "max_topics",
+            req.topics.as_ref().map_or(0, Vec::len),
+            self.max_topics,
+            "topics",
+        )
+    }
+
+    /// What a change set adds, counted with what the session added before.
+    pub fn check_growth(&self, session: &Session, change: &ChangeSet) -> Result<(), Problem> {
+        let new_arguments = change.add_arguments.as_ref().map_or(0, Vec::len);
+        let new_relations = change.add_relations.as_ref().map_or(0, Vec::len);
+        at_most(
+            "add_arguments",
+            "max_session_added_arguments",
+            session.added_arguments().len() + new_arguments,
+            self.max_session_added_arguments,
+            "arguments added to this session, with this change set's",
+        )?;
+        at_most(
+            "add_relations",
+            "max_session_added_relations",
+            session.added_relations().len() + new_relations,
+            self.max_session_added_relations,
+            "relations added to this session, with this change set's",
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lengths_count_characters_not_bytes() {
+        let ok = "é".repeat(MAX_NAME_CHARS);
+        assert!(check_length("name", Some(&ok), MAX_NAME_CHARS).is_ok());
+        let long = "é".repeat(MAX_NAME_CHARS + 1);
+        let p = check_length("name", Some(&long), MAX_NAME_CHARS).unwrap_err();
+        assert_eq!((p.status, p.field.as_deref()), (422, Some("name")));
+        assert_eq!(p.limit.unwrap().name, "max_name_chars");
+    }
+}
