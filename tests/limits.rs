@@ -12,7 +12,8 @@ use std::time::{Duration, Instant};
 
 use mupqbaf::http::conn::ConnLimits;
 use mupqbaf::http::{AppState, Config};
-use serde_json::Value;
+use mupqbaf::service::limits::Limits;
+use serde_json::{Value, json};
 use tokio::sync::oneshot;
 
 #[path = "support/openapi.rs"]
@@ -28,11 +29,18 @@ struct Server {
 
 impl Server {
     async fn start(connections: ConnLimits) -> Self {
+        Self::start_with(Config {
+            connections,
+            ..Config::default()
+        })
+        .await
+    }
+
+    async fn start_with(config: Config) -> Self {
         let dir = tempfile::tempdir().unwrap();
         let config = Config {
             database: dir.path().join("limits.db"),
-            connections,
-            ..Config::default()
+            ..config
         };
         let state = AppState::open(config).await.expect("database opens");
         let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
@@ -58,9 +66,33 @@ impl Server {
 
     /// One request on a fresh connection (`Connection: close`), checked against the document.
     async fn call(&self, method: &str, path: &str, extra_headers: &str) -> Answer {
+        self.send(method, path, extra_headers, None).await
+    }
+
+    /// A JSON body sent with `method`.
+    async fn json(&self, method: &str, path: &str, body: &Value) -> Answer {
+        self.send(method, path, "", Some(body)).await
+    }
+
+    async fn send(
+        &self,
+        method: &str,
+        path: &str,
+        extra_headers: &str,
+        body: Option<&Value>,
+    ) -> Answer {
         let addr = self.addr;
+        let body = body.map(|b| b.to_string()).unwrap_or_default();
+        let content = if body.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "Content-Type: application/json\r\nContent-Length: {}\r\n",
+                body.len()
+            )
+        };
         let request = format!(
-            "{method} {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n{extra_headers}\r\n"
+            "{method} {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n{content}{extra_headers}\r\n{body}"
         );
         let (method, path) = (method.to_string(), path.to_string());
         tokio::task::spawn_blocking(move || {
@@ -392,4 +424,175 @@ fn wait_for_port(path: &Path) -> SocketAddr {
         assert!(Instant::now() < deadline, "no port file");
         std::thread::sleep(Duration::from_millis(20));
     }
+}
+
+/// Small limits, so the tests stay small.
+fn small_limits() -> Config {
+    Config {
+        limits: Limits {
+            max_framework_arguments: 4,
+            max_framework_relations: 3,
+            max_evaluate_arguments: 3,
+            max_evaluate_relations: 2,
+            max_session_added_arguments: 3,
+            max_session_added_relations: 3,
+            max_topics: 2,
+        },
+        ..Config::default()
+    }
+}
+
+/// Asserts a 422 `limit-exceeded` naming `field` and the limit `name` = `value`.
+fn assert_limit(a: &Answer, field: &str, name: &str, value: u64) {
+    assert_eq!(a.status, 422, "{a:?}");
+    let p = a.json();
+    assert_eq!(
+        p["type"], "https://mupqbaf.org/problems/limit-exceeded",
+        "{p}"
+    );
+    assert_eq!(p["field"], field, "{p}");
+    assert_eq!(p["limit"]["name"], name, "{p}");
+    assert_eq!(p["limit"]["value"], value, "{p}");
+}
+
+fn framework(id: &str, arguments: usize, relations: usize) -> Value {
+    let args: Vec<Value> = (0..arguments)
+        .map(|i| json!({"id": format!("A{i}")}))
+        .collect();
+    let rels: Vec<Value> = (0..relations)
+        .map(|i| json!({"type": "support", "from": format!("A{i}"), "to": "yes"}))
+        .collect();
+    json!({"id": id, "name": "Limits", "options": [{"id": "yes"}, {"id": "no"}],
+           "arguments": args, "relations": rels})
+}
+
+#[tokio::test]
+async fn a_framework_beyond_a_limit_is_refused_and_not_created() {
+    let server = Server::start_with(small_limits()).await;
+    // 2 options + 2 arguments = 4, 2 relations: at the limits, accepted.
+    let ok = server
+        .json("POST", "/v1/frameworks", &framework("fits", 2, 2))
+        .await;
+    assert_eq!(ok.status, 201, "{ok:?}");
+    let big = server
+        .json("POST", "/v1/frameworks", &framework("too-many", 3, 2))
+        .await;
+    assert_limit(&big, "arguments", "max_framework_arguments", 4);
+    let missing = server.call("GET", "/v1/frameworks/too-many", "").await;
+    assert_eq!(missing.status, 404);
+    let mut rels = framework("too-many-relations", 2, 2);
+    rels["relations"].as_array_mut().unwrap().extend([
+        json!({"type": "attack", "from": "A0", "to": "no"}),
+        json!({"type": "attack", "from": "A1", "to": "no"}),
+    ]);
+    let r = server.json("POST", "/v1/frameworks", &rels).await;
+    assert_limit(&r, "relations", "max_framework_relations", 3);
+
+    // Lengths are fixed limits: a 100,000-character name, a long label and description.
+    let mut named = framework("long-name", 1, 1);
+    named["name"] = json!("n".repeat(100_000));
+    let a = server.json("POST", "/v1/frameworks", &named).await;
+    assert_limit(&a, "name", "max_name_chars", 256);
+    let mut labelled = framework("long-label", 1, 1);
+    labelled["arguments"][0]["label"] = json!("l".repeat(257));
+    let a = server.json("POST", "/v1/frameworks", &labelled).await;
+    assert_limit(&a, "arguments[0].label", "max_name_chars", 256);
+    assert_eq!(a.json()["argument"], "A0");
+    let mut described = framework("long-description", 1, 1);
+    described["description"] = json!("d".repeat(4097));
+    let a = server.json("POST", "/v1/frameworks", &described).await;
+    assert_limit(&a, "description", "max_description_chars", 4096);
+    let list = server.call("GET", "/v1/frameworks", "").await.json();
+    let mut ids: Vec<String> = list["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|f| f["id"].as_str().map(String::from))
+        .collect();
+    ids.sort();
+    assert_eq!(ids, ["fits", "frailty-repeat"]);
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn an_evaluation_beyond_a_limit_is_refused() {
+    let server = Server::start_with(small_limits()).await;
+    let args =
+        |n: usize| -> Vec<Value> { (0..n).map(|i| json!({"id": format!("a{i}")})).collect() };
+    let ok = server
+        .json(
+            "POST",
+            "/v1/evaluate",
+            &json!({"arguments": args(3),
+            "relations": [{"type": "attack", "from": "a1", "to": "a0"}]}),
+        )
+        .await;
+    assert_eq!(ok.status, 200, "{ok:?}");
+    let a = server
+        .json("POST", "/v1/evaluate", &json!({"arguments": args(4)}))
+        .await;
+    assert_limit(&a, "arguments", "max_evaluate_arguments", 3);
+    let a = server
+        .json(
+            "POST",
+            "/v1/evaluate",
+            &json!({"arguments": args(3), "relations": [
+            {"type": "attack", "from": "a1", "to": "a0"},
+            {"type": "attack", "from": "a2", "to": "a0"},
+            {"type": "support", "from": "a2", "to": "a1"}]}),
+        )
+        .await;
+    assert_limit(&a, "relations", "max_evaluate_relations", 2);
+    let a = server
+        .json(
+            "POST",
+            "/v1/evaluate",
+            &json!({"arguments": args(3), "explain": true,
+            "topics": ["a0", "a1", "a2"]}),
+        )
+        .await;
+    assert_limit(&a, "topics", "max_topics", 2);
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn a_session_may_add_only_so_much_over_all_its_change_sets() {
+    let server = Server::start_with(small_limits()).await;
+    let created = server
+        .json(
+            "POST",
+            "/v1/sessions",
+            &json!({"framework": "frailty-repeat"}),
+        )
+        .await;
+    assert_eq!(created.status, 201, "{created:?}");
+    let path = format!("/v1/sessions/{}", created.json()["id"].as_str().unwrap());
+    let add = |ids: &[&str]| -> Value {
+        let args: Vec<Value> = ids
+            .iter()
+            .map(|i| json!({"id": i, "owner": "caregiver"}))
+            .collect();
+        let rels: Vec<Value> = ids
+            .iter()
+            .map(|i| json!({"type": "attack", "from": i, "to": "CR2"}))
+            .collect();
+        json!({"add_arguments": args, "add_relations": rels})
+    };
+    let first = server.json("PATCH", &path, &add(&["X1", "X2"])).await;
+    assert_eq!(first.status, 200, "{first:?}");
+    // Two more would make four added arguments in total, above 3.
+    let second = server.json("PATCH", &path, &add(&["X3", "X4"])).await;
+    assert_limit(&second, "add_arguments", "max_session_added_arguments", 3);
+    let mut relations_only = add(&[]);
+    relations_only["add_relations"] = json!([
+        {"type": "support", "from": "X1", "to": "CR3"},
+        {"type": "support", "from": "X2", "to": "CR3"}]);
+    let third = server.json("PATCH", &path, &relations_only).await;
+    assert_limit(&third, "add_relations", "max_session_added_relations", 3);
+    // Nothing changed: still version 2 with two added arguments.
+    let now = server.call("GET", &path, "").await;
+    assert_eq!(now.header("etag"), Some("\"2\""));
+    let one_more = server.json("PATCH", &path, &add(&["X3"])).await;
+    assert_eq!(one_more.status, 200, "{one_more:?}");
+    server.stop().await;
 }

@@ -267,7 +267,8 @@ impl utoipa::IntoResponses for JsonBodyErrors {
             (
                 "422",
                 "The JSON is well-formed but a value is invalid; `field` names it (and `argument`, \
-                 `arguments` or `relation` the ids at fault).",
+                 `arguments` or `relation` the ids at fault). A list or text above a server limit \
+                 is `limit-exceeded`, with `limit` naming the limit and its value.",
             ),
         ])
     }

@@ -18,7 +18,9 @@ use super::wire::{Decision, Explanation};
 #[serde(deny_unknown_fields)]
 #[schema(example = json!({"arguments": [{"id": "r", "label": "Repeat the test"}, {"id": "not_r", "label": "Do not repeat the test"}, {"id": "CG4", "owner": "caregiver", "label": "The robot sometimes fails to measure tests accurately"}, {"id": "CG5", "owner": "caregiver", "label": "Allow retaking tests after failures"}, {"id": "CR3", "owner": "care_recipient", "label": "No time to repeat the tests"}, {"id": "T3", "owner": "task", "label": "Lost balance in the SPPB standing-balance test"}, {"id": "T1", "owner": "task", "label": "Risk of falling detected"}], "relations": [{"type": "support", "from": "CG4", "to": "r"}, {"type": "attack", "from": "CG4", "to": "not_r"}, {"type": "support", "from": "CG5", "to": "r"}, {"type": "attack", "from": "CG5", "to": "not_r"}, {"type": "attack", "from": "CR3", "to": "r"}, {"type": "support", "from": "CR3", "to": "not_r"}, {"type": "support", "from": "T3", "to": "T1"}, {"type": "attack", "from": "T1", "to": "r"}, {"type": "support", "from": "T1", "to": "not_r"}], "options": ["r", "not_r"], "preferences": {"caregiver": {"r": "+", "not_r": "-"}, "care_recipient": {"r": "-", "not_r": "+"}}, "explain": true}))]
 pub struct EvaluateRequest {
+    /// At most `--max-evaluate-arguments` (default 10000).
     pub arguments: Vec<ArgumentDto>,
+    /// At most `--max-evaluate-relations` (default 50000).
     #[serde(default)]
     pub relations: Vec<RelationDto>,
     /// Gradual semantics (default `quadratic_energy`).
@@ -36,7 +38,7 @@ pub struct EvaluateRequest {
     /// Include Relation Attribution Explanations.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub explain: Option<bool>,
-    /// Arguments to explain (default: the options).
+    /// Arguments to explain (default: the options); at most `--max-topics` (default 64).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub topics: Option<Vec<String>>,
     /// Smallest single changes that flip the decision; needs `options`. The explanation object

@@ -38,13 +38,15 @@ pub struct FrameworkSpec {
     /// Default tie policy of its sessions (`report` when absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tie_policy: Option<TiePolicy>,
-    /// Option arguments, in option order (base score 0.5 unless set).
+    /// Option arguments, in option order (base score 0.5 unless set). Options and `arguments`
+    /// together: at most `--max-framework-arguments` (default 10000).
     pub options: Vec<ArgumentDto>,
     #[serde(default)]
     pub users: Vec<UserDto>,
     /// Every non-option argument that may occur in a session.
     #[serde(default)]
     pub arguments: Vec<ArgumentDto>,
+    /// At most `--max-framework-relations` (default 50000).
     #[serde(default)]
     pub relations: Vec<RelationDto>,
 }

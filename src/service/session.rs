@@ -124,6 +124,8 @@ pub struct ChangeSet {
     #[schema(nullable = false)]
     pub preferences: Option<Preferences>,
     /// New arguments for this session only (inactive until activated; the template is unchanged).
+    /// A session adds at most `--max-session-added-arguments` (default 1000) over all its change
+    /// sets.
     #[serde(
         default,
         skip_serializing_if = "Option::is_none",
@@ -131,7 +133,8 @@ pub struct ChangeSet {
     )]
     #[schema(nullable = false)]
     pub add_arguments: Option<Vec<ArgumentDto>>,
-    /// New relations for this session only; the structure rules are re-checked.
+    /// New relations for this session only; the structure rules are re-checked. A session adds at
+    /// most `--max-session-added-relations` (default 5000) over all its change sets.
     #[serde(
         default,
         skip_serializing_if = "Option::is_none",
