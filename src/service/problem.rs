@@ -50,7 +50,7 @@ pub struct Problem {
     /// The server limit the request exceeds, with its configured value (413, 414, 422, 431 and 503
     /// refusals of a limit).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub limit: Option<ProblemLimit>,
+    pub limit: Option<Box<ProblemLimit>>,
     /// This occurrence: the request id (the `X-Request-Id` response header), to find it in the
     /// server's log.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -86,10 +86,11 @@ impl Problem {
 
     /// Names the limit this request exceeds.
     pub fn with_limit(mut self, name: &str, value: u64) -> Self {
-        self.limit = Some(ProblemLimit {
+        // Boxed: errors travel by value and this member is rare.
+        self.limit = Some(Box::new(ProblemLimit {
             name: name.to_string(),
             value,
-        });
+        }));
         self
     }
 

@@ -40,6 +40,7 @@ from .openapi_response_200 import OpenapiResponse200
 from .preferences import Preferences
 from .preferences_additional_property import PreferencesAdditionalProperty
 from .problem import Problem
+from .problem_limit import ProblemLimit
 from .relation_attribution import RelationAttribution
 from .relation_attribution_contributions import RelationAttributionContributions
 from .relation_attribution_std_error import RelationAttributionStdError
@@ -98,6 +99,7 @@ __all__ = (
     "Preferences",
     "PreferencesAdditionalProperty",
     "Problem",
+    "ProblemLimit",
     "RelationAttribution",
     "RelationAttributionContributions",
     "RelationAttributionStdError",

@@ -33,8 +33,11 @@ class ChangeSet:
             actor (str | Unset): Who made the change (robot, app, clinician), recorded in the event. Example: robot-1.
             add_arguments (list[ArgumentDto] | Unset): New arguments for this session only (inactive until activated; the
                 template is unchanged).
+                A session adds at most `--max-session-added-arguments` (default 1000) over all its change
+                sets.
             add_relations (list[RelationDto] | Unset): New relations for this session only; the structure rules are re-
-                checked.
+                checked. A session adds at
+                most `--max-session-added-relations` (default 5000) over all its change sets.
             base_scores (ChangeSetBaseScores | Unset): New base scores τ, by argument id (finite, in [0, 1]).
             deactivate (list[str] | Unset): Arguments to deactivate. Options cannot be deactivated, nor an `any_supporter`
                 argument while

@@ -36,7 +36,7 @@ class EvaluateRequest:
             'not_r', 'type': 'support'}]}
 
     Attributes:
-        arguments (list[ArgumentDto]):
+        arguments (list[ArgumentDto]): At most `--max-evaluate-arguments` (default 10000).
         counterfactuals (bool | None | Unset): Smallest single changes that flip the decision; needs `options`. The
             explanation object
             carries them even when `explain` is false (its `relations` are then empty).
@@ -44,7 +44,7 @@ class EvaluateRequest:
         options (list[str] | None | Unset): Ids of option arguments: when given, the QBAF must be a MUP-QBAF and a
             decision is made.
         preferences (None | Preferences | Unset):
-        relations (list[RelationDto] | Unset):
+        relations (list[RelationDto] | Unset): At most `--max-evaluate-relations` (default 50000).
         samples (int | None | Unset): Sampled explanations: a fixed number of permutations per topic instead of drawing
             until every
             standard error is at most `target_std_error`.
@@ -55,7 +55,8 @@ class EvaluateRequest:
         target_std_error (float | None | Unset): Sampled explanations: the largest acceptable standard error (default
             0.005). Example: 0.005.
         tie_policy (None | str | Unset):
-        topics (list[str] | None | Unset): Arguments to explain (default: the options).
+        topics (list[str] | None | Unset): Arguments to explain (default: the options); at most `--max-topics` (default
+            64).
     """
 
     arguments: list[ArgumentDto]

@@ -33,10 +33,12 @@ class FrameworkSpec:
     Attributes:
         id (str):  Example: frailty-repeat.
         name (str):
-        options (list[ArgumentDto]): Option arguments, in option order (base score 0.5 unless set).
+        options (list[ArgumentDto]): Option arguments, in option order (base score 0.5 unless set). Options and
+            `arguments`
+            together: at most `--max-framework-arguments` (default 10000).
         arguments (list[ArgumentDto] | Unset): Every non-option argument that may occur in a session.
         description (None | str | Unset):
-        relations (list[RelationDto] | Unset):
+        relations (list[RelationDto] | Unset): At most `--max-framework-relations` (default 50000).
         semantics (None | SemanticsKind | Unset):
         tie_policy (None | str | Unset):
         users (list[UserDto] | Unset):

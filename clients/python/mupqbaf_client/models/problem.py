@@ -9,6 +9,7 @@ from attrs import field as _attrs_field
 from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
+    from ..models.problem_limit import ProblemLimit
     from ..models.relation_dto import RelationDto
 
 
@@ -24,14 +25,15 @@ class Problem:
     this), `not-found` (404, no resource with this id), `unknown-route` (404),
     `method-not-allowed` (405), `framework-exists` (409), `contended` (409, the session kept
     changing; retry), `stale-version` (412, `If-Match` names another version; `ETag` has the
-    current one), `too-large` (413), `unsupported-media-type` (415), `invalid-value` (422, a value
+    current one), `too-large` (413), `uri-too-long` (414), `headers-too-large` (431), `limit-exceeded` (413 or 422, a
+    growth limit of the server; `limit` names it), `unsupported-media-type` (415), `invalid-value` (422, a value
     is invalid; `field` names it), `invalid-query` (422), `empty-change` (422, a change set that changes nothing),
     `unknown-argument` (422), `duplicate-argument`
     (422), `duplicate-relation` (422), `attack-and-support` (422), `invalid-structure` (422, a
     MUP-QBAF structure rule; `argument`/`arguments`/`relation` name what breaks it),
     `too-many-patterns` (422, an analysis above the server's limit), `internal` (500, details in the
-    server log under `instance`), `storage-full` (507, the disk is full; nothing was written), `timeout` (503), `not-
-    ready` (503), `http-error` (any other status).
+    server log under `instance`), `storage-full` (507, the disk is full; nothing was written), `timeout` (503), `too-
+    many-connections` (503, at `--max-connections`), `not-ready` (503), `http-error` (any other status).
 
         Attributes:
             detail (str): What went wrong with this request, in a sentence a user can act on.
@@ -44,6 +46,7 @@ class Problem:
             instance (None | str | Unset): This occurrence: the request id (the `X-Request-Id` response header), to find it
                 in the
                 server's log. Example: 0193a1f2-5c3d-7e4f-8a9b-0c1d2e3f4a5b.
+            limit (None | ProblemLimit | Unset):
             relation (None | RelationDto | Unset):
     """
 
@@ -55,10 +58,12 @@ class Problem:
     arguments: list[str] | None | Unset = UNSET
     field: None | str | Unset = UNSET
     instance: None | str | Unset = UNSET
+    limit: None | ProblemLimit | Unset = UNSET
     relation: None | RelationDto | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
+        from ..models.problem_limit import ProblemLimit  # noqa: PLC0415
         from ..models.relation_dto import RelationDto  # noqa: PLC0415
 
         detail = self.detail
@@ -96,6 +101,14 @@ class Problem:
         else:
             instance = self.instance
 
+        limit: dict[str, Any] | None | Unset
+        if isinstance(self.limit, Unset):
+            limit = UNSET
+        elif isinstance(self.limit, ProblemLimit):
+            limit = self.limit.to_dict()
+        else:
+            limit = self.limit
+
         relation: dict[str, Any] | None | Unset
         if isinstance(self.relation, Unset):
             relation = UNSET
@@ -122,6 +135,8 @@ class Problem:
             field_dict["field"] = field
         if instance is not UNSET:
             field_dict["instance"] = instance
+        if limit is not UNSET:
+            field_dict["limit"] = limit
         if relation is not UNSET:
             field_dict["relation"] = relation
 
@@ -129,6 +144,7 @@ class Problem:
 
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
+        from ..models.problem_limit import ProblemLimit  # noqa: PLC0415
         from ..models.relation_dto import RelationDto  # noqa: PLC0415
 
         d = dict(src_dict)
@@ -184,6 +200,23 @@ class Problem:
 
         instance = _parse_instance(d.pop("instance", UNSET))
 
+        def _parse_limit(data: object) -> None | ProblemLimit | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                limit_type_0 = ProblemLimit.from_dict(data)
+
+                return limit_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | ProblemLimit | Unset, data)
+
+        limit = _parse_limit(d.pop("limit", UNSET))
+
         def _parse_relation(data: object) -> None | RelationDto | Unset:
             if data is None:
                 return data
@@ -210,6 +243,7 @@ class Problem:
             arguments=arguments,
             field=field,
             instance=instance,
+            limit=limit,
             relation=relation,
         )
 

@@ -39,6 +39,21 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 
         return response_405
 
+    if response.status_code == 414:
+        response_414 = Problem.from_dict(response.json())
+
+        return response_414
+
+    if response.status_code == 431:
+        response_431 = Problem.from_dict(response.json())
+
+        return response_431
+
+    if response.status_code == 503:
+        response_503 = Problem.from_dict(response.json())
+
+        return response_503
+
     if client.raise_on_unexpected_status:
         raise errors.UnexpectedStatus(response.status_code, response.content)
     else:
@@ -59,7 +74,10 @@ def sync_detailed(
     client: AuthenticatedClient | Client,
 ) -> Response[Problem | str]:
     """Prometheus metrics: `mupqbaf_http_requests_total`, `mupqbaf_http_request_duration_seconds`
-    (by method and route pattern) and `mupqbaf_decisions_total` (by outcome).
+    (by method and route pattern), `mupqbaf_decisions_total` (by outcome), and the connections:
+    `mupqbaf_http_connections_open`, `mupqbaf_http_connections_total`,
+    `mupqbaf_http_connections_refused_total` (by reason), `mupqbaf_http_connection_timeouts_total`
+    (by kind).
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -83,7 +101,10 @@ def sync(
     client: AuthenticatedClient | Client,
 ) -> Problem | str | None:
     """Prometheus metrics: `mupqbaf_http_requests_total`, `mupqbaf_http_request_duration_seconds`
-    (by method and route pattern) and `mupqbaf_decisions_total` (by outcome).
+    (by method and route pattern), `mupqbaf_decisions_total` (by outcome), and the connections:
+    `mupqbaf_http_connections_open`, `mupqbaf_http_connections_total`,
+    `mupqbaf_http_connections_refused_total` (by reason), `mupqbaf_http_connection_timeouts_total`
+    (by kind).
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -103,7 +124,10 @@ async def asyncio_detailed(
     client: AuthenticatedClient | Client,
 ) -> Response[Problem | str]:
     """Prometheus metrics: `mupqbaf_http_requests_total`, `mupqbaf_http_request_duration_seconds`
-    (by method and route pattern) and `mupqbaf_decisions_total` (by outcome).
+    (by method and route pattern), `mupqbaf_decisions_total` (by outcome), and the connections:
+    `mupqbaf_http_connections_open`, `mupqbaf_http_connections_total`,
+    `mupqbaf_http_connections_refused_total` (by reason), `mupqbaf_http_connection_timeouts_total`
+    (by kind).
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -125,7 +149,10 @@ async def asyncio(
     client: AuthenticatedClient | Client,
 ) -> Problem | str | None:
     """Prometheus metrics: `mupqbaf_http_requests_total`, `mupqbaf_http_request_duration_seconds`
-    (by method and route pattern) and `mupqbaf_decisions_total` (by outcome).
+    (by method and route pattern), `mupqbaf_decisions_total` (by outcome), and the connections:
+    `mupqbaf_http_connections_open`, `mupqbaf_http_connections_total`,
+    `mupqbaf_http_connections_refused_total` (by reason), `mupqbaf_http_connection_timeouts_total`
+    (by kind).
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
