@@ -21,6 +21,7 @@ pub async fn evaluate(
     State(state): State<AppState>,
     ApiJson(req): ApiJson<EvaluateRequest>,
 ) -> Result<Json<EvaluateResponse>, ApiError> {
+    state.config().limits.check_evaluate(&req)?;
     // Off the async workers, stopped at the deadline or when the client goes away; large or
     // explained requests wait their turn in the heavy-work queue.
     let response = state

@@ -5,10 +5,12 @@
 pub mod analysis;
 pub mod auth;
 pub mod cli;
+pub mod conn;
 pub mod error;
 pub mod evaluate;
 pub mod extract;
 pub mod frameworks;
+pub mod head;
 pub mod metrics;
 pub mod ops;
 pub mod request_id;
@@ -66,6 +68,13 @@ pub struct Config {
     pub heavy_queue: usize,
     /// After SIGTERM, how long in-flight requests may take before they are stopped.
     pub shutdown_grace: Duration,
+    /// Open connections and their timeouts (`--max-connections`, `--header-read-timeout`,
+    /// `--idle-timeout`).
+    pub connections: conn::ConnLimits,
+    /// Growth limits: framework, evaluation and session sizes (`--max-framework-arguments` ...).
+    pub limits: crate::service::limits::Limits,
+    /// Estimated bytes the session cache may hold (`--session-cache-bytes`), besides its count.
+    pub session_cache_bytes: usize,
 }
 
 impl Default for Config {
@@ -83,6 +92,9 @@ impl Default for Config {
             heavy_workers: WorkLimits::default().workers,
             heavy_queue: WorkLimits::default().queue,
             shutdown_grace: Duration::from_secs(10),
+            connections: conn::ConnLimits::default(),
+            limits: crate::service::limits::Limits::default(),
+            session_cache_bytes: 256 * 1024 * 1024,
         }
     }
 }
@@ -130,11 +142,13 @@ impl AppState {
             .as_deref()
             .map(auth::KeyRing::open)
             .transpose()?;
-        let app = Service::new(store, config.session_cache).with_work_limits(WorkLimits {
-            workers: config.heavy_workers,
-            queue: config.heavy_queue,
-            deadline: config.request_timeout,
-        });
+        let app = Service::new(store, config.session_cache)
+            .with_cache_bytes(config.session_cache_bytes)
+            .with_work_limits(WorkLimits {
+                workers: config.heavy_workers,
+                queue: config.heavy_queue,
+                deadline: config.request_timeout,
+            });
         let builtins: Vec<FrameworkDef> = builtin_frameworks().iter().map(Into::into).collect();
         app.ensure_frameworks(builtins).await?;
         Ok(Self {
@@ -249,6 +263,7 @@ pub fn app(state: AppState) -> Router {
         // A panicking handler (a bug) answers 500, made a problem document by the next layer out.
         .layer(tower_http::catch_panic::CatchPanicLayer::new())
         .layer(axum::middleware::from_fn(error::problem_for_bare_errors))
+        .layer(axum::middleware::from_fn(head::check))
         .layer(axum::middleware::from_fn_with_state(
             state.inner.metrics.clone(),
             metrics::track,
@@ -298,15 +313,16 @@ fn cors(origins: &[String]) -> Option<CorsLayer> {
         .into()
 }
 
-/// Serves until `shutdown` resolves, then stops accepting and lets in-flight requests finish.
+/// Serves until `shutdown` resolves, then stops accepting and lets in-flight requests finish
+/// (`conn::run`: connection limits, timeouts, graceful shutdown of every open connection).
 pub async fn serve(
     listener: TcpListener,
     state: AppState,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
-    let result = axum::serve(listener, app(state.clone()))
-        .with_graceful_shutdown(shutdown)
-        .await;
+    let limits = state.config().connections.clone();
+    let metrics = state.inner.metrics.clone();
+    let result = conn::run(listener, app(state.clone()), limits, metrics, shutdown).await;
     state.app().store().close().await;
     result
 }

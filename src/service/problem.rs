@@ -18,12 +18,12 @@ pub const TYPE_BASE: &str = "https://mupqbaf.org/problems/";
 /// this), `not-found` (404, no resource with this id), `unknown-route` (404),
 /// `method-not-allowed` (405), `framework-exists` (409), `contended` (409, the session kept
 /// changing; retry), `stale-version` (412, `If-Match` names another version; `ETag` has the
-/// current one), `too-large` (413), `unsupported-media-type` (415), `invalid-value` (422, a value
+/// current one), `too-large` (413), `uri-too-long` (414), `headers-too-large` (431), `limit-exceeded` (413 or 422, a growth limit of the server; `limit` names it), `unsupported-media-type` (415), `invalid-value` (422, a value
 /// is invalid; `field` names it), `invalid-query` (422), `empty-change` (422, a change set that changes nothing), `unknown-argument` (422), `duplicate-argument`
 /// (422), `duplicate-relation` (422), `attack-and-support` (422), `invalid-structure` (422, a
 /// MUP-QBAF structure rule; `argument`/`arguments`/`relation` name what breaks it),
 /// `too-many-patterns` (422, an analysis above the server's limit), `internal` (500, details in the
-/// server log under `instance`), `storage-full` (507, the disk is full; nothing was written), `timeout` (503), `not-ready` (503), `http-error` (any other status).
+/// server log under `instance`), `storage-full` (507, the disk is full; nothing was written), `timeout` (503), `too-many-connections` (503, at `--max-connections`), `not-ready` (503), `http-error` (any other status).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Problem {
     /// URI identifying the problem kind.
@@ -47,11 +47,25 @@ pub struct Problem {
     /// The offending relation.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub relation: Option<RelationDto>,
+    /// The server limit the request exceeds, with its configured value (413, 414, 422, 431 and 503
+    /// refusals of a limit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limit: Option<Box<ProblemLimit>>,
     /// This occurrence: the request id (the `X-Request-Id` response header), to find it in the
     /// server's log.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = "0193a1f2-5c3d-7e4f-8a9b-0c1d2e3f4a5b")]
     pub instance: Option<String>,
+}
+
+/// A server limit: its name (the `serve` flag without dashes, in snake case, or a fixed limit's
+/// name) and the value in force.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct ProblemLimit {
+    #[schema(example = "max_framework_arguments")]
+    pub name: String,
+    #[schema(example = 10000)]
+    pub value: u64,
 }
 
 impl Problem {
@@ -65,8 +79,19 @@ impl Problem {
             argument: None,
             arguments: None,
             relation: None,
+            limit: None,
             instance: None,
         }
+    }
+
+    /// Names the limit this request exceeds.
+    pub fn with_limit(mut self, name: &str, value: u64) -> Self {
+        // Boxed: errors travel by value and this member is rare.
+        self.limit = Some(Box::new(ProblemLimit {
+            name: name.to_string(),
+            value,
+        }));
+        self
     }
 
     /// 422: a well-formed request whose values are invalid.
