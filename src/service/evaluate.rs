@@ -94,9 +94,13 @@ pub const MIN_SOLVER_EPSILON: f64 = 1e-15;
 /// Requests with more arguments plus relations than this are heavy work (`app::work`).
 pub const LIGHT_SIZE: usize = 2_000;
 
-/// Requests whose (arguments + relations) × `max_steps` exceeds this are heavy work: a cyclic
-/// graph may need every step.
+/// Cyclic requests whose (arguments + relations) × `max_steps` exceeds this are heavy work: the
+/// solver may need every step.
 pub const LIGHT_SOLVER_WORK: usize = 20_000_000;
+
+/// Counterfactuals of acyclic requests up to this many arguments plus relations are light work
+/// (each candidate argument is probed on a grid of base scores).
+pub const LIGHT_COUNTERFACTUAL_SIZE: usize = 200;
 
 impl SolverSettings {
     /// Validates the settings over the defaults.
@@ -138,17 +142,54 @@ impl EvaluateRequest {
     /// ward-sized, and long possible cyclic solves are heavy; everything else is light.
     pub fn cost(&self) -> Cost {
         let size = self.arguments.len() + self.relations.len();
+        if size > LIGHT_SIZE {
+            return Cost::Heavy;
+        }
         let steps = self
             .solver
             .as_ref()
             .and_then(|s| s.max_steps)
             .unwrap_or(SolverOptions::default().max_steps) as usize;
-        let explains = self.explain == Some(true) || self.counterfactuals == Some(true);
-        let heavy = size > LIGHT_SIZE
-            || size.saturating_mul(steps) > LIGHT_SOLVER_WORK
-            || (explains && self.relations.len() > LIGHT_EXPLAIN_RELATIONS);
+        let cyclic = has_cycle(&self.arguments, &self.relations);
+        // Attributions of a cyclic graph solve it once per coalition or permutation prefix, and
+        // a fixed `samples` may ask for 200,000 permutations: only small acyclic ones are light.
+        let explain_light =
+            !cyclic && self.relations.len() <= LIGHT_EXPLAIN_RELATIONS && self.samples.is_none();
+        let heavy = (cyclic && size.saturating_mul(steps) > LIGHT_SOLVER_WORK)
+            || (self.explain == Some(true) && !explain_light)
+            || (self.counterfactuals == Some(true) && (cyclic || size > LIGHT_COUNTERFACTUAL_SIZE));
         if heavy { Cost::Heavy } else { Cost::Light }
     }
+}
+
+/// Whether the relations (by argument id) form a cycle (Kahn's algorithm; unknown ids, which
+/// validation refuses later, are ignored).
+fn has_cycle(arguments: &[ArgumentDto], relations: &[RelationDto]) -> bool {
+    let index: std::collections::HashMap<&str, usize> = arguments
+        .iter()
+        .enumerate()
+        .map(|(i, a)| (a.id.as_str(), i))
+        .collect();
+    let mut indegree = vec![0usize; arguments.len()];
+    let mut out: Vec<Vec<usize>> = vec![Vec::new(); arguments.len()];
+    for r in relations {
+        if let (Some(&f), Some(&t)) = (index.get(r.from.as_str()), index.get(r.to.as_str())) {
+            out[f].push(t);
+            indegree[t] += 1;
+        }
+    }
+    let mut ready: Vec<usize> = (0..arguments.len()).filter(|&i| indegree[i] == 0).collect();
+    let mut seen = 0;
+    while let Some(v) = ready.pop() {
+        seen += 1;
+        for &t in &out[v] {
+            indegree[t] -= 1;
+            if indegree[t] == 0 {
+                ready.push(t);
+            }
+        }
+    }
+    seen < arguments.len()
 }
 
 /// Response of `POST /v1/evaluate`.
@@ -515,6 +556,39 @@ mod tests {
 
     fn eval(json: &str) -> Result<EvaluateResponse, Problem> {
         evaluate(&parse_json::<EvaluateRequest>(json.as_bytes())?)
+    }
+
+    #[test]
+    fn ward_sized_requests_are_light_and_costly_ones_heavy() {
+        let cost = |json: &str| {
+            parse_json::<EvaluateRequest>(json.as_bytes())
+                .unwrap()
+                .cost()
+        };
+        let pair = r#""arguments":[{"id":"a"},{"id":"b"}]"#;
+        let chain = format!(r#"{{{pair},"relations":[{{"type":"attack","from":"a","to":"b"}}]"#);
+        let cycle = format!(
+            r#"{{{pair},"relations":[{{"type":"attack","from":"a","to":"b"}},{{"type":"attack","from":"b","to":"a"}}]"#
+        );
+        assert_eq!(cost(&format!("{chain}}}")), Cost::Light);
+        assert_eq!(cost(&format!(r#"{chain},"explain":true,"topics":["b"]}}"#)), Cost::Light);
+        assert_eq!(cost(&format!(r#"{chain},"counterfactuals":true}}"#)), Cost::Light);
+        // A fixed sample count, or any attribution of a cyclic graph, may run for minutes.
+        let sampled = format!(r#"{chain},"explain":true,"topics":["b"],"samples":200000}}"#);
+        assert_eq!(cost(&sampled), Cost::Heavy);
+        assert_eq!(cost(&format!(r#"{cycle},"explain":true,"topics":["b"]}}"#)), Cost::Heavy);
+        // A small cycle solves quickly at the default step cap, not at a million steps of a big one.
+        assert_eq!(cost(&format!("{cycle}}}")), Cost::Light);
+        let args: Vec<String> = (0..300).map(|i| format!(r#"{{"id":"x{i}"}}"#)).collect();
+        let ring: Vec<String> = (0..300)
+            .map(|i| format!(r#"{{"type":"attack","from":"x{i}","to":"x{}"}}"#, (i + 1) % 300))
+            .collect();
+        let big_cycle = format!(
+            r#"{{"arguments":[{}],"relations":[{}],"solver":{{"max_steps":1000000}}}}"#,
+            args.join(","),
+            ring.join(",")
+        );
+        assert_eq!(cost(&big_cycle), Cost::Heavy);
     }
 
     #[test]
