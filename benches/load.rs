@@ -9,9 +9,10 @@
 //! queue (no coordinated omission).
 //!
 //! The ladder runs twice: alone, then with `HOSTILE` clients that each keep one heavy request in
-//! flight (an explanation by permutation sampling of a cyclic graph, which would run for minutes:
-//! they are stopped at the request timeout or refused with 503 `busy` once the heavy queue is full,
-//! and sent again at once). Hostile answers are not counted as errors of the normal traffic.
+//! flight (an explanation by permutation sampling of a cyclic graph, which would run for minutes):
+//! the admitted ones are stopped at the request timeout and sent again at once; the others are
+//! refused with 503 `busy` and sent again after 100 ms, ignoring `Retry-After`. Hostile answers are
+//! not counted as errors of the normal traffic.
 //!
 //! ```sh
 //! cargo bench --bench load                       # rates 250,500,1000,2000,4000; 8 s each
@@ -132,7 +133,13 @@ async fn one(http: &Client, base: &str, ids: &[String], i: u64) -> bool {
 }
 
 /// Offers `rate` requests per second for `secs` seconds, on schedule.
-async fn ladder_step(http: &Client, base: &str, ids: &Arc<Vec<String>>, rate: u64, secs: u64) -> Step {
+async fn ladder_step(
+    http: &Client,
+    base: &str,
+    ids: &Arc<Vec<String>>,
+    rate: u64,
+    secs: u64,
+) -> Step {
     let step = Arc::new(Mutex::new(Step::default()));
     let total = rate * secs;
     let start = Instant::now();
@@ -142,7 +149,8 @@ async fn ladder_step(http: &Client, base: &str, ids: &Arc<Vec<String>>, rate: u6
         let due = ((start.elapsed().as_secs_f64() * rate as f64) as u64).min(total);
         while sent < due {
             let scheduled = start + Duration::from_secs_f64(sent as f64 / rate as f64);
-            let (http, base, ids, step) = (http.clone(), base.to_string(), ids.clone(), step.clone());
+            let (http, base, ids, step) =
+                (http.clone(), base.to_string(), ids.clone(), step.clone());
             let i = sent;
             tasks.push(tokio::spawn(async move {
                 let ok = one(&http, &base, &ids, i).await;
@@ -158,7 +166,9 @@ async fn ladder_step(http: &Client, base: &str, ids: &Arc<Vec<String>>, rate: u6
     for t in tasks {
         let _ = t.await;
     }
-    Arc::try_unwrap(step).map(Mutex::into_inner).unwrap_or_default()
+    Arc::try_unwrap(step)
+        .map(Mutex::into_inner)
+        .unwrap_or_default()
 }
 
 fn pct(sorted: &[Duration], p: f64) -> Duration {
@@ -172,7 +182,14 @@ fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1000.0
 }
 
-async fn ladder(http: &Client, server: &Server, ids: &Arc<Vec<String>>, rates: &[u64], secs: u64, label: &str) {
+async fn ladder(
+    http: &Client,
+    server: &Server,
+    ids: &Arc<Vec<String>>,
+    rates: &[u64],
+    secs: u64,
+    label: &str,
+) {
     println!("\n{label}");
     println!("| offered req/s | answered | errors | p50 ms | p90 ms | p99 ms | max ms |");
     println!("|---:|---:|---:|---:|---:|---:|---:|");
@@ -252,14 +269,15 @@ async fn main() {
         );
         hostile.push(tokio::spawn(async move {
             while !stop.load(Ordering::Relaxed) {
-                let busy = match http.post(&url).json(&*body).send().await {
-                    Ok(r) => r.status() == reqwest::StatusCode::SERVICE_UNAVAILABLE,
+                let refused = match http.post(&url).json(&*body).send().await {
+                    Ok(r) => r.headers().contains_key("retry-after"),
                     Err(_) => true,
                 };
                 n.fetch_add(1, Ordering::Relaxed);
-                if busy {
-                    // Refused at once: ask again soon (a hostile client ignores Retry-After).
-                    tokio::time::sleep(Duration::from_millis(5)).await;
+                if refused {
+                    // Refused at once (503 busy): ask again after 100 ms, ignoring Retry-After
+                    // (at least 1 s). A stopped computation (503 timeout) is sent again at once.
+                    tokio::time::sleep(Duration::from_millis(100)).await;
                 }
             }
         }));

@@ -27,7 +27,7 @@ use axum::http::{HeaderName, HeaderValue, Method, StatusCode, header};
 use tokio::net::TcpListener;
 use tower_http::cors::{AllowOrigin, CorsLayer};
 use tower_http::timeout::TimeoutLayer;
-use tower_http::trace::TraceLayer;
+use tower_http::trace::{DefaultOnFailure, TraceLayer};
 use utoipa::OpenApi;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
@@ -269,7 +269,14 @@ pub fn app(state: AppState) -> Router {
             metrics::track,
         ))
         .layer(tower::util::option_layer(cors(&config.cors_origins)))
-        .layer(TraceLayer::new_for_http().make_span_with(request_id::span))
+        // 5xx answers at debug like every request line: a refusal under load (503 busy, too many
+        // connections) must not turn into an error line per request; internal errors log
+        // themselves (ApiError::Internal), refusals are counted in /metrics.
+        .layer(
+            TraceLayer::new_for_http()
+                .make_span_with(request_id::span)
+                .on_failure(DefaultOnFailure::new().level(tracing::Level::DEBUG)),
+        )
         .layer(axum::middleware::from_fn(request_id::assign))
         // Outermost, so every layer's 413 can name the limit.
         .layer(axum::Extension(extract::BodyLimit(config.body_limit)))

@@ -571,17 +571,31 @@ mod tests {
             r#"{{{pair},"relations":[{{"type":"attack","from":"a","to":"b"}},{{"type":"attack","from":"b","to":"a"}}]"#
         );
         assert_eq!(cost(&format!("{chain}}}")), Cost::Light);
-        assert_eq!(cost(&format!(r#"{chain},"explain":true,"topics":["b"]}}"#)), Cost::Light);
-        assert_eq!(cost(&format!(r#"{chain},"counterfactuals":true}}"#)), Cost::Light);
+        assert_eq!(
+            cost(&format!(r#"{chain},"explain":true,"topics":["b"]}}"#)),
+            Cost::Light
+        );
+        assert_eq!(
+            cost(&format!(r#"{chain},"counterfactuals":true}}"#)),
+            Cost::Light
+        );
         // A fixed sample count, or any attribution of a cyclic graph, may run for minutes.
         let sampled = format!(r#"{chain},"explain":true,"topics":["b"],"samples":200000}}"#);
         assert_eq!(cost(&sampled), Cost::Heavy);
-        assert_eq!(cost(&format!(r#"{cycle},"explain":true,"topics":["b"]}}"#)), Cost::Heavy);
+        assert_eq!(
+            cost(&format!(r#"{cycle},"explain":true,"topics":["b"]}}"#)),
+            Cost::Heavy
+        );
         // A small cycle solves quickly at the default step cap, not at a million steps of a big one.
         assert_eq!(cost(&format!("{cycle}}}")), Cost::Light);
         let args: Vec<String> = (0..300).map(|i| format!(r#"{{"id":"x{i}"}}"#)).collect();
         let ring: Vec<String> = (0..300)
-            .map(|i| format!(r#"{{"type":"attack","from":"x{i}","to":"x{}"}}"#, (i + 1) % 300))
+            .map(|i| {
+                format!(
+                    r#"{{"type":"attack","from":"x{i}","to":"x{}"}}"#,
+                    (i + 1) % 300
+                )
+            })
             .collect();
         let big_cycle = format!(
             r#"{{"arguments":[{}],"relations":[{}],"solver":{{"max_steps":1000000}}}}"#,
