@@ -22,12 +22,23 @@ pub enum Explain {
 
 type Memo = HashMap<(Explain, TypeId), Arc<dyn Any + Send + Sync>>;
 
+/// What the events after a session's last stored checkpoint add up to (they are replayed when
+/// the session is loaded).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SinceCheckpoint {
+    pub events: u32,
+    /// The sum of their [`Change::weight`](super::session::Change::weight)s.
+    pub weight: u64,
+}
+
 /// A session at one version, ready to serve.
 pub struct Entry {
     pub meta: SessionMeta,
     pub session: Arc<Session>,
     /// The decision recorded for this version.
     pub decision: SessionDecision,
+    /// The events stored after the last checkpoint, up to this version.
+    pub since: SinceCheckpoint,
     memo: Mutex<Memo>,
 }
 
@@ -46,8 +57,14 @@ impl Entry {
             meta,
             session,
             decision,
+            since: SinceCheckpoint::default(),
             memo: Mutex::new(HashMap::new()),
         }
+    }
+
+    pub fn with_since(mut self, since: SinceCheckpoint) -> Self {
+        self.since = since;
+        self
     }
 
     /// A result derived from this version, memoised by (explain, result type): results are

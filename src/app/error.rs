@@ -38,6 +38,12 @@ pub enum AppError {
     /// A session refers to a framework the store does not have.
     #[error("framework {0} of a stored session is missing")]
     MissingFramework(String),
+    /// Another request with this idempotency key is still in flight.
+    #[error("a request with this idempotency key is in flight")]
+    KeyInFlight,
+    /// The idempotency key was used for another request (another body, route or precondition).
+    #[error("the idempotency key was used for another request")]
+    KeyReused,
     /// A computation on the blocking pool panicked or was cancelled.
     #[error("background computation failed")]
     Task(#[source] tokio::task::JoinError),

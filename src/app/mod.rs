@@ -11,4 +11,6 @@ pub mod store;
 
 pub use cache::{Entry, Explain};
 pub use error::AppError;
-pub use sessions::{DecisionResult, Resolved, Service};
+pub use sessions::{
+    Begin, Committing, DecisionResult, Idempotent, Outcome, Resolved, Service, Write,
+};

@@ -121,6 +121,26 @@ pub struct Change {
     pub tie_policy: Option<TiePolicy>,
 }
 
+impl Change {
+    /// The size of the change in items (ids, scores, preference entries, added arguments and
+    /// relations; at least 1): what its event writes, in the unit of [`Session::weight`].
+    pub fn weight(&self) -> u64 {
+        fn len<T>(list: &Option<Vec<T>>) -> usize {
+            list.as_ref().map_or(0, Vec::len)
+        }
+        let items = len(&self.add_arguments)
+            + len(&self.add_relations)
+            + len(&self.deactivate)
+            + len(&self.activate)
+            + self.base_scores.as_ref().map_or(0, BTreeMap::len)
+            + self
+                .preferences
+                .as_ref()
+                .map_or(0, |rows| rows.values().map(BTreeMap::len).sum());
+        items.max(1) as u64
+    }
+}
+
 /// A session's state as stored: the change that turns its template's initial state into it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Snapshot {
@@ -202,8 +222,10 @@ pub enum ApplyError {
 pub struct Session {
     framework: Arc<MupFramework>,
     state: State,
-    added_arguments: Vec<ArgumentDef>,
-    added_relations: Vec<RelationDef>,
+    // Shared between versions: a change copies them only when it adds to them, so replaying a
+    // session's events after its checkpoint copies O(state) per event, not every added string.
+    added_arguments: Arc<Vec<ArgumentDef>>,
+    added_relations: Arc<Vec<RelationDef>>,
 }
 
 impl Session {
@@ -220,8 +242,8 @@ impl Session {
                 tie_policy: template.def.tie_policy(),
             },
             framework: template.framework.clone(),
-            added_arguments: Vec::new(),
-            added_relations: Vec::new(),
+            added_arguments: Arc::default(),
+            added_relations: Arc::default(),
         }
     }
 
@@ -273,8 +295,8 @@ impl Session {
         next.state.explicit.resize(framework.qbaf().len(), false);
         next.state.base.extend(scores);
         next.framework = Arc::new(framework);
-        next.added_arguments.extend_from_slice(arguments);
-        next.added_relations.extend_from_slice(relations);
+        Arc::make_mut(&mut next.added_arguments).extend_from_slice(arguments);
+        Arc::make_mut(&mut next.added_relations).extend_from_slice(relations);
         Ok(next)
     }
 
@@ -329,6 +351,27 @@ impl Session {
         Ok(next)
     }
 
+    /// The size of the stored state in items (arguments, relations, preference entries): what a
+    /// checkpoint writes, in the unit of [`Change::weight`].
+    pub fn weight(&self) -> u64 {
+        let f = &self.framework;
+        let items =
+            2 * f.qbaf().len() + self.added_relations.len() + f.users().len() * f.options().len();
+        items as u64
+    }
+
+    /// Replays stored changes in order (the events after a checkpoint), through [`Session::apply`].
+    pub fn replay<'a>(
+        &self,
+        changes: impl IntoIterator<Item = &'a Change>,
+    ) -> Result<Self, ApplyError> {
+        let mut session = self.clone();
+        for change in changes {
+            session = session.apply(change)?;
+        }
+        Ok(session)
+    }
+
     /// Evaluates the current state (paper Alg. 1 over the active sub-framework).
     pub fn evaluate(&self) -> Evaluation {
         self.framework.evaluate(&self.state)
@@ -340,8 +383,8 @@ impl Session {
             explicit: self.explicit_ids(),
             base_scores: self.base_scores(),
             preferences: self.preferences(),
-            added_arguments: self.added_arguments.clone(),
-            added_relations: self.added_relations.clone(),
+            added_arguments: self.added_arguments.to_vec(),
+            added_relations: self.added_relations.to_vec(),
             semantics: self.state.semantics,
             tie_policy: self.state.tie_policy.clone(),
         }

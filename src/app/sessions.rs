@@ -3,18 +3,22 @@
 //! are made from. The service owns the clock, the decision ids and the caches, and returns domain
 //! values and [`AppError`]s; front ends (HTTP, CLI) map them.
 
-use std::collections::{BTreeMap, HashMap};
-use std::sync::{Arc, RwLock};
+use std::collections::{BTreeMap, HashMap, HashSet};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, RwLock};
+use std::time::Duration;
 
-use super::cache::{Entry, Explain, SessionCache};
+use tracing::Instrument;
+
+use super::cache::{Entry, Explain, SessionCache, SinceCheckpoint};
 use super::clock::{Clock, SystemClock};
 use super::error::AppError;
 use super::session::{
     Change, Event, FrameworkDef, Session, SessionDecision, SessionMeta, Template,
 };
 use super::store::{
-    Append, Commit, Delete, FrameworkRecord, ListCursor, SessionRecord, SessionStore,
-    SessionSummaryRecord,
+    Append, Commit, Delete, FrameworkRecord, IdempotencyKey, ListCursor, Remember, Remembered,
+    SessionRecord, SessionStore, SessionSummaryRecord, StoredResponse,
 };
 use crate::explain::{ExplainOptions, Explanation, explain_decision};
 use crate::service::Problem;
@@ -63,16 +67,99 @@ pub type Precondition<'a> = &'a (dyn Fn(i64) -> bool + Send + Sync);
 /// Stripes of the per-session write locks (a session's stripe is a hash of its id).
 const WRITE_STRIPES: usize = 1024;
 
+/// At most this many events follow a session's checkpoint: loading a session replays at most
+/// this many changes.
+pub const MAX_REPLAY: u32 = 128;
+
+/// How long a response stays remembered under its idempotency key, by default.
+pub const DEFAULT_IDEMPOTENCY_TTL: Duration = Duration::from_secs(24 * 60 * 60);
+
+/// Whether a checkpoint (the full snapshot) is written with this change: when the changes since
+/// the last one, this one included, weigh as much as the state itself (so checkpoint bytes per
+/// change stay within the change's own size, amortised), or when [`MAX_REPLAY`] events would
+/// otherwise follow it.
+fn checkpoint_due(since: SinceCheckpoint, change: &Change, next: &Session) -> bool {
+    since.events + 1 >= MAX_REPLAY || since.weight + change.weight() >= next.weight()
+}
+
+/// Set once a request's change has been handed to the store: from then on the change may be
+/// committed whatever happens to the request, so the front end must wait for its real outcome
+/// instead of abandoning it (a timeout answered then would be a lie).
+#[derive(Clone, Debug, Default)]
+pub struct Committing(Arc<AtomicBool>);
+
+impl Committing {
+    pub fn mark(&self) {
+        self.0.store(true, Ordering::Release);
+    }
+
+    pub fn is_marked(&self) -> bool {
+        self.0.load(Ordering::Acquire)
+    }
+}
+
+/// A write made with an idempotency key: what the service needs to remember its response.
+pub struct Idempotent<'a> {
+    pub key: IdempotencyKey,
+    /// Hex SHA-256 of the request; a retry must match it.
+    pub fingerprint: String,
+    /// The response to a successful outcome, rendered before the commit so it is stored with it.
+    pub respond: &'a (dyn Fn(&Entry) -> StoredResponse + Send + Sync),
+}
+
+/// How a write is made (all optional).
+#[derive(Default)]
+pub struct Write<'a> {
+    pub idempotent: Option<Idempotent<'a>>,
+    /// Marked when the change is handed to the store.
+    pub committing: Option<Committing>,
+}
+
+/// The outcome of a write.
+#[derive(Debug)]
+pub enum Outcome {
+    Done(Arc<Entry>),
+    /// The key's response remembered by an earlier request with it (nothing was written).
+    Replayed(Remembered),
+}
+
+/// How an idempotent request starts.
+pub enum Begin<'a> {
+    /// An earlier request with the key and the same fingerprint: answer its response.
+    Replay(Remembered),
+    /// The key is this request's until the claim is dropped.
+    Claimed(Claim<'a>),
+}
+
+/// A key held by a request in flight (in this process); released on drop.
+pub struct Claim<'a> {
+    keys: &'a Mutex<HashSet<IdempotencyKey>>,
+    key: IdempotencyKey,
+}
+
+impl Drop for Claim<'_> {
+    fn drop(&mut self) {
+        self.keys
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .remove(&self.key);
+    }
+}
+
 /// The application service over one store.
 pub struct Service {
     store: Arc<dyn SessionStore>,
     clock: Arc<dyn Clock>,
     /// Compiled templates: frameworks never change once created.
     templates: RwLock<HashMap<String, Arc<Template>>>,
-    sessions: SessionCache,
+    sessions: Arc<SessionCache>,
     /// Changes of one session in this process take turns (read, resolve, append), so they chain
     /// instead of racing for the same version; different sessions still share group commits.
     writers: Vec<tokio::sync::Mutex<()>>,
+    /// How long responses stay remembered under their idempotency keys.
+    idempotency_ttl: Duration,
+    /// Idempotency keys of requests in flight in this process.
+    claimed: Mutex<HashSet<IdempotencyKey>>,
 }
 
 impl Service {
@@ -86,10 +173,75 @@ impl Service {
             store,
             clock,
             templates: RwLock::new(HashMap::new()),
-            sessions: SessionCache::new(cache),
+            sessions: Arc::new(SessionCache::new(cache)),
             writers: (0..WRITE_STRIPES)
                 .map(|_| tokio::sync::Mutex::new(()))
                 .collect(),
+            idempotency_ttl: DEFAULT_IDEMPOTENCY_TTL,
+            claimed: Mutex::new(HashSet::new()),
+        }
+    }
+
+    /// Sets how long responses stay remembered under their idempotency keys.
+    pub fn with_idempotency_ttl(mut self, ttl: Duration) -> Self {
+        self.idempotency_ttl = ttl;
+        self
+    }
+
+    /// Records created before this instant (ms since the epoch) have expired.
+    fn expired_before_ms(&self, now_ms: i64) -> i64 {
+        let ttl = i64::try_from(self.idempotency_ttl.as_millis()).unwrap_or(i64::MAX);
+        now_ms.saturating_sub(ttl)
+    }
+
+    /// Starts a request made with an idempotency key: [`AppError::KeyInFlight`] while another
+    /// request with it runs here, the remembered response when an earlier one with the same
+    /// fingerprint succeeded, [`AppError::KeyReused`] when that one was another request, and a
+    /// claim on the key otherwise.
+    pub async fn begin_idempotent(
+        &self,
+        key: &IdempotencyKey,
+        fingerprint: &str,
+    ) -> Result<Begin<'_>, AppError> {
+        let claim = {
+            let mut claimed = self.claimed.lock().unwrap_or_else(|e| e.into_inner());
+            if !claimed.insert(key.clone()) {
+                return Err(AppError::KeyInFlight);
+            }
+            Claim {
+                keys: &self.claimed,
+                key: key.clone(),
+            }
+        };
+        match self.recall(key, fingerprint).await? {
+            Some(record) => Ok(Begin::Replay(record)),
+            None => Ok(Begin::Claimed(claim)),
+        }
+    }
+
+    /// The live response remembered under `key`, if the request matches its fingerprint.
+    async fn recall(
+        &self,
+        key: &IdempotencyKey,
+        fingerprint: &str,
+    ) -> Result<Option<Remembered>, AppError> {
+        let before = self.expired_before_ms(self.clock.now().ms);
+        match self.store.recall(key, before).await? {
+            Some(r) if r.fingerprint != fingerprint => Err(AppError::KeyReused),
+            other => Ok(other),
+        }
+    }
+
+    /// The record to store with a write's outcome.
+    fn remember(&self, idempotent: &Idempotent<'_>, entry: &Entry, now_ms: i64) -> Remember {
+        Remember {
+            record: Remembered {
+                key: idempotent.key.clone(),
+                fingerprint: idempotent.fingerprint.clone(),
+                response: (idempotent.respond)(entry),
+                created_ms: now_ms,
+            },
+            expired_before_ms: self.expired_before_ms(now_ms),
         }
     }
 
@@ -193,6 +345,24 @@ impl Service {
         template: &Template,
         resolved: Resolved,
     ) -> Result<Arc<Entry>, AppError> {
+        match self
+            .create_with(template, resolved, Write::default())
+            .await?
+        {
+            Outcome::Done(entry) => Ok(entry),
+            // Only a write with an idempotency key can be a replay.
+            Outcome::Replayed(_) => Err(AppError::KeyReused),
+        }
+    }
+
+    /// [`Service::create`], made as `write` says. Once handed to the store, the creation runs to
+    /// its end even if the caller goes away.
+    pub async fn create_with(
+        &self,
+        template: &Template,
+        resolved: Resolved,
+        write: Write<'_>,
+    ) -> Result<Outcome, AppError> {
         let decision = SessionDecision {
             decision_id: Self::decision_id(),
             decision: resolved.next.evaluate().decision,
@@ -209,6 +379,7 @@ impl Service {
         let record = SessionRecord {
             meta: meta.clone(),
             snapshot: resolved.next.snapshot(),
+            since: Vec::new(),
             decision: decision.clone(),
         };
         let event = Event {
@@ -219,10 +390,43 @@ impl Service {
             change: resolved.change,
             decision: decision.clone(),
         };
-        self.store.create(&record, &event).await?;
         let entry = Arc::new(Entry::new(meta, Arc::new(resolved.next), decision));
-        self.sessions.put(entry.clone());
-        Ok(entry)
+        let remember = write
+            .idempotent
+            .as_ref()
+            .map(|i| self.remember(i, &entry, now.ms));
+        if let Some(c) = &write.committing {
+            c.mark();
+        }
+        let (store, cache, done) = (self.store.clone(), self.sessions.clone(), entry.clone());
+        let outcome = tokio::spawn(
+            async move {
+                let outcome = store.create(&record, &event, remember.as_ref()).await;
+                if let Ok(Append::Done) = outcome {
+                    cache.put(done);
+                }
+                outcome
+            }
+            .instrument(tracing::Span::current()),
+        )
+        .await
+        .map_err(AppError::Task)??;
+        match (outcome, write.idempotent) {
+            (Append::Duplicate, Some(i)) => self.replayed(&i).await,
+            _ => Ok(Outcome::Done(entry)),
+        }
+    }
+
+    /// The answer to a write whose key another request committed first.
+    async fn replayed(&self, idempotent: &Idempotent<'_>) -> Result<Outcome, AppError> {
+        match self
+            .recall(&idempotent.key, &idempotent.fingerprint)
+            .await?
+        {
+            Some(record) => Ok(Outcome::Replayed(record)),
+            // It expired in between: the key is free, but this request was not applied.
+            None => Err(AppError::KeyInFlight),
+        }
     }
 
     /// A session at its current version.
@@ -239,12 +443,19 @@ impl Service {
             .template(&record.meta.framework)
             .await?
             .ok_or_else(|| AppError::MissingFramework(record.meta.framework.clone()))?;
-        let session =
-            Session::restore(&template, &record.snapshot).map_err(|source| AppError::Restore {
+        // The last checkpoint, then the events after it: the same pure `apply` that made them.
+        let session = Session::restore(&template, &record.snapshot)
+            .and_then(|s| s.replay(&record.since))
+            .map_err(|source| AppError::Restore {
                 id: id.to_string(),
                 source,
             })?;
-        let entry = Arc::new(Entry::new(record.meta, Arc::new(session), record.decision));
+        let since = SinceCheckpoint {
+            events: u32::try_from(record.since.len()).unwrap_or(u32::MAX),
+            weight: record.since.iter().map(Change::weight).sum(),
+        };
+        let entry =
+            Arc::new(Entry::new(record.meta, Arc::new(session), record.decision).with_since(since));
         self.sessions.fill(ticket, entry.clone());
         Ok(entry)
     }
@@ -260,6 +471,25 @@ impl Service {
         precondition: Option<Precondition<'_>>,
         resolve: impl Fn(&Session) -> Result<Resolved, Problem>,
     ) -> Result<Arc<Entry>, AppError> {
+        match self
+            .apply_with(id, precondition, resolve, Write::default())
+            .await?
+        {
+            Outcome::Done(entry) => Ok(entry),
+            // Only a write with an idempotency key can be a replay.
+            Outcome::Replayed(_) => Err(AppError::KeyReused),
+        }
+    }
+
+    /// [`Service::apply`], made as `write` says. Once a change is handed to the store, its commit
+    /// and the cache update run to their end even if the caller goes away.
+    pub async fn apply_with(
+        &self,
+        id: &str,
+        precondition: Option<Precondition<'_>>,
+        resolve: impl Fn(&Session) -> Result<Resolved, Problem>,
+        write: Write<'_>,
+    ) -> Result<Outcome, AppError> {
         let _turn = self.writer(id).lock().await;
         for _ in 0..MAX_ATTEMPTS {
             let current = self.get(id).await?;
@@ -275,39 +505,70 @@ impl Service {
                 decision: resolved.next.evaluate().decision,
             };
             let now = self.clock.now();
+            let checkpoint = checkpoint_due(current.since, &resolved.change, &resolved.next);
+            let since = if checkpoint {
+                SinceCheckpoint::default()
+            } else {
+                SinceCheckpoint {
+                    events: current.since.events + 1,
+                    weight: current.since.weight + resolved.change.weight(),
+                }
+            };
+            let meta = SessionMeta {
+                version: version + 1,
+                updated_at: now.text.clone(),
+                ..current.meta.clone()
+            };
+            let entry = Arc::new(
+                Entry::new(meta, Arc::new(resolved.next), decision.clone()).with_since(since),
+            );
             let commit = Commit {
-                snapshot: resolved.next.snapshot(),
+                checkpoint: checkpoint.then(|| entry.session.snapshot()),
                 updated_at: now.text.clone(),
                 event: Event {
                     version: version + 1,
-                    time: now.text.clone(),
+                    time: now.text,
                     actor: resolved.actor,
                     on_behalf_of: resolved.on_behalf_of,
                     change: resolved.change,
-                    decision: decision.clone(),
+                    decision,
                 },
+                remember: write
+                    .idempotent
+                    .as_ref()
+                    .map(|i| self.remember(i, &entry, now.ms)),
             };
-            match self.store.append(id, version, commit).await? {
-                Append::Done => {
-                    let meta = SessionMeta {
-                        version: version + 1,
-                        updated_at: now.text,
-                        ..current.meta.clone()
-                    };
-                    let entry = Arc::new(Entry::new(meta, Arc::new(resolved.next), decision));
-                    self.sessions.put(entry.clone());
-                    return Ok(entry);
+            if let Some(c) = &write.committing {
+                c.mark();
+            }
+            let (store, cache, done) = (self.store.clone(), self.sessions.clone(), entry.clone());
+            let key = id.to_string();
+            let outcome = tokio::spawn(
+                async move {
+                    let outcome = store.append(&key, version, commit).await;
+                    match outcome {
+                        Ok(Append::Done) => cache.put(done),
+                        Ok(Append::Stale { .. } | Append::NotFound) => cache.remove(&key),
+                        _ => {}
+                    }
+                    outcome
                 }
+                .instrument(tracing::Span::current()),
+            )
+            .await
+            .map_err(AppError::Task)??;
+            match outcome {
+                Append::Done => return Ok(Outcome::Done(entry)),
+                Append::Duplicate => match &write.idempotent {
+                    Some(i) => return self.replayed(i).await,
+                    None => return Err(AppError::KeyReused),
+                },
                 Append::Stale { current } => {
-                    self.sessions.remove(id);
                     if precondition.is_some() {
                         return Err(AppError::Stale { current });
                     }
                 }
-                Append::NotFound => {
-                    self.sessions.remove(id);
-                    return Err(not_found(id));
-                }
+                Append::NotFound => return Err(not_found(id)),
             }
         }
         Err(AppError::Contended(id.to_string()))

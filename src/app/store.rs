@@ -3,8 +3,9 @@
 //! implements the same trait.
 //!
 //! # Consistency contract
-//! - **Atomic appends.** [`SessionStore::append`] writes the new snapshot, decision and event of a
-//!   session in one transaction, and only if the session is still at `expected_version`: versions
+//! - **Atomic appends.** [`SessionStore::append`] writes the new decision and event of a session
+//!   (and a checkpoint of its state when the commit carries one, and the remembered response of
+//!   an idempotency key) in one transaction, and only if the session is still at `expected_version`: versions
 //!   go up by exactly one per accepted change set, and of several appends based on one version at
 //!   most one succeeds (the others get [`Append::Stale`] with the version they lost to). An append
 //!   that returned `Done` is durable (survives a crash or power loss once acknowledged).
@@ -14,13 +15,19 @@
 //!   earlier read returned, so a cache entry whose version equals it is current.
 //! - **Events are immutable.** A session's events are never rewritten; they go only with the
 //!   session ([`SessionStore::delete`]).
+//! - **State = checkpoint + events.** [`SessionStore::load`] returns the last checkpoint written
+//!   and the changes of every event after it, read in one transaction; applying them in order to
+//!   the checkpoint gives the current state.
+//! - **Idempotency keys.** An append or create carrying a [`Remember`] whose key holds a live
+//!   response writes nothing and answers [`Append::Duplicate`]; otherwise the response is stored
+//!   with the change, so a committed change never lacks its key.
 //! - **Exclusivity.** [`SessionStore::exclusive`] is true only when no other process can write
 //!   the database (the embedded SQLite file). Then the session service may trust its own cache
 //!   without asking [`SessionStore::version`] on every read; otherwise it must.
 
 use async_trait::async_trait;
 
-use super::session::{Event, FrameworkDef, SessionDecision, SessionMeta, Snapshot};
+use super::session::{Change, Event, FrameworkDef, SessionDecision, SessionMeta, Snapshot};
 
 /// A database failure: never the client's fault, answered with a 500.
 #[derive(Debug, thiserror::Error)]
@@ -54,11 +61,16 @@ pub struct FrameworkRecord {
     pub created_at: String,
 }
 
-/// A session's current state as stored.
+/// A session as stored: its last checkpoint and the changes made since.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SessionRecord {
     pub meta: SessionMeta,
+    /// The state after `meta.version - since.len()` change sets (the last checkpoint).
     pub snapshot: Snapshot,
+    /// The changes of the events after the checkpoint, in version order; empty when the
+    /// checkpoint is current (always so for [`SessionStore::create`]).
+    pub since: Vec<Change>,
+    /// The decision of the current version.
     pub decision: SessionDecision,
 }
 
@@ -72,16 +84,59 @@ pub struct SessionSummaryRecord {
 /// What one accepted change set writes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Commit {
-    pub snapshot: Snapshot,
+    /// The whole new state, when the service decided to write a checkpoint; otherwise the state
+    /// stays the last checkpoint plus the events since, and the write is the size of the change.
+    pub checkpoint: Option<Snapshot>,
     pub updated_at: String,
     /// Its `version` is `expected_version + 1`.
     pub event: Event,
+    /// The response to remember under an idempotency key, written with the change.
+    pub remember: Option<Remember>,
 }
 
-/// The outcome of [`SessionStore::append`].
+/// Whose idempotency key: the scope (a session id, or the collection a create adds to), the
+/// authenticated caller ('' without API keys) and the key itself.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct IdempotencyKey {
+    pub scope: String,
+    pub principal: String,
+    pub key: String,
+}
+
+/// A front end's response, stored opaque (this layer does not interpret it).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct StoredResponse {
+    pub status: u16,
+    pub headers: Vec<(String, String)>,
+    pub body: Vec<u8>,
+}
+
+/// A response remembered under a key, with the fingerprint of the request that produced it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Remembered {
+    pub key: IdempotencyKey,
+    /// Hex SHA-256 of the request; a retry must match it.
+    pub fingerprint: String,
+    pub response: StoredResponse,
+    pub created_ms: i64,
+}
+
+/// A response to store with a change; records created before `expired_before_ms` are expired
+/// (replaced when their key comes again, and purged a few at a time by writes).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Remember {
+    pub record: Remembered,
+    pub expired_before_ms: i64,
+}
+
+/// The outcome of [`SessionStore::append`] (and of [`SessionStore::create`]: `Done` or
+/// `Duplicate`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Append {
     Done,
+    /// The idempotency key of the commit holds a live response already (another request with it
+    /// was committed first); nothing was written.
+    Duplicate,
     /// The session is at another version; nothing was written.
     Stale {
         current: i64,
@@ -122,8 +177,20 @@ pub trait SessionStore: Send + Sync + 'static {
         limit: u32,
     ) -> Result<Vec<FrameworkRecord>, StoreError>;
 
-    /// Creates a session at version 1 with its creation event, atomically.
-    async fn create(&self, session: &SessionRecord, event: &Event) -> Result<(), StoreError>;
+    /// Creates a session at version 1 with its creation event (and the remembered response),
+    /// atomically: `Done`, or `Duplicate` when the key holds a live response already.
+    async fn create(
+        &self,
+        session: &SessionRecord,
+        event: &Event,
+        remember: Option<&Remember>,
+    ) -> Result<Append, StoreError>;
+    /// The response remembered under `key`, unless created before `expired_before_ms`.
+    async fn recall(
+        &self,
+        key: &IdempotencyKey,
+        expired_before_ms: i64,
+    ) -> Result<Option<Remembered>, StoreError>;
     async fn load(&self, id: &str) -> Result<Option<SessionRecord>, StoreError>;
     /// The current version alone (cache validation).
     async fn version(&self, id: &str) -> Result<Option<i64>, StoreError>;
@@ -134,7 +201,7 @@ pub trait SessionStore: Send + Sync + 'static {
         expected_version: i64,
         commit: Commit,
     ) -> Result<Append, StoreError>;
-    /// Deletes a session and its events; with `expected_version`, only at that version.
+    /// Deletes a session, its events and its idempotency keys; with `expected_version`, only at that version.
     async fn delete(&self, id: &str, expected_version: Option<i64>) -> Result<Delete, StoreError>;
     /// Sessions newest first (ties by descending id), optionally of one framework.
     async fn list(

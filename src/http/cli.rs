@@ -58,6 +58,10 @@ pub struct ServeArgs {
     /// Re-read on SIGHUP. Without it the server runs open.
     #[arg(long, env = "MUPQBAF_API_KEYS")]
     pub api_keys: Option<PathBuf>,
+    /// Seconds a successful response stays remembered under its Idempotency-Key (a retry with
+    /// the key within this time answers it again instead of applying the change twice).
+    #[arg(long, env = "MUPQBAF_IDEMPOTENCY_TTL", default_value_t = 24 * 60 * 60)]
+    pub idempotency_ttl: u64,
 }
 
 impl ServeArgs {
@@ -71,6 +75,7 @@ impl ServeArgs {
             max_points: self.max_points,
             session_cache: self.session_cache,
             api_keys: self.api_keys.clone(),
+            idempotency_ttl: Duration::from_secs(self.idempotency_ttl),
             ..Config::default()
         }
     }

@@ -66,6 +66,26 @@ impl From<AppError> for ApiError {
                 "Conflict",
                 format!("session {id} kept changing while this change was applied; retry"),
             )),
+            AppError::KeyInFlight => ApiError::Problem(
+                Problem::new(
+                    409,
+                    "idempotency-key-in-flight",
+                    "Conflict",
+                    "a request with this Idempotency-Key is still being processed; retry once it \
+                     has completed to receive its outcome",
+                )
+                .with_field("Idempotency-Key"),
+            ),
+            AppError::KeyReused => ApiError::Problem(
+                Problem::new(
+                    422,
+                    "idempotency-key-reused",
+                    "Idempotency-Key reused",
+                    "this Idempotency-Key was used for another request (another body, session or \
+                     If-Match); use a new key for a new request",
+                )
+                .with_field("Idempotency-Key"),
+            ),
             AppError::Store(StoreError::Full(source)) => {
                 tracing::error!(error = %error_chain(source.as_ref()), "write refused: disk full");
                 ApiError::Problem(Problem::new(
@@ -325,6 +345,32 @@ pub struct ConditionalBodyErrors;
 impl utoipa::IntoResponses for ConditionalBodyErrors {
     fn responses() -> BTreeMap<String, RefOr<Doc>> {
         responses(&[("412", STALE)])
+    }
+}
+
+/// The refusals of a write made with an `Idempotency-Key`.
+pub struct IdempotencyErrors;
+
+impl utoipa::IntoResponses for IdempotencyErrors {
+    fn responses() -> BTreeMap<String, RefOr<Doc>> {
+        responses(&[
+            (
+                "400",
+                "The body is not well-formed JSON, or the Idempotency-Key header is not a quoted \
+                 string of 1-255 visible ASCII characters (`invalid-idempotency-key`).",
+            ),
+            (
+                "409",
+                "A request with this Idempotency-Key is still in flight \
+                 (`idempotency-key-in-flight`); retry once it has completed.",
+            ),
+            (
+                "422",
+                "The JSON is well-formed but a value is invalid; `field` names it (and `argument`, \
+                 `arguments` or `relation` the ids at fault). Or the Idempotency-Key was used for \
+                 another request (`idempotency-key-reused`, `field` is `Idempotency-Key`).",
+            ),
+        ])
     }
 }
 

@@ -24,6 +24,18 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for ApiJson<T> {
     type Rejection = ApiError;
 
     async fn from_request(req: Request, state: &S) -> Result<Self, ApiError> {
+        let ApiJsonBytes(value, _) = ApiJsonBytes::from_request(req, state).await?;
+        Ok(ApiJson(value))
+    }
+}
+
+/// [`ApiJson`] with the body's bytes (an idempotency key's fingerprint covers them).
+pub struct ApiJsonBytes<T>(pub T, pub Bytes);
+
+impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for ApiJsonBytes<T> {
+    type Rejection = ApiError;
+
+    async fn from_request(req: Request, state: &S) -> Result<Self, ApiError> {
         if !is_json(req.headers()) {
             return Err(Problem::new(
                 415,
@@ -46,7 +58,7 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for ApiJson<T> {
                 rejection.body_text(),
             )
         })?;
-        Ok(ApiJson(parse_json(&bytes)?))
+        Ok(ApiJsonBytes(parse_json(&bytes)?, bytes))
     }
 }
 

@@ -9,10 +9,12 @@ pub mod error;
 pub mod evaluate;
 pub mod extract;
 pub mod frameworks;
+pub mod idempotency;
 pub mod metrics;
 pub mod ops;
 pub mod request_id;
 pub mod sessions;
+pub mod timeout;
 
 use std::future::Future;
 use std::path::PathBuf;
@@ -21,10 +23,9 @@ use std::time::Duration;
 
 use axum::Router;
 use axum::extract::DefaultBodyLimit;
-use axum::http::{HeaderName, HeaderValue, Method, StatusCode, header};
+use axum::http::{HeaderName, HeaderValue, Method, header};
 use tokio::net::TcpListener;
 use tower_http::cors::{AllowOrigin, CorsLayer};
-use tower_http::timeout::TimeoutLayer;
 use tower_http::trace::TraceLayer;
 use utoipa::OpenApi;
 use utoipa_axum::router::OpenApiRouter;
@@ -45,7 +46,7 @@ pub struct Config {
     pub database: PathBuf,
     /// Largest accepted request body, in bytes (larger → 413).
     pub body_limit: usize,
-    /// Requests taking longer are answered with 503.
+    /// Requests taking longer are answered with 503 (unless their change is committing).
     pub request_timeout: Duration,
     /// Browser origins allowed by CORS (`*` = any); empty = no CORS headers.
     pub cors_origins: Vec<String>,
@@ -59,6 +60,8 @@ pub struct Config {
     pub max_connections: u32,
     /// API keys file (`--api-keys`); `None` runs the server open.
     pub api_keys: Option<PathBuf>,
+    /// How long a response stays remembered under its `Idempotency-Key`.
+    pub idempotency_ttl: Duration,
 }
 
 impl Default for Config {
@@ -73,6 +76,7 @@ impl Default for Config {
             session_cache: 4096,
             max_connections: 8,
             api_keys: None,
+            idempotency_ttl: crate::app::sessions::DEFAULT_IDEMPOTENCY_TTL,
         }
     }
 }
@@ -120,7 +124,8 @@ impl AppState {
             .as_deref()
             .map(auth::KeyRing::open)
             .transpose()?;
-        let app = Service::new(store, config.session_cache);
+        let app =
+            Service::new(store, config.session_cache).with_idempotency_ttl(config.idempotency_ttl);
         let builtins: Vec<FrameworkDef> = builtin_frameworks().iter().map(Into::into).collect();
         app.ensure_frameworks(builtins).await?;
         Ok(Self {
@@ -228,9 +233,9 @@ pub fn app(state: AppState) -> Router {
         .merge(docs)
         .fallback(error::unknown_route)
         .layer(DefaultBodyLimit::max(config.body_limit))
-        .layer(TimeoutLayer::with_status_code(
-            StatusCode::SERVICE_UNAVAILABLE,
+        .layer(axum::middleware::from_fn_with_state(
             config.request_timeout,
+            timeout::limit,
         ))
         // A panicking handler (a bug) answers 500, made a problem document by the next layer out.
         .layer(tower_http::catch_panic::CatchPanicLayer::new())
@@ -272,12 +277,14 @@ fn cors(origins: &[String]) -> Option<CorsLayer> {
             header::ACCEPT,
             header::AUTHORIZATION,
             header::IF_NONE_MATCH,
+            idempotency::IDEMPOTENCY_KEY,
             request_id::X_REQUEST_ID,
         ])
         .expose_headers([
             header::ETAG,
             header::LOCATION,
             HeaderName::from_static("x-decision-id"),
+            idempotency::IDEMPOTENT_REPLAYED,
             request_id::X_REQUEST_ID,
         ])
         .max_age(Duration::from_secs(600))

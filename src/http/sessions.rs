@@ -14,16 +14,19 @@ use serde::{Deserialize, Serialize};
 use super::AppState;
 use super::auth::Principal;
 use super::error::{
-    ApiError, ConditionalBodyErrors, JsonBodyErrors, NotFoundError, PreconditionError, QueryErrors,
-    ServerErrors,
+    ApiError, ConditionalBodyErrors, IdempotencyErrors, JsonBodyErrors, NotFoundError,
+    PreconditionError, QueryErrors, ServerErrors,
 };
 use super::extract::{
-    ApiJson, ApiQuery, check_if_match, decode_cursor, encode_cursor, etag, flag, if_match_allows,
-    limit, not_modified,
+    ApiJsonBytes, ApiQuery, check_if_match, decode_cursor, encode_cursor, etag, flag,
+    if_match_allows, limit, not_modified,
 };
-use crate::app::sessions::Precondition;
-use crate::app::store::SessionSummaryRecord;
-use crate::app::{DecisionResult, Entry, Explain};
+use super::idempotency::{self, Keyed};
+use crate::app::sessions::{Claim, Precondition};
+use crate::app::store::{SessionSummaryRecord, StoredResponse};
+use crate::app::{
+    Begin, Committing, DecisionResult, Entry, Explain, Idempotent, Outcome, Service, Write,
+};
 use crate::service::Problem;
 use crate::service::session::{
     ChangeSet, CreateSession, EventView, SessionDecision, SessionView, resolve_patch,
@@ -140,6 +143,52 @@ fn name(principal: &Option<Extension<Principal>>) -> Option<&str> {
     principal.as_ref().map(|Extension(p)| p.name.as_str())
 }
 
+/// The `Idempotency-Key` parameter of the writes that take one.
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Header)]
+pub struct IdempotencyKeyHeader {
+    /// Makes the request safe to retry (IETF httpapi draft): a repeat with this key and the same
+    /// request answers the first successful outcome again, with `Idempotent-Replayed: true`, and
+    /// writes nothing; another request with the key is a 422, and one while the first is still in
+    /// flight a 409. A quoted string of 1-255 visible ASCII characters (a bare token is accepted
+    /// too); keys are the caller's own (per API key) and kept for `--idempotency-ttl` (24 h).
+    #[param(
+        rename = "Idempotency-Key",
+        nullable = false,
+        pattern = r#"^\s*("([\x20-\x21\x23-\x5b\x5d-\x7e]|\\["\\]){1,255}"|[\x21\x23-\x7e]{1,255})\s*$"#
+    )]
+    #[serde(rename = "Idempotency-Key")]
+    pub idempotency_key: Option<String>,
+}
+
+/// How a keyed request starts: the replay of its first outcome, or the claim on its key.
+async fn start<'a>(
+    app: &'a Service,
+    keyed: &Option<Keyed>,
+) -> Result<Result<Option<Claim<'a>>, Response>, ApiError> {
+    let Some(k) = keyed else { return Ok(Ok(None)) };
+    Ok(match app.begin_idempotent(&k.key, &k.fingerprint).await? {
+        Begin::Replay(record) => Err(idempotency::replay(record)),
+        Begin::Claimed(claim) => Ok(Some(claim)),
+    })
+}
+
+/// The write options of a request.
+fn write<'a>(
+    keyed: Option<Keyed>,
+    respond: &'a (dyn Fn(&Entry) -> StoredResponse + Send + Sync),
+    committing: Option<Extension<Committing>>,
+) -> Write<'a> {
+    Write {
+        idempotent: keyed.map(|k| Idempotent {
+            key: k.key,
+            fingerprint: k.fingerprint,
+            respond,
+        }),
+        committing: committing.map(|Extension(c)| c),
+    }
+}
+
 fn view(entry: &Entry) -> SessionView {
     SessionView::new(&entry.meta, &entry.session, &entry.decision)
 }
@@ -160,25 +209,46 @@ async fn if_match<'a>(
         .then_some(move |version| if_match_allows(headers, version)))
 }
 
+/// `ETag`, `X-Decision-Id` and `Location` of a created session.
+fn created_headers(entry: &Entry) -> HeaderMap {
+    session_headers(
+        entry.meta.version,
+        &entry.decision.decision_id,
+        Some(&format!("/v1/sessions/{}", entry.meta.id)),
+    )
+}
+
 /// Starts a session of a framework: the body is validated like a change set applied to the
 /// template's initial state (nothing active, everyone indifferent) and recorded as version 1.
+/// With `Idempotency-Key`, a retry answers the session the first request created.
 #[utoipa::path(post, operation_id = "createSession", path = "/v1/sessions", tag = "sessions",
+    params(IdempotencyKeyHeader),
     request_body = CreateSession,
     responses(
         (status = 201, description = "Created; the body is the session view.", body = SessionView,
             headers(
                 ("Location" = String, description = "/v1/sessions/{id}"),
                 ("ETag" = String, description = "The version, quoted: \"1\""),
-                ("X-Decision-Id" = String, description = "The decision's decision_id")
+                ("X-Decision-Id" = String, description = "The decision's decision_id"),
+                ("Idempotent-Replayed" = String, description = "`true` when this repeats the remembered outcome of an earlier request with the same Idempotency-Key")
             )),
-        JsonBodyErrors, ServerErrors
+        JsonBodyErrors, IdempotencyErrors, ServerErrors
     ))]
 pub async fn create(
     State(state): State<AppState>,
+    headers: HeaderMap,
     principal: Option<Extension<Principal>>,
-    ApiJson(req): ApiJson<CreateSession>,
-) -> Result<(StatusCode, HeaderMap, Json<SessionView>), ApiError> {
+    committing: Option<Extension<Committing>>,
+    ApiJsonBytes(req, body): ApiJsonBytes<CreateSession>,
+) -> Result<Response, ApiError> {
     let app = state.app();
+    let who = principal.as_ref().map(|Extension(p)| p);
+    // Creates have no session yet: their keys are scoped by the collection (and the caller).
+    let keyed = idempotency::keyed(&headers, "/v1/sessions", who, "POST /v1/sessions", &body)?;
+    let _claim = match start(app, &keyed).await? {
+        Ok(claim) => claim,
+        Err(replay) => return Ok(replay),
+    };
     let template = app.template(&req.framework).await?.ok_or_else(|| {
         Problem::invalid(
             "framework",
@@ -186,16 +256,24 @@ pub async fn create(
         )
     })?;
     let resolved = req.resolve(&template)?.by(name(&principal));
-    let entry = app.create(&template, resolved).await?;
+    let respond =
+        |e: &Entry| idempotency::stored(StatusCode::CREATED, &created_headers(e), &view(e));
+    let entry = match app
+        .create_with(&template, resolved, write(keyed, &respond, committing))
+        .await?
+    {
+        Outcome::Done(entry) => entry,
+        Outcome::Replayed(record) => return Ok(idempotency::replay(record)),
+    };
     state
         .metrics()
         .observe_decision(entry.decision.decision.status);
-    let headers = session_headers(
-        1,
-        &entry.decision.decision_id,
-        Some(&format!("/v1/sessions/{}", entry.meta.id)),
-    );
-    Ok((StatusCode::CREATED, headers, Json(view(&entry))))
+    Ok((
+        StatusCode::CREATED,
+        created_headers(&entry),
+        Json(view(&entry)),
+    )
+        .into_response())
 }
 
 /// Lists sessions, newest first (ties broken by id), optionally of one framework.
@@ -275,40 +353,61 @@ pub async fn get(
 
 /// Applies one change set atomically and records it as one event; the version increases by one.
 /// With `If-Match: "<version>"` the change is made only if the session is still at that version.
+/// With `Idempotency-Key`, a retry answers the first outcome and applies nothing. A change handed
+/// to the commit answers its real outcome even past the request timeout (never a 503 for a
+/// committed change).
 #[utoipa::path(patch, operation_id = "changeSession", path = "/v1/sessions/{id}", tag = "sessions",
     params(
         ("id" = uuid::Uuid, Path, description = "Session id (UUID v7)"),
         ("If-Match" = Option<String>, Header, nullable = false, pattern = r#"^\s*(\*|(W/)?"[^"]*"(\s*,\s*(W/)?"[^"]*")*)\s*$"#,
-            description = "The ETag the change is based on, quoted as sent: \"3\"")
+            description = "The ETag the change is based on, quoted as sent: \"3\""),
+        IdempotencyKeyHeader
     ),
     request_body = ChangeSet,
     responses(
         (status = 200, description = "The session after the change.", body = SessionView,
             headers(("ETag" = String, description = "The new version, quoted"),
-                    ("X-Decision-Id" = String, description = "The new decision's decision_id"))),
-        NotFoundError, JsonBodyErrors, ConditionalBodyErrors, ServerErrors
+                    ("X-Decision-Id" = String, description = "The new decision's decision_id"),
+                    ("Idempotent-Replayed" = String, description = "`true` when this repeats the remembered outcome of an earlier request with the same Idempotency-Key"))),
+        NotFoundError, JsonBodyErrors, ConditionalBodyErrors, IdempotencyErrors, ServerErrors
     ))]
 pub async fn patch(
     State(state): State<AppState>,
     Path(id): Path<String>,
     headers: HeaderMap,
     principal: Option<Extension<Principal>>,
-    ApiJson(change): ApiJson<ChangeSet>,
-) -> Result<(HeaderMap, Json<SessionView>), ApiError> {
+    committing: Option<Extension<Committing>>,
+    ApiJsonBytes(change, body): ApiJsonBytes<ChangeSet>,
+) -> Result<Response, ApiError> {
+    let app = state.app();
+    let who = principal.as_ref().map(|Extension(p)| p);
+    let keyed = idempotency::keyed(&headers, &id, who, "PATCH /v1/sessions/{id}", &body)?;
     let precondition = if_match(&state, &id, &headers).await?;
-    let entry = state
-        .app()
-        .apply(
+    let _claim = match start(app, &keyed).await? {
+        Ok(claim) => claim,
+        Err(replay) => return Ok(replay),
+    };
+    let respond = |e: &Entry| {
+        let headers = session_headers(e.meta.version, &e.decision.decision_id, None);
+        idempotency::stored(StatusCode::OK, &headers, &view(e))
+    };
+    let outcome = app
+        .apply_with(
             &id,
             precondition.as_ref().map(|p| p as Precondition<'_>),
             |session| resolve_patch(session, &change).map(|r| r.by(name(&principal))),
+            write(keyed, &respond, committing),
         )
         .await?;
+    let entry = match outcome {
+        Outcome::Done(entry) => entry,
+        Outcome::Replayed(record) => return Ok(idempotency::replay(record)),
+    };
     state
         .metrics()
         .observe_decision(entry.decision.decision.status);
     let headers = session_headers(entry.meta.version, &entry.decision.decision_id, None);
-    Ok((headers, Json(view(&entry))))
+    Ok((headers, Json(view(&entry))).into_response())
 }
 
 /// Deletes a session and its event log. With `If-Match`, only if the session is still at that

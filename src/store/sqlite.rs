@@ -8,7 +8,12 @@
 //! (one `fsync`). Each append is still checked against its expected version on its own; a stale one
 //! writes nothing and does not affect the others. The CPU work of a change set (validation,
 //! evaluation) is done by the caller before it submits, so a batch holds the write lock only for
-//! the writes.
+//! the writes; the documents are serialised before they are queued, too.
+//!
+//! **Checkpoints.** A change writes its event, the new decision and the version; the full
+//! snapshot only when the commit carries a checkpoint (the session service decides how often), so
+//! a change's write does not grow with the session. `snapshot_version` says which version the
+//! stored snapshot is; loading reads it and the events after it in one transaction.
 
 use std::path::Path;
 use std::str::FromStr;
@@ -27,8 +32,8 @@ use tracing::Instrument;
 use super::format;
 use crate::app::session::{Event, SessionMeta};
 use crate::app::store::{
-    Append, Commit, Delete, FrameworkRecord, ListCursor, SessionRecord, SessionStore,
-    SessionSummaryRecord, StoreError,
+    Append, Commit, Delete, FrameworkRecord, IdempotencyKey, ListCursor, Remember, Remembered,
+    SessionRecord, SessionStore, SessionSummaryRecord, StoreError, StoredResponse,
 };
 
 /// The embedded migrations (`migrations/`), run at every start.
@@ -36,6 +41,10 @@ pub static MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("./migrations");
 
 /// Most appends committed in one transaction.
 const MAX_BATCH: usize = 64;
+
+/// Most expired idempotency records one write purges: bounded work per write, and still faster
+/// than keys can be made (one per keyed write).
+const PURGE_BATCH: i64 = 64;
 
 impl From<sqlx::Error> for StoreError {
     fn from(e: sqlx::Error) -> Self {
@@ -86,7 +95,7 @@ impl From<sqlx::migrate::MigrateError> for StoreError {
 struct Job {
     id: String,
     expected_version: i64,
-    commit: Commit,
+    commit: Encoded,
     /// The request's span, so the batch's log lines name the requests they serve.
     span: tracing::Span,
     reply: oneshot::Sender<Result<Append, Arc<StoreError>>>,
@@ -100,6 +109,63 @@ pub struct SqliteStore {
     full: Fullness,
     /// Other processes may write the same file (see [`SqliteStore::shared`]).
     shared: bool,
+}
+
+/// A commit with its documents serialised (before the write transaction, off the commit task).
+struct Encoded {
+    checkpoint: Option<String>,
+    decision: String,
+    updated_at: String,
+    event: EncodedEvent,
+    remember: Option<Remember>,
+}
+
+/// An event's columns, serialised.
+struct EncodedEvent {
+    version: i64,
+    time: String,
+    actor: Option<String>,
+    change: String,
+    decision: String,
+    decision_id: String,
+}
+
+impl EncodedEvent {
+    fn new(e: &Event) -> Self {
+        Self {
+            version: e.version,
+            time: e.time.clone(),
+            actor: e.actor.clone(),
+            change: format::encode_event_change(e),
+            decision: format::encode_decision(&e.decision),
+            decision_id: e.decision.decision_id.clone(),
+        }
+    }
+}
+
+impl Encoded {
+    fn new(c: &Commit) -> Self {
+        let event = EncodedEvent::new(&c.event);
+        Self {
+            checkpoint: c.checkpoint.as_ref().map(format::encode_snapshot),
+            decision: event.decision.clone(),
+            updated_at: c.updated_at.clone(),
+            event,
+            remember: c.remember.clone(),
+        }
+    }
+
+    /// The bytes of documents this commit writes (the measure of BENCHMARKS.md).
+    fn bytes(&self) -> usize {
+        self.checkpoint.as_ref().map_or(0, String::len)
+            + self.decision.len()
+            + self.event.change.len()
+            + self.event.decision.len()
+            + self
+                .remember
+                .as_ref()
+                .map_or(0, |r| r.record.response.body.len())
+    }
 }
 
 impl std::fmt::Debug for Job {
@@ -166,26 +232,36 @@ impl SqliteStore {
         &self,
         session: &SessionRecord,
         event: &Event,
-    ) -> Result<(), StoreError> {
+        remember: Option<&Remember>,
+    ) -> Result<Append, StoreError> {
         let m = &session.meta;
+        let snapshot = format::encode_snapshot(&session.snapshot);
+        let decision = format::encode_decision(&session.decision);
+        let event = EncodedEvent::new(event);
         let mut tx = self.pool.begin_with("BEGIN IMMEDIATE").await?;
+        if let Some(r) = remember {
+            if holds_live(&mut tx, r).await? {
+                return Ok(Append::Duplicate);
+            }
+            store_remembered(&mut tx, r).await?;
+        }
         sqlx::query(
-            "INSERT INTO sessions (id, framework, version, snapshot, decision, created_at, created_ms, updated_at) \
-             VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+            "INSERT INTO sessions (id, framework, version, snapshot, snapshot_version, decision, \
+             created_at, created_ms, updated_at) VALUES (?1, ?2, ?3, ?4, ?3, ?5, ?6, ?7, ?8)",
         )
         .bind(&m.id)
         .bind(&m.framework)
         .bind(m.version)
-        .bind(format::encode_snapshot(&session.snapshot))
-        .bind(format::encode_decision(&session.decision))
+        .bind(snapshot)
+        .bind(decision)
         .bind(&m.created_at)
         .bind(m.created_ms)
         .bind(&m.updated_at)
         .execute(&mut *tx)
         .await?;
-        insert_event(&mut tx, &m.id, event).await?;
+        insert_event(&mut tx, &m.id, &event).await?;
         tx.commit().await?;
-        Ok(())
+        Ok(Append::Done)
     }
 }
 
@@ -265,24 +341,96 @@ impl SessionStore for SqliteStore {
         rows.iter().map(framework_record).collect()
     }
 
-    async fn create(&self, session: &SessionRecord, event: &Event) -> Result<(), StoreError> {
-        self.full.track(self.insert_session(session, event).await)
+    async fn create(
+        &self,
+        session: &SessionRecord,
+        event: &Event,
+        remember: Option<&Remember>,
+    ) -> Result<Append, StoreError> {
+        self.full
+            .track(self.insert_session(session, event, remember).await)
+    }
+
+    async fn recall(
+        &self,
+        key: &IdempotencyKey,
+        expired_before_ms: i64,
+    ) -> Result<Option<Remembered>, StoreError> {
+        let row = sqlx::query(
+            "SELECT fingerprint, status, headers, body, created_ms FROM idempotency \
+             WHERE scope = ? AND principal = ? AND key = ? AND created_ms >= ?",
+        )
+        .bind(&key.scope)
+        .bind(&key.principal)
+        .bind(&key.key)
+        .bind(expired_before_ms)
+        .fetch_optional(&self.pool)
+        .await?;
+        let Some(r) = row else { return Ok(None) };
+        let headers: String = r.try_get("headers")?;
+        let headers = serde_json::from_str(&headers).map_err(|source| StoreError::Format {
+            what: "idempotency record",
+            id: key.key.clone(),
+            source,
+        })?;
+        let status: i64 = r.try_get("status")?;
+        Ok(Some(Remembered {
+            key: key.clone(),
+            fingerprint: r.try_get("fingerprint")?,
+            response: StoredResponse {
+                status: u16::try_from(status).unwrap_or(500),
+                headers,
+                body: r.try_get("body")?,
+            },
+            created_ms: r.try_get("created_ms")?,
+        }))
     }
 
     async fn load(&self, id: &str) -> Result<Option<SessionRecord>, StoreError> {
+        // One read transaction: the checkpoint and the events after it belong together.
+        let mut tx = self.pool.begin().await?;
         let row = sqlx::query(
-            "SELECT id, framework, version, snapshot, decision, created_at, created_ms, updated_at \
-             FROM sessions WHERE id = ?",
+            "SELECT id, framework, version, snapshot, snapshot_version, decision, created_at, \
+             created_ms, updated_at FROM sessions WHERE id = ?",
         )
         .bind(id)
-        .fetch_optional(&self.pool)
+        .fetch_optional(&mut *tx)
         .await?;
         let Some(row) = row else { return Ok(None) };
         let meta = session_meta(&row)?;
+        let checkpoint: i64 = row.try_get("snapshot_version")?;
+        let changes = sqlx::query(
+            "SELECT version, change FROM events WHERE session_id = ? AND version > ? \
+             ORDER BY version",
+        )
+        .bind(id)
+        .bind(checkpoint)
+        .fetch_all(&mut *tx)
+        .await?;
+        tx.commit().await?;
+        let since = changes
+            .iter()
+            .map(|r| {
+                let version: i64 = r.try_get("version")?;
+                let change: String = r.try_get("change")?;
+                format::decode_change(&format!("{id} v{version}"), &change)
+            })
+            .collect::<Result<Vec<_>, StoreError>>()?;
+        if checkpoint + since.len() as i64 != meta.version {
+            return Err(StoreError::Backend(
+                format!(
+                    "session {id} is at version {} but its checkpoint {checkpoint} is followed by {} events",
+                    meta.version,
+                    since.len()
+                )
+                .into(),
+            ));
+        }
         let snapshot: String = row.try_get("snapshot")?;
         let decision: String = row.try_get("decision")?;
         Ok(Some(SessionRecord {
             snapshot: format::decode_snapshot(&meta.id, &snapshot)?,
+            since,
             decision: format::decode_decision(&meta.id, &decision)?,
             meta,
         }))
@@ -303,6 +451,8 @@ impl SessionStore for SqliteStore {
         commit: Commit,
     ) -> Result<Append, StoreError> {
         let (reply, answer) = oneshot::channel();
+        let commit = Encoded::new(&commit);
+        tracing::debug!(bytes = commit.bytes(), "append");
         let job = Job {
             id: id.to_string(),
             expected_version,
@@ -326,15 +476,23 @@ impl SessionStore for SqliteStore {
     }
 
     async fn delete(&self, id: &str, expected_version: Option<i64>) -> Result<Delete, StoreError> {
+        let mut tx = self.pool.begin_with("BEGIN IMMEDIATE").await?;
         let done =
             sqlx::query("DELETE FROM sessions WHERE id = ?1 AND (?2 IS NULL OR version = ?2)")
                 .bind(id)
                 .bind(expected_version)
-                .execute(&self.pool)
+                .execute(&mut *tx)
                 .await?;
         if done.rows_affected() == 1 {
+            // A change set's keys are scoped by its session: they go with it.
+            sqlx::query("DELETE FROM idempotency WHERE scope = ?")
+                .bind(id)
+                .execute(&mut *tx)
+                .await?;
+            tx.commit().await?;
             return Ok(Delete::Done);
         }
+        tx.commit().await?;
         Ok(match self.version(id).await? {
             Some(current) => Delete::Stale { current },
             None => Delete::NotFound,
@@ -472,26 +630,51 @@ async fn commit_loop(pool: SqlitePool, mut queue: mpsc::Receiver<Job>, full: Ful
 async fn commit_batch(pool: &SqlitePool, jobs: &[Job]) -> Result<Vec<Append>, StoreError> {
     let mut tx = pool.begin_with("BEGIN IMMEDIATE").await?;
     let mut outcomes = Vec::with_capacity(jobs.len());
+    let mut purge_before = None;
     for job in jobs {
+        let c = &job.commit;
+        if let Some(r) = &c.remember {
+            purge_before = purge_before.max(Some(r.expired_before_ms));
+            if holds_live(&mut tx, r).await? {
+                outcomes.push(Append::Duplicate);
+                continue;
+            }
+        }
         let version = job.expected_version + 1;
-        let updated = sqlx::query(
-            "UPDATE sessions SET version = ?1, snapshot = ?2, decision = ?3, updated_at = ?4 \
-             WHERE id = ?5 AND version = ?6",
-        )
-        .bind(version)
-        .bind(format::encode_snapshot(&job.commit.snapshot))
-        .bind(format::encode_decision(&job.commit.event.decision))
-        .bind(&job.commit.updated_at)
+        let updated = match &c.checkpoint {
+            Some(snapshot) => sqlx::query(
+                "UPDATE sessions SET version = ?1, snapshot = ?2, snapshot_version = ?1, \
+                 decision = ?3, updated_at = ?4 WHERE id = ?5 AND version = ?6",
+            )
+            .bind(version)
+            .bind(snapshot),
+            None => sqlx::query(
+                "UPDATE sessions SET version = ?1, decision = ?3, updated_at = ?4 \
+                 WHERE id = ?5 AND version = ?6",
+            )
+            .bind(version)
+            // ?2 is unused in this form; binding it keeps the parameter numbers of both.
+            .bind(None::<String>),
+        }
+        .bind(&c.decision)
+        .bind(&c.updated_at)
         .bind(&job.id)
         .bind(job.expected_version)
         .execute(&mut *tx)
         .await?;
         if updated.rows_affected() == 1 {
-            let event = Event {
+            let event = EncodedEvent {
                 version,
-                ..job.commit.event.clone()
+                time: c.event.time.clone(),
+                actor: c.event.actor.clone(),
+                change: c.event.change.clone(),
+                decision: c.event.decision.clone(),
+                decision_id: c.event.decision_id.clone(),
             };
             insert_event(&mut tx, &job.id, &event).await?;
+            if let Some(r) = &c.remember {
+                store_remembered(&mut tx, r).await?;
+            }
             outcomes.push(Append::Done);
             continue;
         }
@@ -506,14 +689,64 @@ async fn commit_batch(pool: &SqlitePool, jobs: &[Job]) -> Result<Vec<Append>, St
             None => Append::NotFound,
         });
     }
+    if let Some(before) = purge_before {
+        sqlx::query(
+            "DELETE FROM idempotency WHERE (scope, principal, key) IN \
+             (SELECT scope, principal, key FROM idempotency WHERE created_ms < ? LIMIT ?)",
+        )
+        .bind(before)
+        .bind(PURGE_BATCH)
+        .execute(&mut *tx)
+        .await?;
+    }
     tx.commit().await?;
     Ok(outcomes)
+}
+
+/// Whether the key of `r` holds a response that has not expired.
+async fn holds_live(tx: &mut Transaction<'_, Sqlite>, r: &Remember) -> Result<bool, StoreError> {
+    let k = &r.record.key;
+    Ok(sqlx::query(
+        "SELECT 1 FROM idempotency WHERE scope = ? AND principal = ? AND key = ? AND created_ms >= ?",
+    )
+    .bind(&k.scope)
+    .bind(&k.principal)
+    .bind(&k.key)
+    .bind(r.expired_before_ms)
+    .fetch_optional(&mut **tx)
+    .await?
+    .is_some())
+}
+
+/// Stores a response under its key, replacing an expired one.
+async fn store_remembered(
+    tx: &mut Transaction<'_, Sqlite>,
+    r: &Remember,
+) -> Result<(), StoreError> {
+    let rec = &r.record;
+    let headers = serde_json::to_string(&rec.response.headers).unwrap_or_else(|_| "[]".into());
+    sqlx::query(
+        "INSERT OR REPLACE INTO idempotency \
+         (scope, principal, key, fingerprint, status, headers, body, created_ms) \
+         VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+    )
+    .bind(&rec.key.scope)
+    .bind(&rec.key.principal)
+    .bind(&rec.key.key)
+    .bind(&rec.fingerprint)
+    .bind(i64::from(rec.response.status))
+    .bind(headers)
+    .bind(&rec.response.body)
+    .bind(rec.created_ms)
+    .execute(&mut **tx)
+    .await?;
+    Ok(())
 }
 
 async fn insert_event(
     tx: &mut Transaction<'_, Sqlite>,
     session_id: &str,
-    e: &Event,
+    e: &EncodedEvent,
 ) -> Result<(), StoreError> {
     sqlx::query(
         "INSERT INTO events (session_id, version, time, actor, change, decision, decision_id) \
@@ -523,9 +756,9 @@ async fn insert_event(
     .bind(e.version)
     .bind(&e.time)
     .bind(&e.actor)
-    .bind(format::encode_event_change(e))
-    .bind(format::encode_decision(&e.decision))
-    .bind(&e.decision.decision_id)
+    .bind(&e.change)
+    .bind(&e.decision)
+    .bind(&e.decision_id)
     .execute(&mut **tx)
     .await?;
     Ok(())
@@ -607,9 +840,10 @@ mod tests {
 
     fn commit(expected: i64, tag: &str) -> Commit {
         Commit {
-            snapshot: snapshot(tag),
+            checkpoint: Some(snapshot(tag)),
             updated_at: "u".into(),
             event: event(expected + 1, &format!("d-{tag}")),
+            remember: None,
         }
     }
 
@@ -630,9 +864,10 @@ mod tests {
                     updated_at: "t".into(),
                 },
                 snapshot: snapshot("0"),
+                since: Vec::new(),
                 decision: decision(&format!("d-{id}")),
             };
-            s.create(&record, &event(1, &format!("d-{id}")))
+            s.create(&record, &event(1, &format!("d-{id}")), None)
                 .await
                 .unwrap();
         }
@@ -686,6 +921,77 @@ mod tests {
     }
 
     #[tokio::test]
+    async fn a_load_is_the_last_checkpoint_and_the_changes_after_it() {
+        let s = store_with(&[("a", 1)]).await;
+        let mut plain = commit(1, "x");
+        plain.checkpoint = None;
+        assert_eq!(s.append("a", 1, plain).await.unwrap(), Append::Done);
+        let a = s.load("a").await.unwrap().unwrap();
+        // The snapshot is still version 1's; the event of version 2 follows it.
+        assert_eq!((a.meta.version, a.snapshot.explicit[0].as_str()), (2, "0"));
+        assert_eq!(a.since.len(), 1);
+        assert_eq!(a.since[0].activate, Some(vec!["x".to_string()]));
+        assert_eq!(a.decision.decision_id, "d-x");
+        // A checkpoint makes the stored snapshot current again.
+        assert_eq!(
+            s.append("a", 2, commit(2, "y")).await.unwrap(),
+            Append::Done
+        );
+        let a = s.load("a").await.unwrap().unwrap();
+        assert_eq!((a.meta.version, a.snapshot.explicit[0].as_str()), (3, "y"));
+        assert!(a.since.is_empty());
+    }
+
+    fn remember(key: &str, fingerprint: &str, created_ms: i64, expired_before_ms: i64) -> Remember {
+        Remember {
+            record: Remembered {
+                key: IdempotencyKey {
+                    scope: "a".into(),
+                    principal: String::new(),
+                    key: key.into(),
+                },
+                fingerprint: fingerprint.into(),
+                response: StoredResponse {
+                    status: 200,
+                    headers: vec![("etag".into(), "\"2\"".into())],
+                    body: b"{}".to_vec(),
+                },
+                created_ms,
+            },
+            expired_before_ms,
+        }
+    }
+
+    #[tokio::test]
+    async fn a_key_is_stored_with_its_change_and_refuses_a_second_one_until_it_expires() {
+        let s = store_with(&[("a", 1)]).await;
+        let mut first = commit(1, "x");
+        first.remember = Some(remember("k", "f1", 1000, 0));
+        assert_eq!(s.append("a", 1, first).await.unwrap(), Append::Done);
+        let key = remember("k", "", 0, 0).record.key;
+        let got = s.recall(&key, 0).await.unwrap().unwrap();
+        assert_eq!((got.fingerprint.as_str(), got.response.status), ("f1", 200));
+        assert_eq!(got.response.headers[0].1, "\"2\"");
+        // The same key again (a retry that raced the first): nothing is written.
+        let mut again = commit(2, "y");
+        again.remember = Some(remember("k", "f1", 2000, 0));
+        assert_eq!(s.append("a", 2, again).await.unwrap(), Append::Duplicate);
+        assert_eq!(s.version("a").await.unwrap(), Some(2));
+        // Once expired, the key is free again and the old record is replaced.
+        assert!(s.recall(&key, 1001).await.unwrap().is_none());
+        let mut later = commit(2, "z");
+        later.remember = Some(remember("k", "f2", 5000, 1001));
+        assert_eq!(s.append("a", 2, later).await.unwrap(), Append::Done);
+        assert_eq!(
+            s.recall(&key, 1001).await.unwrap().unwrap().fingerprint,
+            "f2"
+        );
+        // Keys go with their session.
+        assert_eq!(s.delete("a", None).await.unwrap(), Delete::Done);
+        assert!(s.recall(&key, 0).await.unwrap().is_none());
+    }
+
+    #[tokio::test]
     async fn deletes_are_conditional_and_take_the_events_along() {
         let s = store_with(&[("a", 1)]).await;
         assert_eq!(
@@ -719,7 +1025,8 @@ mod tests {
             .await
             .unwrap();
         let mut big = commit(1, "x");
-        big.snapshot.explicit = (0..20_000).map(|i| format!("argument-{i}")).collect();
+        big.checkpoint.as_mut().unwrap().explicit =
+            (0..20_000).map(|i| format!("argument-{i}")).collect();
         let e = s.append("a", 1, big.clone()).await.unwrap_err();
         assert!(matches!(e, StoreError::Full(_)), "{e:?}");
         assert!(matches!(s.ping().await, Err(StoreError::Full(_))));

@@ -1,0 +1,197 @@
+//! `Idempotency-Key` (IETF httpapi draft "The Idempotency-Key HTTP Header Field") on the writes
+//! that create or change sessions: a retry with the same key and the same request answers the
+//! first outcome again (with `Idempotent-Replayed: true`) and writes nothing; the same key with
+//! another request is a 422, and while the first request is still in flight a 409. Only successful
+//! (2xx) outcomes are remembered, in the transaction of the change they answer, for
+//! `--idempotency-ttl` (default 24 h): a refusal (412, 422, 404 ...) is not, so a retry after
+//! fixing the cause is applied.
+
+use axum::http::{HeaderMap, HeaderName, HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use serde::Serialize;
+use sha2::{Digest, Sha256};
+
+use super::auth::Principal;
+use crate::app::store::{IdempotencyKey, Remembered, StoredResponse};
+use crate::service::Problem;
+
+/// The request header.
+pub const IDEMPOTENCY_KEY: HeaderName = HeaderName::from_static("idempotency-key");
+/// Set (`true`) on a response that repeats the remembered outcome of an earlier request.
+pub const IDEMPOTENT_REPLAYED: HeaderName = HeaderName::from_static("idempotent-replayed");
+
+/// Longest key, in characters.
+pub const MAX_KEY_LEN: usize = 255;
+
+/// The request headers that make two requests with one body different requests.
+const FINGERPRINTED: [HeaderName; 1] = [header::IF_MATCH];
+
+/// A request's key with the fingerprint a retry must match.
+pub struct Keyed {
+    pub key: IdempotencyKey,
+    pub fingerprint: String,
+}
+
+/// The `Idempotency-Key` of a request, if it has one: an sf-string (`"abc"`), or leniently a
+/// bare token, of 1-255 visible ASCII characters; anything else is a 400 naming the header.
+/// `scope` is the session a change set applies to, or the collection a create adds to; the key
+/// is the caller's own (`principal`, when API keys are on).
+pub fn keyed(
+    headers: &HeaderMap,
+    scope: &str,
+    principal: Option<&Principal>,
+    route: &str,
+    body: &[u8],
+) -> Result<Option<Keyed>, Problem> {
+    let mut values = headers.get_all(&IDEMPOTENCY_KEY).iter();
+    let Some(value) = values.next() else {
+        return Ok(None);
+    };
+    if values.next().is_some() {
+        return Err(invalid("send one Idempotency-Key header, not several"));
+    }
+    let key = parse_key(value.as_bytes())?;
+    let mut h = Sha256::new();
+    for part in [route.as_bytes(), scope.as_bytes()] {
+        h.update((part.len() as u64).to_be_bytes());
+        h.update(part);
+    }
+    for name in &FINGERPRINTED {
+        let joined: Vec<&[u8]> = headers.get_all(name).iter().map(|v| v.as_bytes()).collect();
+        let joined = joined.join(&b","[..]);
+        h.update((joined.len() as u64).to_be_bytes());
+        h.update(&joined);
+    }
+    h.update(body);
+    let fingerprint = h.finalize().iter().map(|b| format!("{b:02x}")).collect();
+    Ok(Some(Keyed {
+        key: IdempotencyKey {
+            scope: scope.to_string(),
+            principal: principal.map(|p| p.name.clone()).unwrap_or_default(),
+            key,
+        },
+        fingerprint,
+    }))
+}
+
+fn invalid(detail: &str) -> Problem {
+    Problem::new(
+        400,
+        "invalid-idempotency-key",
+        "Invalid Idempotency-Key",
+        format!(
+            "{detail}: Idempotency-Key is a quoted string (Structured Field sf-string) of 1-{MAX_KEY_LEN} \
+             visible ASCII characters, e.g. Idempotency-Key: \"8e03978e-40d5-43e8-bc93-6894a57f9324\""
+        ),
+    )
+    .with_field("Idempotency-Key")
+}
+
+fn parse_key(raw: &[u8]) -> Result<String, Problem> {
+    let raw = raw.trim_ascii();
+    let key = if let Some(inner) = raw.strip_prefix(b"\"") {
+        let Some(inner) = inner.strip_suffix(b"\"") else {
+            return Err(invalid("the quoted string is not closed"));
+        };
+        let mut key = String::with_capacity(inner.len());
+        let mut chars = inner.iter();
+        while let Some(&c) = chars.next() {
+            match c {
+                b'\\' => match chars.next() {
+                    Some(&e @ (b'"' | b'\\')) => key.push(char::from(e)),
+                    _ => return Err(invalid("only \\\" and \\\\ may be escaped")),
+                },
+                b'"' => return Err(invalid("a quote inside the key must be escaped")),
+                0x20..=0x7e => key.push(char::from(c)),
+                _ => return Err(invalid("the key has a character that is not visible ASCII")),
+            }
+        }
+        key
+    } else {
+        if !raw.iter().all(|c| (0x21..=0x7e).contains(c) && *c != b'"') {
+            return Err(invalid("the key has a character that is not visible ASCII"));
+        }
+        String::from_utf8_lossy(raw).into_owned()
+    };
+    if key.is_empty() || key.len() > MAX_KEY_LEN {
+        return Err(invalid(&format!("the key has {} characters", key.len())));
+    }
+    Ok(key)
+}
+
+/// A successful response as it is remembered: status, the headers a retry must see again, body.
+pub fn stored(status: StatusCode, headers: &HeaderMap, body: &impl Serialize) -> StoredResponse {
+    let mut kept: Vec<(String, String)> = headers
+        .iter()
+        .filter_map(|(n, v)| Some((n.as_str().to_string(), v.to_str().ok()?.to_string())))
+        .collect();
+    kept.push((
+        header::CONTENT_TYPE.as_str().to_string(),
+        "application/json".to_string(),
+    ));
+    StoredResponse {
+        status: status.as_u16(),
+        headers: kept,
+        // Views of plain strings, numbers and maps always serialise.
+        body: serde_json::to_vec(body).unwrap_or_default(),
+    }
+}
+
+/// The remembered response, marked as a replay.
+pub fn replay(record: Remembered) -> Response {
+    let r = record.response;
+    let status = StatusCode::from_u16(r.status).unwrap_or(StatusCode::OK);
+    let mut res = (status, r.body).into_response();
+    let headers = res.headers_mut();
+    for (name, value) in &r.headers {
+        if let (Ok(n), Ok(v)) = (
+            HeaderName::from_bytes(name.as_bytes()),
+            HeaderValue::from_str(value),
+        ) {
+            headers.insert(n, v);
+        }
+    }
+    headers.insert(IDEMPOTENT_REPLAYED, HeaderValue::from_static("true"));
+    res
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn key(raw: &str) -> Result<String, u16> {
+        parse_key(raw.as_bytes()).map_err(|p| p.status)
+    }
+
+    #[test]
+    fn keys_are_sf_strings_or_bare_tokens_of_visible_ascii() {
+        assert_eq!(key(r#""abc-1""#).as_deref(), Ok("abc-1"));
+        assert_eq!(key(r#" "a b\"c\\" "#).as_deref(), Ok(r#"a b"c\"#));
+        assert_eq!(key("abc:1/2").as_deref(), Ok("abc:1/2"));
+        assert_eq!(key(r#""""#), Err(400));
+        assert_eq!(key(r#""abc"#), Err(400));
+        assert_eq!(key(r#""a\n""#), Err(400));
+        assert_eq!(key("a b"), Err(400));
+        assert_eq!(key(&"x".repeat(255)).map(|k| k.len()), Ok(255));
+        assert_eq!(key(&"x".repeat(256)), Err(400));
+    }
+
+    #[test]
+    fn the_fingerprint_covers_route_scope_if_match_and_body() {
+        let mut h = HeaderMap::new();
+        h.insert(IDEMPOTENCY_KEY, HeaderValue::from_static("\"k\""));
+        let fp = |h: &HeaderMap, scope: &str, body: &[u8]| {
+            keyed(h, scope, None, "PATCH /v1/sessions/{id}", body)
+                .unwrap()
+                .unwrap()
+                .fingerprint
+        };
+        let a = fp(&h, "s1", b"{}");
+        assert_eq!(a, fp(&h, "s1", b"{}"));
+        assert_ne!(a, fp(&h, "s2", b"{}"));
+        assert_ne!(a, fp(&h, "s1", b"{ }"));
+        let mut conditional = h.clone();
+        conditional.insert(header::IF_MATCH, HeaderValue::from_static("\"3\""));
+        assert_ne!(a, fp(&conditional, "s1", b"{}"));
+    }
+}
