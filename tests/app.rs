@@ -143,3 +143,84 @@ async fn concurrent_unconditional_changes_are_all_recorded_once() {
     assert!(first.is_some());
     assert!(Arc::ptr_eq(&first, &again));
 }
+
+/// A random change set for the frailty template (and the arguments added so far): activations,
+/// deactivations, base scores, preference rows, an added argument with a relation, semantics.
+fn random_change(rng: &mut rand_pcg::Pcg64, ids: &mut Vec<String>, n: usize) -> String {
+    use rand::Rng;
+    let pick =
+        |rng: &mut rand_pcg::Pcg64, ids: &[String]| ids[rng.random_range(0..ids.len())].clone();
+    let mut fields = Vec::new();
+    match rng.random_range(0..6) {
+        0 => fields.push(format!(r#""activate":["{}"]"#, pick(rng, ids))),
+        1 => fields.push(format!(r#""deactivate":["{}"]"#, pick(rng, ids))),
+        2 => {
+            let score = rng.random_range(0..=1000) as f64 / 1000.0;
+            fields.push(format!(r#""base_scores":{{"{}":{score}}}"#, pick(rng, ids)));
+        }
+        3 => {
+            let sign = ["+", "-", "0"][rng.random_range(0..3)];
+            let user = ["caregiver", "care_recipient"][rng.random_range(0..2)];
+            fields.push(format!(r#""preferences":{{"{user}":{{"r":"{sign}"}}}}"#));
+        }
+        4 => {
+            let id = format!("X{n}");
+            let to = ["r", "not_r"][rng.random_range(0..2)];
+            let kind = ["attack", "support"][rng.random_range(0..2)];
+            fields.push(format!(
+                r#""add_arguments":[{{"id":"{id}","owner":"caregiver","base_score":0.3}}],
+                   "add_relations":[{{"type":"{kind}","from":"{id}","to":"{to}"}}],
+                   "activate":["{id}"]"#
+            ));
+            ids.push(id);
+        }
+        _ => {
+            let s = ["quadratic_energy", "df_quad", "euler_based"][rng.random_range(0..3)];
+            fields.push(format!(r#""semantics":"{s}""#));
+        }
+    }
+    format!("{{{}}}", fields.join(","))
+}
+
+#[tokio::test]
+async fn a_session_loaded_from_its_checkpoint_and_events_equals_the_live_one() {
+    use rand::SeedableRng;
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("replay.db");
+    let live = service(&db, false).await;
+    let mut replayed_some = 0;
+    for seed in 0..6u64 {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+        let id = create(&live).await;
+        let mut ids: Vec<String> = ["T2", "T3", "T4", "CG1", "CG2", "CG4", "CR1", "CR2", "CR5"]
+            .map(String::from)
+            .to_vec();
+        for n in 0..60 {
+            let c = change(&random_change(&mut rng, &mut ids, n));
+            // Some random changes are refused (a derived argument kept on, say): they write
+            // nothing, and the next one follows.
+            let Ok(now) = live.apply(&id, None, |s| resolve(s, &c)).await else {
+                continue;
+            };
+            // A service without a cache loads the session: checkpoint + replayed events.
+            let fresh = service(&db, true).await;
+            let loaded = fresh.get(&id).await.unwrap();
+            assert_eq!(loaded.meta, now.meta);
+            assert_eq!(loaded.since, now.since, "seed {seed} step {n}");
+            assert_eq!(
+                loaded.session.snapshot(),
+                now.session.snapshot(),
+                "seed {seed} step {n}"
+            );
+            assert_eq!(loaded.session.state(), now.session.state());
+            assert_eq!(loaded.decision, now.decision);
+            // The replayed state decides exactly as the recorded decision says.
+            assert_eq!(loaded.session.evaluate().decision, now.decision.decision);
+            if loaded.since.events > 0 {
+                replayed_some += 1;
+            }
+        }
+    }
+    // Most loads replayed events after a checkpoint (else this would test snapshots only).
+    assert!(replayed_some > 100, "{replayed_some}");
+}

@@ -1,0 +1,522 @@
+//! Safe retries against the real server (127.0.0.1:0, a temporary SQLite file): `Idempotency-Key`
+//! on session creation and change sets (a replay answers the first outcome and writes nothing,
+//! another request with the key is a 422, a key in flight a 409, an expired key applies again,
+//! keys are per API key), and a change that is committing when the request timeout passes answers
+//! its real outcome instead of a 503. Every response is checked against the OpenAPI document.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use async_trait::async_trait;
+use mupqbaf::app::session::Event;
+use mupqbaf::app::store::{
+    Append, Commit, Delete, FrameworkRecord, IdempotencyKey, ListCursor, Remember, Remembered,
+    SessionRecord, SessionStore, SessionSummaryRecord, StoreError,
+};
+use mupqbaf::http::{AppState, Config};
+use mupqbaf::store::SqliteStore;
+use reqwest::{Client, Method, StatusCode};
+use serde_json::{Value, json};
+use sha2::{Digest, Sha256};
+use tokio::sync::oneshot;
+
+#[path = "support/openapi.rs"]
+mod openapi;
+
+struct Server {
+    base: String,
+    client: Client,
+    stop: Option<oneshot::Sender<()>>,
+    task: tokio::task::JoinHandle<std::io::Result<()>>,
+    _dir: tempfile::TempDir,
+}
+
+struct Reply {
+    status: StatusCode,
+    headers: reqwest::header::HeaderMap,
+    body: Value,
+    text: String,
+}
+
+impl Reply {
+    fn header(&self, name: &str) -> &str {
+        self.headers
+            .get(name)
+            .and_then(|v| v.to_str().ok())
+            .unwrap_or("")
+    }
+
+    fn replayed(&self) -> bool {
+        self.header("idempotent-replayed") == "true"
+    }
+}
+
+/// A request: method, path, body, and headers (`Idempotency-Key`, `If-Match`, `Authorization`).
+struct Req<'a> {
+    method: Method,
+    path: &'a str,
+    body: Option<Value>,
+    headers: Vec<(&'a str, String)>,
+}
+
+impl<'a> Req<'a> {
+    fn new(method: Method, path: &'a str, body: Option<Value>) -> Self {
+        Self {
+            method,
+            path,
+            body,
+            headers: Vec::new(),
+        }
+    }
+
+    fn key(mut self, key: &str) -> Self {
+        self.headers.push(("idempotency-key", format!("\"{key}\"")));
+        self
+    }
+
+    fn header(mut self, name: &'a str, value: &str) -> Self {
+        self.headers.push((name, value.to_string()));
+        self
+    }
+}
+
+impl Server {
+    async fn start(config: impl FnOnce(Config) -> Config) -> Self {
+        Self::start_on(config, |store| store).await
+    }
+
+    /// A server over the SQLite file, its store optionally wrapped (a slow commit).
+    async fn start_on(
+        config: impl FnOnce(Config) -> Config,
+        wrap: impl FnOnce(Arc<dyn SessionStore>) -> Arc<dyn SessionStore>,
+    ) -> Self {
+        let dir = tempfile::tempdir().unwrap();
+        let config = config(Config {
+            database: dir.path().join("db.sqlite"),
+            ..Config::default()
+        });
+        let store = SqliteStore::open(&config.database, 4).await.unwrap();
+        let state = AppState::with_store(wrap(Arc::new(store)), config)
+            .await
+            .expect("server starts");
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let base = format!("http://{}", listener.local_addr().unwrap());
+        let (tx, rx) = oneshot::channel::<()>();
+        let task = tokio::spawn(mupqbaf::http::serve(listener, state, async {
+            let _ = rx.await;
+        }));
+        Server {
+            base,
+            client: Client::new(),
+            stop: Some(tx),
+            task,
+            _dir: dir,
+        }
+    }
+
+    async fn stop(mut self) {
+        if let Some(tx) = self.stop.take() {
+            let _ = tx.send(());
+        }
+        (&mut self.task).await.unwrap().unwrap();
+    }
+
+    async fn send(&self, r: Req<'_>) -> Reply {
+        let mut req = self
+            .client
+            .request(r.method.clone(), format!("{}{}", self.base, r.path));
+        for (name, value) in &r.headers {
+            req = req.header(*name, value);
+        }
+        if let Some(b) = &r.body {
+            req = req.json(b);
+        }
+        let res = req.send().await.unwrap();
+        let status = res.status();
+        let headers = res.headers().clone();
+        let text = res.text().await.unwrap();
+        let ct = headers
+            .get("content-type")
+            .and_then(|v| v.to_str().ok())
+            .unwrap_or("")
+            .to_string();
+        openapi::assert_conforms(r.method.as_str(), r.path, status.as_u16(), &ct, &text);
+        Reply {
+            status,
+            headers,
+            body: serde_json::from_str(&text).unwrap_or(Value::Null),
+            text,
+        }
+    }
+
+    async fn get(&self, path: &str) -> Reply {
+        self.send(Req::new(Method::GET, path, None)).await
+    }
+
+    async fn events(&self, id: &str) -> usize {
+        let r = self.get(&format!("/v1/sessions/{id}/events")).await;
+        r.body["items"].as_array().unwrap().len()
+    }
+}
+
+fn create_body() -> Value {
+    json!({"framework": "frailty-repeat", "active": ["CG4", "CG5", "CR3"],
+           "preferences": {"caregiver": {"r": "+", "not_r": "-"}}})
+}
+
+fn create(key: &str) -> Req<'_> {
+    Req::new(Method::POST, "/v1/sessions", Some(create_body())).key(key)
+}
+
+fn patch<'a>(path: &'a str, body: Value) -> Req<'a> {
+    Req::new(Method::PATCH, path, Some(body))
+}
+
+/// Status, body and the headers a replay must repeat.
+fn outcome(r: &Reply) -> (StatusCode, &str, &str, &str, &str) {
+    (
+        r.status,
+        r.header("etag"),
+        r.header("x-decision-id"),
+        r.header("location"),
+        r.text.as_str(),
+    )
+}
+
+#[tokio::test]
+async fn a_retry_answers_the_first_outcome_and_writes_nothing() {
+    let s = Server::start(|c| c).await;
+    let first = s.send(create("create-1")).await;
+    assert_eq!(first.status, StatusCode::CREATED, "{}", first.text);
+    assert!(!first.replayed());
+    let again = s.send(create("create-1")).await;
+    assert!(again.replayed());
+    assert_eq!(outcome(&again), outcome(&first));
+    assert_eq!(again.header("content-type"), "application/json");
+    // One session, not two.
+    let list = s.get("/v1/sessions").await;
+    assert_eq!(list.body["items"].as_array().unwrap().len(), 1);
+
+    let id = first.body["id"].as_str().unwrap().to_string();
+    let path = format!("/v1/sessions/{id}");
+    let change = json!({"activate": ["T3"], "actor": "robot-1"});
+    let applied = s
+        .send(
+            patch(&path, change.clone())
+                .key("change-1")
+                .header("if-match", "\"1\""),
+        )
+        .await;
+    assert_eq!(applied.status, StatusCode::OK, "{}", applied.text);
+    assert_eq!(applied.body["version"], 2);
+    // The retry, even with its now stale If-Match, answers the first outcome (not a 412) ...
+    let retried = s
+        .send(
+            patch(&path, change)
+                .key("change-1")
+                .header("if-match", "\"1\""),
+        )
+        .await;
+    assert!(retried.replayed());
+    assert_eq!(outcome(&retried), outcome(&applied));
+    assert_eq!(retried.header("etag"), "\"2\"");
+    // ... and the version does not move, no event is written.
+    let now = s.get(&path).await;
+    assert_eq!(now.body["version"], 2);
+    assert_eq!(s.events(&id).await, 2);
+    s.stop().await;
+}
+
+#[tokio::test]
+async fn another_request_with_a_key_is_refused_and_failures_are_not_remembered() {
+    let s = Server::start(|c| c).await;
+    let created = s.send(create("k")).await;
+    let id = created.body["id"].as_str().unwrap().to_string();
+    let path = format!("/v1/sessions/{id}");
+    let r = s
+        .send(patch(&path, json!({"activate": ["T3"]})).key("k1"))
+        .await;
+    assert_eq!(r.status, StatusCode::OK);
+    // The same key with another body, or another If-Match: 422 naming the header, nothing written.
+    for req in [
+        patch(&path, json!({"activate": ["T2"]})).key("k1"),
+        patch(&path, json!({"activate": ["T3"]}))
+            .key("k1")
+            .header("if-match", "\"2\""),
+    ] {
+        let r = s.send(req).await;
+        assert_eq!(r.status, StatusCode::UNPROCESSABLE_ENTITY, "{}", r.text);
+        assert!(
+            r.body["type"]
+                .as_str()
+                .unwrap()
+                .ends_with("/idempotency-key-reused")
+        );
+        assert_eq!(r.body["field"], "Idempotency-Key");
+    }
+    assert_eq!(s.get(&path).await.body["version"], 2);
+    // A create's key is not a change set's: the same key string on the collection is another key.
+    let other = s.send(create("k1")).await;
+    assert_eq!(other.status, StatusCode::CREATED);
+    assert!(!other.replayed());
+    // A refusal is not remembered: after fixing the precondition the same key applies.
+    let stale = s
+        .send(
+            patch(&path, json!({"activate": ["T2"]}))
+                .key("k2")
+                .header("if-match", "\"1\""),
+        )
+        .await;
+    assert_eq!(stale.status, StatusCode::PRECONDITION_FAILED);
+    let invalid = s
+        .send(patch(&path, json!({"activate": ["nope"]})).key("k3"))
+        .await;
+    assert_eq!(invalid.status, StatusCode::UNPROCESSABLE_ENTITY);
+    let again = s
+        .send(patch(&path, json!({"activate": ["nope"]})).key("k3"))
+        .await;
+    assert_eq!(again.status, StatusCode::UNPROCESSABLE_ENTITY);
+    assert!(!again.replayed());
+    assert_eq!(s.get(&path).await.body["version"], 2);
+    // Malformed keys: 400 naming the header, nothing written.
+    for bad in ["\"\"", "\"open", "a b", &format!("\"{}\"", "x".repeat(256))] {
+        let r = s
+            .send(patch(&path, json!({"activate": ["T2"]})).header("idempotency-key", bad))
+            .await;
+        assert_eq!(r.status, StatusCode::BAD_REQUEST, "{bad}: {}", r.text);
+        assert!(
+            r.body["type"]
+                .as_str()
+                .unwrap()
+                .ends_with("/invalid-idempotency-key")
+        );
+        assert_eq!(r.body["field"], "Idempotency-Key");
+    }
+    // A bare token is accepted too.
+    let bare = s
+        .send(patch(&path, json!({"activate": ["T2"]})).header("idempotency-key", "bare-1"))
+        .await;
+    assert_eq!(bare.status, StatusCode::OK);
+    assert_eq!(s.events(&id).await, 3);
+    s.stop().await;
+}
+
+#[tokio::test]
+async fn an_expired_key_is_applied_again() {
+    let s = Server::start(|c| Config {
+        idempotency_ttl: Duration::from_secs(1),
+        ..c
+    })
+    .await;
+    let created = s.send(create("c")).await;
+    let id = created.body["id"].as_str().unwrap().to_string();
+    let path = format!("/v1/sessions/{id}");
+    let change = || json!({"base_scores": {"CG1": 0.9}});
+    assert_eq!(
+        s.send(patch(&path, change()).key("k")).await.body["version"],
+        2
+    );
+    assert!(s.send(patch(&path, change()).key("k")).await.replayed());
+    tokio::time::sleep(Duration::from_millis(1100)).await;
+    let later = s.send(patch(&path, change()).key("k")).await;
+    assert_eq!(later.status, StatusCode::OK);
+    assert!(!later.replayed());
+    assert_eq!(later.body["version"], 3);
+    assert_eq!(s.events(&id).await, 3);
+    s.stop().await;
+}
+
+fn keys_file(dir: &std::path::Path) -> std::path::PathBuf {
+    let list: Vec<Value> = [("robot-1", "key-one"), ("robot-2", "key-two")]
+        .iter()
+        .map(|(name, key)| {
+            let digest: String = Sha256::digest(key.as_bytes())
+                .iter()
+                .map(|b| format!("{b:02x}"))
+                .collect();
+            json!({"name": name, "role": "clinician", "key_sha256": digest})
+        })
+        .collect();
+    let path = dir.join("keys.json");
+    std::fs::write(&path, serde_json::to_string(&list).unwrap()).unwrap();
+    path
+}
+
+#[tokio::test]
+async fn keys_are_each_callers_own() {
+    let keys_dir = tempfile::tempdir().unwrap();
+    let keys = keys_file(keys_dir.path());
+    let s = Server::start(|c| Config {
+        api_keys: Some(keys),
+        ..c
+    })
+    .await;
+    let one = s
+        .send(create("same").header("authorization", "Bearer key-one"))
+        .await;
+    assert_eq!(one.status, StatusCode::CREATED, "{}", one.text);
+    // Another caller with the same key and body gets its own session, not the first's answer.
+    let two = s
+        .send(create("same").header("authorization", "Bearer key-two"))
+        .await;
+    assert_eq!(two.status, StatusCode::CREATED);
+    assert!(!two.replayed());
+    assert_ne!(one.body["id"], two.body["id"]);
+    let again = s
+        .send(create("same").header("authorization", "Bearer key-one"))
+        .await;
+    assert!(again.replayed());
+    assert_eq!(again.body["id"], one.body["id"]);
+    let list = s
+        .send(Req::new(Method::GET, "/v1/sessions", None).header("authorization", "Bearer key-one"))
+        .await;
+    assert_eq!(list.body["items"].as_array().unwrap().len(), 2);
+    s.stop().await;
+}
+
+/// The SQLite store with appends that take `delay` before they are queued for the commit.
+struct SlowCommit {
+    inner: Arc<dyn SessionStore>,
+    delay: Duration,
+}
+
+#[async_trait]
+impl SessionStore for SlowCommit {
+    async fn ping(&self) -> Result<(), StoreError> {
+        self.inner.ping().await
+    }
+    async fn close(&self) {
+        self.inner.close().await
+    }
+    fn exclusive(&self) -> bool {
+        self.inner.exclusive()
+    }
+    async fn ensure_frameworks(&self, f: &[FrameworkRecord]) -> Result<(), StoreError> {
+        self.inner.ensure_frameworks(f).await
+    }
+    async fn insert_framework(&self, f: &FrameworkRecord) -> Result<bool, StoreError> {
+        self.inner.insert_framework(f).await
+    }
+    async fn framework(&self, id: &str) -> Result<Option<FrameworkRecord>, StoreError> {
+        self.inner.framework(id).await
+    }
+    async fn frameworks(
+        &self,
+        after: Option<&str>,
+        limit: u32,
+    ) -> Result<Vec<FrameworkRecord>, StoreError> {
+        self.inner.frameworks(after, limit).await
+    }
+    async fn create(
+        &self,
+        s: &SessionRecord,
+        e: &Event,
+        r: Option<&Remember>,
+    ) -> Result<Append, StoreError> {
+        self.inner.create(s, e, r).await
+    }
+    async fn recall(
+        &self,
+        key: &IdempotencyKey,
+        before: i64,
+    ) -> Result<Option<Remembered>, StoreError> {
+        self.inner.recall(key, before).await
+    }
+    async fn load(&self, id: &str) -> Result<Option<SessionRecord>, StoreError> {
+        self.inner.load(id).await
+    }
+    async fn version(&self, id: &str) -> Result<Option<i64>, StoreError> {
+        self.inner.version(id).await
+    }
+    async fn append(&self, id: &str, v: i64, c: Commit) -> Result<Append, StoreError> {
+        tokio::time::sleep(self.delay).await;
+        self.inner.append(id, v, c).await
+    }
+    async fn delete(&self, id: &str, v: Option<i64>) -> Result<Delete, StoreError> {
+        self.inner.delete(id, v).await
+    }
+    async fn list(
+        &self,
+        f: Option<&str>,
+        after: Option<ListCursor>,
+        limit: u32,
+    ) -> Result<Vec<SessionSummaryRecord>, StoreError> {
+        self.inner.list(f, after, limit).await
+    }
+    async fn events(
+        &self,
+        id: &str,
+        after: i64,
+        limit: u32,
+    ) -> Result<Option<Vec<Event>>, StoreError> {
+        self.inner.events(id, after, limit).await
+    }
+}
+
+fn slow(delay: Duration) -> impl FnOnce(Arc<dyn SessionStore>) -> Arc<dyn SessionStore> {
+    move |inner| Arc::new(SlowCommit { inner, delay })
+}
+
+#[tokio::test]
+async fn a_key_in_flight_is_a_409_and_its_retry_then_replays() {
+    let s = Arc::new(Server::start_on(|c| c, slow(Duration::from_millis(600))).await);
+    let created = s.send(create("c")).await;
+    let id = created.body["id"].as_str().unwrap().to_string();
+    let path = format!("/v1/sessions/{id}");
+    let first = {
+        let (s, path) = (s.clone(), path.clone());
+        tokio::spawn(async move {
+            s.send(patch(&path, json!({"activate": ["T3"]})).key("slow"))
+                .await
+                .status
+        })
+    };
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let concurrent = s
+        .send(patch(&path, json!({"activate": ["T3"]})).key("slow"))
+        .await;
+    assert_eq!(
+        concurrent.status,
+        StatusCode::CONFLICT,
+        "{}",
+        concurrent.text
+    );
+    assert!(
+        concurrent.body["type"]
+            .as_str()
+            .unwrap()
+            .ends_with("/idempotency-key-in-flight")
+    );
+    assert_eq!(first.await.unwrap(), StatusCode::OK);
+    let retry = s
+        .send(patch(&path, json!({"activate": ["T3"]})).key("slow"))
+        .await;
+    assert!(retry.replayed());
+    assert_eq!(retry.body["version"], 2);
+    assert_eq!(s.events(&id).await, 2);
+}
+
+#[tokio::test]
+async fn a_change_committing_past_the_timeout_answers_its_real_outcome() {
+    let s = Server::start_on(
+        |c| Config {
+            request_timeout: Duration::from_millis(300),
+            ..c
+        },
+        slow(Duration::from_millis(900)),
+    )
+    .await;
+    let created = s
+        .send(Req::new(Method::POST, "/v1/sessions", Some(create_body())))
+        .await;
+    let id = created.body["id"].as_str().unwrap().to_string();
+    let path = format!("/v1/sessions/{id}");
+    // The append takes 900 ms, past the 300 ms timeout: the change was handed to the commit, so
+    // the answer is its outcome, not a 503 for a change that is then committed anyway.
+    let r = s.send(patch(&path, json!({"activate": ["T3"]}))).await;
+    assert_eq!(r.status, StatusCode::OK, "{}", r.text);
+    assert_eq!(r.body["version"], 2);
+    assert_eq!(s.get(&path).await.body["version"], 2);
+    assert_eq!(s.events(&id).await, 2);
+    s.stop().await;
+}
