@@ -10,7 +10,12 @@
 //! - no event lacks a client that could have sent it: the events beyond the acknowledged ones are at
 //!   most the requests that were in flight when the process died;
 //! - the recovered snapshot equals a replay of the event log on a fresh session, and every event's
-//!   recorded decision is the one its replayed step gives.
+//!   recorded decision is the one its replayed step gives;
+//! - retries are safe: every change set is sent with its own `Idempotency-Key`, and after the
+//!   restart each client retries the request that was in flight at the kill with the same key. One
+//!   that was committed before the kill answers its first outcome (`Idempotent-Replayed`), one that
+//!   was not is applied now: afterwards every event in the log is acknowledged exactly once, so
+//!   nothing was applied twice and nothing was lost.
 //!
 //! Three kill/restart cycles run in one test, each after 300-800 ms of traffic (at least
 //! `MIN_ACKS_PER_CYCLE` acknowledgements, so a slow machine still kills under load). The traffic is
@@ -185,10 +190,21 @@ struct Ack {
     change: Value,
 }
 
+/// A request in flight at the kill, to retry after the restart with the same key and headers.
+#[derive(Clone, Debug)]
+struct Pending {
+    session: String,
+    key: String,
+    if_match: Option<String>,
+    change: Value,
+}
+
 /// What one client saw in one cycle.
 #[derive(Debug, Default)]
 struct ClientReport {
     acks: Vec<Ack>,
+    /// The request in flight at the kill.
+    pending: Option<Pending>,
     sent: usize,
     /// 412: the `If-Match` version was not current any more.
     stale: usize,
@@ -359,13 +375,17 @@ async fn client(
     while !stop.load(Ordering::SeqCst) {
         let s = rng.random_range(0..sessions.len());
         let change = random_change(&mut rng, &tag, &mut added);
+        let key = format!("{tag}-{}", report.sent);
         let mut req = http
             .patch(format!("{base}/v1/sessions/{}", sessions[s]))
+            .header("idempotency-key", format!("\"{key}\""))
             .json(&change);
+        let mut if_match = None;
         if rng.random_bool(0.5)
             && let Some(tag) = &known[s]
         {
             req = req.header("if-match", tag);
+            if_match = Some(tag.clone());
         }
         report.sent += 1;
         let resp = match req.send().await {
@@ -373,6 +393,12 @@ async fn client(
             Err(e) => {
                 if stop.load(Ordering::SeqCst) {
                     report.in_flight_at_kill += 1;
+                    report.pending = Some(Pending {
+                        session: sessions[s].clone(),
+                        key,
+                        if_match,
+                        change,
+                    });
                     break;
                 }
                 report.transport_errors.push(e.to_string());
@@ -427,6 +453,53 @@ async fn get_json(http: &Client, url: &str) -> (StatusCode, HeaderMap, Value) {
     let body = serde_json::from_str(&text).unwrap_or(Value::Null);
     assert_eq!(status, StatusCode::OK, "GET {url}: {text}");
     (status, headers, body)
+}
+
+/// What the retries after a restart found.
+#[derive(Debug, Default)]
+struct Retried {
+    acks: Vec<Ack>,
+    /// Answered with the remembered outcome: committed before the kill.
+    replayed: usize,
+    /// 412: not committed before the kill, and its `If-Match` is stale now.
+    stale: usize,
+}
+
+/// Retries each request in flight at the kill with its key, body and `If-Match`.
+async fn retry(http: &Client, server: &Server, pending: &[Pending]) -> Retried {
+    let mut out = Retried::default();
+    for p in pending {
+        let mut req = http
+            .patch(server.url(&format!("/v1/sessions/{}", p.session)))
+            .header("idempotency-key", format!("\"{}\"", p.key))
+            .json(&p.change);
+        if let Some(tag) = &p.if_match {
+            req = req.header("if-match", tag);
+        }
+        let r = req.send().await.expect("a retry after the restart");
+        let status = r.status();
+        let headers = r.headers().clone();
+        match status {
+            StatusCode::OK => {
+                if header(&headers, "idempotent-replayed") == "true" {
+                    out.replayed += 1;
+                }
+                out.acks.push(Ack {
+                    session: p.session.clone(),
+                    version: etag_version(header(&headers, "etag")).expect("a version ETag"),
+                    decision_id: header(&headers, "x-decision-id").to_string(),
+                    change: p.change.clone(),
+                });
+            }
+            StatusCode::PRECONDITION_FAILED => out.stale += 1,
+            other => panic!(
+                "retry of {} answered {other}: {}",
+                p.key,
+                r.text().await.unwrap_or_default()
+            ),
+        }
+    }
+    out
 }
 
 /// Every event of a session, following the cursors.
@@ -725,10 +798,12 @@ async fn acknowledged_changes_survive_kill_9_under_load() {
         let (mut stale, mut contended, mut in_flight, mut sent) = (0, 0, 0, 0);
         let mut transport_errors = Vec::new();
         let mut unexpected = Vec::new();
+        let mut pending = Vec::new();
         for c in clients {
             let r = c.await.expect("a client task");
             cycle_acks += r.acks.len();
             acks.extend(r.acks);
+            pending.extend(r.pending);
             stale += r.stale;
             contended += r.contended;
             in_flight += r.in_flight_at_kill;
@@ -749,15 +824,23 @@ async fn acknowledged_changes_survive_kill_9_under_load() {
 
         drop(server);
         server = Server::start(dir.path(), &db, cycle).await;
+        let retried = retry(&http, &server, &pending).await;
+        let retried_acks = retried.acks.len();
+        acks.extend(retried.acks);
         let found = check(&http, &server, &sessions, &acks).await;
-        // Committed but never answered: only requests in flight at the kill can be such.
-        let unanswered = found.events as i64 - (events_before + cycle_acks) as i64;
+        // Every event is acknowledged exactly once: the requests in flight at the kill were
+        // retried with their keys, so none is committed unanswered and none applied twice.
+        let unanswered = found.events as i64 - (events_before + cycle_acks + retried_acks) as i64;
         println!(
             "cycle {cycle}: {traffic:?} of traffic, {sent} change sets sent, {cycle_acks} acknowledged \
-             ({stale} stale If-Match, {contended} contended), {in_flight} in flight at the kill, \
-             {unanswered} of those committed; after restart: {} of {} acknowledged found \
-             (creations included), {} lost; {} events replayed, largest strength difference {:e}; \
-             cycle took {:?}",
+             ({stale} stale If-Match, {contended} contended), {in_flight} in flight at the kill; \
+             retried with their keys after the restart: {} answered their first outcome (committed \
+             before the kill), {} applied now, {} stale; {} of {} acknowledged found \
+             (creations included), {} lost, {unanswered} unanswered; {} events replayed, largest \
+             strength difference {:e}; cycle took {:?}",
+            retried.replayed,
+            retried_acks - retried.replayed,
+            retried.stale,
             found.found,
             acks.len(),
             found.lost.len(),
@@ -772,9 +855,9 @@ async fn acknowledged_changes_survive_kill_9_under_load() {
             found.lost
         );
         assert_eq!(found.found, acks.len());
-        assert!(
-            unanswered <= in_flight as i64,
-            "{unanswered} events nobody was answered for, but only {in_flight} requests were in flight"
+        assert_eq!(
+            unanswered, 0,
+            "{unanswered} events nobody was answered for after retrying the {in_flight} requests in flight"
         );
         events_before = found.events;
         for (s, id) in sessions.iter().enumerate() {
