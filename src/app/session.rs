@@ -360,18 +360,6 @@ impl Session {
         items as u64
     }
 
-    /// Replays stored changes in order (the events after a checkpoint), through [`Session::apply`].
-    pub fn replay<'a>(
-        &self,
-        changes: impl IntoIterator<Item = &'a Change>,
-    ) -> Result<Self, ApplyError> {
-        let mut session = self.clone();
-        for change in changes {
-            session = session.apply(change)?;
-        }
-        Ok(session)
-    }
-
     /// Evaluates the current state (paper Alg. 1 over the active sub-framework).
     pub fn evaluate(&self) -> Evaluation {
         self.framework.evaluate(&self.state)

@@ -68,18 +68,41 @@ pub type Precondition<'a> = &'a (dyn Fn(i64) -> bool + Send + Sync);
 const WRITE_STRIPES: usize = 1024;
 
 /// At most this many events follow a session's checkpoint: loading a session replays at most
-/// this many changes.
-pub const MAX_REPLAY: u32 = 128;
+/// this many changes (each copies the session's state vectors, a memcpy of ~10 bytes per argument:
+/// ~0.1 s for 1024 events on a 90,000-argument session, paid only when a session is not cached).
+pub const MAX_REPLAY: u32 = 1024;
+
+/// A change that adds arguments or relations weighs, beside its items, this fraction of the
+/// session: replaying it rebuilds the framework (work of the session's size), so at most this many
+/// additions follow a checkpoint.
+const ADDITIONS_PER_CHECKPOINT: u64 = 16;
 
 /// How long a response stays remembered under its idempotency key, by default.
 pub const DEFAULT_IDEMPOTENCY_TTL: Duration = Duration::from_secs(24 * 60 * 60);
 
-/// Whether a checkpoint (the full snapshot) is written with this change: when the changes since
-/// the last one, this one included, weigh as much as the state itself (so checkpoint bytes per
-/// change stay within the change's own size, amortised), or when [`MAX_REPLAY`] events would
+/// What replaying `change` (which made `next`) costs, in the unit of [`Session::weight`].
+fn replay_weight(change: &Change, next: &Session) -> u64 {
+    let adds = change.add_arguments.as_ref().is_some_and(|a| !a.is_empty())
+        || change.add_relations.as_ref().is_some_and(|r| !r.is_empty());
+    change.weight()
+        + if adds {
+            next.weight() / ADDITIONS_PER_CHECKPOINT
+        } else {
+            0
+        }
+}
+
+/// The events since the last checkpoint once `change` (which made `next`) is one of them, or
+/// `None` when this change should write a checkpoint (the full snapshot) instead: when the changes
+/// since the last one, this one included, weigh as much as the state itself (so checkpoint bytes
+/// per change stay within the change's own size, amortised), or when [`MAX_REPLAY`] events would
 /// otherwise follow it.
-fn checkpoint_due(since: SinceCheckpoint, change: &Change, next: &Session) -> bool {
-    since.events + 1 >= MAX_REPLAY || since.weight + change.weight() >= next.weight()
+fn after(since: SinceCheckpoint, change: &Change, next: &Session) -> Option<SinceCheckpoint> {
+    let next_since = SinceCheckpoint {
+        events: since.events + 1,
+        weight: since.weight + replay_weight(change, next),
+    };
+    (next_since.events < MAX_REPLAY && next_since.weight < next.weight()).then_some(next_since)
 }
 
 /// Set once a request's change has been handed to the store: from then on the change may be
@@ -444,16 +467,17 @@ impl Service {
             .await?
             .ok_or_else(|| AppError::MissingFramework(record.meta.framework.clone()))?;
         // The last checkpoint, then the events after it: the same pure `apply` that made them.
-        let session = Session::restore(&template, &record.snapshot)
-            .and_then(|s| s.replay(&record.since))
-            .map_err(|source| AppError::Restore {
-                id: id.to_string(),
-                source,
-            })?;
-        let since = SinceCheckpoint {
-            events: u32::try_from(record.since.len()).unwrap_or(u32::MAX),
-            weight: record.since.iter().map(Change::weight).sum(),
+        let restore = |source| AppError::Restore {
+            id: id.to_string(),
+            source,
         };
+        let mut session = Session::restore(&template, &record.snapshot).map_err(restore)?;
+        let mut since = SinceCheckpoint::default();
+        for change in &record.since {
+            session = session.apply(change).map_err(restore)?;
+            since.events += 1;
+            since.weight += replay_weight(change, &session);
+        }
         let entry =
             Arc::new(Entry::new(record.meta, Arc::new(session), record.decision).with_since(since));
         self.sessions.fill(ticket, entry.clone());
@@ -505,15 +529,9 @@ impl Service {
                 decision: resolved.next.evaluate().decision,
             };
             let now = self.clock.now();
-            let checkpoint = checkpoint_due(current.since, &resolved.change, &resolved.next);
-            let since = if checkpoint {
-                SinceCheckpoint::default()
-            } else {
-                SinceCheckpoint {
-                    events: current.since.events + 1,
-                    weight: current.since.weight + resolved.change.weight(),
-                }
-            };
+            let since = after(current.since, &resolved.change, &resolved.next);
+            let checkpoint = since.is_none();
+            let since = since.unwrap_or_default();
             let meta = SessionMeta {
                 version: version + 1,
                 updated_at: now.text.clone(),

@@ -77,7 +77,8 @@ pub struct StoredFrameworkV1 {
     pub relations: Vec<StoredRelationV1>,
 }
 
-/// `sessions.snapshot`: the state as a change from the template's initial state.
+/// `checkpoints.snapshot` (`sessions.snapshot` before migration 0003): the state as a change from
+/// the template's initial state.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StoredSnapshotV1 {
     #[serde(default = "format_v1")]

@@ -12,8 +12,9 @@
 //!
 //! **Checkpoints.** A change writes its event, the new decision and the version; the full
 //! snapshot only when the commit carries a checkpoint (the session service decides how often), so
-//! a change's write does not grow with the session. `snapshot_version` says which version the
-//! stored snapshot is; loading reads it and the events after it in one transaction.
+//! a change's write does not grow with the session. Checkpoints are rows of their own
+//! (`checkpoints`, migration 0003), so updating a session's row never rewrites one; loading reads
+//! the checkpoint and the events after its version in one transaction.
 
 use std::path::Path;
 use std::str::FromStr;
@@ -245,20 +246,26 @@ impl SqliteStore {
             }
             store_remembered(&mut tx, r).await?;
         }
+        // `sessions.snapshot` is superseded by `checkpoints` (migration 0003).
         sqlx::query(
-            "INSERT INTO sessions (id, framework, version, snapshot, snapshot_version, decision, \
-             created_at, created_ms, updated_at) VALUES (?1, ?2, ?3, ?4, ?3, ?5, ?6, ?7, ?8)",
+            "INSERT INTO sessions (id, framework, version, snapshot, decision, created_at, \
+             created_ms, updated_at) VALUES (?, ?, ?, '', ?, ?, ?, ?)",
         )
         .bind(&m.id)
         .bind(&m.framework)
         .bind(m.version)
-        .bind(snapshot)
         .bind(decision)
         .bind(&m.created_at)
         .bind(m.created_ms)
         .bind(&m.updated_at)
         .execute(&mut *tx)
         .await?;
+        sqlx::query("INSERT INTO checkpoints (session_id, version, snapshot) VALUES (?, ?, ?)")
+            .bind(&m.id)
+            .bind(m.version)
+            .bind(snapshot)
+            .execute(&mut *tx)
+            .await?;
         insert_event(&mut tx, &m.id, &event).await?;
         tx.commit().await?;
         Ok(Append::Done)
@@ -390,15 +397,16 @@ impl SessionStore for SqliteStore {
         // One read transaction: the checkpoint and the events after it belong together.
         let mut tx = self.pool.begin().await?;
         let row = sqlx::query(
-            "SELECT id, framework, version, snapshot, snapshot_version, decision, created_at, \
-             created_ms, updated_at FROM sessions WHERE id = ?",
+            "SELECT s.id, s.framework, s.version, s.decision, s.created_at, s.created_ms, \
+             s.updated_at, c.version AS checkpoint, c.snapshot \
+             FROM sessions s JOIN checkpoints c ON c.session_id = s.id WHERE s.id = ?",
         )
         .bind(id)
         .fetch_optional(&mut *tx)
         .await?;
         let Some(row) = row else { return Ok(None) };
         let meta = session_meta(&row)?;
-        let checkpoint: i64 = row.try_get("snapshot_version")?;
+        let checkpoint: i64 = row.try_get("checkpoint")?;
         let changes = sqlx::query(
             "SELECT version, change FROM events WHERE session_id = ? AND version > ? \
              ORDER BY version",
@@ -641,21 +649,11 @@ async fn commit_batch(pool: &SqlitePool, jobs: &[Job]) -> Result<Vec<Append>, St
             }
         }
         let version = job.expected_version + 1;
-        let updated = match &c.checkpoint {
-            Some(snapshot) => sqlx::query(
-                "UPDATE sessions SET version = ?1, snapshot = ?2, snapshot_version = ?1, \
-                 decision = ?3, updated_at = ?4 WHERE id = ?5 AND version = ?6",
-            )
-            .bind(version)
-            .bind(snapshot),
-            None => sqlx::query(
-                "UPDATE sessions SET version = ?1, decision = ?3, updated_at = ?4 \
-                 WHERE id = ?5 AND version = ?6",
-            )
-            .bind(version)
-            // ?2 is unused in this form; binding it keeps the parameter numbers of both.
-            .bind(None::<String>),
-        }
+        let updated = sqlx::query(
+            "UPDATE sessions SET version = ?, decision = ?, updated_at = ? \
+             WHERE id = ? AND version = ?",
+        )
+        .bind(version)
         .bind(&c.decision)
         .bind(&c.updated_at)
         .bind(&job.id)
@@ -663,6 +661,16 @@ async fn commit_batch(pool: &SqlitePool, jobs: &[Job]) -> Result<Vec<Append>, St
         .execute(&mut *tx)
         .await?;
         if updated.rows_affected() == 1 {
+            if let Some(snapshot) = &c.checkpoint {
+                sqlx::query(
+                    "UPDATE checkpoints SET version = ?, snapshot = ? WHERE session_id = ?",
+                )
+                .bind(version)
+                .bind(snapshot)
+                .bind(&job.id)
+                .execute(&mut *tx)
+                .await?;
+            }
             let event = EncodedEvent {
                 version,
                 time: c.event.time.clone(),
@@ -1044,16 +1052,19 @@ mod tests {
     #[tokio::test]
     async fn documents_are_stored_tagged_with_their_format() {
         let s = store_with(&[("a", 1)]).await;
-        let row = sqlx::query("SELECT snapshot, decision FROM sessions WHERE id = 'a'")
-            .fetch_one(&s.pool)
-            .await
-            .unwrap();
+        let row = sqlx::query(
+            "SELECT c.snapshot, s.decision FROM sessions s \
+             JOIN checkpoints c ON c.session_id = s.id WHERE s.id = 'a'",
+        )
+        .fetch_one(&s.pool)
+        .await
+        .unwrap();
         let snapshot: String = row.get("snapshot");
         let decision: String = row.get("decision");
         assert!(snapshot.starts_with("{\"format\":1,"), "{snapshot}");
         assert!(decision.starts_with("{\"format\":1,"), "{decision}");
         // A document this build cannot read is an error naming the row, not a default.
-        sqlx::query("UPDATE sessions SET snapshot = '{\"format\":9}' WHERE id = 'a'")
+        sqlx::query("UPDATE checkpoints SET snapshot = '{\"format\":9}' WHERE session_id = 'a'")
             .execute(&s.pool)
             .await
             .unwrap();
