@@ -429,7 +429,9 @@ impl utoipa::IntoResponses for ServerErrors {
             ),
             (
                 "503",
-                "The request did not complete within the request timeout (default 30 s).",
+                "The request did not complete within the request timeout (default 30 s); nothing \
+                 was written (a change already handed to the commit is answered with its outcome \
+                 instead, however long the commit takes).",
             ),
         ])
     }

@@ -23,7 +23,9 @@ class Problem:
     an unquoted entity tag), `unauthorized` (401, no or an unknown API key), `forbidden` (403, the key's role may not do
     this), `not-found` (404, no resource with this id), `unknown-route` (404),
     `method-not-allowed` (405), `framework-exists` (409), `contended` (409, the session kept
-    changing; retry), `stale-version` (412, `If-Match` names another version; `ETag` has the
+    changing; retry), `invalid-idempotency-key` (400), `idempotency-key-in-flight` (409, a request
+    with this key is still running), `idempotency-key-reused` (422, the key was used for another
+    request), `stale-version` (412, `If-Match` names another version; `ETag` has the
     current one), `too-large` (413), `unsupported-media-type` (415), `invalid-value` (422, a value
     is invalid; `field` names it), `invalid-query` (422), `empty-change` (422, a change set that changes nothing),
     `unknown-argument` (422), `duplicate-argument`

@@ -18,10 +18,14 @@ def _get_kwargs(
     *,
     body: ChangeSet,
     if_match: str | Unset = UNSET,
+    idempotency_key: str | Unset = UNSET,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
     if not isinstance(if_match, Unset):
         headers["If-Match"] = if_match
+
+    if not isinstance(idempotency_key, Unset):
+        headers["Idempotency-Key"] = idempotency_key
 
     _kwargs: dict[str, Any] = {
         "method": "patch",
@@ -68,6 +72,11 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
         response_405 = Problem.from_dict(response.json())
 
         return response_405
+
+    if response.status_code == 409:
+        response_409 = Problem.from_dict(response.json())
+
+        return response_409
 
     if response.status_code == 412:
         response_412 = Problem.from_dict(response.json())
@@ -127,13 +136,18 @@ def sync_detailed(
     client: AuthenticatedClient | Client,
     body: ChangeSet,
     if_match: str | Unset = UNSET,
+    idempotency_key: str | Unset = UNSET,
 ) -> Response[Problem | SessionView]:
     """Applies one change set atomically and records it as one event; the version increases by one.
     With `If-Match: "<version>"` the change is made only if the session is still at that version.
+    With `Idempotency-Key`, a retry answers the first outcome and applies nothing. A change handed
+    to the commit answers its real outcome even past the request timeout (never a 503 for a
+    committed change).
 
     Args:
         id (UUID):
         if_match (str | Unset):
+        idempotency_key (str | Unset):
         body (ChangeSet): Body of `PATCH /v1/sessions/{id}`: one change set, applied atomically
             (all or nothing). Within a
             change set, added arguments and relations come first (so the other fields may name them),
@@ -153,6 +167,7 @@ def sync_detailed(
         id=id,
         body=body,
         if_match=if_match,
+        idempotency_key=idempotency_key,
     )
 
     response = client.get_httpx_client().request(
@@ -168,13 +183,18 @@ def sync(
     client: AuthenticatedClient | Client,
     body: ChangeSet,
     if_match: str | Unset = UNSET,
+    idempotency_key: str | Unset = UNSET,
 ) -> Problem | SessionView | None:
     """Applies one change set atomically and records it as one event; the version increases by one.
     With `If-Match: "<version>"` the change is made only if the session is still at that version.
+    With `Idempotency-Key`, a retry answers the first outcome and applies nothing. A change handed
+    to the commit answers its real outcome even past the request timeout (never a 503 for a
+    committed change).
 
     Args:
         id (UUID):
         if_match (str | Unset):
+        idempotency_key (str | Unset):
         body (ChangeSet): Body of `PATCH /v1/sessions/{id}`: one change set, applied atomically
             (all or nothing). Within a
             change set, added arguments and relations come first (so the other fields may name them),
@@ -195,6 +215,7 @@ def sync(
         client=client,
         body=body,
         if_match=if_match,
+        idempotency_key=idempotency_key,
     ).parsed
 
 
@@ -204,13 +225,18 @@ async def asyncio_detailed(
     client: AuthenticatedClient | Client,
     body: ChangeSet,
     if_match: str | Unset = UNSET,
+    idempotency_key: str | Unset = UNSET,
 ) -> Response[Problem | SessionView]:
     """Applies one change set atomically and records it as one event; the version increases by one.
     With `If-Match: "<version>"` the change is made only if the session is still at that version.
+    With `Idempotency-Key`, a retry answers the first outcome and applies nothing. A change handed
+    to the commit answers its real outcome even past the request timeout (never a 503 for a
+    committed change).
 
     Args:
         id (UUID):
         if_match (str | Unset):
+        idempotency_key (str | Unset):
         body (ChangeSet): Body of `PATCH /v1/sessions/{id}`: one change set, applied atomically
             (all or nothing). Within a
             change set, added arguments and relations come first (so the other fields may name them),
@@ -230,6 +256,7 @@ async def asyncio_detailed(
         id=id,
         body=body,
         if_match=if_match,
+        idempotency_key=idempotency_key,
     )
 
     response = await client.get_async_httpx_client().request(**kwargs)
@@ -243,13 +270,18 @@ async def asyncio(
     client: AuthenticatedClient | Client,
     body: ChangeSet,
     if_match: str | Unset = UNSET,
+    idempotency_key: str | Unset = UNSET,
 ) -> Problem | SessionView | None:
     """Applies one change set atomically and records it as one event; the version increases by one.
     With `If-Match: "<version>"` the change is made only if the session is still at that version.
+    With `Idempotency-Key`, a retry answers the first outcome and applies nothing. A change handed
+    to the commit answers its real outcome even past the request timeout (never a 503 for a
+    committed change).
 
     Args:
         id (UUID):
         if_match (str | Unset):
+        idempotency_key (str | Unset):
         body (ChangeSet): Body of `PATCH /v1/sessions/{id}`: one change set, applied atomically
             (all or nothing). Within a
             change set, added arguments and relations come first (so the other fields may name them),
@@ -271,5 +303,6 @@ async def asyncio(
             client=client,
             body=body,
             if_match=if_match,
+            idempotency_key=idempotency_key,
         )
     ).parsed

@@ -8,14 +8,17 @@ from ...client import AuthenticatedClient, Client
 from ...models.create_session import CreateSession
 from ...models.problem import Problem
 from ...models.session_view import SessionView
-from ...types import Response
+from ...types import UNSET, Response, Unset
 
 
 def _get_kwargs(
     *,
     body: CreateSession,
+    idempotency_key: str | Unset = UNSET,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
+    if not isinstance(idempotency_key, Unset):
+        headers["Idempotency-Key"] = idempotency_key
 
     _kwargs: dict[str, Any] = {
         "method": "post",
@@ -55,6 +58,11 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
         response_405 = Problem.from_dict(response.json())
 
         return response_405
+
+    if response.status_code == 409:
+        response_409 = Problem.from_dict(response.json())
+
+        return response_409
 
     if response.status_code == 413:
         response_413 = Problem.from_dict(response.json())
@@ -107,11 +115,14 @@ def sync_detailed(
     *,
     client: AuthenticatedClient | Client,
     body: CreateSession,
+    idempotency_key: str | Unset = UNSET,
 ) -> Response[Problem | SessionView]:
     """Starts a session of a framework: the body is validated like a change set applied to the
     template's initial state (nothing active, everyone indifferent) and recorded as version 1.
+    With `Idempotency-Key`, a retry answers the session the first request created.
 
     Args:
+        idempotency_key (str | Unset):
         body (CreateSession): Body of `POST /v1/sessions`. Example: {'active': ['CG4', 'CG5',
             'CR3'], 'actor': 'tablet', 'framework': 'frailty-repeat', 'preferences':
             {'care_recipient': {'not_r': '+', 'r': '-'}, 'caregiver': {'not_r': '-', 'r': '+'}}}.
@@ -126,6 +137,7 @@ def sync_detailed(
 
     kwargs = _get_kwargs(
         body=body,
+        idempotency_key=idempotency_key,
     )
 
     response = client.get_httpx_client().request(
@@ -139,11 +151,14 @@ def sync(
     *,
     client: AuthenticatedClient | Client,
     body: CreateSession,
+    idempotency_key: str | Unset = UNSET,
 ) -> Problem | SessionView | None:
     """Starts a session of a framework: the body is validated like a change set applied to the
     template's initial state (nothing active, everyone indifferent) and recorded as version 1.
+    With `Idempotency-Key`, a retry answers the session the first request created.
 
     Args:
+        idempotency_key (str | Unset):
         body (CreateSession): Body of `POST /v1/sessions`. Example: {'active': ['CG4', 'CG5',
             'CR3'], 'actor': 'tablet', 'framework': 'frailty-repeat', 'preferences':
             {'care_recipient': {'not_r': '+', 'r': '-'}, 'caregiver': {'not_r': '-', 'r': '+'}}}.
@@ -159,6 +174,7 @@ def sync(
     return sync_detailed(
         client=client,
         body=body,
+        idempotency_key=idempotency_key,
     ).parsed
 
 
@@ -166,11 +182,14 @@ async def asyncio_detailed(
     *,
     client: AuthenticatedClient | Client,
     body: CreateSession,
+    idempotency_key: str | Unset = UNSET,
 ) -> Response[Problem | SessionView]:
     """Starts a session of a framework: the body is validated like a change set applied to the
     template's initial state (nothing active, everyone indifferent) and recorded as version 1.
+    With `Idempotency-Key`, a retry answers the session the first request created.
 
     Args:
+        idempotency_key (str | Unset):
         body (CreateSession): Body of `POST /v1/sessions`. Example: {'active': ['CG4', 'CG5',
             'CR3'], 'actor': 'tablet', 'framework': 'frailty-repeat', 'preferences':
             {'care_recipient': {'not_r': '+', 'r': '-'}, 'caregiver': {'not_r': '-', 'r': '+'}}}.
@@ -185,6 +204,7 @@ async def asyncio_detailed(
 
     kwargs = _get_kwargs(
         body=body,
+        idempotency_key=idempotency_key,
     )
 
     response = await client.get_async_httpx_client().request(**kwargs)
@@ -196,11 +216,14 @@ async def asyncio(
     *,
     client: AuthenticatedClient | Client,
     body: CreateSession,
+    idempotency_key: str | Unset = UNSET,
 ) -> Problem | SessionView | None:
     """Starts a session of a framework: the body is validated like a change set applied to the
     template's initial state (nothing active, everyone indifferent) and recorded as version 1.
+    With `Idempotency-Key`, a retry answers the session the first request created.
 
     Args:
+        idempotency_key (str | Unset):
         body (CreateSession): Body of `POST /v1/sessions`. Example: {'active': ['CG4', 'CG5',
             'CR3'], 'actor': 'tablet', 'framework': 'frailty-repeat', 'preferences':
             {'care_recipient': {'not_r': '+', 'r': '-'}, 'caregiver': {'not_r': '-', 'r': '+'}}}.
@@ -217,5 +240,6 @@ async def asyncio(
         await asyncio_detailed(
             client=client,
             body=body,
+            idempotency_key=idempotency_key,
         )
     ).parsed
