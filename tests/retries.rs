@@ -10,8 +10,8 @@ use std::time::Duration;
 use async_trait::async_trait;
 use mupqbaf::app::session::Event;
 use mupqbaf::app::store::{
-    Append, Commit, Delete, FrameworkRecord, IdempotencyKey, ListCursor, Remember, Remembered,
-    SessionRecord, SessionStore, SessionSummaryRecord, StoreError,
+    Append, Commit, Delete, FrameworkRecord, IdempotencyKey, Insert, ListCursor, Remember,
+    Remembered, SessionRecord, SessionStore, SessionSummaryRecord, StoreError,
 };
 use mupqbaf::http::{AppState, Config};
 use mupqbaf::store::SqliteStore;
@@ -394,8 +394,12 @@ impl SessionStore for SlowCommit {
     async fn ensure_frameworks(&self, f: &[FrameworkRecord]) -> Result<(), StoreError> {
         self.inner.ensure_frameworks(f).await
     }
-    async fn insert_framework(&self, f: &FrameworkRecord) -> Result<bool, StoreError> {
-        self.inner.insert_framework(f).await
+    async fn insert_framework(
+        &self,
+        f: &FrameworkRecord,
+        r: Option<&Remember>,
+    ) -> Result<Insert, StoreError> {
+        self.inner.insert_framework(f, r).await
     }
     async fn framework(&self, id: &str) -> Result<Option<FrameworkRecord>, StoreError> {
         self.inner.framework(id).await
@@ -518,5 +522,28 @@ async fn a_change_committing_past_the_timeout_answers_its_real_outcome() {
     assert_eq!(r.body["version"], 2);
     assert_eq!(s.get(&path).await.body["version"], 2);
     assert_eq!(s.events(&id).await, 2);
+    s.stop().await;
+}
+
+#[tokio::test]
+async fn a_framework_created_with_a_key_answers_its_retry_not_409() {
+    let s = Server::start(|c| c).await;
+    let spec = json!({"id": "tiny", "name": "Tiny", "options": [{"id": "a"}, {"id": "b"}]});
+    let create = |key: &str| Req::new(Method::POST, "/v1/frameworks", Some(spec.clone())).key(key);
+    let first = s.send(create("fw-1")).await;
+    assert_eq!(first.status, StatusCode::CREATED, "{}", first.text);
+    assert_eq!(first.header("location"), "/v1/frameworks/tiny");
+    let again = s.send(create("fw-1")).await;
+    assert!(again.replayed());
+    assert_eq!(outcome(&again), outcome(&first));
+    // Without the key (or with another), the framework exists: 409.
+    let other = s.send(create("fw-2")).await;
+    assert_eq!(other.status, StatusCode::CONFLICT);
+    assert!(
+        other.body["type"]
+            .as_str()
+            .unwrap()
+            .ends_with("/framework-exists")
+    );
     s.stop().await;
 }

@@ -17,8 +17,8 @@ use super::session::{
     Change, Event, FrameworkDef, Session, SessionDecision, SessionMeta, Template,
 };
 use super::store::{
-    Append, Commit, Delete, FrameworkRecord, IdempotencyKey, ListCursor, Remember, Remembered,
-    SessionRecord, SessionStore, SessionSummaryRecord, StoredResponse,
+    Append, Commit, Delete, FrameworkRecord, IdempotencyKey, Insert, ListCursor, Remember,
+    Remembered, SessionRecord, SessionStore, SessionSummaryRecord, StoredResponse,
 };
 use crate::explain::{ExplainOptions, Explanation, explain_decision};
 use crate::service::Problem;
@@ -121,27 +121,36 @@ impl Committing {
     }
 }
 
-/// A write made with an idempotency key: what the service needs to remember its response.
-pub struct Idempotent<'a> {
+/// A write made with an idempotency key: what the service needs to remember its response to
+/// a `T` (a session [`Entry`], a [`FrameworkRecord`]).
+pub struct Idempotent<'a, T = Entry> {
     pub key: IdempotencyKey,
     /// Hex SHA-256 of the request; a retry must match it.
     pub fingerprint: String,
     /// The response to a successful outcome, rendered before the commit so it is stored with it.
-    pub respond: &'a (dyn Fn(&Entry) -> StoredResponse + Send + Sync),
+    pub respond: &'a (dyn Fn(&T) -> StoredResponse + Send + Sync),
 }
 
 /// How a write is made (all optional).
-#[derive(Default)]
-pub struct Write<'a> {
-    pub idempotent: Option<Idempotent<'a>>,
+pub struct Write<'a, T = Entry> {
+    pub idempotent: Option<Idempotent<'a, T>>,
     /// Marked when the change is handed to the store.
     pub committing: Option<Committing>,
 }
 
+impl<T> Default for Write<'_, T> {
+    fn default() -> Self {
+        Self {
+            idempotent: None,
+            committing: None,
+        }
+    }
+}
+
 /// The outcome of a write.
 #[derive(Debug)]
-pub enum Outcome {
-    Done(Arc<Entry>),
+pub enum Outcome<T = Arc<Entry>> {
+    Done(T),
     /// The key's response remembered by an earlier request with it (nothing was written).
     Replayed(Remembered),
 }
@@ -255,8 +264,20 @@ impl Service {
         }
     }
 
+    /// Marks the request as committing (from here on its write goes to the store and runs to its
+    /// end) and makes the record to store with the outcome.
+    fn hand_over<T>(&self, write: &Write<'_, T>, value: &T, now_ms: i64) -> Option<Remember> {
+        if let Some(c) = &write.committing {
+            c.mark();
+        }
+        write
+            .idempotent
+            .as_ref()
+            .map(|i| self.remember(i, value, now_ms))
+    }
+
     /// The record to store with a write's outcome.
-    fn remember(&self, idempotent: &Idempotent<'_>, entry: &Entry, now_ms: i64) -> Remember {
+    fn remember<T>(&self, idempotent: &Idempotent<'_, T>, entry: &T, now_ms: i64) -> Remember {
         Remember {
             record: Remembered {
                 key: idempotent.key.clone(),
@@ -301,17 +322,45 @@ impl Service {
 
     /// Stores a validated template; [`AppError::Exists`] when the id is taken.
     pub async fn create_framework(&self, template: Template) -> Result<FrameworkRecord, AppError> {
+        match self
+            .create_framework_with(template, Write::default())
+            .await?
+        {
+            Outcome::Done(record) => Ok(record),
+            // Only a write with an idempotency key can be a replay.
+            Outcome::Replayed(_) => Err(AppError::KeyReused),
+        }
+    }
+
+    /// [`Service::create_framework`], made as `write` says.
+    pub async fn create_framework_with(
+        &self,
+        template: Template,
+        write: Write<'_, FrameworkRecord>,
+    ) -> Result<Outcome<FrameworkRecord>, AppError> {
+        let now = self.clock.now();
         let record = FrameworkRecord {
             def: template.def.clone(),
             builtin: false,
-            created_at: self.clock.now().text,
+            created_at: now.text,
         };
-        if !self.store.insert_framework(&record).await? {
-            return Err(AppError::Exists(record.def.id));
+        let remember = self.hand_over(&write, &record, now.ms);
+        let (store, stored) = (self.store.clone(), record.clone());
+        let outcome = tokio::spawn(
+            async move { store.insert_framework(&stored, remember.as_ref()).await }
+                .instrument(tracing::Span::current()),
+        )
+        .await
+        .map_err(AppError::Task)??;
+        match (outcome, &write.idempotent) {
+            (Insert::Done, _) => {
+                self.write_templates()
+                    .insert(template.def.id.clone(), Arc::new(template));
+                Ok(Outcome::Done(record))
+            }
+            (Insert::Duplicate, Some(i)) => self.replayed(i).await,
+            (Insert::Exists | Insert::Duplicate, _) => Err(AppError::Exists(record.def.id)),
         }
-        self.write_templates()
-            .insert(template.def.id.clone(), Arc::new(template));
-        Ok(record)
     }
 
     pub async fn framework(&self, id: &str) -> Result<FrameworkRecord, AppError> {
@@ -414,13 +463,7 @@ impl Service {
             decision: decision.clone(),
         };
         let entry = Arc::new(Entry::new(meta, Arc::new(resolved.next), decision));
-        let remember = write
-            .idempotent
-            .as_ref()
-            .map(|i| self.remember(i, &entry, now.ms));
-        if let Some(c) = &write.committing {
-            c.mark();
-        }
+        let remember = self.hand_over(&write, &entry, now.ms);
         let (store, cache, done) = (self.store.clone(), self.sessions.clone(), entry.clone());
         let outcome = tokio::spawn(
             async move {
@@ -441,7 +484,7 @@ impl Service {
     }
 
     /// The answer to a write whose key another request committed first.
-    async fn replayed(&self, idempotent: &Idempotent<'_>) -> Result<Outcome, AppError> {
+    async fn replayed<T, D>(&self, idempotent: &Idempotent<'_, T>) -> Result<Outcome<D>, AppError> {
         match self
             .recall(&idempotent.key, &idempotent.fingerprint)
             .await?
@@ -551,14 +594,8 @@ impl Service {
                     change: resolved.change,
                     decision,
                 },
-                remember: write
-                    .idempotent
-                    .as_ref()
-                    .map(|i| self.remember(i, &entry, now.ms)),
+                remember: self.hand_over(&write, &entry, now.ms),
             };
-            if let Some(c) = &write.committing {
-                c.mark();
-            }
             let (store, cache, done) = (self.store.clone(), self.sessions.clone(), entry.clone());
             let key = id.to_string();
             let outcome = tokio::spawn(

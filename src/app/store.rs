@@ -144,6 +144,16 @@ pub enum Append {
     NotFound,
 }
 
+/// The outcome of [`SessionStore::insert_framework`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Insert {
+    Done,
+    /// A framework with this id exists already.
+    Exists,
+    /// The idempotency key holds a live response already.
+    Duplicate,
+}
+
 /// The outcome of [`SessionStore::delete`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Delete {
@@ -167,8 +177,13 @@ pub trait SessionStore: Send + Sync + 'static {
 
     /// Inserts the frameworks that do not exist yet (the built-ins on every start).
     async fn ensure_frameworks(&self, frameworks: &[FrameworkRecord]) -> Result<(), StoreError>;
-    /// Inserts a framework; `false` when its id exists already (nothing written).
-    async fn insert_framework(&self, framework: &FrameworkRecord) -> Result<bool, StoreError>;
+    /// Inserts a framework (and the remembered response) atomically: `Done`, `Exists` when its
+    /// id is taken, `Duplicate` when the key holds a live response; the last two write nothing.
+    async fn insert_framework(
+        &self,
+        framework: &FrameworkRecord,
+        remember: Option<&Remember>,
+    ) -> Result<Insert, StoreError>;
     async fn framework(&self, id: &str) -> Result<Option<FrameworkRecord>, StoreError>;
     /// Frameworks in id order, strictly after `after`, at most `limit`.
     async fn frameworks(

@@ -315,12 +315,16 @@ impl utoipa::IntoResponses for NotFoundError {
     }
 }
 
-/// The id exists already.
+/// The id exists already (listed after [`IdempotencyErrors`], whose 409 it extends).
 pub struct ConflictError;
 
 impl utoipa::IntoResponses for ConflictError {
     fn responses() -> BTreeMap<String, RefOr<Doc>> {
-        responses(&[("409", "A framework with this id exists already.")])
+        responses(&[(
+            "409",
+            "A framework with this id exists already (`framework-exists`), or a request with this \
+             Idempotency-Key is still in flight (`idempotency-key-in-flight`).",
+        )])
     }
 }
 

@@ -1,16 +1,21 @@
 //! Frameworks (templates): create, list, get.
 
-use axum::Json;
 use axum::extract::{Path, State};
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use axum::{Extension, Json};
 use serde::{Deserialize, Serialize};
 
 use super::AppState;
+use super::auth::Principal;
 use super::error::{
-    ApiError, ConflictError, JsonBodyErrors, NotFoundError, QueryErrors, ServerErrors,
+    ApiError, ConflictError, IdempotencyErrors, JsonBodyErrors, NotFoundError, QueryErrors,
+    ServerErrors,
 };
-use super::extract::{ApiJson, ApiQuery, decode_cursor, encode_cursor, limit};
+use super::extract::{ApiJsonBytes, ApiQuery, decode_cursor, encode_cursor, limit};
+use super::idempotency::{self, IdempotencyKeyHeader, start, write};
 use crate::app::store::FrameworkRecord;
+use crate::app::{Committing, Outcome};
 use crate::mup::TiePolicy;
 use crate::qbaf::SemanticsKind;
 use crate::service::dto::{ArgumentDto, RelationDto};
@@ -87,24 +92,67 @@ impl From<FrameworkRecord> for FrameworkView {
     }
 }
 
-/// Creates a framework after checking ids, scores and the MUP-QBAF structure rules.
-#[utoipa::path(post, operation_id = "createFramework", path = "/v1/frameworks", tag = "frameworks",
-    request_body = FrameworkSpec,
-    responses(
-        (status = 201, description = "Created.", body = FrameworkView,
-            headers(("Location" = String, description = "/v1/frameworks/{id}"))),
-        JsonBodyErrors, ConflictError, ServerErrors
-    ))]
-pub async fn create(
-    State(state): State<AppState>,
-    ApiJson(spec): ApiJson<FrameworkSpec>,
-) -> Result<(StatusCode, HeaderMap, Json<FrameworkView>), ApiError> {
-    let record = state.app().create_framework(spec.template()?).await?;
+/// `Location` of a created framework.
+fn created_headers(record: &FrameworkRecord) -> HeaderMap {
     let mut headers = HeaderMap::new();
     if let Ok(v) = HeaderValue::from_str(&format!("/v1/frameworks/{}", record.def.id)) {
         headers.insert(header::LOCATION, v);
     }
-    Ok((StatusCode::CREATED, headers, Json(record.into())))
+    headers
+}
+
+/// Creates a framework after checking ids, scores and the MUP-QBAF structure rules. With
+/// `Idempotency-Key`, a retry answers the first outcome (not a 409 for its own framework).
+#[utoipa::path(post, operation_id = "createFramework", path = "/v1/frameworks", tag = "frameworks",
+    params(IdempotencyKeyHeader),
+    request_body = FrameworkSpec,
+    responses(
+        (status = 201, description = "Created.", body = FrameworkView,
+            headers(("Location" = String, description = "/v1/frameworks/{id}"),
+                    ("Idempotent-Replayed" = String, description = "`true` when this repeats the remembered outcome of an earlier request with the same Idempotency-Key"))),
+        JsonBodyErrors, IdempotencyErrors, ConflictError, ServerErrors
+    ))]
+pub async fn create(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    principal: Option<Extension<Principal>>,
+    committing: Option<Extension<Committing>>,
+    ApiJsonBytes(spec, body): ApiJsonBytes<FrameworkSpec>,
+) -> Result<Response, ApiError> {
+    let app = state.app();
+    let who = principal.as_ref().map(|Extension(p)| p);
+    let keyed = idempotency::keyed(
+        &headers,
+        "/v1/frameworks",
+        who,
+        "POST /v1/frameworks",
+        &body,
+    )?;
+    let _claim = match start(app, &keyed).await? {
+        Ok(claim) => claim,
+        Err(replay) => return Ok(replay),
+    };
+    let respond = |r: &FrameworkRecord| {
+        idempotency::stored(
+            StatusCode::CREATED,
+            &created_headers(r),
+            &FrameworkView::from(r.clone()),
+        )
+    };
+    let record = match app
+        .create_framework_with(spec.template()?, write(keyed, &respond, committing))
+        .await?
+    {
+        Outcome::Done(record) => record,
+        Outcome::Replayed(record) => return Ok(idempotency::replay(record)),
+    };
+    let headers = created_headers(&record);
+    Ok((
+        StatusCode::CREATED,
+        headers,
+        Json(FrameworkView::from(record)),
+    )
+        .into_response())
 }
 
 /// Lists frameworks in id order.

@@ -1,18 +1,22 @@
 //! `Idempotency-Key` (IETF httpapi draft "The Idempotency-Key HTTP Header Field") on the writes
-//! that create or change sessions: a retry with the same key and the same request answers the
+//! that create or change sessions and create frameworks: a retry with the same key and the same request answers the
 //! first outcome again (with `Idempotent-Replayed: true`) and writes nothing; the same key with
 //! another request is a 422, and while the first request is still in flight a 409. Only successful
 //! (2xx) outcomes are remembered, in the transaction of the change they answer, for
 //! `--idempotency-ttl` (default 24 h): a refusal (412, 422, 404 ...) is not, so a retry after
 //! fixing the cause is applied.
 
+use axum::Extension;
 use axum::http::{HeaderMap, HeaderName, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use super::auth::Principal;
+use super::error::ApiError;
+use crate::app::sessions::Claim;
 use crate::app::store::{IdempotencyKey, Remembered, StoredResponse};
+use crate::app::{Begin, Committing, Idempotent, Service, Write};
 use crate::service::Problem;
 
 /// The request header.
@@ -153,6 +157,52 @@ pub fn replay(record: Remembered) -> Response {
     }
     headers.insert(IDEMPOTENT_REPLAYED, HeaderValue::from_static("true"));
     res
+}
+
+/// The `Idempotency-Key` parameter of the writes that take one.
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Header)]
+pub struct IdempotencyKeyHeader {
+    /// Makes the request safe to retry (IETF httpapi draft): a repeat with this key and the same
+    /// request answers the first successful outcome again, with `Idempotent-Replayed: true`, and
+    /// writes nothing; another request with the key is a 422, and one while the first is still in
+    /// flight a 409. A quoted string of 1-255 visible ASCII characters (a bare token is accepted
+    /// too); keys are the caller's own (per API key) and kept for `--idempotency-ttl` (24 h).
+    #[param(
+        rename = "Idempotency-Key",
+        nullable = false,
+        pattern = r#"^\s*("([\x20-\x21\x23-\x5b\x5d-\x7e]|\\["\\]){1,255}"|[\x21\x23-\x7e]{1,255})\s*$"#
+    )]
+    #[serde(rename = "Idempotency-Key")]
+    pub idempotency_key: Option<String>,
+}
+
+/// How a keyed request starts: the replay of its first outcome, or the claim on its key.
+pub async fn start<'a>(
+    app: &'a Service,
+    keyed: &Option<Keyed>,
+) -> Result<Result<Option<Claim<'a>>, Response>, ApiError> {
+    let Some(k) = keyed else { return Ok(Ok(None)) };
+    Ok(match app.begin_idempotent(&k.key, &k.fingerprint).await? {
+        Begin::Replay(record) => Err(replay(record)),
+        Begin::Claimed(claim) => Ok(Some(claim)),
+    })
+}
+
+/// The write options of a request.
+pub fn write<'a, T>(
+    keyed: Option<Keyed>,
+    respond: &'a (dyn Fn(&T) -> StoredResponse + Send + Sync),
+    committing: Option<Extension<Committing>>,
+) -> Write<'a, T> {
+    Write {
+        idempotent: keyed.map(|k| Idempotent {
+            key: k.key,
+            fingerprint: k.fingerprint,
+            respond,
+        }),
+        committing: committing.map(|Extension(c)| c),
+    }
 }
 
 #[cfg(test)]

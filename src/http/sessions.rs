@@ -21,12 +21,10 @@ use super::extract::{
     ApiJsonBytes, ApiQuery, check_if_match, decode_cursor, encode_cursor, etag, flag,
     if_match_allows, limit, not_modified,
 };
-use super::idempotency::{self, Keyed};
-use crate::app::sessions::{Claim, Precondition};
-use crate::app::store::{SessionSummaryRecord, StoredResponse};
-use crate::app::{
-    Begin, Committing, DecisionResult, Entry, Explain, Idempotent, Outcome, Service, Write,
-};
+use super::idempotency::{self, IdempotencyKeyHeader, start, write};
+use crate::app::sessions::Precondition;
+use crate::app::store::SessionSummaryRecord;
+use crate::app::{Committing, DecisionResult, Entry, Explain, Outcome};
 use crate::service::Problem;
 use crate::service::session::{
     ChangeSet, CreateSession, EventView, SessionDecision, SessionView, resolve_patch,
@@ -141,52 +139,6 @@ fn session_headers(version: i64, decision_id: &str, location: Option<&str>) -> H
 /// The authenticated caller's name (API keys on).
 fn name(principal: &Option<Extension<Principal>>) -> Option<&str> {
     principal.as_ref().map(|Extension(p)| p.name.as_str())
-}
-
-/// The `Idempotency-Key` parameter of the writes that take one.
-#[derive(Debug, Deserialize, utoipa::IntoParams)]
-#[into_params(parameter_in = Header)]
-pub struct IdempotencyKeyHeader {
-    /// Makes the request safe to retry (IETF httpapi draft): a repeat with this key and the same
-    /// request answers the first successful outcome again, with `Idempotent-Replayed: true`, and
-    /// writes nothing; another request with the key is a 422, and one while the first is still in
-    /// flight a 409. A quoted string of 1-255 visible ASCII characters (a bare token is accepted
-    /// too); keys are the caller's own (per API key) and kept for `--idempotency-ttl` (24 h).
-    #[param(
-        rename = "Idempotency-Key",
-        nullable = false,
-        pattern = r#"^\s*("([\x20-\x21\x23-\x5b\x5d-\x7e]|\\["\\]){1,255}"|[\x21\x23-\x7e]{1,255})\s*$"#
-    )]
-    #[serde(rename = "Idempotency-Key")]
-    pub idempotency_key: Option<String>,
-}
-
-/// How a keyed request starts: the replay of its first outcome, or the claim on its key.
-async fn start<'a>(
-    app: &'a Service,
-    keyed: &Option<Keyed>,
-) -> Result<Result<Option<Claim<'a>>, Response>, ApiError> {
-    let Some(k) = keyed else { return Ok(Ok(None)) };
-    Ok(match app.begin_idempotent(&k.key, &k.fingerprint).await? {
-        Begin::Replay(record) => Err(idempotency::replay(record)),
-        Begin::Claimed(claim) => Ok(Some(claim)),
-    })
-}
-
-/// The write options of a request.
-fn write<'a>(
-    keyed: Option<Keyed>,
-    respond: &'a (dyn Fn(&Entry) -> StoredResponse + Send + Sync),
-    committing: Option<Extension<Committing>>,
-) -> Write<'a> {
-    Write {
-        idempotent: keyed.map(|k| Idempotent {
-            key: k.key,
-            fingerprint: k.fingerprint,
-            respond,
-        }),
-        committing: committing.map(|Extension(c)| c),
-    }
 }
 
 fn view(entry: &Entry) -> SessionView {

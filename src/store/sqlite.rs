@@ -33,8 +33,8 @@ use tracing::Instrument;
 use super::format;
 use crate::app::session::{Event, SessionMeta};
 use crate::app::store::{
-    Append, Commit, Delete, FrameworkRecord, IdempotencyKey, ListCursor, Remember, Remembered,
-    SessionRecord, SessionStore, SessionSummaryRecord, StoreError, StoredResponse,
+    Append, Commit, Delete, FrameworkRecord, IdempotencyKey, Insert, ListCursor, Remember,
+    Remembered, SessionRecord, SessionStore, SessionSummaryRecord, StoreError, StoredResponse,
 };
 
 /// The embedded migrations (`migrations/`), run at every start.
@@ -310,18 +310,36 @@ impl SessionStore for SqliteStore {
         Ok(())
     }
 
-    async fn insert_framework(&self, f: &FrameworkRecord) -> Result<bool, StoreError> {
+    async fn insert_framework(
+        &self,
+        f: &FrameworkRecord,
+        remember: Option<&Remember>,
+    ) -> Result<Insert, StoreError> {
+        let spec = format::encode_framework(&f.def);
+        let mut tx = self.pool.begin_with("BEGIN IMMEDIATE").await?;
+        if let Some(r) = remember
+            && holds_live(&mut tx, r).await?
+        {
+            return Ok(Insert::Duplicate);
+        }
         let done = sqlx::query(
             "INSERT INTO frameworks (id, spec, builtin, created_at) VALUES (?, ?, ?, ?) \
              ON CONFLICT (id) DO NOTHING",
         )
         .bind(&f.def.id)
-        .bind(format::encode_framework(&f.def))
+        .bind(spec)
         .bind(f.builtin)
         .bind(&f.created_at)
-        .execute(&self.pool)
+        .execute(&mut *tx)
         .await?;
-        Ok(done.rows_affected() == 1)
+        if done.rows_affected() == 0 {
+            return Ok(Insert::Exists);
+        }
+        if let Some(r) = remember {
+            store_remembered(&mut tx, r).await?;
+        }
+        tx.commit().await?;
+        Ok(Insert::Done)
     }
 
     async fn framework(&self, id: &str) -> Result<Option<FrameworkRecord>, StoreError> {

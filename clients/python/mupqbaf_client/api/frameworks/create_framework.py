@@ -8,14 +8,17 @@ from ...client import AuthenticatedClient, Client
 from ...models.framework_spec import FrameworkSpec
 from ...models.framework_view import FrameworkView
 from ...models.problem import Problem
-from ...types import Response
+from ...types import UNSET, Response, Unset
 
 
 def _get_kwargs(
     *,
     body: FrameworkSpec,
+    idempotency_key: str | Unset = UNSET,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
+    if not isinstance(idempotency_key, Unset):
+        headers["Idempotency-Key"] = idempotency_key
 
     _kwargs: dict[str, Any] = {
         "method": "post",
@@ -114,10 +117,13 @@ def sync_detailed(
     *,
     client: AuthenticatedClient | Client,
     body: FrameworkSpec,
+    idempotency_key: str | Unset = UNSET,
 ) -> Response[FrameworkView | Problem]:
-    """Creates a framework after checking ids, scores and the MUP-QBAF structure rules.
+    """Creates a framework after checking ids, scores and the MUP-QBAF structure rules. With
+    `Idempotency-Key`, a retry answers the first outcome (not a 409 for its own framework).
 
     Args:
+        idempotency_key (str | Unset):
         body (FrameworkSpec): A MUP-QBAF template: the options, users, every argument that may
             occur and the relations. Example: {'arguments': [{'base_score': 0.6, 'id': 'N1', 'label':
             'The ward round is running late', 'owner': 'nurse'}, {'base_score': 0.7, 'id': 'P1',
@@ -139,6 +145,7 @@ def sync_detailed(
 
     kwargs = _get_kwargs(
         body=body,
+        idempotency_key=idempotency_key,
     )
 
     response = client.get_httpx_client().request(
@@ -152,10 +159,13 @@ def sync(
     *,
     client: AuthenticatedClient | Client,
     body: FrameworkSpec,
+    idempotency_key: str | Unset = UNSET,
 ) -> FrameworkView | Problem | None:
-    """Creates a framework after checking ids, scores and the MUP-QBAF structure rules.
+    """Creates a framework after checking ids, scores and the MUP-QBAF structure rules. With
+    `Idempotency-Key`, a retry answers the first outcome (not a 409 for its own framework).
 
     Args:
+        idempotency_key (str | Unset):
         body (FrameworkSpec): A MUP-QBAF template: the options, users, every argument that may
             occur and the relations. Example: {'arguments': [{'base_score': 0.6, 'id': 'N1', 'label':
             'The ward round is running late', 'owner': 'nurse'}, {'base_score': 0.7, 'id': 'P1',
@@ -178,6 +188,7 @@ def sync(
     return sync_detailed(
         client=client,
         body=body,
+        idempotency_key=idempotency_key,
     ).parsed
 
 
@@ -185,10 +196,13 @@ async def asyncio_detailed(
     *,
     client: AuthenticatedClient | Client,
     body: FrameworkSpec,
+    idempotency_key: str | Unset = UNSET,
 ) -> Response[FrameworkView | Problem]:
-    """Creates a framework after checking ids, scores and the MUP-QBAF structure rules.
+    """Creates a framework after checking ids, scores and the MUP-QBAF structure rules. With
+    `Idempotency-Key`, a retry answers the first outcome (not a 409 for its own framework).
 
     Args:
+        idempotency_key (str | Unset):
         body (FrameworkSpec): A MUP-QBAF template: the options, users, every argument that may
             occur and the relations. Example: {'arguments': [{'base_score': 0.6, 'id': 'N1', 'label':
             'The ward round is running late', 'owner': 'nurse'}, {'base_score': 0.7, 'id': 'P1',
@@ -210,6 +224,7 @@ async def asyncio_detailed(
 
     kwargs = _get_kwargs(
         body=body,
+        idempotency_key=idempotency_key,
     )
 
     response = await client.get_async_httpx_client().request(**kwargs)
@@ -221,10 +236,13 @@ async def asyncio(
     *,
     client: AuthenticatedClient | Client,
     body: FrameworkSpec,
+    idempotency_key: str | Unset = UNSET,
 ) -> FrameworkView | Problem | None:
-    """Creates a framework after checking ids, scores and the MUP-QBAF structure rules.
+    """Creates a framework after checking ids, scores and the MUP-QBAF structure rules. With
+    `Idempotency-Key`, a retry answers the first outcome (not a 409 for its own framework).
 
     Args:
+        idempotency_key (str | Unset):
         body (FrameworkSpec): A MUP-QBAF template: the options, users, every argument that may
             occur and the relations. Example: {'arguments': [{'base_score': 0.6, 'id': 'N1', 'label':
             'The ward round is running late', 'owner': 'nurse'}, {'base_score': 0.7, 'id': 'P1',
@@ -248,5 +266,6 @@ async def asyncio(
         await asyncio_detailed(
             client=client,
             body=body,
+            idempotency_key=idempotency_key,
         )
     ).parsed
