@@ -224,6 +224,13 @@ async fn a_retry_answers_the_first_outcome_and_writes_nothing() {
     let now = s.get(&path).await;
     assert_eq!(now.body["version"], 2);
     assert_eq!(s.events(&id).await, 2);
+    // Deleting the session forgets the answers about it: its creation's key makes a new one.
+    let deleted = s.send(Req::new(Method::DELETE, &path, None)).await;
+    assert_eq!(deleted.status, StatusCode::NO_CONTENT);
+    let anew = s.send(create("create-1")).await;
+    assert_eq!(anew.status, StatusCode::CREATED);
+    assert!(!anew.replayed());
+    assert_ne!(anew.body["id"], first.body["id"]);
     s.stop().await;
 }
 

@@ -265,19 +265,31 @@ impl Service {
     }
 
     /// Marks the request as committing (from here on its write goes to the store and runs to its
-    /// end) and makes the record to store with the outcome.
-    fn hand_over<T>(&self, write: &Write<'_, T>, value: &T, now_ms: i64) -> Option<Remember> {
+    /// end) and makes the record to store with the outcome, which is about `session`.
+    fn hand_over<T>(
+        &self,
+        write: &Write<'_, T>,
+        value: &T,
+        session: Option<&str>,
+        now_ms: i64,
+    ) -> Option<Remember> {
         if let Some(c) = &write.committing {
             c.mark();
         }
         write
             .idempotent
             .as_ref()
-            .map(|i| self.remember(i, value, now_ms))
+            .map(|i| self.remember(i, value, session, now_ms))
     }
 
     /// The record to store with a write's outcome.
-    fn remember<T>(&self, idempotent: &Idempotent<'_, T>, entry: &T, now_ms: i64) -> Remember {
+    fn remember<T>(
+        &self,
+        idempotent: &Idempotent<'_, T>,
+        entry: &T,
+        session: Option<&str>,
+        now_ms: i64,
+    ) -> Remember {
         Remember {
             record: Remembered {
                 key: idempotent.key.clone(),
@@ -286,6 +298,7 @@ impl Service {
                 created_ms: now_ms,
             },
             expired_before_ms: self.expired_before_ms(now_ms),
+            session: session.map(str::to_string),
         }
     }
 
@@ -344,7 +357,7 @@ impl Service {
             builtin: false,
             created_at: now.text,
         };
-        let remember = self.hand_over(&write, &record, now.ms);
+        let remember = self.hand_over(&write, &record, None, now.ms);
         let (store, stored) = (self.store.clone(), record.clone());
         let outcome = tokio::spawn(
             async move { store.insert_framework(&stored, remember.as_ref()).await }
@@ -463,7 +476,7 @@ impl Service {
             decision: decision.clone(),
         };
         let entry = Arc::new(Entry::new(meta, Arc::new(resolved.next), decision));
-        let remember = self.hand_over(&write, &entry, now.ms);
+        let remember = self.hand_over(&write, &entry, Some(&entry.meta.id), now.ms);
         let (store, cache, done) = (self.store.clone(), self.sessions.clone(), entry.clone());
         let outcome = tokio::spawn(
             async move {
@@ -594,7 +607,7 @@ impl Service {
                     change: resolved.change,
                     decision,
                 },
-                remember: self.hand_over(&write, &entry, now.ms),
+                remember: self.hand_over(&write, &entry, Some(id), now.ms),
             };
             let (store, cache, done) = (self.store.clone(), self.sessions.clone(), entry.clone());
             let key = id.to_string();

@@ -127,6 +127,8 @@ pub struct Remembered {
 pub struct Remember {
     pub record: Remembered,
     pub expired_before_ms: i64,
+    /// The session the response is about (changed or created): deleting it forgets the record.
+    pub session: Option<String>,
 }
 
 /// The outcome of [`SessionStore::append`] (and of [`SessionStore::create`]: `Done` or

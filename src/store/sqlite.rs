@@ -510,8 +510,8 @@ impl SessionStore for SqliteStore {
                 .execute(&mut *tx)
                 .await?;
         if done.rows_affected() == 1 {
-            // A change set's keys are scoped by its session: they go with it.
-            sqlx::query("DELETE FROM idempotency WHERE scope = ?")
+            // Remembered answers about the session go with it.
+            sqlx::query("DELETE FROM idempotency WHERE session_id = ?")
                 .bind(id)
                 .execute(&mut *tx)
                 .await?;
@@ -753,8 +753,8 @@ async fn store_remembered(
     let headers = serde_json::to_string(&rec.response.headers).unwrap_or_else(|_| "[]".into());
     sqlx::query(
         "INSERT OR REPLACE INTO idempotency \
-         (scope, principal, key, fingerprint, status, headers, body, created_ms) \
-         VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+         (scope, principal, key, fingerprint, status, headers, body, created_ms, session_id) \
+         VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
     )
     .bind(&rec.key.scope)
     .bind(&rec.key.principal)
@@ -764,6 +764,7 @@ async fn store_remembered(
     .bind(headers)
     .bind(&rec.response.body)
     .bind(rec.created_ms)
+    .bind(&r.session)
     .execute(&mut **tx)
     .await?;
     Ok(())
@@ -985,6 +986,7 @@ mod tests {
                 created_ms,
             },
             expired_before_ms,
+            session: Some("a".into()),
         }
     }
 
