@@ -91,8 +91,19 @@ fn invalid(detail: &str) -> Problem {
     .with_field("Idempotency-Key")
 }
 
+fn trim_ows(mut s: &[u8]) -> &[u8] {
+    while let [b' ' | b'\t', rest @ ..] = s {
+        s = rest;
+    }
+    while let [rest @ .., b' ' | b'\t'] = s {
+        s = rest;
+    }
+    s
+}
+
 fn parse_key(raw: &[u8]) -> Result<String, Problem> {
-    let raw = raw.trim_ascii();
+    // Optional whitespace around a field value is spaces and tabs (RFC 9110 OWS).
+    let raw = trim_ows(raw);
     let key = if let Some(inner) = raw.strip_prefix(b"\"") {
         let Some(inner) = inner.strip_suffix(b"\"") else {
             return Err(invalid("the quoted string is not closed"));
@@ -171,7 +182,7 @@ pub struct IdempotencyKeyHeader {
     #[param(
         rename = "Idempotency-Key",
         nullable = false,
-        pattern = r#"^\s*("([\x20-\x21\x23-\x5b\x5d-\x7e]|\\["\\]){1,255}"|[\x21\x23-\x7e]{1,255})\s*$"#
+        pattern = r#"^[ \t]*("([\x20-\x21\x23-\x5b\x5d-\x7e]|\\["\\]){1,255}"|[\x21\x23-\x7e]{1,255})[ \t]*$"#
     )]
     #[serde(rename = "Idempotency-Key")]
     pub idempotency_key: Option<String>,
