@@ -5,9 +5,9 @@
 //! # Consistency contract
 //! - **Atomic appends.** [`SessionStore::append`] writes the new decision and event of a session
 //!   (and a checkpoint of its state when the commit carries one, and the remembered response of
-//!   an idempotency key) in one transaction, and only if the session is still at `expected_version`: versions
-//!   go up by exactly one per accepted change set, and of several appends based on one version at
-//!   most one succeeds (the others get [`Append::Stale`] with the version they lost to). An append
+//!   an idempotency key) in one transaction, and only if the session is still at
+//!   `expected_version`: versions go up by exactly one per accepted change set, and of several
+//!   appends based on one version at most one succeeds (the others get [`Append::Stale`] with the version they lost to). An append
 //!   that returned `Done` is durable (survives a crash or power loss once acknowledged).
 //! - **Read-your-writes.** Once a create, append or delete has returned, every later read through
 //!   the same store (any process sharing the database) sees it.
