@@ -41,6 +41,12 @@ pub enum AppError {
     /// A computation was refused (busy), stopped (deadline) or failed.
     #[error(transparent)]
     Work(#[from] super::work::WorkError),
+    /// Another request with this idempotency key is still in flight.
+    #[error("a request with this idempotency key is in flight")]
+    KeyInFlight,
+    /// The idempotency key was used for another request (another body, route or precondition).
+    #[error("the idempotency key was used for another request")]
+    KeyReused,
     /// A computation on the blocking pool panicked or was cancelled.
     #[error("background computation failed")]
     Task(#[source] tokio::task::JoinError),

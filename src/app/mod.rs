@@ -12,4 +12,6 @@ pub mod work;
 
 pub use cache::{Entry, Explain};
 pub use error::AppError;
-pub use sessions::{DecisionResult, Resolved, Service};
+pub use sessions::{
+    Begin, Committing, DecisionResult, Idempotent, Outcome, Resolved, Service, Write,
+};

@@ -70,6 +70,10 @@ pub struct ServeArgs {
     /// computations are stopped and the process exits.
     #[arg(long, env = "MUPQBAF_SHUTDOWN_GRACE", default_value_t = 10)]
     pub shutdown_grace: u64,
+    /// Seconds a successful response stays remembered under its Idempotency-Key (a retry with
+    /// the key within this time answers it again instead of applying the change twice).
+    #[arg(long, env = "MUPQBAF_IDEMPOTENCY_TTL", default_value_t = 24 * 60 * 60)]
+    pub idempotency_ttl: u64,
     #[command(flatten)]
     pub connections: ConnArgs,
     #[command(flatten)]
@@ -183,6 +187,7 @@ impl ServeArgs {
             connections: self.connections.limits(),
             limits: self.limits.limits(),
             session_cache_bytes: self.limits.session_cache_bytes,
+            idempotency_ttl: Duration::from_secs(self.idempotency_ttl),
             ..Config::default()
         }
     }

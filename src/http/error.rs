@@ -70,6 +70,26 @@ impl From<AppError> for ApiError {
                 "Conflict",
                 format!("session {id} kept changing while this change was applied; retry"),
             )),
+            AppError::KeyInFlight => ApiError::Problem(
+                Problem::new(
+                    409,
+                    "idempotency-key-in-flight",
+                    "Conflict",
+                    "a request with this Idempotency-Key is still being processed; retry once it \
+                     has completed to receive its outcome",
+                )
+                .with_field("Idempotency-Key"),
+            ),
+            AppError::KeyReused => ApiError::Problem(
+                Problem::new(
+                    422,
+                    "idempotency-key-reused",
+                    "Idempotency-Key reused",
+                    "this Idempotency-Key was used for another request (another body, session or \
+                     If-Match); use a new key for a new request",
+                )
+                .with_field("Idempotency-Key"),
+            ),
             AppError::Store(StoreError::Full(source)) => {
                 tracing::error!(error = %error_chain(source.as_ref()), "write refused: disk full");
                 ApiError::Problem(Problem::new(
@@ -355,12 +375,16 @@ impl utoipa::IntoResponses for NotFoundError {
     }
 }
 
-/// The id exists already.
+/// The id exists already (listed after [`IdempotencyErrors`], whose 409 it extends).
 pub struct ConflictError;
 
 impl utoipa::IntoResponses for ConflictError {
     fn responses() -> BTreeMap<String, RefOr<Doc>> {
-        responses(&[("409", "A framework with this id exists already.")])
+        responses(&[(
+            "409",
+            "A framework with this id exists already (`framework-exists`), or a request with this \
+             Idempotency-Key is still in flight (`idempotency-key-in-flight`).",
+        )])
     }
 }
 
@@ -393,6 +417,32 @@ impl utoipa::IntoResponses for ConditionalBodyErrors {
                 &format!("The body is not well-formed JSON, or {UNMATCHABLE}"),
             ),
             ("412", STALE),
+        ])
+    }
+}
+
+/// The refusals of a write made with an `Idempotency-Key`.
+pub struct IdempotencyErrors;
+
+impl utoipa::IntoResponses for IdempotencyErrors {
+    fn responses() -> BTreeMap<String, RefOr<Doc>> {
+        responses(&[
+            (
+                "400",
+                "The body is not well-formed JSON, or the Idempotency-Key header is not a quoted \
+                 string of 1-255 visible ASCII characters (`invalid-idempotency-key`).",
+            ),
+            (
+                "409",
+                "A request with this Idempotency-Key is still in flight \
+                 (`idempotency-key-in-flight`); retry once it has completed.",
+            ),
+            (
+                "422",
+                "The JSON is well-formed but a value is invalid; `field` names it (and `argument`, \
+                 `arguments` or `relation` the ids at fault). Or the Idempotency-Key was used for \
+                 another request (`idempotency-key-reused`, `field` is `Idempotency-Key`).",
+            ),
         ])
     }
 }
@@ -469,9 +519,11 @@ impl utoipa::IntoResponses for ServerErrors {
             (
                 "503",
                 "The request did not complete within the request timeout (default 30 s; its \
-                 computation was stopped: `timeout`), the heavy-work queue is full (`busy`, with \
-                 `Retry-After`), the server is shutting down (`shutting-down`), or it is at its \
-                 connection limit (`too-many-connections`, `--max-connections`; `Retry-After` and \
+                 computation was stopped and nothing was written: `timeout`; a change already \
+                 handed to the commit is answered with its outcome instead, however long the \
+                 commit takes), the heavy-work queue is full (`busy`, with `Retry-After`), the \
+                 server is shutting down (`shutting-down`), or it is at its connection limit \
+                 (`too-many-connections`, `--max-connections`; `Retry-After` and \
                  `Connection: close`).",
             ),
         ])

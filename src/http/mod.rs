@@ -11,10 +11,12 @@ pub mod evaluate;
 pub mod extract;
 pub mod frameworks;
 pub mod head;
+pub mod idempotency;
 pub mod metrics;
 pub mod ops;
 pub mod request_id;
 pub mod sessions;
+pub mod timeout;
 
 use std::future::Future;
 use std::path::PathBuf;
@@ -23,10 +25,9 @@ use std::time::Duration;
 
 use axum::Router;
 use axum::extract::DefaultBodyLimit;
-use axum::http::{HeaderName, HeaderValue, Method, StatusCode, header};
+use axum::http::{HeaderName, HeaderValue, Method, header};
 use tokio::net::TcpListener;
 use tower_http::cors::{AllowOrigin, CorsLayer};
-use tower_http::timeout::TimeoutLayer;
 use tower_http::trace::{DefaultOnFailure, TraceLayer};
 use utoipa::OpenApi;
 use utoipa_axum::router::OpenApiRouter;
@@ -48,7 +49,7 @@ pub struct Config {
     pub database: PathBuf,
     /// Largest accepted request body, in bytes (larger → 413).
     pub body_limit: usize,
-    /// Requests taking longer are answered with 503.
+    /// Requests taking longer are answered with 503 (unless their change is committing).
     pub request_timeout: Duration,
     /// Browser origins allowed by CORS (`*` = any); empty = no CORS headers.
     pub cors_origins: Vec<String>,
@@ -75,6 +76,8 @@ pub struct Config {
     pub limits: crate::service::limits::Limits,
     /// Estimated bytes the session cache may hold (`--session-cache-bytes`), besides its count.
     pub session_cache_bytes: usize,
+    /// How long a response stays remembered under its `Idempotency-Key`.
+    pub idempotency_ttl: Duration,
 }
 
 impl Default for Config {
@@ -95,6 +98,7 @@ impl Default for Config {
             connections: conn::ConnLimits::default(),
             limits: crate::service::limits::Limits::default(),
             session_cache_bytes: 256 * 1024 * 1024,
+            idempotency_ttl: crate::app::sessions::DEFAULT_IDEMPOTENCY_TTL,
         }
     }
 }
@@ -144,6 +148,7 @@ impl AppState {
             .transpose()?;
         let app = Service::new(store, config.session_cache)
             .with_cache_bytes(config.session_cache_bytes)
+            .with_idempotency_ttl(config.idempotency_ttl)
             .with_work_limits(WorkLimits {
                 workers: config.heavy_workers,
                 queue: config.heavy_queue,
@@ -256,9 +261,9 @@ pub fn app(state: AppState) -> Router {
         .merge(docs)
         .fallback(error::unknown_route)
         .layer(DefaultBodyLimit::max(config.body_limit))
-        .layer(TimeoutLayer::with_status_code(
-            StatusCode::SERVICE_UNAVAILABLE,
+        .layer(axum::middleware::from_fn_with_state(
             config.request_timeout,
+            timeout::limit,
         ))
         // A panicking handler (a bug) answers 500, made a problem document by the next layer out.
         .layer(tower_http::catch_panic::CatchPanicLayer::new())
@@ -308,12 +313,14 @@ fn cors(origins: &[String]) -> Option<CorsLayer> {
             header::ACCEPT,
             header::AUTHORIZATION,
             header::IF_NONE_MATCH,
+            idempotency::IDEMPOTENCY_KEY,
             request_id::X_REQUEST_ID,
         ])
         .expose_headers([
             header::ETAG,
             header::LOCATION,
             HeaderName::from_static("x-decision-id"),
+            idempotency::IDEMPOTENT_REPLAYED,
             request_id::X_REQUEST_ID,
         ])
         .max_age(Duration::from_secs(600))
