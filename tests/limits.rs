@@ -437,9 +437,36 @@ fn small_limits() -> Config {
             max_session_added_arguments: 3,
             max_session_added_relations: 3,
             max_topics: 2,
+            max_sessions: None,
         },
         ..Config::default()
     }
+}
+
+#[tokio::test]
+async fn sessions_beyond_max_sessions_are_refused_until_one_is_deleted() {
+    let mut config = small_limits();
+    config.limits.max_sessions = Some(2);
+    let server = Server::start_with(config).await;
+    let body = json!({"framework": "frailty-repeat"});
+    let first = server.json("POST", "/v1/sessions", &body).await;
+    assert_eq!(first.status, 201, "{first:?}");
+    assert_eq!(server.json("POST", "/v1/sessions", &body).await.status, 201);
+    let refused = server.json("POST", "/v1/sessions", &body).await;
+    assert_eq!(refused.status, 422, "{refused:?}");
+    let p = refused.json();
+    assert_eq!(
+        p["type"], "https://mupqbaf.org/problems/limit-exceeded",
+        "{p}"
+    );
+    assert_eq!(p["limit"]["name"], "max_sessions", "{p}");
+    assert_eq!(p["limit"]["value"], 2, "{p}");
+    let listed = server.call("GET", "/v1/sessions", "").await;
+    assert_eq!(listed.json()["items"].as_array().map(Vec::len), Some(2));
+    let path = format!("/v1/sessions/{}", first.json()["id"].as_str().unwrap());
+    assert_eq!(server.call("DELETE", &path, "").await.status, 204);
+    assert_eq!(server.json("POST", "/v1/sessions", &body).await.status, 201);
+    server.stop().await;
 }
 
 /// Asserts a 422 `limit-exceeded` naming `field` and the limit `name` = `value`.

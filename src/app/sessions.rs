@@ -201,6 +201,9 @@ pub struct Service {
 /// framework has 30; its explained decision takes about 0.1 ms).
 pub const LIGHT_EXPLAIN_RELATIONS: usize = 64;
 
+/// Sessions up to this many arguments plus relations are decided on the request's own task.
+const INLINE_EVALUATION_SIZE: usize = 500;
+
 impl Service {
     /// `cache` = sessions kept compiled in memory (0 = none).
     pub fn new(store: Arc<dyn SessionStore>, cache: usize) -> Self {
@@ -308,6 +311,24 @@ impl Service {
             expired_before_ms: self.expired_before_ms(now_ms),
             session: session.map(str::to_string),
         }
+    }
+
+    /// The decision of a resolved change: inline for a ward-sized session (a linear pass of a
+    /// microsecond or so), off the async workers for a large one.
+    async fn decide(
+        &self,
+        resolved: Resolved,
+    ) -> Result<(Resolved, crate::mup::Decision), AppError> {
+        let qbaf = resolved.next.framework().qbaf();
+        if qbaf.len() + qbaf.relations().len() <= INLINE_EVALUATION_SIZE {
+            let decision = resolved.next.evaluate().decision;
+            return Ok((resolved, decision));
+        }
+        let decided = self.work.run(Cost::Light, move || {
+            let decision = resolved.next.evaluate().decision;
+            (resolved, decision)
+        });
+        Ok(decided.await?)
     }
 
     /// Replaces the default heavy-work pool, queue and deadline.
@@ -478,9 +499,10 @@ impl Service {
         resolved: Resolved,
         write: Write<'_>,
     ) -> Result<Outcome, AppError> {
+        let (resolved, decision) = self.decide(resolved).await?;
         let decision = SessionDecision {
             decision_id: Self::decision_id(),
-            decision: resolved.next.evaluate().decision,
+            decision,
         };
         let now = self.clock.now();
         let meta = SessionMeta {
@@ -553,19 +575,28 @@ impl Service {
             .await?
             .ok_or_else(|| AppError::MissingFramework(record.meta.framework.clone()))?;
         // The last checkpoint, then the events after it: the same pure `apply` that made them.
-        let restore = |source| AppError::Restore {
-            id: id.to_string(),
-            source,
-        };
-        let mut session = Session::restore(&template, &record.snapshot).map_err(restore)?;
-        let mut since = SinceCheckpoint::default();
-        for change in &record.since {
-            session = session.apply(change).map_err(restore)?;
-            since.events += 1;
-            since.weight += replay_weight(change, &session);
-        }
-        let entry =
-            Arc::new(Entry::new(record.meta, Arc::new(session), record.decision).with_since(since));
+        // Up to a thousand replayed events of a large session take milliseconds: off the async
+        // workers, under the request's deadline.
+        let owned_id = id.to_string();
+        let replayed = self
+            .work
+            .run(Cost::Light, move || {
+                let restore = |source| AppError::Restore {
+                    id: owned_id.clone(),
+                    source,
+                };
+                let mut session = Session::restore(&template, &record.snapshot).map_err(restore)?;
+                let mut since = SinceCheckpoint::default();
+                for change in &record.since {
+                    session = session.apply(change).map_err(restore)?;
+                    since.events += 1;
+                    since.weight += replay_weight(change, &session);
+                }
+                Ok::<_, AppError>((record.meta, record.decision, session, since))
+            })
+            .await??;
+        let (meta, decision, session, since) = replayed;
+        let entry = Arc::new(Entry::new(meta, Arc::new(session), decision).with_since(since));
         self.sessions.fill(ticket, entry.clone());
         Ok(entry)
     }
@@ -609,10 +640,10 @@ impl Service {
             {
                 return Err(AppError::Stale { current: version });
             }
-            let resolved = resolve(&current.session)?;
+            let (resolved, decision) = self.decide(resolve(&current.session)?).await?;
             let decision = SessionDecision {
                 decision_id: Self::decision_id(),
-                decision: resolved.next.evaluate().decision,
+                decision,
             };
             let now = self.clock.now();
             let since = after(current.since, &resolved.change, &resolved.next);

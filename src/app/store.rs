@@ -227,6 +227,21 @@ pub trait SessionStore: Send + Sync + 'static {
         after: Option<ListCursor>,
         limit: u32,
     ) -> Result<Vec<SessionSummaryRecord>, StoreError>;
+    /// How many sessions exist (the optional `--max-sessions` limit). The default pages through
+    /// [`SessionStore::list`]; backends answer it with one query.
+    async fn count(&self) -> Result<u64, StoreError> {
+        let (mut n, mut after) = (0u64, None);
+        loop {
+            let page = self.list(None, after, 1000).await?;
+            n += page.len() as u64;
+            match page.last() {
+                Some(last) if page.len() == 1000 => {
+                    after = Some((last.meta.created_ms, last.meta.id.clone()));
+                }
+                _ => return Ok(n),
+            }
+        }
+    }
     /// A session's events in ascending version after `after_version`; `None` when the session does
     /// not exist.
     async fn events(

@@ -120,6 +120,10 @@ pub struct LimitArgs {
     /// Most explanation topics in one request.
     #[arg(long, env = "MUPQBAF_MAX_TOPICS", default_value_t = 64)]
     pub max_topics: usize,
+    /// Most sessions the server keeps; creating one more is refused with 422 (no limit when
+    /// absent).
+    #[arg(long, env = "MUPQBAF_MAX_SESSIONS")]
+    pub max_sessions: Option<u64>,
     /// Estimated bytes of compiled sessions kept in memory (with --session-cache as a count).
     #[arg(long, env = "MUPQBAF_SESSION_CACHE_BYTES", default_value_t = 256 * 1024 * 1024)]
     pub session_cache_bytes: usize,
@@ -135,6 +139,7 @@ impl LimitArgs {
             max_session_added_arguments: self.max_session_added_arguments,
             max_session_added_relations: self.max_session_added_relations,
             max_topics: self.max_topics,
+            max_sessions: self.max_sessions,
         }
     }
 }

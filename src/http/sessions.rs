@@ -201,6 +201,17 @@ pub async fn create(
         Ok(claim) => claim,
         Err(replay) => return Ok(replay),
     };
+    // After the replay check, so the retry of a creation that counted is answered, not refused.
+    if let Some(max) = state.config().limits.max_sessions
+        && app
+            .store()
+            .count()
+            .await
+            .map_err(crate::app::AppError::from)?
+            >= max
+    {
+        return Err(crate::service::limits::too_many_sessions(max).into());
+    }
     let template = app.template(&req.framework).await?.ok_or_else(|| {
         Problem::invalid(
             "framework",

@@ -35,6 +35,22 @@ pub struct Limits {
     pub max_session_added_relations: usize,
     /// Explanation topics of one request (`topics`).
     pub max_topics: usize,
+    /// Sessions the server keeps (`POST /v1/sessions` beyond it is refused); `None` = no limit.
+    pub max_sessions: Option<u64>,
+}
+
+/// 422: the server holds `max` sessions already (`--max-sessions`).
+pub fn too_many_sessions(max: u64) -> Problem {
+    Problem::new(
+        422,
+        "limit-exceeded",
+        "Limit exceeded",
+        format!(
+            "the server holds {max} sessions, its limit max_sessions = {max}; delete finished \
+             sessions or raise --max-sessions"
+        ),
+    )
+    .with_limit("max_sessions", max)
 }
 
 impl Default for Limits {
@@ -47,6 +63,7 @@ impl Default for Limits {
             max_session_added_arguments: 1_000,
             max_session_added_relations: 5_000,
             max_topics: 64,
+            max_sessions: None,
         }
     }
 }

@@ -462,6 +462,14 @@ impl SessionStore for SqliteStore {
         }))
     }
 
+    async fn count(&self) -> Result<u64, StoreError> {
+        let row = sqlx::query("SELECT COUNT(*) AS n FROM sessions")
+            .fetch_one(&self.pool)
+            .await?;
+        let n: i64 = row.try_get("n")?;
+        Ok(u64::try_from(n).unwrap_or(0))
+    }
+
     async fn version(&self, id: &str) -> Result<Option<i64>, StoreError> {
         let row = sqlx::query("SELECT version FROM sessions WHERE id = ?")
             .bind(id)
