@@ -916,11 +916,27 @@ async fn cors_allows_only_the_configured_origins() {
             .request(Method::OPTIONS, s.url("/v1/sessions/x"))
             .header("origin", "https://tablet.example.org")
             .header("access-control-request-method", "PATCH")
-            .header("access-control-request-headers", "if-match, content-type"),
+            .header(
+                "access-control-request-headers",
+                "if-match, if-none-match, authorization, last-event-id, idempotency-key, content-type",
+            ),
     )
     .await;
     assert!(preflight.status.is_success());
     let h = &preflight.headers;
+    let allowed = h["access-control-allow-headers"]
+        .to_str()
+        .unwrap()
+        .to_ascii_lowercase();
+    for name in [
+        "if-match",
+        "if-none-match",
+        "authorization",
+        "last-event-id",
+        "idempotency-key",
+    ] {
+        assert!(allowed.contains(name), "{name} not in {allowed}");
+    }
     assert_eq!(
         h["access-control-allow-origin"],
         "https://tablet.example.org"
@@ -942,7 +958,9 @@ async fn cors_allows_only_the_configured_origins() {
         .unwrap()
         .to_ascii_lowercase();
     assert!(
-        expose.contains("etag") && expose.contains("x-decision-id"),
+        ["etag", "x-decision-id", "location", "retry-after"]
+            .iter()
+            .all(|name| expose.contains(name)),
         "{expose}"
     );
     let r = Reply::send(

@@ -314,6 +314,8 @@ fn cors(origins: &[String]) -> Option<CorsLayer> {
             header::AUTHORIZATION,
             header::IF_NONE_MATCH,
             idempotency::IDEMPOTENCY_KEY,
+            // Resuming a live stream (EventSource sends it on reconnect).
+            HeaderName::from_static("last-event-id"),
             request_id::X_REQUEST_ID,
         ])
         .expose_headers([
@@ -321,6 +323,7 @@ fn cors(origins: &[String]) -> Option<CorsLayer> {
             header::LOCATION,
             HeaderName::from_static("x-decision-id"),
             idempotency::IDEMPOTENT_REPLAYED,
+            header::RETRY_AFTER,
             request_id::X_REQUEST_ID,
         ])
         .max_age(Duration::from_secs(600))
