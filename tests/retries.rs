@@ -10,7 +10,8 @@ use std::time::Duration;
 use async_trait::async_trait;
 use mupqbaf::app::session::Event;
 use mupqbaf::app::store::{
-    Append, Commit, Delete, FrameworkRecord, IdempotencyKey, Insert, ListCursor, Remember,
+    Append, Commit, Delete, ErasureRecord, Erasing, EventWindow, FrameworkRecord, IdempotencyKey,
+    Insert, ListCursor, PastDecision, Remember,
     Remembered, SessionRecord, SessionStore, SessionSummaryRecord, StoreError,
 };
 use mupqbaf::http::{AppState, Config};
@@ -443,8 +444,26 @@ impl SessionStore for SlowCommit {
         tokio::time::sleep(self.delay).await;
         self.inner.append(id, v, c).await
     }
-    async fn delete(&self, id: &str, v: Option<i64>) -> Result<Delete, StoreError> {
-        self.inner.delete(id, v).await
+    async fn delete(&self, id: &str, v: Option<i64>, by: &Erasing) -> Result<Delete, StoreError> {
+        self.inner.delete(id, v, by).await
+    }
+    async fn erasures(
+        &self,
+        before: Option<i64>,
+        limit: u32,
+    ) -> Result<Vec<ErasureRecord>, StoreError> {
+        self.inner.erasures(before, limit).await
+    }
+    async fn events_in(
+        &self,
+        id: &str,
+        w: EventWindow,
+        limit: u32,
+    ) -> Result<Option<Vec<Event>>, StoreError> {
+        self.inner.events_in(id, w, limit).await
+    }
+    async fn past_decision(&self, d: &str) -> Result<Option<PastDecision>, StoreError> {
+        self.inner.past_decision(d).await
     }
     async fn list(
         &self,

@@ -16,9 +16,11 @@ use super::error::AppError;
 use super::session::{
     Change, Event, FrameworkDef, Session, SessionDecision, SessionMeta, Template,
 };
+use super::describe::{Names, Scores, describe};
 use super::store::{
-    Append, Commit, Delete, FrameworkRecord, IdempotencyKey, Insert, ListCursor, Remember,
-    Remembered, SessionRecord, SessionStore, SessionSummaryRecord, StoredResponse,
+    Append, Commit, Delete, ErasureRecord, Erasing, EventWindow, FrameworkRecord, IdempotencyKey,
+    Insert, ListCursor, PastDecision, Remember, Remembered, SessionRecord, SessionStore,
+    SessionSummaryRecord, StoredResponse,
 };
 use super::work::{Cost, WorkLimits, Workers};
 use crate::explain::{ExplainOptions, Explanation, explain_decision};
@@ -709,6 +711,18 @@ impl Service {
         id: &str,
         precondition: Option<Precondition<'_>>,
     ) -> Result<(), AppError> {
+        self.delete_by(id, precondition, None, None).await
+    }
+
+    /// [`Service::delete`], recording who erased the session (`actor`, and whom they acted for)
+    /// in the erasure record written with the deletion.
+    pub async fn delete_by(
+        &self,
+        id: &str,
+        precondition: Option<Precondition<'_>>,
+        actor: Option<String>,
+        on_behalf_of: Option<String>,
+    ) -> Result<(), AppError> {
         let expected = match precondition {
             None => None,
             Some(allows) => {
@@ -719,13 +733,27 @@ impl Service {
                 Some(version)
             }
         };
-        let outcome = self.store.delete(id, expected).await?;
+        let by = Erasing {
+            actor,
+            on_behalf_of,
+            at: self.clock.now().text,
+        };
+        let outcome = self.store.delete(id, expected, &by).await?;
         self.sessions.remove(id);
         match outcome {
             Delete::Done => Ok(()),
             Delete::Stale { current } => Err(AppError::Stale { current }),
             Delete::NotFound => Err(not_found(id)),
         }
+    }
+
+    /// Erasure records newest first, strictly before the record `before`.
+    pub async fn erasures(
+        &self,
+        before: Option<i64>,
+        limit: u32,
+    ) -> Result<Vec<ErasureRecord>, AppError> {
+        Ok(self.store.erasures(before, limit).await?)
     }
 
     /// Sessions newest first, optionally of one framework.
@@ -745,10 +773,132 @@ impl Service {
         after_version: i64,
         limit: u32,
     ) -> Result<Vec<Event>, AppError> {
+        let window = EventWindow {
+            after: after_version,
+            ..EventWindow::default()
+        };
+        self.events_in(id, window, limit).await
+    }
+
+    /// A session's events in `window`, at most `limit`.
+    pub async fn events_in(
+        &self,
+        id: &str,
+        window: EventWindow,
+        limit: u32,
+    ) -> Result<Vec<Event>, AppError> {
         self.store
-            .events(id, after_version, limit)
+            .events_in(id, window, limit)
             .await?
             .ok_or_else(|| not_found(id))
+    }
+
+    /// [`Service::events_in`], each event with its line in words ([`super::describe`]): labels
+    /// from the session's framework and the arguments it added, and the base scores before each
+    /// change. Those come from the log: when the page changes a base score, the changes before
+    /// the page are folded too (reading the log's earlier change documents).
+    pub async fn described_events(
+        &self,
+        id: &str,
+        window: EventWindow,
+        limit: u32,
+    ) -> Result<Vec<(Event, String)>, AppError> {
+        let entry = self.get(id).await?;
+        let template = self
+            .template(&entry.meta.framework)
+            .await?
+            .ok_or_else(|| AppError::MissingFramework(entry.meta.framework.clone()))?;
+        let names = Names::new(&template.def, entry.session.added_arguments());
+        let events = self.events_in(id, window, limit).await?;
+        let mut scores = Scores::new(&names);
+        let first = events.iter().map(|e| e.version).min().unwrap_or(0);
+        let scored = events.iter().any(|e| e.change.base_scores.is_some());
+        if scored && first > 1 {
+            let mut after = 0;
+            loop {
+                let earlier = EventWindow {
+                    after,
+                    before: Some(first),
+                    descending: false,
+                };
+                let page = self.events_in(id, earlier, 1000).await?;
+                for e in &page {
+                    scores.apply(&e.change);
+                }
+                match page.last() {
+                    Some(last) if page.len() == 1000 => after = last.version,
+                    _ => break,
+                }
+            }
+        }
+        let mut order: Vec<usize> = (0..events.len()).collect();
+        order.sort_by_key(|&i| events[i].version);
+        let mut lines = vec![String::new(); events.len()];
+        for i in order {
+            lines[i] = describe(&events[i], &names, &scores);
+            scores.apply(&events[i].change);
+        }
+        Ok(events.into_iter().zip(lines).collect())
+    }
+
+    /// A past decision by its id, with its version's state rebuilt from the log (the
+    /// checkpoint at or before it, or the template's initial state, and the events up to it,
+    /// through the same [`Session::apply`] that made them) and explained as asked: the numbers
+    /// the current-state decision gave at that version.
+    pub async fn past_decision(
+        &self,
+        decision_id: &str,
+        explain: Explain,
+    ) -> Result<(PastDecision, DecisionResult), AppError> {
+        let past = self
+            .store
+            .past_decision(decision_id)
+            .await?
+            .ok_or_else(|| AppError::NotFound {
+                what: "decision",
+                id: decision_id.to_string(),
+            })?;
+        let template = self
+            .template(&past.framework)
+            .await?
+            .ok_or_else(|| AppError::MissingFramework(past.framework.clone()))?;
+        let relations = template.framework.qbaf().relations().len()
+            + past
+                .changes
+                .iter()
+                .filter_map(|c| c.add_relations.as_ref())
+                .map(Vec::len)
+                .sum::<usize>()
+            + past.base.as_ref().map_or(0, |b| b.added_relations.len());
+        let cost = if explain == Explain::None || relations <= LIGHT_EXPLAIN_RELATIONS {
+            Cost::Light
+        } else {
+            Cost::Heavy
+        };
+        let job = past.clone();
+        let result = self
+            .work
+            .run(cost, move || {
+                let restore = |source| AppError::Restore {
+                    id: job.session_id.clone(),
+                    source,
+                };
+                let mut session = match &job.base {
+                    Some(snapshot) => Session::restore(&template, snapshot).map_err(restore)?,
+                    None => Session::new(&template),
+                };
+                for change in &job.changes {
+                    session = session.apply(change).map_err(restore)?;
+                }
+                Ok::<_, AppError>(decision_result(
+                    &session,
+                    job.version,
+                    &job.decision,
+                    explain,
+                ))
+            })
+            .await??;
+        Ok((past, result))
     }
 
     /// The decision of `entry`'s version, with the explanation asked for, passed through `render`
@@ -765,7 +915,7 @@ impl Service {
             return Ok(done);
         }
         let result = if explain == Explain::None {
-            decision_result(entry, explain)
+            entry_result(entry, explain)
         } else {
             let relations = entry.session.framework().qbaf().relations().len();
             let cost = if relations <= LIGHT_EXPLAIN_RELATIONS {
@@ -775,7 +925,7 @@ impl Service {
             };
             let entry = entry.clone();
             self.work
-                .run(cost, move || decision_result(&entry, explain))
+                .run(cost, move || entry_result(&entry, explain))
                 .await?
         };
         let rendered = Arc::new(render(&result));
@@ -791,8 +941,23 @@ fn not_found(id: &str) -> AppError {
     }
 }
 
-fn decision_result(entry: &Entry, explain: Explain) -> DecisionResult {
-    let session = &entry.session;
+fn entry_result(entry: &Entry, explain: Explain) -> DecisionResult {
+    decision_result(
+        &entry.session,
+        entry.meta.version,
+        &entry.decision,
+        explain,
+    )
+}
+
+/// The decision of `session` at `version` (as recorded), its strengths and the explanation asked
+/// for: one function for the current and the past decisions, so both give the same numbers.
+fn decision_result(
+    session: &Session,
+    version: i64,
+    decision: &SessionDecision,
+    explain: Explain,
+) -> DecisionResult {
     let evaluation = session.evaluate();
     let explanation = (explain != Explain::None).then(|| {
         let opts = ExplainOptions {
@@ -803,8 +968,8 @@ fn decision_result(entry: &Entry, explain: Explain) -> DecisionResult {
         explain_decision(f, session.state(), &evaluation, f.options(), &opts)
     });
     DecisionResult {
-        version: entry.meta.version,
-        decision: entry.decision.clone(),
+        version,
+        decision: decision.clone(),
         strengths: session.active_strengths(&evaluation),
         explanation,
     }

@@ -167,6 +167,54 @@ pub enum Delete {
 /// Where a session list starts: strictly after this `(created_ms, id)` in newest-first order.
 pub type ListCursor = (i64, String);
 
+/// Which of a session's events to read: versions strictly between `after` and `before` (`None` =
+/// no upper bound), ascending or newest first.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EventWindow {
+    pub after: i64,
+    pub before: Option<i64>,
+    pub descending: bool,
+}
+
+/// A past decision as the log holds it, with what rebuilds the state of its version: `base`
+/// (the last checkpoint at or before that version; `None` = the template's initial state, when
+/// the only checkpoint is later) followed by `changes`, the events after it up to that version.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PastDecision {
+    pub session_id: String,
+    pub framework: String,
+    pub version: i64,
+    /// When the decision was taken (its event's time), RFC 3339.
+    pub time: String,
+    pub decision: SessionDecision,
+    pub base: Option<Snapshot>,
+    pub changes: Vec<Change>,
+}
+
+/// Who erased a session and when: what [`SessionStore::delete`] records beside what it finds.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Erasing {
+    /// The API key's name when keys are on, else the `actor` the request named.
+    pub actor: Option<String>,
+    /// With API keys on, the `actor` the request named.
+    pub on_behalf_of: Option<String>,
+    /// RFC 3339, UTC.
+    pub at: String,
+}
+
+/// The record an erasure leaves: which session went, of which framework, the keys (never the
+/// values) of its labels, who erased it, when, and how many events went with it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ErasureRecord {
+    /// Position in the erasure log (increasing): the list's cursor.
+    pub seq: i64,
+    pub session_id: String,
+    pub framework: String,
+    pub label_keys: Vec<String>,
+    pub events: i64,
+    pub by: Erasing,
+}
+
 /// Storage of frameworks, sessions and their event logs (see the module docs for the contract).
 #[async_trait]
 pub trait SessionStore: Send + Sync + 'static {
@@ -218,8 +266,20 @@ pub trait SessionStore: Send + Sync + 'static {
         expected_version: i64,
         commit: Commit,
     ) -> Result<Append, StoreError>;
-    /// Deletes a session, its events and its idempotency keys; with `expected_version`, only at that version.
-    async fn delete(&self, id: &str, expected_version: Option<i64>) -> Result<Delete, StoreError>;
+    /// Deletes a session, its events and its idempotency keys, and records the erasure
+    /// ([`ErasureRecord`]) in the same transaction; with `expected_version`, only at that version.
+    async fn delete(
+        &self,
+        id: &str,
+        expected_version: Option<i64>,
+        by: &Erasing,
+    ) -> Result<Delete, StoreError>;
+    /// Erasure records newest first, strictly before `before` (a [`ErasureRecord::seq`]).
+    async fn erasures(
+        &self,
+        before: Option<i64>,
+        limit: u32,
+    ) -> Result<Vec<ErasureRecord>, StoreError>;
     /// Sessions newest first (ties by descending id), optionally of one framework.
     async fn list(
         &self,
@@ -249,5 +309,21 @@ pub trait SessionStore: Send + Sync + 'static {
         id: &str,
         after_version: i64,
         limit: u32,
+    ) -> Result<Option<Vec<Event>>, StoreError> {
+        let window = EventWindow {
+            after: after_version,
+            ..EventWindow::default()
+        };
+        self.events_in(id, window, limit).await
+    }
+    /// A session's events in `window`, at most `limit`; `None` when the session does not exist.
+    async fn events_in(
+        &self,
+        id: &str,
+        window: EventWindow,
+        limit: u32,
     ) -> Result<Option<Vec<Event>>, StoreError>;
+    /// The decision with this `decision_id` and what rebuilds its version's state, read in one
+    /// transaction; `None` when no event has it (never taken, or its session was erased).
+    async fn past_decision(&self, decision_id: &str) -> Result<Option<PastDecision>, StoreError>;
 }

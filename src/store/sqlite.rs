@@ -33,8 +33,9 @@ use tracing::Instrument;
 use super::format;
 use crate::app::session::{Event, SessionMeta};
 use crate::app::store::{
-    Append, Commit, Delete, FrameworkRecord, IdempotencyKey, Insert, ListCursor, Remember,
-    Remembered, SessionRecord, SessionStore, SessionSummaryRecord, StoreError, StoredResponse,
+    Append, Commit, Delete, ErasureRecord, Erasing, EventWindow, FrameworkRecord, IdempotencyKey,
+    Insert, ListCursor, PastDecision, Remember, Remembered, SessionRecord, SessionStore,
+    SessionSummaryRecord, StoreError, StoredResponse,
 };
 
 /// The embedded migrations (`migrations/`), run at every start.
@@ -509,28 +510,95 @@ impl SessionStore for SqliteStore {
         }
     }
 
-    async fn delete(&self, id: &str, expected_version: Option<i64>) -> Result<Delete, StoreError> {
+    async fn delete(
+        &self,
+        id: &str,
+        expected_version: Option<i64>,
+        by: &Erasing,
+    ) -> Result<Delete, StoreError> {
         let mut tx = self.pool.begin_with("BEGIN IMMEDIATE").await?;
-        let done =
-            sqlx::query("DELETE FROM sessions WHERE id = ?1 AND (?2 IS NULL OR version = ?2)")
-                .bind(id)
-                .bind(expected_version)
-                .execute(&mut *tx)
-                .await?;
-        if done.rows_affected() == 1 {
-            // Remembered answers about the session go with it.
-            sqlx::query("DELETE FROM idempotency WHERE session_id = ?")
-                .bind(id)
-                .execute(&mut *tx)
-                .await?;
+        // What the erasure record keeps is read in the deleting transaction, so it counts exactly
+        // what goes.
+        let found = sqlx::query(
+            "SELECT s.framework, (SELECT COUNT(*) FROM events e WHERE e.session_id = s.id) AS n \
+             FROM sessions s WHERE s.id = ?1 AND (?2 IS NULL OR s.version = ?2)",
+        )
+        .bind(id)
+        .bind(expected_version)
+        .fetch_optional(&mut *tx)
+        .await?;
+        let Some(found) = found else {
             tx.commit().await?;
-            return Ok(Delete::Done);
-        }
+            return Ok(match self.version(id).await? {
+                Some(current) => Delete::Stale { current },
+                None => Delete::NotFound,
+            });
+        };
+        let framework: String = found.try_get("framework")?;
+        let events: i64 = found.try_get("n")?;
+        sqlx::query("DELETE FROM sessions WHERE id = ?")
+            .bind(id)
+            .execute(&mut *tx)
+            .await?;
+        // Remembered answers about the session go with it.
+        sqlx::query("DELETE FROM idempotency WHERE session_id = ?")
+            .bind(id)
+            .execute(&mut *tx)
+            .await?;
+        // Sessions carry no labels yet: the record keeps an empty list of label keys.
+        sqlx::query(
+            "INSERT INTO erasures (session_id, framework, label_keys, events, actor, \
+             on_behalf_of, erased_at) VALUES (?, ?, '[]', ?, ?, ?, ?)",
+        )
+        .bind(id)
+        .bind(framework)
+        .bind(events)
+        .bind(&by.actor)
+        .bind(&by.on_behalf_of)
+        .bind(&by.at)
+        .execute(&mut *tx)
+        .await?;
         tx.commit().await?;
-        Ok(match self.version(id).await? {
-            Some(current) => Delete::Stale { current },
-            None => Delete::NotFound,
-        })
+        Ok(Delete::Done)
+    }
+
+    async fn erasures(
+        &self,
+        before: Option<i64>,
+        limit: u32,
+    ) -> Result<Vec<ErasureRecord>, StoreError> {
+        let rows = sqlx::query(
+            "SELECT seq, session_id, framework, label_keys, events, actor, on_behalf_of, \
+             erased_at FROM erasures WHERE (?1 IS NULL OR seq < ?1) ORDER BY seq DESC LIMIT ?2",
+        )
+        .bind(before)
+        .bind(limit)
+        .fetch_all(&self.pool)
+        .await?;
+        rows.iter()
+            .map(|r| {
+                let seq: i64 = r.try_get("seq")?;
+                let keys: String = r.try_get("label_keys")?;
+                let label_keys =
+                    serde_json::from_str(&keys).map_err(|source| StoreError::Format {
+                        what: "erasure record",
+                        id: seq.to_string(),
+                        source,
+                    })?;
+                Ok(ErasureRecord {
+                    seq,
+                    session_id: r.try_get("session_id")?,
+                    framework: r.try_get("framework")?,
+                    label_keys,
+                    events: r.try_get("events")?,
+                    by: Erasing {
+                        actor: r.try_get("actor")?,
+                        on_behalf_of: r.try_get("on_behalf_of")?,
+                        at: r.try_get("erased_at")?,
+                    },
+                })
+            })
+            .collect()
     }
 
     async fn list(
@@ -565,10 +633,10 @@ impl SessionStore for SqliteStore {
             .collect()
     }
 
-    async fn events(
+    async fn events_in(
         &self,
         id: &str,
-        after_version: i64,
+        window: EventWindow,
         limit: u32,
     ) -> Result<Option<Vec<Event>>, StoreError> {
         // One read transaction: the session cannot vanish between the two queries.
@@ -581,15 +649,23 @@ impl SessionStore for SqliteStore {
         {
             return Ok(None);
         }
-        let rows = sqlx::query(
+        // Both orders walk the primary key (session_id, version).
+        let sql = if window.descending {
             "SELECT version, time, actor, change, decision FROM events \
-             WHERE session_id = ? AND version > ? ORDER BY version LIMIT ?",
-        )
-        .bind(id)
-        .bind(after_version)
-        .bind(limit)
-        .fetch_all(&mut *tx)
-        .await?;
+             WHERE session_id = ?1 AND version > ?2 AND (?3 IS NULL OR version < ?3) \
+             ORDER BY version DESC LIMIT ?4"
+        } else {
+            "SELECT version, time, actor, change, decision FROM events \
+             WHERE session_id = ?1 AND version > ?2 AND (?3 IS NULL OR version < ?3) \
+             ORDER BY version LIMIT ?4"
+        };
+        let rows = sqlx::query(sql)
+            .bind(id)
+            .bind(window.after)
+            .bind(window.before)
+            .bind(limit)
+            .fetch_all(&mut *tx)
+            .await?;
         tx.commit().await?;
         let events = rows
             .iter()
@@ -607,6 +683,62 @@ impl SessionStore for SqliteStore {
             })
             .collect::<Result<_, StoreError>>()?;
         Ok(Some(events))
+    }
+
+    async fn past_decision(&self, decision_id: &str) -> Result<Option<PastDecision>, StoreError> {
+        // One read transaction: the event, the checkpoint and the changes belong together.
+        // `events.decision_id` is UNIQUE (0001), so this is an index lookup.
+        let mut tx = self.pool.begin().await?;
+        let row = sqlx::query(
+            "SELECT e.session_id, e.version, e.time, e.decision, s.framework, \
+             c.version AS checkpoint, c.snapshot \
+             FROM events e JOIN sessions s ON s.id = e.session_id \
+             JOIN checkpoints c ON c.session_id = e.session_id WHERE e.decision_id = ?",
+        )
+        .bind(decision_id)
+        .fetch_optional(&mut *tx)
+        .await?;
+        let Some(row) = row else { return Ok(None) };
+        let session_id: String = row.try_get("session_id")?;
+        let version: i64 = row.try_get("version")?;
+        let checkpoint: i64 = row.try_get("checkpoint")?;
+        // Only the latest checkpoint is kept; one past this version cannot be used, so the state
+        // is rebuilt from the creation event (the template's initial state plus every change).
+        let base_version = if checkpoint <= version { checkpoint } else { 0 };
+        let changes = sqlx::query(
+            "SELECT version, change FROM events WHERE session_id = ? AND version > ? \
+             AND version <= ? ORDER BY version",
+        )
+        .bind(&session_id)
+        .bind(base_version)
+        .bind(version)
+        .fetch_all(&mut *tx)
+        .await?;
+        tx.commit().await?;
+        let changes = changes
+            .iter()
+            .map(|r| {
+                let v: i64 = r.try_get("version")?;
+                let change: String = r.try_get("change")?;
+                format::decode_change(&format!("{session_id} v{v}"), &change)
+            })
+            .collect::<Result<Vec<_>, StoreError>>()?;
+        let base = if base_version > 0 {
+            let snapshot: String = row.try_get("snapshot")?;
+            Some(format::decode_snapshot(&session_id, &snapshot)?)
+        } else {
+            None
+        };
+        let decision: String = row.try_get("decision")?;
+        Ok(Some(PastDecision {
+            decision: format::decode_decision(&format!("{session_id} v{version}"), &decision)?,
+            framework: row.try_get("framework")?,
+            time: row.try_get("time")?,
+            session_id,
+            version,
+            base,
+            changes,
+        }))
     }
 }
 
@@ -1023,20 +1155,121 @@ mod tests {
             "f2"
         );
         // Keys go with their session.
-        assert_eq!(s.delete("a", None).await.unwrap(), Delete::Done);
+        assert_eq!(s.delete("a", None, &erasing()).await.unwrap(), Delete::Done);
         assert!(s.recall(&key, 0).await.unwrap().is_none());
+    }
+
+    fn erasing() -> Erasing {
+        Erasing {
+            actor: Some("admin-1".into()),
+            on_behalf_of: None,
+            at: "2026-01-01T00:00:00Z".into(),
+        }
+    }
+
+    #[tokio::test]
+    async fn an_erasure_leaves_a_record_of_what_went_newest_first() {
+        let s = store_with(&[("a", 1), ("b", 2)]).await;
+        assert_eq!(s.append("a", 1, commit(1, "x")).await.unwrap(), Append::Done);
+        assert_eq!(s.delete("a", None, &erasing()).await.unwrap(), Delete::Done);
+        // A refused deletion records nothing.
+        assert_eq!(
+            s.delete("b", Some(9), &erasing()).await.unwrap(),
+            Delete::Stale { current: 1 }
+        );
+        assert_eq!(s.delete("zz", None, &erasing()).await.unwrap(), Delete::NotFound);
+        let by = Erasing {
+            actor: None,
+            ..erasing()
+        };
+        assert_eq!(s.delete("b", Some(1), &by).await.unwrap(), Delete::Done);
+        let all = s.erasures(None, 10).await.unwrap();
+        let seen: Vec<_> = all
+            .iter()
+            .map(|e| (e.session_id.as_str(), e.events, e.by.actor.as_deref()))
+            .collect();
+        assert_eq!(seen, [("b", 1, None), ("a", 2, Some("admin-1"))]);
+        assert_eq!(all[1].framework, "f");
+        assert!(all[1].label_keys.is_empty());
+        let rest = s.erasures(Some(all[0].seq), 10).await.unwrap();
+        assert_eq!(rest, all[1..]);
+    }
+
+    #[tokio::test]
+    async fn a_past_decision_is_found_by_its_id_with_what_rebuilds_its_version() {
+        let s = store_with(&[("a", 1)]).await;
+        let mut plain = commit(1, "x");
+        plain.checkpoint = None;
+        assert_eq!(s.append("a", 1, plain).await.unwrap(), Append::Done);
+        // Version 2 follows the checkpoint of version 1.
+        let p = s.past_decision("d-x").await.unwrap().unwrap();
+        assert_eq!((p.session_id.as_str(), p.version, p.changes.len()), ("a", 2, 1));
+        assert_eq!(p.base.as_ref().unwrap().explicit[0], "0");
+        // A checkpoint at version 3 is past version 2: rebuilt from the creation instead.
+        assert_eq!(s.append("a", 2, commit(2, "y")).await.unwrap(), Append::Done);
+        let p = s.past_decision("d-x").await.unwrap().unwrap();
+        assert_eq!((p.version, p.changes.len(), p.base.is_none()), (2, 2, true));
+        assert_eq!(p.decision.decision_id, "d-x");
+        let p = s.past_decision("d-y").await.unwrap().unwrap();
+        assert_eq!((p.version, p.changes.len()), (3, 0));
+        assert_eq!(p.base.unwrap().explicit[0], "y");
+        assert!(s.past_decision("nope").await.unwrap().is_none());
+        // The lookup uses the index of the UNIQUE decision_id column, not a scan.
+        let plan: Vec<String> = sqlx::query(
+            "EXPLAIN QUERY PLAN SELECT session_id FROM events WHERE decision_id = 'd-x'",
+        )
+        .fetch_all(&s.pool)
+        .await
+        .unwrap()
+        .iter()
+        .map(|r| r.get::<String, _>("detail"))
+        .collect();
+        assert!(plan.iter().any(|d| d.contains("USING INDEX")), "{plan:?}");
+    }
+
+    #[tokio::test]
+    async fn events_come_in_either_order_within_a_window() {
+        let s = store_with(&[("a", 1)]).await;
+        for v in 1..5 {
+            let c = commit(v, &format!("v{v}"));
+            assert_eq!(s.append("a", v, c).await.unwrap(), Append::Done);
+        }
+        let versions = |w: EventWindow| {
+            let s = &s;
+            async move {
+                s.events_in("a", w, 10)
+                    .await
+                    .unwrap()
+                    .unwrap()
+                    .iter()
+                    .map(|e| e.version)
+                    .collect::<Vec<_>>()
+            }
+        };
+        let w = EventWindow {
+            after: 1,
+            before: Some(5),
+            descending: true,
+        };
+        assert_eq!(versions(w).await, [4, 3, 2]);
+        let w = EventWindow {
+            descending: false,
+            ..w
+        };
+        assert_eq!(versions(w).await, [2, 3, 4]);
+        assert_eq!(versions(EventWindow::default()).await, [1, 2, 3, 4, 5]);
     }
 
     #[tokio::test]
     async fn deletes_are_conditional_and_take_the_events_along() {
         let s = store_with(&[("a", 1)]).await;
         assert_eq!(
-            s.delete("a", Some(4)).await.unwrap(),
+            s.delete("a", Some(4), &erasing()).await.unwrap(),
             Delete::Stale { current: 1 }
         );
         assert!(s.load("a").await.unwrap().is_some());
-        assert_eq!(s.delete("a", Some(1)).await.unwrap(), Delete::Done);
-        assert_eq!(s.delete("a", None).await.unwrap(), Delete::NotFound);
+        assert_eq!(s.delete("a", Some(1), &erasing()).await.unwrap(), Delete::Done);
+        assert_eq!(s.delete("a", None, &erasing()).await.unwrap(), Delete::NotFound);
         assert!(s.events("a", 0, 10).await.unwrap().is_none());
         let n: i64 = sqlx::query("SELECT COUNT(*) AS n FROM events")
             .fetch_one(&s.pool)
