@@ -4,8 +4,9 @@
 //! constant time. Clients send `Authorization: Bearer <key>`.
 //!
 //! Roles: `robot` may create and change sessions, read sessions and decisions, evaluate and run
-//! analyses; `clinician` may do the same and read event logs and lists; `admin` may do everything,
-//! including creating frameworks, deleting sessions and reading `/metrics`. `/healthz`, `/readyz`,
+//! analyses (past decisions included); `clinician` may do the same and read event logs and lists;
+//! `admin` may do everything, including creating frameworks, deleting sessions, reading the erasure
+//! log and `/metrics`. `/healthz`, `/readyz`,
 //! the documentation (`/docs`, `/openapi.json`: no data) and CORS preflights stay open.
 
 use std::path::{Path, PathBuf};
@@ -204,6 +205,7 @@ fn required_role(method: &Method, route: &str) -> Option<Role> {
         | ("GET", "/v1/sessions/{id}")
         | ("PATCH", "/v1/sessions/{id}")
         | ("GET", "/v1/sessions/{id}/decision")
+        | ("GET", "/v1/decisions/{decision_id}")
         | ("GET", "/v1/frameworks/{id}")
         | ("POST", "/v1/evaluate")
         | ("POST", "/v1/sessions/{id}/analysis/combinations")
@@ -345,6 +347,11 @@ mod tests {
             Some(Role::Admin)
         );
         assert_eq!(required_role(&Method::GET, "/metrics"), Some(Role::Admin));
+        assert_eq!(
+            required_role(&Method::GET, "/v1/decisions/{decision_id}"),
+            Some(Role::Robot)
+        );
+        assert_eq!(required_role(&Method::GET, "/v1/erasures"), Some(Role::Admin));
         assert!(Role::Robot < Role::Clinician && Role::Clinician < Role::Admin);
     }
 }

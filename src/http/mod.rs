@@ -6,6 +6,8 @@ pub mod analysis;
 pub mod auth;
 pub mod cli;
 pub mod conn;
+pub mod decisions;
+pub mod erasures;
 pub mod error;
 pub mod evaluate;
 pub mod extract;
@@ -221,6 +223,8 @@ fn routes() -> OpenApiRouter<AppState> {
         .routes(routes!(sessions::get, sessions::patch, sessions::delete))
         .routes(routes!(sessions::decision))
         .routes(routes!(sessions::events))
+        .routes(routes!(decisions::get))
+        .routes(routes!(erasures::list))
         .routes(routes!(analysis::combinations))
         .routes(routes!(analysis::sweep))
         .routes(routes!(ops::healthz))

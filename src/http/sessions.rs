@@ -23,11 +23,12 @@ use super::extract::{
 };
 use super::idempotency::{self, IdempotencyKeyHeader, start, write};
 use crate::app::sessions::Precondition;
-use crate::app::store::SessionSummaryRecord;
+use crate::app::store::{EventWindow, SessionSummaryRecord};
 use crate::app::{Committing, DecisionResult, Entry, Explain, Outcome};
 use crate::service::Problem;
 use crate::service::session::{
     ChangeSet, CreateSession, EventView, SessionDecision, SessionView, resolve_patch,
+    validate_actor,
 };
 use crate::service::wire::Explanation;
 
@@ -57,7 +58,7 @@ pub struct SessionList {
     pub next: Option<String>,
 }
 
-/// A page of a session's events, in ascending version.
+/// A page of a session's events, in the order asked for.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct EventList {
     pub items: Vec<EventView>,
@@ -96,11 +97,20 @@ pub struct SessionQuery {
     pub cursor: Option<String>,
 }
 
-/// `?limit=&cursor=` of the event log.
+/// `?order=&after_version=&before_version=&limit=&cursor=` of the event log.
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
 #[serde(deny_unknown_fields)]
 #[into_params(parameter_in = Query)]
 pub struct EventQuery {
+    /// `asc` (default: oldest first) or `desc` (newest first).
+    #[param(value_type = Option<String>, pattern = "^(asc|desc)$")]
+    pub order: Option<String>,
+    /// Only events with a version greater than this.
+    #[param(value_type = Option<i64>, minimum = 0)]
+    pub after_version: Option<String>,
+    /// Only events with a version less than this.
+    #[param(value_type = Option<i64>, minimum = 1)]
+    pub before_version: Option<String>,
     /// Items per page: default 100, larger than 1000 clamped to 1000.
     #[param(value_type = Option<u128>, minimum = 1)]
     pub limit: Option<String>,
@@ -119,6 +129,16 @@ pub struct DecisionQuery {
     /// Include counterfactuals (implies `explain`).
     #[param(value_type = Option<bool>)]
     pub counterfactuals: Option<String>,
+}
+
+/// The explanation `?explain=&counterfactuals=` asks for.
+pub fn explain_level(q: &DecisionQuery) -> Result<Explain, Problem> {
+    let counterfactuals = flag(q.counterfactuals.as_deref(), "counterfactuals")?;
+    Ok(match (flag(q.explain.as_deref(), "explain")?, counterfactuals) {
+        (_, true) => Explain::WithCounterfactuals,
+        (true, false) => Explain::Relations,
+        (false, false) => Explain::None,
+    })
 }
 
 /// `ETag` and `X-Decision-Id` (and `Location` when given).
@@ -385,20 +405,48 @@ pub async fn patch(
         ("id" = uuid::Uuid, Path, description = "Session id (UUID v7)"),
         ("If-Match" = Option<String>, Header, nullable = false, pattern = r#"^\s*(\*|(W/)?"[^"]*"(\s*,\s*(W/)?"[^"]*")*)\s*$"#,
             example = json!("\"1\""),
-            description = "The ETag the deletion is based on, quoted as sent: \"3\"")
+            description = "The ETag the deletion is based on, quoted as sent: \"3\""),
+        DeleteQuery
     ),
-    responses((status = 204, description = "Deleted."), NotFoundError, PreconditionError, ServerErrors))]
+    responses((status = 204, description = "Erased; an erasure record is written (`GET /v1/erasures`)."), NotFoundError, PreconditionError, QueryErrors, ServerErrors))]
 pub async fn delete(
     State(state): State<AppState>,
     Path(id): Path<String>,
     headers: HeaderMap,
+    principal: Option<Extension<Principal>>,
+    ApiQuery(q): ApiQuery<DeleteQuery>,
 ) -> Result<StatusCode, ApiError> {
     let precondition = if_match(&state, &id, &headers).await?;
+    if let Some(a) = &q.actor {
+        validate_actor(a)?;
+    }
+    let actor = q.actor;
+    // As for changes: with API keys on the key's name is the actor, the named one whom it acted for.
+    let (actor, on_behalf_of) = match name(&principal) {
+        Some(key) => (Some(key.to_string()), actor),
+        None => (actor, None),
+    };
     state
         .app()
-        .delete(&id, precondition.as_ref().map(|p| p as Precondition<'_>))
+        .delete_by(
+            &id,
+            precondition.as_ref().map(|p| p as Precondition<'_>),
+            actor,
+            on_behalf_of,
+        )
         .await?;
     Ok(StatusCode::NO_CONTENT)
+}
+
+/// `?actor=` of a deletion.
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct DeleteQuery {
+    /// Who erases the session (recorded in the erasure record; with API keys on, as whom the
+    /// key's holder acted).
+    #[param(max_length = 128, min_length = 1)]
+    pub actor: Option<String>,
 }
 
 /// The decision of the current state with every active argument's strength.
@@ -418,12 +466,7 @@ pub async fn decision(
     request_headers: HeaderMap,
     ApiQuery(q): ApiQuery<DecisionQuery>,
 ) -> Result<Response, ApiError> {
-    let counterfactuals = flag(q.counterfactuals.as_deref(), "counterfactuals")?;
-    let explain = match (flag(q.explain.as_deref(), "explain")?, counterfactuals) {
-        (_, true) => Explain::WithCounterfactuals,
-        (true, false) => Explain::Relations,
-        (false, false) => Explain::None,
-    };
+    let explain = explain_level(&q)?;
     let app = state.app();
     let entry = app.get(&id).await?;
     let mut headers = session_headers(entry.meta.version, &entry.decision.decision_id, None);
@@ -452,8 +495,20 @@ fn render_decision(result: &DecisionResult) -> DecisionBody {
     DecisionBody(Bytes::from(serde_json::to_vec(&view).unwrap_or_default()))
 }
 
-/// The change log in ascending version: each accepted change set with its time, actor and the
-/// decision it led to (version 1 is the creation).
+/// A version bound of the event log: a non-negative integer.
+fn version_bound(raw: Option<&str>, name: &str) -> Result<Option<i64>, Problem> {
+    raw.map(|r| {
+        r.parse::<i64>().ok().filter(|v| *v >= 0).ok_or_else(|| {
+            Problem::invalid(name, format!("{name} must be a non-negative integer, not {r:?}"))
+        })
+    })
+    .transpose()
+}
+
+/// The change log, oldest first (`order=desc`: newest first), optionally only the versions
+/// between `after_version` and `before_version` (both exclusive): each accepted change set with
+/// its time, actor, the decision it led to and a line in words (version 1 is the creation). The
+/// cursor continues in the order it was made for.
 #[utoipa::path(get, operation_id = "listEvents", path = "/v1/sessions/{id}/events", tag = "sessions",
     params(("id" = uuid::Uuid, Path, description = "Session id (UUID v7)"), EventQuery),
     responses((status = 200, description = "A page of events.", body = EventList), NotFoundError, QueryErrors, ServerErrors))]
@@ -463,21 +518,46 @@ pub async fn events(
     ApiQuery(q): ApiQuery<EventQuery>,
 ) -> Result<Json<EventList>, ApiError> {
     let n = limit(q.limit.as_deref())?;
-    let after = match q.cursor.as_deref() {
-        None => 0,
-        Some(c) => decode_cursor('e', c)?
-            .parse::<i64>()
-            .map_err(|_| Problem::invalid("cursor", "cursor is not one this list returned"))?,
+    let descending = match q.order.as_deref() {
+        None | Some("asc") => false,
+        Some("desc") => true,
+        Some(other) => {
+            return Err(Problem::invalid(
+                "order",
+                format!("order must be asc or desc, not {other:?}"),
+            )
+            .into());
+        }
     };
-    let mut events = state.app().events(&id, after, n + 1).await?;
+    // A cursor belongs to one order: `e` ascending, `d` descending.
+    let kind = if descending { 'd' } else { 'e' };
+    let mut window = EventWindow {
+        after: version_bound(q.after_version.as_deref(), "after_version")?.unwrap_or(0),
+        before: version_bound(q.before_version.as_deref(), "before_version")?,
+        descending,
+    };
+    if let Some(c) = q.cursor.as_deref() {
+        let at = decode_cursor(kind, c)?
+            .parse::<i64>()
+            .map_err(|_| Problem::invalid("cursor", "cursor is not one this list returned"))?;
+        if descending {
+            window.before = Some(window.before.map_or(at, |b| b.min(at)));
+        } else {
+            window.after = window.after.max(at);
+        }
+    }
+    let mut events = state.app().described_events(&id, window, n + 1).await?;
     let next = if events.len() > n as usize {
         events.truncate(n as usize);
         events
             .last()
-            .map(|e| encode_cursor('e', &e.version.to_string()))
+            .map(|(e, _)| encode_cursor(kind, &e.version.to_string()))
     } else {
         None
     };
-    let items = events.iter().map(EventView::from).collect();
+    let items = events
+        .into_iter()
+        .map(|(e, line)| EventView::new(&e, line))
+        .collect();
     Ok(Json(EventList { items, next }))
 }

@@ -245,6 +245,9 @@ pub struct EventView {
     pub change: ChangeSet,
     /// The decision it led to.
     pub decision: SessionDecision,
+    /// The change in words, one line, with argument labels and user names (computed when served).
+    #[schema(example = "observed: Lost balance in the SPPB standing-balance test; Caregiver now prefers Repeat the test")]
+    pub description: String,
 }
 
 impl SessionView {
@@ -278,8 +281,9 @@ impl SessionView {
     }
 }
 
-impl From<&Event> for EventView {
-    fn from(e: &Event) -> Self {
+impl EventView {
+    /// The view of `e` with its line in words.
+    pub fn new(e: &Event, description: String) -> Self {
         EventView {
             version: e.version,
             time: e.time.clone(),
@@ -288,6 +292,7 @@ impl From<&Event> for EventView {
             kind: if e.version == 1 { "created" } else { "changed" }.into(),
             change: ChangeSet::from_change(&e.change, e.actor.clone()),
             decision: (&e.decision).into(),
+            description,
         }
     }
 }
@@ -590,7 +595,8 @@ fn resolve_ids(
     Ok(ids.iter().filter_map(|id| q.index_of(id)).collect())
 }
 
-fn validate_actor(actor: &str) -> Result<(), Problem> {
+/// An actor's name: 1-[`MAX_ACTOR_LEN`] characters without control characters.
+pub fn validate_actor(actor: &str) -> Result<(), Problem> {
     if actor.is_empty()
         || actor.chars().count() > MAX_ACTOR_LEN
         || actor.chars().any(char::is_control)

@@ -1,0 +1,65 @@
+//! Past decisions: `GET /v1/decisions/{decision_id}` finds a decision by its id in the event log
+//! and, when asked, explains the state of its version rebuilt from the log, with the numbers the
+//! current-state decision gave at that version.
+
+use std::collections::BTreeMap;
+
+use axum::Json;
+use axum::extract::{Path, State};
+use serde::{Deserialize, Serialize};
+
+use super::AppState;
+use super::error::{ApiError, NotFoundError, QueryErrors, ServerErrors};
+use super::extract::ApiQuery;
+use super::sessions::{DecisionQuery, explain_level};
+use crate::service::session::SessionDecision;
+use crate::service::wire::Explanation;
+
+/// `GET /v1/decisions/{decision_id}`: a decision, where and when it was taken.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct PastDecisionView {
+    /// The session the decision belongs to.
+    #[schema(format = Uuid)]
+    pub session_id: String,
+    /// The session version it was taken at.
+    pub version: i64,
+    /// When it was taken (its event's time), RFC 3339.
+    #[schema(format = DateTime)]
+    pub time: String,
+    /// The decision as recorded in the event log.
+    pub decision: SessionDecision,
+    /// σ of every active argument at that version, options included.
+    pub strengths: BTreeMap<String, f64>,
+    /// With `explain=true` (and `counterfactuals=true`): the explanation of that version's state.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub explanation: Option<Explanation>,
+}
+
+/// A decision by its `decision_id` (the one `X-Decision-Id` and the event log carry): its
+/// session, version and time. `explain=true` rebuilds the state of that version from the event
+/// log (the checkpoint at or before it, or the creation, and the events up to it) and explains
+/// it; the numbers are those `GET /v1/sessions/{id}/decision` gave at that version. An erased
+/// session's decisions are gone with it (404).
+#[utoipa::path(get, operation_id = "getPastDecision", path = "/v1/decisions/{decision_id}", tag = "sessions",
+    params(("decision_id" = uuid::Uuid, Path, description = "The decision's decision_id"), DecisionQuery),
+    responses(
+        (status = 200, description = "The decision and the version it was taken at.", body = PastDecisionView),
+        NotFoundError, QueryErrors, ServerErrors
+    ))]
+pub async fn get(
+    State(state): State<AppState>,
+    Path(decision_id): Path<String>,
+    ApiQuery(q): ApiQuery<DecisionQuery>,
+) -> Result<Json<PastDecisionView>, ApiError> {
+    let explain = explain_level(&q)?;
+    let (past, result) = state.app().past_decision(&decision_id, explain).await?;
+    Ok(Json(PastDecisionView {
+        session_id: past.session_id,
+        version: past.version,
+        time: past.time,
+        decision: (&result.decision).into(),
+        strengths: result.strengths,
+        explanation: result.explanation.as_ref().map(Explanation::from),
+    }))
+}
