@@ -181,6 +181,30 @@ async fn keys_and_roles_decide_who_may_do_what() {
     let r = call(&c, &base, Method::DELETE, &path, nurse, None).await;
     assert_eq!(r.status, StatusCode::FORBIDDEN);
 
+    // A robot may read a past decision by its id, not the erasure log; an admin's erasure is
+    // recorded under the key's name, the request's actor as whom it acted for.
+    let decision_id = items[1]["decision"]["decision_id"].as_str().unwrap();
+    let past = format!("/v1/decisions/{decision_id}");
+    let r = call(&c, &base, Method::GET, &past, robot, None).await;
+    assert_eq!((r.status, &r.body["version"]), (StatusCode::OK, &json!(2)));
+    let r = call(&c, &base, Method::GET, "/v1/erasures", nurse, None).await;
+    assert_eq!(r.status, StatusCode::FORBIDDEN);
+    let erase = format!("{path}?actor=ward-lead");
+    let r = call(&c, &base, Method::DELETE, &erase, admin, None).await;
+    assert_eq!(r.status, StatusCode::NO_CONTENT);
+    let r = call(&c, &base, Method::GET, "/v1/erasures", admin, None).await;
+    let record = &r.body["items"][0];
+    assert_eq!(
+        (&record["actor"], &record["on_behalf_of"], &record["events"]),
+        (&json!("ops"), &json!("ward-lead"), &json!(2))
+    );
+    let r = call(&c, &base, Method::GET, &past, robot, None).await;
+    assert_eq!(r.status, StatusCode::NOT_FOUND);
+    // The session is gone: recreate one for the reload checks below.
+    let body = json!({"framework": "frailty-repeat"});
+    let r = call(&c, &base, Method::POST, "/v1/sessions", robot, Some(body)).await;
+    let path = format!("/v1/sessions/{}", r.body["id"].as_str().unwrap());
+
     // A reload replaces the keys: the robot's key stops working, a new one starts.
     keys_file(
         dir.path(),

@@ -14,6 +14,8 @@ use crate::qbaf::RelationKind;
 pub struct Names {
     arguments: HashMap<String, (Option<String>, Option<String>)>,
     users: HashMap<String, String>,
+    /// User ids in the framework's order (how people were introduced).
+    user_order: Vec<String>,
     /// τ each argument starts with (the template's, or the one it was added with).
     initial: BTreeMap<String, f64>,
 }
@@ -27,6 +29,7 @@ impl Names {
                 .iter()
                 .filter_map(|u| Some((u.id.clone(), u.label.clone()?)))
                 .collect(),
+            user_order: def.users.iter().map(|u| u.id.clone()).collect(),
             ..Names::default()
         };
         for a in def.options.iter().chain(&def.arguments).chain(added) {
@@ -62,7 +65,7 @@ impl Names {
         let mut groups: Vec<(Option<String>, Vec<String>)> = Vec::new();
         for id in ids {
             let owner = match self.arguments.get(id).and_then(|(_, o)| o.as_deref()) {
-                Some(user) if self.users.contains_key(user) => Some(user.to_string()),
+                Some(user) if self.user_order.iter().any(|u| u == user) => Some(user.to_string()),
                 _ => None,
             };
             match groups.iter_mut().find(|g| g.0 == owner) {
@@ -176,7 +179,16 @@ fn clauses(change: &Change, names: &Names, before: &Scores) -> Vec<String> {
             None => out.push(format!("{label}: base score {}", number(to))),
         }
     }
-    for (user, row) in change.preferences.iter().flatten() {
+    // Users in the framework's order; unknown ones after them.
+    let mut rows: Vec<_> = change.preferences.iter().flatten().collect();
+    rows.sort_by_key(|(user, _)| {
+        names
+            .user_order
+            .iter()
+            .position(|u| u == *user)
+            .unwrap_or(usize::MAX)
+    });
+    for (user, row) in rows {
         out.push(preference(names, user, row));
     }
     if let Some(s) = change.semantics {
@@ -387,11 +399,11 @@ mod tests {
             ])),
             ..Change::default()
         };
-        // Users in id order; a user without a label is named by id.
+        // Users in the framework's order; a user without a label is named by id.
         assert_eq!(
             line(2, c),
-            "care_recipient now prefers Do not repeat the test and is against Repeat the test; \
-             Caregiver now prefers Repeat the test"
+            "Caregiver now prefers Repeat the test; \
+             care_recipient now prefers Do not repeat the test and is against Repeat the test"
         );
         let c = Change {
             preferences: Some(BTreeMap::from([
@@ -402,7 +414,7 @@ mod tests {
         };
         assert_eq!(
             line(2, c),
-            "care_recipient is now against Repeat the test; Caregiver is now indifferent"
+            "Caregiver is now indifferent; care_recipient is now against Repeat the test"
         );
     }
 

@@ -1,0 +1,400 @@
+//! The audit trail for people, over HTTP against the real server (a temporary SQLite file): the
+//! event log in either order within version windows with stable cursors and a line in words per
+//! event, past decisions found by id and explained bit for bit as they were served, and erasures
+//! that remove a session with its log and leave a record. Every response is checked against the
+//! committed OpenAPI document.
+
+use std::path::Path;
+
+use mupqbaf::http::{AppState, Config};
+use reqwest::{Client, Method, StatusCode};
+use serde_json::{Value, json};
+use tokio::sync::oneshot;
+use tokio::task::JoinHandle;
+
+#[path = "support/openapi.rs"]
+mod openapi;
+
+struct Server {
+    base: String,
+    client: Client,
+    stop: Option<oneshot::Sender<()>>,
+    task: JoinHandle<std::io::Result<()>>,
+}
+
+struct Reply {
+    status: StatusCode,
+    body: Value,
+    text: String,
+}
+
+impl Server {
+    async fn start(db: &Path) -> Self {
+        let config = Config {
+            database: db.to_path_buf(),
+            ..Config::default()
+        };
+        let state = AppState::open(config).await.expect("database opens");
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let base = format!("http://{}", listener.local_addr().unwrap());
+        let (tx, rx) = oneshot::channel::<()>();
+        let task = tokio::spawn(mupqbaf::http::serve(listener, state, async {
+            let _ = rx.await;
+        }));
+        Server {
+            base,
+            client: Client::new(),
+            stop: Some(tx),
+            task,
+        }
+    }
+
+    async fn stop(mut self) {
+        if let Some(tx) = self.stop.take() {
+            let _ = tx.send(());
+        }
+        (&mut self.task).await.unwrap().unwrap();
+    }
+
+    /// Sends a request; the reply must conform to the committed OpenAPI document.
+    async fn send(&self, method: Method, path: &str, body: Option<Value>) -> Reply {
+        let mut req = self
+            .client
+            .request(method.clone(), format!("{}{path}", self.base));
+        if let Some(b) = body {
+            req = req.json(&b);
+        }
+        let r = req.send().await.unwrap();
+        let status = r.status();
+        let ct = r
+            .headers()
+            .get("content-type")
+            .and_then(|v| v.to_str().ok())
+            .unwrap_or("")
+            .to_string();
+        let text = r.text().await.unwrap();
+        let url_path = path.split('?').next().unwrap_or(path);
+        openapi::assert_conforms(method.as_str(), url_path, status.as_u16(), &ct, &text);
+        Reply {
+            status,
+            body: serde_json::from_str(&text).unwrap_or(Value::Null),
+            text,
+        }
+    }
+
+    async fn get(&self, path: &str) -> Reply {
+        self.send(Method::GET, path, None).await
+    }
+
+    async fn create(&self, body: Value) -> String {
+        let r = self.send(Method::POST, "/v1/sessions", Some(body)).await;
+        assert_eq!(r.status, StatusCode::CREATED, "{}", r.text);
+        r.body["id"].as_str().unwrap().to_string()
+    }
+
+    async fn change(&self, id: &str, body: Value) -> Reply {
+        let r = self
+            .send(Method::PATCH, &format!("/v1/sessions/{id}"), Some(body))
+            .await;
+        assert_eq!(r.status, StatusCode::OK, "{}", r.text);
+        r
+    }
+}
+
+impl Reply {
+    fn problem(&self, status: u16, field: &str) {
+        assert_eq!(self.status.as_u16(), status, "{}", self.text);
+        assert_eq!(self.body["status"], status);
+        if !field.is_empty() {
+            assert_eq!(self.body["field"], field, "{}", self.text);
+        }
+    }
+
+    fn versions(&self) -> Vec<i64> {
+        self.body["items"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|e| e["version"].as_i64().unwrap())
+            .collect()
+    }
+}
+
+/// The current-state decision, explained with counterfactuals and plain.
+async fn record(s: &Server, id: &str) -> (Value, Value) {
+    let r = s
+        .get(&format!("/v1/sessions/{id}/decision?counterfactuals=true"))
+        .await;
+    assert_eq!(r.status, StatusCode::OK);
+    let plain = s.get(&format!("/v1/sessions/{id}/decision")).await;
+    (r.body, plain.body)
+}
+
+fn example1() -> Value {
+    json!({
+        "framework": "frailty-repeat",
+        "active": ["CG4", "CG5", "CR3"],
+        "preferences": {"caregiver": {"r": "+", "not_r": "-"},
+                        "care_recipient": {"r": "-", "not_r": "+"}},
+        "actor": "tablet"
+    })
+}
+
+/// Every version visited by following `next` from `first` (a path with its query).
+async fn walk(s: &Server, first: &str) -> Vec<Vec<i64>> {
+    let mut pages = Vec::new();
+    let mut r = s.get(first).await;
+    loop {
+        assert_eq!(r.status, StatusCode::OK, "{}", r.text);
+        pages.push(r.versions());
+        match r.body["next"].as_str() {
+            Some(next) => r = s.get(&format!("{first}&cursor={next}")).await,
+            None => return pages,
+        }
+    }
+}
+
+#[tokio::test]
+async fn events_in_either_order_within_windows_with_lines_in_words() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = Server::start(&dir.path().join("db.sqlite")).await;
+    let id = s.create(example1()).await;
+    s.change(&id, json!({"activate": ["T3"]})).await;
+    s.change(&id, json!({"base_scores": {"T1": 0.8}})).await;
+    s.change(&id, json!({"base_scores": {"T1": 0.25}, "deactivate": ["CG5"]}))
+        .await;
+    s.change(&id, json!({"preferences": {"care_recipient": {"r": "+"}}}))
+        .await;
+    s.change(
+        &id,
+        json!({"add_arguments": [{"id": "X1", "label": "Dizzy today", "owner": "task"}],
+               "add_relations": [{"type": "attack", "from": "X1", "to": "r"}]}),
+    )
+    .await;
+    s.change(&id, json!({"semantics": "df_quad", "tie_policy": "first"}))
+        .await;
+    let events = format!("/v1/sessions/{id}/events");
+
+    // Ascending by default, each event with its line.
+    let r = s.get(&events).await;
+    assert_eq!(r.versions(), [1, 2, 3, 4, 5, 6, 7]);
+    let lines: Vec<&str> = r.body["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["description"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        lines,
+        [
+            "session created; Caregiver argues: The robot sometimes fails to measure tests \
+             accurately and Allow retaking tests after failures; Care recipient argues: No time \
+             to repeat the tests; Caregiver now prefers Repeat the test and is against Do not \
+             repeat the test; Care recipient now prefers Do not repeat the test and is against \
+             Repeat the test",
+            "observed: Lost balance in the SPPB standing-balance test",
+            "Risk of falling detected: base score 0.5 → 0.8",
+            "Caregiver withdraws: Allow retaking tests after failures; \
+             Risk of falling detected: base score 0.8 → 0.25",
+            "Care recipient now prefers Repeat the test",
+            "added argument Dizzy today; added: Dizzy today attacks Repeat the test",
+            "semantics set to df_quad; ties now go to the first option",
+        ]
+    );
+    // The score before a change comes from the log even when the page starts after it.
+    let r = s.get(&format!("{events}?after_version=3&limit=1")).await;
+    assert_eq!(
+        r.body["items"][0]["description"],
+        "Caregiver withdraws: Allow retaking tests after failures; \
+         Risk of falling detected: base score 0.8 → 0.25"
+    );
+
+    // Newest first, in pages; windows in both orders; cursors stay in their window.
+    assert_eq!(
+        walk(&s, &format!("{events}?order=desc&limit=3")).await,
+        [vec![7, 6, 5], vec![4, 3, 2], vec![1]]
+    );
+    assert_eq!(
+        walk(&s, &format!("{events}?order=asc&limit=2")).await,
+        [vec![1, 2], vec![3, 4], vec![5, 6], vec![7]]
+    );
+    assert_eq!(
+        walk(&s, &format!("{events}?order=desc&after_version=2&before_version=7&limit=2")).await,
+        [vec![6, 5], vec![4, 3]]
+    );
+    assert_eq!(
+        walk(&s, &format!("{events}?after_version=2&before_version=7&limit=3")).await,
+        [vec![3, 4, 5], vec![6]]
+    );
+    assert!(
+        s.get(&format!("{events}?after_version=5&before_version=6"))
+            .await
+            .versions()
+            .is_empty()
+    );
+    // An event appended while paging newest first does not shift the pages already read.
+    let r = s.get(&format!("{events}?order=desc&limit=4")).await;
+    let next = r.body["next"].as_str().unwrap().to_string();
+    s.change(&id, json!({"activate": ["T2"]})).await;
+    let r = s
+        .get(&format!("{events}?order=desc&limit=4&cursor={next}"))
+        .await;
+    assert_eq!(r.versions(), [3, 2, 1]);
+
+    // Bad values are 422s naming the parameter; a cursor of the other order is refused.
+    s.get(&format!("{events}?order=sideways")).await.problem(422, "order");
+    s.get(&format!("{events}?after_version=-1"))
+        .await
+        .problem(422, "after_version");
+    s.get(&format!("{events}?before_version=x"))
+        .await
+        .problem(422, "before_version");
+    s.get(&format!("{events}?order=asc&cursor={next}"))
+        .await
+        .problem(422, "cursor");
+    s.get("/v1/sessions/00000000-0000-7000-8000-000000000000/events")
+        .await
+        .problem(404, "");
+    s.stop().await;
+}
+
+/// The parts of a decision answer that must match bit for bit (numbers as served: equal
+/// `Value`s parsed from the served texts are equal doubles, since the shortest round-trip text
+/// of a double is unique).
+fn numbers(v: &Value) -> Value {
+    json!({"decision": v["decision"], "strengths": v["strengths"], "explanation": v["explanation"]})
+}
+
+#[tokio::test]
+async fn past_decisions_are_explained_bit_for_bit_as_they_were_served() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("db.sqlite");
+    let s = Server::start(&db).await;
+    let id = s.create(example1()).await;
+    let scores: Vec<String> = s
+        .get(&format!("/v1/sessions/{id}"))
+        .await
+        .body["base_scores"]
+        .as_object()
+        .unwrap()
+        .keys()
+        .cloned()
+        .collect();
+    // (decision_id, version, the answer of the current-state endpoint then) at several versions.
+    let mut seen = Vec::new();
+    seen.push(record(&s, &id).await);
+    s.change(&id, json!({"activate": ["T3"], "base_scores": {"T1": 0.7}}))
+        .await;
+    seen.push(record(&s, &id).await);
+    s.change(&id, json!({"preferences": {"caregiver": {"r": "0"}}}))
+        .await;
+    seen.push(record(&s, &id).await);
+    // Then the session changes further: every argument's score, several times, so a checkpoint
+    // is written past the recorded versions (they must be rebuilt from the creation).
+    for k in 0..6 {
+        let all: serde_json::Map<String, Value> = scores
+            .iter()
+            .map(|a| (a.clone(), json!(0.1 + 0.1 * f64::from(k))))
+            .collect();
+        s.change(&id, json!({"base_scores": all})).await;
+    }
+    seen.push(record(&s, &id).await);
+    s.change(&id, json!({"deactivate": ["CG4"]})).await;
+    s.stop().await;
+
+    // After a restart (nothing cached), each past decision answers what was served then.
+    let pool = sqlx::SqlitePool::connect(&format!("sqlite://{}", db.display()))
+        .await
+        .unwrap();
+    let checkpoint: i64 = sqlx::query_scalar("SELECT version FROM checkpoints")
+        .fetch_one(&pool)
+        .await
+        .unwrap();
+    pool.close().await;
+    assert!(checkpoint > 3, "a checkpoint past the first versions: {checkpoint}");
+    let s = Server::start(&db).await;
+    for (explained, plain) in &seen {
+        let decision_id = explained["decision"]["decision_id"].as_str().unwrap();
+        let version = explained["version"].as_i64().unwrap();
+        let past = format!("/v1/decisions/{decision_id}");
+        let r = s.get(&format!("{past}?explain=true&counterfactuals=true")).await;
+        assert_eq!(r.status, StatusCode::OK, "{}", r.text);
+        assert_eq!((&r.body["session_id"], r.body["version"].as_i64()), (&json!(id), Some(version)));
+        assert_eq!(numbers(&r.body), numbers(explained), "version {version}");
+        let r = s.get(&past).await;
+        assert_eq!(numbers(&r.body), numbers(plain), "version {version}");
+        assert!(r.body.get("explanation").is_none());
+        // The time is the event's.
+        let events = s
+            .get(&format!("/v1/sessions/{id}/events?after_version={}&limit=1", version - 1))
+            .await;
+        assert_eq!(r.body["time"], events.body["items"][0]["time"]);
+    }
+    s.get("/v1/decisions/00000000-0000-7000-8000-000000000000")
+        .await
+        .problem(404, "");
+    s.get("/v1/decisions/not-a-decision").await.problem(404, "");
+    let some = seen[0].0["decision"]["decision_id"].as_str().unwrap();
+    s.get(&format!("/v1/decisions/{some}?explain=maybe"))
+        .await
+        .problem(422, "explain");
+    s.stop().await;
+}
+
+#[tokio::test]
+async fn an_erasure_removes_the_session_and_its_log_and_leaves_a_record() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = Server::start(&dir.path().join("db.sqlite")).await;
+    let first = s.create(example1()).await;
+    let decision = s.change(&first, json!({"activate": ["T3"]})).await.body["decision"]
+        ["decision_id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    s.change(&first, json!({"activate": ["T2"]})).await;
+    let second = s.create(json!({"framework": "frailty-repeat"})).await;
+
+    // Refused deletions change nothing and record nothing.
+    let path = format!("/v1/sessions/{first}");
+    s.send(Method::DELETE, &format!("{path}?actor="), None)
+        .await
+        .problem(422, "actor");
+    let r = s
+        .send(Method::DELETE, &format!("{path}?who=x"), None)
+        .await;
+    assert_eq!(r.status, StatusCode::UNPROCESSABLE_ENTITY);
+    assert_eq!(s.get(&path).await.status, StatusCode::OK);
+    assert!(s.get("/v1/erasures").await.body["items"].as_array().unwrap().is_empty());
+
+    let r = s
+        .send(Method::DELETE, &format!("{path}?actor=ward-lead"), None)
+        .await;
+    assert_eq!(r.status, StatusCode::NO_CONTENT);
+    let r = s
+        .send(Method::DELETE, &format!("/v1/sessions/{second}"), None)
+        .await;
+    assert_eq!(r.status, StatusCode::NO_CONTENT);
+    // Gone: the session, its events, its decisions.
+    s.get(&path).await.problem(404, "");
+    s.get(&format!("{path}/events")).await.problem(404, "");
+    s.get(&format!("/v1/decisions/{decision}")).await.problem(404, "");
+    s.send(Method::DELETE, &path, None).await.problem(404, "");
+
+    // The records, newest first, one page at a time.
+    let r = s.get("/v1/erasures?limit=1").await;
+    let newest = &r.body["items"][0];
+    assert_eq!(newest["session_id"], json!(second));
+    assert_eq!((&newest["events"], &newest["actor"]), (&json!(1), &Value::Null));
+    let next = r.body["next"].as_str().unwrap();
+    let r = s.get(&format!("/v1/erasures?limit=1&cursor={next}")).await;
+    let older = &r.body["items"][0];
+    assert_eq!(r.body["next"], Value::Null);
+    assert_eq!(older["session_id"], json!(first));
+    assert_eq!(older["framework"], "frailty-repeat");
+    assert_eq!(older["events"], 3);
+    assert_eq!(older["actor"], "ward-lead");
+    assert_eq!(older["label_keys"], json!([]));
+    assert!(older["erased_at"].as_str().unwrap().ends_with('Z'));
+    s.get("/v1/erasures?cursor=zz").await.problem(422, "cursor");
+    s.stop().await;
+}
