@@ -161,8 +161,11 @@ async fn events_in_either_order_within_windows_with_lines_in_words() {
     let id = s.create(example1()).await;
     s.change(&id, json!({"activate": ["T3"]})).await;
     s.change(&id, json!({"base_scores": {"T1": 0.8}})).await;
-    s.change(&id, json!({"base_scores": {"T1": 0.25}, "deactivate": ["CG5"]}))
-        .await;
+    s.change(
+        &id,
+        json!({"base_scores": {"T1": 0.25}, "deactivate": ["CG5"]}),
+    )
+    .await;
     s.change(&id, json!({"preferences": {"care_recipient": {"r": "+"}}}))
         .await;
     s.change(
@@ -219,11 +222,19 @@ async fn events_in_either_order_within_windows_with_lines_in_words() {
         [vec![1, 2], vec![3, 4], vec![5, 6], vec![7]]
     );
     assert_eq!(
-        walk(&s, &format!("{events}?order=desc&after_version=2&before_version=7&limit=2")).await,
+        walk(
+            &s,
+            &format!("{events}?order=desc&after_version=2&before_version=7&limit=2")
+        )
+        .await,
         [vec![6, 5], vec![4, 3]]
     );
     assert_eq!(
-        walk(&s, &format!("{events}?after_version=2&before_version=7&limit=3")).await,
+        walk(
+            &s,
+            &format!("{events}?after_version=2&before_version=7&limit=3")
+        )
+        .await,
         [vec![3, 4, 5], vec![6]]
     );
     assert!(
@@ -242,7 +253,9 @@ async fn events_in_either_order_within_windows_with_lines_in_words() {
     assert_eq!(r.versions(), [3, 2, 1]);
 
     // Bad values are 422s naming the parameter; a cursor of the other order is refused.
-    s.get(&format!("{events}?order=sideways")).await.problem(422, "order");
+    s.get(&format!("{events}?order=sideways"))
+        .await
+        .problem(422, "order");
     s.get(&format!("{events}?after_version=-1"))
         .await
         .problem(422, "after_version");
@@ -271,10 +284,7 @@ async fn past_decisions_are_explained_bit_for_bit_as_they_were_served() {
     let db = dir.path().join("db.sqlite");
     let s = Server::start(&db).await;
     let id = s.create(example1()).await;
-    let scores: Vec<String> = s
-        .get(&format!("/v1/sessions/{id}"))
-        .await
-        .body["base_scores"]
+    let scores: Vec<String> = s.get(&format!("/v1/sessions/{id}")).await.body["base_scores"]
         .as_object()
         .unwrap()
         .keys()
@@ -311,22 +321,33 @@ async fn past_decisions_are_explained_bit_for_bit_as_they_were_served() {
         .await
         .unwrap();
     pool.close().await;
-    assert!(checkpoint > 3, "a checkpoint past the first versions: {checkpoint}");
+    assert!(
+        checkpoint > 3,
+        "a checkpoint past the first versions: {checkpoint}"
+    );
     let s = Server::start(&db).await;
     for (explained, plain) in &seen {
         let decision_id = explained["decision"]["decision_id"].as_str().unwrap();
         let version = explained["version"].as_i64().unwrap();
         let past = format!("/v1/decisions/{decision_id}");
-        let r = s.get(&format!("{past}?explain=true&counterfactuals=true")).await;
+        let r = s
+            .get(&format!("{past}?explain=true&counterfactuals=true"))
+            .await;
         assert_eq!(r.status, StatusCode::OK, "{}", r.text);
-        assert_eq!((&r.body["session_id"], r.body["version"].as_i64()), (&json!(id), Some(version)));
+        assert_eq!(
+            (&r.body["session_id"], r.body["version"].as_i64()),
+            (&json!(id), Some(version))
+        );
         assert_eq!(numbers(&r.body), numbers(explained), "version {version}");
         let r = s.get(&past).await;
         assert_eq!(numbers(&r.body), numbers(plain), "version {version}");
         assert!(r.body.get("explanation").is_none());
         // The time is the event's.
         let events = s
-            .get(&format!("/v1/sessions/{id}/events?after_version={}&limit=1", version - 1))
+            .get(&format!(
+                "/v1/sessions/{id}/events?after_version={}&limit=1",
+                version - 1
+            ))
             .await;
         assert_eq!(r.body["time"], events.body["items"][0]["time"]);
     }
@@ -346,11 +367,11 @@ async fn an_erasure_removes_the_session_and_its_log_and_leaves_a_record() {
     let dir = tempfile::tempdir().unwrap();
     let s = Server::start(&dir.path().join("db.sqlite")).await;
     let first = s.create(example1()).await;
-    let decision = s.change(&first, json!({"activate": ["T3"]})).await.body["decision"]
-        ["decision_id"]
-        .as_str()
-        .unwrap()
-        .to_string();
+    let decision =
+        s.change(&first, json!({"activate": ["T3"]})).await.body["decision"]["decision_id"]
+            .as_str()
+            .unwrap()
+            .to_string();
     s.change(&first, json!({"activate": ["T2"]})).await;
     let second = s.create(json!({"framework": "frailty-repeat"})).await;
 
@@ -359,12 +380,15 @@ async fn an_erasure_removes_the_session_and_its_log_and_leaves_a_record() {
     s.send(Method::DELETE, &format!("{path}?actor="), None)
         .await
         .problem(422, "actor");
-    let r = s
-        .send(Method::DELETE, &format!("{path}?who=x"), None)
-        .await;
+    let r = s.send(Method::DELETE, &format!("{path}?who=x"), None).await;
     assert_eq!(r.status, StatusCode::UNPROCESSABLE_ENTITY);
     assert_eq!(s.get(&path).await.status, StatusCode::OK);
-    assert!(s.get("/v1/erasures").await.body["items"].as_array().unwrap().is_empty());
+    assert!(
+        s.get("/v1/erasures").await.body["items"]
+            .as_array()
+            .unwrap()
+            .is_empty()
+    );
 
     let r = s
         .send(Method::DELETE, &format!("{path}?actor=ward-lead"), None)
@@ -377,14 +401,19 @@ async fn an_erasure_removes_the_session_and_its_log_and_leaves_a_record() {
     // Gone: the session, its events, its decisions.
     s.get(&path).await.problem(404, "");
     s.get(&format!("{path}/events")).await.problem(404, "");
-    s.get(&format!("/v1/decisions/{decision}")).await.problem(404, "");
+    s.get(&format!("/v1/decisions/{decision}"))
+        .await
+        .problem(404, "");
     s.send(Method::DELETE, &path, None).await.problem(404, "");
 
     // The records, newest first, one page at a time.
     let r = s.get("/v1/erasures?limit=1").await;
     let newest = &r.body["items"][0];
     assert_eq!(newest["session_id"], json!(second));
-    assert_eq!((&newest["events"], &newest["actor"]), (&json!(1), &Value::Null));
+    assert_eq!(
+        (&newest["events"], &newest["actor"]),
+        (&json!(1), &Value::Null)
+    );
     let next = r.body["next"].as_str().unwrap();
     let r = s.get(&format!("/v1/erasures?limit=1&cursor={next}")).await;
     let older = &r.body["items"][0];

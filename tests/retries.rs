@@ -10,9 +10,9 @@ use std::time::Duration;
 use async_trait::async_trait;
 use mupqbaf::app::session::Event;
 use mupqbaf::app::store::{
-    Append, Commit, Delete, ErasureRecord, Erasing, EventWindow, FrameworkRecord, IdempotencyKey,
-    Insert, ListCursor, PastDecision, Remember,
-    Remembered, SessionRecord, SessionStore, SessionSummaryRecord, StoreError,
+    Append, Commit, Delete, Erasing, ErasureRecord, EventWindow, FrameworkRecord, IdempotencyKey,
+    Insert, ListCursor, PastDecision, Remember, Remembered, SessionRecord, SessionStore,
+    SessionSummaryRecord, StoreError,
 };
 use mupqbaf::http::{AppState, Config};
 use mupqbaf::store::SqliteStore;

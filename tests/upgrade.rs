@@ -190,6 +190,13 @@ fn short(v: &Value) -> String {
     }
 }
 
+/// Fields added to responses since 0.1.0, served also for its data: an added field is a
+/// compatible change (clients ignore what they do not know); anything else new is a difference.
+const ADDED_FIELDS: &[&str] = &[
+    // Events: the change in words (issue 11).
+    "description",
+];
+
 /// Every JSON pointer at which `expected` and `actual` differ (at most `max`), with both values.
 fn diff(expected: &Value, actual: &Value, at: &str, out: &mut Vec<String>, max: usize) {
     if out.len() >= max || expected == actual {
@@ -205,7 +212,7 @@ fn diff(expected: &Value, actual: &Value, at: &str, out: &mut Vec<String>, max: 
                 }
             }
             for (k, av) in a {
-                if !e.contains_key(k) && out.len() < max {
+                if !e.contains_key(k) && !ADDED_FIELDS.contains(&k.as_str()) && out.len() < max {
                     out.push(format!(
                         "{at}/{k}: new field {}, absent in 0.1.0",
                         short(av)
@@ -384,11 +391,37 @@ async fn a_0_1_0_database_is_served_unchanged_and_accepts_new_changes() {
     assert_eq!(events.status, StatusCode::OK, "{}", events.text);
     let items = events.body["items"].as_array().unwrap();
     assert_eq!(items.len(), old_events.len() + 1);
-    assert_eq!(
-        &items[..old_events.len()],
-        &old_events[..],
-        "earlier events changed"
+    // Unchanged but for the fields added since (ADDED_FIELDS).
+    let mut changed = Vec::new();
+    diff(
+        &Value::Array(old_events.clone()),
+        &Value::Array(items[..old_events.len()].to_vec()),
+        "",
+        &mut changed,
+        8,
     );
+    assert!(changed.is_empty(), "earlier events changed: {changed:?}");
+    // Each decision 0.1.0 took is found by its id and rebuilt at its version (the decision-id
+    // column and its index date from 0001).
+    for old in old_events {
+        let past = s
+            .get(&format!(
+                "/v1/decisions/{}",
+                old["decision"]["decision_id"].as_str().unwrap()
+            ))
+            .await;
+        assert_eq!(past.status, StatusCode::OK, "{}", past.text);
+        assert_eq!(past.body["version"], old["version"]);
+        let mut changed = Vec::new();
+        diff(
+            &old["decision"],
+            &past.body["decision"],
+            "",
+            &mut changed,
+            8,
+        );
+        assert!(changed.is_empty(), "{changed:?}");
+    }
     let last = &items[old_events.len()];
     assert_eq!(last["version"], version + 1);
     assert_eq!(last["actor"], "upgrade-test");

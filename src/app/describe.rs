@@ -55,7 +55,10 @@ impl Names {
 
     /// The user's label, or their id.
     pub fn user(&self, id: &str) -> String {
-        self.users.get(id).cloned().unwrap_or_else(|| id.to_string())
+        self.users
+            .get(id)
+            .cloned()
+            .unwrap_or_else(|| id.to_string())
     }
 
     /// The words for an argument being put forward: task arguments are observed, a user's
@@ -285,7 +288,12 @@ mod tests {
             ],
             arguments: vec![
                 arg("T1", Some("Risk of falling"), "task", 0.5),
-                arg("T3", Some("Lost balance in the SPPB standing-balance test"), "task", 0.5),
+                arg(
+                    "T3",
+                    Some("Lost balance in the SPPB standing-balance test"),
+                    "task",
+                    0.5,
+                ),
                 arg("T6", None, "task", 0.25),
                 arg("CG1", Some("Packed schedule"), "caregiver", 0.9),
             ],
@@ -381,10 +389,7 @@ mod tests {
             base_scores: Some(BTreeMap::from([("Z".to_string(), 1.0)])),
             ..Change::default()
         };
-        assert_eq!(
-            describe(&event(4, unknown), &n, &scores),
-            "Z: base score 1"
-        );
+        assert_eq!(describe(&event(4, unknown), &n, &scores), "Z: base score 1");
     }
 
     #[test]

@@ -12,13 +12,13 @@ use tracing::Instrument;
 
 use super::cache::{Entry, Explain, SessionCache, SinceCheckpoint};
 use super::clock::{Clock, SystemClock};
+use super::describe::{Names, Scores, describe};
 use super::error::AppError;
 use super::session::{
     Change, Event, FrameworkDef, Session, SessionDecision, SessionMeta, Template,
 };
-use super::describe::{Names, Scores, describe};
 use super::store::{
-    Append, Commit, Delete, ErasureRecord, Erasing, EventWindow, FrameworkRecord, IdempotencyKey,
+    Append, Commit, Delete, Erasing, ErasureRecord, EventWindow, FrameworkRecord, IdempotencyKey,
     Insert, ListCursor, PastDecision, Remember, Remembered, SessionRecord, SessionStore,
     SessionSummaryRecord, StoredResponse,
 };
@@ -942,12 +942,7 @@ fn not_found(id: &str) -> AppError {
 }
 
 fn entry_result(entry: &Entry, explain: Explain) -> DecisionResult {
-    decision_result(
-        &entry.session,
-        entry.meta.version,
-        &entry.decision,
-        explain,
-    )
+    decision_result(&entry.session, entry.meta.version, &entry.decision, explain)
 }
 
 /// The decision of `session` at `version` (as recorded), its strengths and the explanation asked

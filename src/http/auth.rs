@@ -351,7 +351,10 @@ mod tests {
             required_role(&Method::GET, "/v1/decisions/{decision_id}"),
             Some(Role::Robot)
         );
-        assert_eq!(required_role(&Method::GET, "/v1/erasures"), Some(Role::Admin));
+        assert_eq!(
+            required_role(&Method::GET, "/v1/erasures"),
+            Some(Role::Admin)
+        );
         assert!(Role::Robot < Role::Clinician && Role::Clinician < Role::Admin);
     }
 }

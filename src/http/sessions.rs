@@ -134,11 +134,13 @@ pub struct DecisionQuery {
 /// The explanation `?explain=&counterfactuals=` asks for.
 pub fn explain_level(q: &DecisionQuery) -> Result<Explain, Problem> {
     let counterfactuals = flag(q.counterfactuals.as_deref(), "counterfactuals")?;
-    Ok(match (flag(q.explain.as_deref(), "explain")?, counterfactuals) {
-        (_, true) => Explain::WithCounterfactuals,
-        (true, false) => Explain::Relations,
-        (false, false) => Explain::None,
-    })
+    Ok(
+        match (flag(q.explain.as_deref(), "explain")?, counterfactuals) {
+            (_, true) => Explain::WithCounterfactuals,
+            (true, false) => Explain::Relations,
+            (false, false) => Explain::None,
+        },
+    )
 }
 
 /// `ETag` and `X-Decision-Id` (and `Location` when given).
@@ -499,7 +501,10 @@ fn render_decision(result: &DecisionResult) -> DecisionBody {
 fn version_bound(raw: Option<&str>, name: &str) -> Result<Option<i64>, Problem> {
     raw.map(|r| {
         r.parse::<i64>().ok().filter(|v| *v >= 0).ok_or_else(|| {
-            Problem::invalid(name, format!("{name} must be a non-negative integer, not {r:?}"))
+            Problem::invalid(
+                name,
+                format!("{name} must be a non-negative integer, not {r:?}"),
+            )
         })
     })
     .transpose()

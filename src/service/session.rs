@@ -246,7 +246,9 @@ pub struct EventView {
     /// The decision it led to.
     pub decision: SessionDecision,
     /// The change in words, one line, with argument labels and user names (computed when served).
-    #[schema(example = "observed: Lost balance in the SPPB standing-balance test; Caregiver now prefers Repeat the test")]
+    #[schema(
+        example = "observed: Lost balance in the SPPB standing-balance test; Caregiver now prefers Repeat the test"
+    )]
     pub description: String,
 }
 

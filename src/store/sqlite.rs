@@ -33,7 +33,7 @@ use tracing::Instrument;
 use super::format;
 use crate::app::session::{Event, SessionMeta};
 use crate::app::store::{
-    Append, Commit, Delete, ErasureRecord, Erasing, EventWindow, FrameworkRecord, IdempotencyKey,
+    Append, Commit, Delete, Erasing, ErasureRecord, EventWindow, FrameworkRecord, IdempotencyKey,
     Insert, ListCursor, PastDecision, Remember, Remembered, SessionRecord, SessionStore,
     SessionSummaryRecord, StoreError, StoredResponse,
 };
@@ -1170,14 +1170,20 @@ mod tests {
     #[tokio::test]
     async fn an_erasure_leaves_a_record_of_what_went_newest_first() {
         let s = store_with(&[("a", 1), ("b", 2)]).await;
-        assert_eq!(s.append("a", 1, commit(1, "x")).await.unwrap(), Append::Done);
+        assert_eq!(
+            s.append("a", 1, commit(1, "x")).await.unwrap(),
+            Append::Done
+        );
         assert_eq!(s.delete("a", None, &erasing()).await.unwrap(), Delete::Done);
         // A refused deletion records nothing.
         assert_eq!(
             s.delete("b", Some(9), &erasing()).await.unwrap(),
             Delete::Stale { current: 1 }
         );
-        assert_eq!(s.delete("zz", None, &erasing()).await.unwrap(), Delete::NotFound);
+        assert_eq!(
+            s.delete("zz", None, &erasing()).await.unwrap(),
+            Delete::NotFound
+        );
         let by = Erasing {
             actor: None,
             ..erasing()
@@ -1203,10 +1209,16 @@ mod tests {
         assert_eq!(s.append("a", 1, plain).await.unwrap(), Append::Done);
         // Version 2 follows the checkpoint of version 1.
         let p = s.past_decision("d-x").await.unwrap().unwrap();
-        assert_eq!((p.session_id.as_str(), p.version, p.changes.len()), ("a", 2, 1));
+        assert_eq!(
+            (p.session_id.as_str(), p.version, p.changes.len()),
+            ("a", 2, 1)
+        );
         assert_eq!(p.base.as_ref().unwrap().explicit[0], "0");
         // A checkpoint at version 3 is past version 2: rebuilt from the creation instead.
-        assert_eq!(s.append("a", 2, commit(2, "y")).await.unwrap(), Append::Done);
+        assert_eq!(
+            s.append("a", 2, commit(2, "y")).await.unwrap(),
+            Append::Done
+        );
         let p = s.past_decision("d-x").await.unwrap().unwrap();
         assert_eq!((p.version, p.changes.len(), p.base.is_none()), (2, 2, true));
         assert_eq!(p.decision.decision_id, "d-x");
@@ -1268,8 +1280,14 @@ mod tests {
             Delete::Stale { current: 1 }
         );
         assert!(s.load("a").await.unwrap().is_some());
-        assert_eq!(s.delete("a", Some(1), &erasing()).await.unwrap(), Delete::Done);
-        assert_eq!(s.delete("a", None, &erasing()).await.unwrap(), Delete::NotFound);
+        assert_eq!(
+            s.delete("a", Some(1), &erasing()).await.unwrap(),
+            Delete::Done
+        );
+        assert_eq!(
+            s.delete("a", None, &erasing()).await.unwrap(),
+            Delete::NotFound
+        );
         assert!(s.events("a", 0, 10).await.unwrap().is_none());
         let n: i64 = sqlx::query("SELECT COUNT(*) AS n FROM events")
             .fetch_one(&s.pool)
