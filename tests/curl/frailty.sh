@@ -3,8 +3,9 @@
 # start `mupqbaf serve` on a free port with a temporary database, create a session where the caregiver
 # wants to repeat the test and the care recipient does not (CG4, CG5, CR3 active), check the robot
 # repeats it (σ(r) = 0.6), report the lost balance (T3; T1 follows), check it no longer repeats
-# (σ(r) ≈ 0.495), read the explained decision, check a stale If-Match is refused, then stop the
-# server with SIGTERM and check it shut down cleanly.
+# (σ(r) ≈ 0.495), read the explained decision, check a stale If-Match is refused, read the event log
+# (in words, newest first) and the first decision again by its id, erase the session and find the
+# erasure record, then stop the server with SIGTERM and check it shut down cleanly.
 #
 # Usage: tests/curl/frailty.sh [path/to/mupqbaf]   (default: target/debug/mupqbaf)
 set -euo pipefail
@@ -105,6 +106,27 @@ request GET "/v1/sessions/$ID/events"
 expect_status 200
 check '[.items[].version] == [1, 2] and [.items[].decision.selected] == ["r", "not_r"]'
 check '.items[1].actor == "robot-1" and .next == null'
+check '.items[1].description == "observed: Lost balance in the SPPB standing-balance test"'
+request GET "/v1/sessions/$ID/events?order=desc&limit=1"
+expect_status 200
+check '[.items[].version] == [2] and .next != null'
+
+# The first decision, found by its id and explained as it was then (the robot repeated the test).
+request GET "/v1/sessions/$ID/events?before_version=2"
+FIRST=$(jq -r .items[0].decision.decision_id <<<"$BODY")
+request GET "/v1/decisions/$FIRST?explain=true"
+expect_status 200
+check '.version == 1 and .session_id == "'"$ID"'" and .decision.selected == "r"'
+check '(.strengths.r - 0.6 | fabs) < 1e-12 and (.explanation.summary | length) > 0'
+
+# Erasure: the session and its log go, a record of the erasure stays.
+request DELETE "/v1/sessions/$ID?actor=curl"
+expect_status 204
+request GET "/v1/decisions/$FIRST"
+expect_status 404
+request GET /v1/erasures
+expect_status 200
+check '.items[0].session_id == "'"$ID"'" and .items[0].events == 2 and .items[0].actor == "curl"'
 
 # Graceful shutdown on SIGTERM: exit status 0.
 kill -TERM "$PID"
