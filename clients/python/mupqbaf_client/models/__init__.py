@@ -26,6 +26,8 @@ from .decision_view import DecisionView
 from .decision_view_strengths import DecisionViewStrengths
 from .decision_warning import DecisionWarning
 from .difference import Difference
+from .erasure_list import ErasureList
+from .erasure_view import ErasureView
 from .evaluate_request import EvaluateRequest
 from .evaluate_response import EvaluateResponse
 from .evaluate_response_strengths import EvaluateResponseStrengths
@@ -37,6 +39,8 @@ from .framework_spec import FrameworkSpec
 from .framework_view import FrameworkView
 from .method import Method
 from .openapi_response_200 import OpenapiResponse200
+from .past_decision_view import PastDecisionView
+from .past_decision_view_strengths import PastDecisionViewStrengths
 from .preferences import Preferences
 from .preferences_additional_property import PreferencesAdditionalProperty
 from .problem import Problem
@@ -85,6 +89,8 @@ __all__ = (
     "DecisionViewStrengths",
     "DecisionWarning",
     "Difference",
+    "ErasureList",
+    "ErasureView",
     "EvaluateRequest",
     "EvaluateResponse",
     "EvaluateResponseStrengths",
@@ -96,6 +102,8 @@ __all__ = (
     "FrameworkView",
     "Method",
     "OpenapiResponse200",
+    "PastDecisionView",
+    "PastDecisionViewStrengths",
     "Preferences",
     "PreferencesAdditionalProperty",
     "Problem",

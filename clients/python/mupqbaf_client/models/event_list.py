@@ -15,7 +15,7 @@ T = TypeVar("T", bound="EventList")
 
 @_attrs_define
 class EventList:
-    """A page of a session's events, in ascending version.
+    """A page of a session's events, in the order asked for.
 
     Attributes:
         items (list[EventView]):

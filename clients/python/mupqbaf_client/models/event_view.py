@@ -30,6 +30,8 @@ class EventView:
             'actor': 'robot-1'}.
         decision (SessionDecision): A session decision: the MUPCR decision plus the id the event log and `X-Decision-Id`
             repeat.
+        description (str): The change in words, one line, with argument labels and user names (computed when served).
+            Example: observed: Lost balance in the SPPB standing-balance test; Caregiver now prefers Repeat the test.
         kind (str): `created` (version 1) or `changed`. Example: changed.
         time (datetime.datetime): RFC 3339, UTC.
         version (int): The session version this change set produced (1 = creation).
@@ -39,6 +41,7 @@ class EventView:
     actor: None | str
     change: ChangeSet
     decision: SessionDecision
+    description: str
     kind: str
     time: datetime.datetime
     version: int
@@ -52,6 +55,8 @@ class EventView:
         change = self.change.to_dict()
 
         decision = self.decision.to_dict()
+
+        description = self.description
 
         kind = self.kind
 
@@ -68,6 +73,7 @@ class EventView:
                 "actor": actor,
                 "change": change,
                 "decision": decision,
+                "description": description,
                 "kind": kind,
                 "time": time,
                 "version": version,
@@ -96,6 +102,8 @@ class EventView:
 
         decision = SessionDecision.from_dict(d.pop("decision"))
 
+        description = d.pop("description")
+
         kind = d.pop("kind")
 
         time = datetime.datetime.fromisoformat(d.pop("time"))
@@ -108,6 +116,7 @@ class EventView:
             actor=actor,
             change=change,
             decision=decision,
+            description=description,
             kind=kind,
             time=time,
             version=version,

@@ -14,17 +14,25 @@ from ...types import UNSET, Response, Unset
 def _get_kwargs(
     id: UUID,
     *,
+    actor: str | Unset = UNSET,
     if_match: str | Unset = UNSET,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
     if not isinstance(if_match, Unset):
         headers["If-Match"] = if_match
 
+    params: dict[str, Any] = {}
+
+    params["actor"] = actor
+
+    params = {k: v for k, v in params.items() if v is not UNSET and v is not None}
+
     _kwargs: dict[str, Any] = {
         "method": "delete",
         "url": "/v1/sessions/{id}".format(
             id=quote(str(id), safe=""),
         ),
+        "params": params,
     }
 
     _kwargs["headers"] = headers
@@ -71,6 +79,11 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 
         return response_414
 
+    if response.status_code == 422:
+        response_422 = Problem.from_dict(response.json())
+
+        return response_422
+
     if response.status_code == 431:
         response_431 = Problem.from_dict(response.json())
 
@@ -110,6 +123,7 @@ def sync_detailed(
     id: UUID,
     *,
     client: AuthenticatedClient | Client,
+    actor: str | Unset = UNSET,
     if_match: str | Unset = UNSET,
 ) -> Response[Any | Problem]:
     """Deletes a session and its event log. With `If-Match`, only if the session is still at that
@@ -117,6 +131,7 @@ def sync_detailed(
 
     Args:
         id (UUID):
+        actor (str | Unset):
         if_match (str | Unset):
 
     Raises:
@@ -129,6 +144,7 @@ def sync_detailed(
 
     kwargs = _get_kwargs(
         id=id,
+        actor=actor,
         if_match=if_match,
     )
 
@@ -143,6 +159,7 @@ def sync(
     id: UUID,
     *,
     client: AuthenticatedClient | Client,
+    actor: str | Unset = UNSET,
     if_match: str | Unset = UNSET,
 ) -> Any | Problem | None:
     """Deletes a session and its event log. With `If-Match`, only if the session is still at that
@@ -150,6 +167,7 @@ def sync(
 
     Args:
         id (UUID):
+        actor (str | Unset):
         if_match (str | Unset):
 
     Raises:
@@ -163,6 +181,7 @@ def sync(
     return sync_detailed(
         id=id,
         client=client,
+        actor=actor,
         if_match=if_match,
     ).parsed
 
@@ -171,6 +190,7 @@ async def asyncio_detailed(
     id: UUID,
     *,
     client: AuthenticatedClient | Client,
+    actor: str | Unset = UNSET,
     if_match: str | Unset = UNSET,
 ) -> Response[Any | Problem]:
     """Deletes a session and its event log. With `If-Match`, only if the session is still at that
@@ -178,6 +198,7 @@ async def asyncio_detailed(
 
     Args:
         id (UUID):
+        actor (str | Unset):
         if_match (str | Unset):
 
     Raises:
@@ -190,6 +211,7 @@ async def asyncio_detailed(
 
     kwargs = _get_kwargs(
         id=id,
+        actor=actor,
         if_match=if_match,
     )
 
@@ -202,6 +224,7 @@ async def asyncio(
     id: UUID,
     *,
     client: AuthenticatedClient | Client,
+    actor: str | Unset = UNSET,
     if_match: str | Unset = UNSET,
 ) -> Any | Problem | None:
     """Deletes a session and its event log. With `If-Match`, only if the session is still at that
@@ -209,6 +232,7 @@ async def asyncio(
 
     Args:
         id (UUID):
+        actor (str | Unset):
         if_match (str | Unset):
 
     Raises:
@@ -223,6 +247,7 @@ async def asyncio(
         await asyncio_detailed(
             id=id,
             client=client,
+            actor=actor,
             if_match=if_match,
         )
     ).parsed

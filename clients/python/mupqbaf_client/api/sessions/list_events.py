@@ -15,11 +15,20 @@ from ...types import UNSET, Response, Unset
 def _get_kwargs(
     id: UUID,
     *,
+    order: str | Unset = UNSET,
+    after_version: int | Unset = UNSET,
+    before_version: int | Unset = UNSET,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> dict[str, Any]:
 
     params: dict[str, Any] = {}
+
+    params["order"] = order
+
+    params["after_version"] = after_version
+
+    params["before_version"] = before_version
 
     params["limit"] = limit
 
@@ -113,14 +122,22 @@ def sync_detailed(
     id: UUID,
     *,
     client: AuthenticatedClient | Client,
+    order: str | Unset = UNSET,
+    after_version: int | Unset = UNSET,
+    before_version: int | Unset = UNSET,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> Response[EventList | Problem]:
-    """The change log in ascending version: each accepted change set with its time, actor and the
-    decision it led to (version 1 is the creation).
+    """The change log, oldest first (`order=desc`: newest first), optionally only the versions
+    between `after_version` and `before_version` (both exclusive): each accepted change set with
+    its time, actor, the decision it led to and a line in words (version 1 is the creation). The
+    cursor continues in the order it was made for.
 
     Args:
         id (UUID):
+        order (str | Unset):
+        after_version (int | Unset):
+        before_version (int | Unset):
         limit (int | Unset):
         cursor (str | Unset):
 
@@ -134,6 +151,9 @@ def sync_detailed(
 
     kwargs = _get_kwargs(
         id=id,
+        order=order,
+        after_version=after_version,
+        before_version=before_version,
         limit=limit,
         cursor=cursor,
     )
@@ -149,14 +169,22 @@ def sync(
     id: UUID,
     *,
     client: AuthenticatedClient | Client,
+    order: str | Unset = UNSET,
+    after_version: int | Unset = UNSET,
+    before_version: int | Unset = UNSET,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> EventList | Problem | None:
-    """The change log in ascending version: each accepted change set with its time, actor and the
-    decision it led to (version 1 is the creation).
+    """The change log, oldest first (`order=desc`: newest first), optionally only the versions
+    between `after_version` and `before_version` (both exclusive): each accepted change set with
+    its time, actor, the decision it led to and a line in words (version 1 is the creation). The
+    cursor continues in the order it was made for.
 
     Args:
         id (UUID):
+        order (str | Unset):
+        after_version (int | Unset):
+        before_version (int | Unset):
         limit (int | Unset):
         cursor (str | Unset):
 
@@ -171,6 +199,9 @@ def sync(
     return sync_detailed(
         id=id,
         client=client,
+        order=order,
+        after_version=after_version,
+        before_version=before_version,
         limit=limit,
         cursor=cursor,
     ).parsed
@@ -180,14 +211,22 @@ async def asyncio_detailed(
     id: UUID,
     *,
     client: AuthenticatedClient | Client,
+    order: str | Unset = UNSET,
+    after_version: int | Unset = UNSET,
+    before_version: int | Unset = UNSET,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> Response[EventList | Problem]:
-    """The change log in ascending version: each accepted change set with its time, actor and the
-    decision it led to (version 1 is the creation).
+    """The change log, oldest first (`order=desc`: newest first), optionally only the versions
+    between `after_version` and `before_version` (both exclusive): each accepted change set with
+    its time, actor, the decision it led to and a line in words (version 1 is the creation). The
+    cursor continues in the order it was made for.
 
     Args:
         id (UUID):
+        order (str | Unset):
+        after_version (int | Unset):
+        before_version (int | Unset):
         limit (int | Unset):
         cursor (str | Unset):
 
@@ -201,6 +240,9 @@ async def asyncio_detailed(
 
     kwargs = _get_kwargs(
         id=id,
+        order=order,
+        after_version=after_version,
+        before_version=before_version,
         limit=limit,
         cursor=cursor,
     )
@@ -214,14 +256,22 @@ async def asyncio(
     id: UUID,
     *,
     client: AuthenticatedClient | Client,
+    order: str | Unset = UNSET,
+    after_version: int | Unset = UNSET,
+    before_version: int | Unset = UNSET,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> EventList | Problem | None:
-    """The change log in ascending version: each accepted change set with its time, actor and the
-    decision it led to (version 1 is the creation).
+    """The change log, oldest first (`order=desc`: newest first), optionally only the versions
+    between `after_version` and `before_version` (both exclusive): each accepted change set with
+    its time, actor, the decision it led to and a line in words (version 1 is the creation). The
+    cursor continues in the order it was made for.
 
     Args:
         id (UUID):
+        order (str | Unset):
+        after_version (int | Unset):
+        before_version (int | Unset):
         limit (int | Unset):
         cursor (str | Unset):
 
@@ -237,6 +287,9 @@ async def asyncio(
         await asyncio_detailed(
             id=id,
             client=client,
+            order=order,
+            after_version=after_version,
+            before_version=before_version,
             limit=limit,
             cursor=cursor,
         )
