@@ -6,6 +6,7 @@
 use std::collections::{BTreeMap, HashMap};
 
 use super::session::{ArgumentDef, Change, Event, FrameworkDef};
+use crate::explain::text::join;
 use crate::mup::Sign;
 use crate::qbaf::RelationKind;
 
@@ -85,15 +86,6 @@ impl Names {
                 (Some(u), _) => format!("{} withdraws: {}", self.user(&u), join(&labels)),
             })
             .collect()
-    }
-}
-
-/// "A", "A and B", "A, B and C".
-fn join(items: &[String]) -> String {
-    match items {
-        [] => String::new(),
-        [one] => one.clone(),
-        [init @ .., last] => format!("{} and {last}", init.join(", ")),
     }
 }
 

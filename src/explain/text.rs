@@ -16,7 +16,7 @@ fn quoted(s: String) -> String {
 }
 
 /// "A", "A and B", "A, B and C".
-fn join(items: &[String]) -> String {
+pub fn join(items: &[String]) -> String {
     match items {
         [] => String::new(),
         [one] => one.clone(),

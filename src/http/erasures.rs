@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::AppState;
 use super::error::{ApiError, QueryErrors, ServerErrors};
-use super::extract::{ApiQuery, decode_cursor, encode_cursor, limit};
+use super::extract::{ApiQuery, decode_cursor, limit, page};
 use crate::app::store::ErasureRecord;
 use crate::service::Problem;
 
@@ -87,15 +87,8 @@ pub async fn list(
                 .map_err(|_| Problem::invalid("cursor", "cursor is not one this list returned"))?,
         ),
     };
-    let mut records = state.app().erasures(before, n + 1).await?;
-    let next = if records.len() > n as usize {
-        records.truncate(n as usize);
-        records
-            .last()
-            .map(|r| encode_cursor('x', &r.seq.to_string()))
-    } else {
-        None
-    };
+    let records = state.app().erasures(before, n + 1).await?;
+    let (records, next) = page(records, n, 'x', |r| r.seq.to_string());
     let items = records.into_iter().map(ErasureView::from).collect();
     Ok(Json(ErasureList { items, next }))
 }

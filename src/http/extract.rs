@@ -154,6 +154,24 @@ pub fn flag(raw: Option<&str>, name: &str) -> Result<bool, Problem> {
     }
 }
 
+/// A page of at most `n` items from `items` (read with a limit of `n + 1`), and the cursor of
+/// the next page (`kind` and the position of the page's last item) when there is one.
+pub fn page<T>(
+    mut items: Vec<T>,
+    n: u32,
+    kind: char,
+    position: impl Fn(&T) -> String,
+) -> (Vec<T>, Option<String>) {
+    if items.len() <= n as usize {
+        return (items, None);
+    }
+    items.truncate(n as usize);
+    let next = items
+        .last()
+        .map(|last| encode_cursor(kind, &position(last)));
+    (items, next)
+}
+
 /// Cursors are opaque to clients: a kind tag and a position, hex-encoded.
 pub fn encode_cursor(kind: char, position: &str) -> String {
     let mut out = String::with_capacity(2 * (position.len() + 2));

@@ -19,7 +19,7 @@ use super::error::{
 };
 use super::extract::{
     ApiJsonBytes, ApiQuery, check_if_match, decode_cursor, encode_cursor, etag, flag,
-    if_match_allows, limit, not_modified,
+    if_match_allows, limit, not_modified, page,
 };
 use super::idempotency::{self, IdempotencyKeyHeader, start, write};
 use crate::app::sessions::Precondition;
@@ -551,15 +551,8 @@ pub async fn events(
             window.after = window.after.max(at);
         }
     }
-    let mut events = state.app().described_events(&id, window, n + 1).await?;
-    let next = if events.len() > n as usize {
-        events.truncate(n as usize);
-        events
-            .last()
-            .map(|(e, _)| encode_cursor(kind, &e.version.to_string()))
-    } else {
-        None
-    };
+    let events = state.app().described_events(&id, window, n + 1).await?;
+    let (events, next) = page(events, n, kind, |(e, _)| e.version.to_string());
     let items = events
         .into_iter()
         .map(|(e, line)| EventView::new(&e, line))
