@@ -7,7 +7,7 @@
 //! parameters filled in.
 //!
 //! What a path refers to is made from the document's own examples: a session (`/v1/sessions/{id}…`)
-//! from the `POST /v1/sessions` example, a framework (`/v1/frameworks/{id}`) from the
+//! from the `POST /v1/sessions` example (a decision, `/v1/decisions/{decision_id}`, is its first), a framework (`/v1/frameworks/{id}`) from the
 //! `POST /v1/frameworks` example (which therefore needs an id no fresh server has). Any other path
 //! parameter, and every required query parameter, takes its documented `example`.
 //!
@@ -117,6 +117,8 @@ struct Call {
 enum Needs {
     Session,
     Framework,
+    /// A decision: the one a session made from the `POST /v1/sessions` example took.
+    Decision,
 }
 
 /// The calls, and what keeps other operations from running (no example).
@@ -195,7 +197,9 @@ fn plan(doc: &Value) -> Plan {
             let mut blocked = Vec::new();
 
             // Path parameters.
-            let needs = if template.starts_with("/v1/sessions/{id}") {
+            let needs = if template.starts_with("/v1/sessions/{id}")
+                || template == "/v1/decisions/{decision_id}"
+            {
                 if !has_session_example {
                     blocked.push(
                         "{id} needs a session, made from the POST /v1/sessions example, which is \
@@ -203,7 +207,11 @@ fn plan(doc: &Value) -> Plan {
                             .to_string(),
                     );
                 }
-                Some(Needs::Session)
+                Some(if template.starts_with("/v1/decisions") {
+                    Needs::Decision
+                } else {
+                    Needs::Session
+                })
             } else if template == "/v1/frameworks/{id}" {
                 if !has_framework_example {
                     blocked.push(
@@ -228,7 +236,7 @@ fn plan(doc: &Value) -> Plan {
                 let name = p["name"].as_str().unwrap_or("?");
                 let example = p.get("example").or_else(|| p["schema"].get("example"));
                 match p["in"].as_str() {
-                    Some("path") if needs.is_some() && name == "id" => {}
+                    Some("path") if needs.is_some() && (name == "id" || name == "decision_id") => {}
                     Some("path") => match example {
                         Some(e) => {
                             let v = e.as_str().map_or_else(|| e.to_string(), str::to_string);
@@ -298,7 +306,7 @@ async fn run(doc: &Value, call: &Call) -> Result<(), String> {
         None => Ok(()),
         Some(needs) => {
             let (collection, what) = match needs {
-                Needs::Session => ("/v1/sessions", "session"),
+                Needs::Session | Needs::Decision => ("/v1/sessions", "session"),
                 Needs::Framework => ("/v1/frameworks", "framework"),
             };
             let body = creation_example(doc, collection).expect("planned with an example");
@@ -306,6 +314,9 @@ async fn run(doc: &Value, call: &Call) -> Result<(), String> {
             match (created.status, created.body["id"].as_str()) {
                 (201, Some(id)) => {
                     path = path.replace("{id}", id);
+                    if let Some(d) = created.body["decision"]["decision_id"].as_str() {
+                        path = path.replace("{decision_id}", d);
+                    }
                     created
                         .conformance
                         .map_err(|e| format!("creating the {what}: {e}"))
