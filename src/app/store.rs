@@ -14,7 +14,10 @@
 //! - **Monotonic versions.** [`SessionStore::version`] never answers a version older than one an
 //!   earlier read returned, so a cache entry whose version equals it is current.
 //! - **Events are immutable.** A session's events are never rewritten; they go only with the
-//!   session ([`SessionStore::delete`]).
+//!   session ([`SessionStore::delete`]), which writes an [`ErasureRecord`] in the same
+//!   transaction: no session disappears without a record of it.
+//! - **Decisions are found by id.** [`SessionStore::past_decision`] finds an event by its
+//!   decision's id without a scan and returns what rebuilds that version's state.
 //! - **State = checkpoint + events.** [`SessionStore::load`] returns the last checkpoint written
 //!   and the changes of every event after it, read in one transaction; applying them in order to
 //!   the checkpoint gives the current state.
