@@ -6,6 +6,7 @@ pub mod cache;
 pub mod clock;
 pub mod describe;
 pub mod error;
+pub mod live;
 pub mod session;
 pub mod sessions;
 pub mod store;

@@ -14,6 +14,7 @@ use super::cache::{Entry, Explain, SessionCache, SinceCheckpoint};
 use super::clock::{Clock, SystemClock};
 use super::describe::{Names, Scores, describe};
 use super::error::AppError;
+use super::live::{Live, Notice};
 use super::session::{
     Change, Event, FrameworkDef, Session, SessionDecision, SessionMeta, Template,
 };
@@ -193,6 +194,8 @@ pub struct Service {
     writers: Vec<tokio::sync::Mutex<()>>,
     /// Where computations run (see [`super::work`]).
     work: Workers,
+    /// Notices of accepted changes, for live streams.
+    live: Live,
     /// How long responses stay remembered under their idempotency keys.
     idempotency_ttl: Duration,
     /// Idempotency keys of requests in flight in this process.
@@ -222,6 +225,7 @@ impl Service {
                 .map(|_| tokio::sync::Mutex::new(()))
                 .collect(),
             work: Workers::new(WorkLimits::default()),
+            live: Live::default(),
             idempotency_ttl: DEFAULT_IDEMPOTENCY_TTL,
             claimed: Mutex::new(HashSet::new()),
         }
@@ -342,6 +346,11 @@ impl Service {
     /// Runs computations off the async workers, bounded (see [`super::work`]).
     pub fn workers(&self) -> &Workers {
         &self.work
+    }
+
+    /// Notices of accepted changes (see [`super::live`]).
+    pub fn live(&self) -> &Live {
+        &self.live
     }
 
     /// Bounds the session cache by estimated bytes (`--session-cache-bytes`) as well as by count.
@@ -532,10 +541,15 @@ impl Service {
         let entry = Arc::new(Entry::new(meta, Arc::new(resolved.next), decision));
         let remember = self.hand_over(&write, &entry, Some(&entry.meta.id), now.ms);
         let (store, cache, done) = (self.store.clone(), self.sessions.clone(), entry.clone());
+        let live = self.live.sender();
         let outcome = tokio::spawn(
             async move {
                 let outcome = store.create(&record, &event, remember.as_ref()).await;
                 if let Ok(Append::Done) = outcome {
+                    let _ = live.send(Notice {
+                        session_id: done.meta.id.as_str().into(),
+                        version: done.meta.version,
+                    });
                     cache.put(done);
                 }
                 outcome
@@ -674,11 +688,18 @@ impl Service {
             };
             let (store, cache, done) = (self.store.clone(), self.sessions.clone(), entry.clone());
             let key = id.to_string();
+            let live = self.live.sender();
             let outcome = tokio::spawn(
                 async move {
                     let outcome = store.append(&key, version, commit).await;
                     match outcome {
-                        Ok(Append::Done) => cache.put(done),
+                        Ok(Append::Done) => {
+                            let _ = live.send(Notice {
+                                session_id: key.as_str().into(),
+                                version: done.meta.version,
+                            });
+                            cache.put(done);
+                        }
                         Ok(Append::Stale { .. } | Append::NotFound) => cache.remove(&key),
                         _ => {}
                     }

@@ -212,6 +212,7 @@ fn required_role(method: &Method, route: &str) -> Option<Role> {
         | ("POST", "/v1/sessions/{id}/analysis/sweep") => Some(Robot),
         ("GET", "/v1/sessions")
         | ("GET", "/v1/sessions/{id}/events")
+        | ("GET", "/v1/sessions/{id}/stream")
         | ("GET", "/v1/frameworks") => Some(Clinician),
         _ => Some(Admin),
     }

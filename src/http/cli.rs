@@ -74,6 +74,9 @@ pub struct ServeArgs {
     /// the key within this time answers it again instead of applying the change twice).
     #[arg(long, env = "MUPQBAF_IDEMPOTENCY_TTL", default_value_t = 24 * 60 * 60)]
     pub idempotency_ttl: u64,
+    /// Live streams (GET /v1/sessions/{id}/stream) open at once; more get 503 with Retry-After.
+    #[arg(long, env = "MUPQBAF_MAX_STREAMS", default_value_t = 256)]
+    pub max_streams: usize,
     #[command(flatten)]
     pub connections: ConnArgs,
     #[command(flatten)]
@@ -193,6 +196,7 @@ impl ServeArgs {
             limits: self.limits.limits(),
             session_cache_bytes: self.limits.session_cache_bytes,
             idempotency_ttl: Duration::from_secs(self.idempotency_ttl),
+            max_streams: self.max_streams,
             ..Config::default()
         }
     }

@@ -18,6 +18,7 @@ pub mod metrics;
 pub mod ops;
 pub mod request_id;
 pub mod sessions;
+pub mod stream;
 pub mod timeout;
 
 use std::future::Future;
@@ -80,6 +81,8 @@ pub struct Config {
     pub session_cache_bytes: usize,
     /// How long a response stays remembered under its `Idempotency-Key`.
     pub idempotency_ttl: Duration,
+    /// Live streams open at once (`--max-streams`); more are refused with 503.
+    pub max_streams: usize,
 }
 
 impl Default for Config {
@@ -101,6 +104,7 @@ impl Default for Config {
             limits: crate::service::limits::Limits::default(),
             session_cache_bytes: 256 * 1024 * 1024,
             idempotency_ttl: crate::app::sessions::DEFAULT_IDEMPOTENCY_TTL,
+            max_streams: 256,
         }
     }
 }
@@ -117,6 +121,10 @@ struct Inner {
     config: Config,
     metrics: Arc<Metrics>,
     openapi_json: String,
+    /// Permits for open live streams.
+    streams: Arc<tokio::sync::Semaphore>,
+    /// Set when the server starts shutting down: open streams end.
+    stopping: tokio::sync::watch::Sender<bool>,
 }
 
 /// Why the server could not start.
@@ -158,6 +166,7 @@ impl AppState {
             });
         let builtins: Vec<FrameworkDef> = builtin_frameworks().iter().map(Into::into).collect();
         app.ensure_frameworks(builtins).await?;
+        let streams = Arc::new(tokio::sync::Semaphore::new(config.max_streams));
         Ok(Self {
             inner: Arc::new(Inner {
                 app,
@@ -165,8 +174,25 @@ impl AppState {
                 config,
                 metrics: Arc::new(Metrics::default()),
                 openapi_json: openapi_json(),
+                streams,
+                stopping: tokio::sync::watch::channel(false).0,
             }),
         })
+    }
+
+    /// Permits for live streams (`--max-streams`).
+    pub fn streams(&self) -> &Arc<tokio::sync::Semaphore> {
+        &self.inner.streams
+    }
+
+    /// Changes to `true` when the server starts shutting down.
+    pub fn stopping(&self) -> tokio::sync::watch::Receiver<bool> {
+        self.inner.stopping.subscribe()
+    }
+
+    /// Ends every open stream (the server is shutting down).
+    pub fn stop_streams(&self) {
+        self.inner.stopping.send_replace(true);
     }
 
     /// The session service.
@@ -223,6 +249,7 @@ fn routes() -> OpenApiRouter<AppState> {
         .routes(routes!(sessions::get, sessions::patch, sessions::delete))
         .routes(routes!(sessions::decision))
         .routes(routes!(sessions::events))
+        .routes(routes!(stream::session_stream))
         .routes(routes!(decisions::get))
         .routes(routes!(erasures::list))
         .routes(routes!(analysis::combinations))
@@ -343,6 +370,12 @@ pub async fn serve(
 ) -> std::io::Result<()> {
     let limits = state.config().connections.clone();
     let metrics = state.inner.metrics.clone();
+    // Open streams end as soon as the shutdown starts, so draining does not wait for them.
+    let streams = state.clone();
+    let shutdown = async move {
+        shutdown.await;
+        streams.stop_streams();
+    };
     let result = conn::run(listener, app(state.clone()), limits, metrics, shutdown).await;
     state.app().store().close().await;
     result

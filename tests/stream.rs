@@ -1,0 +1,292 @@
+//! Live streams over SSE (issue 11, item 5) against a server on a random port with a real SQLite
+//! file: two subscribers see the same events, `Last-Event-ID` resumes without a gap or a repeat,
+//! the stream limit answers 503, erasure and shutdown end streams.
+
+use std::time::Duration;
+
+use mupqbaf::http::{AppState, Config};
+use reqwest::{Client, Response, StatusCode};
+use serde_json::{Value, json};
+use tokio::sync::oneshot;
+
+struct Server {
+    base: String,
+    client: Client,
+    stop: Option<oneshot::Sender<()>>,
+    task: tokio::task::JoinHandle<std::io::Result<()>>,
+    _dir: tempfile::TempDir,
+}
+
+impl Server {
+    async fn start(max_streams: usize) -> Self {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let config = Config {
+            database: dir.path().join("stream.db"),
+            max_streams,
+            ..Config::default()
+        };
+        let state = AppState::open(config).await.expect("database opens");
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let base = format!("http://{}", listener.local_addr().unwrap());
+        let (tx, rx) = oneshot::channel::<()>();
+        let task = tokio::spawn(mupqbaf::http::serve(listener, state, async {
+            let _ = rx.await;
+        }));
+        Server {
+            base,
+            client: Client::new(),
+            stop: Some(tx),
+            task,
+            _dir: dir,
+        }
+    }
+
+    async fn session(&self) -> String {
+        let body = json!({"framework": "frailty-repeat", "preferences": {
+            "caregiver": {"r": "+", "not_r": "-"}, "care_recipient": {"r": "-", "not_r": "+"}}});
+        let res = self
+            .client
+            .post(format!("{}/v1/sessions", self.base))
+            .json(&body)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(res.status(), StatusCode::CREATED);
+        let v: Value = res.json().await.unwrap();
+        v["id"].as_str().unwrap().to_string()
+    }
+
+    async fn change(&self, id: &str, change: Value) {
+        let res = self
+            .client
+            .patch(format!("{}/v1/sessions/{id}", self.base))
+            .json(&change)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(res.status(), StatusCode::OK, "{:?}", res.text().await);
+    }
+
+    async fn subscribe(&self, id: &str, last_event_id: Option<i64>) -> Response {
+        let mut req = self
+            .client
+            .get(format!("{}/v1/sessions/{id}/stream", self.base));
+        if let Some(v) = last_event_id {
+            req = req.header("last-event-id", v.to_string());
+        }
+        req.send().await.unwrap()
+    }
+}
+
+/// One parsed SSE event.
+#[derive(Debug, Clone, PartialEq)]
+struct SseEvent {
+    id: Option<String>,
+    event: String,
+    data: Value,
+}
+
+/// Reads SSE events from a response, skipping comments (heartbeats).
+struct Reader {
+    res: Response,
+    buf: String,
+}
+
+impl Reader {
+    fn new(res: Response) -> Self {
+        assert_eq!(res.status(), StatusCode::OK);
+        assert!(
+            res.headers()["content-type"]
+                .to_str()
+                .unwrap()
+                .starts_with("text/event-stream")
+        );
+        Reader {
+            res,
+            buf: String::new(),
+        }
+    }
+
+    async fn next(&mut self) -> Option<SseEvent> {
+        loop {
+            if let Some(end) = self.buf.find("\n\n") {
+                let block: String = self.buf.drain(..end + 2).collect();
+                let (mut id, mut event, mut data) = (None, "message".to_string(), String::new());
+                for line in block.lines() {
+                    if let Some(v) = line.strip_prefix("id:") {
+                        id = Some(v.trim().to_string());
+                    } else if let Some(v) = line.strip_prefix("event:") {
+                        event = v.trim().to_string();
+                    } else if let Some(v) = line.strip_prefix("data:") {
+                        data.push_str(v.trim_start());
+                    }
+                }
+                if data.is_empty() {
+                    continue; // a comment line (heartbeat)
+                }
+                let data = serde_json::from_str(&data).expect("data is JSON");
+                return Some(SseEvent { id, event, data });
+            }
+            let chunk = tokio::time::timeout(Duration::from_secs(10), self.res.chunk())
+                .await
+                .expect("an event within 10 s")
+                .ok()??;
+            self.buf.push_str(std::str::from_utf8(&chunk).unwrap());
+        }
+    }
+}
+
+fn observe(arg: &str) -> Value {
+    json!({"activate": [arg], "actor": "robot-1"})
+}
+
+#[tokio::test]
+async fn two_subscribers_see_every_change_once_in_order() {
+    let s = Server::start(8).await;
+    let id = s.session().await;
+    let mut a = Reader::new(s.subscribe(&id, None).await);
+    let mut b = Reader::new(s.subscribe(&id, None).await);
+    for arg in ["T2", "T3", "T4"] {
+        s.change(&id, observe(arg)).await;
+    }
+    for reader in [&mut a, &mut b] {
+        let mut versions = Vec::new();
+        for _ in 0..3 {
+            let e = reader.next().await.unwrap();
+            assert_eq!(e.event, "change");
+            assert_eq!(e.data["session_id"], id.as_str());
+            assert_eq!(
+                e.id.as_deref(),
+                Some(e.data["version"].to_string().as_str())
+            );
+            assert!(e.data["decision"]["decision_id"].is_string(), "{}", e.data);
+            assert!(
+                e.data["description"].as_str().unwrap().contains("observed"),
+                "{}",
+                e.data
+            );
+            versions.push(e.data["version"].as_i64().unwrap());
+        }
+        assert_eq!(versions, [2, 3, 4]);
+    }
+    s.stop.map(|tx| tx.send(()));
+    s.task.await.unwrap().unwrap();
+}
+
+#[tokio::test]
+async fn last_event_id_resumes_without_a_gap_or_a_repeat() {
+    let s = Server::start(8).await;
+    let id = s.session().await;
+    let mut first = Reader::new(s.subscribe(&id, None).await);
+    s.change(&id, observe("T2")).await;
+    let got = first.next().await.unwrap();
+    assert_eq!(got.id.as_deref(), Some("2"));
+    drop(first); // the client goes away
+    s.change(&id, observe("T3")).await;
+    s.change(&id, observe("T4")).await;
+    let mut again = Reader::new(s.subscribe(&id, Some(2)).await);
+    s.change(&id, observe("T5")).await;
+    let ids: Vec<String> = [
+        again.next().await.unwrap(),
+        again.next().await.unwrap(),
+        again.next().await.unwrap(),
+    ]
+    .into_iter()
+    .map(|e| e.id.unwrap())
+    .collect();
+    assert_eq!(ids, ["3", "4", "5"]);
+    // From the start: the creation event too.
+    let mut all = Reader::new(s.subscribe(&id, Some(0)).await);
+    let first = all.next().await.unwrap();
+    assert_eq!(
+        (first.id.as_deref(), first.data["kind"].as_str()),
+        (Some("1"), Some("created"))
+    );
+    // A malformed Last-Event-ID is a 422 naming it.
+    let bad = s
+        .client
+        .get(format!("{}/v1/sessions/{id}/stream", s.base))
+        .header("last-event-id", "yesterday")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(bad.status(), StatusCode::UNPROCESSABLE_ENTITY);
+    let p: Value = bad.json().await.unwrap();
+    assert_eq!(p["field"], "Last-Event-ID");
+    let missing = s
+        .client
+        .get(format!(
+            "{}/v1/sessions/0190c0de-0000-7000-8000-000000000000/stream",
+            s.base
+        ))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(missing.status(), StatusCode::NOT_FOUND);
+}
+
+#[tokio::test]
+async fn streams_beyond_the_limit_are_refused_and_erasure_and_shutdown_end_them() {
+    let s = Server::start(2).await;
+    let id = s.session().await;
+    let mut a = Reader::new(s.subscribe(&id, None).await);
+    let b = Reader::new(s.subscribe(&id, None).await);
+    let refused = s.subscribe(&id, None).await;
+    assert_eq!(refused.status(), StatusCode::SERVICE_UNAVAILABLE);
+    assert!(refused.headers().contains_key("retry-after"));
+    let p: Value = refused.json().await.unwrap();
+    assert!(
+        p["type"].as_str().unwrap().ends_with("/too-many-streams"),
+        "{p}"
+    );
+    assert_eq!(p["limit"]["name"], "max_streams");
+    // A closed stream frees its place.
+    drop(b);
+    let mut c = None;
+    for _ in 0..50 {
+        let res = s.subscribe(&id, None).await;
+        if res.status() == StatusCode::OK {
+            c = Some(Reader::new(res));
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    let mut c = c.expect("a place after a stream closed");
+    // Erasing the session ends its streams with `deleted`.
+    let del = s
+        .client
+        .delete(format!("{}/v1/sessions/{id}", s.base))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(del.status(), StatusCode::NO_CONTENT);
+    s.client
+        .post(format!("{}/v1/sessions", s.base))
+        .json(&json!({"framework": "frailty-repeat"}))
+        .send()
+        .await
+        .unwrap();
+    // The deletion has no notice of its own: the next read finds the session gone once any
+    // notice wakes the stream, or at shutdown.
+    let other = s.session().await;
+    s.change(&other, observe("T2")).await;
+    // Shutdown ends the open streams promptly, so the server stops without waiting for them.
+    let started = std::time::Instant::now();
+    s.stop.map(|tx| tx.send(()));
+    let end_a = a.next().await.expect("a last event");
+    assert!(
+        ["shutdown", "deleted"].contains(&end_a.event.as_str()),
+        "{end_a:?}"
+    );
+    let end_c = c.next().await.expect("a last event");
+    assert!(
+        ["shutdown", "deleted"].contains(&end_c.event.as_str()),
+        "{end_c:?}"
+    );
+    tokio::time::timeout(Duration::from_secs(5), s.task)
+        .await
+        .expect("the server stops within 5 s with streams open")
+        .unwrap()
+        .unwrap();
+    assert!(started.elapsed() < Duration::from_secs(5));
+}
