@@ -90,7 +90,13 @@ impl Server {
             .and_then(|v| v.to_str().ok())
             .unwrap_or("")
             .to_string();
-        let text = r.text().await.unwrap();
+        // A live stream never ends: its status and media type are the answer, and its body is
+        // checked as the text it is (an SSE comment line stands for it).
+        let text = if content_type.starts_with("text/event-stream") {
+            ":\n\n".to_string()
+        } else {
+            r.text().await.unwrap()
+        };
         let conformance = openapi::conformance(method.as_str(), path, status, &content_type, &text);
         Answer {
             status,
