@@ -448,7 +448,7 @@ impl SessionStore for SlowCommit {
     }
     async fn list(
         &self,
-        f: Option<&str>,
+        f: &mupqbaf::app::store::SessionFilter,
         after: Option<ListCursor>,
         limit: u32,
     ) -> Result<Vec<SessionSummaryRecord>, StoreError> {

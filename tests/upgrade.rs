@@ -205,7 +205,7 @@ fn diff(expected: &Value, actual: &Value, at: &str, out: &mut Vec<String>, max: 
                 }
             }
             for (k, av) in a {
-                if !e.contains_key(k) && out.len() < max {
+                if !e.contains_key(k) && !added_since_0_1_0(k, av) && out.len() < max {
                     out.push(format!(
                         "{at}/{k}: new field {}, absent in 0.1.0",
                         short(av)
@@ -230,6 +230,38 @@ fn diff(expected: &Value, actual: &Value, at: &str, out: &mut Vec<String>, max: 
             short(actual)
         )),
     }
+}
+
+/// Fields added since 0.1.0, with what a 0.1.0 session must show in them: no labels. A list
+/// item's `preferences` (new there, not in the session view) are compared with the session views
+/// 0.1.0 served, by `list_items_show_the_preferences_0_1_0_served`.
+fn added_since_0_1_0(key: &str, value: &Value) -> bool {
+    match key {
+        "labels" => value == &json!({}),
+        "preferences" => true,
+        _ => false,
+    }
+}
+
+/// Every list item's preferences (filled by migration 0005 from the checkpoints and events) are
+/// the ones 0.1.0 served in the session's view.
+async fn list_items_show_the_preferences_0_1_0_served(s: &Server, fx: &Fixture) {
+    let mut checked = 0;
+    for path in fx
+        .served
+        .keys()
+        .filter(|p| p.as_str() == "/v1/sessions" || p.starts_with("/v1/sessions?"))
+    {
+        let r = s.get(path).await;
+        for item in r.body["items"].as_array().into_iter().flatten() {
+            let id = item["id"].as_str().unwrap_or_default();
+            if let Some(view) = fx.served.get(&format!("/v1/sessions/{id}")) {
+                assert_eq!(item["preferences"], view["preferences"], "{path}: {id}");
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 0, "no list item had a recorded session view");
 }
 
 fn one_ulp_apart(e: &serde_json::Number, a: &serde_json::Number) -> bool {
@@ -297,6 +329,7 @@ async fn a_0_1_0_database_is_served_unchanged_and_accepts_new_changes() {
     // 1. Every recorded GET, body and headers.
     let all: Vec<&String> = fx.served.keys().collect();
     assert_served(&s, &fx, &all).await;
+    list_items_show_the_preferences_0_1_0_served(&s, &fx).await;
 
     // 1b. One decision, one value: the session view, its decision and the newest event now agree
     // to the bit (0.1.0 could serve them one ULP apart, see `diff`).

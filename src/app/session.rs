@@ -19,6 +19,12 @@ use crate::qbaf::{ArgumentId, BaseScore, RelationKind, SemanticsKind};
 /// user id → option id → sign.
 pub type PreferenceRows = BTreeMap<String, BTreeMap<String, Sign>>;
 
+/// A session's labels: key → value (what the session is about: a subject, a room, a robot).
+pub type Labels = BTreeMap<String, String>;
+
+/// A change of labels: key → the new value, or `None` to remove the label.
+pub type LabelChange = BTreeMap<String, Option<String>>;
+
 /// An argument as a template declares it or a change set adds it. `None` fields were not given
 /// (kept so a framework reads back exactly as it was created).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -119,6 +125,8 @@ pub struct Change {
     pub preferences: Option<PreferenceRows>,
     pub semantics: Option<SemanticsKind>,
     pub tie_policy: Option<TiePolicy>,
+    /// Labels set (`Some`) or removed (`None`); only labels that actually change.
+    pub labels: Option<LabelChange>,
 }
 
 impl Change {
@@ -136,7 +144,8 @@ impl Change {
             + self
                 .preferences
                 .as_ref()
-                .map_or(0, |rows| rows.values().map(BTreeMap::len).sum());
+                .map_or(0, |rows| rows.values().map(BTreeMap::len).sum())
+            + self.labels.as_ref().map_or(0, BTreeMap::len);
         items.max(1) as u64
     }
 }
@@ -151,6 +160,7 @@ pub struct Snapshot {
     pub added_relations: Vec<RelationDef>,
     pub semantics: SemanticsKind,
     pub tie_policy: TiePolicy,
+    pub labels: Labels,
 }
 
 impl Snapshot {
@@ -164,6 +174,12 @@ impl Snapshot {
             preferences: Some(self.preferences.clone()),
             semantics: Some(self.semantics),
             tie_policy: Some(self.tie_policy.clone()),
+            labels: Some(
+                self.labels
+                    .iter()
+                    .map(|(k, v)| (k.clone(), Some(v.clone())))
+                    .collect(),
+            ),
         }
     }
 }
@@ -189,6 +205,8 @@ pub struct SessionMeta {
     pub created_ms: i64,
     /// RFC 3339, UTC: time of the latest change set.
     pub updated_at: String,
+    /// `updated_at` in milliseconds since the epoch: the list's `order=updated`.
+    pub updated_ms: i64,
 }
 
 /// One accepted change set of a session's log (version 1 is the creation).
@@ -226,6 +244,7 @@ pub struct Session {
     // session's events after its checkpoint copies O(state) per event, not every added string.
     added_arguments: Arc<Vec<ArgumentDef>>,
     added_relations: Arc<Vec<RelationDef>>,
+    labels: Arc<Labels>,
 }
 
 impl Session {
@@ -244,6 +263,7 @@ impl Session {
             framework: template.framework.clone(),
             added_arguments: Arc::default(),
             added_relations: Arc::default(),
+            labels: Arc::default(),
         }
     }
 
@@ -266,6 +286,10 @@ impl Session {
 
     pub fn added_relations(&self) -> &[RelationDef] {
         &self.added_relations
+    }
+
+    pub fn labels(&self) -> &Labels {
+        &self.labels
     }
 
     /// Estimated heap bytes this session holds beyond what it shares with its template: its state
@@ -377,6 +401,15 @@ impl Session {
         if let Some(policy) = &change.tie_policy {
             next.state.tie_policy = policy.clone();
         }
+        if let Some(labels) = change.labels.as_ref().filter(|l| !l.is_empty()) {
+            let current = Arc::make_mut(&mut next.labels);
+            for (key, value) in labels {
+                match value {
+                    Some(value) => current.insert(key.clone(), value.clone()),
+                    None => current.remove(key),
+                };
+            }
+        }
         Ok(next)
     }
 
@@ -404,6 +437,7 @@ impl Session {
             added_relations: self.added_relations.to_vec(),
             semantics: self.state.semantics,
             tie_policy: self.state.tie_policy.clone(),
+            labels: self.labels.as_ref().clone(),
         }
     }
 

@@ -18,7 +18,7 @@ use super::session::{
 };
 use super::store::{
     Append, Commit, Delete, FrameworkRecord, IdempotencyKey, Insert, ListCursor, Remember,
-    Remembered, SessionRecord, SessionStore, SessionSummaryRecord, StoredResponse,
+    Remembered, SessionFilter, SessionRecord, SessionStore, SessionSummaryRecord, StoredResponse,
 };
 use super::work::{Cost, WorkLimits, Workers};
 use crate::explain::{ExplainOptions, Explanation, explain_decision};
@@ -512,6 +512,7 @@ impl Service {
             created_at: now.text.clone(),
             created_ms: now.ms,
             updated_at: now.text.clone(),
+            updated_ms: now.ms,
         };
         let record = SessionRecord {
             meta: meta.clone(),
@@ -652,14 +653,32 @@ impl Service {
             let meta = SessionMeta {
                 version: version + 1,
                 updated_at: now.text.clone(),
+                updated_ms: now.ms,
                 ..current.meta.clone()
             };
+            // The list shows labels and preferences from columns of their own: rewritten only
+            // when the change touches them.
+            let labels = resolved
+                .change
+                .labels
+                .as_ref()
+                .is_some_and(|l| !l.is_empty())
+                .then(|| resolved.next.labels().clone());
+            let preferences = resolved
+                .change
+                .preferences
+                .as_ref()
+                .is_some_and(|p| !p.is_empty())
+                .then(|| resolved.next.preferences());
             let entry = Arc::new(
                 Entry::new(meta, Arc::new(resolved.next), decision.clone()).with_since(since),
             );
             let commit = Commit {
                 checkpoint: checkpoint.then(|| entry.session.snapshot()),
                 updated_at: now.text.clone(),
+                updated_ms: now.ms,
+                labels,
+                preferences,
                 event: Event {
                     version: version + 1,
                     time: now.text,
@@ -728,14 +747,14 @@ impl Service {
         }
     }
 
-    /// Sessions newest first, optionally of one framework.
+    /// Sessions matching `filter`, newest first in its order.
     pub async fn list(
         &self,
-        framework: Option<&str>,
+        filter: &SessionFilter,
         after: Option<ListCursor>,
         limit: u32,
     ) -> Result<Vec<SessionSummaryRecord>, AppError> {
-        Ok(self.store.list(framework, after, limit).await?)
+        Ok(self.store.list(filter, after, limit).await?)
     }
 
     /// A session's events in ascending version after `after_version`.

@@ -27,7 +27,10 @@
 
 use async_trait::async_trait;
 
-use super::session::{Change, Event, FrameworkDef, SessionDecision, SessionMeta, Snapshot};
+use super::session::{
+    Change, Event, FrameworkDef, Labels, PreferenceRows, SessionDecision, SessionMeta, Snapshot,
+};
+use crate::mup::DecisionStatus;
 
 /// A database failure: never the client's fault, answered with a 500.
 #[derive(Debug, thiserror::Error)]
@@ -74,11 +77,15 @@ pub struct SessionRecord {
     pub decision: SessionDecision,
 }
 
-/// A session in a list: identity, version and current decision (no state).
+/// A session in a list: identity, version, labels, current preference rows and decision (no
+/// other state).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SessionSummaryRecord {
     pub meta: SessionMeta,
     pub decision: SessionDecision,
+    pub labels: Labels,
+    /// p̂ of the current version: every declared user's sign for every option.
+    pub preferences: PreferenceRows,
 }
 
 /// What one accepted change set writes.
@@ -88,6 +95,12 @@ pub struct Commit {
     /// stays the last checkpoint plus the events since, and the write is the size of the change.
     pub checkpoint: Option<Snapshot>,
     pub updated_at: String,
+    /// `updated_at` in milliseconds since the epoch.
+    pub updated_ms: i64,
+    /// All the session's labels after the change, when it changed them.
+    pub labels: Option<Labels>,
+    /// All the preference rows after the change, when it changed them.
+    pub preferences: Option<PreferenceRows>,
     /// Its `version` is `expected_version + 1`.
     pub event: Event,
     /// The response to remember under an idempotency key, written with the change.
@@ -164,8 +177,34 @@ pub enum Delete {
     NotFound,
 }
 
-/// Where a session list starts: strictly after this `(created_ms, id)` in newest-first order.
+/// Where a session list starts: strictly after this `(order key, id)` in newest-first order (the
+/// key is `created_ms` or `updated_ms`, as the filter's [`ListOrder`] says).
 pub type ListCursor = (i64, String);
+
+/// The order of a session list: newest first by creation or by latest change (ties by id,
+/// descending).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ListOrder {
+    #[default]
+    Created,
+    Updated,
+}
+
+/// Which sessions a list shows; every condition given must hold.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct SessionFilter {
+    pub framework: Option<String>,
+    /// Labels the session must carry with exactly these values.
+    pub labels: Vec<(String, String)>,
+    pub status: Option<DecisionStatus>,
+    /// The current decision's selected option.
+    pub selected: Option<String>,
+    /// Changed strictly after this instant (ms since the epoch).
+    pub updated_after_ms: Option<i64>,
+    /// Changed strictly before this instant (ms since the epoch).
+    pub updated_before_ms: Option<i64>,
+    pub order: ListOrder,
+}
 
 /// Storage of frameworks, sessions and their event logs (see the module docs for the contract).
 #[async_trait]
@@ -220,10 +259,10 @@ pub trait SessionStore: Send + Sync + 'static {
     ) -> Result<Append, StoreError>;
     /// Deletes a session, its events and its idempotency keys; with `expected_version`, only at that version.
     async fn delete(&self, id: &str, expected_version: Option<i64>) -> Result<Delete, StoreError>;
-    /// Sessions newest first (ties by descending id), optionally of one framework.
+    /// Sessions matching `filter`, newest first in its order (ties by descending id).
     async fn list(
         &self,
-        framework: Option<&str>,
+        filter: &SessionFilter,
         after: Option<ListCursor>,
         limit: u32,
     ) -> Result<Vec<SessionSummaryRecord>, StoreError>;
@@ -232,7 +271,7 @@ pub trait SessionStore: Send + Sync + 'static {
     async fn count(&self) -> Result<u64, StoreError> {
         let (mut n, mut after) = (0u64, None);
         loop {
-            let page = self.list(None, after, 1000).await?;
+            let page = self.list(&SessionFilter::default(), after, 1000).await?;
             n += page.len() as u64;
             match page.last() {
                 Some(last) if page.len() == 1000 => {

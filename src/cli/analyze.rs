@@ -268,6 +268,7 @@ fn load(c: &CommonArgs) -> Result<(MupFramework, State), Problem> {
         base_scores: Some(base_scores),
         semantics: c.semantics,
         tie_policy: c.tie_policy.clone(),
+        labels: None,
         actor: None,
     };
     let session = create.resolve(&template).map_err(|mut p| {

@@ -2,7 +2,7 @@
 //! list cursors and `If-Match`.
 
 use axum::body::Bytes;
-use axum::extract::{FromRequest, FromRequestParts, Query, Request};
+use axum::extract::{FromRequest, FromRequestParts, Request};
 use axum::http::request::Parts;
 use axum::http::{HeaderMap, header};
 use serde::de::DeserializeOwned;
@@ -97,21 +97,22 @@ fn is_json(headers: &HeaderMap) -> bool {
 }
 
 /// Query parameters; unknown names and malformed values are a 422 (a typo such as `?explian=true`
-/// should not be ignored silently).
+/// should not be ignored silently). A `Vec` field takes a repeated key (`?label=a=1&label=b=2`),
+/// which axum's `Query` (serde_urlencoded) cannot; a repeated key of any other field is a 422.
 pub struct ApiQuery<T>(pub T);
 
 impl<S: Send + Sync, T: DeserializeOwned> FromRequestParts<S> for ApiQuery<T> {
     type Rejection = ApiError;
 
     async fn from_request_parts(parts: &mut Parts, _state: &S) -> Result<Self, ApiError> {
-        Query::<T>::try_from_uri(&parts.uri)
-            .map(|Query(q)| ApiQuery(q))
+        serde_html_form::from_str::<T>(parts.uri.query().unwrap_or(""))
+            .map(ApiQuery)
             .map_err(|e| {
                 Problem::new(
                     422,
                     "invalid-query",
                     "Invalid query parameter",
-                    e.body_text(),
+                    format!("Failed to deserialize query string: {e}"),
                 )
                 .with_field("query")
                 .into()

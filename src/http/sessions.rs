@@ -23,18 +23,22 @@ use super::extract::{
 };
 use super::idempotency::{self, IdempotencyKeyHeader, start, write};
 use crate::app::sessions::Precondition;
-use crate::app::store::SessionSummaryRecord;
+use crate::app::store::{ListCursor, ListOrder, SessionFilter, SessionSummaryRecord};
 use crate::app::{Committing, DecisionResult, Entry, Explain, Outcome};
+use crate::mup::DecisionStatus;
 use crate::service::Problem;
+use crate::service::dto::Preferences;
 use crate::service::session::{
-    ChangeSet, CreateSession, EventView, SessionDecision, SessionView, resolve_patch,
+    ChangeSet, CreateSession, EventView, SessionDecision, SessionView, resolve_labels,
+    resolve_patch,
 };
 use crate::service::wire::Explanation;
 
 /// The header repeating the decision's `decision_id`.
 pub const X_DECISION_ID: HeaderName = HeaderName::from_static("x-decision-id");
 
-/// A session in a list: its identity, version and current decision.
+/// A session in a list: its identity, version, labels, every declared user's preferences and the
+/// current decision (what one line of a ward's screen shows).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct SessionSummary {
     #[schema(format = Uuid)]
@@ -45,7 +49,16 @@ pub struct SessionSummary {
     pub created_at: String,
     #[schema(format = DateTime)]
     pub updated_at: String,
+    /// The session's labels.
+    pub labels: BTreeMap<String, String>,
+    /// p̂: every declared user's sign for every option.
+    pub preferences: Preferences,
     pub decision: SessionDecision,
+    /// With `include=summary`: the decision in a sentence for people (the explanation's
+    /// `summary`). Absent when the session changed or went while the page was read.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub summary: Option<String>,
 }
 
 /// A page of sessions, newest first.
@@ -82,18 +95,200 @@ pub struct DecisionView {
     pub explanation: Option<Explanation>,
 }
 
-/// `?framework=&limit=&cursor=`.
+/// The order of `GET /v1/sessions`, newest first.
+#[derive(Clone, Copy, Debug, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SessionOrder {
+    /// By creation time.
+    Created,
+    /// By the time of the latest change.
+    Updated,
+}
+
+/// What `include` adds to each list item.
+#[derive(Clone, Copy, Debug, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SessionInclude {
+    /// The decision's summary sentence.
+    Summary,
+}
+
+/// The filters, order and page of `GET /v1/sessions`; every filter given must hold.
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
 #[serde(deny_unknown_fields)]
 #[into_params(parameter_in = Query)]
 pub struct SessionQuery {
     /// Only sessions of this framework.
     pub framework: Option<String>,
+    /// `key=value`: only sessions carrying this label with this value. Repeat the parameter for
+    /// several (`label=room=3B&label=robot=tiago-2`): all must match; at most 16.
+    #[serde(default)]
+    #[param(style = Form, explode, example = json!(["room=3B"]))]
+    pub label: Vec<String>,
+    /// Only sessions whose current decision has this status.
+    #[param(value_type = Option<DecisionStatus>)]
+    pub status: Option<String>,
+    /// Only sessions whose current decision selected this option.
+    pub selected: Option<String>,
+    /// Only sessions changed strictly after this instant (RFC 3339; millisecond precision).
+    #[param(value_type = Option<String>, format = DateTime)]
+    pub updated_after: Option<String>,
+    /// Only sessions changed strictly before this instant (RFC 3339; millisecond precision).
+    #[param(value_type = Option<String>, format = DateTime)]
+    pub updated_before: Option<String>,
+    /// `created` (default) or `updated`: newest first by creation or by latest change, ties by id.
+    #[param(value_type = Option<SessionOrder>)]
+    pub order: Option<String>,
+    /// `summary` adds each decision's summary sentence (computed once per session version).
+    #[param(value_type = Option<SessionInclude>)]
+    pub include: Option<String>,
     /// Items per page: default 100, larger than 1000 clamped to 1000.
     #[param(value_type = Option<u128>, minimum = 1)]
     pub limit: Option<String>,
-    /// The `next` of the previous page.
+    /// The `next` of the previous page, with the same filters and order (another's is a 422).
     pub cursor: Option<String>,
+}
+
+/// Most `label` selectors of one list request.
+pub const MAX_LABEL_SELECTORS: usize = 16;
+
+impl SessionQuery {
+    /// The store's filter, each parameter checked (422 naming it).
+    fn filter(&self) -> Result<SessionFilter, Problem> {
+        if self.label.len() > MAX_LABEL_SELECTORS {
+            return Err(Problem::invalid(
+                "label",
+                format!("at most {MAX_LABEL_SELECTORS} label selectors"),
+            ));
+        }
+        let labels = self
+            .label
+            .iter()
+            .map(|selector| {
+                let (key, value) = selector.split_once('=').ok_or_else(|| {
+                    Problem::invalid(
+                        "label",
+                        format!("a label selector is key=value, not {selector:?}"),
+                    )
+                })?;
+                // The same rules as the labels themselves: a selector that breaks them is a
+                // mistake, not a filter that matches nothing.
+                let change = BTreeMap::from([(key.to_string(), Some(value.to_string()))]);
+                resolve_labels(&BTreeMap::new(), &change).map_err(|mut p| {
+                    p.field = Some("label".into());
+                    p
+                })?;
+                Ok((key.to_string(), value.to_string()))
+            })
+            .collect::<Result<Vec<_>, Problem>>()?;
+        let status = match self.status.as_deref() {
+            None => None,
+            Some("resolved") => Some(DecisionStatus::Resolved),
+            Some("tie") => Some(DecisionStatus::Tie),
+            Some(other) => {
+                return Err(Problem::invalid(
+                    "status",
+                    format!("status is resolved or tie, not {other:?}"),
+                ));
+            }
+        };
+        let order = match self.order.as_deref() {
+            None | Some("created") => ListOrder::Created,
+            Some("updated") => ListOrder::Updated,
+            Some(other) => {
+                return Err(Problem::invalid(
+                    "order",
+                    format!("order is created or updated, not {other:?}"),
+                ));
+            }
+        };
+        Ok(SessionFilter {
+            framework: self.framework.clone(),
+            labels,
+            status,
+            selected: self.selected.clone(),
+            updated_after_ms: instant(self.updated_after.as_deref(), "updated_after")?,
+            updated_before_ms: instant(self.updated_before.as_deref(), "updated_before")?,
+            order,
+        })
+    }
+
+    fn summary(&self) -> Result<bool, Problem> {
+        match self.include.as_deref() {
+            None | Some("") => Ok(false),
+            Some("summary") => Ok(true),
+            Some(other) => Err(Problem::invalid(
+                "include",
+                format!("include takes summary, not {other:?}"),
+            )),
+        }
+    }
+}
+
+/// An RFC 3339 instant as milliseconds since the epoch.
+fn instant(raw: Option<&str>, field: &str) -> Result<Option<i64>, Problem> {
+    let Some(raw) = raw else { return Ok(None) };
+    let t = time::OffsetDateTime::parse(raw, &time::format_description::well_known::Rfc3339)
+        .map_err(|e| {
+            Problem::invalid(
+                field,
+                format!("{field} must be an RFC 3339 date-time such as 2026-12-15T09:30:00Z ({e})"),
+            )
+        })?;
+    Ok(Some(
+        i64::try_from(t.unix_timestamp_nanos().div_euclid(1_000_000)).unwrap_or(i64::MAX),
+    ))
+}
+
+/// What a list cursor is bound to: the order and a fingerprint of the filter, so a cursor is
+/// only ever read by the list that made it (positions of another order or filter mean nothing).
+/// `None` for the lists 0.1.0 had (by creation, at most a framework): their cursors stay the
+/// `created_ms.id` of 0.1.0, so cursors that clients hold keep working across the upgrade.
+fn cursor_scope(filter: &SessionFilter) -> Option<String> {
+    let legacy = SessionFilter {
+        framework: filter.framework.clone(),
+        ..SessionFilter::default()
+    };
+    if *filter == legacy {
+        return None;
+    }
+    use sha2::{Digest, Sha256};
+    let canonical = serde_json::json!([
+        filter.framework,
+        filter.labels,
+        filter.status.map(crate::store::format::status_text),
+        filter.selected,
+        filter.updated_after_ms,
+        filter.updated_before_ms,
+    ]);
+    let hash = Sha256::digest(canonical.to_string().as_bytes());
+    let order = match filter.order {
+        ListOrder::Created => 'c',
+        ListOrder::Updated => 'u',
+    };
+    let hex: String = hash[..8].iter().map(|b| format!("{b:02x}")).collect();
+    Some(format!("{order}{hex}"))
+}
+
+/// The position in a list cursor: `(key, id)` after the scope check.
+fn cursor_position(cursor: &str, scope: Option<&str>) -> Result<ListCursor, Problem> {
+    let invalid = || Problem::invalid("cursor", "cursor is not one this list returned");
+    let pos = decode_cursor('s', cursor)?;
+    let parts: Vec<&str> = pos.splitn(3, '.').collect();
+    let (found, ms, id) = match parts[..] {
+        [ms, id] => (None, ms, id),
+        [s, ms, id] => (Some(s), ms, id),
+        _ => return Err(invalid()),
+    };
+    if found != scope {
+        return Err(Problem::invalid(
+            "cursor",
+            "the cursor belongs to a list with another order or other filters: repeat the \
+             parameters of the request that returned it",
+        ));
+    }
+    let ms = ms.parse::<i64>().map_err(|_| invalid())?;
+    Ok((ms, id.to_string()))
 }
 
 /// `?limit=&cursor=` of the event log.
@@ -239,7 +434,11 @@ pub async fn create(
         .into_response())
 }
 
-/// Lists sessions, newest first (ties broken by id), optionally of one framework.
+/// Lists sessions matching every filter given, newest first by creation (or, with
+/// `order=updated`, by latest change), ties broken by id. Pages are stable while sessions are
+/// created and changed: a walk with `cursor` sees every session that existed when it started and
+/// did not change during it exactly once (a session that changes moves to the front of
+/// `order=updated`, before the cursor).
 #[utoipa::path(get, operation_id = "listSessions", path = "/v1/sessions", tag = "sessions",
     params(SessionQuery),
     responses((status = 200, description = "A page of sessions.", body = SessionList), QueryErrors, ServerErrors))]
@@ -248,33 +447,60 @@ pub async fn list(
     ApiQuery(q): ApiQuery<SessionQuery>,
 ) -> Result<Json<SessionList>, ApiError> {
     let n = limit(q.limit.as_deref())?;
-    let after = match q.cursor.as_deref() {
-        None => None,
-        Some(c) => {
-            let pos = decode_cursor('s', c)?;
-            let (ms, id) = pos
-                .split_once('.')
-                .and_then(|(ms, id)| Some((ms.parse::<i64>().ok()?, id.to_string())))
-                .ok_or_else(|| {
-                    Problem::invalid("cursor", "cursor is not one this list returned")
-                })?;
-            Some((ms, id))
-        }
-    };
-    let mut records = state
-        .app()
-        .list(q.framework.as_deref(), after, n + 1)
-        .await?;
+    let filter = q.filter()?;
+    let with_summary = q.summary()?;
+    let scope = cursor_scope(&filter);
+    let after = q
+        .cursor
+        .as_deref()
+        .map(|c| cursor_position(c, scope.as_deref()))
+        .transpose()?;
+    let app = state.app();
+    let mut records = app.list(&filter, after, n + 1).await?;
     let next = if records.len() > n as usize {
         records.truncate(n as usize);
-        records
-            .last()
-            .map(|r| encode_cursor('s', &format!("{}.{}", r.meta.created_ms, r.meta.id)))
+        records.last().map(|r| {
+            let key = match filter.order {
+                ListOrder::Created => r.meta.created_ms,
+                ListOrder::Updated => r.meta.updated_ms,
+            };
+            let position = match &scope {
+                Some(scope) => format!("{scope}.{key}.{}", r.meta.id),
+                None => format!("{key}.{}", r.meta.id),
+            };
+            encode_cursor('s', &position)
+        })
     } else {
         None
     };
-    let items = records.iter().map(SessionSummary::from).collect();
+    let mut items: Vec<SessionSummary> = records.iter().map(SessionSummary::from).collect();
+    if with_summary {
+        for item in &mut items {
+            item.summary = summary(&state, &item.id, item.version).await?;
+        }
+    }
     Ok(Json(SessionList { items, next }))
+}
+
+/// The summary sentence of a session's decision, memoised per version with the cached session
+/// (as the decision endpoint's bodies are); `None` when the session is no longer at `version`.
+async fn summary(state: &AppState, id: &str, version: i64) -> Result<Option<String>, ApiError> {
+    struct Summary(Option<String>);
+    let app = state.app();
+    let entry = match app.get(id).await {
+        Ok(entry) => entry,
+        Err(crate::app::AppError::NotFound { .. }) => return Ok(None),
+        Err(e) => return Err(e.into()),
+    };
+    if entry.meta.version != version {
+        return Ok(None);
+    }
+    let text = app
+        .decision(&entry, Explain::Relations, |r| {
+            Summary(r.explanation.as_ref().map(|e| e.summary.clone()))
+        })
+        .await?;
+    Ok(text.0.clone())
 }
 
 impl From<&SessionSummaryRecord> for SessionSummary {
@@ -285,7 +511,10 @@ impl From<&SessionSummaryRecord> for SessionSummary {
             version: r.meta.version,
             created_at: r.meta.created_at.clone(),
             updated_at: r.meta.updated_at.clone(),
+            labels: r.labels.clone(),
+            preferences: Preferences(r.preferences.clone()),
             decision: (&r.decision).into(),
+            summary: None,
         }
     }
 }

@@ -22,6 +22,13 @@ use super::wire::Decision;
 /// Longest accepted `actor`.
 pub const MAX_ACTOR_LEN: usize = 128;
 
+/// Most labels a session carries.
+pub const MAX_LABELS: usize = 16;
+/// Longest label key (a DNS label's length).
+pub const MAX_LABEL_KEY_LEN: usize = 63;
+/// Longest label value, in characters.
+pub const MAX_LABEL_VALUE_LEN: usize = 256;
+
 /// Body of `POST /v1/sessions`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
@@ -72,6 +79,17 @@ pub struct CreateSession {
     )]
     #[schema(nullable = false)]
     pub tie_policy: Option<TiePolicy>,
+    /// What the session is about, as key → value (`{"subject": "p-0042", "room": "3B"}`): at most
+    /// 16 labels; keys 1-63 characters of `a-z 0-9 _ . - /`; values 1-256 characters without
+    /// control characters. `GET /v1/sessions?label=key=value` finds sessions by them.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    #[schema(nullable = false)]
+    #[schema(example = json!({"subject": "p-0042", "room": "3B", "robot": "tiago-2"}))]
+    pub labels: Option<BTreeMap<String, String>>,
     /// Who created the session (recorded in the creation event).
     #[serde(
         default,
@@ -158,6 +176,17 @@ pub struct ChangeSet {
     )]
     #[schema(nullable = false)]
     pub tie_policy: Option<TiePolicy>,
+    /// Labels to set (a string) or remove (`null`); labels not named keep their values
+    /// (`{"room": "4A", "robot": null}`). The same rules as at creation hold for the labels the
+    /// session has afterwards. In the event log, only the labels that changed are listed.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    #[schema(nullable = false)]
+    #[schema(example = json!({"room": "4A", "robot": null}))]
+    pub labels: Option<BTreeMap<String, Option<String>>>,
     /// Who made the change (robot, app, clinician), recorded in the event.
     #[serde(
         default,
@@ -219,6 +248,8 @@ pub struct SessionView {
     pub added_arguments: Vec<ArgumentDto>,
     /// Relations added to this session by change sets.
     pub added_relations: Vec<RelationDto>,
+    /// The session's labels.
+    pub labels: BTreeMap<String, String>,
     /// The decision of the current state.
     pub decision: SessionDecision,
 }
@@ -273,6 +304,7 @@ impl SessionView {
                 .iter()
                 .map(RelationDto::from)
                 .collect(),
+            labels: session.labels().clone(),
             decision: decision.into(),
         }
     }
@@ -310,6 +342,7 @@ impl ChangeSet {
                 .map(|l| l.iter().map(RelationDto::from).collect()),
             semantics: c.semantics,
             tie_policy: c.tie_policy.clone(),
+            labels: c.labels.clone(),
             actor,
         }
     }
@@ -324,6 +357,11 @@ impl CreateSession {
             preferences: self.preferences.clone(),
             semantics: self.semantics,
             tie_policy: self.tie_policy.clone(),
+            labels: self.labels.as_ref().map(|l| {
+                l.iter()
+                    .map(|(k, v)| (k.clone(), Some(v.clone())))
+                    .collect()
+            }),
             actor: self.actor.clone(),
             ..ChangeSet::default()
         }
@@ -356,22 +394,96 @@ impl ChangeSet {
             && self.preferences.as_ref().is_none_or(|p| p.is_empty())
             && self.semantics.is_none()
             && self.tie_policy.is_none()
+            && self.labels.as_ref().is_none_or(BTreeMap::is_empty)
     }
 }
 
 /// Resolves a `PATCH` body: as [`resolve`], but a change set that changes nothing is refused, since
 /// it would record an event and a new version for nothing.
 pub fn resolve_patch(session: &Session, change: &ChangeSet) -> Result<Resolved, Problem> {
-    if change.is_empty() {
-        return Err(Problem::new(
+    let empty = || {
+        Problem::new(
             422,
             "empty-change",
             "Empty change set",
             "the change set changes nothing: give at least one of activate, deactivate, \
-             base_scores, preferences, add_arguments, add_relations, semantics or tie_policy",
+             base_scores, preferences, add_arguments, add_relations, semantics, tie_policy \
+             or labels (that change a label)",
+        )
+    };
+    if change.is_empty() {
+        return Err(empty());
+    }
+    let resolved = resolve(session, change)?;
+    // Labels set to the values they have (or removed while absent) change nothing either.
+    let only_labels = ChangeSet {
+        labels: None,
+        ..change.clone()
+    }
+    .is_empty();
+    if only_labels && resolved.change.labels.is_none() {
+        return Err(empty());
+    }
+    Ok(resolved)
+}
+
+/// Checks a change of labels against the session's `current` ones; the labels that actually
+/// change (`None` when none does). Errors name `labels.<key>`, or `labels` for the count.
+pub fn resolve_labels(
+    current: &domain::Labels,
+    change: &BTreeMap<String, Option<String>>,
+) -> Result<Option<domain::LabelChange>, Problem> {
+    let mut after = current.clone();
+    let mut changed = domain::LabelChange::new();
+    for (key, value) in change {
+        let field = format!("labels.{key}");
+        let key_ok = (1..=MAX_LABEL_KEY_LEN).contains(&key.len())
+            && key.bytes().all(|b| {
+                b.is_ascii_lowercase()
+                    || b.is_ascii_digit()
+                    || matches!(b, b'_' | b'.' | b'-' | b'/')
+            });
+        if !key_ok {
+            return Err(Problem::invalid(
+                field,
+                format!(
+                    "label keys are 1-{MAX_LABEL_KEY_LEN} characters of a-z, 0-9, _ . - /, not {key:?}"
+                ),
+            ));
+        }
+        match value {
+            Some(value) => {
+                let n = value.chars().count();
+                if n == 0 || n > MAX_LABEL_VALUE_LEN || value.chars().any(char::is_control) {
+                    return Err(Problem::invalid(
+                        field,
+                        format!(
+                            "label values are 1-{MAX_LABEL_VALUE_LEN} characters without control characters"
+                        ),
+                    ));
+                }
+                if after.get(key) != Some(value) {
+                    after.insert(key.clone(), value.clone());
+                    changed.insert(key.clone(), Some(value.clone()));
+                }
+            }
+            None => {
+                if after.remove(key).is_some() {
+                    changed.insert(key.clone(), None);
+                }
+            }
+        }
+    }
+    if after.len() > MAX_LABELS {
+        return Err(Problem::invalid(
+            "labels",
+            format!(
+                "a session carries at most {MAX_LABELS} labels; this change would leave it {}",
+                after.len()
+            ),
         ));
     }
-    resolve(session, change)
+    Ok((!changed.is_empty()).then_some(changed))
 }
 
 /// Resolves a change set against `session`, validating all of it: every error is a 422 naming the
@@ -382,6 +494,10 @@ pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Proble
     if let Some(actor) = &change.actor {
         validate_actor(actor)?;
     }
+    let labels = match &change.labels {
+        Some(l) => resolve_labels(session.labels(), l)?,
+        None => None,
+    };
     let add_arguments = change
         .add_arguments
         .as_ref()
@@ -499,6 +615,7 @@ pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Proble
         preferences,
         semantics: change.semantics,
         tie_policy: change.tie_policy.clone(),
+        labels,
     };
     // The additions are in `extended` already; the rest only sets values.
     let next = extended
@@ -648,6 +765,7 @@ mod tests {
             created_at: "t".into(),
             created_ms: 0,
             updated_at: "t".into(),
+            updated_ms: 0,
         };
         let decision = domain::SessionDecision {
             decision_id: "d".into(),

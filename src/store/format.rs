@@ -12,7 +12,8 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::app::session::{
-    ArgumentDef, Change, Event, FrameworkDef, RelationDef, SessionDecision, Snapshot, UserDef,
+    ArgumentDef, Change, Event, FrameworkDef, Labels, PreferenceRows, RelationDef, SessionDecision,
+    Snapshot, UserDef,
 };
 use crate::app::store::StoreError;
 use crate::mup::{Activation, Case, Decision, DecisionStatus, Sign, TiePolicy, Warning};
@@ -92,6 +93,9 @@ pub struct StoredSnapshotV1 {
     pub added_relations: Vec<StoredRelationV1>,
     pub semantics: SemanticsKind,
     pub tie_policy: TiePolicy,
+    /// Added with labels (migration 0005): absent in older documents, which have none.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub labels: BTreeMap<String, String>,
 }
 
 /// `events.change`: the accepted change, resolved (the actor is a column of its own).
@@ -115,6 +119,9 @@ pub struct StoredChangeV1 {
     pub semantics: Option<SemanticsKind>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tie_policy: Option<TiePolicy>,
+    /// Labels set (a string) or removed (`null`); added with labels (migration 0005).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub labels: Option<BTreeMap<String, Option<String>>>,
     /// The event's "acting for" (API keys on); kept with the change so the events table keeps
     /// its 0.1.0 columns.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -337,6 +344,7 @@ impl Document for StoredSnapshotV1 {
             added_relations: to_stored(&s.added_relations),
             semantics: s.semantics,
             tie_policy: s.tie_policy.clone(),
+            labels: s.labels.clone(),
         }
     }
     fn into_domain(self) -> Snapshot {
@@ -348,6 +356,7 @@ impl Document for StoredSnapshotV1 {
             added_relations: to_domain(self.added_relations),
             semantics: self.semantics,
             tie_policy: self.tie_policy,
+            labels: self.labels,
         }
     }
 }
@@ -369,6 +378,7 @@ impl Document for StoredChangeV1 {
             preferences: c.preferences.clone(),
             semantics: c.semantics,
             tie_policy: c.tie_policy.clone(),
+            labels: c.labels.clone(),
             on_behalf_of: None,
         }
     }
@@ -382,6 +392,7 @@ impl Document for StoredChangeV1 {
             preferences: self.preferences,
             semantics: self.semantics,
             tie_policy: self.tie_policy,
+            labels: self.labels,
         }
     }
 }
@@ -444,6 +455,39 @@ impl Document for StoredDecisionV1 {
             },
         }
     }
+}
+
+/// `sessions.status` (migration 0005): the decision's status as the list filters on it.
+pub fn status_text(status: DecisionStatus) -> &'static str {
+    match status {
+        DecisionStatus::Resolved => "resolved",
+        DecisionStatus::Tie => "tie",
+    }
+}
+
+/// `sessions.preferences` (migration 0005): the current rows, user → option → sign. A plain map
+/// (not a tagged document): it is derived from the snapshot and events, which are the record.
+pub fn encode_preferences(rows: &PreferenceRows) -> String {
+    // A map of strings always serialises.
+    serde_json::to_string(rows).unwrap_or_else(|_| "{}".into())
+}
+
+/// Reads `sessions.preferences`; `id` names the row in errors.
+pub fn decode_preferences(id: &str, json: &str) -> Result<PreferenceRows, StoreError> {
+    plain(id, "preferences", json)
+}
+
+/// Reads the labels of a session as `json_group_object(key, value)` gives them.
+pub fn decode_labels(id: &str, json: &str) -> Result<Labels, StoreError> {
+    plain(id, "labels", json)
+}
+
+fn plain<T: DeserializeOwned>(id: &str, what: &'static str, json: &str) -> Result<T, StoreError> {
+    serde_json::from_str(json).map_err(|source| StoreError::Format {
+        what,
+        id: id.to_string(),
+        source,
+    })
 }
 
 /// An event's `change` document: its change and whom its actor acted for.
@@ -513,6 +557,19 @@ mod tests {
             ),
             "{e:?}"
         );
+        // Labels are optional: older documents have none, and a labelled one round-trips.
+        assert!(decode_snapshot("s", SNAPSHOT).unwrap().labels.is_empty());
+        let labelled = format!(
+            r#"{},"labels":{{"room":"3B"}}}}"#,
+            &SNAPSHOT[..SNAPSHOT.len() - 1]
+        );
+        let s = decode_snapshot("s", &labelled).unwrap();
+        assert_eq!(s.labels["room"], "3B");
+        assert_eq!(encode_snapshot(&s), labelled);
+        let relabel = r#"{"format":1,"labels":{"robot":null,"room":"4A"}}"#;
+        let c = decode_change("s", relabel).unwrap();
+        assert_eq!(c.labels.as_ref().unwrap()["robot"], None);
+        assert_eq!(encode_change(&c), relabel);
         let change = decode_change("s", r#"{"format":1,"activate":["T3"],"actor":"x"}"#).unwrap();
         assert_eq!(change.activate, Some(vec!["T3".to_string()]));
         assert_eq!(encode_change(&change), r#"{"format":1,"activate":["T3"]}"#);

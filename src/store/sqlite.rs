@@ -31,10 +31,11 @@ use tokio::sync::{mpsc, oneshot};
 use tracing::Instrument;
 
 use super::format;
-use crate::app::session::{Event, SessionMeta};
+use crate::app::session::{Event, Labels, SessionDecision, SessionMeta};
 use crate::app::store::{
-    Append, Commit, Delete, FrameworkRecord, IdempotencyKey, Insert, ListCursor, Remember,
-    Remembered, SessionRecord, SessionStore, SessionSummaryRecord, StoreError, StoredResponse,
+    Append, Commit, Delete, FrameworkRecord, IdempotencyKey, Insert, ListCursor, ListOrder,
+    Remember, Remembered, SessionFilter, SessionRecord, SessionStore, SessionSummaryRecord,
+    StoreError, StoredResponse,
 };
 
 /// The embedded migrations (`migrations/`), run at every start.
@@ -116,9 +117,30 @@ pub struct SqliteStore {
 struct Encoded {
     checkpoint: Option<String>,
     decision: String,
+    searched: Searched,
     updated_at: String,
+    updated_ms: i64,
+    /// All labels after the change, when it changed them.
+    labels: Option<Labels>,
+    /// All preference rows after the change (JSON), when it changed them.
+    preferences: Option<String>,
     event: EncodedEvent,
     remember: Option<Remember>,
+}
+
+/// The columns of `sessions` the list filters on, from the current decision (migration 0005).
+struct Searched {
+    status: &'static str,
+    selected: Option<String>,
+}
+
+impl Searched {
+    fn new(d: &SessionDecision) -> Self {
+        Self {
+            status: format::status_text(d.decision.status),
+            selected: d.decision.selected.clone(),
+        }
+    }
 }
 
 /// An event's columns, serialised.
@@ -150,7 +172,11 @@ impl Encoded {
         Self {
             checkpoint: c.checkpoint.as_ref().map(format::encode_snapshot),
             decision: event.decision.clone(),
+            searched: Searched::new(&c.event.decision),
             updated_at: c.updated_at.clone(),
+            updated_ms: c.updated_ms,
+            labels: c.labels.clone(),
+            preferences: c.preferences.as_ref().map(format::encode_preferences),
             event,
             remember: c.remember.clone(),
         }
@@ -247,9 +273,11 @@ impl SqliteStore {
             store_remembered(&mut tx, r).await?;
         }
         // `sessions.snapshot` is superseded by `checkpoints` (migration 0003).
+        let searched = Searched::new(&session.decision);
         sqlx::query(
             "INSERT INTO sessions (id, framework, version, snapshot, decision, created_at, \
-             created_ms, updated_at) VALUES (?, ?, ?, '', ?, ?, ?, ?)",
+             created_ms, updated_at, status, selected, updated_ms, preferences) \
+             VALUES (?, ?, ?, '', ?, ?, ?, ?, ?, ?, ?, ?)",
         )
         .bind(&m.id)
         .bind(&m.framework)
@@ -258,8 +286,13 @@ impl SqliteStore {
         .bind(&m.created_at)
         .bind(m.created_ms)
         .bind(&m.updated_at)
+        .bind(searched.status)
+        .bind(searched.selected)
+        .bind(m.updated_ms)
+        .bind(format::encode_preferences(&session.snapshot.preferences))
         .execute(&mut *tx)
         .await?;
+        insert_labels(&mut tx, &m.id, &session.snapshot.labels).await?;
         sqlx::query("INSERT INTO checkpoints (session_id, version, snapshot) VALUES (?, ?, ?)")
             .bind(&m.id)
             .bind(m.version)
@@ -416,7 +449,7 @@ impl SessionStore for SqliteStore {
         let mut tx = self.pool.begin().await?;
         let row = sqlx::query(
             "SELECT s.id, s.framework, s.version, s.decision, s.created_at, s.created_ms, \
-             s.updated_at, c.version AS checkpoint, c.snapshot \
+             s.updated_at, s.updated_ms, c.version AS checkpoint, c.snapshot \
              FROM sessions s JOIN checkpoints c ON c.session_id = s.id WHERE s.id = ?",
         )
         .bind(id)
@@ -535,30 +568,72 @@ impl SessionStore for SqliteStore {
 
     async fn list(
         &self,
-        framework: Option<&str>,
+        filter: &SessionFilter,
         after: Option<ListCursor>,
         limit: u32,
     ) -> Result<Vec<SessionSummaryRecord>, StoreError> {
-        let (ms, id) = after.unzip();
-        let rows = sqlx::query(
-            "SELECT id, framework, version, decision, created_at, created_ms, updated_at \
-             FROM sessions \
-             WHERE (?1 IS NULL OR framework = ?1) \
-               AND (?2 IS NULL OR created_ms < ?2 OR (created_ms = ?2 AND id < ?3)) \
-             ORDER BY created_ms DESC, id DESC LIMIT ?4",
-        )
-        .bind(framework)
-        .bind(ms)
-        .bind(id)
-        .bind(limit)
-        .fetch_all(&self.pool)
-        .await?;
+        // Each condition is a bound parameter; only the number of label conditions changes the
+        // text. A label condition is an `IN` over `session_labels_by_value`, so a selective label
+        // drives the query, and the order's index serves unselective ones.
+        let key = match filter.order {
+            ListOrder::Created => "s.created_ms",
+            ListOrder::Updated => "s.updated_ms",
+        };
+        let mut q = sqlx::QueryBuilder::<Sqlite>::new(
+            "SELECT s.id, s.framework, s.version, s.decision, s.created_at, s.created_ms, \
+             s.updated_at, s.updated_ms, s.preferences, \
+             (SELECT json_group_object(l.key, l.value) FROM session_labels l \
+              WHERE l.session_id = s.id) AS labels \
+             FROM sessions s WHERE 1 = 1",
+        );
+        if let Some(f) = &filter.framework {
+            q.push(" AND s.framework = ").push_bind(f.clone());
+        }
+        if let Some(status) = filter.status {
+            q.push(" AND s.status = ")
+                .push_bind(format::status_text(status));
+        }
+        if let Some(selected) = &filter.selected {
+            q.push(" AND s.selected = ").push_bind(selected.clone());
+        }
+        if let Some(after) = filter.updated_after_ms {
+            q.push(" AND s.updated_ms > ").push_bind(after);
+        }
+        if let Some(before) = filter.updated_before_ms {
+            q.push(" AND s.updated_ms < ").push_bind(before);
+        }
+        for (k, v) in &filter.labels {
+            q.push(" AND s.id IN (SELECT session_id FROM session_labels WHERE key = ")
+                .push_bind(k.clone())
+                .push(" AND value = ")
+                .push_bind(v.clone())
+                .push(")");
+        }
+        if let Some((ms, id)) = after {
+            q.push(format_args!(" AND ({key} < "))
+                .push_bind(ms)
+                .push(format_args!(" OR ({key} = "))
+                .push_bind(ms)
+                .push(" AND s.id < ")
+                .push_bind(id)
+                .push("))");
+        }
+        q.push(format_args!(" ORDER BY {key} DESC, s.id DESC LIMIT "))
+            .push_bind(limit);
+        let rows = q.build().fetch_all(&self.pool).await?;
         rows.iter()
             .map(|r| {
                 let meta = session_meta(r)?;
                 let decision: String = r.try_get("decision")?;
+                let preferences: String = r.try_get("preferences")?;
+                let labels: Option<String> = r.try_get("labels")?;
                 Ok(SessionSummaryRecord {
                     decision: format::decode_decision(&meta.id, &decision)?,
+                    labels: match labels {
+                        Some(json) => format::decode_labels(&meta.id, &json)?,
+                        None => Labels::new(),
+                    },
+                    preferences: format::decode_preferences(&meta.id, &preferences)?,
                     meta,
                 })
             })
@@ -676,12 +751,17 @@ async fn commit_batch(pool: &SqlitePool, jobs: &[Job]) -> Result<Vec<Append>, St
         }
         let version = job.expected_version + 1;
         let updated = sqlx::query(
-            "UPDATE sessions SET version = ?, decision = ?, updated_at = ? \
+            "UPDATE sessions SET version = ?, decision = ?, updated_at = ?, status = ?, \
+             selected = ?, updated_ms = ?, preferences = COALESCE(?, preferences) \
              WHERE id = ? AND version = ?",
         )
         .bind(version)
         .bind(&c.decision)
         .bind(&c.updated_at)
+        .bind(c.searched.status)
+        .bind(&c.searched.selected)
+        .bind(c.updated_ms)
+        .bind(&c.preferences)
         .bind(&job.id)
         .bind(job.expected_version)
         .execute(&mut *tx)
@@ -706,6 +786,13 @@ async fn commit_batch(pool: &SqlitePool, jobs: &[Job]) -> Result<Vec<Append>, St
                 decision_id: c.event.decision_id.clone(),
             };
             insert_event(&mut tx, &job.id, &event).await?;
+            if let Some(labels) = &c.labels {
+                sqlx::query("DELETE FROM session_labels WHERE session_id = ?")
+                    .bind(&job.id)
+                    .execute(&mut *tx)
+                    .await?;
+                insert_labels(&mut tx, &job.id, labels).await?;
+            }
             if let Some(r) = &c.remember {
                 store_remembered(&mut tx, r).await?;
             }
@@ -778,6 +865,22 @@ async fn store_remembered(
     Ok(())
 }
 
+async fn insert_labels(
+    tx: &mut Transaction<'_, Sqlite>,
+    session_id: &str,
+    labels: &Labels,
+) -> Result<(), StoreError> {
+    for (key, value) in labels {
+        sqlx::query("INSERT INTO session_labels (session_id, key, value) VALUES (?, ?, ?)")
+            .bind(session_id)
+            .bind(key)
+            .bind(value)
+            .execute(&mut **tx)
+            .await?;
+    }
+    Ok(())
+}
+
 async fn insert_event(
     tx: &mut Transaction<'_, Sqlite>,
     session_id: &str,
@@ -817,6 +920,7 @@ fn session_meta(r: &SqliteRow) -> Result<SessionMeta, StoreError> {
         created_at: r.try_get("created_at")?,
         created_ms: r.try_get("created_ms")?,
         updated_at: r.try_get("updated_at")?,
+        updated_ms: r.try_get("updated_ms")?,
     })
 }
 
@@ -839,6 +943,7 @@ mod tests {
             added_relations: Vec::new(),
             semantics: SemanticsKind::QuadraticEnergy,
             tie_policy: TiePolicy::Report,
+            labels: BTreeMap::from([("room".to_string(), format!("r-{tag}"))]),
         }
     }
 
@@ -877,6 +982,9 @@ mod tests {
         Commit {
             checkpoint: Some(snapshot(tag)),
             updated_at: "u".into(),
+            updated_ms: 100 + expected,
+            labels: None,
+            preferences: None,
             event: event(expected + 1, &format!("d-{tag}")),
             remember: None,
         }
@@ -897,6 +1005,7 @@ mod tests {
                     created_at: "t".into(),
                     created_ms: ms,
                     updated_at: "t".into(),
+                    updated_ms: ms,
                 },
                 snapshot: snapshot("0"),
                 since: Vec::new(),
@@ -912,17 +1021,82 @@ mod tests {
     #[tokio::test]
     async fn sessions_page_newest_first_with_id_tie_break() {
         let s = store_with(&[("a", 1), ("b", 2), ("c", 2), ("d", 3)]).await;
-        let page = s.list(None, None, 2).await.unwrap();
+        let all = SessionFilter::default();
+        let page = s.list(&all, None, 2).await.unwrap();
         let ids: Vec<_> = page.iter().map(|r| r.meta.id.as_str()).collect();
         assert_eq!(ids, ["d", "c"]);
         let last = &page[1].meta;
+        let of_f = SessionFilter {
+            framework: Some("f".into()),
+            ..SessionFilter::default()
+        };
         let page = s
-            .list(Some("f"), Some((last.created_ms, last.id.clone())), 10)
+            .list(&of_f, Some((last.created_ms, last.id.clone())), 10)
             .await
             .unwrap();
         let ids: Vec<_> = page.iter().map(|r| r.meta.id.as_str()).collect();
         assert_eq!(ids, ["b", "a"]);
-        assert!(s.list(Some("g"), None, 10).await.unwrap().is_empty());
+        let of_g = SessionFilter {
+            framework: Some("g".into()),
+            ..SessionFilter::default()
+        };
+        assert!(s.list(&of_g, None, 10).await.unwrap().is_empty());
+    }
+
+    #[tokio::test]
+    async fn labels_and_searched_columns_follow_every_change() {
+        let s = store_with(&[("a", 1), ("b", 2)]).await;
+        let room = |value: &str| SessionFilter {
+            labels: vec![("room".into(), value.into())],
+            ..SessionFilter::default()
+        };
+        let ids = |page: Vec<SessionSummaryRecord>| -> Vec<String> {
+            page.into_iter().map(|r| r.meta.id).collect()
+        };
+        assert_eq!(
+            ids(s.list(&room("r-0"), None, 10).await.unwrap()),
+            ["b", "a"]
+        );
+        // A change of labels replaces the session's rows in the same transaction.
+        let mut relabel = commit(1, "x");
+        relabel.checkpoint = None;
+        relabel.labels = Some(BTreeMap::from([("room".into(), "4A".into())]));
+        relabel.event.decision.decision.status = DecisionStatus::Tie;
+        relabel.event.decision.decision.selected = None;
+        assert_eq!(s.append("a", 1, relabel).await.unwrap(), Append::Done);
+        assert_eq!(ids(s.list(&room("r-0"), None, 10).await.unwrap()), ["b"]);
+        let page = s.list(&room("4A"), None, 10).await.unwrap();
+        assert_eq!(page[0].labels["room"], "4A");
+        let ties = SessionFilter {
+            status: Some(DecisionStatus::Tie),
+            ..SessionFilter::default()
+        };
+        assert_eq!(ids(s.list(&ties, None, 10).await.unwrap()), ["a"]);
+        let selected = SessionFilter {
+            selected: Some("r".into()),
+            ..SessionFilter::default()
+        };
+        assert_eq!(ids(s.list(&selected, None, 10).await.unwrap()), ["b"]);
+        // `a` changed last (updated_ms 101 against 2): first by update, last by creation.
+        let by_update = SessionFilter {
+            order: ListOrder::Updated,
+            ..SessionFilter::default()
+        };
+        assert_eq!(ids(s.list(&by_update, None, 10).await.unwrap()), ["a", "b"]);
+        let window = SessionFilter {
+            updated_after_ms: Some(1),
+            updated_before_ms: Some(101),
+            ..by_update
+        };
+        assert_eq!(ids(s.list(&window, None, 10).await.unwrap()), ["b"]);
+        // Labels go with their session.
+        assert_eq!(s.delete("a", None).await.unwrap(), Delete::Done);
+        let n: i64 = sqlx::query("SELECT COUNT(*) AS n FROM session_labels")
+            .fetch_one(&s.pool)
+            .await
+            .unwrap()
+            .get("n");
+        assert_eq!(n, 1);
     }
 
     #[tokio::test]
