@@ -279,3 +279,66 @@ async fn a_session_loaded_from_its_checkpoint_and_events_equals_the_live_one() {
     // Most loads replayed events after a checkpoint (else this would test snapshots only).
     assert!(replayed_some > 100, "{replayed_some}");
 }
+
+#[tokio::test]
+async fn label_changes_survive_checkpoint_and_replay() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("labels.db");
+    // No cache: every read rebuilds the session from its checkpoint and the events after it.
+    let store = SqliteStore::open(&db, 2).await.unwrap();
+    let app = Service::new(Arc::new(store), 0);
+    let builtins = builtin_frameworks().iter().map(Into::into).collect();
+    app.ensure_frameworks(builtins).await.unwrap();
+    let template = app.template("frailty-repeat").await.unwrap().unwrap();
+    let body: CreateSession = serde_json::from_str(
+        r#"{"framework":"frailty-repeat","labels":{"subject":"p-0042","room":"3B","robot":"tiago-2"}}"#,
+    )
+    .unwrap();
+    let id = app
+        .create(&template, body.resolve(&template).unwrap())
+        .await
+        .unwrap()
+        .meta
+        .id
+        .clone();
+    // Enough small changes that one of them writes a checkpoint (their weight passes the
+    // session's), and then some more that follow it as events.
+    for i in 0..100 {
+        let c = change(&format!(r#"{{"labels":{{"room":"r-{i}","robot":null}}}}"#));
+        app.apply(&id, None, |s| resolve(s, &c)).await.unwrap();
+    }
+    let c = change(r#"{"labels":{"bed":"7"}}"#);
+    app.apply(&id, None, |s| resolve(s, &c)).await.unwrap();
+    let pool = sqlx::SqlitePool::connect(&format!("sqlite://{}", db.display()))
+        .await
+        .unwrap();
+    let (checkpoint, snapshot): (i64, String) =
+        sqlx::query_as("SELECT version, snapshot FROM checkpoints WHERE session_id = ?")
+            .bind(&id)
+            .fetch_one(&pool)
+            .await
+            .unwrap();
+    assert!(
+        (2..102).contains(&checkpoint),
+        "a checkpoint after creation, events after it: {checkpoint}"
+    );
+    assert!(snapshot.contains(r#""labels":{"#), "{snapshot}");
+    let want = [("bed", "7"), ("room", "r-99"), ("subject", "p-0042")]
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .into_iter()
+        .collect::<std::collections::BTreeMap<_, _>>();
+    let replayed = app.get(&id).await.unwrap();
+    assert_eq!(replayed.meta.version, 102);
+    assert_eq!(replayed.session.labels(), &want);
+    // Another process over the same file (a restart) rebuilds the same labels.
+    let other = service(&db, false).await;
+    assert_eq!(other.get(&id).await.unwrap().session.labels(), &want);
+    // And the list's copy (session_labels) agrees.
+    let rows: Vec<(String, String)> =
+        sqlx::query_as("SELECT key, value FROM session_labels WHERE session_id = ? ORDER BY key")
+            .bind(&id)
+            .fetch_all(&pool)
+            .await
+            .unwrap();
+    assert_eq!(rows, want.into_iter().collect::<Vec<_>>());
+}
