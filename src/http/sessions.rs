@@ -137,10 +137,10 @@ pub struct SessionQuery {
     #[param(value_type = Option<String>, format = DateTime)]
     pub updated_before: Option<String>,
     /// `created` (default) or `updated`: newest first by creation or by latest change, ties by id.
-    #[param(value_type = Option<SessionOrder>)]
+    #[param(value_type = Option<SessionOrder>, inline)]
     pub order: Option<String>,
     /// `summary` adds each decision's summary sentence (computed once per session version).
-    #[param(value_type = Option<SessionInclude>)]
+    #[param(value_type = Option<SessionInclude>, inline)]
     pub include: Option<String>,
     /// Items per page: default 100, larger than 1000 clamped to 1000.
     #[param(value_type = Option<u128>, minimum = 1)]

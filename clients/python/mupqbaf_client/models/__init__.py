@@ -7,6 +7,7 @@ from .base_score_counterfactual_kind import BaseScoreCounterfactualKind
 from .case import Case
 from .change_set import ChangeSet
 from .change_set_base_scores import ChangeSetBaseScores
+from .change_set_labels import ChangeSetLabels
 from .combinations_request import CombinationsRequest
 from .combinations_response import CombinationsResponse
 from .combinations_response_conditions import CombinationsResponseConditions
@@ -17,6 +18,7 @@ from .condition_statistics_outcomes import ConditionStatisticsOutcomes
 from .condition_statistics_percent import ConditionStatisticsPercent
 from .create_session import CreateSession
 from .create_session_base_scores import CreateSessionBaseScores
+from .create_session_labels import CreateSessionLabels
 from .deactivate_counterfactual import DeactivateCounterfactual
 from .deactivate_counterfactual_kind import DeactivateCounterfactualKind
 from .decision import Decision
@@ -35,6 +37,8 @@ from .explanation import Explanation
 from .framework_list import FrameworkList
 from .framework_spec import FrameworkSpec
 from .framework_view import FrameworkView
+from .list_sessions_include import ListSessionsInclude
+from .list_sessions_order import ListSessionsOrder
 from .method import Method
 from .openapi_response_200 import OpenapiResponse200
 from .preferences import Preferences
@@ -49,8 +53,10 @@ from .semantics_kind import SemanticsKind
 from .session_decision import SessionDecision
 from .session_list import SessionList
 from .session_summary import SessionSummary
+from .session_summary_labels import SessionSummaryLabels
 from .session_view import SessionView
 from .session_view_base_scores import SessionViewBaseScores
+from .session_view_labels import SessionViewLabels
 from .sign import Sign
 from .solver_settings import SolverSettings
 from .sweep_point import SweepPoint
@@ -66,6 +72,7 @@ __all__ = (
     "Case",
     "ChangeSet",
     "ChangeSetBaseScores",
+    "ChangeSetLabels",
     "CombinationsRequest",
     "CombinationsResponse",
     "CombinationsResponseConditions",
@@ -76,6 +83,7 @@ __all__ = (
     "ConditionStatisticsPercent",
     "CreateSession",
     "CreateSessionBaseScores",
+    "CreateSessionLabels",
     "DeactivateCounterfactual",
     "DeactivateCounterfactualKind",
     "Decision",
@@ -94,6 +102,8 @@ __all__ = (
     "FrameworkList",
     "FrameworkSpec",
     "FrameworkView",
+    "ListSessionsInclude",
+    "ListSessionsOrder",
     "Method",
     "OpenapiResponse200",
     "Preferences",
@@ -108,8 +118,10 @@ __all__ = (
     "SessionDecision",
     "SessionList",
     "SessionSummary",
+    "SessionSummaryLabels",
     "SessionView",
     "SessionViewBaseScores",
+    "SessionViewLabels",
     "Sign",
     "SolverSettings",
     "SweepPoint",

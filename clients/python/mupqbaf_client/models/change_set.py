@@ -11,6 +11,7 @@ from ..types import UNSET, Unset
 if TYPE_CHECKING:
     from ..models.argument_dto import ArgumentDto
     from ..models.change_set_base_scores import ChangeSetBaseScores
+    from ..models.change_set_labels import ChangeSetLabels
     from ..models.preferences import Preferences
     from ..models.relation_dto import RelationDto
 
@@ -42,6 +43,11 @@ class ChangeSet:
             deactivate (list[str] | Unset): Arguments to deactivate. Options cannot be deactivated, nor an `any_supporter`
                 argument while
                 one of its supporters stays active (422 naming them).
+            labels (ChangeSetLabels | Unset): Labels to set (a string) or remove (`null`); labels not named keep their
+                values
+                (`{"room": "4A", "robot": null}`). The same rules as at creation hold for the labels the
+                session has afterwards. In the event log, only the labels that changed are listed. Example: {'robot': None,
+                'room': '4A'}.
             preferences (Preferences | Unset): user id → option id → sign: every user's preferences (p̂ in the paper, Sec.
                 4.2.1). In a
                 request, options missing from a user's row mean `"0"`; a session shows every option. Example: {'care_recipient':
@@ -57,6 +63,7 @@ class ChangeSet:
     add_relations: list[RelationDto] | Unset = UNSET
     base_scores: ChangeSetBaseScores | Unset = UNSET
     deactivate: list[str] | Unset = UNSET
+    labels: ChangeSetLabels | Unset = UNSET
     preferences: Preferences | Unset = UNSET
     semantics: SemanticsKind | Unset = UNSET
     tie_policy: str | Unset = UNSET
@@ -90,6 +97,10 @@ class ChangeSet:
         if not isinstance(self.deactivate, Unset):
             deactivate = self.deactivate
 
+        labels: dict[str, Any] | Unset = UNSET
+        if not isinstance(self.labels, Unset):
+            labels = self.labels.to_dict()
+
         preferences: dict[str, Any] | Unset = UNSET
         if not isinstance(self.preferences, Unset):
             preferences = self.preferences.to_dict()
@@ -115,6 +126,8 @@ class ChangeSet:
             field_dict["base_scores"] = base_scores
         if deactivate is not UNSET:
             field_dict["deactivate"] = deactivate
+        if labels is not UNSET:
+            field_dict["labels"] = labels
         if preferences is not UNSET:
             field_dict["preferences"] = preferences
         if semantics is not UNSET:
@@ -128,6 +141,7 @@ class ChangeSet:
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         from ..models.argument_dto import ArgumentDto  # noqa: PLC0415
         from ..models.change_set_base_scores import ChangeSetBaseScores  # noqa: PLC0415
+        from ..models.change_set_labels import ChangeSetLabels  # noqa: PLC0415
         from ..models.preferences import Preferences  # noqa: PLC0415
         from ..models.relation_dto import RelationDto  # noqa: PLC0415
 
@@ -163,6 +177,13 @@ class ChangeSet:
 
         deactivate = cast(list[str], d.pop("deactivate", UNSET))
 
+        _labels = d.pop("labels", UNSET)
+        labels: ChangeSetLabels | Unset
+        if isinstance(_labels, Unset):
+            labels = UNSET
+        else:
+            labels = ChangeSetLabels.from_dict(_labels)
+
         _preferences = d.pop("preferences", UNSET)
         preferences: Preferences | Unset
         if isinstance(_preferences, Unset):
@@ -186,6 +207,7 @@ class ChangeSet:
             add_relations=add_relations,
             base_scores=base_scores,
             deactivate=deactivate,
+            labels=labels,
             preferences=preferences,
             semantics=semantics,
             tie_policy=tie_policy,

@@ -10,6 +10,7 @@ from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
     from ..models.create_session_base_scores import CreateSessionBaseScores
+    from ..models.create_session_labels import CreateSessionLabels
     from ..models.preferences import Preferences
 
 
@@ -30,6 +31,11 @@ class CreateSession:
             ['CG4', 'CG5', 'CR3'].
         actor (str | Unset): Who created the session (recorded in the creation event).
         base_scores (CreateSessionBaseScores | Unset): Base scores τ overriding the template's, by argument id.
+        labels (CreateSessionLabels | Unset): What the session is about, as key → value (`{"subject": "p-0042", "room":
+            "3B"}`): at most
+            16 labels; keys 1-63 characters of `a-z 0-9 _ . - /`; values 1-256 characters without
+            control characters. `GET /v1/sessions?label=key=value` finds sessions by them. Example: {'robot': 'tiago-2',
+            'room': '3B', 'subject': 'p-0042'}.
         preferences (Preferences | Unset): user id → option id → sign: every user's preferences (p̂ in the paper, Sec.
             4.2.1). In a
             request, options missing from a user's row mean `"0"`; a session shows every option. Example: {'care_recipient':
@@ -43,6 +49,7 @@ class CreateSession:
     active: list[str] | Unset = UNSET
     actor: str | Unset = UNSET
     base_scores: CreateSessionBaseScores | Unset = UNSET
+    labels: CreateSessionLabels | Unset = UNSET
     preferences: Preferences | Unset = UNSET
     semantics: SemanticsKind | Unset = UNSET
     tie_policy: str | Unset = UNSET
@@ -59,6 +66,10 @@ class CreateSession:
         base_scores: dict[str, Any] | Unset = UNSET
         if not isinstance(self.base_scores, Unset):
             base_scores = self.base_scores.to_dict()
+
+        labels: dict[str, Any] | Unset = UNSET
+        if not isinstance(self.labels, Unset):
+            labels = self.labels.to_dict()
 
         preferences: dict[str, Any] | Unset = UNSET
         if not isinstance(self.preferences, Unset):
@@ -83,6 +94,8 @@ class CreateSession:
             field_dict["actor"] = actor
         if base_scores is not UNSET:
             field_dict["base_scores"] = base_scores
+        if labels is not UNSET:
+            field_dict["labels"] = labels
         if preferences is not UNSET:
             field_dict["preferences"] = preferences
         if semantics is not UNSET:
@@ -95,6 +108,7 @@ class CreateSession:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         from ..models.create_session_base_scores import CreateSessionBaseScores  # noqa: PLC0415
+        from ..models.create_session_labels import CreateSessionLabels  # noqa: PLC0415
         from ..models.preferences import Preferences  # noqa: PLC0415
 
         d = dict(src_dict)
@@ -110,6 +124,13 @@ class CreateSession:
             base_scores = UNSET
         else:
             base_scores = CreateSessionBaseScores.from_dict(_base_scores)
+
+        _labels = d.pop("labels", UNSET)
+        labels: CreateSessionLabels | Unset
+        if isinstance(_labels, Unset):
+            labels = UNSET
+        else:
+            labels = CreateSessionLabels.from_dict(_labels)
 
         _preferences = d.pop("preferences", UNSET)
         preferences: Preferences | Unset
@@ -132,6 +153,7 @@ class CreateSession:
             active=active,
             actor=actor,
             base_scores=base_scores,
+            labels=labels,
             preferences=preferences,
             semantics=semantics,
             tie_policy=tie_policy,

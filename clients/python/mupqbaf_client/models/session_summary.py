@@ -8,8 +8,12 @@ from uuid import UUID
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
+from ..types import UNSET, Unset
+
 if TYPE_CHECKING:
+    from ..models.preferences import Preferences
     from ..models.session_decision import SessionDecision
+    from ..models.session_summary_labels import SessionSummaryLabels
 
 
 T = TypeVar("T", bound="SessionSummary")
@@ -17,24 +21,35 @@ T = TypeVar("T", bound="SessionSummary")
 
 @_attrs_define
 class SessionSummary:
-    """A session in a list: its identity, version and current decision.
+    """A session in a list: its identity, version, labels, every declared user's preferences and the
+    current decision (what one line of a ward's screen shows).
 
-    Attributes:
-        created_at (datetime.datetime):
-        decision (SessionDecision): A session decision: the MUPCR decision plus the id the event log and `X-Decision-Id`
-            repeat.
-        framework (str):
-        id (UUID):
-        updated_at (datetime.datetime):
-        version (int):
+        Attributes:
+            created_at (datetime.datetime):
+            decision (SessionDecision): A session decision: the MUPCR decision plus the id the event log and `X-Decision-Id`
+                repeat.
+            framework (str):
+            id (UUID):
+            labels (SessionSummaryLabels): The session's labels.
+            preferences (Preferences): user id → option id → sign: every user's preferences (p̂ in the paper, Sec. 4.2.1).
+                In a
+                request, options missing from a user's row mean `"0"`; a session shows every option. Example: {'care_recipient':
+                {'not_r': '+', 'r': '-'}, 'caregiver': {'not_r': '-', 'r': '+'}}.
+            updated_at (datetime.datetime):
+            version (int):
+            summary (str | Unset): With `include=summary`: the decision in a sentence for people (the explanation's
+                `summary`). Absent when the session changed or went while the page was read.
     """
 
     created_at: datetime.datetime
     decision: SessionDecision
     framework: str
     id: UUID
+    labels: SessionSummaryLabels
+    preferences: Preferences
     updated_at: datetime.datetime
     version: int
+    summary: str | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -46,9 +61,15 @@ class SessionSummary:
 
         id = str(self.id)
 
+        labels = self.labels.to_dict()
+
+        preferences = self.preferences.to_dict()
+
         updated_at = self.updated_at.isoformat()
 
         version = self.version
+
+        summary = self.summary
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
@@ -58,16 +79,22 @@ class SessionSummary:
                 "decision": decision,
                 "framework": framework,
                 "id": id,
+                "labels": labels,
+                "preferences": preferences,
                 "updated_at": updated_at,
                 "version": version,
             }
         )
+        if summary is not UNSET:
+            field_dict["summary"] = summary
 
         return field_dict
 
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
+        from ..models.preferences import Preferences  # noqa: PLC0415
         from ..models.session_decision import SessionDecision  # noqa: PLC0415
+        from ..models.session_summary_labels import SessionSummaryLabels  # noqa: PLC0415
 
         d = dict(src_dict)
         created_at = datetime.datetime.fromisoformat(d.pop("created_at"))
@@ -78,17 +105,26 @@ class SessionSummary:
 
         id = UUID(d.pop("id"))
 
+        labels = SessionSummaryLabels.from_dict(d.pop("labels"))
+
+        preferences = Preferences.from_dict(d.pop("preferences"))
+
         updated_at = datetime.datetime.fromisoformat(d.pop("updated_at"))
 
         version = d.pop("version")
+
+        summary = d.pop("summary", UNSET)
 
         session_summary = cls(
             created_at=created_at,
             decision=decision,
             framework=framework,
             id=id,
+            labels=labels,
+            preferences=preferences,
             updated_at=updated_at,
             version=version,
+            summary=summary,
         )
 
         session_summary.additional_properties = d

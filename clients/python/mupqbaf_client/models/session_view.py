@@ -16,6 +16,7 @@ if TYPE_CHECKING:
     from ..models.relation_dto import RelationDto
     from ..models.session_decision import SessionDecision
     from ..models.session_view_base_scores import SessionViewBaseScores
+    from ..models.session_view_labels import SessionViewLabels
 
 
 T = TypeVar("T", bound="SessionView")
@@ -39,6 +40,7 @@ class SessionView:
         explicit (list[str]): The explicitly activated non-option arguments, in framework order.
         framework (str): The framework (template) id.
         id (UUID): UUID v7.
+        labels (SessionViewLabels): The session's labels.
         preferences (Preferences): user id → option id → sign: every user's preferences (p̂ in the paper, Sec. 4.2.1).
             In a
             request, options missing from a user's row mean `"0"`; a session shows every option. Example: {'care_recipient':
@@ -59,6 +61,7 @@ class SessionView:
     explicit: list[str]
     framework: str
     id: UUID
+    labels: SessionViewLabels
     preferences: Preferences
     semantics: SemanticsKind
     tie_policy: str
@@ -91,6 +94,8 @@ class SessionView:
 
         id = str(self.id)
 
+        labels = self.labels.to_dict()
+
         preferences = self.preferences.to_dict()
 
         semantics = self.semantics.value
@@ -114,6 +119,7 @@ class SessionView:
                 "explicit": explicit,
                 "framework": framework,
                 "id": id,
+                "labels": labels,
                 "preferences": preferences,
                 "semantics": semantics,
                 "tie_policy": tie_policy,
@@ -131,6 +137,7 @@ class SessionView:
         from ..models.relation_dto import RelationDto  # noqa: PLC0415
         from ..models.session_decision import SessionDecision  # noqa: PLC0415
         from ..models.session_view_base_scores import SessionViewBaseScores  # noqa: PLC0415
+        from ..models.session_view_labels import SessionViewLabels  # noqa: PLC0415
 
         d = dict(src_dict)
         active = cast(list[str], d.pop("active"))
@@ -161,6 +168,8 @@ class SessionView:
 
         id = UUID(d.pop("id"))
 
+        labels = SessionViewLabels.from_dict(d.pop("labels"))
+
         preferences = Preferences.from_dict(d.pop("preferences"))
 
         semantics = SemanticsKind(d.pop("semantics"))
@@ -181,6 +190,7 @@ class SessionView:
             explicit=explicit,
             framework=framework,
             id=id,
+            labels=labels,
             preferences=preferences,
             semantics=semantics,
             tie_policy=tie_policy,

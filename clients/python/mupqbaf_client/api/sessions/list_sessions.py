@@ -1,3 +1,4 @@
+import datetime
 from http import HTTPStatus
 from typing import Any
 
@@ -5,6 +6,9 @@ import httpx
 
 from ... import errors
 from ...client import AuthenticatedClient, Client
+from ...models.decision_status import DecisionStatus
+from ...models.list_sessions_include import ListSessionsInclude
+from ...models.list_sessions_order import ListSessionsOrder
 from ...models.problem import Problem
 from ...models.session_list import SessionList
 from ...types import UNSET, Response, Unset
@@ -13,6 +17,13 @@ from ...types import UNSET, Response, Unset
 def _get_kwargs(
     *,
     framework: str | Unset = UNSET,
+    label: list[str] | Unset = UNSET,
+    status: DecisionStatus | Unset = UNSET,
+    selected: str | Unset = UNSET,
+    updated_after: datetime.datetime | Unset = UNSET,
+    updated_before: datetime.datetime | Unset = UNSET,
+    order: ListSessionsOrder | Unset = UNSET,
+    include: ListSessionsInclude | Unset = UNSET,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> dict[str, Any]:
@@ -20,6 +31,42 @@ def _get_kwargs(
     params: dict[str, Any] = {}
 
     params["framework"] = framework
+
+    json_label: list[str] | Unset = UNSET
+    if not isinstance(label, Unset):
+        json_label = label
+
+    params["label"] = json_label
+
+    json_status: str | Unset = UNSET
+    if not isinstance(status, Unset):
+        json_status = status.value
+
+    params["status"] = json_status
+
+    params["selected"] = selected
+
+    json_updated_after: str | Unset = UNSET
+    if not isinstance(updated_after, Unset):
+        json_updated_after = updated_after.isoformat()
+    params["updated_after"] = json_updated_after
+
+    json_updated_before: str | Unset = UNSET
+    if not isinstance(updated_before, Unset):
+        json_updated_before = updated_before.isoformat()
+    params["updated_before"] = json_updated_before
+
+    json_order: str | Unset = UNSET
+    if not isinstance(order, Unset):
+        json_order = order.value
+
+    params["order"] = json_order
+
+    json_include: str | Unset = UNSET
+    if not isinstance(include, Unset):
+        json_include = include.value
+
+    params["include"] = json_include
 
     params["limit"] = limit
 
@@ -108,13 +155,31 @@ def sync_detailed(
     *,
     client: AuthenticatedClient | Client,
     framework: str | Unset = UNSET,
+    label: list[str] | Unset = UNSET,
+    status: DecisionStatus | Unset = UNSET,
+    selected: str | Unset = UNSET,
+    updated_after: datetime.datetime | Unset = UNSET,
+    updated_before: datetime.datetime | Unset = UNSET,
+    order: ListSessionsOrder | Unset = UNSET,
+    include: ListSessionsInclude | Unset = UNSET,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> Response[Problem | SessionList]:
-    """Lists sessions, newest first (ties broken by id), optionally of one framework.
+    """Lists sessions matching every filter given, newest first by creation (or, with
+    `order=updated`, by latest change), ties broken by id. Pages are stable while sessions are
+    created and changed: a walk with `cursor` sees every session that existed when it started and
+    did not change during it exactly once (a session that changes moves to the front of
+    `order=updated`, before the cursor).
 
     Args:
         framework (str | Unset):
+        label (list[str] | Unset):
+        status (DecisionStatus | Unset): Whether MUPCR found a unique maximum.
+        selected (str | Unset):
+        updated_after (datetime.datetime | Unset):
+        updated_before (datetime.datetime | Unset):
+        order (ListSessionsOrder | Unset): The order of `GET /v1/sessions`, newest first.
+        include (ListSessionsInclude | Unset): What `include` adds to each list item.
         limit (int | Unset):
         cursor (str | Unset):
 
@@ -128,6 +193,13 @@ def sync_detailed(
 
     kwargs = _get_kwargs(
         framework=framework,
+        label=label,
+        status=status,
+        selected=selected,
+        updated_after=updated_after,
+        updated_before=updated_before,
+        order=order,
+        include=include,
         limit=limit,
         cursor=cursor,
     )
@@ -143,13 +215,31 @@ def sync(
     *,
     client: AuthenticatedClient | Client,
     framework: str | Unset = UNSET,
+    label: list[str] | Unset = UNSET,
+    status: DecisionStatus | Unset = UNSET,
+    selected: str | Unset = UNSET,
+    updated_after: datetime.datetime | Unset = UNSET,
+    updated_before: datetime.datetime | Unset = UNSET,
+    order: ListSessionsOrder | Unset = UNSET,
+    include: ListSessionsInclude | Unset = UNSET,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> Problem | SessionList | None:
-    """Lists sessions, newest first (ties broken by id), optionally of one framework.
+    """Lists sessions matching every filter given, newest first by creation (or, with
+    `order=updated`, by latest change), ties broken by id. Pages are stable while sessions are
+    created and changed: a walk with `cursor` sees every session that existed when it started and
+    did not change during it exactly once (a session that changes moves to the front of
+    `order=updated`, before the cursor).
 
     Args:
         framework (str | Unset):
+        label (list[str] | Unset):
+        status (DecisionStatus | Unset): Whether MUPCR found a unique maximum.
+        selected (str | Unset):
+        updated_after (datetime.datetime | Unset):
+        updated_before (datetime.datetime | Unset):
+        order (ListSessionsOrder | Unset): The order of `GET /v1/sessions`, newest first.
+        include (ListSessionsInclude | Unset): What `include` adds to each list item.
         limit (int | Unset):
         cursor (str | Unset):
 
@@ -164,6 +254,13 @@ def sync(
     return sync_detailed(
         client=client,
         framework=framework,
+        label=label,
+        status=status,
+        selected=selected,
+        updated_after=updated_after,
+        updated_before=updated_before,
+        order=order,
+        include=include,
         limit=limit,
         cursor=cursor,
     ).parsed
@@ -173,13 +270,31 @@ async def asyncio_detailed(
     *,
     client: AuthenticatedClient | Client,
     framework: str | Unset = UNSET,
+    label: list[str] | Unset = UNSET,
+    status: DecisionStatus | Unset = UNSET,
+    selected: str | Unset = UNSET,
+    updated_after: datetime.datetime | Unset = UNSET,
+    updated_before: datetime.datetime | Unset = UNSET,
+    order: ListSessionsOrder | Unset = UNSET,
+    include: ListSessionsInclude | Unset = UNSET,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> Response[Problem | SessionList]:
-    """Lists sessions, newest first (ties broken by id), optionally of one framework.
+    """Lists sessions matching every filter given, newest first by creation (or, with
+    `order=updated`, by latest change), ties broken by id. Pages are stable while sessions are
+    created and changed: a walk with `cursor` sees every session that existed when it started and
+    did not change during it exactly once (a session that changes moves to the front of
+    `order=updated`, before the cursor).
 
     Args:
         framework (str | Unset):
+        label (list[str] | Unset):
+        status (DecisionStatus | Unset): Whether MUPCR found a unique maximum.
+        selected (str | Unset):
+        updated_after (datetime.datetime | Unset):
+        updated_before (datetime.datetime | Unset):
+        order (ListSessionsOrder | Unset): The order of `GET /v1/sessions`, newest first.
+        include (ListSessionsInclude | Unset): What `include` adds to each list item.
         limit (int | Unset):
         cursor (str | Unset):
 
@@ -193,6 +308,13 @@ async def asyncio_detailed(
 
     kwargs = _get_kwargs(
         framework=framework,
+        label=label,
+        status=status,
+        selected=selected,
+        updated_after=updated_after,
+        updated_before=updated_before,
+        order=order,
+        include=include,
         limit=limit,
         cursor=cursor,
     )
@@ -206,13 +328,31 @@ async def asyncio(
     *,
     client: AuthenticatedClient | Client,
     framework: str | Unset = UNSET,
+    label: list[str] | Unset = UNSET,
+    status: DecisionStatus | Unset = UNSET,
+    selected: str | Unset = UNSET,
+    updated_after: datetime.datetime | Unset = UNSET,
+    updated_before: datetime.datetime | Unset = UNSET,
+    order: ListSessionsOrder | Unset = UNSET,
+    include: ListSessionsInclude | Unset = UNSET,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> Problem | SessionList | None:
-    """Lists sessions, newest first (ties broken by id), optionally of one framework.
+    """Lists sessions matching every filter given, newest first by creation (or, with
+    `order=updated`, by latest change), ties broken by id. Pages are stable while sessions are
+    created and changed: a walk with `cursor` sees every session that existed when it started and
+    did not change during it exactly once (a session that changes moves to the front of
+    `order=updated`, before the cursor).
 
     Args:
         framework (str | Unset):
+        label (list[str] | Unset):
+        status (DecisionStatus | Unset): Whether MUPCR found a unique maximum.
+        selected (str | Unset):
+        updated_after (datetime.datetime | Unset):
+        updated_before (datetime.datetime | Unset):
+        order (ListSessionsOrder | Unset): The order of `GET /v1/sessions`, newest first.
+        include (ListSessionsInclude | Unset): What `include` adds to each list item.
         limit (int | Unset):
         cursor (str | Unset):
 
@@ -228,6 +368,13 @@ async def asyncio(
         await asyncio_detailed(
             client=client,
             framework=framework,
+            label=label,
+            status=status,
+            selected=selected,
+            updated_after=updated_after,
+            updated_before=updated_before,
+            order=order,
+            include=include,
             limit=limit,
             cursor=cursor,
         )
