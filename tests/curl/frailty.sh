@@ -65,6 +65,7 @@ request POST /v1/sessions '{
   "framework": "frailty-repeat",
   "active": ["CG4", "CG5", "CR3"],
   "preferences": {"caregiver": {"r": "+", "not_r": "-"}, "care_recipient": {"r": "-", "not_r": "+"}},
+  "labels": {"subject": "p-0042", "room": "3B"},
   "actor": "curl"
 }'
 expect_status 201
@@ -105,6 +106,12 @@ request GET "/v1/sessions/$ID/events"
 expect_status 200
 check '[.items[].version] == [1, 2] and [.items[].decision.selected] == ["r", "not_r"]'
 check '.items[1].actor == "robot-1" and .next == null'
+
+# The ward's list: sessions of room 3B whose decision is resolved, with the summary sentence.
+request GET "/v1/sessions?label=room=3B&status=resolved&selected=not_r&include=summary"
+expect_status 200
+check '(.items | length) == 1 and .items[0].id == "'"$ID"'" and .items[0].labels.subject == "p-0042"'
+check '.items[0].preferences.caregiver.r == "+" and (.items[0].summary | length) > 0'
 
 # Graceful shutdown on SIGTERM: exit status 0.
 kill -TERM "$PID"
