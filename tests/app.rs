@@ -10,8 +10,12 @@ use mupqbaf::service::session::{ChangeSet, CreateSession, resolve};
 use mupqbaf::store::SqliteStore;
 
 async fn service(path: &std::path::Path, shared: bool) -> Service {
+    service_with_cache(path, shared, 64).await
+}
+
+async fn service_with_cache(path: &std::path::Path, shared: bool, cache: usize) -> Service {
     let store = SqliteStore::open(path, 4).await.unwrap().shared(shared);
-    let app = Service::new(Arc::new(store), 64);
+    let app = Service::new(Arc::new(store), cache);
     let builtins = builtin_frameworks().iter().map(Into::into).collect();
     app.ensure_frameworks(builtins).await.unwrap();
     app
@@ -285,10 +289,7 @@ async fn label_changes_survive_checkpoint_and_replay() {
     let dir = tempfile::tempdir().unwrap();
     let db = dir.path().join("labels.db");
     // No cache: every read rebuilds the session from its checkpoint and the events after it.
-    let store = SqliteStore::open(&db, 2).await.unwrap();
-    let app = Service::new(Arc::new(store), 0);
-    let builtins = builtin_frameworks().iter().map(Into::into).collect();
-    app.ensure_frameworks(builtins).await.unwrap();
+    let app = service_with_cache(&db, false, 0).await;
     let template = app.template("frailty-repeat").await.unwrap().unwrap();
     let body: CreateSession = serde_json::from_str(
         r#"{"framework":"frailty-repeat","labels":{"subject":"p-0042","room":"3B","robot":"tiago-2"}}"#,

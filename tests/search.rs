@@ -92,19 +92,25 @@ impl Server {
         r.body
     }
 
+    /// One page of a list (200 asserted).
+    async fn page(&self, query: &str, limit: u32, cursor: Option<&str>) -> Value {
+        let mut path = format!("/v1/sessions?limit={limit}&{query}");
+        if let Some(c) = cursor {
+            path.push_str(&format!("&cursor={c}"));
+        }
+        let page = self.get(&path).await;
+        assert_eq!(page.status, StatusCode::OK, "{path}: {}", page.text);
+        page.body
+    }
+
     /// Every page of a list, following `next`; the ids in order.
     async fn walk(&self, query: &str, limit: u32) -> Vec<String> {
         let mut ids = Vec::new();
         let mut cursor: Option<String> = None;
         loop {
-            let mut path = format!("/v1/sessions?limit={limit}&{query}");
-            if let Some(c) = &cursor {
-                path.push_str(&format!("&cursor={c}"));
-            }
-            let page = self.get(&path).await;
-            assert_eq!(page.status, StatusCode::OK, "{path}: {}", page.text);
-            ids.extend(ids_of(&page.body));
-            match page.body["next"].as_str() {
+            let page = self.page(query, limit, cursor.as_deref()).await;
+            ids.extend(ids_of(&page));
+            match page["next"].as_str() {
                 Some(next) => cursor = Some(next.to_string()),
                 None => return ids,
             }
@@ -494,16 +500,12 @@ async fn walk_while_changing(s: &Server, order: &str) {
     let mut cursor: Option<String> = None;
     let mut round = 0;
     loop {
-        let mut path = format!("/v1/sessions?order={order}&label=ward={ward}&limit=2");
-        if let Some(c) = &cursor {
-            path.push_str(&format!("&cursor={c}"));
-        }
-        let page = s.get(&path).await;
-        assert_eq!(page.status, StatusCode::OK, "{}", page.text);
-        seen.extend(ids_of(&page.body));
+        let query = format!("order={order}&label=ward={ward}");
+        let page = s.page(&query, 2, cursor.as_deref()).await;
+        seen.extend(ids_of(&page));
         // Between pages: a new session, and a change to one seen and one not yet seen.
         s.create(frailty(None, json!({"ward": ward}))).await;
-        let first_seen = ids_of(&page.body).into_iter().next();
+        let first_seen = ids_of(&page).into_iter().next();
         for id in first_seen.iter().chain([&before[round]]) {
             let r = s
                 .patch(id, json!({"labels": {"round": round.to_string()}}))
@@ -513,7 +515,7 @@ async fn walk_while_changing(s: &Server, order: &str) {
         }
         tick().await;
         round += 1;
-        match page.body["next"].as_str() {
+        match page["next"].as_str() {
             Some(next) => cursor = Some(next.to_string()),
             None => break,
         }
