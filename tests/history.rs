@@ -373,7 +373,10 @@ async fn an_erasure_removes_the_session_and_its_log_and_leaves_a_record() {
             .unwrap()
             .to_string();
     s.change(&first, json!({"activate": ["T2"]})).await;
-    let second = s.create(json!({"framework": "frailty-repeat"})).await;
+    let second = s
+        .create(json!({"framework": "frailty-repeat",
+                       "labels": {"subject": "p-0042", "room": "3B"}}))
+        .await;
 
     // Refused deletions change nothing and record nothing.
     let path = format!("/v1/sessions/{first}");
@@ -410,6 +413,9 @@ async fn an_erasure_removes_the_session_and_its_log_and_leaves_a_record() {
     let r = s.get("/v1/erasures?limit=1").await;
     let newest = &r.body["items"][0];
     assert_eq!(newest["session_id"], json!(second));
+    // The keys of its labels, never their values.
+    assert_eq!(newest["label_keys"], json!(["room", "subject"]));
+    assert!(!r.text.contains("p-0042"), "{}", r.text);
     assert_eq!(
         (&newest["events"], &newest["actor"]),
         (&json!(1), &Value::Null)

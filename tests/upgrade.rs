@@ -192,11 +192,6 @@ fn short(v: &Value) -> String {
 
 /// Fields added to responses since 0.1.0, served also for its data: an added field is a
 /// compatible change (clients ignore what they do not know); anything else new is a difference.
-const ADDED_FIELDS: &[&str] = &[
-    // Events: the change in words (issue 11).
-    "description",
-];
-
 /// Every JSON pointer at which `expected` and `actual` differ (at most `max`), with both values.
 fn diff(expected: &Value, actual: &Value, at: &str, out: &mut Vec<String>, max: usize) {
     if out.len() >= max || expected == actual {
@@ -212,7 +207,7 @@ fn diff(expected: &Value, actual: &Value, at: &str, out: &mut Vec<String>, max: 
                 }
             }
             for (k, av) in a {
-                if !e.contains_key(k) && !ADDED_FIELDS.contains(&k.as_str()) && out.len() < max {
+                if !e.contains_key(k) && !added_since_0_1_0(k, av) && out.len() < max {
                     out.push(format!(
                         "{at}/{k}: new field {}, absent in 0.1.0",
                         short(av)
@@ -237,6 +232,40 @@ fn diff(expected: &Value, actual: &Value, at: &str, out: &mut Vec<String>, max: 
             short(actual)
         )),
     }
+}
+
+/// Fields added since 0.1.0, with what a 0.1.0 session must show in them: no labels. A list
+/// item's `preferences` (new there, not in the session view) are compared with the session views
+/// 0.1.0 served, by `list_items_show_the_preferences_0_1_0_served`.
+/// Fields answers gained after 0.1.0 (issue 11): sessions' and list items' `labels` (none for
+/// 0.1.0 sessions), list items' `preferences`, events' `description` (the change in words).
+fn added_since_0_1_0(key: &str, value: &Value) -> bool {
+    match key {
+        "labels" => value == &json!({}),
+        "preferences" | "description" => true,
+        _ => false,
+    }
+}
+
+/// Every list item's preferences (filled by migration 0005 from the checkpoints and events) are
+/// the ones 0.1.0 served in the session's view.
+async fn list_items_show_the_preferences_0_1_0_served(s: &Server, fx: &Fixture) {
+    let mut checked = 0;
+    for path in fx
+        .served
+        .keys()
+        .filter(|p| p.as_str() == "/v1/sessions" || p.starts_with("/v1/sessions?"))
+    {
+        let r = s.get(path).await;
+        for item in r.body["items"].as_array().into_iter().flatten() {
+            let id = item["id"].as_str().unwrap_or_default();
+            if let Some(view) = fx.served.get(&format!("/v1/sessions/{id}")) {
+                assert_eq!(item["preferences"], view["preferences"], "{path}: {id}");
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 0, "no list item had a recorded session view");
 }
 
 fn one_ulp_apart(e: &serde_json::Number, a: &serde_json::Number) -> bool {
@@ -304,6 +333,7 @@ async fn a_0_1_0_database_is_served_unchanged_and_accepts_new_changes() {
     // 1. Every recorded GET, body and headers.
     let all: Vec<&String> = fx.served.keys().collect();
     assert_served(&s, &fx, &all).await;
+    list_items_show_the_preferences_0_1_0_served(&s, &fx).await;
 
     // 1b. One decision, one value: the session view, its decision and the newest event now agree
     // to the bit (0.1.0 could serve them one ULP apart, see `diff`).
@@ -391,7 +421,7 @@ async fn a_0_1_0_database_is_served_unchanged_and_accepts_new_changes() {
     assert_eq!(events.status, StatusCode::OK, "{}", events.text);
     let items = events.body["items"].as_array().unwrap();
     assert_eq!(items.len(), old_events.len() + 1);
-    // Unchanged but for the fields added since (ADDED_FIELDS).
+    // Unchanged but for the fields added since (added_since_0_1_0).
     let mut changed = Vec::new();
     diff(
         &Value::Array(old_events.clone()),

@@ -4,8 +4,8 @@
 # wants to repeat the test and the care recipient does not (CG4, CG5, CR3 active), check the robot
 # repeats it (σ(r) = 0.6), report the lost balance (T3; T1 follows), check it no longer repeats
 # (σ(r) ≈ 0.495), read the explained decision, check a stale If-Match is refused, read the event log
-# (in words, newest first) and the first decision again by its id, erase the session and find the
-# erasure record, then stop the server with SIGTERM and check it shut down cleanly.
+# (in words, newest first) and the first decision again by its id, find the session in the ward's
+# list by its labels, erase it and find the erasure record (label keys only), then stop the server with SIGTERM and check it shut down cleanly.
 #
 # Usage: tests/curl/frailty.sh [path/to/mupqbaf]   (default: target/debug/mupqbaf)
 set -euo pipefail
@@ -66,6 +66,7 @@ request POST /v1/sessions '{
   "framework": "frailty-repeat",
   "active": ["CG4", "CG5", "CR3"],
   "preferences": {"caregiver": {"r": "+", "not_r": "-"}, "care_recipient": {"r": "-", "not_r": "+"}},
+  "labels": {"subject": "p-0042", "room": "3B"},
   "actor": "curl"
 }'
 expect_status 201
@@ -119,6 +120,12 @@ expect_status 200
 check '.version == 1 and .session_id == "'"$ID"'" and .decision.selected == "r"'
 check '(.strengths.r - 0.6 | fabs) < 1e-12 and (.explanation.summary | length) > 0'
 
+# The ward's list: sessions of room 3B whose decision is resolved, with the summary sentence.
+request GET "/v1/sessions?label=room=3B&status=resolved&selected=not_r&include=summary"
+expect_status 200
+check '(.items | length) == 1 and .items[0].id == "'"$ID"'" and .items[0].labels.subject == "p-0042"'
+check '.items[0].preferences.caregiver.r == "+" and (.items[0].summary | length) > 0'
+
 # Erasure: the session and its log go, a record of the erasure stays.
 request DELETE "/v1/sessions/$ID?actor=curl"
 expect_status 204
@@ -127,6 +134,7 @@ expect_status 404
 request GET /v1/erasures
 expect_status 200
 check '.items[0].session_id == "'"$ID"'" and .items[0].events == 2 and .items[0].actor == "curl"'
+check '.items[0].label_keys == ["room", "subject"]'
 
 # Graceful shutdown on SIGTERM: exit status 0.
 kill -TERM "$PID"
