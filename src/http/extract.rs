@@ -211,26 +211,60 @@ pub fn etag(version: i64) -> String {
 pub fn check_if_match(headers: &HeaderMap) -> Result<(), Problem> {
     for value in headers.get_all(header::IF_MATCH) {
         let text = value.to_str().unwrap_or("");
-        for tag in text.split(',').map(str::trim) {
-            let opaque = tag.strip_prefix("W/").unwrap_or(tag);
-            let quoted = opaque.len() >= 2 && opaque.starts_with('"') && opaque.ends_with('"');
-            if !(tag == "*" || quoted) {
-                let hint = format!("\"{}\"", tag.trim_matches('"'));
-                // 400: the header is malformed (it breaks the documented pattern), which is not a
-                // failed precondition; the detail shows the quoted form.
-                return Err(Problem::new(
-                    400,
-                    "invalid-if-match",
-                    "Invalid If-Match",
-                    format!(
-                        "If-Match holds entity tags, which are quoted: send If-Match: {hint} (the ETag header exactly as received), not {tag}"
-                    ),
-                )
-                .with_field("If-Match"));
-            }
+        if let Err(tag) = entity_tags(text) {
+            let hint = format!("\"{}\"", tag.trim_matches('"'));
+            // 400: the header is malformed (it breaks the documented pattern), which is not a
+            // failed precondition; the detail shows the quoted form.
+            return Err(Problem::new(
+                400,
+                "invalid-if-match",
+                "Invalid If-Match",
+                format!(
+                    "If-Match holds entity tags, which are quoted: send If-Match: {hint} (the ETag header exactly as received), not {tag}"
+                ),
+            )
+            .with_field("If-Match"));
         }
     }
     Ok(())
+}
+
+/// The entity tags of an `If-Match` list (RFC 9110 §8.8.3: `*`, or `"opaque"` / `W/"opaque"`
+/// separated by commas; an opaque tag may itself hold commas), or the first token that is none.
+fn entity_tags(text: &str) -> Result<Vec<&str>, &str> {
+    let mut tags = Vec::new();
+    let mut rest = text;
+    loop {
+        rest = rest.trim_start_matches([' ', '\t', ',']);
+        if rest.is_empty() {
+            return if tags.is_empty() {
+                Err(text.trim())
+            } else {
+                Ok(tags)
+            };
+        }
+        if let Some(after) = rest.strip_prefix('*') {
+            tags.push("*");
+            rest = after;
+            continue;
+        }
+        let body = rest.strip_prefix("W/").unwrap_or(rest);
+        let closed = body
+            .strip_prefix('"')
+            .and_then(|inner| inner.find('"'))
+            .map(|end| rest.len() - body.len() + end + 2);
+        match closed {
+            Some(len) => {
+                tags.push(&rest[..len]);
+                rest = &rest[len..];
+                // A tag ends at a separator or the end.
+                if !(rest.is_empty() || rest.starts_with([' ', '\t', ','])) {
+                    return Err(rest.split(',').next().unwrap_or(rest).trim());
+                }
+            }
+            None => return Err(rest.split(',').next().unwrap_or(rest).trim()),
+        }
+    }
 }
 
 /// Whether `If-Match` (absent = unconditional) allows changing a resource at `version`. Strong
@@ -247,8 +281,8 @@ pub fn if_match_allows(headers: &HeaderMap, version: i64) -> bool {
     let current = etag(version);
     values
         .iter()
-        .flat_map(|v| v.split(','))
-        .map(str::trim)
+        .filter_map(|v| entity_tags(v).ok())
+        .flatten()
         .any(|tag| tag == "*" || tag == current)
 }
 
@@ -269,6 +303,27 @@ pub fn not_modified(headers: &HeaderMap, version: i64) -> bool {
 mod tests {
     use super::*;
     use axum::http::HeaderValue;
+
+    #[test]
+    fn if_match_lists_are_read_as_entity_tags_with_commas_inside_quotes() {
+        assert_eq!(entity_tags(r#""3""#), Ok(vec![r#""3""#]));
+        assert_eq!(
+            entity_tags(" W/\"a,b\" ,\t\"3\", * "),
+            Ok(vec![r#"W/"a,b""#, r#""3""#, "*"])
+        );
+        assert_eq!(entity_tags("3"), Err("3"));
+        assert_eq!(entity_tags(r#""3"x"#), Err("x"));
+        assert_eq!(entity_tags(r#""unclosed"#), Err(r#""unclosed"#));
+        assert_eq!(entity_tags(""), Err(""));
+        let mut h = HeaderMap::new();
+        h.insert(
+            header::IF_MATCH,
+            HeaderValue::from_static(r#"W/"3", "x,y", "3""#),
+        );
+        assert!(check_if_match(&h).is_ok());
+        assert!(if_match_allows(&h, 3));
+        assert!(!if_match_allows(&h, 4));
+    }
 
     #[test]
     fn cursors_round_trip_and_reject_foreign_ones() {

@@ -766,7 +766,17 @@ pub async fn events(
     let kind = if descending { 'd' } else { 'e' };
     let mut window = EventWindow {
         after: version_bound(q.after_version.as_deref(), "after_version")?.unwrap_or(0),
-        before: version_bound(q.before_version.as_deref(), "before_version")?,
+        before: match version_bound(q.before_version.as_deref(), "before_version")? {
+            // Versions start at 1: "before 0" names nothing a log can hold.
+            Some(0) => {
+                return Err(Problem::invalid(
+                    "before_version",
+                    "before_version must be a positive integer (versions start at 1)",
+                )
+                .into());
+            }
+            other => other,
+        },
         descending,
     };
     if let Some(c) = q.cursor.as_deref() {
