@@ -20,8 +20,6 @@
 //! ```
 //! Prints one line per rate and the highest rate whose p99 stayed below 50 ms with no errors.
 
-use std::net::SocketAddr;
-use std::process::{Child, Command, Stdio};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
@@ -35,50 +33,10 @@ const HOSTILE: usize = 64;
 const P99_TARGET: Duration = Duration::from_millis(50);
 const OBSERVATIONS: [&str; 4] = ["T3", "T4", "T6", "T7"];
 
-struct Server {
-    child: Child,
-    base: String,
-    _dir: tempfile::TempDir,
-}
+#[path = "support/server.rs"]
+mod server;
 
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
-async fn start() -> Server {
-    let dir = tempfile::tempdir().expect("tempdir");
-    let port_file = dir.path().join("port");
-    let child = Command::new(env!("CARGO_BIN_EXE_mupqbaf"))
-        .args(["serve", "--listen", "127.0.0.1:0", "--port-file"])
-        .arg(&port_file)
-        .arg("--database")
-        .arg(dir.path().join("load.db"))
-        .env("RUST_LOG", "error")
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::inherit())
-        .spawn()
-        .expect("mupqbaf serve starts");
-    let deadline = Instant::now() + Duration::from_secs(60);
-    let addr = loop {
-        if let Ok(text) = std::fs::read_to_string(&port_file)
-            && let Ok(addr) = text.trim().parse::<SocketAddr>()
-        {
-            break addr;
-        }
-        assert!(Instant::now() < deadline, "the server did not start");
-        tokio::time::sleep(Duration::from_millis(20)).await;
-    };
-    assert!(addr.ip().is_loopback());
-    Server {
-        child,
-        base: format!("http://{addr}"),
-        _dir: dir,
-    }
-}
+use server::{Server, start};
 
 fn hostile_body() -> Value {
     let n = 40;

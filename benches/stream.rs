@@ -11,8 +11,6 @@
 //! ```
 
 use std::collections::HashMap;
-use std::net::SocketAddr;
-use std::process::{Child, Command, Stdio};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -20,49 +18,10 @@ use reqwest::Client;
 use serde_json::{Value, json};
 use tokio::sync::Mutex;
 
-struct Server {
-    child: Child,
-    base: String,
-    _dir: tempfile::TempDir,
-}
+#[path = "support/server.rs"]
+mod server;
 
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
-async fn start() -> Server {
-    let dir = tempfile::tempdir().expect("tempdir");
-    let port_file = dir.path().join("port");
-    let child = Command::new(env!("CARGO_BIN_EXE_mupqbaf"))
-        .args(["serve", "--listen", "127.0.0.1:0", "--port-file"])
-        .arg(&port_file)
-        .arg("--database")
-        .arg(dir.path().join("stream.db"))
-        .env("RUST_LOG", "error")
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::inherit())
-        .spawn()
-        .expect("mupqbaf serve starts");
-    let deadline = Instant::now() + Duration::from_secs(60);
-    let addr = loop {
-        if let Ok(text) = std::fs::read_to_string(&port_file)
-            && let Ok(addr) = text.trim().parse::<SocketAddr>()
-        {
-            break addr;
-        }
-        assert!(Instant::now() < deadline, "the server did not start");
-        tokio::time::sleep(Duration::from_millis(20)).await;
-    };
-    Server {
-        child,
-        base: format!("http://{addr}"),
-        _dir: dir,
-    }
-}
+use server::start;
 
 fn env(name: &str, default: usize) -> usize {
     std::env::var(name)
