@@ -4,7 +4,7 @@
 # wants to repeat the test and the care recipient does not (CG4, CG5, CR3 active), check the robot
 # repeats it (σ(r) = 0.6), report the lost balance (T3; T1 follows), check it no longer repeats
 # (σ(r) ≈ 0.495), read the explained decision, check a stale If-Match is refused, read the event log
-# (in words, newest first) and the first decision again by its id, find the session in the ward's
+# (in words, newest first) and as a live stream, the first decision again by its id, find the session in the ward's
 # list by its labels, erase it and find the erasure record (label keys only), then stop the server with SIGTERM and check it shut down cleanly.
 #
 # Usage: tests/curl/frailty.sh [path/to/mupqbaf]   (default: target/debug/mupqbaf)
@@ -111,6 +111,14 @@ check '.items[1].description == "observed: Lost balance in the SPPB standing-bal
 request GET "/v1/sessions/$ID/events?order=desc&limit=1"
 expect_status 200
 check '[.items[].version] == [2] and .next != null'
+
+# The live stream from the start (Last-Event-ID: 0) replays the log as SSE events; curl leaves after
+# a second (exit 28: the stream stays open).
+curl -sN --max-time 1 "$BASE/v1/sessions/$ID/stream" -H 'Last-Event-ID: 0' >"$WORK/stream" || true
+grep -q '^id: *1$' "$WORK/stream" && grep -q '^id: *2$' "$WORK/stream" &&
+  grep -q '^event: *change$' "$WORK/stream" || fail "the stream did not replay versions 1 and 2: $(cat "$WORK/stream")"
+BODY=$(sed -n 's/^data: *//p' "$WORK/stream" | tail -n 1)
+check '.session_id == "'"$ID"'" and .version == 2 and .decision.selected == "not_r"'
 
 # The first decision, found by its id and explained as it was then (the robot repeated the test).
 request GET "/v1/sessions/$ID/events?before_version=2"
