@@ -299,6 +299,20 @@ pub fn not_modified(headers: &HeaderMap, version: i64) -> bool {
         .any(|t| t == "*" || t.trim_start_matches("W/") == current)
 }
 
+/// A session version given by a client (an event-log bound, `Last-Event-ID`): a non-negative
+/// integer; otherwise 422 naming `name`.
+pub fn version_bound(raw: Option<&str>, name: &str) -> Result<Option<i64>, Problem> {
+    raw.map(|r| {
+        r.parse::<i64>().ok().filter(|v| *v >= 0).ok_or_else(|| {
+            Problem::invalid(
+                name,
+                format!("{name} must be a non-negative integer, not {r:?}"),
+            )
+        })
+    })
+    .transpose()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

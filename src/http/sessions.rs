@@ -19,7 +19,7 @@ use super::error::{
 };
 use super::extract::{
     ApiJsonBytes, ApiQuery, check_if_match, decode_cursor, encode_cursor, etag, flag,
-    if_match_allows, limit, not_modified, page,
+    if_match_allows, limit, not_modified, page, version_bound,
 };
 use super::idempotency::{self, IdempotencyKeyHeader, start, write};
 use crate::app::sessions::Precondition;
@@ -723,19 +723,6 @@ fn render_decision(result: &DecisionResult) -> DecisionBody {
     };
     // A view of plain strings, numbers and maps always serialises.
     DecisionBody(Bytes::from(serde_json::to_vec(&view).unwrap_or_default()))
-}
-
-/// A version bound of the event log: a non-negative integer.
-fn version_bound(raw: Option<&str>, name: &str) -> Result<Option<i64>, Problem> {
-    raw.map(|r| {
-        r.parse::<i64>().ok().filter(|v| *v >= 0).ok_or_else(|| {
-            Problem::invalid(
-                name,
-                format!("{name} must be a non-negative integer, not {r:?}"),
-            )
-        })
-    })
-    .transpose()
 }
 
 /// The change log, oldest first (`order=desc`: newest first), optionally only the versions

@@ -20,7 +20,7 @@ use tokio::sync::{OwnedSemaphorePermit, broadcast, watch};
 
 use super::AppState;
 use super::error::{ApiError, NotFoundError, ServerErrors, problem_response};
-use super::extract::ApiQuery;
+use super::extract::{ApiQuery, version_bound};
 use crate::app::AppError;
 use crate::app::live::Notice;
 use crate::app::store::EventWindow;
@@ -76,12 +76,8 @@ pub async fn session_stream(
     ApiQuery(q): ApiQuery<StreamQuery>,
 ) -> Result<Response, ApiError> {
     let resume = match headers.get("last-event-id") {
-        Some(v) => Some(version(v.to_str().ok(), "Last-Event-ID")?),
-        None => q
-            .after_version
-            .as_deref()
-            .map(|v| version(Some(v), "after_version"))
-            .transpose()?,
+        Some(v) => version_bound(Some(v.to_str().unwrap_or("")), "Last-Event-ID")?,
+        None => version_bound(q.after_version.as_deref(), "after_version")?,
     };
     let Ok(permit) = state.streams().clone().try_acquire_owned() else {
         return Ok(too_many_streams(state.config().max_streams));
@@ -103,18 +99,6 @@ pub async fn session_stream(
     Ok(axum::response::sse::Sse::new(events)
         .keep_alive(KeepAlive::new().interval(HEARTBEAT))
         .into_response())
-}
-
-fn version(text: Option<&str>, field: &str) -> Result<i64, ApiError> {
-    text.and_then(|t| t.trim().parse::<i64>().ok())
-        .filter(|v| *v >= 0)
-        .ok_or_else(|| {
-            Problem::invalid(
-                field,
-                format!("{field} must be a session version (an integer, 0 or more)"),
-            )
-            .into()
-        })
 }
 
 fn too_many_streams(max: usize) -> Response {
