@@ -9,11 +9,11 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 
 use mupqbaf::analysis::{self, Enumeration, Method};
-use mupqbaf::mup::{ArgumentInfo, MupFramework, State};
-use mupqbaf::qbaf::{ArgumentId, BaseScore, RelationKind};
-use mupqbaf::service::analysis::{
+use mupqbaf::api::analysis::{
     AnalysisLimits, CombinationsRequest, SweepRequest, combinations, sweep,
 };
+use mupqbaf::mup::{ArgumentInfo, MupFramework, State};
+use mupqbaf::qbaf::{ArgumentId, BaseScore, RelationKind};
 mod common;
 
 /// The frailty template with scenario 2's preferences, nothing explicitly active.

@@ -107,7 +107,7 @@ fn change(c: &mut Criterion) {
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(3));
     g.bench_function("scenario2_one_observation", |b| {
-        b.iter(|| mupqbaf::service::change::explain(decided(&before, &eb), decided(&after, &ea)))
+        b.iter(|| mupqbaf::api::change::explain(decided(&before, &eb), decided(&after, &ea)))
     });
     // A flip on the same framework: Example 1 (CG4, CG5, CR3), then the lost balance (T3 and T1).
     let (_, example1) = common::frailty_scenario_2(|id| ["CG4", "CG5", "CR3"].contains(&id));
@@ -115,14 +115,12 @@ fn change(c: &mut Criterion) {
     observed.explicit[t3] = true;
     let (e1, e2) = (f.evaluate(&example1), f.evaluate(&observed));
     g.bench_function("example1_observation_flip", |b| {
-        b.iter(|| {
-            mupqbaf::service::change::explain(decided(&example1, &e1), decided(&observed, &e2))
-        })
+        b.iter(|| mupqbaf::api::change::explain(decided(&example1, &e1), decided(&observed, &e2)))
     });
     // Many candidates: from Example 1 to scenario 2 (15 arguments differ, over the exact limit of
     // 14: the bounded search by increasing size within 20 000 reversals).
     g.bench_function("example1_to_scenario2_bounded", |b| {
-        b.iter(|| mupqbaf::service::change::explain(decided(&example1, &e1), decided(&after, &ea)))
+        b.iter(|| mupqbaf::api::change::explain(decided(&example1, &e1), decided(&after, &ea)))
     });
     let opts = ExplainOptions::default();
     g.bench_function("what_if_scenario2_one_observation", |b| {
@@ -134,7 +132,7 @@ fn change(c: &mut Criterion) {
                 state: &after,
                 evaluation: &ea,
             };
-            let c = mupqbaf::service::change::explain(decided(&before, &eb), now);
+            let c = mupqbaf::api::change::explain(decided(&before, &eb), now);
             (e, c)
         })
     });

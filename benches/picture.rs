@@ -9,11 +9,11 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use mupqbaf::api::picture::{Format, framework_picture};
 use mupqbaf::explain::{ExplainOptions, explain_decision};
 use mupqbaf::picture::layout::Params;
 use mupqbaf::picture::{Contributions, Edge, Node, Picture};
 use mupqbaf::qbaf::RelationKind;
-use mupqbaf::service::picture::{Format, framework_picture};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 mod common;

@@ -15,11 +15,11 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use mupqbaf::api::framework::builtin_frameworks;
+use mupqbaf::api::session::CreateSession;
 use mupqbaf::app::Service;
 use mupqbaf::app::store::{ListOrder, SessionFilter, SessionStore};
 use mupqbaf::mup::DecisionStatus;
-use mupqbaf::service::framework::builtin_frameworks;
-use mupqbaf::service::session::CreateSession;
 use mupqbaf::store::SqliteStore;
 
 const RUNS: usize = 200;

@@ -4,8 +4,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use mupqbaf::service::Problem;
-use mupqbaf::service::evaluate::evaluate;
+use mupqbaf::api::Problem;
+use mupqbaf::api::evaluate::evaluate;
 
 mod cli;
 
@@ -82,8 +82,8 @@ fn main() -> ExitCode {
 
 /// A stateless interaction answer: every feature's decision from its built-in framework.
 fn run_interaction(body: &[u8]) -> Result<String, Problem> {
-    use mupqbaf::service::interaction::{CreateInteraction, evaluate_interaction};
-    let req: CreateInteraction = mupqbaf::service::evaluate::parse_json(body)?;
+    use mupqbaf::api::interaction::{CreateInteraction, evaluate_interaction};
+    let req: CreateInteraction = mupqbaf::api::evaluate::parse_json(body)?;
     let answer = evaluate_interaction(&req)?;
     Ok(pretty(&answer))
 }
@@ -94,7 +94,7 @@ fn read(
     file: Option<&str>,
     format: cli::convert::Format,
     semantics: Option<mupqbaf::qbaf::SemanticsKind>,
-) -> Result<mupqbaf::service::evaluate::EvaluateRequest, Problem> {
+) -> Result<mupqbaf::api::evaluate::EvaluateRequest, Problem> {
     cli::convert::read_input(file).and_then(|b| request(&b, format, semantics))
 }
 
@@ -103,7 +103,7 @@ fn request(
     body: &[u8],
     format: cli::convert::Format,
     semantics: Option<mupqbaf::qbaf::SemanticsKind>,
-) -> Result<mupqbaf::service::evaluate::EvaluateRequest, Problem> {
+) -> Result<mupqbaf::api::evaluate::EvaluateRequest, Problem> {
     let mut req = cli::convert::read_request(body, format)?;
     if semantics.is_some() {
         if format == cli::convert::Format::Json {
@@ -161,7 +161,7 @@ fn run_change(
     let result = side(0, "before")
         .and_then(|before| Ok((before, side(1, "after")?)))
         .and_then(|(before, after)| {
-            mupqbaf::service::change::evaluate_change(&mupqbaf::service::change::ChangeRequest {
+            mupqbaf::api::change::evaluate_change(&mupqbaf::api::change::ChangeRequest {
                 before,
                 after,
             })

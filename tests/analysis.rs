@@ -7,15 +7,15 @@ use std::collections::BTreeMap;
 use proptest::prelude::*;
 
 use mupqbaf::analysis::{self, Enumeration, Method};
+use mupqbaf::api::analysis::{
+    AnalysisLimits, CombinationsRequest, CombinationsResponse, SweepRequest, combinations, sweep,
+};
+use mupqbaf::api::dto::{Preferences, parse_preferences};
+use mupqbaf::api::framework::builtin_frameworks;
 use mupqbaf::mup::{
     Activation, ArgumentInfo, DecisionStatus, MupFramework, Profile, Sign, State, TiePolicy, mupcr,
 };
 use mupqbaf::qbaf::{Qbaf, RelationKind, SemanticsKind};
-use mupqbaf::service::analysis::{
-    AnalysisLimits, CombinationsRequest, CombinationsResponse, SweepRequest, combinations, sweep,
-};
-use mupqbaf::service::dto::{Preferences, parse_preferences};
-use mupqbaf::service::framework::builtin_frameworks;
 
 // ---------------------------------------------------------------------------------------------
 // Independent brute force: per pattern, resolve activation by fixpoint, drop inactive arguments
@@ -429,7 +429,7 @@ fn sweep_of_t1_in_scenario_1() {
         assert!(b.unwrap().mean < a.unwrap().mean);
     }
     // Patterns without T1 do not depend on its base score.
-    let without = |p: &mupqbaf::service::analysis::SweepPoint| {
+    let without = |p: &mupqbaf::api::analysis::SweepPoint| {
         p.result.outcomes["r"] - p.result.conditions["T1"].outcomes["r"]
     };
     assert!(r.points.iter().all(|p| without(p) == without(&r.points[0])));

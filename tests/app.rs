@@ -4,9 +4,9 @@
 
 use std::sync::Arc;
 
+use mupqbaf::api::framework::builtin_frameworks;
+use mupqbaf::api::session::{ChangeSet, CreateSession, resolve};
 use mupqbaf::app::{AppError, Explain, Service};
-use mupqbaf::service::framework::builtin_frameworks;
-use mupqbaf::service::session::{ChangeSet, CreateSession, resolve};
 use mupqbaf::store::SqliteStore;
 
 async fn service(path: &std::path::Path, shared: bool) -> Service {

@@ -2,6 +2,7 @@
 //! reference, the Shapley axioms, sampling against exact values, the paper's scenario 2, and
 //! counterfactuals checked by re-evaluating at `to`.
 
+use mupqbaf::api::framework::builtin_frameworks;
 use mupqbaf::explain::{
     Counterfactual, ExplainOptions, Explanation, Method, explain_decision, explain_qbaf,
 };
@@ -9,7 +10,6 @@ use mupqbaf::mup::{
     ArgumentInfo, DecisionStatus, Evaluation, MupFramework, Profile, Sign, State, TiePolicy,
 };
 use mupqbaf::qbaf::{Qbaf, RelationKind, SemanticsKind};
-use mupqbaf::service::framework::builtin_frameworks;
 use proptest::prelude::*;
 
 /// The Shapley value straight from its definition: every coalition of *all* relations (null players

@@ -15,13 +15,13 @@ const CORE: [&str; 5] = [
 ];
 
 /// Names the core must not mention: web framework, database, OpenAPI schemas (the wire shapes live
-/// in `service::wire`), and the layers above the core.
+/// in `api::wire`), and the layers above the core.
 const FORBIDDEN: [&str; 7] = [
     "axum",
     "sqlx",
     "utoipa",
     "crate::http",
-    "crate::service",
+    "crate::api",
     "crate::store",
     "crate::app",
 ];
@@ -98,7 +98,7 @@ fn the_check_finds_what_it_looks_for() {
     let core = dir.join("src/mup/nested");
     fs::create_dir_all(&core).expect("temp dir");
     fs::write(dir.join("src/qbaf/fine.rs"), "use crate::qbaf::Topology;\n").expect("write");
-    fs::write(core.join("bad.rs"), "use crate::service::dto;\n").expect("write");
+    fs::write(core.join("bad.rs"), "use crate::api::dto;\n").expect("write");
     fs::write(
         dir.join("src/explain/schema.rs"),
         "\n#[derive(utoipa::ToSchema)]\n",
@@ -109,7 +109,7 @@ fn the_check_finds_what_it_looks_for() {
     assert_eq!(
         found,
         vec![
-            ("src/mup/nested/bad.rs".into(), 1, "crate::service".into()),
+            ("src/mup/nested/bad.rs".into(), 1, "crate::api".into()),
             ("src/explain/schema.rs".into(), 2, "utoipa".into())
         ]
     );

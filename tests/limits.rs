@@ -10,9 +10,9 @@ use std::net::{SocketAddr, TcpStream};
 use std::path::Path;
 use std::time::{Duration, Instant};
 
+use mupqbaf::api::limits::Limits;
 use mupqbaf::http::conn::ConnLimits;
 use mupqbaf::http::{AppState, Config};
-use mupqbaf::service::limits::Limits;
 use serde_json::{Value, json};
 use tokio::sync::oneshot;
 

@@ -2,11 +2,11 @@
 //! tie policy of MUPCR (Alg. 1, SPEC §4-5) through the same API, and the structure errors with the
 //! fields of their problem documents.
 
+use mupqbaf::api::Problem;
+use mupqbaf::api::evaluate::{EvaluateRequest, EvaluateResponse, evaluate, parse_json};
+use mupqbaf::api::framework::builtin_frameworks;
 use mupqbaf::mup::{Case, DecisionStatus, Profile, Sign, State, TiePolicy};
 use mupqbaf::qbaf::SemanticsKind;
-use mupqbaf::service::Problem;
-use mupqbaf::service::evaluate::{EvaluateRequest, EvaluateResponse, evaluate, parse_json};
-use mupqbaf::service::framework::builtin_frameworks;
 use serde_json::{Value, json};
 
 fn eval(body: &Value) -> Result<EvaluateResponse, Problem> {
@@ -546,14 +546,14 @@ fn option_errors_name_the_option() {
 }
 
 /// Explains the change between two frailty requests (`POST /v1/evaluate/change`'s function).
-fn change(before: Value, after: Value) -> mupqbaf::service::change::ChangeExplanationView {
-    let req: mupqbaf::service::change::ChangeRequest = parse_json(
+fn change(before: Value, after: Value) -> mupqbaf::api::change::ChangeExplanationView {
+    let req: mupqbaf::api::change::ChangeRequest = parse_json(
         json!({"before": before, "after": after})
             .to_string()
             .as_bytes(),
     )
     .unwrap();
-    mupqbaf::service::change::evaluate_change(&req).unwrap()
+    mupqbaf::api::change::evaluate_change(&req).unwrap()
 }
 
 #[test]
@@ -637,24 +637,24 @@ fn change_requests_need_the_same_options_and_semantics() {
     let a = frailty_request(&["CG1"], &[], caregiver_does_not_repeat());
     let mut b = a.clone();
     b["semantics"] = json!("df_quad");
-    let req: mupqbaf::service::change::ChangeRequest =
+    let req: mupqbaf::api::change::ChangeRequest =
         parse_json(json!({"before": a, "after": b}).to_string().as_bytes()).unwrap();
-    let p = mupqbaf::service::change::evaluate_change(&req).unwrap_err();
+    let p = mupqbaf::api::change::evaluate_change(&req).unwrap_err();
     assert_eq!(
         (p.status, p.field.as_deref()),
         (422, Some("after.semantics"))
     );
     let mut c = a.clone();
     c["options"] = json!(["not_r", "r"]);
-    let req: mupqbaf::service::change::ChangeRequest =
+    let req: mupqbaf::api::change::ChangeRequest =
         parse_json(json!({"before": a, "after": c}).to_string().as_bytes()).unwrap();
-    let p = mupqbaf::service::change::evaluate_change(&req).unwrap_err();
+    let p = mupqbaf::api::change::evaluate_change(&req).unwrap_err();
     assert_eq!(p.field.as_deref(), Some("after.options"));
     let mut d = a.clone();
     d["arguments"][0]["base_score"] = json!(2.0);
-    let req: mupqbaf::service::change::ChangeRequest =
+    let req: mupqbaf::api::change::ChangeRequest =
         parse_json(json!({"before": d, "after": a}).to_string().as_bytes()).unwrap();
-    let p = mupqbaf::service::change::evaluate_change(&req).unwrap_err();
+    let p = mupqbaf::api::change::evaluate_change(&req).unwrap_err();
     assert!(
         p.field
             .as_deref()

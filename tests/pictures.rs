@@ -7,13 +7,13 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use mupqbaf::api::dto::{Preferences, parse_preferences};
+use mupqbaf::api::framework::builtin_frameworks;
+use mupqbaf::api::picture::{Format, framework_picture};
 use mupqbaf::explain::{ExplainOptions, explain_decision};
 use mupqbaf::http::{AppState, Config};
 use mupqbaf::mup::{State, TiePolicy};
 use mupqbaf::qbaf::SemanticsKind;
-use mupqbaf::service::dto::{Preferences, parse_preferences};
-use mupqbaf::service::framework::builtin_frameworks;
-use mupqbaf::service::picture::{Format, framework_picture};
 use reqwest::{Client, StatusCode};
 use serde_json::{Value, json};
 use tokio::sync::oneshot;

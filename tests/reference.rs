@@ -1,5 +1,5 @@
 //! Hand-worked reference cases for `quadratic_energy`, `df_quad` and `euler_based`, evaluated through
-//! the request API (`service::evaluate::evaluate`, what `mupqbaf evaluate` runs). They stand in for the
+//! the request API (`api::evaluate::evaluate`, what `mupqbaf evaluate` runs). They stand in for the
 //! Uncertainpy / QBAF-Py reference vectors and pin those libraries' conventions:
 //! - DF-QuAD without attackers or supporters: v_att = v_sup = 0 (empty product 1), σ = τ.
 //! - Euler-based at τ = 0: 1 − (1 − 0)/(1 + 0) = 0 whatever the aggregate; at τ = 1 always 1.
@@ -11,8 +11,8 @@
 //! Acyclic expectations are closed forms written out by hand below (1e-12); cyclic ones solve the
 //! fixed-point equations independently, by bisection or by solving the linear system (1e-6).
 
+use mupqbaf::api::evaluate::{EvaluateRequest, EvaluateResponse, evaluate, parse_json};
 use mupqbaf::qbaf::{Qbaf, SemanticsKind, SolverOptions, Topology};
-use mupqbaf::service::evaluate::{EvaluateRequest, EvaluateResponse, evaluate, parse_json};
 use serde_json::{Value, json};
 
 /// Acyclic: the closed forms below and the topological pass use the same operations up to

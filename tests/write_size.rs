@@ -8,9 +8,9 @@
 
 use std::sync::Arc;
 
+use mupqbaf::api::framework::builtin_frameworks;
+use mupqbaf::api::session::{ChangeSet, CreateSession, resolve};
 use mupqbaf::app::Service;
-use mupqbaf::service::framework::builtin_frameworks;
-use mupqbaf::service::session::{ChangeSet, CreateSession, resolve};
 use mupqbaf::store::SqliteStore;
 
 /// Two full checkpoint periods, so the figure is the amortised one.

@@ -1,9 +1,9 @@
 //! Setup shared by the benchmarks: the built-in frailty framework under the paper's scenario 2
 //! preferences (caregiver for repeating, care recipient against), base scores 0.5, quadratic energy.
 
+use mupqbaf::api::framework::builtin_frameworks;
 use mupqbaf::mup::{MupFramework, Profile, Sign, State, TiePolicy};
 use mupqbaf::qbaf::SemanticsKind;
-use mupqbaf::service::framework::builtin_frameworks;
 
 /// The frailty template and a state with the arguments in `active` explicitly active.
 pub fn frailty_scenario_2(active: impl Fn(&str) -> bool) -> (MupFramework, State) {

@@ -2,7 +2,7 @@
 
 use super::session::{ApplyError, CompileError};
 use super::store::StoreError;
-use crate::service::Problem;
+use crate::api::Problem;
 
 #[derive(Debug, thiserror::Error)]
 pub enum AppError {

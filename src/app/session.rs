@@ -1,7 +1,7 @@
 //! The domain of a session (API.md "Sessions"): a framework template, the live state of one
 //! interaction, and the resolved changes that move it (paper Sec. 4.2.4, dynamic changes).
 //!
-//! Values here are already validated: the edge (`service::session`) resolves a request against the
+//! Values here are already validated: the edge (`api::session`) resolves a request against the
 //! current session into a [`Change`], and [`Session::apply`] carries it out without checking
 //! request rules again. Restoring from storage goes through the same `apply`, never through
 //! request validation.
@@ -515,7 +515,7 @@ pub enum CompileError {
 
 impl Template {
     /// Builds the framework of a definition: options first, then the other arguments, each in list
-    /// order. Request validation with field paths is the edge's (`service::framework::validate`).
+    /// order. Request validation with field paths is the edge's (`api::framework::validate`).
     pub fn compile(def: FrameworkDef) -> Result<Self, CompileError> {
         let mut qbaf = crate::qbaf::Qbaf::default();
         let mut info = Vec::new();

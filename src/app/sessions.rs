@@ -24,8 +24,8 @@ use super::store::{
     SessionRecord, SessionStore, SessionSummaryRecord, StoredResponse,
 };
 use super::work::{Cost, WorkLimits, Workers};
+use crate::api::Problem;
 use crate::explain::{ExplainOptions, Explanation, explain_decision};
-use crate::service::Problem;
 
 mod interactions;
 

@@ -13,17 +13,17 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use mupqbaf::analysis::Progress;
 use std::collections::BTreeMap;
 
-use mupqbaf::mup::{MupFramework, State, TiePolicy};
-use mupqbaf::qbaf::SemanticsKind;
-use mupqbaf::service::Problem;
-use mupqbaf::service::analysis::{
+use mupqbaf::api::Problem;
+use mupqbaf::api::analysis::{
     AnalysisLimits, CombinationsRequest, CombinationsResponse, Difference, SweepRequest, TIE,
     combinations_with_progress, sweep_with_progress,
 };
-use mupqbaf::service::dto::Preferences;
-use mupqbaf::service::evaluate::parse_json;
-use mupqbaf::service::framework::{FrameworkSpec, builtin_frameworks};
-use mupqbaf::service::session::CreateSession;
+use mupqbaf::api::dto::Preferences;
+use mupqbaf::api::evaluate::parse_json;
+use mupqbaf::api::framework::{FrameworkSpec, builtin_frameworks};
+use mupqbaf::api::session::CreateSession;
+use mupqbaf::mup::{MupFramework, State, TiePolicy};
+use mupqbaf::qbaf::SemanticsKind;
 
 #[derive(Args)]
 pub struct AnalyzeArgs {

@@ -6,9 +6,9 @@ use std::process::ExitCode;
 
 use clap::{Args, ValueEnum};
 
-use mupqbaf::service::Problem;
-use mupqbaf::service::bag;
-use mupqbaf::service::evaluate::{EvaluateRequest, parse_json};
+use mupqbaf::api::Problem;
+use mupqbaf::api::bag;
+use mupqbaf::api::evaluate::{EvaluateRequest, parse_json};
 
 /// A QBAF's text format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]

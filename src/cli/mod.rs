@@ -2,7 +2,7 @@
 
 use std::process::ExitCode;
 
-use mupqbaf::service::Problem;
+use mupqbaf::api::Problem;
 
 pub mod analyze;
 pub mod convert;

@@ -7,13 +7,13 @@ use axum::extract::{Path, State as Extract};
 use super::AppState;
 use super::error::{ApiError, JsonBodyErrors, NotFoundError, ServerErrors};
 use super::extract::ApiJson;
+use crate::api::Problem;
+use crate::api::analysis::{
+    AnalysisLimits, CombinationsRequest, CombinationsResponse, SweepRequest, SweepResponse,
+};
 use crate::app::AppError;
 use crate::app::work::Cost;
 use crate::mup::{MupFramework, State};
-use crate::service::Problem;
-use crate::service::analysis::{
-    AnalysisLimits, CombinationsRequest, CombinationsResponse, SweepRequest, SweepResponse,
-};
 
 /// Runs an analysis of session `id` as heavy work (it may enumerate millions of patterns) with the
 /// server's limits.
@@ -52,7 +52,7 @@ pub async fn combinations(
     ApiJson(req): ApiJson<CombinationsRequest>,
 ) -> Result<Json<CombinationsResponse>, ApiError> {
     run(&state, &id, move |f, s, limits| {
-        crate::service::analysis::combinations(f, s, &req, limits)
+        crate::api::analysis::combinations(f, s, &req, limits)
     })
     .await
 }
@@ -72,7 +72,7 @@ pub async fn sweep(
     ApiJson(req): ApiJson<SweepRequest>,
 ) -> Result<Json<SweepResponse>, ApiError> {
     run(&state, &id, move |f, s, limits| {
-        crate::service::analysis::sweep(f, s, &req, limits)
+        crate::api::analysis::sweep(f, s, &req, limits)
     })
     .await
 }

@@ -9,10 +9,10 @@ use serde::Deserialize;
 use super::AppState;
 use super::error::{ApiError, NotFoundError, ServerErrors};
 use super::extract::{ApiJson, ApiQuery, body_bytes, etag, media_type, not_modified};
+use crate::api::Problem;
+use crate::api::bag;
+use crate::api::evaluate::EvaluateRequest;
 use crate::qbaf::SemanticsKind;
-use crate::service::Problem;
-use crate::service::bag;
-use crate::service::evaluate::EvaluateRequest;
 
 /// The media type of a `.bag`, request and response.
 pub const BAG_TEXT: &str = "text/plain; charset=utf-8";

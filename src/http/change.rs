@@ -13,15 +13,15 @@ use super::error::{
     ServerErrors, WhatIfConflict,
 };
 use super::extract::ApiJson;
+use crate::api::change::{ChangeExplanationView, ChangeRequest, evaluate_change, explain};
+use crate::api::session::{ChangeSet, resolve_patch};
+use crate::api::wire::{Decision, Explanation};
 use crate::app::AppError;
 use crate::app::session::Session;
 use crate::app::sessions::LIGHT_EXPLAIN_RELATIONS;
 use crate::app::work::Cost;
 use crate::explain::change::Decided;
 use crate::explain::{ExplainOptions, explain_decision};
-use crate::service::change::{ChangeExplanationView, ChangeRequest, evaluate_change, explain};
-use crate::service::session::{ChangeSet, resolve_patch};
-use crate::service::wire::{Decision, Explanation};
 
 /// Explains why the decision of `after` differs from that of `before` (two `POST /v1/evaluate`
 /// bodies with the same options and semantics): both decisions, whether the options' order

@@ -153,8 +153,8 @@ pub struct LimitArgs {
 }
 
 impl LimitArgs {
-    fn limits(&self) -> crate::service::limits::Limits {
-        crate::service::limits::Limits {
+    fn limits(&self) -> crate::api::limits::Limits {
+        crate::api::limits::Limits {
             max_framework_arguments: self.max_framework_arguments,
             max_framework_relations: self.max_framework_relations,
             max_evaluate_arguments: self.max_evaluate_arguments,

@@ -12,8 +12,8 @@ use super::AppState;
 use super::error::{ApiError, NotFoundError, QueryErrors, ServerErrors};
 use super::extract::ApiQuery;
 use super::sessions::{DecisionQuery, explain_level};
-use crate::service::session::SessionDecision;
-use crate::service::wire::Explanation;
+use crate::api::session::SessionDecision;
+use crate::api::wire::Explanation;
 
 /// `GET /v1/decisions/{decision_id}`: a decision, where and when it was taken.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]

@@ -8,8 +8,8 @@ use serde::{Deserialize, Serialize};
 use super::AppState;
 use super::error::{ApiError, QueryErrors, ServerErrors};
 use super::extract::{ApiQuery, decode_cursor, limit, page};
+use crate::api::Problem;
 use crate::app::store::ErasureRecord;
-use crate::service::Problem;
 
 /// One erased session.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]

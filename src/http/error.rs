@@ -11,10 +11,10 @@ use axum::response::{IntoResponse, Response};
 use utoipa::openapi::{ContentBuilder, Ref, RefOr, ResponseBuilder, response::Response as Doc};
 
 use super::extract::etag;
+use crate::api::Problem;
 use crate::app::AppError;
 use crate::app::store::StoreError;
 use crate::app::work::WorkError;
-use crate::service::Problem;
 
 /// The media type of problem documents.
 pub const PROBLEM_JSON: &str = "application/problem+json";

@@ -9,8 +9,8 @@ use super::AppState;
 use super::bag::{BagText, EvaluateBody, EvaluateQuery};
 use super::error::{ApiError, EvaluateBodyErrors, ServerErrors};
 use super::pictures::{self, Answer};
+use crate::api::evaluate::{EvaluateRequest, EvaluateResponse};
 use crate::app::AppError;
-use crate::service::evaluate::{EvaluateRequest, EvaluateResponse};
 
 /// Evaluates a QBAF (cyclic graphs allowed, solved iteratively) or, with `options`, a MUP-QBAF with a
 /// MUPCR decision; optionally with explanations. A `text/plain` body is a QBAF in Uncertainpy's
@@ -30,7 +30,7 @@ use crate::service::evaluate::{EvaluateRequest, EvaluateResponse};
     responses(
         (status = 200, description = "Strengths, and the decision when options were given; or, by `Accept`, the picture (SVG or DOT).",
             content((EvaluateResponse = "application/json"), (String = "image/svg+xml"), (String = "text/vnd.graphviz"))),
-        (status = 406, description = "`Accept` names none of application/json, image/svg+xml, text/vnd.graphviz (`not-acceptable`).", body = crate::service::Problem, content_type = "application/problem+json"),
+        (status = 406, description = "`Accept` names none of application/json, image/svg+xml, text/vnd.graphviz (`not-acceptable`).", body = crate::api::Problem, content_type = "application/problem+json"),
         EvaluateBodyErrors, ServerErrors
     ))]
 pub async fn evaluate(
@@ -48,7 +48,7 @@ pub async fn evaluate(
     let response = state
         .app()
         .workers()
-        .run(req.cost(), move || crate::service::evaluate::evaluate(&req))
+        .run(req.cost(), move || crate::api::evaluate::evaluate(&req))
         .await
         .map_err(AppError::from)??;
     if let Some(d) = &response.decision {

@@ -8,8 +8,8 @@ use axum::http::{HeaderMap, header};
 use serde::de::DeserializeOwned;
 
 use super::error::ApiError;
-use crate::service::Problem;
-use crate::service::evaluate::parse_json;
+use crate::api::Problem;
+use crate::api::evaluate::parse_json;
 
 /// Items per page when `limit` is absent.
 pub const DEFAULT_LIMIT: u32 = 100;

@@ -14,12 +14,12 @@ use super::error::{
 };
 use super::extract::{ApiJsonBytes, ApiQuery, decode_cursor, encode_cursor, limit};
 use super::idempotency::{self, IdempotencyKeyHeader, start, write};
+use crate::api::dto::{ArgumentDto, RelationDto};
+use crate::api::framework::{FrameworkSpec, UserDto};
 use crate::app::store::FrameworkRecord;
 use crate::app::{Committing, Outcome};
 use crate::mup::TiePolicy;
 use crate::qbaf::SemanticsKind;
-use crate::service::dto::{ArgumentDto, RelationDto};
-use crate::service::framework::{FrameworkSpec, UserDto};
 
 /// A stored framework: its specification, as created, plus where it came from. Every list is
 /// sent (empty when the framework has none); optional settings only when they were given.

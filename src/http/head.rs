@@ -8,7 +8,7 @@ use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 
 use super::error::ApiError;
-use crate::service::Problem;
+use crate::api::Problem;
 
 /// Longest request target (path and query, as sent), in bytes.
 pub const MAX_URI_BYTES: usize = 8 * 1024;

@@ -14,10 +14,10 @@ use sha2::{Digest, Sha256};
 
 use super::auth::Principal;
 use super::error::ApiError;
+use crate::api::Problem;
 use crate::app::sessions::Claim;
 use crate::app::store::{IdempotencyKey, Remembered, StoredResponse};
 use crate::app::{Begin, Committing, Idempotent, Service, Write};
-use crate::service::Problem;
 
 /// The request header.
 pub const IDEMPOTENCY_KEY: HeaderName = HeaderName::from_static("idempotency-key");

@@ -28,15 +28,13 @@ use super::extract::{
 use super::idempotency::{self, IdempotencyKeyHeader, start, write};
 use super::sessions::{DecisionQuery, DeleteQuery, explain_level, label_selectors, name};
 use super::stream::{Item, Waiter, Wake, respond, resume_after, too_many_streams};
+use crate::api::Problem;
+use crate::api::interaction::{CreateInteraction, InteractionChange, resolve_interaction_change};
+use crate::api::session::{SessionDecision, validate_actor};
+use crate::api::wire::Explanation;
 use crate::app::sessions::{InteractionState, NewFeature, Precondition};
 use crate::app::store::{InteractionEvent, InteractionRecord};
 use crate::app::{AppError, Committing, Explain, Outcome, Service};
-use crate::service::Problem;
-use crate::service::interaction::{
-    CreateInteraction, InteractionChange, resolve_interaction_change,
-};
-use crate::service::session::{SessionDecision, validate_actor};
-use crate::service::wire::Explanation;
 
 /// One feature of an interaction: its session and that session's current decision.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
@@ -434,7 +432,7 @@ pub async fn create(
     if let Some(max) = state.config().limits.max_sessions {
         let n = app.session_count().await?;
         if n + req.features.len() as u64 > max {
-            return Err(crate::service::limits::too_many_sessions(max).into());
+            return Err(crate::api::limits::too_many_sessions(max).into());
         }
     }
     let id = Service::interaction_id();

@@ -42,11 +42,11 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 use utoipa_swagger_ui::{Config as SwaggerConfig, SwaggerUi};
 
+use crate::api::framework::builtin_frameworks;
 use crate::app::session::FrameworkDef;
 use crate::app::store::SessionStore;
 use crate::app::work::WorkLimits;
 use crate::app::{AppError, Service};
-use crate::service::framework::builtin_frameworks;
 use metrics::Metrics;
 
 /// Server settings (the `serve` flags).
@@ -84,7 +84,7 @@ pub struct Config {
     /// `--idle-timeout`).
     pub connections: conn::ConnLimits,
     /// Growth limits: framework, evaluation and session sizes (`--max-framework-arguments` ...).
-    pub limits: crate::service::limits::Limits,
+    pub limits: crate::api::limits::Limits,
     /// Estimated bytes the session cache may hold (`--session-cache-bytes`), besides its count.
     pub session_cache_bytes: usize,
     /// How long a response stays remembered under its `Idempotency-Key`.
@@ -111,7 +111,7 @@ impl Default for Config {
             heavy_queue: WorkLimits::default().queue,
             shutdown_grace: Duration::from_secs(10),
             connections: conn::ConnLimits::default(),
-            limits: crate::service::limits::Limits::default(),
+            limits: crate::api::limits::Limits::default(),
             session_cache_bytes: 256 * 1024 * 1024,
             idempotency_ttl: crate::app::sessions::DEFAULT_IDEMPOTENCY_TTL,
             max_streams: 256,
@@ -259,7 +259,7 @@ impl AppState {
     ),
     // The data of the streams' SSE events, which no response body names.
     components(schemas(
-        crate::service::Problem,
+        crate::api::Problem,
         stream::StreamEvent,
         stream::WardEvent,
         stream::WardErasure,

@@ -6,8 +6,8 @@ use axum::response::{IntoResponse, Response};
 
 use super::AppState;
 use super::error::{ApiError, AuthErrors, MethodError};
+use crate::api::Problem;
 use crate::app::store::StoreError;
-use crate::service::Problem;
 
 /// Liveness: the process answers.
 #[utoipa::path(get, operation_id = "healthz", path = "/healthz", tag = "operations",

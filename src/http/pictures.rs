@@ -20,14 +20,14 @@ use super::AppState;
 use super::error::{ApiError, NotFoundError, ServerErrors};
 use super::extract::not_modified;
 use super::sessions::session_headers;
+use crate::api::Problem;
+use crate::api::evaluate::EvaluateRequest;
+use crate::api::picture::{
+    Format, evaluate_picture, evaluate_picture_cost, framework_picture, too_many_relations,
+};
 use crate::app::session::Session;
 use crate::app::work::WorkError;
 use crate::app::{AppError, DecisionResult, Explain};
-use crate::service::Problem;
-use crate::service::evaluate::EvaluateRequest;
-use crate::service::picture::{
-    Format, evaluate_picture, evaluate_picture_cost, framework_picture, too_many_relations,
-};
 
 /// Why a picture is drawn without contributions when its explanation was cut or refused.
 const CUT: &str = "the explanation did not finish in time (the server is busy or the framework \

@@ -22,17 +22,17 @@ use super::extract::{
     flag, foreign_cursor, if_match_allows, limit, not_modified, page, version_bound,
 };
 use super::idempotency::{self, IdempotencyKeyHeader, start, write};
+use crate::api::Problem;
+use crate::api::dto::Preferences;
+use crate::api::session::{
+    ChangeSet, CreateSession, EventView, SessionDecision, SessionView, resolve_labels,
+    resolve_patch, validate_actor,
+};
+use crate::api::wire::Explanation;
 use crate::app::sessions::Precondition;
 use crate::app::store::{EventWindow, ListCursor, ListOrder, SessionFilter, SessionSummaryRecord};
 use crate::app::{Committing, DecisionResult, Entry, Explain, Outcome};
 use crate::mup::DecisionStatus;
-use crate::service::Problem;
-use crate::service::dto::Preferences;
-use crate::service::session::{
-    ChangeSet, CreateSession, EventView, SessionDecision, SessionView, resolve_labels,
-    resolve_patch, validate_actor,
-};
-use crate::service::wire::Explanation;
 
 /// The header repeating the decision's `decision_id`.
 pub const X_DECISION_ID: HeaderName = HeaderName::from_static("x-decision-id");
@@ -426,7 +426,7 @@ pub async fn create(
     if let Some(max) = state.config().limits.max_sessions
         && app.session_count().await? >= max
     {
-        return Err(crate::service::limits::too_many_sessions(max).into());
+        return Err(crate::api::limits::too_many_sessions(max).into());
     }
     let template = app.template(&req.framework).await?.ok_or_else(|| {
         Problem::invalid(

@@ -24,11 +24,11 @@ use super::AppState;
 use super::error::{ApiError, NotFoundError, ServerErrors, problem_response};
 use super::extract::{ApiQuery, version_bound};
 use super::sessions::{label_selectors, status_filter};
+use crate::api::Problem;
+use crate::api::session::EventView;
 use crate::app::AppError;
 use crate::app::live::Notice;
 use crate::app::store::{EventWindow, LogEntry, LogFilter};
-use crate::service::Problem;
-use crate::service::session::EventView;
 
 /// Events read from the log per store round trip.
 const BATCH: u32 = 100;

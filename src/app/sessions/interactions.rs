@@ -16,6 +16,8 @@ use std::sync::Arc;
 use tracing::Instrument;
 
 use super::{Outcome, Precondition, Resolved, Retries, Service, Write};
+use crate::api::Problem;
+use crate::api::interaction::Membership;
 use crate::app::cache::Entry;
 use crate::app::error::AppError;
 use crate::app::live::Notice;
@@ -24,8 +26,6 @@ use crate::app::store::{
     Append, Delete, Erasing, InteractionAppend, InteractionEvent, InteractionRecord, ListCursor,
     SessionAppend,
 };
-use crate::service::Problem;
-use crate::service::interaction::Membership;
 
 /// One feature of a new interaction: its name, framework and resolved initial state.
 pub struct NewFeature {

@@ -752,7 +752,7 @@ pub fn validate_actor(actor: &str) -> Result<(), Problem> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::service::framework::builtin_frameworks;
+    use crate::api::framework::builtin_frameworks;
     use crate::store::format::{decode_snapshot, encode_snapshot};
 
     fn template() -> Template {

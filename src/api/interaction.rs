@@ -773,7 +773,7 @@ mod tests {
 
     /// The features' initial sessions, by feature name.
     fn sessions() -> BTreeMap<String, Session> {
-        let builtins = crate::service::framework::builtin_frameworks();
+        let builtins = crate::api::framework::builtin_frameworks();
         [("repeat", 0), ("speed", 1)]
             .into_iter()
             .map(|(f, i)| {
@@ -887,9 +887,7 @@ mod tests {
             "activate": ["X1"]}));
         let p = m.check_direct(repeat, &c).unwrap_err();
         assert_eq!(p.field.as_deref(), Some("add_relations[0].to"));
-        let next = crate::service::session::resolve_patch(repeat, &c)
-            .unwrap()
-            .next;
+        let next = crate::api::session::resolve_patch(repeat, &c).unwrap().next;
         let p = m.check_facts(repeat, &c, &next).unwrap_err();
         assert_eq!(p.field.as_deref(), Some("add_relations"));
         assert_eq!((p.status, p.argument.as_deref()), (409, Some("T1")));
@@ -900,9 +898,7 @@ mod tests {
         );
         // A change of preferences leaves every fact as it was.
         let c = set(serde_json::json!({"preferences": {"caregiver": {"r": "-", "not_r": "+"}}}));
-        let next = crate::service::session::resolve_patch(repeat, &c)
-            .unwrap()
-            .next;
+        let next = crate::api::session::resolve_patch(repeat, &c).unwrap().next;
         assert_eq!(m.check_facts(repeat, &c, &next), Ok(()));
     }
 }

@@ -722,7 +722,7 @@ mod tests {
         let e = r.explanation.unwrap();
         assert!(e.relations.is_empty());
         let cf = e.counterfactuals.unwrap();
-        use crate::service::wire::{BaseScoreCounterfactual, Counterfactual as C, DeactivateKind};
+        use crate::api::wire::{BaseScoreCounterfactual, Counterfactual as C, DeactivateKind};
         // CG1 at 0.7 balances CR2 (a tie); r wins just below, beyond the ~3e-5 tie band.
         let to = cf
             .iter()
