@@ -4,8 +4,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use mupqbaf::api::Problem;
 use mupqbaf::api::evaluate::evaluate;
+use mupqbaf::app::Rejection;
 
 mod cli;
 
@@ -81,7 +81,7 @@ fn main() -> ExitCode {
 }
 
 /// A stateless interaction answer: every feature's decision from its built-in framework.
-fn run_interaction(body: &[u8]) -> Result<String, Problem> {
+fn run_interaction(body: &[u8]) -> Result<String, Rejection> {
     use mupqbaf::api::interaction::{CreateInteraction, evaluate_interaction};
     let req: CreateInteraction = mupqbaf::api::evaluate::parse_json(body)?;
     let answer = evaluate_interaction(&req)?;
@@ -94,7 +94,7 @@ fn read(
     file: Option<&str>,
     format: cli::convert::Format,
     semantics: Option<mupqbaf::qbaf::SemanticsKind>,
-) -> Result<mupqbaf::api::evaluate::EvaluateRequest, Problem> {
+) -> Result<mupqbaf::api::evaluate::EvaluateRequest, Rejection> {
     cli::convert::read_input(file).and_then(|b| request(&b, format, semantics))
 }
 
@@ -103,11 +103,11 @@ fn request(
     body: &[u8],
     format: cli::convert::Format,
     semantics: Option<mupqbaf::qbaf::SemanticsKind>,
-) -> Result<mupqbaf::api::evaluate::EvaluateRequest, Problem> {
+) -> Result<mupqbaf::api::evaluate::EvaluateRequest, Rejection> {
     let mut req = cli::convert::read_request(body, format)?;
     if semantics.is_some() {
         if format == cli::convert::Format::Json {
-            return Err(Problem::invalid(
+            return Err(Rejection::invalid(
                 "--semantics",
                 "--semantics is for --format bag; a JSON body names its `semantics`",
             ));

@@ -598,14 +598,24 @@ fn invalid_requests_are_422_naming_the_field() {
         ..Default::default()
     });
     assert_eq!(
-        (p.status, p.field.as_deref(), p.argument.as_deref()),
+        (
+            mupqbaf::api::Problem::from(&p).status,
+            p.field.as_deref(),
+            p.argument.as_deref()
+        ),
         (422, Some("vary[1]"), Some("nope"))
     );
     let p = bad(CombinationsRequest {
         vary: Some(ids(&["r"])),
         ..Default::default()
     });
-    assert_eq!((p.status, p.argument.as_deref()), (422, Some("r")));
+    assert_eq!(
+        (
+            mupqbaf::api::Problem::from(&p).status,
+            p.argument.as_deref()
+        ),
+        (422, Some("r"))
+    );
     let p = bad(CombinationsRequest {
         vary: Some(ids(&["T1"])),
         ..Default::default()
@@ -635,7 +645,10 @@ fn invalid_requests_are_422_naming_the_field() {
         ..limits
     };
     let p = combinations(&f, &s, &CombinationsRequest::default(), &small_limit).unwrap_err();
-    assert_eq!((p.status, p.field.as_deref()), (422, Some("vary")));
+    assert_eq!(
+        (mupqbaf::api::Problem::from(&p).status, p.field.as_deref()),
+        (422, Some("vary"))
+    );
     assert_eq!(p.arguments.map(|a| a.len()), Some(20));
 
     let sweep_req = |argument: &str, from: f64, to: f64, step: f64| SweepRequest {
@@ -661,7 +674,7 @@ fn invalid_requests_are_422_naming_the_field() {
     ] {
         let p = bad_sweep(req.clone());
         assert_eq!(
-            (p.status, p.field.as_deref()),
+            (mupqbaf::api::Problem::from(&p).status, p.field.as_deref()),
             (422, Some(field)),
             "{req:?}"
         );
@@ -680,7 +693,10 @@ fn invalid_requests_are_422_naming_the_field() {
         ..limits
     };
     let p = sweep(&f, &s, &sweep_req("CG1", 0.0, 1.0, 0.05), &small_sweep).unwrap_err();
-    assert_eq!((p.status, p.field.as_deref()), (422, Some("step")));
+    assert_eq!(
+        (mupqbaf::api::Problem::from(&p).status, p.field.as_deref()),
+        (422, Some("step"))
+    );
     assert!(p.detail.contains("42"), "{}", p.detail);
     let ok = AnalysisLimits {
         max_sweep_patterns: 42,

@@ -11,7 +11,7 @@ use serde_json::{Value, json};
 
 fn eval(body: &Value) -> Result<EvaluateResponse, Problem> {
     let req: EvaluateRequest = parse_json(body.to_string().as_bytes())?;
-    evaluate(&req)
+    Ok(evaluate(&req)?)
 }
 
 /// A request with the frailty template's options and the named arguments (with their template labels,
@@ -641,7 +641,7 @@ fn change_requests_need_the_same_options_and_semantics() {
         parse_json(json!({"before": a, "after": b}).to_string().as_bytes()).unwrap();
     let p = mupqbaf::api::change::evaluate_change(&req).unwrap_err();
     assert_eq!(
-        (p.status, p.field.as_deref()),
+        (Problem::from(&p).status, p.field.as_deref()),
         (422, Some("after.semantics"))
     );
     let mut c = a.clone();

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::analysis::{self, Enumeration, Outcome, Progress, Tally};
 use crate::mup::{MupFramework, State};
 
-use super::problem::Problem;
+use crate::app::rejection::{RejectKind, Rejection};
 
 /// The key under which ties are counted next to the options.
 pub const TIE: &str = "tie";
@@ -173,15 +173,13 @@ struct Prepared {
 }
 
 /// Looks up each id of `ids` (the request field `field`), refusing unknown and repeated ones.
-fn indices(framework: &MupFramework, ids: &[String], field: &str) -> Result<Vec<usize>, Problem> {
+fn indices(framework: &MupFramework, ids: &[String], field: &str) -> Result<Vec<usize>, Rejection> {
     let mut out = Vec::with_capacity(ids.len());
     for (i, id) in ids.iter().enumerate() {
         let at = format!("{field}[{i}]");
         let a = framework.qbaf().index_of(id).ok_or_else(|| {
-            Problem::new(
-                422,
-                "unknown-argument",
-                "Unknown argument",
+            Rejection::new(
+                RejectKind::UnknownArgument,
                 format!("{at}: {id:?} is not an argument of the framework"),
             )
             .with_field(&at)
@@ -189,7 +187,7 @@ fn indices(framework: &MupFramework, ids: &[String], field: &str) -> Result<Vec<
         })?;
         if out.contains(&a) {
             return Err(
-                Problem::invalid(&at, format!("{at}: {id:?} is listed twice")).with_argument(id),
+                Rejection::invalid(&at, format!("{at}: {id:?} is listed twice")).with_argument(id),
             );
         }
         out.push(a);
@@ -201,13 +199,11 @@ fn prepare(
     framework: &MupFramework,
     req: &CombinationsRequest,
     limits: &AnalysisLimits,
-) -> Result<Prepared, Problem> {
+) -> Result<Prepared, Rejection> {
     let q = framework.qbaf();
     if framework.option_ids().contains(&TIE) {
-        return Err(Problem::new(
-            422,
-            "invalid-value",
-            "Invalid value",
+        return Err(Rejection::new(
+            RejectKind::InvalidValue,
             format!(
                 "the framework has an option named {TIE:?}, which collides with the tie count; \
                  rename the option to analyse this framework"
@@ -223,7 +219,7 @@ fn prepare(
     )?;
     for (i, &a) in remove.iter().enumerate() {
         if framework.is_option(a) {
-            return Err(Problem::invalid(
+            return Err(Rejection::invalid(
                 format!("remove[{i}]"),
                 format!("{} is an option; options cannot be removed", q.id(a)),
             )
@@ -243,7 +239,7 @@ fn prepare(
                 } else {
                     continue;
                 };
-                return Err(Problem::invalid(
+                return Err(Rejection::invalid(
                     format!("vary[{i}]"),
                     format!("{} cannot be varied: it is {why}", q.id(a)),
                 )
@@ -264,13 +260,9 @@ fn prepare(
         .and_then(|n| 1u64.checked_shl(n))
         .filter(|&p| p <= limits.max_patterns && free.len() < 64);
     let Some(patterns) = patterns else {
-        return Err(Problem {
+        return Err(Rejection {
             arguments: Some(names(&free)),
-            ..Problem::new(
-                422,
-                "too-many-patterns",
-                "Too many patterns",
-                format!(
+            ..Rejection::new(RejectKind::TooManyPatterns, format!(
                     "varying {} arguments gives 2^{} patterns, more than the limit of {}; vary fewer arguments",
                     free.len(),
                     free.len(),
@@ -362,7 +354,7 @@ pub fn combinations(
     state: &State,
     req: &CombinationsRequest,
     limits: &AnalysisLimits,
-) -> Result<CombinationsResponse, Problem> {
+) -> Result<CombinationsResponse, Rejection> {
     combinations_with_progress(framework, state, req, limits, &())
 }
 
@@ -373,7 +365,7 @@ pub fn combinations_with_progress(
     req: &CombinationsRequest,
     limits: &AnalysisLimits,
     progress: &dyn Progress,
-) -> Result<CombinationsResponse, Problem> {
+) -> Result<CombinationsResponse, Rejection> {
     let p = prepare(framework, req, limits)?;
     progress.start(p.patterns);
     let outcome = analysis::enumerate(framework, state, &p.enumeration, progress);
@@ -386,7 +378,7 @@ pub fn sweep(
     state: &State,
     req: &SweepRequest,
     limits: &AnalysisLimits,
-) -> Result<SweepResponse, Problem> {
+) -> Result<SweepResponse, Rejection> {
     sweep_with_progress(framework, state, req, limits, &())
 }
 
@@ -397,13 +389,11 @@ pub fn sweep_with_progress(
     req: &SweepRequest,
     limits: &AnalysisLimits,
     progress: &dyn Progress,
-) -> Result<SweepResponse, Problem> {
+) -> Result<SweepResponse, Rejection> {
     let q = framework.qbaf();
     let a = q.index_of(&req.argument).ok_or_else(|| {
-        Problem::new(
-            422,
-            "unknown-argument",
-            "Unknown argument",
+        Rejection::new(
+            RejectKind::UnknownArgument,
             format!(
                 "argument: {:?} is not an argument of the framework",
                 req.argument
@@ -413,7 +403,7 @@ pub fn sweep_with_progress(
         .with_argument(&req.argument)
     })?;
     if framework.is_option(a) {
-        return Err(Problem::invalid(
+        return Err(Rejection::invalid(
             "argument",
             format!(
                 "{} is an option; option base scores stay equal for fairness (SPEC §3)",
@@ -423,10 +413,10 @@ pub fn sweep_with_progress(
         .with_argument(&req.argument));
     }
     let grid = analysis::grid(req.from, req.to, req.step, limits.max_points)
-        .map_err(|e| Problem::invalid(e.field(), e.to_string()))?;
+        .map_err(|e| Rejection::invalid(e.field(), e.to_string()))?;
     let p = prepare(framework, &req.combinations(), limits)?;
     if p.enumeration.removed[a] {
-        return Err(Problem::invalid(
+        return Err(Rejection::invalid(
             "argument",
             format!(
                 "{} is in `remove`; its base score has no effect",
@@ -437,11 +427,7 @@ pub fn sweep_with_progress(
     }
     let total = p.patterns.saturating_mul(grid.len() as u64);
     if total > limits.max_sweep_patterns {
-        return Err(Problem::new(
-            422,
-            "too-many-patterns",
-            "Analysis too large",
-            format!(
+        return Err(Rejection::new(RejectKind::TooManyPatterns, format!(
                 "{} points × {} patterns = {total} patterns exceed this server's sweep limit of {}; \
                  use a coarser step, fewer varied arguments or a narrower range",
                 grid.len(),

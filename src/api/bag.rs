@@ -25,7 +25,7 @@ use crate::qbaf::{Qbaf, QbafError, RelationKind};
 
 use super::dto::{ArgumentDto, RelationDto};
 use super::evaluate::EvaluateRequest;
-use super::problem::Problem;
+use crate::app::rejection::{RejectKind, Rejection};
 
 /// Where a token starts: line and column (in characters), both from 1.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -45,7 +45,7 @@ struct Spans {
 /// score, a duplicate argument or relation, an unknown argument in `att`/`sup` and an attack that
 /// is also a support are the 422s a JSON body gets, with `field` naming the equivalent JSON path
 /// (`relations[2].to`). Every error carries `line` and `column`.
-pub fn parse_bytes(body: &[u8]) -> Result<EvaluateRequest, Problem> {
+pub fn parse_bytes(body: &[u8]) -> Result<EvaluateRequest, Rejection> {
     match std::str::from_utf8(body) {
         Ok(text) => parse(text),
         Err(e) => {
@@ -62,7 +62,7 @@ pub fn parse_bytes(body: &[u8]) -> Result<EvaluateRequest, Problem> {
 }
 
 /// [`parse_bytes`] of a string.
-pub fn parse(text: &str) -> Result<EvaluateRequest, Problem> {
+pub fn parse(text: &str) -> Result<EvaluateRequest, Rejection> {
     let mut arguments = Vec::new();
     let mut relations = Vec::new();
     let mut argument_spans = Vec::new();
@@ -156,7 +156,7 @@ fn validate(
     relations: &[RelationDto],
     argument_spans: &[Spans],
     relation_spans: &[Spans],
-) -> Result<(), Problem> {
+) -> Result<(), Rejection> {
     let mut qbaf = Qbaf::default();
     for (i, (a, span)) in arguments.iter().zip(argument_spans).enumerate() {
         let field = format!("arguments[{i}]");
@@ -174,7 +174,8 @@ fn validate(
         })?;
         qbaf.push_argument(id, score).map_err(|e| {
             located(
-                Problem::from_qbaf(&e, "arguments", "relations").with_field(format!("{field}.id")),
+                Rejection::from_qbaf(&e, "arguments", "relations")
+                    .with_field(format!("{field}.id")),
                 span.first,
             )
         })?;
@@ -186,7 +187,7 @@ fn validate(
                 QbafError::UnknownArgument { .. } => span.second,
                 _ => span.statement,
             };
-            located(Problem::from_qbaf(&e, "arguments", "relations"), at)
+            located(Rejection::from_qbaf(&e, "arguments", "relations"), at)
         })?;
     }
     Ok(())
@@ -255,16 +256,13 @@ fn pos(line: usize, column: usize) -> Pos {
 }
 
 /// The problem at `at`: the members, and the detail starting with the position for people.
-fn located(mut p: Problem, at: Pos) -> Problem {
+fn located(mut p: Rejection, at: Pos) -> Rejection {
     p.detail = format!("line {}, column {}: {}", at.line, at.column, p.detail);
     p.at(at.line, at.column)
 }
 
-fn syntax(at: Pos, detail: String) -> Problem {
-    located(
-        Problem::new(400, "malformed-bag", "Malformed bag", detail),
-        at,
-    )
+fn syntax(at: Pos, detail: String) -> Rejection {
+    located(Rejection::new(RejectKind::MalformedBag, detail), at)
 }
 
 /// A cursor over one line, counting columns in characters.
@@ -343,7 +341,7 @@ impl<'a> Scanner<'a> {
         w
     }
 
-    fn expect(&mut self, c: char) -> Result<(), Problem> {
+    fn expect(&mut self, c: char) -> Result<(), Rejection> {
         self.skip_space();
         if self.eat(c) {
             Ok(())
@@ -352,7 +350,7 @@ impl<'a> Scanner<'a> {
         }
     }
 
-    fn unexpected(&mut self, expected: &str) -> Problem {
+    fn unexpected(&mut self, expected: &str) -> Rejection {
         let at = self.pos();
         let found = match self.peek() {
             Some(c) => format!("{c:?}"),
@@ -367,7 +365,7 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    fn err(text: &str) -> Problem {
+    fn err(text: &str) -> Rejection {
         parse(text).expect_err("refused")
     }
 
@@ -398,8 +396,16 @@ mod tests {
     #[test]
     fn syntax_errors_name_line_and_column() {
         let p = err("arg(a, 0.5).\narg(b 0.5).");
-        assert_eq!((p.status, p.line, p.column), (400, Some(2), Some(7)));
-        assert!(p.type_.ends_with("/malformed-bag"), "{p:?}");
+        assert_eq!(
+            (crate::api::Problem::from(&p).status, p.line, p.column),
+            (400, Some(2), Some(7))
+        );
+        assert!(
+            crate::api::Problem::from(&p)
+                .type_
+                .ends_with("/malformed-bag"),
+            "{p:?}"
+        );
         assert!(
             p.detail.starts_with("line 2, column 7: expected ','"),
             "{}",
@@ -418,7 +424,10 @@ mod tests {
         assert_eq!((p.line, p.column), (Some(1), Some(14)));
 
         let p = err("arg(a, half).");
-        assert_eq!((p.status, p.line, p.column), (400, Some(1), Some(8)));
+        assert_eq!(
+            (crate::api::Problem::from(&p).status, p.line, p.column),
+            (400, Some(1), Some(8))
+        );
         assert_eq!(p.field.as_deref(), Some("arguments[0].base_score"));
 
         let p = err("arg(a, 0.5");
@@ -430,27 +439,50 @@ mod tests {
         );
 
         let p = parse_bytes(b"arg(a, 0.5).\nar\xffg").expect_err("not UTF-8");
-        assert_eq!((p.status, p.line, p.column), (400, Some(2), Some(3)));
+        assert_eq!(
+            (crate::api::Problem::from(&p).status, p.line, p.column),
+            (400, Some(2), Some(3))
+        );
     }
 
     #[test]
     fn invalid_values_are_422s_at_their_token() {
         let p = err("arg(a, 0.5).\narg(b, 1.5).");
-        assert_eq!((p.status, p.line, p.column), (422, Some(2), Some(8)));
+        assert_eq!(
+            (crate::api::Problem::from(&p).status, p.line, p.column),
+            (422, Some(2), Some(8))
+        );
         assert_eq!(p.field.as_deref(), Some("arguments[1].base_score"));
         assert_eq!(p.argument.as_deref(), Some("b"));
 
         let p = err("arg(a, NaN).");
-        assert_eq!((p.status, p.column), (422, Some(8)));
+        assert_eq!(
+            (crate::api::Problem::from(&p).status, p.column),
+            (422, Some(8))
+        );
 
         let p = err("arg(a, 0.5).\n arg(a, 0.2).");
-        assert!(p.type_.ends_with("/duplicate-argument"));
-        assert_eq!((p.status, p.line, p.column), (422, Some(2), Some(6)));
+        assert!(
+            crate::api::Problem::from(&p)
+                .type_
+                .ends_with("/duplicate-argument")
+        );
+        assert_eq!(
+            (crate::api::Problem::from(&p).status, p.line, p.column),
+            (422, Some(2), Some(6))
+        );
         assert_eq!(p.field.as_deref(), Some("arguments[1].id"));
 
         let p = err("arg(a, 0.5).\natt(a, zz).");
-        assert!(p.type_.ends_with("/unknown-argument"));
-        assert_eq!((p.status, p.line, p.column), (422, Some(2), Some(8)));
+        assert!(
+            crate::api::Problem::from(&p)
+                .type_
+                .ends_with("/unknown-argument")
+        );
+        assert_eq!(
+            (crate::api::Problem::from(&p).status, p.line, p.column),
+            (422, Some(2), Some(8))
+        );
         assert_eq!(p.field.as_deref(), Some("relations[0].to"));
         assert_eq!(p.argument.as_deref(), Some("zz"));
         assert!(
@@ -465,11 +497,18 @@ mod tests {
         assert_eq!(p.field.as_deref(), Some("relations[0].from"));
 
         let p = err("arg(a, 0.5).\narg(b, 0.5).\natt(a, b).\nsup(a, b).");
-        assert!(p.type_.ends_with("/attack-and-support"));
+        assert!(
+            crate::api::Problem::from(&p)
+                .type_
+                .ends_with("/attack-and-support")
+        );
         assert_eq!((p.line, p.column), (Some(4), Some(1)));
 
         let p = err("arg(a/b, 0.5).");
-        assert_eq!((p.status, p.column), (422, Some(5)));
+        assert_eq!(
+            (crate::api::Problem::from(&p).status, p.column),
+            (422, Some(5))
+        );
         assert_eq!(p.field.as_deref(), Some("arguments[0].id"));
     }
 

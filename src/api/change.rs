@@ -10,8 +10,8 @@ use crate::explain::change::{
 };
 
 use super::evaluate::EvaluateRequest;
-use super::problem::Problem;
 use super::wire::Decision;
+use crate::app::rejection::Rejection;
 
 /// Body of `POST /v1/evaluate/change`: two `POST /v1/evaluate` bodies with the same options and
 /// semantics (their `explain`, `counterfactuals` and `topics` are not used here).
@@ -170,7 +170,7 @@ pub fn explain(before: Decided<'_>, after: Decided<'_>) -> ChangeExplanationView
 
 /// `POST /v1/evaluate/change`: validates both bodies (errors name `before.…` / `after.…`) and
 /// explains the change.
-pub fn evaluate_change(req: &ChangeRequest) -> Result<ChangeExplanationView, Problem> {
+pub fn evaluate_change(req: &ChangeRequest) -> Result<ChangeExplanationView, Rejection> {
     let side = |body: &EvaluateRequest, name: &str| {
         for (set, field) in [
             (body.explain.is_some(), "explain"),
@@ -178,14 +178,14 @@ pub fn evaluate_change(req: &ChangeRequest) -> Result<ChangeExplanationView, Pro
             (body.topics.is_some(), "topics"),
         ] {
             if set {
-                return Err(Problem::invalid(
+                return Err(Rejection::invalid(
                     format!("{name}.{field}"),
                     format!("{field} is not used by /v1/evaluate/change (ask POST /v1/evaluate)"),
                 ));
             }
         }
         if body.options.is_none() {
-            return Err(Problem::invalid(
+            return Err(Rejection::invalid(
                 format!("{name}.options"),
                 "a change explanation needs `options` on both sides",
             ));
@@ -201,13 +201,13 @@ pub fn evaluate_change(req: &ChangeRequest) -> Result<ChangeExplanationView, Pro
     let b = side(&req.before, "before")?;
     let a = side(&req.after, "after")?;
     let (Some((bf, bs)), Some((af, as_))) = (&b.mup, &a.mup) else {
-        return Err(Problem::invalid(
+        return Err(Rejection::invalid(
             "before.options",
             "both sides need options",
         ));
     };
     if bf.option_ids() != af.option_ids() {
-        return Err(Problem::invalid(
+        return Err(Rejection::invalid(
             "after.options",
             format!(
                 "the options must be the same on both sides, in the same order ({})",
@@ -216,7 +216,7 @@ pub fn evaluate_change(req: &ChangeRequest) -> Result<ChangeExplanationView, Pro
         ));
     }
     if bs.semantics != as_.semantics {
-        return Err(Problem::invalid(
+        return Err(Rejection::invalid(
             "after.semantics",
             "both sides must use the same semantics",
         ));

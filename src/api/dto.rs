@@ -6,7 +6,7 @@ use crate::app::session::{ArgumentDef, RelationDef};
 use crate::mup::{Activation, ArgumentInfo, Profile};
 use crate::qbaf::{ArgumentId, BaseScore, RelationKind};
 
-use super::problem::Problem;
+use crate::app::rejection::Rejection;
 
 /// An argument: `{"id": "T1", "base_score": 0.5, "label": "...", "owner": "task"}`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
@@ -40,7 +40,7 @@ pub struct ArgumentDto {
 
 impl ArgumentDto {
     /// Validates the id and base score; `field` is this argument's path, e.g. `arguments[2]`.
-    pub fn parse(&self, field: &str) -> Result<(ArgumentId, BaseScore, ArgumentInfo), Problem> {
+    pub fn parse(&self, field: &str) -> Result<(ArgumentId, BaseScore, ArgumentInfo), Rejection> {
         use super::limits::{MAX_DESCRIPTION_CHARS, MAX_NAME_CHARS, check_length};
         let text = |name: &str, value: &Option<String>, max| {
             check_length(&format!("{field}.{name}"), value.as_deref(), max)
@@ -50,10 +50,10 @@ impl ArgumentDto {
         text("owner", &self.owner, MAX_NAME_CHARS)?;
         text("description", &self.description, MAX_DESCRIPTION_CHARS)?;
         let id = ArgumentId::parse(&self.id).map_err(|e| {
-            Problem::invalid(format!("{field}.id"), e.to_string()).with_argument(&self.id)
+            Rejection::invalid(format!("{field}.id"), e.to_string()).with_argument(&self.id)
         })?;
         let score = BaseScore::new(self.base_score.unwrap_or(0.5)).map_err(|e| {
-            Problem::invalid(
+            Rejection::invalid(
                 format!("{field}.base_score"),
                 format!("argument {}: {e}", self.id),
             )
@@ -71,11 +71,11 @@ impl ArgumentDto {
 impl ArgumentDto {
     /// A framework argument's `owner` must be one of the framework's users, `task` or `option`
     /// (API.md), since consistency warnings match owners to users.
-    pub fn check_owner(&self, field: &str, users: &[String]) -> Result<(), Problem> {
+    pub fn check_owner(&self, field: &str, users: &[String]) -> Result<(), Rejection> {
         match self.owner.as_deref() {
             None | Some("task") | Some("option") => Ok(()),
             Some(o) if users.iter().any(|u| u == o) => Ok(()),
-            Some(o) => Err(Problem::invalid(
+            Some(o) => Err(Rejection::invalid(
                 format!("{field}.owner"),
                 format!(
                     "argument {}: owner {o:?} is not a user of this framework ({}), \"task\" or \"option\"",
@@ -133,17 +133,17 @@ pub fn parse_preferences(
     option_ids: &[&str],
     field: &str,
     allow_new_users: bool,
-) -> Result<Profile, Problem> {
+) -> Result<Profile, Rejection> {
     let mut profile = Profile::new(users.to_vec(), option_ids.len());
     for (user, row) in prefs {
         if let Err(reason) = crate::qbaf::graph::validate_id(user) {
-            return Err(Problem::invalid(
+            return Err(Rejection::invalid(
                 format!("{field}.{user}"),
                 format!("user id {user:?} {reason}"),
             ));
         }
         if !allow_new_users && !users.iter().any(|u| u == user) {
-            return Err(Problem::invalid(
+            return Err(Rejection::invalid(
                 format!("{field}.{user}"),
                 format!(
                     "unknown user {user:?}; the framework's users are: {}",
@@ -154,7 +154,7 @@ pub fn parse_preferences(
         let u = profile.user_index_or_insert(user);
         for (option, sign) in row {
             let Some(k) = option_ids.iter().position(|o| o == option) else {
-                return Err(Problem::invalid(
+                return Err(Rejection::invalid(
                     format!("{field}.{user}.{option}"),
                     format!(
                         "{option:?} is not an option; preferences may only name options ({})",

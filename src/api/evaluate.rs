@@ -12,8 +12,8 @@ use crate::mup::{ArgumentInfo, MupFramework, Profile, State, TiePolicy};
 use crate::qbaf::{Qbaf, SemanticsKind, SolverOptions, Topology};
 
 use super::dto::{ArgumentDto, Preferences, RelationDto, parse_preferences};
-use super::problem::Problem;
 use super::wire::{Decision, Explanation};
+use crate::app::rejection::{RejectKind, Rejection};
 
 /// Body of `POST /v1/evaluate`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
@@ -104,11 +104,11 @@ pub const LIGHT_COUNTERFACTUAL_SIZE: usize = 200;
 
 impl SolverSettings {
     /// Validates the settings over the defaults.
-    fn options(&self) -> Result<SolverOptions, Problem> {
+    fn options(&self) -> Result<SolverOptions, Rejection> {
         let mut o = SolverOptions::default();
         if let Some(h) = self.step {
             if !(h.is_finite() && h > 0.0 && h <= 1.0) {
-                return Err(Problem::invalid(
+                return Err(Rejection::invalid(
                     "solver.step",
                     "step must be a number in (0, 1]",
                 ));
@@ -117,7 +117,7 @@ impl SolverSettings {
         }
         if let Some(e) = self.epsilon {
             if !(e.is_finite() && e > 0.0) {
-                return Err(Problem::invalid(
+                return Err(Rejection::invalid(
                     "solver.epsilon",
                     "epsilon must be a positive number",
                 ));
@@ -126,7 +126,7 @@ impl SolverSettings {
         }
         if let Some(m) = self.max_steps {
             if !(1..=MAX_SOLVER_STEPS).contains(&m) {
-                return Err(Problem::invalid(
+                return Err(Rejection::invalid(
                     "solver.max_steps",
                     format!("max_steps must be between 1 and {MAX_SOLVER_STEPS}"),
                 ));
@@ -232,45 +232,45 @@ pub struct Parsed {
 
 impl EvaluateRequest {
     /// Validates the request into domain values; every error names the offending field.
-    pub fn parse(&self) -> Result<Parsed, Problem> {
+    pub fn parse(&self) -> Result<Parsed, Rejection> {
         let mut qbaf = Qbaf::default();
         let mut info = Vec::with_capacity(self.arguments.len());
         for (i, a) in self.arguments.iter().enumerate() {
             let field = format!("arguments[{i}]");
             let (id, score, meta) = a.parse(&field)?;
             qbaf.push_argument(id, score).map_err(|e| {
-                Problem::from_qbaf(&e, "arguments", "relations").with_field(format!("{field}.id"))
+                Rejection::from_qbaf(&e, "arguments", "relations").with_field(format!("{field}.id"))
             })?;
             info.push(meta);
         }
         for (i, r) in self.relations.iter().enumerate() {
             qbaf.push_relation(r.kind, &r.from, &r.to, i)
-                .map_err(|e| Problem::from_qbaf(&e, "arguments", "relations"))?;
+                .map_err(|e| Rejection::from_qbaf(&e, "arguments", "relations"))?;
         }
         let semantics = self.semantics.unwrap_or_default();
         let explain = self.explain.unwrap_or(false);
         let counterfactuals = self.counterfactuals.unwrap_or(false);
         if self.options.is_none() {
             if self.preferences.is_some() {
-                return Err(Problem::invalid(
+                return Err(Rejection::invalid(
                     "preferences",
                     "preferences need `options`",
                 ));
             }
             if self.tie_policy.is_some() {
-                return Err(Problem::invalid(
+                return Err(Rejection::invalid(
                     "tie_policy",
                     "a tie policy needs `options`",
                 ));
             }
             if counterfactuals {
-                return Err(Problem::invalid(
+                return Err(Rejection::invalid(
                     "counterfactuals",
                     "counterfactuals need `options`",
                 ));
             }
             if explain && self.topics.is_none() {
-                return Err(Problem::invalid(
+                return Err(Rejection::invalid(
                     "explain",
                     "explain needs `options` or `topics` to say what to explain",
                 ));
@@ -278,7 +278,7 @@ impl EvaluateRequest {
         }
         let topics = match (&self.topics, explain) {
             (Some(t), _) if t.is_empty() => {
-                return Err(Problem::invalid(
+                return Err(Rejection::invalid(
                     "topics",
                     "topics must name at least one argument",
                 ));
@@ -288,7 +288,7 @@ impl EvaluateRequest {
                     .enumerate()
                     .map(|(i, id)| {
                         qbaf.index_of(id).ok_or_else(|| {
-                            Problem::invalid(
+                            Rejection::invalid(
                                 format!("topics[{i}]"),
                                 format!("topic {id:?} is not an argument"),
                             )
@@ -298,7 +298,7 @@ impl EvaluateRequest {
                     .collect::<Result<Vec<_>, _>>()?,
             ),
             (Some(_), false) => {
-                return Err(Problem::invalid(
+                return Err(Rejection::invalid(
                     "topics",
                     "topics are only used with \"explain\": true",
                 ));
@@ -316,7 +316,7 @@ impl EvaluateRequest {
             None => None,
             Some(ids) => {
                 if ids.is_empty() {
-                    return Err(Problem::invalid(
+                    return Err(Rejection::invalid(
                         "options",
                         "options must name at least one argument",
                     ));
@@ -324,14 +324,14 @@ impl EvaluateRequest {
                 let mut options = Vec::with_capacity(ids.len());
                 for (i, id) in ids.iter().enumerate() {
                     let o = qbaf.index_of(id).ok_or_else(|| {
-                        Problem::invalid(
+                        Rejection::invalid(
                             format!("options[{i}]"),
                             format!("option {id:?} is not an argument"),
                         )
                         .with_argument(id)
                     })?;
                     if options.contains(&o) {
-                        return Err(Problem::invalid(
+                        return Err(Rejection::invalid(
                             format!("options[{i}]"),
                             format!("option {id:?} is listed twice"),
                         )
@@ -340,7 +340,7 @@ impl EvaluateRequest {
                     options.push(o);
                 }
                 let framework = MupFramework::new(qbaf.clone(), options, info.clone(), Vec::new())
-                    .map_err(|e| Problem::from_structure(&e, "options"))?;
+                    .map_err(|e| Rejection::from_structure(&e, "options"))?;
                 let option_ids = framework.option_ids();
                 let profile = match &self.preferences {
                     Some(p) => parse_preferences(p, &[], &option_ids, "preferences", true)?,
@@ -348,7 +348,7 @@ impl EvaluateRequest {
                 };
                 let tie_policy = self.tie_policy.clone().unwrap_or_default();
                 tie_policy.check(&option_ids).map_err(|e| {
-                    Problem::invalid("tie_policy", format!("prefer:{} names no option", e.option))
+                    Rejection::invalid("tie_policy", format!("prefer:{} names no option", e.option))
                 })?;
                 if let Some(t) = topics.as_mut()
                     && t.is_empty()
@@ -383,14 +383,14 @@ impl EvaluateRequest {
     }
 
     /// Validates `samples`, `seed` and `target_std_error`.
-    fn explain_options(&self, counterfactuals: bool) -> Result<ExplainOptions, Problem> {
+    fn explain_options(&self, counterfactuals: bool) -> Result<ExplainOptions, Rejection> {
         let mut opts = ExplainOptions {
             counterfactuals,
             ..ExplainOptions::default()
         };
         if let Some(n) = self.samples {
             if !(2..=rae::MAX_SAMPLES).contains(&n) {
-                return Err(Problem::invalid(
+                return Err(Rejection::invalid(
                     "samples",
                     format!("samples must be between 2 and {}", rae::MAX_SAMPLES),
                 ));
@@ -399,7 +399,7 @@ impl EvaluateRequest {
         }
         if let Some(t) = self.target_std_error {
             if !(t.is_finite() && t > 0.0) {
-                return Err(Problem::invalid(
+                return Err(Rejection::invalid(
                     "target_std_error",
                     "target_std_error must be a positive number",
                 ));
@@ -414,7 +414,7 @@ impl EvaluateRequest {
 }
 
 /// Evaluates a request; the error is a problem document (422 for invalid values).
-pub fn evaluate(req: &EvaluateRequest) -> Result<EvaluateResponse, Problem> {
+pub fn evaluate(req: &EvaluateRequest) -> Result<EvaluateResponse, Rejection> {
     let parsed = req.parse()?;
     let mut notes = Vec::new();
     let mut explanation = None;
@@ -474,7 +474,7 @@ pub fn evaluate(req: &EvaluateRequest) -> Result<EvaluateResponse, Problem> {
 /// Parses a JSON body with the offending path in the error (`arguments[2].base_score: ...`).
 /// Every body is one JSON object: an array or scalar at the top is refused (serde would read a
 /// struct from an array), and so is anything after the object.
-pub fn parse_json<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, Problem> {
+pub fn parse_json<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, Rejection> {
     let de = &mut serde_json::Deserializer::from_slice(body);
     let first = body.trim_ascii_start().first().copied();
     if first.is_some_and(|b| b != b'{')
@@ -487,10 +487,8 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, Prob
             Some(b'n') => "null",
             _ => "a number",
         };
-        return Err(Problem::new(
-            422,
-            "invalid-value",
-            "Invalid value",
+        return Err(Rejection::new(
+            RejectKind::InvalidValue,
             format!("the body must be a JSON object, not {kind}"),
         ));
     }
@@ -502,12 +500,12 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, Prob
         if inner.is_data()
             && let Err(syntax) = serde_json::from_slice::<serde::de::IgnoredAny>(body)
         {
-            return Problem::new(400, "malformed-json", "Malformed JSON", syntax.to_string());
+            return Rejection::new(RejectKind::MalformedJson, syntax.to_string());
         }
-        let (status, slug, title) = if inner.is_data() {
-            (422, "invalid-value", "Invalid value")
+        let kind = if inner.is_data() {
+            RejectKind::InvalidValue
         } else {
-            (400, "malformed-json", "Malformed JSON")
+            RejectKind::MalformedJson
         };
         let detail = inner.to_string();
         // serde names a missing field only in its message (`missing field `x``); the path points at
@@ -526,24 +524,17 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, Prob
             });
         }
         if inner.is_data() && field.is_none() && !body.trim_ascii_start().starts_with(b"{") {
-            return Problem::new(
-                status,
-                slug,
-                title,
-                format!("the body must be a JSON object: {detail}"),
-            );
+            return Rejection::new(kind, format!("the body must be a JSON object: {detail}"));
         }
-        let mut p = Problem::new(status, slug, title, detail);
+        let mut p = Rejection::new(kind, detail);
         if let Some(f) = field {
             p = p.with_field(f);
         }
         p
     })?;
     de.end().map_err(|e| {
-        Problem::new(
-            400,
-            "malformed-json",
-            "Malformed JSON",
+        Rejection::new(
+            RejectKind::MalformedJson,
             format!("data after the JSON document: {e}"),
         )
     })?;
@@ -554,7 +545,7 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, Prob
 mod tests {
     use super::*;
 
-    fn eval(json: &str) -> Result<EvaluateResponse, Problem> {
+    fn eval(json: &str) -> Result<EvaluateResponse, Rejection> {
         evaluate(&parse_json::<EvaluateRequest>(json.as_bytes())?)
     }
 
@@ -628,7 +619,7 @@ mod tests {
     fn errors_name_fields() {
         let p = eval(r#"{"arguments":[{"id":"a","base_score":2}]}"#).unwrap_err();
         assert_eq!(
-            (p.status, p.field.as_deref()),
+            (crate::api::Problem::from(&p).status, p.field.as_deref()),
             (422, Some("arguments[0].base_score"))
         );
         let p = eval(r#"{"arguments":[{"id":"a"}],"options":[]}"#).unwrap_err();
@@ -640,7 +631,7 @@ mod tests {
             eval(r#"{"arguments":[{"id":"a"}],"options":["a"],"preferences":{"u":{"a":"++"}}}"#)
                 .unwrap_err();
         assert_eq!(
-            (p.status, p.field.as_deref()),
+            (crate::api::Problem::from(&p).status, p.field.as_deref()),
             (422, Some("preferences.u.a"))
         );
         let p = eval(r#"{"arguments":[{"id":"a"}],"explain":true}"#).unwrap_err();
@@ -656,31 +647,40 @@ mod tests {
             (Some("relations[0].to"), Some("b"))
         );
         let p = eval(r#"{"arguments":[{"id":"a"}],"semantics":"nope"}"#).unwrap_err();
-        assert_eq!((p.status, p.field.as_deref()), (422, Some("semantics")));
+        assert_eq!(
+            (crate::api::Problem::from(&p).status, p.field.as_deref()),
+            (422, Some("semantics"))
+        );
         let p = eval(r#"{"arguments":[{"id":"a"}"#).unwrap_err();
-        assert_eq!(p.status, 400);
+        assert_eq!(crate::api::Problem::from(&p).status, 400);
         // A missing field is named; a body that is not an object says so.
         let p = eval("{}").unwrap_err();
-        assert_eq!((p.status, p.field.as_deref()), (422, Some("arguments")));
+        assert_eq!(
+            (crate::api::Problem::from(&p).status, p.field.as_deref()),
+            (422, Some("arguments"))
+        );
         let p = eval(r#"{"arguments":[{"base_score":0.5}]}"#).unwrap_err();
         assert_eq!(p.field.as_deref(), Some("arguments[0].id"));
         let p = eval("[]").unwrap_err();
-        assert_eq!(p.status, 422);
+        assert_eq!(crate::api::Problem::from(&p).status, 422);
         assert!(p.detail.contains("JSON object"), "{}", p.detail);
         // An explicit null base score is refused (only absence means the default 0.5).
         let p = eval(r#"{"arguments":[{"id":"a","base_score":null}]}"#).unwrap_err();
         assert_eq!(
-            (p.status, p.field.as_deref()),
+            (crate::api::Problem::from(&p).status, p.field.as_deref()),
             (422, Some("arguments[0].base_score"))
         );
         // A type error before the syntax error is still malformed JSON.
         let p = eval("[1, 2").unwrap_err();
-        assert_eq!((p.status, p.field.as_deref()), (400, None));
+        assert_eq!(
+            (crate::api::Problem::from(&p).status, p.field.as_deref()),
+            (400, None)
+        );
         let p = eval(r#"{"arguments": 5"#).unwrap_err();
-        assert_eq!(p.status, 400);
+        assert_eq!(crate::api::Problem::from(&p).status, 400);
         let p = eval(r#"{"arguments":[{"id":"a"},{"id":"b"}],"relations":[{"type":"attack","from":"a","to":"b"},{"type":"attack","from":"b","to":"a"}],"options":["b"]}"#).unwrap_err();
         assert_eq!(
-            p.type_,
+            crate::api::Problem::from(&p).type_,
             format!("{}invalid-structure", super::super::problem::TYPE_BASE)
         );
     }
@@ -776,7 +776,10 @@ mod tests {
             (r#""target_std_error": 0"#, "target_std_error"),
         ] {
             let p = eval(&format!(r#"{{{EXAMPLE_2}, "explain": true, {body}}}"#)).unwrap_err();
-            assert_eq!((p.status, p.field.as_deref()), (422, Some(field)));
+            assert_eq!(
+                (crate::api::Problem::from(&p).status, p.field.as_deref()),
+                (422, Some(field))
+            );
         }
     }
 
@@ -799,7 +802,7 @@ mod tests {
             (r#""solver":{"steps":5}"#, "solver"),
         ] {
             let p = eval(&format!("{{{cyc},{body}}}")).unwrap_err();
-            assert_eq!(p.status, 422, "{body}");
+            assert_eq!(crate::api::Problem::from(&p).status, 422, "{body}");
             assert!(
                 p.field.as_deref().is_some_and(|f| f.starts_with(field)),
                 "{body}: {p:?}"

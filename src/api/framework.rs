@@ -8,7 +8,7 @@ use crate::mup::{MupFramework, TiePolicy};
 use crate::qbaf::{Qbaf, QbafError, SemanticsKind};
 
 use super::dto::{ArgumentDto, RelationDto};
-use super::problem::Problem;
+use crate::app::rejection::{RejectKind, Rejection};
 
 /// A user of a framework.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
@@ -114,11 +114,11 @@ impl From<&FrameworkDef> for FrameworkSpec {
 
 impl FrameworkSpec {
     /// Validates the spec (every error names its field) and compiles it into a template.
-    pub fn template(&self) -> Result<Template, Problem> {
+    pub fn template(&self) -> Result<Template, Rejection> {
         self.compile()?;
         Template::compile(self.into()).map_err(|e| {
             // `compile` checked everything the domain's compile checks.
-            Problem::invalid(
+            Rejection::invalid(
                 "id",
                 format!("framework {:?} does not compile: {e}", self.id),
             )
@@ -127,9 +127,9 @@ impl FrameworkSpec {
 
     /// Validates everything (ids, scores, relations, structure rules, tie policy) into a framework.
     /// Arguments are indexed options first, then `arguments`, each in list order.
-    pub fn compile(&self) -> Result<MupFramework, Problem> {
+    pub fn compile(&self) -> Result<MupFramework, Rejection> {
         if let Err(reason) = crate::qbaf::graph::validate_id(&self.id) {
-            return Err(Problem::invalid(
+            return Err(Rejection::invalid(
                 "id",
                 format!("framework id {:?} {reason}", self.id),
             ));
@@ -149,7 +149,7 @@ impl FrameworkSpec {
             )?;
         }
         if self.options.is_empty() {
-            return Err(Problem::invalid(
+            return Err(Rejection::invalid(
                 "options",
                 "a framework needs at least one option",
             ));
@@ -157,13 +157,13 @@ impl FrameworkSpec {
         let mut users = Vec::new();
         for (i, u) in self.users.iter().enumerate() {
             if let Err(reason) = crate::qbaf::graph::validate_id(&u.id) {
-                return Err(Problem::invalid(
+                return Err(Rejection::invalid(
                     format!("users[{i}].id"),
                     format!("user id {:?} {reason}", u.id),
                 ));
             }
             if users.contains(&u.id) {
-                return Err(Problem::invalid(
+                return Err(Rejection::invalid(
                     format!("users[{i}].id"),
                     format!("user {:?} is declared twice", u.id),
                 ));
@@ -187,28 +187,26 @@ impl FrameworkSpec {
             let (id, score, meta) = a.parse(&field)?;
             a.check_owner(&field, &users)?;
             qbaf.push_argument(id, score).map_err(|e| match e {
-                QbafError::DuplicateArgument { id, .. } => Problem::new(
-                    422,
-                    "duplicate-argument",
-                    "Duplicate argument",
+                QbafError::DuplicateArgument { id, .. } => Rejection::new(
+                    RejectKind::DuplicateArgument,
                     format!("argument {id:?} is declared more than once"),
                 )
                 .with_field(format!("{field}.id"))
                 .with_argument(id),
-                other => Problem::from_qbaf(&other, "arguments", "relations"),
+                other => Rejection::from_qbaf(&other, "arguments", "relations"),
             })?;
             info.push(meta);
         }
         for (i, r) in self.relations.iter().enumerate() {
             qbaf.push_relation(r.kind, &r.from, &r.to, i)
-                .map_err(|e| Problem::from_qbaf(&e, "arguments", "relations"))?;
+                .map_err(|e| Rejection::from_qbaf(&e, "arguments", "relations"))?;
         }
         let options = (0..self.options.len()).collect();
         let framework = MupFramework::new(qbaf, options, info, users)
-            .map_err(|e| Problem::from_structure(&e, "options"))?;
+            .map_err(|e| Rejection::from_structure(&e, "options"))?;
         if let Some(policy) = &self.tie_policy {
             policy.check(&framework.option_ids()).map_err(|e| {
-                Problem::invalid(
+                Rejection::invalid(
                     "tie_policy",
                     format!("prefer:{} names no option of this framework", e.option),
                 )
@@ -271,7 +269,7 @@ mod tests {
             "T1",
         ));
         let p = spec.compile().unwrap_err();
-        assert_eq!(p.status, 422);
+        assert_eq!(crate::api::Problem::from(&p).status, 422);
         assert_eq!(p.argument.as_deref(), Some("r"));
 
         let mut spec = builtin_frameworks()[0].clone();

@@ -15,8 +15,8 @@ use crate::mup::TiePolicy;
 use crate::qbaf::SemanticsKind;
 
 use super::dto::{Preferences, present};
-use super::problem::Problem;
 use super::session::{ChangeSet, resolve, resolve_labels, resolve_patch, validate_actor};
+use crate::app::rejection::{RejectKind, Rejection};
 
 /// Most features of one interaction.
 pub const MAX_FEATURES: usize = 16;
@@ -179,13 +179,11 @@ struct Part {
 fn split(
     sessions: &BTreeMap<String, &Session>,
     change: &InteractionChange,
-) -> Result<BTreeMap<String, Part>, Problem> {
+) -> Result<BTreeMap<String, Part>, Rejection> {
     let knows = |s: &Session, id: &str| s.framework().qbaf().index_of(id).is_some();
     let unknown = |field: String, id: &str| {
-        Problem::new(
-            422,
-            "unknown-argument",
-            "Unknown argument",
+        Rejection::new(
+            RejectKind::UnknownArgument,
             format!("{field} names {id:?}, which no feature of this interaction has"),
         )
         .with_field(field)
@@ -247,7 +245,7 @@ fn split(
 
 /// A feature's problem as the shared change's: its `activate[j]` is the shared change's
 /// `activate[i]`, and the detail says which feature refused it.
-fn in_feature(mut p: Problem, feature: &str, part: &Part) -> Problem {
+fn in_feature(mut p: Rejection, feature: &str, part: &Part) -> Rejection {
     if let Some(field) = p.field.clone() {
         for (name, at) in [
             ("activate", &part.activate),
@@ -274,7 +272,7 @@ fn one_fact(
     before: &BTreeMap<String, &Session>,
     after: &BTreeMap<String, &Session>,
     field: &str,
-) -> Result<(), Problem> {
+) -> Result<(), Rejection> {
     type Fact = (bool, f64);
     let facts = |sessions: &BTreeMap<String, &Session>| {
         let mut facts: BTreeMap<String, BTreeMap<String, Fact>> = BTreeMap::new();
@@ -304,10 +302,8 @@ fn one_fact(
                     format!("{state} with base score {score} in {feature}")
                 })
                 .collect();
-            return Err(Problem::new(
-                422,
-                "observation-conflict",
-                "Observation conflict",
+            return Err(Rejection::new(
+                RejectKind::ObservationConflict,
                 format!(
                     "{id} is one observation shared by several features, but this change would \
                      leave it {}",
@@ -325,7 +321,7 @@ fn one_fact(
 pub fn resolve_interaction_change(
     sessions: &BTreeMap<String, &Session>,
     change: &InteractionChange,
-) -> Result<ResolvedInteraction, Problem> {
+) -> Result<ResolvedInteraction, Rejection> {
     if let Some(actor) = &change.actor {
         validate_actor(actor)?;
     }
@@ -333,10 +329,8 @@ pub fn resolve_interaction_change(
         && change.deactivate.as_ref().is_none_or(Vec::is_empty)
         && change.base_scores.as_ref().is_none_or(BTreeMap::is_empty);
     if empty {
-        return Err(Problem::new(
-            422,
-            "empty-change",
-            "Empty change set",
+        return Err(Rejection::new(
+            RejectKind::EmptyChange,
             "the change set changes nothing: give at least one of activate, deactivate or \
              base_scores",
         ));
@@ -371,7 +365,7 @@ pub fn resolve_interaction_change(
 }
 
 /// A feature name: 1-63 characters of `a-z 0-9 _ -`.
-fn check_feature_name(name: &str) -> Result<(), Problem> {
+fn check_feature_name(name: &str) -> Result<(), Rejection> {
     let ok = (1..=63).contains(&name.len())
         && name
             .bytes()
@@ -379,7 +373,7 @@ fn check_feature_name(name: &str) -> Result<(), Problem> {
     if ok {
         Ok(())
     } else {
-        Err(Problem::invalid(
+        Err(Rejection::invalid(
             format!("features.{name}"),
             format!("feature names are 1-63 characters of a-z, 0-9, _ and -, not {name:?}"),
         ))
@@ -401,12 +395,12 @@ impl CreateInteraction {
         &self,
         id: &str,
         templates: &BTreeMap<String, std::sync::Arc<Template>>,
-    ) -> Result<NewInteraction, Problem> {
+    ) -> Result<NewInteraction, Rejection> {
         if let Some(actor) = &self.actor {
             validate_actor(actor)?;
         }
         if self.features.is_empty() || self.features.len() > MAX_FEATURES {
-            return Err(Problem::invalid(
+            return Err(Rejection::invalid(
                 "features",
                 format!("an interaction has 1-{MAX_FEATURES} features"),
             ));
@@ -414,7 +408,7 @@ impl CreateInteraction {
         let labels = self.labels.clone().unwrap_or_default();
         for key in LINK_LABELS {
             if labels.contains_key(key) {
-                return Err(Problem::invalid(
+                return Err(Rejection::invalid(
                     format!("labels.{key}"),
                     format!("the label {key:?} is set by the interaction on its sessions"),
                 ));
@@ -426,7 +420,7 @@ impl CreateInteraction {
             .collect();
         let max = super::session::MAX_LABELS - LINK_LABELS.len();
         if labels.len() > max {
-            return Err(Problem::invalid(
+            return Err(Rejection::invalid(
                 "labels",
                 format!("an interaction carries at most {max} labels"),
             ));
@@ -516,14 +510,14 @@ pub struct InteractionAnswer {
 
 /// Decides a `POST /v1/interactions` body without storing anything, over the built-in
 /// frameworks (the only ones a process without a database has).
-pub fn evaluate_interaction(req: &CreateInteraction) -> Result<InteractionAnswer, Problem> {
+pub fn evaluate_interaction(req: &CreateInteraction) -> Result<InteractionAnswer, Rejection> {
     let builtins = super::framework::builtin_frameworks();
     let mut templates = BTreeMap::new();
     for (feature, spec) in &req.features {
         let found = builtins.iter().find(|b| b.id == spec.framework);
         let template = found.map(|b| b.template()).transpose()?.ok_or_else(|| {
             let ids: Vec<&str> = builtins.iter().map(|b| b.id.as_str()).collect();
-            Problem::invalid(
+            Rejection::invalid(
                 format!("features.{feature}.framework"),
                 format!(
                     "no built-in framework with id {:?} (a stateless answer knows {})",
@@ -619,7 +613,7 @@ impl Membership {
         before: &Session,
         change: &ChangeSet,
         after: &Session,
-    ) -> Result<(), Problem> {
+    ) -> Result<(), Rejection> {
         let field = derived_field(change);
         let siblings: BTreeMap<String, &Session> = self
             .siblings
@@ -631,10 +625,8 @@ impl Membership {
         now.insert(self.feature.clone(), after);
         one_fact(&was, &now, field).map_err(|p| {
             let ix = &self.interaction;
-            let mut refused = Problem::new(
-                409,
-                "shared-observation",
-                "Shared observation",
+            let mut refused = Rejection::new(
+                RejectKind::SharedObservation,
                 format!(
                     "{}; change shared observations with PATCH /v1/interactions/{ix}, which \
                      changes them in every feature at once",
@@ -649,12 +641,10 @@ impl Membership {
 
     /// The refusal (409) of erasing the session on its own: an interaction's sessions are erased
     /// with it, so that no interaction is left deciding with a feature missing.
-    pub fn erasure_refused(&self) -> Problem {
+    pub fn erasure_refused(&self) -> Rejection {
         let ix = &self.interaction;
-        Problem::new(
-            409,
-            "interaction-feature",
-            "Feature of an interaction",
+        Rejection::new(
+            RejectKind::InteractionFeature,
             format!(
                 "this session is feature {} of interaction {ix}: erase the interaction (DELETE \
                  /v1/interactions/{ix}), which erases all its sessions with an erasure record each",
@@ -669,9 +659,9 @@ impl Membership {
     /// has or a relation into such an argument, or changes the labels that link the session to
     /// its interaction. Preferences, the
     /// session's own arguments and other labels may change directly.
-    pub fn check_direct(&self, session: &Session, change: &ChangeSet) -> Result<(), Problem> {
+    pub fn check_direct(&self, session: &Session, change: &ChangeSet) -> Result<(), Rejection> {
         let ix = &self.interaction;
-        let shared = |field: String, id: &str| -> Result<(), Problem> {
+        let shared = |field: String, id: &str| -> Result<(), Rejection> {
             let Some(features) = self.others.get(id) else {
                 return Ok(());
             };
@@ -682,10 +672,8 @@ impl Membership {
             {
                 return Ok(());
             }
-            Err(Problem::new(
-                409,
-                "shared-observation",
-                "Shared observation",
+            Err(Rejection::new(
+                RejectKind::SharedObservation,
                 format!(
                     "{id} is one observation of interaction {ix}, shared with feature{} {}: \
                      change it with PATCH /v1/interactions/{ix}, which changes it in every \
@@ -722,10 +710,8 @@ impl Membership {
             .flat_map(BTreeMap::keys)
             .find(|k| LINK_LABELS.contains(&k.as_str()))
         {
-            return Err(Problem::new(
-                409,
-                "interaction-label",
-                "Label set by the interaction",
+            return Err(Rejection::new(
+                RejectKind::InteractionLabel,
                 format!(
                     "the label {key:?} links this session to interaction {ix} as feature {}; \
                      it cannot be changed while the interaction lasts",
@@ -852,7 +838,10 @@ mod tests {
             ),
         ] {
             let p = m.check_direct(repeat, &set(json)).unwrap_err();
-            assert_eq!((p.status, p.field.as_deref()), (409, Some(field)));
+            assert_eq!(
+                (crate::api::Problem::from(&p).status, p.field.as_deref()),
+                (409, Some(field))
+            );
             assert!(
                 p.detail.contains("PATCH /v1/interactions/ix-1"),
                 "{}",
@@ -866,7 +855,7 @@ mod tests {
             )
             .unwrap_err();
         assert_eq!(
-            (p.status, p.field.as_deref()),
+            (crate::api::Problem::from(&p).status, p.field.as_deref()),
             (409, Some("labels.feature"))
         );
         // The feature's own arguments, its users' preferences and other labels change directly;
@@ -890,7 +879,10 @@ mod tests {
         let next = crate::api::session::resolve_patch(repeat, &c).unwrap().next;
         let p = m.check_facts(repeat, &c, &next).unwrap_err();
         assert_eq!(p.field.as_deref(), Some("add_relations"));
-        assert_eq!((p.status, p.argument.as_deref()), (409, Some("T1")));
+        assert_eq!(
+            (crate::api::Problem::from(&p).status, p.argument.as_deref()),
+            (409, Some("T1"))
+        );
         assert!(
             p.detail.contains("PATCH /v1/interactions/ix-1"),
             "{}",

@@ -10,8 +10,8 @@ use crate::app::session::Session;
 
 use super::evaluate::EvaluateRequest;
 use super::framework::FrameworkSpec;
-use super::problem::Problem;
 use super::session::ChangeSet;
+use crate::app::rejection::{RejectKind, Rejection};
 
 /// Longest framework name, argument or user label, or argument owner, in characters.
 pub const MAX_NAME_CHARS: usize = 256;
@@ -40,11 +40,9 @@ pub struct Limits {
 }
 
 /// 422: the server holds `max` sessions already (`--max-sessions`).
-pub fn too_many_sessions(max: u64) -> Problem {
-    Problem::new(
-        422,
-        "limit-exceeded",
-        "Limit exceeded",
+pub fn too_many_sessions(max: u64) -> Rejection {
+    Rejection::new(
+        RejectKind::LimitExceeded,
         format!(
             "the server holds {max} sessions, its limit max_sessions = {max}; delete finished \
              sessions or raise --max-sessions"
@@ -69,18 +67,16 @@ impl Default for Limits {
 }
 
 /// 422: `field` holds `count` items where `name` allows `max`.
-pub fn exceeded(field: &str, name: &str, count: usize, max: usize, what: &str) -> Problem {
-    Problem::new(
-        422,
-        "limit-exceeded",
-        "Limit exceeded",
+pub fn exceeded(field: &str, name: &str, count: usize, max: usize, what: &str) -> Rejection {
+    Rejection::new(
+        RejectKind::LimitExceeded,
         format!("{what}: {count}, more than the server's limit {name} = {max}"),
     )
     .with_field(field)
     .with_limit(name, max as u64)
 }
 
-fn at_most(field: &str, name: &str, count: usize, max: usize, what: &str) -> Result<(), Problem> {
+fn at_most(field: &str, name: &str, count: usize, max: usize, what: &str) -> Result<(), Rejection> {
     if count > max {
         Err(exceeded(field, name, count, max, what))
     } else {
@@ -89,7 +85,7 @@ fn at_most(field: &str, name: &str, count: usize, max: usize, what: &str) -> Res
 }
 
 /// A text field no longer than `max` characters.
-pub fn check_length(field: &str, value: Option<&str>, max: usize) -> Result<(), Problem> {
+pub fn check_length(field: &str, value: Option<&str>, max: usize) -> Result<(), Rejection> {
     let Some(v) = value else { return Ok(()) };
     // Bytes bound characters from above: count characters only when the bytes could exceed.
     if v.len() <= max {
@@ -104,10 +100,8 @@ pub fn check_length(field: &str, value: Option<&str>, max: usize) -> Result<(), 
     } else {
         "max_name_chars"
     };
-    Err(Problem::new(
-        422,
-        "limit-exceeded",
-        "Limit exceeded",
+    Err(Rejection::new(
+        RejectKind::LimitExceeded,
         format!("{field} has {chars} characters; at most {max} are accepted"),
     )
     .with_field(field)
@@ -116,7 +110,7 @@ pub fn check_length(field: &str, value: Option<&str>, max: usize) -> Result<(), 
 
 impl Limits {
     /// A framework's size (before anything else is validated, so a huge one costs little).
-    pub fn check_framework(&self, spec: &FrameworkSpec) -> Result<(), Problem> {
+    pub fn check_framework(&self, spec: &FrameworkSpec) -> Result<(), Rejection> {
         let arguments = spec.options.len() + spec.arguments.len();
         at_most(
             "arguments",
@@ -135,7 +129,7 @@ impl Limits {
     }
 
     /// An evaluation's size and topics.
-    pub fn check_evaluate(&self, req: &EvaluateRequest) -> Result<(), Problem> {
+    pub fn check_evaluate(&self, req: &EvaluateRequest) -> Result<(), Rejection> {
         at_most(
             "arguments",
             "max_evaluate_arguments",
@@ -160,7 +154,7 @@ impl Limits {
     }
 
     /// What a change set adds, counted with what the session added before.
-    pub fn check_growth(&self, session: &Session, change: &ChangeSet) -> Result<(), Problem> {
+    pub fn check_growth(&self, session: &Session, change: &ChangeSet) -> Result<(), Rejection> {
         let new_arguments = change.add_arguments.as_ref().map_or(0, Vec::len);
         let new_relations = change.add_relations.as_ref().map_or(0, Vec::len);
         at_most(
@@ -190,7 +184,10 @@ mod tests {
         assert!(check_length("name", Some(&ok), MAX_NAME_CHARS).is_ok());
         let long = "é".repeat(MAX_NAME_CHARS + 1);
         let p = check_length("name", Some(&long), MAX_NAME_CHARS).unwrap_err();
-        assert_eq!((p.status, p.field.as_deref()), (422, Some("name")));
+        assert_eq!(
+            (crate::api::Problem::from(&p).status, p.field.as_deref()),
+            (422, Some("name"))
+        );
         assert_eq!(p.limit.unwrap().name, "max_name_chars");
     }
 }

@@ -10,7 +10,7 @@ use crate::picture::{self, Contributions, Edge, Node, Picture};
 use crate::qbaf::Qbaf;
 
 use super::evaluate::EvaluateRequest;
-use super::problem::Problem;
+use crate::app::rejection::Rejection;
 
 /// The two drawings of a picture.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -180,7 +180,7 @@ pub fn evaluate_picture(
     req: &EvaluateRequest,
     title: &str,
     rae: Result<(), String>,
-) -> Result<Picture, Problem> {
+) -> Result<Picture, Rejection> {
     let parsed = req.parse()?;
     let labels: Vec<Option<String>> = parsed.info.iter().map(|i| i.label.clone()).collect();
     match &parsed.mup {

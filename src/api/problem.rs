@@ -2,9 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::mup::StructureError;
-use crate::mup::framework::ExtendError;
-use crate::qbaf::QbafError;
+use crate::app::rejection::{RejectKind, Rejection};
 
 use super::dto::RelationDto;
 
@@ -151,95 +149,65 @@ impl Problem {
         self.relation = Some(relation);
         self
     }
+}
 
-    /// A QBAF validation error, with `arguments_field`/`relations_field` naming the request lists.
-    pub fn from_qbaf(e: &QbafError, arguments_field: &str, relations_field: &str) -> Self {
-        let detail = e.to_string();
-        match e {
-            QbafError::InvalidId { id, .. } => {
-                Self::invalid(arguments_field, detail).with_argument(id.clone())
-            }
-            QbafError::InvalidBaseScore { .. } => Self::invalid(arguments_field, detail),
-            QbafError::DuplicateArgument { id, index } => {
-                Self::new(422, "duplicate-argument", "Duplicate argument", detail)
-                    .with_field(format!("{arguments_field}[{index}].id"))
-                    .with_argument(id.clone())
-            }
-            QbafError::UnknownArgument {
-                index,
-                kind,
-                from,
-                to,
-                unknown,
-            } => {
-                let end = if unknown == from { "from" } else { "to" };
-                Self::new(422, "unknown-argument", "Unknown argument", detail)
-                    .with_field(format!("{relations_field}[{index}].{end}"))
-                    .with_argument(unknown.clone())
-                    .with_relation(RelationDto::new(*kind, from, to))
-            }
-            QbafError::DuplicateRelation {
-                index,
-                kind,
-                from,
-                to,
-            } => Self::new(422, "duplicate-relation", "Duplicate relation", detail)
-                .with_field(format!("{relations_field}[{index}]"))
-                .with_relation(RelationDto::new(*kind, from, to)),
-            QbafError::AttackAndSupport { index, from, to } => Self::new(
-                422,
-                "attack-and-support",
-                "Relation is both attack and support",
-                detail,
-            )
-            .with_field(format!("{relations_field}[{index}]"))
-            .with_relation(RelationDto::new(
-                crate::qbaf::RelationKind::Attack,
-                from,
-                to,
-            )),
-        }
-    }
-
-    /// A violated MUP-QBAF structure rule.
-    pub fn from_structure(e: &StructureError, options_field: &str) -> Self {
-        let p = Self::new(
+/// The one table from a refusal's kind to its status, problem `type` slug and title.
+pub fn kind_table(kind: RejectKind) -> (u16, &'static str, &'static str) {
+    use RejectKind::*;
+    match kind {
+        InvalidValue => (422, "invalid-value", "Invalid value"),
+        InvalidQuery => (422, "invalid-query", "Invalid query parameter"),
+        EmptyChange => (422, "empty-change", "Empty change set"),
+        UnknownArgument => (422, "unknown-argument", "Unknown argument"),
+        DuplicateArgument => (422, "duplicate-argument", "Duplicate argument"),
+        DuplicateRelation => (422, "duplicate-relation", "Duplicate relation"),
+        AttackAndSupport => (
             422,
-            "invalid-structure",
-            "Invalid MUP-QBAF structure",
-            e.to_string(),
-        );
-        match e {
-            StructureError::OptionHasOutgoing { option, kind, to } => p
-                .with_field("relations")
-                .with_argument(option.clone())
-                .with_relation(RelationDto::new(*kind, option, to)),
-            StructureError::NoPathToOption { argument } => {
-                p.with_field("relations").with_argument(argument.clone())
-            }
-            StructureError::Cycle { members } => Problem {
-                arguments: Some(members.clone()),
-                ..p.with_field("relations")
-            },
-            StructureError::UnknownOption { option }
-            | StructureError::DuplicateOption { option } => {
-                p.with_field(options_field).with_argument(option.clone())
-            }
-            StructureError::NoOptions => p.with_field(options_field),
+            "attack-and-support",
+            "Relation is both attack and support",
+        ),
+        InvalidStructure => (422, "invalid-structure", "Invalid MUP-QBAF structure"),
+        ObservationConflict => (422, "observation-conflict", "Observation conflict"),
+        SharedObservation => (409, "shared-observation", "Shared observation"),
+        InteractionLabel => (409, "interaction-label", "Label set by the interaction"),
+        InteractionFeature => (409, "interaction-feature", "Feature of an interaction"),
+        LimitExceeded => (422, "limit-exceeded", "Limit exceeded"),
+        TooManyPatterns => (422, "too-many-patterns", "Too many patterns"),
+        MalformedJson => (400, "malformed-json", "Malformed JSON"),
+        MalformedBag => (400, "malformed-bag", "Malformed bag"),
+        UnreadableInput => (400, "unreadable-input", "Cannot read input"),
+        UnwritableOutput => (500, "unwritable-output", "Cannot write the plot"),
+        PlotFailed => (500, "plot-failed", "Cannot draw the plot"),
+    }
+}
+
+impl From<&Rejection> for Problem {
+    fn from(r: &Rejection) -> Self {
+        let (status, slug, title) = kind_table(r.kind);
+        Problem {
+            field: r.field.clone(),
+            argument: r.argument.clone(),
+            arguments: r.arguments.clone(),
+            relation: r
+                .relation
+                .as_ref()
+                .map(|x| RelationDto::new(x.kind, &x.from, &x.to)),
+            limit: r.limit.as_ref().map(|l| {
+                Box::new(ProblemLimit {
+                    name: l.name.clone(),
+                    value: l.value,
+                })
+            }),
+            line: r.line,
+            column: r.column,
+            ..Problem::new(status, slug, title, r.detail.clone())
         }
     }
+}
 
-    /// An error extending a session's framework (`add_arguments` / `add_relations`).
-    pub fn from_extend(e: &ExtendError) -> Self {
-        match e {
-            ExtendError::Argument(i, q) => {
-                let mut p = Self::from_qbaf(q, "add_arguments", "add_relations");
-                p.field = Some(format!("add_arguments[{i}]"));
-                p
-            }
-            ExtendError::Relation(_, q) => Self::from_qbaf(q, "add_arguments", "add_relations"),
-            ExtendError::Structure(s) => Self::from_structure(s, "options"),
-        }
+impl From<Rejection> for Problem {
+    fn from(r: Rejection) -> Self {
+        Problem::from(&r)
     }
 }
 

@@ -16,8 +16,8 @@ use crate::mup::{TiePolicy, activation};
 use crate::qbaf::{BaseScore, SemanticsKind};
 
 use super::dto::{ArgumentDto, Preferences, RelationDto, parse_preferences, present};
-use super::problem::Problem;
 use super::wire::Decision;
+use crate::app::rejection::{RejectKind, Rejection};
 
 /// Longest accepted `actor`.
 pub const MAX_ACTOR_LEN: usize = 128;
@@ -397,7 +397,7 @@ impl CreateSession {
 
     /// Resolves this body against `template`'s initial state (nothing active, everyone
     /// indifferent); errors name this body's fields.
-    pub fn resolve(&self, template: &Template) -> Result<Resolved, Problem> {
+    pub fn resolve(&self, template: &Template) -> Result<Resolved, Rejection> {
         resolve(&Session::new(template), &self.as_change_set()).map_err(|mut p| {
             // The change set calls `active` `activate`.
             if let Some(rest) = p.field.as_deref().and_then(|f| f.strip_prefix("activate")) {
@@ -428,12 +428,10 @@ impl ChangeSet {
 
 /// Resolves a `PATCH` body: as [`resolve`], but a change set that changes nothing is refused, since
 /// it would record an event and a new version for nothing.
-pub fn resolve_patch(session: &Session, change: &ChangeSet) -> Result<Resolved, Problem> {
+pub fn resolve_patch(session: &Session, change: &ChangeSet) -> Result<Resolved, Rejection> {
     let empty = || {
-        Problem::new(
-            422,
-            "empty-change",
-            "Empty change set",
+        Rejection::new(
+            RejectKind::EmptyChange,
             "the change set changes nothing: give at least one of activate, deactivate, \
              base_scores, preferences, add_arguments, add_relations, semantics, tie_policy \
              or labels (that change a label)",
@@ -460,7 +458,7 @@ pub fn resolve_patch(session: &Session, change: &ChangeSet) -> Result<Resolved, 
 pub fn resolve_labels(
     current: &domain::Labels,
     change: &BTreeMap<String, Option<String>>,
-) -> Result<Option<domain::LabelChange>, Problem> {
+) -> Result<Option<domain::LabelChange>, Rejection> {
     let mut after = current.clone();
     let mut changed = domain::LabelChange::new();
     for (key, value) in change {
@@ -472,7 +470,7 @@ pub fn resolve_labels(
                     || matches!(b, b'_' | b'.' | b'-' | b'/')
             });
         if !key_ok {
-            return Err(Problem::invalid(
+            return Err(Rejection::invalid(
                 field,
                 format!(
                     "label keys are 1-{MAX_LABEL_KEY_LEN} characters of a-z, 0-9, _ . - /, not {key:?}"
@@ -483,7 +481,7 @@ pub fn resolve_labels(
             Some(value) => {
                 let n = value.chars().count();
                 if n == 0 || n > MAX_LABEL_VALUE_LEN || value.chars().any(char::is_control) {
-                    return Err(Problem::invalid(
+                    return Err(Rejection::invalid(
                         field,
                         format!(
                             "label values are 1-{MAX_LABEL_VALUE_LEN} characters without control characters"
@@ -503,7 +501,7 @@ pub fn resolve_labels(
         }
     }
     if after.len() > MAX_LABELS {
-        return Err(Problem::invalid(
+        return Err(Rejection::invalid(
             "labels",
             format!(
                 "a session carries at most {MAX_LABELS} labels; this change would leave it {}",
@@ -518,7 +516,7 @@ pub fn resolve_labels(
 /// field (and the argument ids) at fault. Within a change set, added arguments and relations come
 /// first (so the other fields may name them), then deactivations, activations, base scores,
 /// preferences, semantics and tie policy.
-pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Problem> {
+pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Rejection> {
     if let Some(actor) = &change.actor {
         validate_actor(actor)?;
     }
@@ -538,7 +536,7 @@ pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Proble
                     a.parse(&field)?;
                     Ok(ArgumentDef::from(a))
                 })
-                .collect::<Result<Vec<_>, Problem>>()
+                .collect::<Result<Vec<_>, Rejection>>()
         })
         .transpose()?;
     let add_relations: Option<Vec<RelationDef>> = change
@@ -558,14 +556,14 @@ pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Proble
     let activate = resolve_ids(q, change.activate.as_deref(), "activate")?;
     for (i, &a) in deactivate.iter().enumerate() {
         if f.is_option(a) {
-            return Err(Problem::invalid(
+            return Err(Rejection::invalid(
                 format!("deactivate[{i}]"),
                 format!("{} is an option; options are always active", q.id(a)),
             )
             .with_argument(q.id(a).as_str()));
         }
         if let Some(j) = activate.iter().position(|&b| b == a) {
-            return Err(Problem::invalid(
+            return Err(Rejection::invalid(
                 format!("activate[{j}]"),
                 format!("{} is both activated and deactivated", q.id(a)),
             )
@@ -574,7 +572,7 @@ pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Proble
     }
     for (j, &a) in activate.iter().enumerate() {
         if f.is_option(a) {
-            return Err(Problem::invalid(
+            return Err(Rejection::invalid(
                 format!("activate[{j}]"),
                 format!("{} is an option; options are always active", q.id(a)),
             )
@@ -591,15 +589,17 @@ pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Proble
                 .map(|(id, &score)| {
                     let field = format!("base_scores.{id}");
                     if q.index_of(id).is_none() {
-                        return Err(Problem::invalid(&field, format!("unknown argument {id:?}"))
-                            .with_argument(id));
+                        return Err(
+                            Rejection::invalid(&field, format!("unknown argument {id:?}"))
+                                .with_argument(id),
+                        );
                     }
                     let score = BaseScore::new(score).map_err(|e| {
-                        Problem::invalid(&field, format!("argument {id}: {e}")).with_argument(id)
+                        Rejection::invalid(&field, format!("argument {id}: {e}")).with_argument(id)
                     })?;
                     Ok((id.clone(), score.get()))
                 })
-                .collect::<Result<BTreeMap<_, _>, Problem>>()
+                .collect::<Result<BTreeMap<_, _>, Rejection>>()
         })
         .transpose()?;
 
@@ -610,7 +610,7 @@ pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Proble
         .map(|prefs| {
             let option_ids = f.option_ids();
             let stated = parse_preferences(prefs, f.users(), &option_ids, "preferences", false)?;
-            Ok::<_, Problem>(
+            Ok::<_, Rejection>(
                 f.users()
                     .iter()
                     .enumerate()
@@ -631,7 +631,7 @@ pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Proble
     if let Some(policy) = &change.tie_policy {
         policy
             .check(&f.option_ids())
-            .map_err(|e| Problem::invalid("tie_policy", e.to_string()))?;
+            .map_err(|e| Rejection::invalid("tie_policy", e.to_string()))?;
     }
 
     let resolved = Change {
@@ -663,7 +663,7 @@ pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Proble
             let by = activation::kept_active_by(f, &active, a);
             if !by.is_empty() {
                 let supporters: Vec<&str> = by.iter().map(|&b| q.id(b).as_str()).collect();
-                return Err(Problem::invalid(
+                return Err(Rejection::invalid(
                     format!("deactivate[{i}]"),
                     format!(
                         "{} follows its supporters and stays active while {} is active; deactivate those instead",
@@ -684,10 +684,10 @@ pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Proble
 }
 
 /// Additions that break a rule; the other variants cannot follow a successful resolution.
-fn apply_problem(e: ApplyError) -> Problem {
+fn apply_problem(e: ApplyError) -> Rejection {
     match e {
         ApplyError::Extend(e) => {
-            let mut p = Problem::from_extend(&e);
+            let mut p = Rejection::from_extend(&e);
             // Structure errors name the template's lists; in a change set they come from these.
             if p.field.as_deref() == Some("relations") {
                 p.field = Some("add_relations".into());
@@ -695,11 +695,11 @@ fn apply_problem(e: ApplyError) -> Problem {
             p
         }
         ApplyError::InvalidArgument(id) => {
-            Problem::invalid("add_arguments", format!("argument {id:?} is invalid"))
+            Rejection::invalid("add_arguments", format!("argument {id:?} is invalid"))
                 .with_argument(id)
         }
         ApplyError::Unknown { field, id } => {
-            Problem::invalid(field, format!("unknown argument {id:?}")).with_argument(id)
+            Rejection::invalid(field, format!("unknown argument {id:?}")).with_argument(id)
         }
     }
 }
@@ -709,7 +709,7 @@ fn resolve_ids(
     q: &crate::qbaf::Qbaf,
     ids: Option<&[String]>,
     field: &str,
-) -> Result<Vec<usize>, Problem> {
+) -> Result<Vec<usize>, Rejection> {
     let ids = ids.unwrap_or(&[]);
     let unknown: Vec<(usize, &String)> = ids
         .iter()
@@ -718,10 +718,8 @@ fn resolve_ids(
         .collect();
     if let Some(&(first, _)) = unknown.first() {
         let names: Vec<String> = unknown.iter().map(|(_, id)| (*id).clone()).collect();
-        let mut p = Problem::new(
-            422,
-            "unknown-argument",
-            "Unknown argument",
+        let mut p = Rejection::new(
+            RejectKind::UnknownArgument,
             format!(
                 "{field} names arguments that are not in this session's framework: {}",
                 names.join(", ")
@@ -736,12 +734,12 @@ fn resolve_ids(
 }
 
 /// An actor's name: 1-[`MAX_ACTOR_LEN`] characters without control characters.
-pub fn validate_actor(actor: &str) -> Result<(), Problem> {
+pub fn validate_actor(actor: &str) -> Result<(), Rejection> {
     if actor.is_empty()
         || actor.chars().count() > MAX_ACTOR_LEN
         || actor.chars().any(char::is_control)
     {
-        return Err(Problem::invalid(
+        return Err(Rejection::invalid(
             "actor",
             format!("actor must be 1-{MAX_ACTOR_LEN} characters without control characters"),
         ));
@@ -771,7 +769,7 @@ mod tests {
     }
 
     /// `change` resolved against `s` and carried out.
-    fn apply(s: &Session, c: &ChangeSet) -> Result<Session, Problem> {
+    fn apply(s: &Session, c: &ChangeSet) -> Result<Session, Rejection> {
         resolve(s, c).map(|r| r.next)
     }
 
@@ -860,7 +858,10 @@ mod tests {
         let s = apply(&Session::new(&t), &example1()).unwrap();
         let bad = |json: &str| apply(&s, &change(json)).unwrap_err();
         let p = bad(r#"{"activate":["CG4","nope","zip"]}"#);
-        assert_eq!((p.status, p.field.as_deref()), (422, Some("activate[1]")));
+        assert_eq!(
+            (crate::api::Problem::from(&p).status, p.field.as_deref()),
+            (422, Some("activate[1]"))
+        );
         assert_eq!(p.arguments, Some(vec!["nope".into(), "zip".into()]));
         let p = bad(r#"{"deactivate":["r"]}"#);
         assert_eq!(
@@ -905,7 +906,11 @@ mod tests {
         let s = apply(&Session::new(&t), &change(r#"{"activate":["T3","CG4"]}"#)).unwrap();
         let p = apply(&s, &change(r#"{"deactivate":["T1"]}"#)).unwrap_err();
         assert_eq!(
-            (p.status, p.field.as_deref(), p.argument.as_deref()),
+            (
+                crate::api::Problem::from(&p).status,
+                p.field.as_deref(),
+                p.argument.as_deref()
+            ),
             (422, Some("deactivate[0]"), Some("T1"))
         );
         assert!(p.detail.contains("T3"), "{}", p.detail);

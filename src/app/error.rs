@@ -1,14 +1,14 @@
 //! What the application layer's use cases can fail with.
 
+use super::rejection::Rejection;
 use super::session::{ApplyError, CompileError};
 use super::store::StoreError;
-use crate::api::Problem;
 
 #[derive(Debug, thiserror::Error)]
 pub enum AppError {
-    /// The request is invalid; the problem names the field.
+    /// The request is refused; the rejection names the field and what is wrong.
     #[error("{0}")]
-    Invalid(Problem),
+    Rejected(Rejection),
     #[error("no {what} with id {id:?}")]
     NotFound { what: &'static str, id: String },
     /// The precondition names another version than the current one.
@@ -52,8 +52,8 @@ pub enum AppError {
     Task(#[source] tokio::task::JoinError),
 }
 
-impl From<Problem> for AppError {
-    fn from(p: Problem) -> Self {
-        AppError::Invalid(p)
+impl From<Rejection> for AppError {
+    fn from(r: Rejection) -> Self {
+        AppError::Rejected(r)
     }
 }

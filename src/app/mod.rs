@@ -7,6 +7,7 @@ pub mod clock;
 pub mod describe;
 pub mod error;
 pub mod live;
+pub mod rejection;
 pub mod session;
 pub mod sessions;
 pub mod store;
@@ -14,6 +15,7 @@ pub mod work;
 
 pub use cache::{Entry, Explain};
 pub use error::AppError;
+pub use rejection::{RejectKind, Rejection};
 pub use sessions::{
     Begin, Committing, DecisionResult, Idempotent, Outcome, Resolved, Service, Write,
 };

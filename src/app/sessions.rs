@@ -15,6 +15,7 @@ use super::clock::{Clock, SystemClock};
 use super::describe::{Names, Scores, describe};
 use super::error::AppError;
 use super::live::{Live, Notice};
+use super::rejection::Rejection;
 use super::session::{
     Change, Event, FrameworkDef, Session, SessionDecision, SessionMeta, Template,
 };
@@ -24,7 +25,6 @@ use super::store::{
     SessionRecord, SessionStore, SessionSummaryRecord, StoredResponse,
 };
 use super::work::{Cost, WorkLimits, Workers};
-use crate::api::Problem;
 use crate::explain::{ExplainOptions, Explanation, explain_decision};
 
 mod interactions;
@@ -716,7 +716,7 @@ impl Service {
         &self,
         id: &str,
         precondition: Option<Precondition<'_>>,
-        resolve: impl Fn(&Session) -> Result<Resolved, Problem>,
+        resolve: impl Fn(&Session) -> Result<Resolved, Rejection>,
     ) -> Result<Arc<Entry>, AppError> {
         match self
             .apply_with(id, precondition, resolve, Write::default())
@@ -734,7 +734,7 @@ impl Service {
         &self,
         id: &str,
         precondition: Option<Precondition<'_>>,
-        resolve: impl Fn(&Session) -> Result<Resolved, Problem>,
+        resolve: impl Fn(&Session) -> Result<Resolved, Rejection>,
         write: Write<'_>,
     ) -> Result<Outcome, AppError> {
         let _turn = self.writer(id).lock().await;
@@ -873,7 +873,7 @@ impl Service {
         on_behalf_of: Option<String>,
     ) -> Result<(), AppError> {
         if let Some(m) = self.membership(id).await? {
-            return Err(AppError::Invalid(m.erasure_refused()));
+            return Err(AppError::Rejected(m.erasure_refused()));
         }
         let expected = match precondition {
             None => None,

@@ -13,7 +13,6 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use mupqbaf::analysis::Progress;
 use std::collections::BTreeMap;
 
-use mupqbaf::api::Problem;
 use mupqbaf::api::analysis::{
     AnalysisLimits, CombinationsRequest, CombinationsResponse, Difference, SweepRequest, TIE,
     combinations_with_progress, sweep_with_progress,
@@ -22,6 +21,7 @@ use mupqbaf::api::dto::Preferences;
 use mupqbaf::api::evaluate::parse_json;
 use mupqbaf::api::framework::{FrameworkSpec, builtin_frameworks};
 use mupqbaf::api::session::CreateSession;
+use mupqbaf::app::{RejectKind, Rejection};
 use mupqbaf::mup::{MupFramework, State, TiePolicy};
 use mupqbaf::qbaf::SemanticsKind;
 
@@ -104,7 +104,7 @@ pub fn run(args: AnalyzeArgs) -> ExitCode {
     super::finish(result)
 }
 
-fn run_combinations(c: &CommonArgs) -> Result<String, Problem> {
+fn run_combinations(c: &CommonArgs) -> Result<String, Rejection> {
     let (framework, state) = load(c)?;
     let req = CombinationsRequest {
         vary: c.vary.clone(),
@@ -146,7 +146,7 @@ fn run_combinations(c: &CommonArgs) -> Result<String, Problem> {
     Ok(out)
 }
 
-fn run_sweep(s: &SweepArgs) -> Result<String, Problem> {
+fn run_sweep(s: &SweepArgs) -> Result<String, Rejection> {
     let c = &s.common;
     let (framework, state) = load(c)?;
     let req = SweepRequest {
@@ -211,13 +211,11 @@ fn run_sweep(s: &SweepArgs) -> Result<String, Problem> {
 }
 
 /// Writes a drawn plot to `path`.
-fn write_plot(path: &std::path::Path, svg: Result<String, String>) -> Result<(), Problem> {
-    let svg = svg.map_err(|e| Problem::new(500, "plot-failed", "Cannot draw the plot", e))?;
+fn write_plot(path: &std::path::Path, svg: Result<String, String>) -> Result<(), Rejection> {
+    let svg = svg.map_err(|e| Rejection::new(RejectKind::PlotFailed, e))?;
     std::fs::write(path, svg).map_err(|e| {
-        Problem::new(
-            500,
-            "unwritable-output",
-            "Cannot write the plot",
+        Rejection::new(
+            RejectKind::UnwritableOutput,
             format!("{}: {e}", path.display()),
         )
     })
@@ -230,7 +228,7 @@ fn json<T: serde::Serialize>(value: &T) -> String {
 }
 
 /// The framework (built-in id or file) and the state the flags describe.
-fn load(c: &CommonArgs) -> Result<(MupFramework, State), Problem> {
+fn load(c: &CommonArgs) -> Result<(MupFramework, State), Rejection> {
     let spec = match builtin_frameworks()
         .into_iter()
         .find(|f| f.id == c.framework)
@@ -238,7 +236,7 @@ fn load(c: &CommonArgs) -> Result<(MupFramework, State), Problem> {
         Some(spec) => spec,
         None => {
             let bytes = std::fs::read(&c.framework).map_err(|e| {
-                Problem::invalid(
+                Rejection::invalid(
                     "framework",
                     format!(
                         "{:?} is neither a built-in framework id nor a readable file: {e}",
@@ -254,12 +252,11 @@ fn load(c: &CommonArgs) -> Result<(MupFramework, State), Problem> {
     for setting in &c.base_score {
         let field = "base-score";
         let (id, value) = setting.split_once('=').ok_or_else(|| {
-            Problem::invalid(field, format!("{setting:?} is not of the form ID=X"))
+            Rejection::invalid(field, format!("{setting:?} is not of the form ID=X"))
         })?;
-        let score = value
-            .trim()
-            .parse::<f64>()
-            .map_err(|e| Problem::invalid(field, format!("{id}: {e}")).with_argument(id.trim()))?;
+        let score = value.trim().parse::<f64>().map_err(|e| {
+            Rejection::invalid(field, format!("{id}: {e}")).with_argument(id.trim())
+        })?;
         base_scores.insert(id.trim().to_string(), score);
     }
     let preferences = match &c.preferences {
@@ -269,7 +266,7 @@ fn load(c: &CommonArgs) -> Result<(MupFramework, State), Problem> {
                 text.as_bytes().to_vec()
             } else {
                 std::fs::read(text).map_err(|e| {
-                    Problem::invalid("preferences", format!("cannot read {text:?}: {e}"))
+                    Rejection::invalid("preferences", format!("cannot read {text:?}: {e}"))
                 })?
             };
             Some(parse_json::<Preferences>(&bytes)?)

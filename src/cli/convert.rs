@@ -6,9 +6,9 @@ use std::process::ExitCode;
 
 use clap::{Args, ValueEnum};
 
-use mupqbaf::api::Problem;
 use mupqbaf::api::bag;
 use mupqbaf::api::evaluate::{EvaluateRequest, parse_json};
+use mupqbaf::app::{RejectKind, Rejection};
 
 /// A QBAF's text format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -29,7 +29,7 @@ pub struct ConvertArgs {
 }
 
 /// Reads FILE, or standard input for `-` or none.
-pub fn read_input(file: Option<&str>) -> Result<Vec<u8>, Problem> {
+pub fn read_input(file: Option<&str>) -> Result<Vec<u8>, Rejection> {
     let body = match file {
         None | Some("-") => {
             let mut buf = Vec::new();
@@ -37,11 +37,11 @@ pub fn read_input(file: Option<&str>) -> Result<Vec<u8>, Problem> {
         }
         Some(path) => std::fs::read(path),
     };
-    body.map_err(|e| Problem::new(400, "unreadable-input", "Cannot read input", e.to_string()))
+    body.map_err(|e| Rejection::new(RejectKind::UnreadableInput, e.to_string()))
 }
 
 /// The `/v1/evaluate` body an input holds.
-pub fn read_request(body: &[u8], format: Format) -> Result<EvaluateRequest, Problem> {
+pub fn read_request(body: &[u8], format: Format) -> Result<EvaluateRequest, Rejection> {
     match format {
         Format::Json => parse_json(body),
         Format::Bag => bag::parse_bytes(body),

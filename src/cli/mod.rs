@@ -3,19 +3,21 @@
 use std::process::ExitCode;
 
 use mupqbaf::api::Problem;
+use mupqbaf::app::Rejection;
 
 pub mod analyze;
 pub mod convert;
 
 /// The commands' shared ending: output on stdout and exit 0, or the problem document on stderr and
 /// exit 2 (API.md, "Command line").
-pub fn finish(result: Result<String, Problem>) -> ExitCode {
+pub fn finish(result: Result<String, Rejection>) -> ExitCode {
     match result {
         Ok(out) => {
             print!("{out}");
             ExitCode::SUCCESS
         }
-        Err(problem) => {
+        Err(rejection) => {
+            let problem = Problem::from(&rejection);
             eprintln!(
                 "{}",
                 serde_json::to_string_pretty(&problem).unwrap_or_else(|_| problem.to_string())

@@ -7,11 +7,11 @@ use axum::extract::{Path, State as Extract};
 use super::AppState;
 use super::error::{ApiError, JsonBodyErrors, NotFoundError, ServerErrors};
 use super::extract::ApiJson;
-use crate::api::Problem;
 use crate::api::analysis::{
     AnalysisLimits, CombinationsRequest, CombinationsResponse, SweepRequest, SweepResponse,
 };
 use crate::app::AppError;
+use crate::app::Rejection;
 use crate::app::work::Cost;
 use crate::mup::{MupFramework, State};
 
@@ -20,7 +20,9 @@ use crate::mup::{MupFramework, State};
 async fn run<T: Send + 'static>(
     state: &AppState,
     id: &str,
-    analysis: impl FnOnce(&MupFramework, &State, &AnalysisLimits) -> Result<T, Problem> + Send + 'static,
+    analysis: impl FnOnce(&MupFramework, &State, &AnalysisLimits) -> Result<T, Rejection>
+    + Send
+    + 'static,
 ) -> Result<Json<T>, ApiError> {
     let session = state.app().get(id).await?.session.clone();
     let limits = AnalysisLimits::new(state.config().max_patterns, state.config().max_points);

@@ -50,10 +50,16 @@ impl From<Problem> for ApiError {
     }
 }
 
+impl From<crate::app::Rejection> for ApiError {
+    fn from(r: crate::app::Rejection) -> Self {
+        ApiError::Problem(Problem::from(&r))
+    }
+}
+
 impl From<AppError> for ApiError {
     fn from(e: AppError) -> Self {
         match e {
-            AppError::Invalid(p) => ApiError::Problem(p),
+            AppError::Rejected(r) => ApiError::Problem(Problem::from(&r)),
             AppError::NotFound { what, id } => ApiError::Problem(Problem::not_found(what, &id)),
             AppError::Stale { current } => ApiError::Stale(current),
             AppError::Exists(id) => ApiError::Problem(

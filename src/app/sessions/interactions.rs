@@ -16,11 +16,11 @@ use std::sync::Arc;
 use tracing::Instrument;
 
 use super::{Outcome, Precondition, Resolved, Retries, Service, Write};
-use crate::api::Problem;
 use crate::api::interaction::Membership;
 use crate::app::cache::Entry;
 use crate::app::error::AppError;
 use crate::app::live::Notice;
+use crate::app::rejection::Rejection;
 use crate::app::session::{Change, Labels, Template};
 use crate::app::store::{
     Append, Delete, Erasing, InteractionAppend, InteractionEvent, InteractionRecord, ListCursor,
@@ -195,7 +195,7 @@ impl Service {
         &self,
         id: &str,
         precondition: Option<Precondition<'_>>,
-        resolve: impl Fn(&InteractionState) -> Result<ResolvedInteraction, Problem>,
+        resolve: impl Fn(&InteractionState) -> Result<ResolvedInteraction, Rejection>,
         write: Write<'_, InteractionState>,
     ) -> Result<Outcome<InteractionState>, AppError> {
         let record = self.interaction_record(id).await?;
