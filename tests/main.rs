@@ -27,6 +27,7 @@ mod properties;
 mod reference;
 mod replicas;
 mod retries;
+mod rules;
 mod search;
 mod stream;
 mod ui;

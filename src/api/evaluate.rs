@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::app::sessions::LIGHT_EXPLAIN_RELATIONS;
+use crate::app::compute::LIGHT_EXPLAIN_RELATIONS;
 use crate::app::work::Cost;
 use crate::explain::{ExplainOptions, explain_decision, explain_qbaf, rae};
 use crate::mup::{ArgumentInfo, MupFramework, Profile, State, TiePolicy};

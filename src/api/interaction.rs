@@ -4,13 +4,14 @@
 //! that several features' frameworks have is changed in every one of them, and a change that
 //! would leave its activation or base score different between them is refused.
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
 use crate::app::Resolved;
 use crate::app::session::{Change, Session, Template};
 use crate::app::sessions::ResolvedInteraction;
+use crate::app::sessions::membership::one_fact;
 use crate::mup::TiePolicy;
 use crate::qbaf::SemanticsKind;
 
@@ -20,9 +21,7 @@ use crate::app::rejection::{RejectKind, Rejection};
 
 /// Most features of one interaction.
 pub const MAX_FEATURES: usize = 16;
-/// Labels every session of an interaction carries beside the interaction's own: the
-/// interaction's id and the feature's name (`GET /v1/sessions?label=interaction=<id>`).
-pub const LINK_LABELS: [&str; 2] = ["interaction", "feature"];
+pub use crate::app::sessions::membership::LINK_LABELS;
 
 /// One feature of `POST /v1/interactions`: its framework and the users' preferences over its
 /// options.
@@ -265,58 +264,6 @@ fn in_feature(mut p: Rejection, feature: &str, part: &Part) -> Rejection {
     p
 }
 
-/// Refuses a change that leaves a shared argument (a non-option id several features have)
-/// differently active or scored in two features, when the change touched it; `before` and
-/// `after` are every feature's session before and after the change.
-fn one_fact(
-    before: &BTreeMap<String, &Session>,
-    after: &BTreeMap<String, &Session>,
-    field: &str,
-) -> Result<(), Rejection> {
-    type Fact = (bool, f64);
-    let facts = |sessions: &BTreeMap<String, &Session>| {
-        let mut facts: BTreeMap<String, BTreeMap<String, Fact>> = BTreeMap::new();
-        for (feature, s) in sessions {
-            let active: BTreeSet<String> = s.active_ids().into_iter().collect();
-            let f = s.framework();
-            for (id, score) in s.base_scores() {
-                let is_option = f.qbaf().index_of(&id).is_some_and(|i| f.is_option(i));
-                if !is_option {
-                    let fact = (active.contains(&id), score);
-                    facts.entry(id).or_default().insert(feature.clone(), fact);
-                }
-            }
-        }
-        facts
-    };
-    let (was, now) = (facts(before), facts(after));
-    for (id, by_feature) in &now {
-        let mut values = by_feature.values();
-        let Some(first) = values.next() else { continue };
-        let differs = values.any(|v| v != first);
-        if differs && was.get(id) != Some(by_feature) {
-            let lines: Vec<String> = by_feature
-                .iter()
-                .map(|(feature, (active, score))| {
-                    let state = if *active { "active" } else { "inactive" };
-                    format!("{state} with base score {score} in {feature}")
-                })
-                .collect();
-            return Err(Rejection::new(
-                RejectKind::ObservationConflict,
-                format!(
-                    "{id} is one observation shared by several features, but this change would \
-                     leave it {}",
-                    lines.join(", ")
-                ),
-            )
-            .with_field(field)
-            .with_argument(id.as_str()));
-        }
-    }
-    Ok(())
-}
-
 /// Resolves a `PATCH /v1/interactions/{id}` body against the features' current sessions.
 pub fn resolve_interaction_change(
     sessions: &BTreeMap<String, &Session>,
@@ -557,178 +504,12 @@ pub fn evaluate_interaction(req: &CreateInteraction) -> Result<InteractionAnswer
     })
 }
 
-/// The field of a change set that can move an observation without naming it: the relations or
-/// arguments it adds, else its activations.
-fn derived_field(change: &ChangeSet) -> &'static str {
-    if change.add_relations.as_ref().is_some_and(|r| !r.is_empty()) {
-        "add_relations"
-    } else if change.add_arguments.as_ref().is_some_and(|a| !a.is_empty()) {
-        "add_arguments"
-    } else {
-        "activate"
-    }
-}
-
-/// A session that is a feature of an interaction, for its direct changes (`PATCH
-/// /v1/sessions/{id}`): the other features' sessions, and which argument ids their frameworks
-/// have.
-#[derive(Clone, Debug)]
-pub struct Membership {
-    pub interaction: String,
-    pub feature: String,
-    /// Argument id → the other features whose frameworks have it.
-    pub others: BTreeMap<String, Vec<String>>,
-    /// The other features' sessions (an erased one left out), as read before the change.
-    pub siblings: BTreeMap<String, std::sync::Arc<Session>>,
-}
-
-impl Membership {
-    /// The membership of a session as feature `feature` of `interaction`, given the other
-    /// features' sessions.
-    pub fn of(
-        interaction: &str,
-        feature: &str,
-        siblings: BTreeMap<String, std::sync::Arc<Session>>,
-    ) -> Self {
-        let mut ids: BTreeMap<String, Vec<String>> = BTreeMap::new();
-        for (name, s) in siblings.iter().filter(|(name, _)| *name != feature) {
-            for id in s.framework().qbaf().ids() {
-                ids.entry(id.to_string()).or_default().push(name.clone());
-            }
-        }
-        Self {
-            interaction: interaction.to_string(),
-            feature: feature.to_string(),
-            others: ids,
-            siblings,
-        }
-    }
-
-    /// Refuses (409) a direct change whose result would leave a shared observation active or
-    /// scored differently from another feature, though it names none: an activation derived
-    /// through the session's own arguments or relations (`T9` added as a supporter of `T1`).
-    /// `change` is the change set that led from `before` to `after` (its field is named).
-    pub fn check_facts(
-        &self,
-        before: &Session,
-        change: &ChangeSet,
-        after: &Session,
-    ) -> Result<(), Rejection> {
-        let field = derived_field(change);
-        let siblings: BTreeMap<String, &Session> = self
-            .siblings
-            .iter()
-            .map(|(f, s)| (f.clone(), &**s))
-            .collect();
-        let (mut was, mut now) = (siblings.clone(), siblings);
-        was.insert(self.feature.clone(), before);
-        now.insert(self.feature.clone(), after);
-        one_fact(&was, &now, field).map_err(|p| {
-            let ix = &self.interaction;
-            let mut refused = Rejection::new(
-                RejectKind::SharedObservation,
-                format!(
-                    "{}; change shared observations with PATCH /v1/interactions/{ix}, which \
-                     changes them in every feature at once",
-                    p.detail
-                ),
-            )
-            .with_field(field);
-            refused.argument = p.argument;
-            refused
-        })
-    }
-
-    /// The refusal (409) of erasing the session on its own: an interaction's sessions are erased
-    /// with it, so that no interaction is left deciding with a feature missing.
-    pub fn erasure_refused(&self) -> Rejection {
-        let ix = &self.interaction;
-        Rejection::new(
-            RejectKind::InteractionFeature,
-            format!(
-                "this session is feature {} of interaction {ix}: erase the interaction (DELETE \
-                 /v1/interactions/{ix}), which erases all its sessions with an erasure record each",
-                self.feature
-            ),
-        )
-    }
-
-    /// Refuses (409) a direct change to `session` that would let the features' facts part: one that
-    /// activates, deactivates or scores an argument another feature has (only the interaction's
-    /// change moves it in all of them at once), adds an argument under an id another feature
-    /// has or a relation into such an argument, or changes the labels that link the session to
-    /// its interaction. Preferences, the
-    /// session's own arguments and other labels may change directly.
-    pub fn check_direct(&self, session: &Session, change: &ChangeSet) -> Result<(), Rejection> {
-        let ix = &self.interaction;
-        let shared = |field: String, id: &str| -> Result<(), Rejection> {
-            let Some(features) = self.others.get(id) else {
-                return Ok(());
-            };
-            // An id this session lacks is the change's own error (unknown argument); an added
-            // argument's id is new here by definition.
-            if !field.starts_with("add_arguments")
-                && session.framework().qbaf().index_of(id).is_none()
-            {
-                return Ok(());
-            }
-            Err(Rejection::new(
-                RejectKind::SharedObservation,
-                format!(
-                    "{id} is one observation of interaction {ix}, shared with feature{} {}: \
-                     change it with PATCH /v1/interactions/{ix}, which changes it in every \
-                     feature at once",
-                    if features.len() == 1 { "" } else { "s" },
-                    features.join(", ")
-                ),
-            )
-            .with_field(field)
-            .with_argument(id))
-        };
-        for (name, list) in [
-            ("activate", &change.activate),
-            ("deactivate", &change.deactivate),
-        ] {
-            for (i, id) in list.iter().flatten().enumerate() {
-                shared(format!("{name}[{i}]"), id)?;
-            }
-        }
-        for id in change.base_scores.iter().flat_map(BTreeMap::keys) {
-            shared(format!("base_scores.{id}"), id)?;
-        }
-        for (i, a) in change.add_arguments.iter().flatten().enumerate() {
-            shared(format!("add_arguments[{i}].id"), &a.id)?;
-        }
-        // A relation into a shared argument bears on it in this feature alone: on its strength,
-        // and through a support on whether it is active, now or once its other supporters go.
-        for (i, r) in change.add_relations.iter().flatten().enumerate() {
-            shared(format!("add_relations[{i}].to"), &r.to)?;
-        }
-        if let Some(key) = change
-            .labels
-            .iter()
-            .flat_map(BTreeMap::keys)
-            .find(|k| LINK_LABELS.contains(&k.as_str()))
-        {
-            return Err(Rejection::new(
-                RejectKind::InteractionLabel,
-                format!(
-                    "the label {key:?} links this session to interaction {ix} as feature {}; \
-                     it cannot be changed while the interaction lasts",
-                    self.feature
-                ),
-            )
-            .with_field(format!("labels.{key}")));
-        }
-        Ok(())
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use std::sync::Arc;
 
     use super::*;
+    use crate::app::sessions::Membership;
 
     fn paper_and_speed() -> CreateInteraction {
         serde_json::from_value(serde_json::json!({
@@ -877,7 +658,7 @@ mod tests {
         let p = m.check_direct(repeat, &c).unwrap_err();
         assert_eq!(p.field.as_deref(), Some("add_relations[0].to"));
         let next = crate::api::session::resolve_patch(repeat, &c).unwrap().next;
-        let p = m.check_facts(repeat, &c, &next).unwrap_err();
+        let p = m.check_facts(repeat, "add_relations", &next).unwrap_err();
         assert_eq!(p.field.as_deref(), Some("add_relations"));
         assert_eq!(
             (crate::api::Problem::from(&p).status, p.argument.as_deref()),
@@ -891,6 +672,6 @@ mod tests {
         // A change of preferences leaves every fact as it was.
         let c = set(serde_json::json!({"preferences": {"caregiver": {"r": "-", "not_r": "+"}}}));
         let next = crate::api::session::resolve_patch(repeat, &c).unwrap().next;
-        assert_eq!(m.check_facts(repeat, &c, &next), Ok(()));
+        assert_eq!(m.check_facts(repeat, "add_relations", &next), Ok(()));
     }
 }

@@ -6,11 +6,10 @@
 //! The counts are server flags ([`Limits`]); the lengths are fixed ([`MAX_NAME_CHARS`],
 //! [`MAX_DESCRIPTION_CHARS`]) and stated as `maxLength` in the OpenAPI document.
 
-use crate::app::session::Session;
+use crate::app::sessions::SessionLimits;
 
 use super::evaluate::EvaluateRequest;
 use super::framework::FrameworkSpec;
-use super::session::ChangeSet;
 use crate::app::rejection::{RejectKind, Rejection};
 
 /// Longest framework name, argument or user label, or argument owner, in characters.
@@ -37,18 +36,6 @@ pub struct Limits {
     pub max_topics: usize,
     /// Sessions the server keeps (`POST /v1/sessions` beyond it is refused); `None` = no limit.
     pub max_sessions: Option<u64>,
-}
-
-/// 422: the server holds `max` sessions already (`--max-sessions`).
-pub fn too_many_sessions(max: u64) -> Rejection {
-    Rejection::new(
-        RejectKind::LimitExceeded,
-        format!(
-            "the server holds {max} sessions, its limit max_sessions = {max}; delete finished \
-             sessions or raise --max-sessions"
-        ),
-    )
-    .with_limit("max_sessions", max)
 }
 
 impl Default for Limits {
@@ -153,24 +140,13 @@ impl Limits {
         )
     }
 
-    /// What a change set adds, counted with what the session added before.
-    pub fn check_growth(&self, session: &Session, change: &ChangeSet) -> Result<(), Rejection> {
-        let new_arguments = change.add_arguments.as_ref().map_or(0, Vec::len);
-        let new_relations = change.add_relations.as_ref().map_or(0, Vec::len);
-        at_most(
-            "add_arguments",
-            "max_session_added_arguments",
-            session.added_arguments().len() + new_arguments,
-            self.max_session_added_arguments,
-            "arguments added to this session, with this change set's",
-        )?;
-        at_most(
-            "add_relations",
-            "max_session_added_relations",
-            session.added_relations().len() + new_relations,
-            self.max_session_added_relations,
-            "relations added to this session, with this change set's",
-        )
+    /// The numbers of the session rule chain (`app::sessions::rules`).
+    pub fn session_limits(&self) -> SessionLimits {
+        SessionLimits {
+            max_added_arguments: self.max_session_added_arguments,
+            max_added_relations: self.max_session_added_relations,
+            max_sessions: self.max_sessions,
+        }
     }
 }
 

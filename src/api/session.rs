@@ -12,6 +12,7 @@ use crate::app::session::{
     self as domain, ApplyError, ArgumentDef, Change, Event, RelationDef, Session, SessionMeta,
     Template,
 };
+use crate::app::sessions::DirectChange;
 use crate::mup::{TiePolicy, activation};
 use crate::qbaf::{BaseScore, SemanticsKind};
 
@@ -451,6 +452,51 @@ pub fn resolve_patch(session: &Session, change: &ChangeSet) -> Result<Resolved, 
         return Err(empty());
     }
     Ok(resolved)
+}
+
+impl DirectChange for ChangeSet {
+    fn named(&self) -> Vec<(String, &str)> {
+        let mut named = Vec::new();
+        for (name, list) in [
+            ("activate", &self.activate),
+            ("deactivate", &self.deactivate),
+        ] {
+            for (i, id) in list.iter().flatten().enumerate() {
+                named.push((format!("{name}[{i}]"), id.as_str()));
+            }
+        }
+        for id in self.base_scores.iter().flat_map(BTreeMap::keys) {
+            named.push((format!("base_scores.{id}"), id.as_str()));
+        }
+        for (i, a) in self.add_arguments.iter().flatten().enumerate() {
+            named.push((format!("add_arguments[{i}].id"), a.id.as_str()));
+        }
+        // A relation into a shared argument bears on it in this feature alone: on its strength,
+        // and through a support on whether it is active, now or once its other supporters go.
+        for (i, r) in self.add_relations.iter().flatten().enumerate() {
+            named.push((format!("add_relations[{i}].to"), r.to.as_str()));
+        }
+        named
+    }
+
+    fn label_keys(&self) -> Vec<&str> {
+        self.labels
+            .iter()
+            .flat_map(BTreeMap::keys)
+            .map(String::as_str)
+            .collect()
+    }
+
+    fn added(&self) -> (usize, usize) {
+        (
+            self.add_arguments.as_ref().map_or(0, Vec::len),
+            self.add_relations.as_ref().map_or(0, Vec::len),
+        )
+    }
+
+    fn resolve(&self, session: &Session) -> Result<Resolved, Rejection> {
+        resolve_patch(session, self)
+    }
 }
 
 /// Checks a change of labels against the session's `current` ones; the labels that actually

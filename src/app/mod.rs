@@ -4,6 +4,7 @@
 
 pub mod cache;
 pub mod clock;
+pub mod compute;
 pub mod describe;
 pub mod error;
 pub mod live;

@@ -28,8 +28,12 @@ use super::work::{Cost, WorkLimits, Workers};
 use crate::explain::{ExplainOptions, Explanation, explain_decision};
 
 mod interactions;
+pub mod membership;
+pub mod rules;
 
 pub use interactions::{InteractionState, NewFeature, ResolvedInteraction};
+pub use membership::Membership;
+pub use rules::{DirectChange, SessionLimits};
 
 /// How long a change set is re-resolved after losing races it did not ask to detect (no
 /// precondition) before the service gives up (`contended`). Within one process the write lock
@@ -239,20 +243,11 @@ pub struct Service {
     idempotency_ttl: Duration,
     /// Idempotency keys of requests in flight in this process.
     claimed: Mutex<HashSet<IdempotencyKey>>,
+    /// Growth limits of sessions and the session cap (the rule chain's numbers).
+    limits: SessionLimits,
 }
 
-/// Explanations of sessions with at most this many relations are light work (the frailty
-/// framework has 30; its explained decision takes about 0.1 ms).
-pub const LIGHT_EXPLAIN_RELATIONS: usize = 64;
-
-/// What explaining a session of `relations` relations as `explain` asks costs.
-fn explain_cost(explain: Explain, relations: usize) -> Cost {
-    if explain == Explain::None || relations <= LIGHT_EXPLAIN_RELATIONS {
-        Cost::Light
-    } else {
-        Cost::Heavy
-    }
-}
+use super::compute::explain_cost;
 
 /// Sessions up to this many arguments plus relations are decided on the request's own task.
 const INLINE_EVALUATION_SIZE: usize = 500;
@@ -285,7 +280,19 @@ impl Service {
             live,
             idempotency_ttl: DEFAULT_IDEMPOTENCY_TTL,
             claimed: Mutex::new(HashSet::new()),
+            limits: SessionLimits::default(),
         }
+    }
+
+    /// Sets the growth limits of sessions and the session cap.
+    pub fn with_session_limits(mut self, limits: SessionLimits) -> Self {
+        self.limits = limits;
+        self
+    }
+
+    /// The growth limits and the session cap in force.
+    pub fn session_limits(&self) -> &SessionLimits {
+        &self.limits
     }
 
     /// Sets how long responses stay remembered under their idempotency keys.
@@ -587,6 +594,7 @@ impl Service {
         resolved: Resolved,
         write: Write<'_>,
     ) -> Result<Outcome, AppError> {
+        self.check_session_cap(1).await?;
         let now = self.clock.now();
         let (record, event, entry) = self.new_session(template, resolved, &now).await?;
         let remember = self.hand_over(&write, &entry, Some(&entry.meta.id), now.ms);
@@ -905,6 +913,70 @@ impl Service {
     /// How many sessions the store holds (for `--max-sessions`).
     pub async fn session_count(&self) -> Result<u64, AppError> {
         Ok(self.store.count().await?)
+    }
+
+    /// Refuses creating `new` sessions beyond `--max-sessions`.
+    pub(crate) async fn check_session_cap(&self, new: u64) -> Result<(), AppError> {
+        if let Some(max) = self.limits.max_sessions
+            && self.session_count().await?.saturating_add(new) > max
+        {
+            return Err(SessionLimits::too_many_sessions(max).into());
+        }
+        Ok(())
+    }
+
+    /// Applies a direct change of the session `id` (a `PATCH`) through the rule chain
+    /// ([`rules::direct`]), made as `write` says; `by` is the caller's name (the actor, with API
+    /// keys on).
+    pub async fn change(
+        &self,
+        id: &str,
+        precondition: Option<Precondition<'_>>,
+        change: &dyn DirectChange,
+        by: Option<&str>,
+        write: Write<'_>,
+    ) -> Result<Outcome, AppError> {
+        let membership = self.membership(id).await?;
+        let limits = self.limits;
+        self.apply_with(
+            id,
+            precondition,
+            |session| {
+                rules::direct(session, change, membership.as_ref(), &limits).map(|r| r.by(by))
+            },
+            write,
+        )
+        .await
+    }
+
+    /// What a direct change of `id` would lead to, through the same rule chain as
+    /// [`Service::change`], without writing anything: `render(current, next, version)` runs on a
+    /// worker (light for ward-sized sessions, the heavy-work queue beyond, as an explained
+    /// decision read).
+    pub async fn what_if<R: Send + 'static>(
+        &self,
+        id: &str,
+        precondition: Option<Precondition<'_>>,
+        change: &dyn DirectChange,
+        render: impl FnOnce(&Session, &Session, i64) -> R + Send + 'static,
+    ) -> Result<R, AppError> {
+        let entry = self.get(id).await?;
+        let version = entry.meta.version;
+        if let Some(allows) = precondition
+            && !allows(version)
+        {
+            return Err(AppError::Stale { current: version });
+        }
+        let membership = self.membership(id).await?;
+        let resolved = rules::direct(&entry.session, change, membership.as_ref(), &self.limits)?;
+        let relations = resolved.next.framework().qbaf().relations().len();
+        let cost = explain_cost(Explain::Relations, relations);
+        Ok(self
+            .work
+            .run(cost, move || {
+                render(&entry.session, &resolved.next, version)
+            })
+            .await?)
     }
 
     /// Erasure records newest first, strictly before the record `before`.

@@ -10,7 +10,6 @@ use super::extract::ApiJson;
 use crate::api::analysis::{
     AnalysisLimits, CombinationsRequest, CombinationsResponse, SweepRequest, SweepResponse,
 };
-use crate::app::AppError;
 use crate::app::Rejection;
 use crate::app::work::Cost;
 use crate::mup::{MupFramework, State};
@@ -28,12 +27,10 @@ async fn run<T: Send + 'static>(
     let limits = AnalysisLimits::new(state.config().max_patterns, state.config().max_points);
     let result = state
         .app()
-        .workers()
-        .run(Cost::Heavy, move || {
+        .compute(Cost::Heavy, move || {
             analysis(session.framework(), session.state(), &limits)
         })
-        .await
-        .map_err(AppError::from)??;
+        .await?;
     Ok(Json(result))
 }
 

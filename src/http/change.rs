@@ -14,12 +14,12 @@ use super::error::{
 };
 use super::extract::ApiJson;
 use crate::api::change::{ChangeExplanationView, ChangeRequest, evaluate_change, explain};
-use crate::api::session::{ChangeSet, resolve_patch};
+use crate::api::session::ChangeSet;
 use crate::api::wire::{Decision, Explanation};
 use crate::app::AppError;
+use crate::app::compute::combined;
 use crate::app::session::Session;
-use crate::app::sessions::LIGHT_EXPLAIN_RELATIONS;
-use crate::app::work::Cost;
+use crate::app::sessions::Precondition;
 use crate::explain::change::Decided;
 use crate::explain::{ExplainOptions, explain_decision};
 
@@ -40,16 +40,11 @@ pub async fn evaluate(
     let limits = &state.config().limits;
     limits.check_evaluate(&req.before)?;
     limits.check_evaluate(&req.after)?;
-    let cost = match (req.before.cost(), req.after.cost()) {
-        (Cost::Light, Cost::Light) => Cost::Light,
-        _ => Cost::Heavy,
-    };
+    let cost = combined([req.before.cost(), req.after.cost()]);
     let view = state
         .app()
-        .workers()
-        .run(cost, move || evaluate_change(&req))
-        .await
-        .map_err(AppError::from)??;
+        .compute(cost, move || evaluate_change(&req))
+        .await?;
     Ok(Json(view))
 }
 
@@ -140,55 +135,30 @@ pub async fn what_if(
     ApiJson(change): ApiJson<ChangeSet>,
 ) -> Result<Json<WhatIfView>, ApiError> {
     let precondition = super::sessions::if_match(&state, &id, &headers).await?;
-    let entry = state.app().get(&id).await?;
-    if let Some(allows) = &precondition
-        && !allows(entry.meta.version)
-    {
-        return Err(AppError::Stale {
-            current: entry.meta.version,
-        }
-        .into());
-    }
-    // A feature of an interaction is tried as its own PATCH would be: the same refusals.
-    let membership = state.app().membership(&id).await?;
-    if let Some(m) = &membership {
-        m.check_direct(&entry.session, &change)?;
-    }
-    let resolved = resolve_patch(&entry.session, &change)?;
-    if let Some(m) = &membership {
-        m.check_facts(&entry.session, &change, &resolved.next)?;
-    }
-    let version = entry.meta.version;
-    // Explaining the new decision is the bulk of the work: light for ward-sized sessions, the
-    // heavy-work queue beyond, as for an explained decision read.
-    let relations = resolved.next.framework().qbaf().relations().len();
-    let cost = if relations <= LIGHT_EXPLAIN_RELATIONS {
-        Cost::Light
-    } else {
-        Cost::Heavy
-    };
     let view = state
         .app()
-        .workers()
-        .run(cost, move || {
-            let next = &resolved.next;
-            let evaluation = next.evaluate();
-            let f = next.framework();
-            let explanation = explain_decision(
-                f,
-                next.state(),
-                &evaluation,
-                f.options(),
-                &ExplainOptions::default(),
-            );
-            WhatIfView {
-                version,
-                decision: Decision::from(&evaluation.decision),
-                explanation: Explanation::from(&explanation),
-                change: explain_sessions(&entry.session, next),
-            }
-        })
-        .await
-        .map_err(AppError::from)?;
+        .what_if(
+            &id,
+            precondition.as_ref().map(|p| p as Precondition<'_>),
+            &change,
+            |current, next, version| {
+                let evaluation = next.evaluate();
+                let f = next.framework();
+                let explanation = explain_decision(
+                    f,
+                    next.state(),
+                    &evaluation,
+                    f.options(),
+                    &ExplainOptions::default(),
+                );
+                WhatIfView {
+                    version,
+                    decision: Decision::from(&evaluation.decision),
+                    explanation: Explanation::from(&explanation),
+                    change: explain_sessions(current, next),
+                }
+            },
+        )
+        .await?;
     Ok(Json(view))
 }

@@ -10,7 +10,6 @@ use super::bag::{BagText, EvaluateBody, EvaluateQuery};
 use super::error::{ApiError, EvaluateBodyErrors, ServerErrors};
 use super::pictures::{self, Answer};
 use crate::api::evaluate::{EvaluateRequest, EvaluateResponse};
-use crate::app::AppError;
 
 /// Evaluates a QBAF (cyclic graphs allowed, solved iteratively) or, with `options`, a MUP-QBAF with a
 /// MUPCR decision; optionally with explanations. A `text/plain` body is a QBAF in Uncertainpy's
@@ -47,10 +46,8 @@ pub async fn evaluate(
     // explained requests wait their turn in the heavy-work queue.
     let response = state
         .app()
-        .workers()
-        .run(req.cost(), move || crate::api::evaluate::evaluate(&req))
-        .await
-        .map_err(AppError::from)??;
+        .compute(req.cost(), move || crate::api::evaluate::evaluate(&req))
+        .await?;
     if let Some(d) = &response.decision {
         state.metrics().observe_decision(d.status);
     }

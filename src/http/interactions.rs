@@ -429,12 +429,6 @@ pub async fn create(
         })?;
         templates.insert(feature.clone(), template);
     }
-    if let Some(max) = state.config().limits.max_sessions {
-        let n = app.session_count().await?;
-        if n + req.features.len() as u64 > max {
-            return Err(crate::api::limits::too_many_sessions(max).into());
-        }
-    }
     let id = Service::interaction_id();
     let new = req.resolve(&id, &templates)?;
     let who = name(&principal);

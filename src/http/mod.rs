@@ -180,6 +180,7 @@ impl AppState {
         let app = Service::new(store, config.session_cache)
             .with_cache_bytes(config.session_cache_bytes)
             .with_idempotency_ttl(config.idempotency_ttl)
+            .with_session_limits(config.limits.session_limits())
             .with_work_limits(WorkLimits {
                 workers: config.heavy_workers,
                 queue: config.heavy_queue,

@@ -26,8 +26,7 @@ use crate::api::picture::{
     Format, evaluate_picture, evaluate_picture_cost, framework_picture, too_many_relations,
 };
 use crate::app::session::Session;
-use crate::app::work::WorkError;
-use crate::app::{AppError, DecisionResult, Explain};
+use crate::app::{DecisionResult, Explain};
 
 /// Why a picture is drawn without contributions when its explanation was cut or refused.
 const CUT: &str = "the explanation did not finish in time (the server is busy or the framework \
@@ -54,19 +53,6 @@ impl Kind for Dot {
 
 /// A drawn picture (memoised with the session entry, like the decision bodies).
 struct Drawing<K>(Bytes, PhantomData<K>);
-
-/// How long a picture waits for its explanation before it is drawn without one.
-fn budget(state: &AppState) -> std::time::Duration {
-    state.config().request_timeout / 2
-}
-
-/// Whether an explanation failed in a way a picture can do without.
-fn cut(e: &AppError) -> bool {
-    matches!(
-        e,
-        AppError::Work(WorkError::Busy { .. } | WorkError::TimedOut(_))
-    )
-}
 
 /// Draws `session` with `result`'s explanation, or without one for `why`.
 fn draw<K: Kind>(
@@ -131,15 +117,16 @@ async fn session_picture<K: Kind>(
             let explained = app.decision_drawn(&entry, Explain::Relations, move |s, r| {
                 draw::<K>(&t, s, r, None)
             });
-            match tokio::time::timeout(budget(&state), explained).await {
-                Ok(Ok(d)) => d,
-                Ok(Err(e)) if !cut(&e) => return Err(e.into()),
-                _ => {
-                    headers.remove(header::ETAG);
+            let drawn = app
+                .with_fallback(explained, || {
                     app.decision_drawn(&entry, Explain::None, without(CUT.to_string()))
-                        .await?
-                }
+                })
+                .await?;
+            // A picture drawn without its explanation is not the picture of that version.
+            if !drawn.is_full() {
+                headers.remove(header::ETAG);
             }
+            drawn.into_inner()
         }
     };
     Ok(with_type(headers, K::FORMAT, drawing.0.clone()))
@@ -164,10 +151,8 @@ async fn past_picture<K: Kind>(state: AppState, decision_id: String) -> Result<R
             draw::<K>(&title, session, &result, why.as_deref())
         },
     );
-    let (past, drawing) = match tokio::time::timeout(budget(&state), attempt).await {
-        Ok(Ok(done)) => done,
-        Ok(Err(e)) if !cut(&e) => return Err(e.into()),
-        _ => {
+    let (past, drawing) = app
+        .with_fallback(attempt, || {
             let id = decision_id.clone();
             app.past_decision_with(
                 &decision_id,
@@ -177,9 +162,9 @@ async fn past_picture<K: Kind>(state: AppState, decision_id: String) -> Result<R
                     draw::<K>(&title, session, &result, Some(CUT))
                 },
             )
-            .await?
-        }
-    };
+        })
+        .await?
+        .into_inner();
     let mut headers = HeaderMap::new();
     if let Ok(v) = HeaderValue::from_str(&past.session_id) {
         headers.insert(X_SESSION_ID, v);
@@ -342,30 +327,24 @@ pub async fn evaluate(
     format: Format,
 ) -> Result<Response, ApiError> {
     const TITLE: &str = "POST /v1/evaluate";
-    let workers = state.app().workers();
+    let app = state.app();
     let req = Arc::new(req);
     let job = req.clone();
-    let explained = workers.run(evaluate_picture_cost(&req), move || {
+    let explained = app.compute(evaluate_picture_cost(&req), move || {
         evaluate_picture(&job, TITLE, Ok(())).map(|p| format.render(&p))
     });
-    let body = match tokio::time::timeout(budget(state), explained).await {
-        Ok(Ok(body)) => body?,
-        Ok(Err(e)) if !matches!(e, WorkError::Busy { .. } | WorkError::TimedOut(_)) => {
-            return Err(AppError::from(e).into());
-        }
-        _ => {
+    let body = app
+        .with_fallback(explained, || {
             let plain = EvaluateRequest {
                 explain: None,
                 counterfactuals: None,
                 ..(*req).clone()
             };
-            workers
-                .run(plain.cost(), move || {
-                    evaluate_picture(&plain, TITLE, Err(CUT.to_string())).map(|p| format.render(&p))
-                })
-                .await
-                .map_err(AppError::from)??
-        }
-    };
+            app.compute(plain.cost(), move || {
+                evaluate_picture(&plain, TITLE, Err(CUT.to_string())).map(|p| format.render(&p))
+            })
+        })
+        .await?
+        .into_inner();
     Ok(with_type(HeaderMap::new(), format, Bytes::from(body)))
 }

@@ -26,7 +26,7 @@ use crate::api::Problem;
 use crate::api::dto::Preferences;
 use crate::api::session::{
     ChangeSet, CreateSession, EventView, SessionDecision, SessionView, resolve_labels,
-    resolve_patch, validate_actor,
+    validate_actor,
 };
 use crate::api::wire::Explanation;
 use crate::app::sessions::Precondition;
@@ -422,12 +422,6 @@ pub async fn create(
         Ok(claim) => claim,
         Err(replay) => return Ok(replay),
     };
-    // After the replay check, so the retry of a creation that counted is answered, not refused.
-    if let Some(max) = state.config().limits.max_sessions
-        && app.session_count().await? >= max
-    {
-        return Err(crate::api::limits::too_many_sessions(max).into());
-    }
     let template = app.template(&req.framework).await?.ok_or_else(|| {
         Problem::invalid(
             "framework",
@@ -598,8 +592,6 @@ pub async fn patch(
     let who = principal.as_ref().map(|Extension(p)| p);
     let keyed = idempotency::keyed(&headers, &id, who, "PATCH /v1/sessions/{id}", &body)?;
     let precondition = if_match(&state, &id, &headers).await?;
-    // A feature of an interaction: its shared observations change only through the interaction.
-    let membership = app.membership(&id).await?;
     let _claim = match start(app, &keyed).await? {
         Ok(claim) => claim,
         Err(replay) => return Ok(replay),
@@ -609,21 +601,11 @@ pub async fn patch(
         idempotency::stored(StatusCode::OK, &headers, &view(e))
     };
     let outcome = app
-        .apply_with(
+        .change(
             &id,
             precondition.as_ref().map(|p| p as Precondition<'_>),
-            |session| {
-                if let Some(m) = &membership {
-                    m.check_direct(session, &change)?;
-                }
-                let limits = &state.config().limits;
-                limits.check_growth(session, &change)?;
-                let resolved = resolve_patch(session, &change)?;
-                if let Some(m) = &membership {
-                    m.check_facts(session, &change, &resolved.next)?;
-                }
-                Ok(resolved.by(name(&principal)))
-            },
+            &change,
+            name(&principal),
             write(keyed, &respond, committing),
         )
         .await?;

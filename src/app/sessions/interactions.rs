@@ -15,8 +15,8 @@ use std::sync::Arc;
 
 use tracing::Instrument;
 
+use super::membership::Membership;
 use super::{Outcome, Precondition, Resolved, Retries, Service, Write};
-use crate::api::interaction::Membership;
 use crate::app::cache::Entry;
 use crate::app::error::AppError;
 use crate::app::live::Notice;
@@ -90,6 +90,7 @@ impl Service {
         creation: ResolvedInteraction,
         write: Write<'_, InteractionState>,
     ) -> Result<Outcome<InteractionState>, AppError> {
+        self.check_session_cap(features.len() as u64).await?;
         let now = self.clock.now();
         let mut sessions = Vec::with_capacity(features.len());
         let mut entries = BTreeMap::new();
