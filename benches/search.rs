@@ -41,8 +41,13 @@ async fn main() {
     let store = Arc::new(SqliteStore::open(&db, 4).await.expect("open"));
     let app = Service::new(store.clone(), 0);
     let builtins = builtin_frameworks().iter().map(Into::into).collect();
-    app.ensure_frameworks(builtins).await.expect("frameworks");
-    let template = app.template("frailty-repeat").await.unwrap().unwrap();
+    app.frameworks().ensure(builtins).await.expect("frameworks");
+    let template = app
+        .frameworks()
+        .template("frailty-repeat")
+        .await
+        .unwrap()
+        .unwrap();
     let body: CreateSession = serde_json::from_str(
         r#"{"framework":"frailty-repeat","active":["CG4","CG5","CR3"],
             "preferences":{"caregiver":{"r":"+","not_r":"-"},"care_recipient":{"r":"-","not_r":"+"}}}"#,

@@ -17,7 +17,7 @@ async fn service_with_cache(path: &std::path::Path, shared: bool, cache: usize) 
     let store = SqliteStore::open(path, 4).await.unwrap().shared(shared);
     let app = Service::new(Arc::new(store), cache);
     let builtins = builtin_frameworks().iter().map(Into::into).collect();
-    app.ensure_frameworks(builtins).await.unwrap();
+    app.frameworks().ensure(builtins).await.unwrap();
     app
 }
 
@@ -26,7 +26,12 @@ fn change(json: &str) -> ChangeSet {
 }
 
 async fn create(app: &Service) -> String {
-    let template = app.template("frailty-repeat").await.unwrap().unwrap();
+    let template = app
+        .frameworks()
+        .template("frailty-repeat")
+        .await
+        .unwrap()
+        .unwrap();
     let body: CreateSession = serde_json::from_str(
         r#"{"framework":"frailty-repeat","active":["CG4","CG5","CR3"],
             "preferences":{"caregiver":{"r":"+","not_r":"-"},"care_recipient":{"r":"-","not_r":"+"}}}"#,
@@ -159,7 +164,7 @@ async fn the_session_cache_is_bounded_by_estimated_bytes() {
     const BUDGET: usize = 400_000;
     let app = Service::new(Arc::new(store), 64).with_cache_bytes(BUDGET);
     let builtins = builtin_frameworks().iter().map(Into::into).collect();
-    app.ensure_frameworks(builtins).await.unwrap();
+    app.frameworks().ensure(builtins).await.unwrap();
     let added: Vec<String> = (0..300)
         .map(|i| format!(r#"{{"id":"X{i}","owner":"caregiver","label":"added {i}"}}"#))
         .collect();
@@ -290,7 +295,12 @@ async fn label_changes_survive_checkpoint_and_replay() {
     let db = dir.path().join("labels.db");
     // No cache: every read rebuilds the session from its checkpoint and the events after it.
     let app = service_with_cache(&db, false, 0).await;
-    let template = app.template("frailty-repeat").await.unwrap().unwrap();
+    let template = app
+        .frameworks()
+        .template("frailty-repeat")
+        .await
+        .unwrap()
+        .unwrap();
     let body: CreateSession = serde_json::from_str(
         r#"{"framework":"frailty-repeat","labels":{"subject":"p-0042","room":"3B","robot":"tiago-2"}}"#,
     )

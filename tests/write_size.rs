@@ -34,8 +34,13 @@ async fn bytes_per_patch(added: usize) -> (f64, u64) {
     let store = SqliteStore::open(&db, 4).await.unwrap();
     let app = Service::new(Arc::new(store), 64);
     let builtins = builtin_frameworks().iter().map(Into::into).collect();
-    app.ensure_frameworks(builtins).await.unwrap();
-    let template = app.template("frailty-repeat").await.unwrap().unwrap();
+    app.frameworks().ensure(builtins).await.unwrap();
+    let template = app
+        .frameworks()
+        .template("frailty-repeat")
+        .await
+        .unwrap()
+        .unwrap();
     let body: CreateSession =
         serde_json::from_str(r#"{"framework":"frailty-repeat","active":["CG4","CG5","CR3"]}"#)
             .unwrap();

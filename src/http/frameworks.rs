@@ -141,7 +141,8 @@ pub async fn create(
         )
     };
     let record = match app
-        .create_framework_with(spec.template()?, write(keyed, &respond, committing))
+        .frameworks()
+        .create_with(spec.template()?, write(keyed, &respond, committing))
         .await?
     {
         Outcome::Done(record) => record,
@@ -170,7 +171,11 @@ pub async fn list(
         .as_deref()
         .map(|c| decode_cursor('f', c))
         .transpose()?;
-    let mut records = state.app().frameworks(after.as_deref(), n + 1).await?;
+    let mut records = state
+        .app()
+        .frameworks()
+        .list(after.as_deref(), n + 1)
+        .await?;
     let next = if records.len() > n as usize {
         records.truncate(n as usize);
         records.last().map(|r| encode_cursor('f', &r.def.id))
@@ -189,5 +194,5 @@ pub async fn get(
     State(state): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<Json<FrameworkView>, ApiError> {
-    Ok(Json(state.app().framework(&id).await?.into()))
+    Ok(Json(state.app().frameworks().get(&id).await?.into()))
 }

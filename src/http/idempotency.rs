@@ -194,10 +194,12 @@ pub async fn start<'a>(
     keyed: &Option<Keyed>,
 ) -> Result<Result<Option<Claim<'a>>, Response>, ApiError> {
     let Some(k) = keyed else { return Ok(Ok(None)) };
-    Ok(match app.begin_idempotent(&k.key, &k.fingerprint).await? {
-        Begin::Replay(record) => Err(replay(record)),
-        Begin::Claimed(claim) => Ok(Some(claim)),
-    })
+    Ok(
+        match app.idempotency().begin(&k.key, &k.fingerprint).await? {
+            Begin::Replay(record) => Err(replay(record)),
+            Begin::Claimed(claim) => Ok(Some(claim)),
+        },
+    )
 }
 
 /// The write options of a request.

@@ -421,12 +421,16 @@ pub async fn create(
     };
     let mut templates = BTreeMap::new();
     for (feature, spec) in &req.features {
-        let template = app.template(&spec.framework).await?.ok_or_else(|| {
-            Problem::invalid(
-                format!("features.{feature}.framework"),
-                format!("no framework with id {:?}", spec.framework),
-            )
-        })?;
+        let template = app
+            .frameworks()
+            .template(&spec.framework)
+            .await?
+            .ok_or_else(|| {
+                Problem::invalid(
+                    format!("features.{feature}.framework"),
+                    format!("no framework with id {:?}", spec.framework),
+                )
+            })?;
         templates.insert(feature.clone(), template);
     }
     let id = Service::interaction_id();

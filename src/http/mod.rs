@@ -113,7 +113,7 @@ impl Default for Config {
             connections: conn::ConnLimits::default(),
             limits: crate::api::limits::Limits::default(),
             session_cache_bytes: 256 * 1024 * 1024,
-            idempotency_ttl: crate::app::sessions::DEFAULT_IDEMPOTENCY_TTL,
+            idempotency_ttl: crate::app::idempotency::DEFAULT_IDEMPOTENCY_TTL,
             max_streams: 256,
         }
     }
@@ -187,7 +187,7 @@ impl AppState {
                 deadline: config.request_timeout,
             });
         let builtins: Vec<FrameworkDef> = builtin_frameworks().iter().map(Into::into).collect();
-        app.ensure_frameworks(builtins).await?;
+        app.frameworks().ensure(builtins).await?;
         let streams = Arc::new(tokio::sync::Semaphore::new(config.max_streams));
         Ok(Self {
             inner: Arc::new(Inner {

@@ -422,12 +422,16 @@ pub async fn create(
         Ok(claim) => claim,
         Err(replay) => return Ok(replay),
     };
-    let template = app.template(&req.framework).await?.ok_or_else(|| {
-        Problem::invalid(
-            "framework",
-            format!("no framework with id {:?}", req.framework),
-        )
-    })?;
+    let template = app
+        .frameworks()
+        .template(&req.framework)
+        .await?
+        .ok_or_else(|| {
+            Problem::invalid(
+                "framework",
+                format!("no framework with id {:?}", req.framework),
+            )
+        })?;
     let resolved = req.resolve(&template)?.by(name(&principal));
     let respond =
         |e: &Entry| idempotency::stored(StatusCode::CREATED, &created_headers(e), &view(e));

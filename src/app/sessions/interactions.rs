@@ -128,7 +128,9 @@ impl Service {
                 .collect(),
         };
         // Once handed to the store the creation runs to its end, even if the caller goes away.
-        let remember = self.hand_over(&write, &state, Some(&record.id), now.ms);
+        let remember = self
+            .idempotency
+            .hand_over(&write, &state, Some(&record.id), now.ms);
         let (store, cache, live) = (
             self.store.clone(),
             self.sessions.clone(),
@@ -160,7 +162,7 @@ impl Service {
         .await
         .map_err(AppError::Task)??;
         match (outcome, &write.idempotent) {
-            (Append::Duplicate, Some(i)) => self.replayed(i).await,
+            (Append::Duplicate, Some(i)) => self.idempotency.replayed(i).await,
             _ => Ok(Outcome::Done(state)),
         }
     }
@@ -252,7 +254,7 @@ impl Service {
                 next.features.insert(feature.clone(), Some(entry.clone()));
             }
             // From here the change may commit whatever happens to the request.
-            let remember = self.hand_over(&write, &next, Some(id), now.ms);
+            let remember = self.idempotency.hand_over(&write, &next, Some(id), now.ms);
             let (store, cache, live) = (
                 self.store.clone(),
                 self.sessions.clone(),
@@ -291,7 +293,7 @@ impl Service {
             match outcome {
                 InteractionAppend::Done => return Ok(Outcome::Done(next)),
                 InteractionAppend::Duplicate => match &write.idempotent {
-                    Some(i) => return self.replayed(i).await,
+                    Some(i) => return self.idempotency.replayed(i).await,
                     None => return Err(AppError::KeyReused),
                 },
                 InteractionAppend::Stale { current } if precondition.is_some() => {

@@ -1,0 +1,316 @@
+//! The audit trail of sessions: events (plain and described), the ward's global log, erasure
+//! records, session lists, past decisions and change explanations rebuilt from the log.
+
+use super::cache::Entry;
+use super::cache::Explain;
+use super::compute::explain_cost;
+use super::describe::{Names, Scores, describe};
+use super::error::AppError;
+use super::service::Service;
+use super::session::{Event, Session};
+use super::sessions::{DecisionResult, decision_result, entry_version, not_found, rebuild};
+use super::store::{
+    ErasureRecord, EventWindow, ListCursor, LogEntry, LogFilter, PastDecision, SessionFilter,
+    SessionSummaryRecord,
+};
+
+impl Service {
+    /// Erasure records newest first, strictly before the record `before`.
+    pub async fn erasures(
+        &self,
+        before: Option<i64>,
+        limit: u32,
+    ) -> Result<Vec<ErasureRecord>, AppError> {
+        Ok(self.store.erasures(before, limit).await?)
+    }
+
+    /// Sessions matching `filter`, newest first in its order.
+    pub async fn list(
+        &self,
+        filter: &SessionFilter,
+        after: Option<ListCursor>,
+        limit: u32,
+    ) -> Result<Vec<SessionSummaryRecord>, AppError> {
+        Ok(self.store.list(filter, after, limit).await?)
+    }
+
+    /// A session's events in ascending version after `after_version`.
+    pub async fn events(
+        &self,
+        id: &str,
+        after_version: i64,
+        limit: u32,
+    ) -> Result<Vec<Event>, AppError> {
+        let window = EventWindow {
+            after: after_version,
+            ..EventWindow::default()
+        };
+        self.events_in(id, window, limit).await
+    }
+
+    /// A session's events in `window`, at most `limit`.
+    pub async fn events_in(
+        &self,
+        id: &str,
+        window: EventWindow,
+        limit: u32,
+    ) -> Result<Vec<Event>, AppError> {
+        self.store
+            .events_in(id, window, limit)
+            .await?
+            .ok_or_else(|| not_found(id))
+    }
+
+    /// [`Service::events_in`], each event with its line in words ([`super::describe`]): labels
+    /// from the session's framework and the arguments it added, and the base scores before each
+    /// change. Those come from the log: when the page changes a base score, the changes before
+    /// the page are folded too (reading the log's earlier change documents).
+    pub async fn described_events(
+        &self,
+        id: &str,
+        window: EventWindow,
+        limit: u32,
+    ) -> Result<Vec<(Event, String)>, AppError> {
+        let entry = self.get(id).await?;
+        let events = self.events_in(id, window, limit).await?;
+        self.describe(&entry, events).await
+    }
+
+    /// Each of `events` (of the session of `entry`) with its line in words.
+    async fn describe(
+        &self,
+        entry: &Entry,
+        events: Vec<Event>,
+    ) -> Result<Vec<(Event, String)>, AppError> {
+        let id = entry.meta.id.as_str();
+        let template = self
+            .frameworks
+            .template(&entry.meta.framework)
+            .await?
+            .ok_or_else(|| AppError::MissingFramework(entry.meta.framework.clone()))?;
+        let names = Names::new(&template.def, entry.session.added_arguments());
+        let mut scores = Scores::new(&names);
+        let first = events.iter().map(|e| e.version).min().unwrap_or(0);
+        let scored = events.iter().any(|e| e.change.base_scores.is_some());
+        if scored && first > 1 {
+            let mut after = 0;
+            loop {
+                let earlier = EventWindow {
+                    after,
+                    before: Some(first),
+                    descending: false,
+                };
+                let page = self.events_in(id, earlier, 1000).await?;
+                for e in &page {
+                    scores.apply(&e.change);
+                }
+                match page.last() {
+                    Some(last) if page.len() == 1000 => after = last.version,
+                    _ => break,
+                }
+            }
+        }
+        let mut order: Vec<usize> = (0..events.len()).collect();
+        order.sort_by_key(|&i| events[i].version);
+        let mut lines = vec![String::new(); events.len()];
+        for i in order {
+            lines[i] = describe(&events[i], &names, &scores);
+            scores.apply(&events[i].change);
+        }
+        Ok(events.into_iter().zip(lines).collect())
+    }
+
+    /// The last number of the whole log's sequence (where a ward's stream starts by default).
+    pub async fn last_seq(&self) -> Result<i64, AppError> {
+        Ok(self.store.last_seq().await?)
+    }
+
+    /// The whole log's entries matching `filter` after `after` in sequence order, at most
+    /// `limit`, each change with its line in words (as [`Service::described_events`]), and the
+    /// sequence number read up to (`after` when nothing was). A change of a session erased
+    /// since the read is left out: its erasure follows in the sequence.
+    pub async fn described_log(
+        &self,
+        after: i64,
+        filter: &LogFilter,
+        limit: u32,
+    ) -> Result<(Vec<(LogEntry, Option<String>)>, i64), AppError> {
+        let entries = self.store.log_after(after, filter, limit).await?;
+        let read = entries.last().map_or(after, LogEntry::seq);
+        let mut out = Vec::with_capacity(entries.len());
+        let mut rest = entries.into_iter().peekable();
+        while let Some(entry) = rest.next() {
+            let LogEntry::Change { session_id, .. } = &entry else {
+                out.push((entry, None));
+                continue;
+            };
+            // Consecutive versions of one session are described together (one read of its
+            // state and of the base scores before them); a gap (a filter left versions out)
+            // starts a new run, so every line folds exactly the changes before it.
+            let session_id = session_id.clone();
+            let mut last = entry_version(&entry);
+            let mut run = vec![entry];
+            while let Some(next) = rest.peek() {
+                match next {
+                    LogEntry::Change {
+                        session_id: s,
+                        event,
+                        ..
+                    } if *s == session_id && event.version == last + 1 => {
+                        last = event.version;
+                        run.extend(rest.next());
+                    }
+                    _ => break,
+                }
+            }
+            let session = match self.get(&session_id).await {
+                Ok(session) => session,
+                Err(AppError::NotFound { .. }) => continue,
+                Err(e) => return Err(e),
+            };
+            let mut heads = Vec::with_capacity(run.len());
+            let mut events = Vec::with_capacity(run.len());
+            for entry in run {
+                if let LogEntry::Change {
+                    seq,
+                    session_id,
+                    framework,
+                    event,
+                } = entry
+                {
+                    heads.push((seq, session_id, framework));
+                    events.push(*event);
+                }
+            }
+            let described = match self.describe(&session, events).await {
+                Ok(described) => described,
+                Err(AppError::NotFound { .. }) => continue,
+                Err(e) => return Err(e),
+            };
+            for ((seq, session_id, framework), (event, line)) in heads.into_iter().zip(described) {
+                let entry = LogEntry::Change {
+                    seq,
+                    session_id,
+                    framework,
+                    event: Box::new(event),
+                };
+                out.push((entry, Some(line)));
+            }
+        }
+        Ok((out, read))
+    }
+
+    /// A past decision by its id, with its version's state rebuilt from the log (the
+    /// checkpoint at or before it, or the template's initial state, and the events up to it,
+    /// through the same [`Session::apply`] that made them) and explained as asked: the numbers
+    /// the current-state decision gave at that version.
+    pub async fn past_decision(
+        &self,
+        decision_id: &str,
+        explain: Explain,
+    ) -> Result<(PastDecision, DecisionResult), AppError> {
+        self.past_decision_with(decision_id, |_| explain, |_, result| result)
+            .await
+    }
+
+    /// [`Service::past_decision`] with the explanation chosen by the number of relations at that
+    /// version (`explain`), passing the rebuilt session and its result through `render` on the
+    /// worker that rebuilt it (e.g. to draw it).
+    pub async fn past_decision_with<R: Send + 'static>(
+        &self,
+        decision_id: &str,
+        explain: impl FnOnce(usize) -> Explain,
+        render: impl FnOnce(&Session, DecisionResult) -> R + Send + 'static,
+    ) -> Result<(PastDecision, R), AppError> {
+        let past = self
+            .store
+            .past_decision(decision_id)
+            .await?
+            .ok_or_else(|| AppError::NotFound {
+                what: "decision",
+                id: decision_id.to_string(),
+            })?;
+        let template = self
+            .frameworks
+            .template(&past.framework)
+            .await?
+            .ok_or_else(|| AppError::MissingFramework(past.framework.clone()))?;
+        let relations = template.framework.qbaf().relations().len()
+            + past
+                .changes
+                .iter()
+                .filter_map(|c| c.add_relations.as_ref())
+                .map(Vec::len)
+                .sum::<usize>()
+            + past.base.as_ref().map_or(0, |b| b.added_relations.len());
+        let explain = explain(relations);
+        let cost = explain_cost(explain, relations);
+        let job = past.clone();
+        let result = self
+            .work
+            .run(cost, move || {
+                let session = rebuild(&template, &job)?;
+                let result = decision_result(&session, job.version, &job.decision, explain);
+                Ok::<_, AppError>(render(&session, result))
+            })
+            .await??;
+        Ok((past, result))
+    }
+
+    /// The session at `version − 1` and at `version`, each rebuilt from the log as for a past
+    /// decision, passed through `render` on a worker (a change explanation). Version 1 (the
+    /// creation) is explained against the framework's initial state (nothing explicitly active,
+    /// the framework's base scores and preferences). 404 when the session has no event at
+    /// `version`.
+    pub async fn change_at<R: Send + 'static>(
+        &self,
+        id: &str,
+        version: i64,
+        render: impl FnOnce(&Session, &Session) -> R + Send + 'static,
+    ) -> Result<R, AppError> {
+        let missing = || AppError::NotFound {
+            what: "change at version",
+            id: format!("{id}/events/{version}"),
+        };
+        if version < 1 {
+            self.get(id).await?;
+            return Err(missing());
+        }
+        let window = EventWindow {
+            after: (version - 2).max(0),
+            before: Some(version.saturating_add(1)), // a client-given number: no overflow
+            descending: false,
+        };
+        let events = self.events_in(id, window, 2).await?;
+        let wanted = if version == 1 { 1 } else { 2 };
+        if events.len() != wanted || events.last().map(|e| e.version) != Some(version) {
+            return Err(missing());
+        }
+        let mut pasts = Vec::with_capacity(2);
+        for e in &events {
+            let past = self
+                .store
+                .past_decision(&e.decision.decision_id)
+                .await?
+                .ok_or_else(missing)?;
+            pasts.push(past);
+        }
+        let framework = pasts[0].framework.clone();
+        let template = self
+            .frameworks
+            .template(&framework)
+            .await?
+            .ok_or(AppError::MissingFramework(framework))?;
+        let relations = template.framework.qbaf().relations().len();
+        self.work
+            .run(explain_cost(Explain::Relations, relations), move || {
+                let after = rebuild(&template, &pasts[pasts.len() - 1])?;
+                let before = match pasts.len() {
+                    1 => Session::new(&template),
+                    _ => rebuild(&template, &pasts[0])?,
+                };
+                Ok::<_, AppError>(render(&before, &after))
+            })
+            .await?
+    }
+}
