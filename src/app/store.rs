@@ -37,7 +37,8 @@ use super::session::{
 };
 use crate::mup::DecisionStatus;
 
-/// A database failure: never the client's fault, answered with a 500.
+/// A database failure: never the client's fault, answered with a 500; except
+/// [`StoreError::SessionLimit`], a refusal the store makes inside the creating transaction.
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
     /// The backend failed (I/O, a full disk, a lost connection, a failed migration).
@@ -58,6 +59,11 @@ pub enum StoreError {
     /// The task committing appends has stopped (the server is shutting down).
     #[error("the commit task has stopped")]
     Stopped,
+    /// A creation (of a session, or of an interaction's sessions) would make more sessions than
+    /// the store's limit (`--max-sessions`): nothing was written. Counted in the creating
+    /// transaction, so concurrent creations never pass the limit together.
+    #[error("the database holds its limit of {limit} sessions")]
+    SessionLimit { limit: u64 },
 }
 
 /// A stored framework template.
@@ -396,7 +402,8 @@ pub trait SessionStore: Send + Sync + 'static {
     ) -> Result<Vec<FrameworkRecord>, StoreError>;
 
     /// Creates a session at version 1 with its creation event (and the remembered response),
-    /// atomically: `Done`, or `Duplicate` when the key holds a live response already.
+    /// atomically: `Done`, or `Duplicate` when the key holds a live response already; refused
+    /// with [`StoreError::SessionLimit`] when the store has a session limit and holds that many.
     async fn create(
         &self,
         session: &SessionRecord,
@@ -495,7 +502,8 @@ pub trait SessionStore: Send + Sync + 'static {
 
     /// Creates an interaction at version 1 with its sessions (each at version 1 with its
     /// creation event), its creation event and the remembered response, in one transaction:
-    /// `Done`, or `Duplicate` when the key holds a live response (nothing written).
+    /// `Done`, or `Duplicate` when the key holds a live response (nothing written); refused with
+    /// [`StoreError::SessionLimit`] when its sessions would pass the store's session limit.
     async fn create_interaction(
         &self,
         interaction: &InteractionRecord,

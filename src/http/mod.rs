@@ -126,6 +126,7 @@ impl Config {
             pool_size: self.max_connections,
             statement_timeout: self.database_statement_timeout,
             tls: self.database_tls.clone(),
+            max_sessions: self.limits.max_sessions,
         }
     }
 }

@@ -1,22 +1,27 @@
-//! Interactions in PostgreSQL (migrations-postgres/0002): each write is one transaction that
-//! locks the interaction's row first, then its sessions' rows in id order (the order the group
-//! commit locks them in, so the two cannot deadlock), and takes the log's numbers last.
+//! Interactions in PostgreSQL (migrations-postgres/0002). Every write locks interaction rows
+//! first, then session rows, each in id order (the order the sessions' group commit locks
+//! sessions in, so no two writers can deadlock), and takes the log's numbers last. Changes go
+//! through a group commit of their own, beside the sessions'.
 
-use std::collections::HashMap;
-
+use async_trait::async_trait;
 use sqlx::postgres::PgPool;
 use sqlx::{Postgres, Row, Transaction};
 
 use super::{
-    Encoded, claim_key, erase_in, insert_events, insert_first_event, insert_session, notify,
-    reserve_seq, update_locked,
+    Encoded, LOCK_SESSIONS, claim_key, erase_in, insert_events, insert_first_event, insert_session,
+    lock_versions, notify, reserve_seq, room_for, update_locked,
 };
 use crate::app::session::Event;
 use crate::app::store::{
     Append, Delete, Erasing, InteractionAppend, InteractionEvent, InteractionRecord, ListCursor,
-    Remember, SessionAppend, SessionRecord, StoreError,
+    Remember, SessionRecord, StoreError,
 };
+use crate::store::commit::{CommitBatch, InteractionJob};
 use crate::store::{format, rows};
+
+/// Locks every interaction of a batch, in id order, by one statement.
+const LOCK_INTERACTIONS: &str =
+    "SELECT id, version FROM interactions WHERE id = ANY($1) ORDER BY id FOR UPDATE";
 
 /// The columns of an interaction row with its features as one JSON object.
 const SELECT: &str = "SELECT i.id, i.version, i.created_at, i.created_ms, i.updated_at, \
@@ -30,6 +35,7 @@ pub(super) async fn create(
     sessions: &[(SessionRecord, Event)],
     event: &InteractionEvent,
     remember: Option<&Remember>,
+    max_sessions: Option<u64>,
 ) -> Result<Append, StoreError> {
     let mut tx = pool.begin().await?;
     if let Some(r) = remember
@@ -37,6 +43,7 @@ pub(super) async fn create(
     {
         return Ok(Append::Duplicate);
     }
+    room_for(&mut tx, max_sessions, sessions.len()).await?;
     let i = interaction;
     sqlx::query(
         "INSERT INTO interactions (id, version, created_at, created_ms, updated_at, updated_ms, \
@@ -117,79 +124,81 @@ pub(super) async fn of_session(
     row.as_ref().map(rows::interaction_record).transpose()
 }
 
-pub(super) async fn append(
-    pool: &PgPool,
-    id: &str,
-    expected_version: i64,
-    event: &InteractionEvent,
-    sessions: &[SessionAppend],
-    remember: Option<&Remember>,
-) -> Result<InteractionAppend, StoreError> {
-    let encoded: Vec<(&SessionAppend, Encoded)> = sessions
-        .iter()
-        .map(|s| (s, Encoded::new(&s.commit)))
-        .collect();
-    let mut tx = pool.begin().await?;
-    let current: Option<i64> =
-        sqlx::query("SELECT version FROM interactions WHERE id = $1 FOR UPDATE")
-            .bind(id)
-            .fetch_optional(&mut *tx)
-            .await?
-            .map(|r| r.try_get("version"))
-            .transpose()?;
-    // Returning before the commit rolls the transaction back: nothing was written.
-    match current {
-        None => return Ok(InteractionAppend::NotFound),
-        Some(current) if current != expected_version => {
-            return Ok(InteractionAppend::Stale { current });
+/// The interactions' group commit: every change waiting is written in one transaction (one WAL
+/// flush). The batch's interactions and then its sessions are locked first; each change is then
+/// checked against the versions (as earlier changes of the batch left them) before it writes
+/// anything, so a refused one writes nothing and the others still commit.
+#[async_trait]
+impl CommitBatch<InteractionJob> for PgPool {
+    async fn commit_batch(
+        &self,
+        jobs: &[InteractionJob],
+    ) -> Result<Vec<InteractionAppend>, StoreError> {
+        let mut tx = self.begin().await?;
+        let ids = jobs.iter().map(|j| j.id.as_str()).collect();
+        let mut interactions = lock_versions(&mut tx, LOCK_INTERACTIONS, ids).await?;
+        let ids = jobs
+            .iter()
+            .flat_map(|j| &j.sessions)
+            .map(|(id, _, _)| id.as_str())
+            .collect();
+        let mut sessions = lock_versions(&mut tx, LOCK_SESSIONS, ids).await?;
+        let mut outcomes = Vec::with_capacity(jobs.len());
+        // Every session change of the batch, numbered together at the end.
+        let mut done: Vec<(&str, i64, &Encoded)> = Vec::new();
+        for job in jobs {
+            let moved = job
+                .sessions
+                .iter()
+                .find(|(id, expected, _)| sessions.get(id) != Some(expected));
+            let outcome = match (interactions.get(&job.id), moved) {
+                (None, _) => InteractionAppend::NotFound,
+                (Some(&current), _) if current != job.expected_version => {
+                    InteractionAppend::Stale { current }
+                }
+                (Some(_), Some((session, _, _))) => InteractionAppend::SessionMoved {
+                    session: session.clone(),
+                },
+                (Some(_), None) => match &job.remember {
+                    Some(r) if !claim_key(&mut tx, r).await? => InteractionAppend::Duplicate,
+                    _ => InteractionAppend::Done,
+                },
+            };
+            if outcome == InteractionAppend::Done {
+                for (session, expected, commit) in &job.sessions {
+                    let version = expected + 1;
+                    update_locked(&mut tx, session, version, commit).await?;
+                    sessions.insert(session.clone(), version);
+                    done.push((session.as_str(), version, commit));
+                }
+                write_change(&mut tx, job).await?;
+                interactions.insert(job.id.clone(), job.event.version);
+            }
+            outcomes.push(outcome);
         }
-        Some(_) => {}
-    }
-    let mut ids: Vec<&str> = sessions.iter().map(|s| s.id.as_str()).collect();
-    ids.sort_unstable();
-    let rows =
-        sqlx::query("SELECT id, version FROM sessions WHERE id = ANY($1) ORDER BY id FOR UPDATE")
-            .bind(&ids)
-            .fetch_all(&mut *tx)
-            .await?;
-    let mut at = HashMap::with_capacity(rows.len());
-    for r in &rows {
-        at.insert(
-            r.try_get::<String, _>("id")?,
-            r.try_get::<i64, _>("version")?,
-        );
-    }
-    for s in sessions {
-        if at.get(&s.id) != Some(&s.expected_version) {
-            return Ok(InteractionAppend::SessionMoved {
-                session: s.id.clone(),
-            });
+        if !done.is_empty() {
+            insert_events(&mut tx, &done).await?;
         }
+        tx.commit().await?;
+        Ok(outcomes)
     }
-    if let Some(r) = remember
-        && !claim_key(&mut tx, r).await?
-    {
-        return Ok(InteractionAppend::Duplicate);
-    }
-    let mut done = Vec::with_capacity(encoded.len());
-    for (s, commit) in &encoded {
-        let version = s.expected_version + 1;
-        update_locked(&mut tx, &s.id, version, commit).await?;
-        done.push((s.id.as_str(), version, commit));
-    }
+}
+
+/// The interaction's row and event for an accepted change (its sessions' are the caller's).
+async fn write_change(
+    tx: &mut Transaction<'_, Postgres>,
+    job: &InteractionJob,
+) -> Result<(), StoreError> {
     sqlx::query(
         "UPDATE interactions SET version = $1, updated_at = $2, updated_ms = $3 WHERE id = $4",
     )
-    .bind(event.version)
-    .bind(&event.time)
-    .bind(sessions.first().map_or(0, |s| s.commit.updated_ms))
-    .bind(id)
-    .execute(&mut *tx)
+    .bind(job.event.version)
+    .bind(&job.event.time)
+    .bind(job.updated_ms())
+    .bind(&job.id)
+    .execute(&mut **tx)
     .await?;
-    insert_event(&mut tx, id, event).await?;
-    insert_events(&mut tx, &done).await?;
-    tx.commit().await?;
-    Ok(InteractionAppend::Done)
+    insert_event(tx, &job.id, &job.event).await
 }
 
 pub(super) async fn list(

@@ -1,24 +1,19 @@
 //! Interactions in the SQLite file (migration 0009). A creation or erasure is one `BEGIN
-//! IMMEDIATE` transaction; changes go through a group commit of their own (`commit_loop`), beside
+//! IMMEDIATE` transaction; changes go through a group commit of their own, beside
 //! the sessions' (SQLite serialises the two tasks' transactions): each change and every session
 //! append it makes commit together, in a savepoint, or not at all.
 
-use std::sync::Arc;
-
+use async_trait::async_trait;
 use sqlx::sqlite::SqlitePool;
 use sqlx::{Acquire, Row, Sqlite, Transaction};
-use tokio::sync::{mpsc, oneshot};
-use tracing::Instrument;
 
-use super::{
-    Encoded, Fullness, MAX_BATCH, append_in, erase_in, holds_live, insert_session, shared,
-    store_remembered,
-};
+use super::{append_in, erase_in, holds_live, insert_session, room_for, store_remembered};
 use crate::app::session::Event;
 use crate::app::store::{
     Append, Delete, Erasing, InteractionAppend, InteractionEvent, InteractionRecord, ListCursor,
-    Remember, SessionAppend, SessionRecord, StoreError,
+    Remember, SessionRecord, StoreError,
 };
+use crate::store::commit::{CommitBatch, InteractionJob};
 use crate::store::{format, rows};
 
 /// The columns of an interaction row with its features as one JSON object.
@@ -33,6 +28,7 @@ pub(super) async fn create(
     sessions: &[(SessionRecord, Event)],
     event: &InteractionEvent,
     remember: Option<&Remember>,
+    max_sessions: Option<u64>,
 ) -> Result<Append, StoreError> {
     let mut tx = pool.begin_with("BEGIN IMMEDIATE").await?;
     if let Some(r) = remember {
@@ -41,6 +37,7 @@ pub(super) async fn create(
         }
         store_remembered(&mut tx, r).await?;
     }
+    room_for(&mut tx, max_sessions, sessions.len()).await?;
     for (session, first) in sessions {
         insert_session(&mut tx, session, first).await?;
     }
@@ -109,107 +106,38 @@ pub(super) async fn of_session(
     row.as_ref().map(rows::interaction_record).transpose()
 }
 
-/// An interaction change waiting for the interactions' group commit, its documents serialised.
-pub(super) struct Job {
-    id: String,
-    expected_version: i64,
-    event: InteractionEvent,
-    /// Each session's id, expected version and commit.
-    sessions: Vec<(String, i64, Encoded)>,
-    remember: Option<Remember>,
-    span: tracing::Span,
-    reply: oneshot::Sender<Result<InteractionAppend, Arc<StoreError>>>,
-}
-
-/// Queues an interaction change for the commit task of `queue` and waits for its outcome.
-pub(super) async fn submit(
-    queue: &mpsc::Sender<Job>,
-    id: &str,
-    expected_version: i64,
-    event: &InteractionEvent,
-    sessions: &[SessionAppend],
-    remember: Option<&Remember>,
-) -> Result<InteractionAppend, StoreError> {
-    let (reply, answer) = oneshot::channel();
-    let job = Job {
-        id: id.to_string(),
-        expected_version,
-        event: event.clone(),
-        sessions: sessions
-            .iter()
-            .map(|s| (s.id.clone(), s.expected_version, Encoded::new(&s.commit)))
-            .collect(),
-        remember: remember.cloned(),
-        span: tracing::Span::current(),
-        reply,
-    };
-    queue.send(job).await.map_err(|_| StoreError::Stopped)?;
-    match answer.await {
-        Ok(outcome) => outcome.map_err(shared),
-        Err(_) => Err(StoreError::Stopped),
-    }
-}
-
-/// The interactions' group commit: takes every interaction change waiting (up to
-/// [`MAX_BATCH`]) and writes them in one transaction (one `fsync`), each inside a savepoint of
-/// its own, so a change that finds its interaction or a session moved is rolled back alone and
-/// the others still commit. (Without it, concurrent interaction changes would each wait for
-/// SQLite's write lock in turn, sleeping in its busy handler.)
-pub(super) async fn commit_loop(pool: SqlitePool, mut queue: mpsc::Receiver<Job>, full: Fullness) {
-    while let Some(first) = queue.recv().await {
-        let mut jobs = vec![first];
-        while jobs.len() < MAX_BATCH {
-            match queue.try_recv() {
-                Ok(job) => jobs.push(job),
-                Err(_) => break,
+/// The interactions' group commit: every change waiting is written in one transaction (one
+/// `fsync`), each inside a savepoint of its own, so a change that finds its interaction or a
+/// session moved is rolled back alone and the others still commit. (Without it, concurrent
+/// interaction changes would each wait for SQLite's write lock in turn, sleeping in its busy
+/// handler.)
+#[async_trait]
+impl CommitBatch<InteractionJob> for SqlitePool {
+    async fn commit_batch(
+        &self,
+        jobs: &[InteractionJob],
+    ) -> Result<Vec<InteractionAppend>, StoreError> {
+        let mut tx = self.begin_with("BEGIN IMMEDIATE").await?;
+        let mut outcomes = Vec::with_capacity(jobs.len());
+        for job in jobs {
+            let mut savepoint = (&mut tx).begin().await?;
+            let outcome = append_one(&mut savepoint, job).await?;
+            if outcome == InteractionAppend::Done {
+                savepoint.commit().await?;
+            } else {
+                savepoint.rollback().await?;
             }
+            outcomes.push(outcome);
         }
-        let span = tracing::debug_span!("interaction_commit", batch = jobs.len());
-        match full.track(commit_batch(&pool, &jobs).instrument(span).await) {
-            Ok(outcomes) => {
-                for (job, outcome) in jobs.into_iter().zip(outcomes) {
-                    // The requester may have gone (timeout); its change is committed regardless.
-                    let _ = job.reply.send(Ok(outcome));
-                }
-            }
-            Err(e) => {
-                let e = Arc::new(e);
-                for job in jobs {
-                    if let Err(Err(e)) = job.reply.send(Err(e.clone())) {
-                        job.span.in_scope(|| {
-                            tracing::error!(error = %e, interaction = %job.id, "interaction commit failed");
-                        });
-                    }
-                }
-            }
-        }
+        tx.commit().await?;
+        Ok(outcomes)
     }
-}
-
-async fn commit_batch(
-    pool: &SqlitePool,
-    jobs: &[Job],
-) -> Result<Vec<InteractionAppend>, StoreError> {
-    let mut tx = pool.begin_with("BEGIN IMMEDIATE").await?;
-    let mut outcomes = Vec::with_capacity(jobs.len());
-    for job in jobs {
-        let mut savepoint = (&mut tx).begin().await?;
-        let outcome = append_one(&mut savepoint, job).await?;
-        if outcome == InteractionAppend::Done {
-            savepoint.commit().await?;
-        } else {
-            savepoint.rollback().await?;
-        }
-        outcomes.push(outcome);
-    }
-    tx.commit().await?;
-    Ok(outcomes)
 }
 
 /// Writes one interaction change in `tx` (a savepoint): only `Done` leaves anything to keep.
 async fn append_one(
     tx: &mut Transaction<'_, Sqlite>,
-    job: &Job,
+    job: &InteractionJob,
 ) -> Result<InteractionAppend, StoreError> {
     let (id, event) = (job.id.as_str(), &job.event);
     if let Some(r) = &job.remember
@@ -223,7 +151,7 @@ async fn append_one(
     )
     .bind(event.version)
     .bind(&event.time)
-    .bind(job.sessions.first().map_or(0, |s| s.2.updated_ms))
+    .bind(job.updated_ms())
     .bind(id)
     .bind(job.expected_version)
     .execute(&mut **tx)

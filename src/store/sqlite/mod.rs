@@ -2,13 +2,14 @@
 //! `synchronous=FULL` (a committed change set survives power loss). Queries are checked at run
 //! time, so building needs no `DATABASE_URL`.
 //!
-//! **Group commit.** Every transaction costs an `fsync`, and SQLite has one writer: committing each
-//! append alone would queue requests behind each other's `fsync`s. One task owns appends instead; it
-//! takes every append waiting in its queue and writes them, in arrival order, in one transaction
-//! (one `fsync`). Each append is still checked against its expected version on its own; a stale one
-//! writes nothing and does not affect the others. The CPU work of a change set (validation,
-//! evaluation) is done by the caller before it submits, so a batch holds the write lock only for
-//! the writes; the documents are serialised before they are queued, too.
+//! **Group commit.** SQLite has one writer and every transaction costs an `fsync`, so appends
+//! and interaction changes each go through a group commit (`super::commit`): one task per queue
+//! writes every job waiting in it in one transaction. SQLite serialises the two tasks'
+//! transactions with each other and with creations and erasures (`BEGIN IMMEDIATE`).
+//!
+//! **Session limit.** With [`SqliteStore::max_sessions`], a creation counts the sessions inside
+//! its `BEGIN IMMEDIATE` transaction, which holds the file's write lock (across processes, too):
+//! no other creation can commit between the count and the insert, so the limit is exact.
 //!
 //! **Checkpoints.** A change writes its event, the new decision and the version; the full
 //! snapshot only when the commit carries a checkpoint (the session service decides how often), so
@@ -18,7 +19,6 @@
 
 use std::path::Path;
 use std::str::FromStr;
-use std::sync::Arc;
 use std::time::Duration;
 
 use async_trait::async_trait;
@@ -26,11 +26,12 @@ use sqlx::sqlite::{
     SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteSynchronous,
 };
 use sqlx::{Row, Sqlite, Transaction};
-use tokio::sync::{mpsc, oneshot};
-use tracing::Instrument;
 
+use super::commit::{
+    CommitBatch, Encoded, EncodedEvent, Fullness, InteractionJob, Queue, Searched, SessionJob,
+};
 use super::{format, rows};
-use crate::app::session::{Event, Labels, SessionDecision};
+use crate::app::session::{Event, Labels};
 use crate::app::store::{
     Append, Commit, Delete, Erasing, ErasureRecord, EventWindow, FrameworkRecord, IdempotencyKey,
     Insert, InteractionAppend, InteractionEvent, InteractionRecord, ListCursor, ListOrder,
@@ -39,223 +40,36 @@ use crate::app::store::{
 };
 
 mod interactions;
+#[cfg(test)]
+mod tests;
 
 /// The embedded migrations (`migrations/`), run at every start.
 pub static MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("./migrations");
-
-/// Most appends committed in one transaction.
-const MAX_BATCH: usize = 64;
 
 /// Most expired idempotency records one write purges: bounded work per write, and still faster
 /// than keys can be made (one per keyed write).
 const PURGE_BATCH: i64 = 64;
 
-impl From<sqlx::Error> for StoreError {
-    fn from(e: sqlx::Error) -> Self {
-        // SQLITE_FULL (13): the disk, or `max_page_count`, is full; PostgreSQL's disk_full (53100).
-        let full = e
-            .as_database_error()
-            .and_then(|d| d.code())
-            .is_some_and(|c| c == "13" || c == "53100");
-        if full {
-            StoreError::Full(Box::new(e))
-        } else {
-            StoreError::Backend(Box::new(e))
-        }
-    }
-}
-
-/// Whether the last write found the disk full (shared by the pool's users and the commit task).
-#[derive(Clone, Debug, Default)]
-pub(super) struct Fullness(Arc<std::sync::atomic::AtomicBool>);
-
-impl Fullness {
-    /// Records a write's outcome and passes it on.
-    pub(super) fn track<T>(&self, result: Result<T, StoreError>) -> Result<T, StoreError> {
-        use std::sync::atomic::Ordering;
-        match &result {
-            Ok(_) => self.0.store(false, Ordering::Release),
-            Err(StoreError::Full(_)) => {
-                if !self.0.swap(true, Ordering::AcqRel) {
-                    tracing::error!("the database's disk is full: changes are refused (507)");
-                }
-            }
-            Err(_) => {}
-        }
-        result
-    }
-
-    pub(super) fn is_full(&self) -> bool {
-        self.0.load(std::sync::atomic::Ordering::Acquire)
-    }
-}
-
-impl From<sqlx::migrate::MigrateError> for StoreError {
-    fn from(e: sqlx::migrate::MigrateError) -> Self {
-        StoreError::Backend(Box::new(e))
-    }
-}
-
-/// An append waiting for the group commit (shared with the PostgreSQL backend).
-pub(super) struct Job {
-    pub(super) id: String,
-    pub(super) expected_version: i64,
-    pub(super) commit: Encoded,
-    /// The request's span, so the batch's log lines name the requests they serve.
-    span: tracing::Span,
-    reply: oneshot::Sender<Result<Append, Arc<StoreError>>>,
-}
-
-/// How a backend writes a batch of appends in one transaction: each job's outcome, in order.
+/// The sessions' group commit: appends, each checked against its expected version.
 #[async_trait]
-pub(super) trait CommitBatch: Send + Sync + 'static {
-    async fn commit_batch(&self, jobs: &[Job]) -> Result<Vec<Append>, StoreError>;
-}
-
-#[async_trait]
-impl CommitBatch for SqlitePool {
-    async fn commit_batch(&self, jobs: &[Job]) -> Result<Vec<Append>, StoreError> {
+impl CommitBatch<SessionJob> for SqlitePool {
+    async fn commit_batch(&self, jobs: &[SessionJob]) -> Result<Vec<Append>, StoreError> {
         commit_batch(self, jobs).await
     }
 }
 
-/// Queues an append for the commit task of `appends` and waits for its outcome.
-pub(super) async fn submit(
-    appends: &mpsc::Sender<Job>,
-    id: &str,
-    expected_version: i64,
-    commit: Commit,
-) -> Result<Append, StoreError> {
-    let (reply, answer) = oneshot::channel();
-    let commit = Encoded::new(&commit);
-    tracing::debug!(bytes = commit.bytes(), "append");
-    let job = Job {
-        id: id.to_string(),
-        expected_version,
-        commit,
-        span: tracing::Span::current(),
-        reply,
-    };
-    appends.send(job).await.map_err(|_| StoreError::Stopped)?;
-    match answer.await {
-        Ok(outcome) => outcome.map_err(shared),
-        Err(_) => Err(StoreError::Stopped),
-    }
-}
-
-/// A batch's failure as the error of each of its requests (each reports the cause).
-fn shared(e: Arc<StoreError>) -> StoreError {
-    if matches!(*e, StoreError::Full(_)) {
-        StoreError::Full(Box::new(SharedError(e)))
-    } else {
-        StoreError::Backend(Box::new(SharedError(e)))
-    }
-}
-
-/// A connection pool over one SQLite file, and the group-commit task.
+/// A connection pool over one SQLite file, and the group-commit tasks.
 #[derive(Clone, Debug)]
 pub struct SqliteStore {
     pool: SqlitePool,
-    appends: mpsc::Sender<Job>,
+    appends: Queue<SessionJob>,
     /// The interactions' group-commit queue.
-    interaction_changes: mpsc::Sender<interactions::Job>,
+    interaction_changes: Queue<InteractionJob>,
     full: Fullness,
     /// Other processes may write the same file (see [`SqliteStore::shared`]).
     shared: bool,
-}
-
-/// A commit with its documents serialised (before the write transaction, off the commit task).
-/// Shared with the PostgreSQL backend, which writes the same documents.
-pub(super) struct Encoded {
-    pub(super) checkpoint: Option<String>,
-    pub(super) decision: String,
-    pub(super) searched: Searched,
-    pub(super) updated_at: String,
-    pub(super) updated_ms: i64,
-    /// All labels after the change, when it changed them.
-    pub(super) labels: Option<Labels>,
-    /// The same as `events.labels` (JSON), when the change changed them.
-    pub(super) labels_json: Option<String>,
-    /// All preference rows after the change (JSON), when it changed them.
-    pub(super) preferences: Option<String>,
-    pub(super) event: EncodedEvent,
-    pub(super) remember: Option<Remember>,
-}
-
-/// The columns of `sessions` the list filters on, from the current decision (migration 0005).
-pub(super) struct Searched {
-    pub(super) status: &'static str,
-    pub(super) selected: Option<String>,
-}
-
-impl Searched {
-    pub(super) fn new(d: &SessionDecision) -> Self {
-        Self {
-            status: format::status_text(d.decision.status),
-            selected: d.decision.selected.clone(),
-        }
-    }
-}
-
-/// An event's columns, serialised.
-pub(super) struct EncodedEvent {
-    pub(super) version: i64,
-    pub(super) time: String,
-    pub(super) actor: Option<String>,
-    pub(super) change: String,
-    pub(super) decision: String,
-    pub(super) decision_id: String,
-}
-
-impl EncodedEvent {
-    pub(super) fn new(e: &Event) -> Self {
-        Self {
-            version: e.version,
-            time: e.time.clone(),
-            actor: e.actor.clone(),
-            change: format::encode_event_change(e),
-            decision: format::encode_decision(&e.decision),
-            decision_id: e.decision.decision_id.clone(),
-        }
-    }
-}
-
-impl Encoded {
-    pub(super) fn new(c: &Commit) -> Self {
-        let event = EncodedEvent::new(&c.event);
-        Self {
-            checkpoint: c.checkpoint.as_ref().map(format::encode_snapshot),
-            decision: event.decision.clone(),
-            searched: Searched::new(&c.event.decision),
-            updated_at: c.updated_at.clone(),
-            updated_ms: c.updated_ms,
-            labels: c.labels.clone(),
-            labels_json: c.labels.as_ref().map(format::encode_labels),
-            preferences: c.preferences.as_ref().map(format::encode_preferences),
-            event,
-            remember: c.remember.clone(),
-        }
-    }
-
-    /// The bytes of documents this commit writes (the measure of BENCHMARKS.md).
-    pub(super) fn bytes(&self) -> usize {
-        self.checkpoint.as_ref().map_or(0, String::len)
-            + self.decision.len()
-            + self.event.change.len()
-            + self.event.decision.len()
-            + self
-                .remember
-                .as_ref()
-                .map_or(0, |r| r.record.response.body.len())
-    }
-}
-
-impl std::fmt::Debug for Job {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Job")
-            .field("id", &self.id)
-            .finish_non_exhaustive()
-    }
+    /// Most sessions the file may hold (see [`SqliteStore::max_sessions`]).
+    max_sessions: Option<u64>,
 }
 
 impl SqliteStore {
@@ -290,17 +104,14 @@ impl SqliteStore {
             .connect_with(options)
             .await?;
         MIGRATOR.run(&pool).await?;
-        let (appends, queue) = mpsc::channel(1024);
         let full = Fullness::default();
-        tokio::spawn(commit_loop(pool.clone(), queue, full.clone()));
-        let (interaction_changes, queue) = mpsc::channel(1024);
-        tokio::spawn(interactions::commit_loop(pool.clone(), queue, full.clone()));
         Ok(Self {
+            appends: Queue::start(pool.clone(), full.clone()),
+            interaction_changes: Queue::start(pool.clone(), full.clone()),
             pool,
-            appends,
-            interaction_changes,
             full,
             shared: false,
+            max_sessions: None,
         })
     }
 
@@ -309,6 +120,19 @@ impl SqliteStore {
     pub fn shared(mut self, shared: bool) -> Self {
         self.shared = shared;
         self
+    }
+
+    /// Refuses a creation that would make more than `limit` sessions (`--max-sessions`) with
+    /// [`StoreError::SessionLimit`], checked in the creating transaction; `None` = no limit.
+    pub fn max_sessions(mut self, limit: Option<u64>) -> Self {
+        self.max_sessions = limit;
+        self
+    }
+
+    /// The pool, for tests that look at the rows themselves.
+    #[cfg(test)]
+    pub(super) fn pool(&self) -> &SqlitePool {
+        &self.pool
     }
 }
 
@@ -326,10 +150,33 @@ impl SqliteStore {
             }
             store_remembered(&mut tx, r).await?;
         }
+        room_for(&mut tx, self.max_sessions, 1).await?;
         insert_session(&mut tx, session, event).await?;
         tx.commit().await?;
         Ok(Append::Done)
     }
+}
+
+/// Refuses, with [`StoreError::SessionLimit`], to add `adding` sessions when that would make
+/// more than `limit`. Called in a `BEGIN IMMEDIATE` transaction (the write lock is held, so the
+/// count stays true until the commit); returning the error drops, and so rolls back, the
+/// transaction. The count stops at the limit: its cost is bounded by the limit, not the file.
+async fn room_for(
+    tx: &mut Transaction<'_, Sqlite>,
+    limit: Option<u64>,
+    adding: usize,
+) -> Result<(), StoreError> {
+    let Some(limit) = limit else { return Ok(()) };
+    let bound = i64::try_from(limit).unwrap_or(i64::MAX);
+    let held: i64 = sqlx::query("SELECT COUNT(*) AS n FROM (SELECT 1 FROM sessions LIMIT ?)")
+        .bind(bound)
+        .fetch_one(&mut **tx)
+        .await?
+        .try_get("n")?;
+    if super::over_limit(held, adding, limit) {
+        return Err(StoreError::SessionLimit { limit });
+    }
+    Ok(())
 }
 
 /// Writes a new session's rows and its creation event in `tx` (a creation, or one feature of an
@@ -379,12 +226,7 @@ async fn insert_session(
 impl SessionStore for SqliteStore {
     async fn ping(&self) -> Result<(), StoreError> {
         sqlx::query("SELECT 1").execute(&self.pool).await?;
-        if self.full.is_full() {
-            return Err(StoreError::Full(
-                "the last write found the disk full".into(),
-            ));
-        }
-        Ok(())
+        self.full.check()
     }
 
     async fn close(&self) {
@@ -570,7 +412,8 @@ impl SessionStore for SqliteStore {
         expected_version: i64,
         commit: Commit,
     ) -> Result<Append, StoreError> {
-        submit(&self.appends, id, expected_version, commit).await
+        let job = SessionJob::new(id, expected_version, &commit);
+        self.appends.submit(job).await
     }
 
     async fn delete(
@@ -859,7 +702,9 @@ impl SessionStore for SqliteStore {
         event: &InteractionEvent,
         remember: Option<&Remember>,
     ) -> Result<Append, StoreError> {
-        let done = interactions::create(&self.pool, interaction, sessions, event, remember).await;
+        let limit = self.max_sessions;
+        let done =
+            interactions::create(&self.pool, interaction, sessions, event, remember, limit).await;
         self.full.track(done)
     }
 
@@ -882,8 +727,8 @@ impl SessionStore for SqliteStore {
         sessions: &[SessionAppend],
         remember: Option<&Remember>,
     ) -> Result<InteractionAppend, StoreError> {
-        let queue = &self.interaction_changes;
-        interactions::submit(queue, id, expected_version, event, sessions, remember).await
+        let job = InteractionJob::new(id, expected_version, event, sessions, remember);
+        self.interaction_changes.submit(job).await
     }
 
     async fn interactions(
@@ -914,64 +759,9 @@ impl SessionStore for SqliteStore {
     }
 }
 
-/// A batch failure shared by every request of the batch.
-#[derive(Debug)]
-struct SharedError(Arc<StoreError>);
-
-impl std::fmt::Display for SharedError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "committing the batch failed: {}", self.0)
-    }
-}
-
-impl std::error::Error for SharedError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        Some(self.0.as_ref())
-    }
-}
-
-/// The group-commit task: takes every append waiting (up to [`MAX_BATCH`]) and has `batches`
-/// write them in one transaction.
-pub(super) async fn commit_loop(
-    batches: impl CommitBatch,
-    mut queue: mpsc::Receiver<Job>,
-    full: Fullness,
-) {
-    while let Some(first) = queue.recv().await {
-        let mut jobs = vec![first];
-        while jobs.len() < MAX_BATCH {
-            match queue.try_recv() {
-                Ok(job) => jobs.push(job),
-                Err(_) => break,
-            }
-        }
-        let span = tracing::debug_span!("group_commit", batch = jobs.len());
-        match full.track(batches.commit_batch(&jobs).instrument(span).await) {
-            Ok(outcomes) => {
-                for (job, outcome) in jobs.into_iter().zip(outcomes) {
-                    // The requester may have gone (timeout); its change is committed regardless.
-                    let _ = job.reply.send(Ok(outcome));
-                }
-            }
-            Err(e) => {
-                let e = Arc::new(e);
-                for job in jobs {
-                    // Each waiting request logs the failure with its own error; one that has gone
-                    // (timed out) is logged here, in its span, so no failure goes unrecorded.
-                    if let Err(Err(e)) = job.reply.send(Err(e.clone())) {
-                        job.span.in_scope(|| {
-                            tracing::error!(error = %e, session = %job.id, "group commit failed");
-                        });
-                    }
-                }
-            }
-        }
-    }
-}
-
 /// Writes the batch in one transaction; each job's outcome, in order. Two jobs on one session
 /// chain: the second sees the first's version.
-async fn commit_batch(pool: &SqlitePool, jobs: &[Job]) -> Result<Vec<Append>, StoreError> {
+async fn commit_batch(pool: &SqlitePool, jobs: &[SessionJob]) -> Result<Vec<Append>, StoreError> {
     let mut tx = pool.begin_with("BEGIN IMMEDIATE").await?;
     let mut outcomes = Vec::with_capacity(jobs.len());
     let mut purge_before = None;
@@ -1040,15 +830,7 @@ async fn append_in(
                 .execute(&mut **tx)
                 .await?;
         }
-        let event = EncodedEvent {
-            version,
-            time: c.event.time.clone(),
-            actor: c.event.actor.clone(),
-            change: c.event.change.clone(),
-            decision: c.event.decision.clone(),
-            decision_id: c.event.decision_id.clone(),
-        };
-        insert_event(tx, id, &event, c.labels_json.as_deref()).await?;
+        insert_event(tx, id, &c.event_at(version), c.labels_json.as_deref()).await?;
         if let Some(labels) = &c.labels {
             sqlx::query("DELETE FROM session_labels WHERE session_id = ?")
                 .bind(id)
@@ -1226,544 +1008,4 @@ async fn insert_event(
     .execute(&mut **tx)
     .await?;
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use std::collections::BTreeMap;
-
-    use super::*;
-    use crate::app::session::{Change, SessionDecision, SessionMeta, Snapshot};
-    use crate::app::store::StoredResponse;
-    use crate::mup::{Case, Decision, DecisionStatus, TiePolicy};
-    use crate::qbaf::SemanticsKind;
-    use sqlx::AssertSqlSafe;
-
-    fn snapshot(tag: &str) -> Snapshot {
-        Snapshot {
-            explicit: vec![tag.to_string()],
-            base_scores: BTreeMap::new(),
-            preferences: BTreeMap::new(),
-            added_arguments: Vec::new(),
-            added_relations: Vec::new(),
-            semantics: SemanticsKind::QuadraticEnergy,
-            tie_policy: TiePolicy::Report,
-            labels: BTreeMap::from([("room".to_string(), format!("r-{tag}"))]),
-        }
-    }
-
-    fn decision(id: &str) -> SessionDecision {
-        SessionDecision {
-            decision_id: id.to_string(),
-            decision: Decision {
-                status: DecisionStatus::Resolved,
-                selected: Some("r".into()),
-                tied: Vec::new(),
-                case: Case::Unclassified,
-                cases: Vec::new(),
-                warnings: Vec::new(),
-                candidates: vec!["r".into()],
-                strengths: BTreeMap::from([("r".to_string(), 0.5)]),
-                tie_policy: TiePolicy::Report,
-            },
-        }
-    }
-
-    fn event(version: i64, decision_id: &str) -> Event {
-        Event {
-            version,
-            time: "t".into(),
-            actor: Some("a".into()),
-            on_behalf_of: None,
-            change: Change {
-                activate: Some(vec!["x".into()]),
-                ..Change::default()
-            },
-            decision: decision(decision_id),
-        }
-    }
-
-    fn commit(expected: i64, tag: &str) -> Commit {
-        Commit {
-            checkpoint: Some(snapshot(tag)),
-            updated_at: "u".into(),
-            updated_ms: 100 + expected,
-            labels: None,
-            preferences: None,
-            event: event(expected + 1, &format!("d-{tag}")),
-            remember: None,
-        }
-    }
-
-    async fn store_with(ids: &[(&str, i64)]) -> SqliteStore {
-        let s = SqliteStore::open_url("sqlite::memory:").await.unwrap();
-        sqlx::query("INSERT INTO frameworks VALUES ('f', '{}', 1, 't')")
-            .execute(&s.pool)
-            .await
-            .unwrap();
-        for &(id, ms) in ids {
-            let record = SessionRecord {
-                meta: SessionMeta {
-                    id: id.into(),
-                    framework: "f".into(),
-                    version: 1,
-                    created_at: "t".into(),
-                    created_ms: ms,
-                    updated_at: "t".into(),
-                    updated_ms: ms,
-                },
-                snapshot: snapshot("0"),
-                since: Vec::new(),
-                decision: decision(&format!("d-{id}")),
-            };
-            s.create(&record, &event(1, &format!("d-{id}")), None)
-                .await
-                .unwrap();
-        }
-        s
-    }
-
-    #[tokio::test]
-    async fn sessions_page_newest_first_with_id_tie_break() {
-        let s = store_with(&[("a", 1), ("b", 2), ("c", 2), ("d", 3)]).await;
-        let all = SessionFilter::default();
-        let page = s.list(&all, None, 2).await.unwrap();
-        let ids: Vec<_> = page.iter().map(|r| r.meta.id.as_str()).collect();
-        assert_eq!(ids, ["d", "c"]);
-        let last = &page[1].meta;
-        let of_f = SessionFilter {
-            framework: Some("f".into()),
-            ..SessionFilter::default()
-        };
-        let page = s
-            .list(&of_f, Some((last.created_ms, last.id.clone())), 10)
-            .await
-            .unwrap();
-        let ids: Vec<_> = page.iter().map(|r| r.meta.id.as_str()).collect();
-        assert_eq!(ids, ["b", "a"]);
-        let of_g = SessionFilter {
-            framework: Some("g".into()),
-            ..SessionFilter::default()
-        };
-        assert!(s.list(&of_g, None, 10).await.unwrap().is_empty());
-    }
-
-    #[tokio::test]
-    async fn labels_and_searched_columns_follow_every_change() {
-        let s = store_with(&[("a", 1), ("b", 2)]).await;
-        let room = |value: &str| SessionFilter {
-            labels: vec![("room".into(), value.into())],
-            ..SessionFilter::default()
-        };
-        let ids = |page: Vec<SessionSummaryRecord>| -> Vec<String> {
-            page.into_iter().map(|r| r.meta.id).collect()
-        };
-        assert_eq!(
-            ids(s.list(&room("r-0"), None, 10).await.unwrap()),
-            ["b", "a"]
-        );
-        // A change of labels replaces the session's rows in the same transaction.
-        let mut relabel = commit(1, "x");
-        relabel.checkpoint = None;
-        relabel.labels = Some(BTreeMap::from([("room".into(), "4A".into())]));
-        relabel.event.decision.decision.status = DecisionStatus::Tie;
-        relabel.event.decision.decision.selected = None;
-        assert_eq!(s.append("a", 1, relabel).await.unwrap(), Append::Done);
-        assert_eq!(ids(s.list(&room("r-0"), None, 10).await.unwrap()), ["b"]);
-        let page = s.list(&room("4A"), None, 10).await.unwrap();
-        assert_eq!(page[0].labels["room"], "4A");
-        let ties = SessionFilter {
-            status: Some(DecisionStatus::Tie),
-            ..SessionFilter::default()
-        };
-        assert_eq!(ids(s.list(&ties, None, 10).await.unwrap()), ["a"]);
-        let selected = SessionFilter {
-            selected: Some("r".into()),
-            ..SessionFilter::default()
-        };
-        assert_eq!(ids(s.list(&selected, None, 10).await.unwrap()), ["b"]);
-        // `a` changed last (updated_ms 101 against 2): first by update, last by creation.
-        let by_update = SessionFilter {
-            order: ListOrder::Updated,
-            ..SessionFilter::default()
-        };
-        assert_eq!(ids(s.list(&by_update, None, 10).await.unwrap()), ["a", "b"]);
-        let window = SessionFilter {
-            updated_after_ms: Some(1),
-            updated_before_ms: Some(101),
-            ..by_update
-        };
-        assert_eq!(ids(s.list(&window, None, 10).await.unwrap()), ["b"]);
-        // Labels go with their session.
-        assert_eq!(s.delete("a", None, &erasing()).await.unwrap(), Delete::Done);
-        let n: i64 = sqlx::query("SELECT COUNT(*) AS n FROM session_labels")
-            .fetch_one(&s.pool)
-            .await
-            .unwrap()
-            .get("n");
-        assert_eq!(n, 1);
-    }
-
-    #[tokio::test]
-    async fn appends_are_conditional_on_the_version_and_chain_within_a_batch() {
-        let s = store_with(&[("a", 1), ("b", 1)]).await;
-        // Submitted together, so they share a batch: the second append on `a` sees the first's
-        // version, the stale one on `b` writes nothing, the unknown session is reported.
-        let (x, y, stale, missing) = tokio::join!(
-            s.append("a", 1, commit(1, "x")),
-            s.append("a", 2, commit(2, "y")),
-            s.append("b", 7, commit(7, "z")),
-            s.append("zz", 1, commit(1, "w")),
-        );
-        assert_eq!(x.unwrap(), Append::Done);
-        assert_eq!(y.unwrap(), Append::Done);
-        assert_eq!(stale.unwrap(), Append::Stale { current: 1 });
-        assert_eq!(missing.unwrap(), Append::NotFound);
-        let a = s.load("a").await.unwrap().unwrap();
-        assert_eq!((a.meta.version, a.snapshot.explicit[0].as_str()), (3, "y"));
-        assert_eq!(a.decision.decision_id, "d-y");
-        assert_eq!(s.version("b").await.unwrap(), Some(1));
-        let events = s.events("a", 0, 10).await.unwrap().unwrap();
-        assert_eq!(
-            events.iter().map(|e| e.version).collect::<Vec<_>>(),
-            [1, 2, 3]
-        );
-        assert_eq!(events[1].change.activate, Some(vec!["x".to_string()]));
-        assert_eq!(events[1].actor.as_deref(), Some("a"));
-        assert_eq!(s.events("a", 2, 10).await.unwrap().unwrap().len(), 1);
-        assert!(s.events("zz", 0, 10).await.unwrap().is_none());
-    }
-
-    #[tokio::test]
-    async fn a_load_is_the_last_checkpoint_and_the_changes_after_it() {
-        let s = store_with(&[("a", 1)]).await;
-        let mut plain = commit(1, "x");
-        plain.checkpoint = None;
-        assert_eq!(s.append("a", 1, plain).await.unwrap(), Append::Done);
-        let a = s.load("a").await.unwrap().unwrap();
-        // The snapshot is still version 1's; the event of version 2 follows it.
-        assert_eq!((a.meta.version, a.snapshot.explicit[0].as_str()), (2, "0"));
-        assert_eq!(a.since.len(), 1);
-        assert_eq!(a.since[0].activate, Some(vec!["x".to_string()]));
-        assert_eq!(a.decision.decision_id, "d-x");
-        // A checkpoint makes the stored snapshot current again.
-        assert_eq!(
-            s.append("a", 2, commit(2, "y")).await.unwrap(),
-            Append::Done
-        );
-        let a = s.load("a").await.unwrap().unwrap();
-        assert_eq!((a.meta.version, a.snapshot.explicit[0].as_str()), (3, "y"));
-        assert!(a.since.is_empty());
-    }
-
-    fn remember(key: &str, fingerprint: &str, created_ms: i64, expired_before_ms: i64) -> Remember {
-        Remember {
-            record: Remembered {
-                key: IdempotencyKey {
-                    scope: "a".into(),
-                    principal: String::new(),
-                    key: key.into(),
-                },
-                fingerprint: fingerprint.into(),
-                response: StoredResponse {
-                    status: 200,
-                    headers: vec![("etag".into(), "\"2\"".into())],
-                    body: b"{}".to_vec(),
-                },
-                created_ms,
-            },
-            expired_before_ms,
-            session: Some("a".into()),
-        }
-    }
-
-    #[tokio::test]
-    async fn a_key_is_stored_with_its_change_and_refuses_a_second_one_until_it_expires() {
-        let s = store_with(&[("a", 1)]).await;
-        let mut first = commit(1, "x");
-        first.remember = Some(remember("k", "f1", 1000, 0));
-        assert_eq!(s.append("a", 1, first).await.unwrap(), Append::Done);
-        let key = remember("k", "", 0, 0).record.key;
-        let got = s.recall(&key, 0).await.unwrap().unwrap();
-        assert_eq!((got.fingerprint.as_str(), got.response.status), ("f1", 200));
-        assert_eq!(got.response.headers[0].1, "\"2\"");
-        // The same key again (a retry that raced the first): nothing is written.
-        let mut again = commit(2, "y");
-        again.remember = Some(remember("k", "f1", 2000, 0));
-        assert_eq!(s.append("a", 2, again).await.unwrap(), Append::Duplicate);
-        assert_eq!(s.version("a").await.unwrap(), Some(2));
-        // Once expired, the key is free again and the old record is replaced.
-        assert!(s.recall(&key, 1001).await.unwrap().is_none());
-        let mut later = commit(2, "z");
-        later.remember = Some(remember("k", "f2", 5000, 1001));
-        assert_eq!(s.append("a", 2, later).await.unwrap(), Append::Done);
-        assert_eq!(
-            s.recall(&key, 1001).await.unwrap().unwrap().fingerprint,
-            "f2"
-        );
-        // Keys go with their session.
-        assert_eq!(s.delete("a", None, &erasing()).await.unwrap(), Delete::Done);
-        assert!(s.recall(&key, 0).await.unwrap().is_none());
-    }
-
-    fn erasing() -> Erasing {
-        Erasing {
-            actor: Some("admin-1".into()),
-            on_behalf_of: None,
-            at: "2026-01-01T00:00:00Z".into(),
-        }
-    }
-
-    #[tokio::test]
-    async fn an_erasure_leaves_a_record_of_what_went_newest_first() {
-        let s = store_with(&[("a", 1), ("b", 2)]).await;
-        assert_eq!(
-            s.append("a", 1, commit(1, "x")).await.unwrap(),
-            Append::Done
-        );
-        assert_eq!(s.delete("a", None, &erasing()).await.unwrap(), Delete::Done);
-        // A refused deletion records nothing.
-        assert_eq!(
-            s.delete("b", Some(9), &erasing()).await.unwrap(),
-            Delete::Stale { current: 1 }
-        );
-        assert_eq!(
-            s.delete("zz", None, &erasing()).await.unwrap(),
-            Delete::NotFound
-        );
-        let by = Erasing {
-            actor: None,
-            ..erasing()
-        };
-        assert_eq!(s.delete("b", Some(1), &by).await.unwrap(), Delete::Done);
-        let all = s.erasures(None, 10).await.unwrap();
-        let seen: Vec<_> = all
-            .iter()
-            .map(|e| (e.session_id.as_str(), e.events, e.by.actor.as_deref()))
-            .collect();
-        assert_eq!(seen, [("b", 1, None), ("a", 2, Some("admin-1"))]);
-        assert_eq!(all[1].framework, "f");
-        // The keys of its labels (the fixture sets `room`), never their values.
-        assert_eq!(all[1].label_keys, ["room"]);
-        let rest = s.erasures(Some(all[0].seq), 10).await.unwrap();
-        assert_eq!(rest, all[1..]);
-    }
-
-    #[tokio::test]
-    async fn a_past_decision_is_found_by_its_id_with_what_rebuilds_its_version() {
-        let s = store_with(&[("a", 1)]).await;
-        let mut plain = commit(1, "x");
-        plain.checkpoint = None;
-        assert_eq!(s.append("a", 1, plain).await.unwrap(), Append::Done);
-        // Version 2 follows the checkpoint of version 1.
-        let p = s.past_decision("d-x").await.unwrap().unwrap();
-        assert_eq!(
-            (p.session_id.as_str(), p.version, p.changes.len()),
-            ("a", 2, 1)
-        );
-        assert_eq!(p.base.as_ref().unwrap().explicit[0], "0");
-        // A checkpoint at version 3 is past version 2: rebuilt from the creation instead.
-        assert_eq!(
-            s.append("a", 2, commit(2, "y")).await.unwrap(),
-            Append::Done
-        );
-        let p = s.past_decision("d-x").await.unwrap().unwrap();
-        assert_eq!((p.version, p.changes.len(), p.base.is_none()), (2, 2, true));
-        assert_eq!(p.decision.decision_id, "d-x");
-        let p = s.past_decision("d-y").await.unwrap().unwrap();
-        assert_eq!((p.version, p.changes.len()), (3, 0));
-        assert_eq!(p.base.unwrap().explicit[0], "y");
-        assert!(s.past_decision("nope").await.unwrap().is_none());
-        // The lookup uses the index of the UNIQUE decision_id column, not a scan.
-        let plan: Vec<String> = sqlx::query(
-            "EXPLAIN QUERY PLAN SELECT session_id FROM events WHERE decision_id = 'd-x'",
-        )
-        .fetch_all(&s.pool)
-        .await
-        .unwrap()
-        .iter()
-        .map(|r| r.get::<String, _>("detail"))
-        .collect();
-        assert!(plan.iter().any(|d| d.contains("USING INDEX")), "{plan:?}");
-    }
-
-    #[tokio::test]
-    async fn events_come_in_either_order_within_a_window() {
-        let s = store_with(&[("a", 1)]).await;
-        for v in 1..5 {
-            let c = commit(v, &format!("v{v}"));
-            assert_eq!(s.append("a", v, c).await.unwrap(), Append::Done);
-        }
-        let versions = |w: EventWindow| {
-            let s = &s;
-            async move {
-                s.events_in("a", w, 10)
-                    .await
-                    .unwrap()
-                    .unwrap()
-                    .iter()
-                    .map(|e| e.version)
-                    .collect::<Vec<_>>()
-            }
-        };
-        let w = EventWindow {
-            after: 1,
-            before: Some(5),
-            descending: true,
-        };
-        assert_eq!(versions(w).await, [4, 3, 2]);
-        let w = EventWindow {
-            descending: false,
-            ..w
-        };
-        assert_eq!(versions(w).await, [2, 3, 4]);
-        assert_eq!(versions(EventWindow::default()).await, [1, 2, 3, 4, 5]);
-    }
-
-    #[tokio::test]
-    async fn deletes_are_conditional_and_take_the_events_along() {
-        let s = store_with(&[("a", 1)]).await;
-        assert_eq!(
-            s.delete("a", Some(4), &erasing()).await.unwrap(),
-            Delete::Stale { current: 1 }
-        );
-        assert!(s.load("a").await.unwrap().is_some());
-        assert_eq!(
-            s.delete("a", Some(1), &erasing()).await.unwrap(),
-            Delete::Done
-        );
-        assert_eq!(
-            s.delete("a", None, &erasing()).await.unwrap(),
-            Delete::NotFound
-        );
-        assert!(s.events("a", 0, 10).await.unwrap().is_none());
-        let n: i64 = sqlx::query("SELECT COUNT(*) AS n FROM events")
-            .fetch_one(&s.pool)
-            .await
-            .unwrap()
-            .get("n");
-        assert_eq!(n, 0);
-    }
-
-    /// The whole log after `after`, as `(seq, "session vN" | "session erased")`.
-    async fn log_of(s: &SqliteStore, after: i64) -> Vec<(i64, String)> {
-        s.log_after(after, &LogFilter::default(), 10)
-            .await
-            .unwrap()
-            .iter()
-            .map(|e| match e {
-                LogEntry::Change {
-                    seq,
-                    session_id,
-                    event,
-                    ..
-                } => (*seq, format!("{session_id} v{}", event.version)),
-                LogEntry::Erased {
-                    seq, session_id, ..
-                } => (*seq, format!("{session_id} erased")),
-            })
-            .collect()
-    }
-
-    #[tokio::test]
-    async fn the_log_sequence_numbers_every_entry_once_and_never_again() {
-        let s = store_with(&[("a", 1), ("b", 2)]).await;
-        assert_eq!(s.last_seq().await.unwrap(), 2);
-        assert_eq!(
-            s.append("a", 1, commit(1, "1")).await.unwrap(),
-            Append::Done
-        );
-        assert_eq!(
-            log_of(&s, 0).await,
-            [(1, "a v1".into()), (2, "b v1".into()), (3, "a v2".into())]
-        );
-        // Erasing the newest entries frees no number: the erasure takes the next one, and so
-        // does the next session.
-        assert_eq!(s.delete("a", None, &erasing()).await.unwrap(), Delete::Done);
-        let record = SessionRecord {
-            meta: SessionMeta {
-                id: "c".into(),
-                framework: "f".into(),
-                version: 1,
-                created_at: "t".into(),
-                created_ms: 3,
-                updated_at: "t".into(),
-                updated_ms: 3,
-            },
-            snapshot: snapshot("0"),
-            since: Vec::new(),
-            decision: decision("d-c"),
-        };
-        s.create(&record, &event(1, "d-c"), None).await.unwrap();
-        assert_eq!(
-            log_of(&s, 0).await,
-            [
-                (2, "b v1".into()),
-                (4, "a erased".into()),
-                (5, "c v1".into())
-            ]
-        );
-        assert_eq!(log_of(&s, 4).await, [(5, "c v1".into())]);
-        assert_eq!(s.last_seq().await.unwrap(), 5);
-        // The framework filter applies to erasures too.
-        let other = LogFilter {
-            framework: Some("g".into()),
-            ..LogFilter::default()
-        };
-        assert!(s.log_after(0, &other, 10).await.unwrap().is_empty());
-    }
-
-    #[tokio::test]
-    async fn a_full_disk_refuses_writes_and_readiness_until_a_write_succeeds() {
-        // `max_page_count` makes SQLite answer SQLITE_FULL exactly as a full disk does. The
-        // in-memory store has one connection, so the pragma holds for every statement below.
-        let s = store_with(&[("a", 1)]).await;
-        let pages: i64 = sqlx::query("PRAGMA page_count")
-            .fetch_one(&s.pool)
-            .await
-            .unwrap()
-            .get(0);
-        sqlx::query(AssertSqlSafe(format!("PRAGMA max_page_count = {pages}")))
-            .execute(&s.pool)
-            .await
-            .unwrap();
-        let mut big = commit(1, "x");
-        big.checkpoint.as_mut().unwrap().explicit =
-            (0..20_000).map(|i| format!("argument-{i}")).collect();
-        let e = s.append("a", 1, big.clone()).await.unwrap_err();
-        assert!(matches!(e, StoreError::Full(_)), "{e:?}");
-        assert!(matches!(s.ping().await, Err(StoreError::Full(_))));
-        // Nothing was written.
-        assert_eq!(s.version("a").await.unwrap(), Some(1));
-        // Space again: the next write succeeds and the store is ready.
-        sqlx::query("PRAGMA max_page_count = 1073741823")
-            .execute(&s.pool)
-            .await
-            .unwrap();
-        assert_eq!(s.append("a", 1, big).await.unwrap(), Append::Done);
-        s.ping().await.unwrap();
-    }
-
-    #[tokio::test]
-    async fn documents_are_stored_tagged_with_their_format() {
-        let s = store_with(&[("a", 1)]).await;
-        let row = sqlx::query(
-            "SELECT c.snapshot, s.decision FROM sessions s \
-             JOIN checkpoints c ON c.session_id = s.id WHERE s.id = 'a'",
-        )
-        .fetch_one(&s.pool)
-        .await
-        .unwrap();
-        let snapshot: String = row.get("snapshot");
-        let decision: String = row.get("decision");
-        assert!(snapshot.starts_with("{\"format\":1,"), "{snapshot}");
-        assert!(decision.starts_with("{\"format\":1,"), "{decision}");
-        // A document this build cannot read is an error naming the row, not a default.
-        sqlx::query("UPDATE checkpoints SET snapshot = '{\"format\":9}' WHERE session_id = 'a'")
-            .execute(&s.pool)
-            .await
-            .unwrap();
-        let e = s.load("a").await.unwrap_err();
-        assert!(matches!(&e, StoreError::Format { what: "snapshot", id, .. } if id == "a"));
-    }
 }

@@ -14,14 +14,22 @@
 //! numbers become visible in order (a reader that sees n has seen every lower number). The cost:
 //! writers of *different* sessions queue on that row for the length of one commit (a WAL flush),
 //! which bounds the whole database's commit rate (docs/SCALING.md, BENCHMARKS.md). So appends are
-//! group-committed as for SQLite (`super::sqlite::commit_loop`): each replica writes every append
-//! waiting in its queue in one transaction, locking their sessions in id order (the same order on
-//! every replica, so batches cannot deadlock) and taking one range of numbers for all of them.
+//! group-committed (`super::commit`), as for SQLite: each replica writes every append waiting
+//! in its queue in one transaction, locking their sessions in id order (the same order on every
+//! replica, so batches cannot deadlock) and taking one range of numbers for all of them.
+//! Interaction changes have a queue of their own (`interactions`).
+//!
+//! **Session limit.** With `max_sessions` set, a creation takes a transaction-scoped advisory
+//! lock ([`CREATE_LOCK`]) before it counts the sessions: creations on every replica queue on it,
+//! and each counts (a new statement, so a new snapshot under READ COMMITTED) only after the one
+//! before it has committed and released it, so the count and the insert are one step and the
+//! limit is exact. Erasures do not take it: one that commits meanwhile only leaves more room.
 //!
 //! **Live notices across replicas.** Each write sends `pg_notify` in its transaction (delivered
 //! at commit); [`SessionStore::follow`] starts a `LISTEN` task that hands them to the process's
 //! live feed, so streams on any replica wake for changes made on any other.
 
+use std::collections::HashMap;
 use std::str::FromStr;
 use std::sync::Mutex;
 use std::time::Duration;
@@ -30,8 +38,8 @@ use async_trait::async_trait;
 use sqlx::postgres::{PgConnectOptions, PgListener, PgPool, PgPoolOptions, PgSslMode};
 use sqlx::{Postgres, Row, Transaction};
 
-use super::sqlite::{
-    CommitBatch, Encoded, EncodedEvent, Fullness, Job, Searched, commit_loop, submit,
+use super::commit::{
+    CommitBatch, Encoded, EncodedEvent, Fullness, InteractionJob, Queue, Searched, SessionJob,
 };
 use super::{format, rows};
 use crate::app::session::{Event, Labels};
@@ -54,6 +62,10 @@ const CHANNEL: &str = "mupqbaf_changes";
 /// Most expired idempotency records one write purges (as for SQLite).
 const PURGE_BATCH: i64 = 64;
 
+/// The key of the advisory lock creations take when the store has a session limit (any number
+/// the application uses for nothing else; these are the bytes of "mupqbaf" and 1).
+const CREATE_LOCK: i64 = 0x6d75_7071_6261_6601;
+
 /// Read transactions that read more than one statement: one snapshot for all of them.
 const READ_SNAPSHOT: &str = "BEGIN ISOLATION LEVEL REPEATABLE READ, READ ONLY";
 
@@ -67,15 +79,21 @@ pub struct PgSettings {
     /// `disable`, `allow`, `prefer`, `require`, `verify-ca` or `verify-full`; `None` keeps the
     /// URL's `sslmode` (default `prefer`).
     pub tls: Option<String>,
+    /// Most sessions the database may hold (`--max-sessions`), for either backend: a creation
+    /// beyond it is refused with [`StoreError::SessionLimit`]; `None` = no limit.
+    pub max_sessions: Option<u64>,
 }
 
 /// A pool over one PostgreSQL database, shared with any number of other processes.
 #[derive(Debug)]
 pub struct PgStore {
     pool: PgPool,
-    /// The group-commit queue.
-    appends: tokio::sync::mpsc::Sender<Job>,
+    /// The sessions' group-commit queue.
+    appends: Queue<SessionJob>,
+    /// The interactions' group-commit queue.
+    interaction_changes: Queue<InteractionJob>,
     full: Fullness,
+    max_sessions: Option<u64>,
     /// The `LISTEN` task, stopped on [`SessionStore::close`].
     listener: Mutex<Option<tokio::task::JoinHandle<()>>>,
 }
@@ -103,7 +121,15 @@ pub fn redacted(database: &str) -> String {
 impl PgStore {
     /// Connects, migrates (once, however many replicas start together) and returns the store.
     pub async fn open(url: &str, settings: &PgSettings) -> Result<Self, StoreError> {
-        let mut options = PgConnectOptions::from_str(url)?.application_name("mupqbaf");
+        Self::connect(PgConnectOptions::from_str(url)?, settings).await
+    }
+
+    /// [`PgStore::open`] with the connection options already parsed.
+    pub(super) async fn connect(
+        options: PgConnectOptions,
+        settings: &PgSettings,
+    ) -> Result<Self, StoreError> {
+        let mut options = options.application_name("mupqbaf");
         if let Some(mode) = &settings.tls {
             options = options.ssl_mode(PgSslMode::from_str(mode)?);
         }
@@ -116,28 +142,56 @@ impl PgStore {
             .connect_with(options)
             .await?;
         MIGRATOR.run(&pool).await?;
-        let (appends, queue) = tokio::sync::mpsc::channel(1024);
         let full = Fullness::default();
-        tokio::spawn(commit_loop(pool.clone(), queue, full.clone()));
         Ok(Self {
+            appends: Queue::start(pool.clone(), full.clone()),
+            interaction_changes: Queue::start(pool.clone(), full.clone()),
             pool,
-            appends,
             full,
+            max_sessions: settings.max_sessions,
             listener: Mutex::new(None),
         })
     }
+
+    /// The pool, for tests that look at the rows themselves.
+    #[cfg(test)]
+    pub(super) fn pool(&self) -> &PgPool {
+        &self.pool
+    }
+}
+
+/// Refuses, with [`StoreError::SessionLimit`], to add `adding` sessions when that would make
+/// more than `limit`: takes [`CREATE_LOCK`] (held to the end of `tx`), then counts, stopping at
+/// the limit so the count costs no more than the limit. Returning the error drops, and so rolls
+/// back, the transaction.
+async fn room_for(
+    tx: &mut Transaction<'_, Postgres>,
+    limit: Option<u64>,
+    adding: usize,
+) -> Result<(), StoreError> {
+    let Some(limit) = limit else { return Ok(()) };
+    sqlx::query("SELECT pg_advisory_xact_lock($1)")
+        .bind(CREATE_LOCK)
+        .execute(&mut **tx)
+        .await?;
+    let bound = i64::try_from(limit).unwrap_or(i64::MAX);
+    let held: i64 =
+        sqlx::query("SELECT COUNT(*) AS n FROM (SELECT 1 FROM sessions LIMIT $1) AS held")
+            .bind(bound)
+            .fetch_one(&mut **tx)
+            .await?
+            .try_get("n")?;
+    if super::over_limit(held, adding, limit) {
+        return Err(StoreError::SessionLimit { limit });
+    }
+    Ok(())
 }
 
 #[async_trait]
 impl SessionStore for PgStore {
     async fn ping(&self) -> Result<(), StoreError> {
         sqlx::query("SELECT 1").execute(&self.pool).await?;
-        if self.full.is_full() {
-            return Err(StoreError::Full(
-                "the last write found the disk full".into(),
-            ));
-        }
-        Ok(())
+        self.full.check()
     }
 
     async fn close(&self) {
@@ -255,6 +309,7 @@ impl SessionStore for PgStore {
         {
             return Ok(Append::Duplicate);
         }
+        room_for(&mut tx, self.max_sessions, 1).await?;
         insert_session(&mut tx, session).await?;
         let seq = reserve_seq(&mut tx, 1).await?;
         insert_first_event(&mut tx, session, event, seq).await?;
@@ -337,7 +392,8 @@ impl SessionStore for PgStore {
         expected_version: i64,
         commit: Commit,
     ) -> Result<Append, StoreError> {
-        submit(&self.appends, id, expected_version, commit).await
+        let job = SessionJob::new(id, expected_version, &commit);
+        self.appends.submit(job).await
     }
 
     async fn delete(
@@ -594,7 +650,9 @@ impl SessionStore for PgStore {
         event: &InteractionEvent,
         remember: Option<&Remember>,
     ) -> Result<Append, StoreError> {
-        let done = interactions::create(&self.pool, interaction, sessions, event, remember).await;
+        let limit = self.max_sessions;
+        let done =
+            interactions::create(&self.pool, interaction, sessions, event, remember, limit).await;
         self.full.track(done)
     }
 
@@ -617,9 +675,8 @@ impl SessionStore for PgStore {
         sessions: &[SessionAppend],
         remember: Option<&Remember>,
     ) -> Result<InteractionAppend, StoreError> {
-        let done =
-            interactions::append(&self.pool, id, expected_version, event, sessions, remember).await;
-        self.full.track(done)
+        let job = InteractionJob::new(id, expected_version, event, sessions, remember);
+        self.interaction_changes.submit(job).await
     }
 
     async fn interactions(
@@ -650,29 +707,15 @@ impl SessionStore for PgStore {
     }
 }
 
+/// The sessions' group commit: appends, each checked against its expected version.
 #[async_trait]
-impl CommitBatch for PgPool {
+impl CommitBatch<SessionJob> for PgPool {
     /// Writes the batch in one transaction. Each append is checked against its expected version
     /// on its own (two on one session chain); a stale one writes nothing.
-    async fn commit_batch(&self, jobs: &[Job]) -> Result<Vec<Append>, StoreError> {
+    async fn commit_batch(&self, jobs: &[SessionJob]) -> Result<Vec<Append>, StoreError> {
         let mut tx = self.begin().await?;
-        // Every session of the batch, locked in id order by one statement.
-        let mut ids: Vec<&str> = jobs.iter().map(|j| j.id.as_str()).collect();
-        ids.sort_unstable();
-        ids.dedup();
-        let rows = sqlx::query(
-            "SELECT id, version FROM sessions WHERE id = ANY($1) ORDER BY id FOR UPDATE",
-        )
-        .bind(&ids)
-        .fetch_all(&mut *tx)
-        .await?;
-        let mut current = std::collections::HashMap::with_capacity(rows.len());
-        for r in &rows {
-            current.insert(
-                r.try_get::<String, _>("id")?,
-                r.try_get::<i64, _>("version")?,
-            );
-        }
+        let ids = jobs.iter().map(|j| j.id.as_str()).collect();
+        let mut current = lock_versions(&mut tx, LOCK_SESSIONS, ids).await?;
         let mut outcomes = Vec::with_capacity(jobs.len());
         let mut done = Vec::with_capacity(jobs.len());
         let mut purge_before = None;
@@ -714,6 +757,31 @@ impl CommitBatch for PgPool {
         tx.commit().await?;
         Ok(outcomes)
     }
+}
+
+/// Locks every session of a batch, in id order, by one statement.
+pub(super) const LOCK_SESSIONS: &str =
+    "SELECT id, version FROM sessions WHERE id = ANY($1) ORDER BY id FOR UPDATE";
+
+/// Runs `lock` (a `SELECT id, version … WHERE id = ANY($1) ORDER BY id FOR UPDATE`) over `ids`:
+/// the rows are locked in id order, the order every writer locks them in, so two writers
+/// cannot deadlock. Each found id's version; a missing id is not in the map.
+pub(super) async fn lock_versions(
+    tx: &mut Transaction<'_, Postgres>,
+    lock: &'static str,
+    mut ids: Vec<&str>,
+) -> Result<HashMap<String, i64>, StoreError> {
+    ids.sort_unstable();
+    ids.dedup();
+    let rows = sqlx::query(lock).bind(&ids).fetch_all(&mut **tx).await?;
+    let mut versions = HashMap::with_capacity(rows.len());
+    for r in &rows {
+        versions.insert(
+            r.try_get::<String, _>("id")?,
+            r.try_get::<i64, _>("version")?,
+        );
+    }
+    Ok(versions)
 }
 
 /// Writes a new session's rows (not its event) in `tx`.
@@ -815,16 +883,8 @@ async fn insert_events(
     let last = reserve_seq(tx, done.len() as i64).await?;
     let first = last - done.len() as i64 + 1;
     for (k, (id, version, c)) in done.iter().enumerate() {
-        let event = EncodedEvent {
-            version: *version,
-            time: c.event.time.clone(),
-            actor: c.event.actor.clone(),
-            change: c.event.change.clone(),
-            decision: c.event.decision.clone(),
-            decision_id: c.event.decision_id.clone(),
-        };
         let labels = c.labels_json.as_deref();
-        insert_event(tx, id, &event, labels, first + k as i64).await?;
+        insert_event(tx, id, &c.event_at(*version), labels, first + k as i64).await?;
     }
     Ok(())
 }
