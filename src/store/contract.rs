@@ -15,9 +15,10 @@ use sqlx::{Connection, Row};
 use super::{PgSettings, PgStore, SqliteStore};
 use crate::app::session::{Change, Event, SessionDecision, SessionMeta, Snapshot};
 use crate::app::store::{
-    Append, Commit, Delete, Erasing, EventWindow, IdempotencyKey, InteractionEvent,
-    InteractionRecord, ListOrder, LogEntry, LogFilter, Remember, Remembered, SessionFilter,
-    SessionRecord, SessionStore, SessionSummaryRecord, StoreError, StoredResponse,
+    Append, Commit, Delete, Erasing, EventWindow, IdempotencyKey, InteractionAppend,
+    InteractionEvent, InteractionRecord, ListOrder, LogEntry, LogFilter, Remember, Remembered,
+    SessionAppend, SessionFilter, SessionRecord, SessionStore, SessionSummaryRecord, StoreError,
+    StoredResponse,
 };
 use crate::mup::{Case, Decision, DecisionStatus, TiePolicy};
 use crate::qbaf::SemanticsKind;
@@ -64,6 +65,7 @@ contract!(
     documents_are_stored_tagged_with_their_format,
     concurrent_creates_stop_exactly_at_the_session_limit,
     an_interaction_counts_its_sessions_against_the_limit,
+    interaction_changes_chain_within_a_batch_and_fail_alone,
 );
 
 /// A backend the contract runs on.
@@ -269,27 +271,28 @@ async fn concurrent_creates_stop_exactly_at_the_session_limit(backend: Backend) 
         let store = s.store.clone();
         creates.spawn(async move {
             let id = format!("s{i:03}");
-            store
+            let outcome = store
                 .create(&record(&id, i), &event(1, &format!("d-{id}")), None)
-                .await
+                .await;
+            (id, outcome)
         });
     }
-    let (mut done, mut refused) = (0, 0);
-    while let Some(outcome) = creates.join_next().await {
-        match outcome.expect("the task ran") {
-            Ok(Append::Done) => done += 1,
-            Err(StoreError::SessionLimit { limit: 50 }) => refused += 1,
+    let (mut done, mut refused) = (Vec::new(), 0);
+    while let Some(created) = creates.join_next().await {
+        match created.expect("the task ran") {
+            (id, Ok(Append::Done)) => done.push(id),
+            (_, Err(StoreError::SessionLimit { limit: 50 })) => refused += 1,
             other => panic!("neither created nor refused by the limit: {other:?}"),
         }
     }
-    assert_eq!((done, refused), (50, 150));
+    assert_eq!((done.len(), refused), (50, 150));
     assert_eq!(s.count().await.unwrap(), 50);
     // A refused creation wrote nothing: not a row, not a number of the log.
     assert_eq!(s.number("SELECT COUNT(*) FROM events").await, 50);
     assert_eq!(s.last_seq().await.unwrap(), 50);
     // An erasure makes room for exactly one more.
     assert_eq!(
-        s.delete("s000", None, &erasing()).await.unwrap(),
+        s.delete(&done[0], None, &erasing()).await.unwrap(),
         Delete::Done
     );
     let again = s.create(&record("new", 1), &event(1, "d-new"), None).await;
@@ -323,6 +326,88 @@ fn interaction(id: &str, sessions: &[&str]) -> (InteractionRecord, Vec<(SessionR
         .map(|s| (record(s, 1), event(1, &format!("d-{s}"))))
         .collect();
     (interaction, made)
+}
+
+/// Interaction `id`'s change from `expected`, moving each of `sessions` from its version.
+fn interaction_change(
+    expected: i64,
+    sessions: &[(&str, i64)],
+) -> (InteractionEvent, Vec<SessionAppend>) {
+    let event = InteractionEvent {
+        version: expected + 1,
+        time: "t".into(),
+        actor: None,
+        on_behalf_of: None,
+        change: Change::default(),
+        sessions: sessions
+            .iter()
+            .map(|&(s, v)| (format!("feature-{s}"), v + 1))
+            .collect(),
+    };
+    let appends = sessions
+        .iter()
+        .map(|&(s, v)| SessionAppend {
+            id: s.into(),
+            expected_version: v,
+            // Decision ids are unique over the whole log: one per session and version.
+            commit: commit(v, &format!("{s}{v}")),
+        })
+        .collect();
+    (event, appends)
+}
+
+async fn interaction_changes_chain_within_a_batch_and_fail_alone(backend: Backend) {
+    let s = store_with(backend, &[]).await;
+    let (record, made) = interaction("i", &["x", "y"]);
+    let (first, _) = interaction_change(0, &[]);
+    let created = s.create_interaction(&record, &made, &first, None).await;
+    assert_eq!(created.unwrap(), Append::Done);
+    let (one, one_s) = interaction_change(1, &[("x", 1), ("y", 1)]);
+    let (two, two_s) = interaction_change(2, &[("x", 2), ("y", 2)]);
+    let (stale, stale_s) = interaction_change(1, &[("x", 1), ("y", 1)]);
+    let (moved, moved_s) = interaction_change(3, &[("x", 2), ("y", 3)]);
+    let (missing, missing_s) = interaction_change(1, &[("x", 3)]);
+    // Submitted together, so they share a batch: the second change sees the first's versions,
+    // and each refused one writes nothing while the others commit.
+    let (one, two, stale, moved, missing) = tokio::join!(
+        s.append_interaction("i", 1, &one, &one_s, None),
+        s.append_interaction("i", 2, &two, &two_s, None),
+        s.append_interaction("i", 1, &stale, &stale_s, None),
+        s.append_interaction("i", 3, &moved, &moved_s, None),
+        s.append_interaction("nope", 1, &missing, &missing_s, None),
+    );
+    assert_eq!(one.unwrap(), InteractionAppend::Done);
+    assert_eq!(two.unwrap(), InteractionAppend::Done);
+    assert_eq!(stale.unwrap(), InteractionAppend::Stale { current: 3 });
+    assert_eq!(
+        moved.unwrap(),
+        InteractionAppend::SessionMoved {
+            session: "x".into()
+        }
+    );
+    assert_eq!(missing.unwrap(), InteractionAppend::NotFound);
+    assert_eq!(s.interaction("i").await.unwrap().unwrap().version, 3);
+    let log = s.interaction_events("i", 0, 10).await.unwrap().unwrap();
+    let versions: Vec<_> = log.iter().map(|e| e.version).collect();
+    assert_eq!(versions, [1, 2, 3]);
+    for session in ["x", "y"] {
+        assert_eq!(s.version(session).await.unwrap(), Some(3));
+        let events = s.events(session, 0, 10).await.unwrap().unwrap();
+        let ids: Vec<_> = events
+            .iter()
+            .map(|e| e.decision.decision_id.as_str())
+            .collect();
+        assert_eq!(
+            ids,
+            [
+                format!("d-{session}"),
+                format!("d-{session}1"),
+                format!("d-{session}2")
+            ]
+        );
+    }
+    // The log numbers every session event once, in commit order.
+    assert_eq!(s.last_seq().await.unwrap(), 6);
 }
 
 async fn an_interaction_counts_its_sessions_against_the_limit(backend: Backend) {
