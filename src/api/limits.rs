@@ -145,7 +145,6 @@ impl Limits {
         SessionLimits {
             max_added_arguments: self.max_session_added_arguments,
             max_added_relations: self.max_session_added_relations,
-            max_sessions: self.max_sessions,
         }
     }
 }

@@ -21,7 +21,7 @@ pub enum AppError {
     #[error("{what} {id} changed concurrently too often")]
     Contended { what: &'static str, id: String },
     #[error(transparent)]
-    Store(#[from] StoreError),
+    Store(StoreError),
     /// Stored data that no longer fits its framework.
     #[error("stored session {id} does not fit its framework")]
     Restore {
@@ -57,3 +57,17 @@ impl From<Rejection> for AppError {
         AppError::Rejected(r)
     }
 }
+
+impl From<StoreError> for AppError {
+    fn from(e: StoreError) -> Self {
+        match e {
+            // The session cap, enforced by the store in the creating transaction, is a refusal
+            // like any other rule's.
+            StoreError::SessionLimit { limit } => {
+                AppError::Rejected(super::sessions::SessionLimits::too_many_sessions(limit))
+            }
+            other => AppError::Store(other),
+        }
+    }
+}
+

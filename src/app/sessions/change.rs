@@ -1,7 +1,7 @@
 //! A direct change of a session, applied (`PATCH`) or only tried (what-if), both through the one
-//! rule chain ([`super::rules::direct`]); and the session cap creation checks.
+//! rule chain ([`super::rules::direct`]).
 
-use super::rules::{self, DirectChange, SessionLimits};
+use super::rules::{self, DirectChange};
 use super::{Outcome, Precondition, Write};
 use crate::app::cache::Explain;
 use crate::app::compute::explain_cost;
@@ -10,16 +10,6 @@ use crate::app::service::Service;
 use crate::app::session::Session;
 
 impl Service {
-    /// Refuses creating `new` sessions beyond `--max-sessions`.
-    pub(crate) async fn check_session_cap(&self, new: u64) -> Result<(), AppError> {
-        if let Some(max) = self.limits.max_sessions
-            && self.session_count().await?.saturating_add(new) > max
-        {
-            return Err(SessionLimits::too_many_sessions(max).into());
-        }
-        Ok(())
-    }
-
     /// Applies a direct change of the session `id` (a `PATCH`) through the rule chain
     /// ([`rules::direct`]), made as `write` says; `by` is the caller's name (the actor, with API
     /// keys on).

@@ -90,7 +90,6 @@ impl Service {
         creation: ResolvedInteraction,
         write: Write<'_, InteractionState>,
     ) -> Result<Outcome<InteractionState>, AppError> {
-        self.check_session_cap(features.len() as u64).await?;
         let now = self.clock.now();
         let mut sessions = Vec::with_capacity(features.len());
         let mut entries = BTreeMap::new();

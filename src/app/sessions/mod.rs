@@ -188,7 +188,6 @@ impl Service {
         resolved: Resolved,
         write: Write<'_>,
     ) -> Result<Outcome, AppError> {
-        self.check_session_cap(1).await?;
         let now = self.clock.now();
         let (record, event, entry) = self.new_session(template, resolved, &now).await?;
         let remember = self

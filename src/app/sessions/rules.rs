@@ -1,8 +1,9 @@
 //! The one rule chain every direct change of a session passes, whichever path it comes by (PATCH,
 //! what-if, the CLI): the interaction rules first (a shared observation is one fact), the growth
 //! limits, then the change resolved against the session, then the facts it would leave. The
-//! session cap is checked by creation. What one path refuses, every path refuses with the same
-//! [`Rejection`].
+//! session cap is the store's, checked in the creating transaction (exact under concurrency) and
+//! refused as [`SessionLimits::too_many_sessions`]. What one path refuses, every path refuses with
+//! the same [`Rejection`].
 
 use super::membership::Membership;
 use crate::app::Resolved;
@@ -38,15 +39,13 @@ fn derived_field(change: &dyn DirectChange) -> &'static str {
     }
 }
 
-/// How much a session may grow by its own change sets, and how many sessions the server keeps.
+/// How much a session may grow by its own change sets.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SessionLimits {
     /// Arguments a session may add (`add_arguments`), in total over all its change sets.
     pub max_added_arguments: usize,
     /// Relations a session may add (`add_relations`), in total over all its change sets.
     pub max_added_relations: usize,
-    /// Sessions the server keeps; `None` = no limit.
-    pub max_sessions: Option<u64>,
 }
 
 impl Default for SessionLimits {
@@ -54,7 +53,6 @@ impl Default for SessionLimits {
         Self {
             max_added_arguments: 1_000,
             max_added_relations: 5_000,
-            max_sessions: None,
         }
     }
 }
