@@ -32,7 +32,7 @@ USER mupqbaf:mupqbaf
 EXPOSE 8080
 HEALTHCHECK --interval=30s --timeout=5s --start-period=5s --retries=3 \
     CMD ["/usr/local/bin/mupqbaf", "healthcheck"]
-# The image listens on 0.0.0.0: give it API keys (README "API keys"), e.g.
+# The image listens on 0.0.0.0: give it API keys (docs/OPERATIONS.md, "API keys"), e.g.
 #   docker run -v $PWD/keys.json:/etc/mupqbaf/keys.json:ro -e MUPQBAF_API_KEYS=/etc/mupqbaf/keys.json ...
 # SIGTERM (docker stop) shuts down gracefully, finishing in-flight requests.
 STOPSIGNAL SIGTERM

@@ -1,11 +1,11 @@
-# Several replicas on PostgreSQL (README "Running several replicas"): one database, two stateless
+# Several replicas on PostgreSQL (docs/REPLICAS.md): one database, two stateless
 # `mupqbaf serve` replicas, and HAProxy in front, which sends requests only to replicas whose
 # GET /readyz answers 200 (the database is reachable and accepting writes).
 #
 #   docker compose up -d --build
 #   curl -s localhost:8080/readyz
 #
-# Replace the password (and give the replicas API keys, README "API keys") before real use.
+# Replace the password (and give the replicas API keys, docs/OPERATIONS.md "API keys") before real use.
 services:
   postgres:
     image: postgres:16

@@ -1086,9 +1086,9 @@ fn cli_sweep_plot_is_svg_with_the_expected_series() {
 }
 
 #[test]
-fn the_committed_sweep_plot_is_what_the_readme_command_draws() {
-    // README's `analyze sweep ... --plot docs/sweep-t1.svg`: same input, same bytes, so a change to
-    // the drawing shows up here and the committed picture is regenerated with it.
+fn the_committed_sweep_plot_is_what_the_guide_command_draws() {
+    // docs/GUIDE.md's `analyze sweep ... --plot docs/sweep-t1.svg`: same input, same bytes, so a
+    // change to the drawing shows up here and the committed picture is regenerated with it.
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("sweep.svg");
     let out = scenario_1_t1_plot("0.05", &path);
@@ -1101,13 +1101,13 @@ fn the_committed_sweep_plot_is_what_the_readme_command_draws() {
     let committed = include_str!("../docs/sweep-t1.svg");
     assert!(
         drawn == committed,
-        "docs/sweep-t1.svg is stale: rerun the README's sweep command with --plot docs/sweep-t1.svg"
+        "docs/sweep-t1.svg is stale: rerun docs/GUIDE.md's sweep command with --plot docs/sweep-t1.svg"
     );
 }
 
 #[test]
 fn cli_combinations_plot_is_table_1_drawn_and_the_committed_one() {
-    // README's `analyze combinations ... --plot docs/combinations-t1.svg`.
+    // docs/GUIDE.md's `analyze combinations ... --plot docs/combinations-t1.svg`.
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("combinations.svg");
     let out = scenario_1_cli(
@@ -1135,7 +1135,7 @@ fn cli_combinations_plot_is_table_1_drawn_and_the_committed_one() {
     }
     assert!(
         svg == include_str!("../docs/combinations-t1.svg"),
-        "docs/combinations-t1.svg is stale: rerun the README's combinations command with --plot"
+        "docs/combinations-t1.svg is stale: rerun docs/GUIDE.md's combinations command with --plot"
     );
 }
 

@@ -336,8 +336,8 @@ fn evaluate_an_interaction_body() {
 fn evaluate_change_explains_two_files() {
     let dir = std::env::temp_dir().join(format!("mupqbaf-change-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    // The README's example runs the committed files: the one without the observation is the
-    // committed Example 1 less T3 and T1.
+    // The example of docs/GUIDE.md ("Why did the robot change its mind?") runs the committed files:
+    // the one without the observation is the committed Example 1 less T3 and T1.
     let mut derived: Value =
         serde_json::from_str(include_str!("../examples/evaluate-example1.json")).unwrap();
     derived["arguments"]
