@@ -2,145 +2,18 @@
 //! SQLite file (and, through `on_postgres`, a fresh PostgreSQL database), driven over HTTP with
 //! reqwest.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use mupqbaf::http::{AppState, Config};
-use reqwest::{Client, Method, StatusCode};
+use mupqbaf::http::Config;
+use reqwest::{Method, StatusCode};
 use serde_json::{Value, json};
-use tokio::sync::oneshot;
-use tokio::task::JoinHandle;
 
 use crate::support::database;
-use crate::support::openapi;
+use crate::support::server::{Reply, Server};
 
 /// Strengths are computed in closed form below; 1e-12 absorbs only float rounding of a few
 /// operations on values near 0.5.
 const EPS: f64 = 1e-12;
-
-struct Server {
-    base: String,
-    client: Client,
-    stop: Option<oneshot::Sender<()>>,
-    task: JoinHandle<std::io::Result<()>>,
-}
-
-impl Server {
-    async fn start(db: &Path) -> Self {
-        Self::start_with(Config {
-            database: db.to_path_buf(),
-            ..Config::default()
-        })
-        .await
-    }
-
-    async fn start_with(config: Config) -> Self {
-        let state = AppState::open(config).await.expect("database opens");
-        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let base = format!("http://{}", listener.local_addr().unwrap());
-        let (tx, rx) = oneshot::channel::<()>();
-        let task = tokio::spawn(mupqbaf::http::serve(listener, state, async {
-            let _ = rx.await;
-        }));
-        Server {
-            base,
-            client: Client::new(),
-            stop: Some(tx),
-            task,
-        }
-    }
-
-    /// Graceful shutdown; returns once the server has closed the database.
-    async fn stop(mut self) {
-        if let Some(tx) = self.stop.take() {
-            let _ = tx.send(());
-        }
-        (&mut self.task).await.unwrap().unwrap();
-    }
-
-    fn url(&self, path: &str) -> String {
-        format!("{}{path}", self.base)
-    }
-
-    async fn send(&self, method: Method, path: &str, body: Option<Value>) -> Reply {
-        let mut req = self.client.request(method, self.url(path));
-        if let Some(b) = body {
-            req = req.json(&b);
-        }
-        Reply::send(req).await
-    }
-
-    async fn get(&self, path: &str) -> Reply {
-        self.send(Method::GET, path, None).await
-    }
-
-    async fn post(&self, path: &str, body: Value) -> Reply {
-        self.send(Method::POST, path, Some(body)).await
-    }
-
-    async fn patch(&self, path: &str, body: Value, if_match: Option<&str>) -> Reply {
-        let mut req = self.client.patch(self.url(path)).json(&body);
-        if let Some(tag) = if_match {
-            req = req.header("if-match", tag);
-        }
-        Reply::send(req).await
-    }
-}
-
-struct Reply {
-    status: StatusCode,
-    headers: reqwest::header::HeaderMap,
-    body: Value,
-    text: String,
-}
-
-impl Reply {
-    /// Sends the request and reads the reply, which must conform to the committed OpenAPI document
-    /// (status documented for the operation, content type and body as its schema says; see
-    /// tests/support/openapi.rs). Every request of these tests goes through here.
-    async fn send(req: reqwest::RequestBuilder) -> Self {
-        let (client, req) = req.build_split();
-        let req = req.expect("the request builds");
-        let method = req.method().clone();
-        let path = req.url().path().to_string();
-        let r = client.execute(req).await.unwrap();
-        let status = r.status();
-        let headers = r.headers().clone();
-        let text = r.text().await.unwrap();
-        let content_type = headers
-            .get("content-type")
-            .and_then(|v| v.to_str().ok())
-            .unwrap_or("");
-        openapi::assert_conforms(method.as_str(), &path, status.as_u16(), content_type, &text);
-        let body = serde_json::from_str(&text).unwrap_or(Value::Null);
-        Reply {
-            status,
-            headers,
-            body,
-            text,
-        }
-    }
-
-    fn header(&self, name: &str) -> &str {
-        self.headers
-            .get(name)
-            .and_then(|v| v.to_str().ok())
-            .unwrap_or("")
-    }
-
-    /// Asserts a problem document with this status (and content type) and returns it.
-    fn problem(&self, status: u16) -> &Value {
-        assert_eq!(self.status.as_u16(), status, "{}", self.text);
-        assert_eq!(self.header("content-type"), "application/problem+json");
-        assert_eq!(self.body["status"], status);
-        assert!(self.body["type"].as_str().unwrap().starts_with("https://"));
-        assert!(!self.body["title"].as_str().unwrap().is_empty());
-        assert!(!self.body["detail"].as_str().unwrap().is_empty());
-        // Every problem names its occurrence: the request id the response header repeats.
-        assert!(!self.header("x-request-id").is_empty());
-        assert_eq!(self.body["instance"], self.header("x-request-id"));
-        &self.body
-    }
-}
 
 /// A fresh database on this run's backend (tests/support/database.rs) and its name.
 fn temp_db() -> (database::TestDb, PathBuf) {
@@ -174,7 +47,7 @@ fn example1_session() -> Value {
 #[tokio::test]
 async fn example_1_t3_activates_and_t1_follows() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
 
     let created = s.post("/v1/sessions", example1_session()).await;
     assert_eq!(created.status, StatusCode::CREATED, "{}", created.text);
@@ -194,10 +67,10 @@ async fn example_1_t3_activates_and_t1_follows() {
     assert_eq!(created.body["base_scores"].as_object().unwrap().len(), 23);
 
     let changed = s
-        .patch(
+        .patch_if(
             &format!("/v1/sessions/{id}"),
             json!({"activate": ["T3"], "actor": "robot-1"}),
-            Some("\"1\""),
+            "\"1\"",
         )
         .await;
     assert_eq!(changed.status, StatusCode::OK, "{}", changed.text);
@@ -265,7 +138,7 @@ async fn example_1_t3_activates_and_t1_follows() {
 #[tokio::test]
 async fn example_2_base_score_change_flips_the_decision() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let created = s
         .post(
             "/v1/sessions",
@@ -291,7 +164,6 @@ async fn example_2_base_score_change_flips_the_decision() {
         .patch(
             &format!("/v1/sessions/{id}"),
             json!({"base_scores": {"CG1": 0.6}}),
-            None,
         )
         .await;
     assert_eq!(changed.status, StatusCode::OK, "{}", changed.text);
@@ -308,15 +180,15 @@ async fn example_2_base_score_change_flips_the_decision() {
 #[tokio::test]
 async fn stale_if_match_is_412_and_changes_nothing() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let created = s.post("/v1/sessions", example1_session()).await;
     let path = format!("/v1/sessions/{}", created.body["id"].as_str().unwrap());
     let ok = s
-        .patch(&path, json!({"activate": ["T2"]}), Some("\"1\""))
+        .patch_if(&path, json!({"activate": ["T2"]}), "\"1\"")
         .await;
     assert_eq!(ok.status, StatusCode::OK);
     let stale = s
-        .patch(&path, json!({"activate": ["T3"]}), Some("\"1\""))
+        .patch_if(&path, json!({"activate": ["T3"]}), "\"1\"")
         .await;
     stale.problem(412);
     // The 412 carries the current ETag: the client learns the version without re-reading.
@@ -324,7 +196,7 @@ async fn stale_if_match_is_412_and_changes_nothing() {
     assert!(stale.body["detail"].as_str().unwrap().contains("\"2\""));
     // An unquoted tag is a malformed header (400), named as such (not "does not match version 2"),
     // with the current ETag.
-    let bare = s.patch(&path, json!({"activate": ["T3"]}), Some("2")).await;
+    let bare = s.patch_if(&path, json!({"activate": ["T3"]}), "2").await;
     let p = bare.problem(400);
     assert_eq!(p["field"], "If-Match");
     assert!(p["type"].as_str().unwrap().ends_with("invalid-if-match"));
@@ -335,7 +207,7 @@ async fn stale_if_match_is_412_and_changes_nothing() {
         bare.text
     );
     // Weak tags never match (strong comparison).
-    s.patch(&path, json!({"activate": ["T3"]}), Some("W/\"2\""))
+    s.patch_if(&path, json!({"activate": ["T3"]}), "W/\"2\"")
         .await
         .problem(412);
     let now = s.get(&path).await;
@@ -344,14 +216,14 @@ async fn stale_if_match_is_412_and_changes_nothing() {
     assert_eq!(now.body["explicit"], json!(["T2", "CG4", "CG5", "CR3"]));
     let events = s.get(&format!("{path}/events")).await;
     assert_eq!(events.body["items"].as_array().unwrap().len(), 2);
-    let ok = s.patch(&path, json!({"activate": ["T3"]}), Some("*")).await;
+    let ok = s.patch_if(&path, json!({"activate": ["T3"]}), "*").await;
     assert_eq!(ok.body["version"], 3);
     // Conditional reads: 304 while the client's version is current, 200 once it is not.
     for p in [path.clone(), format!("{path}/decision?explain=true")] {
-        let fresh = Reply::send(s.client.get(s.url(&p)).header("if-none-match", "\"3\"")).await;
+        let fresh = Reply::send(s.client().get(s.url(&p)).header("if-none-match", "\"3\"")).await;
         assert_eq!(fresh.status, StatusCode::NOT_MODIFIED, "{p}");
         assert_eq!(fresh.headers["etag"], "\"3\"");
-        let stale = Reply::send(s.client.get(s.url(&p)).header("if-none-match", "\"2\"")).await;
+        let stale = Reply::send(s.client().get(s.url(&p)).header("if-none-match", "\"2\"")).await;
         assert_eq!(stale.status, StatusCode::OK, "{p}");
     }
     s.stop().await;
@@ -360,13 +232,13 @@ async fn stale_if_match_is_412_and_changes_nothing() {
 #[tokio::test]
 async fn every_error_class_is_a_problem_document() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let created = s.post("/v1/sessions", example1_session()).await;
     let path = format!("/v1/sessions/{}", created.body["id"].as_str().unwrap());
 
     // 400: malformed JSON.
     let r = Reply::send(
-        s.client
+        s.client()
             .patch(s.url(&path))
             .header("content-type", "application/json")
             .body("{\"activate\": ["),
@@ -375,7 +247,7 @@ async fn every_error_class_is_a_problem_document() {
     r.problem(400);
     // 415: not JSON.
     let r = Reply::send(
-        s.client
+        s.client()
             .patch(s.url(&path))
             .header("content-type", "text/plain")
             .body("{}"),
@@ -388,7 +260,7 @@ async fn every_error_class_is_a_problem_document() {
         "x".repeat(3 << 20)
     );
     let r = Reply::send(
-        s.client
+        s.client()
             .post(s.url("/v1/evaluate"))
             .header("content-type", "application/json")
             .body(big),
@@ -404,9 +276,7 @@ async fn every_error_class_is_a_problem_document() {
     s.get("/v2/nothing").await.problem(404);
     s.get("/v1/sessions/0000").await.problem(404);
     s.get("/v1/sessions/0000/events").await.problem(404);
-    s.patch("/v1/sessions/0000", json!({}), None)
-        .await
-        .problem(404);
+    s.patch("/v1/sessions/0000", json!({})).await.problem(404);
     s.get("/v1/frameworks/nope").await.problem(404);
     // 405: wrong method, with Allow.
     let r = s.send(Method::PUT, &path, None).await;
@@ -456,14 +326,14 @@ async fn every_error_class_is_a_problem_document() {
         (json!({"semantics": "astrology"}), "semantics"),
     ];
     for (body, field) in cases {
-        let r = s.patch(&path, body.clone(), None).await;
+        let r = s.patch(&path, body.clone()).await;
         assert_eq!(r.problem(422)["field"], field, "{body}");
     }
     let r = s
-        .patch(&path, json!({"activate": ["CG4", "ghost", "spook"]}), None)
+        .patch(&path, json!({"activate": ["CG4", "ghost", "spook"]}))
         .await;
     assert_eq!(r.body["arguments"], json!(["ghost", "spook"]));
-    let r = s.patch(&path, json!({"deactivate": ["r"]}), None).await;
+    let r = s.patch(&path, json!({"deactivate": ["r"]})).await;
     assert_eq!(r.body["argument"], "r");
     let unchanged = s.get(&path).await;
     assert_eq!(unchanged.body["version"], 1);
@@ -505,7 +375,7 @@ async fn every_error_class_is_a_problem_document() {
 #[tokio::test]
 async fn frameworks_are_created_listed_and_used() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let spec = json!({
         "id": "speed", "name": "Robot speed",
         "options": [{"id": "fast"}, {"id": "slow"}],
@@ -551,7 +421,7 @@ async fn frameworks_are_created_listed_and_used() {
 #[tokio::test]
 async fn session_changes_add_arguments_and_relations() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let created = s.post("/v1/sessions", example1_session()).await;
     let path = format!("/v1/sessions/{}", created.body["id"].as_str().unwrap());
     // A new caregiver argument attacking CR3, activated in the same change set.
@@ -561,7 +431,6 @@ async fn session_changes_add_arguments_and_relations() {
             json!({"add_arguments": [{"id": "CG6", "owner": "caregiver", "base_score": 1.0}],
                    "add_relations": [{"type": "attack", "from": "CG6", "to": "CR3"}],
                    "activate": ["CG6"]}),
-            None,
         )
         .await;
     assert_eq!(r.status, StatusCode::OK, "{}", r.text);
@@ -571,7 +440,7 @@ async fn session_changes_add_arguments_and_relations() {
     let r_strength = 0.5 + 0.5 * 0.5625 / 1.5625;
     assert!((strength(&r, "r") - r_strength).abs() < EPS);
     // Deactivating an option is refused; deactivating CG6 restores example 1.
-    let r = s.patch(&path, json!({"deactivate": ["CG6"]}), None).await;
+    let r = s.patch(&path, json!({"deactivate": ["CG6"]})).await;
     assert!((strength(&r, "r") - 0.6).abs() < EPS);
     assert_eq!(r.body["version"], 3);
     s.stop().await;
@@ -580,10 +449,10 @@ async fn session_changes_add_arguments_and_relations() {
 #[tokio::test]
 async fn explained_decision_and_analysis() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let created = s.post("/v1/sessions", example1_session()).await;
     let path = format!("/v1/sessions/{}", created.body["id"].as_str().unwrap());
-    s.patch(&path, json!({"activate": ["T3"]}), None).await;
+    s.patch(&path, json!({"activate": ["T3"]})).await;
 
     let r = s
         .get(&format!(
@@ -612,8 +481,7 @@ async fn explained_decision_and_analysis() {
 
     // Combinations over CG4 and CR3 with nothing else active (conflict case: both options are
     // candidates): neither or both balance r and not_r (tie); CG4 alone selects r, CR3 alone not_r.
-    s.patch(&path, json!({"deactivate": ["T3", "CG5"]}), None)
-        .await;
+    s.patch(&path, json!({"deactivate": ["T3", "CG5"]})).await;
     let r = s
         .post(
             &format!("{path}/analysis/combinations"),
@@ -631,19 +499,21 @@ async fn explained_decision_and_analysis() {
         .await;
     assert_eq!(r.status, StatusCode::OK, "{}", r.text);
     assert_eq!(r.body["points"].as_array().unwrap().len(), 5);
-    s.patch(&path, json!({}), None).await;
+    s.patch(&path, json!({})).await;
     s.stop().await;
 }
 
 #[tokio::test]
 async fn the_pattern_limit_refuses_large_analyses() {
     let (_dir, db) = temp_db();
-    let s = Server::start_with(Config {
-        database: db,
-        max_patterns: 4,
-        ..Config::default()
-    })
-    .await;
+    let s = Server::builder()
+        .at(&db)
+        .config(|c| Config {
+            max_patterns: 4,
+            ..c
+        })
+        .start()
+        .await;
     let created = s.post("/v1/sessions", example1_session()).await;
     let path = format!("/v1/sessions/{}", created.body["id"].as_str().unwrap());
     let ok = s
@@ -666,7 +536,7 @@ async fn the_pattern_limit_refuses_large_analyses() {
 #[tokio::test]
 async fn lists_paginate_and_filter() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     s.post(
         "/v1/frameworks",
         json!({"id": "tiny", "name": "Tiny", "options": [{"id": "a"}, {"id": "b"}]}),
@@ -710,7 +580,7 @@ async fn lists_paginate_and_filter() {
     // Events page in ascending version.
     let path = format!("/v1/sessions/{}", ids[0]);
     for t in ["T2", "T3", "T4"] {
-        s.patch(&path, json!({"activate": [t]}), None).await;
+        s.patch(&path, json!({"activate": [t]})).await;
     }
     let mut versions = Vec::new();
     let mut url = format!("{path}/events?limit=1");
@@ -731,10 +601,10 @@ async fn lists_paginate_and_filter() {
     assert_eq!(r.problem(422)["field"], "cursor");
 
     // Delete: a stale If-Match is refused; then 204, and the session is gone with its events.
-    let r = Reply::send(s.client.delete(s.url(&path)).header("if-match", "\"1\"")).await;
+    let r = Reply::send(s.client().delete(s.url(&path)).header("if-match", "\"1\"")).await;
     r.problem(412);
     assert_eq!(s.get(&path).await.status, StatusCode::OK);
-    let r = Reply::send(s.client.delete(s.url(&path)).header("if-match", "\"4\"")).await;
+    let r = Reply::send(s.client().delete(s.url(&path)).header("if-match", "\"4\"")).await;
     assert_eq!(r.status, StatusCode::NO_CONTENT);
     s.get(&path).await.problem(404);
     let r = s
@@ -749,7 +619,7 @@ async fn lists_paginate_and_filter() {
 #[tokio::test]
 async fn concurrent_changes_are_serialised_without_losing_any() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let created = s.post("/v1/sessions", example1_session()).await;
     let path = format!("/v1/sessions/{}", created.body["id"].as_str().unwrap());
     let ids = [
@@ -759,7 +629,7 @@ async fn concurrent_changes_are_serialised_without_losing_any() {
     let tasks: Vec<_> = ids
         .iter()
         .map(|a| {
-            let client = s.client.clone();
+            let client = s.client().clone();
             let url = url.clone();
             let body = json!({"activate": [a]});
             tokio::spawn(async move { Reply::send(client.patch(url).json(&body)).await.status })
@@ -786,11 +656,11 @@ async fn concurrent_changes_are_serialised_without_losing_any() {
 #[tokio::test]
 async fn a_restart_on_the_same_file_keeps_sessions_and_versions() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let created = s.post("/v1/sessions", example1_session()).await;
     let id = created.body["id"].as_str().unwrap().to_string();
     let path = format!("/v1/sessions/{id}");
-    let changed = s.patch(&path, json!({"activate": ["T3"]}), None).await;
+    let changed = s.patch(&path, json!({"activate": ["T3"]})).await;
     s.post(
         "/v1/frameworks",
         json!({"id": "kept", "name": "Kept", "options": [{"id": "a"}]}),
@@ -799,7 +669,7 @@ async fn a_restart_on_the_same_file_keeps_sessions_and_versions() {
     let before = s.get(&path).await.body;
     s.stop().await;
 
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let after = s.get(&path).await;
     assert_eq!(after.status, StatusCode::OK);
     assert_eq!(after.body, before);
@@ -813,7 +683,7 @@ async fn a_restart_on_the_same_file_keeps_sessions_and_versions() {
     assert_eq!(events.body["items"].as_array().unwrap().len(), 2);
     // The log continues where it stopped.
     let next = s
-        .patch(&path, json!({"activate": ["T4"]}), Some("\"2\""))
+        .patch_if(&path, json!({"activate": ["T4"]}), "\"2\"")
         .await;
     assert_eq!(next.body["version"], 3);
     s.stop().await;
@@ -822,7 +692,7 @@ async fn a_restart_on_the_same_file_keeps_sessions_and_versions() {
 #[tokio::test]
 async fn operations_endpoints() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let r = s.get("/healthz").await;
     assert_eq!((r.status, r.text.as_str()), (StatusCode::OK, "ok\n"));
     assert_eq!(s.get("/readyz").await.status, StatusCode::OK);
@@ -876,7 +746,7 @@ async fn the_served_and_committed_openapi_documents_match_the_code() {
         "openapi/openapi.json is stale: run `cargo run -- openapi > openapi/openapi.json`"
     );
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let served = s.get("/openapi.json").await;
     assert_eq!(served.text, committed);
     let doc = &served.body;
@@ -919,14 +789,16 @@ async fn the_served_and_committed_openapi_documents_match_the_code() {
 #[tokio::test]
 async fn cors_allows_only_the_configured_origins() {
     let (_dir, db) = temp_db();
-    let s = Server::start_with(Config {
-        database: db,
-        cors_origins: vec!["https://tablet.example.org".into()],
-        ..Config::default()
-    })
-    .await;
+    let s = Server::builder()
+        .at(&db)
+        .config(|c| Config {
+            cors_origins: vec!["https://tablet.example.org".into()],
+            ..c
+        })
+        .start()
+        .await;
     let preflight = Reply::send(
-        s.client
+        s.client()
             .request(Method::OPTIONS, s.url("/v1/sessions/x"))
             .header("origin", "https://tablet.example.org")
             .header("access-control-request-method", "PATCH")
@@ -962,7 +834,7 @@ async fn cors_allows_only_the_configured_origins() {
             .contains("PATCH")
     );
     let r = Reply::send(
-        s.client
+        s.client()
             .get(s.url("/healthz"))
             .header("origin", "https://tablet.example.org"),
     )
@@ -978,7 +850,7 @@ async fn cors_allows_only_the_configured_origins() {
         "{expose}"
     );
     let r = Reply::send(
-        s.client
+        s.client()
             .get(s.url("/healthz"))
             .header("origin", "https://evil.example.com"),
     )
@@ -988,9 +860,9 @@ async fn cors_allows_only_the_configured_origins() {
 
     // Without configured origins there are no CORS headers at all.
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let r = Reply::send(
-        s.client
+        s.client()
             .get(s.url("/healthz"))
             .header("origin", "https://tablet.example.org"),
     )
@@ -1003,19 +875,21 @@ async fn cors_allows_only_the_configured_origins() {
 async fn uncached_and_evicting_servers_give_the_same_answers() {
     for capacity in [0, 1] {
         let (_dir, db) = temp_db();
-        let s = Server::start_with(Config {
-            database: db,
-            session_cache: capacity,
-            ..Config::default()
-        })
-        .await;
+        let s = Server::builder()
+            .at(&db)
+            .config(|c| Config {
+                session_cache: capacity,
+                ..c
+            })
+            .start()
+            .await;
         let a = s.post("/v1/sessions", example1_session()).await;
         let b = s
             .post("/v1/sessions", json!({"framework": "frailty-repeat"}))
             .await;
         let pa = format!("/v1/sessions/{}", a.body["id"].as_str().unwrap());
         let pb = format!("/v1/sessions/{}", b.body["id"].as_str().unwrap());
-        let changed = s.patch(&pa, json!({"activate": ["T3"]}), None).await;
+        let changed = s.patch(&pa, json!({"activate": ["T3"]})).await;
         assert_eq!(changed.body["decision"]["selected"], "not_r");
         // With capacity 1, reading b evicts a; a is then rebuilt from the database.
         assert_eq!(s.get(&pb).await.body["decision"]["status"], "tie");
@@ -1034,7 +908,7 @@ async fn uncached_and_evicting_servers_give_the_same_answers() {
 #[tokio::test]
 async fn concurrent_conditional_changes_have_exactly_one_winner() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let created = s.post("/v1/sessions", example1_session()).await;
     let url = s.url(&format!(
         "/v1/sessions/{}",
@@ -1043,7 +917,7 @@ async fn concurrent_conditional_changes_have_exactly_one_winner() {
     let tasks: Vec<_> = ["T2", "T3", "T4", "T5", "T6"]
         .iter()
         .map(|a| {
-            let client = s.client.clone();
+            let client = s.client().clone();
             let url = url.clone();
             let body = json!({"activate": [a]});
             tokio::spawn(async move {
@@ -1059,7 +933,7 @@ async fn concurrent_conditional_changes_have_exactly_one_winner() {
     }
     statuses.sort();
     assert_eq!(statuses, [200, 412, 412, 412, 412]);
-    let now = Reply::send(s.client.get(&url)).await;
+    let now = Reply::send(s.client().get(&url)).await;
     assert_eq!(now.body["version"], 2);
     assert_eq!(now.body["explicit"].as_array().unwrap().len(), 4);
     s.stop().await;
@@ -1068,7 +942,7 @@ async fn concurrent_conditional_changes_have_exactly_one_winner() {
 #[tokio::test]
 async fn graceful_shutdown_finishes_in_flight_requests() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let created = s.post("/v1/sessions", example1_session()).await;
     let url = s.url(&format!(
         "/v1/sessions/{}/analysis/sweep",
@@ -1080,7 +954,7 @@ async fn graceful_shutdown_finishes_in_flight_requests() {
         "T2", "T3", "T4", "T5", "T6", "T7", "T8", "T2b", "CG1", "CG2", "CG3", "CG4", "CG5", "CR1",
         "CR2", "CR3", "CR4", "CR5", "CR6", "CR7",
     ];
-    let client = s.client.clone();
+    let client = s.client().clone();
     let request = tokio::spawn(async move {
         let r =
             Reply::send(client.post(url).json(
@@ -1101,7 +975,7 @@ async fn graceful_shutdown_finishes_in_flight_requests() {
 #[tokio::test]
 async fn every_response_carries_a_request_id_and_problems_name_it() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     // A made-up id: a UUID v7, different per request.
     let a = s.get("/healthz").await;
     let b = s.get("/healthz").await;
@@ -1109,7 +983,7 @@ async fn every_response_carries_a_request_id_and_problems_name_it() {
     assert_ne!(a.header("x-request-id"), b.header("x-request-id"));
     // A client's plausible id is kept, and is the problem document's `instance`.
     let r = Reply::send(
-        s.client
+        s.client()
             .get(s.url("/v1/sessions/nope"))
             .header("x-request-id", "robot-7.req-42"),
     )
@@ -1118,7 +992,7 @@ async fn every_response_carries_a_request_id_and_problems_name_it() {
     assert_eq!(r.problem(404)["instance"], "robot-7.req-42");
     // An implausible one (spaces, quotes) is replaced, not echoed.
     let r = Reply::send(
-        s.client
+        s.client()
             .get(s.url("/v1/frameworks/nope"))
             .header("x-request-id", "a \"b\""),
     )
@@ -1134,11 +1008,11 @@ async fn every_response_carries_a_request_id_and_problems_name_it() {
 #[tokio::test]
 async fn bodies_are_one_json_object_and_a_change_must_change_something() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let created = s.post("/v1/sessions", example1_session()).await;
     let path = format!("/v1/sessions/{}", created.body["id"].as_str().unwrap());
     let raw = |method: Method, path: &str, body: &'static str| {
-        s.client
+        s.client()
             .request(method, s.url(path))
             .header("content-type", "application/json")
             .body(body)
@@ -1175,7 +1049,7 @@ async fn bodies_are_one_json_object_and_a_change_must_change_something() {
         json!({"actor": "robot-1"}),
         json!({"activate": [], "base_scores": {}}),
     ] {
-        let r = s.patch(&path, body.clone(), None).await;
+        let r = s.patch(&path, body.clone()).await;
         let p = r.problem(422);
         assert!(
             p["type"].as_str().unwrap().ends_with("empty-change"),
@@ -1191,7 +1065,7 @@ async fn bodies_are_one_json_object_and_a_change_must_change_something() {
 #[tokio::test]
 async fn null_is_not_absent_in_session_bodies() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let mut body = example1_session();
     body["tie_policy"] = Value::Null;
     let r = s.post("/v1/sessions", body).await;
@@ -1199,10 +1073,10 @@ async fn null_is_not_absent_in_session_bodies() {
     let created = s.post("/v1/sessions", example1_session()).await;
     let path = format!("/v1/sessions/{}", created.body["id"].as_str().unwrap());
     let r = s
-        .patch(&path, json!({"activate": ["T3"], "actor": null}), None)
+        .patch(&path, json!({"activate": ["T3"], "actor": null}))
         .await;
     assert_eq!(r.problem(422)["field"], "actor", "{}", r.text);
-    let r = s.patch(&path, json!({"activate": null}), None).await;
+    let r = s.patch(&path, json!({"activate": null})).await;
     assert_eq!(r.problem(422)["field"], "activate", "{}", r.text);
     assert_eq!(s.get(&path).await.body["version"], 1);
     s.stop().await;

@@ -4,12 +4,12 @@
 
 use crate::support::database;
 
-use mupqbaf::http::{AppState, Config};
-use reqwest::{Client, Method, StatusCode};
+use mupqbaf::http::Config;
+use reqwest::{Method, StatusCode};
 use serde_json::{Value, json};
 use sha2::{Digest, Sha256};
 
-use crate::support::openapi;
+use crate::support::server::{Reply, Server};
 
 const KEYS: [(&str, &str, &str); 3] = [
     ("robot-7", "robot", "robot-key-7"),
@@ -33,81 +33,51 @@ fn keys_file(dir: &std::path::Path, keys: &[(&str, &str, &str)]) -> std::path::P
     path
 }
 
-struct Reply {
-    status: StatusCode,
-    headers: reqwest::header::HeaderMap,
-    body: Value,
-}
-
+/// `method path` with the bearer `key` when given.
 async fn call(
-    client: &Client,
-    base: &str,
+    s: &Server,
     method: Method,
     path: &str,
     key: Option<&str>,
     body: Option<Value>,
 ) -> Reply {
-    let mut req = client.request(method.clone(), format!("{base}{path}"));
+    let mut req = s.request(method, path);
     if let Some(k) = key {
         req = req.bearer_auth(k);
     }
     if let Some(b) = body {
         req = req.json(&b);
     }
-    let r = req.send().await.unwrap();
-    let status = r.status();
-    let headers = r.headers().clone();
-    let ct = headers
-        .get("content-type")
-        .and_then(|v| v.to_str().ok())
-        .unwrap_or("")
-        .to_string();
-    let text = r.text().await.unwrap();
-    openapi::assert_conforms(method.as_str(), path, status.as_u16(), &ct, &text);
-    Reply {
-        status,
-        headers,
-        body: serde_json::from_str(&text).unwrap_or(Value::Null),
-    }
+    Reply::send(req).await
 }
 
 #[tokio::test]
 async fn keys_and_roles_decide_who_may_do_what() {
     let db = database::TestDb::new();
     let keys = keys_file(db.dir(), &KEYS);
-    let state = AppState::open(Config {
-        database: db.path().to_path_buf(),
-        api_keys: Some(keys.clone()),
-        ..Config::default()
-    })
-    .await
-    .expect("server starts");
-    let ring = state.keys().expect("keys configured").clone();
-    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-    let base = format!("http://{}", listener.local_addr().unwrap());
-    let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
-    let server = tokio::spawn(mupqbaf::http::serve(listener, state, async {
-        let _ = stopped.await;
-    }));
-    let c = Client::new();
+    let s = Server::builder()
+        .at(db.path())
+        .config(|c| Config {
+            api_keys: Some(keys.clone()),
+            ..c
+        })
+        .start()
+        .await;
+    let ring = s.keys().expect("keys configured").clone();
     let robot = Some("robot-key-7");
     let nurse = Some("clinician-key");
     let admin = Some("admin-key");
 
     // Probes stay open; everything else needs a key.
     assert_eq!(
-        call(&c, &base, Method::GET, "/healthz", None, None)
-            .await
-            .status,
+        call(&s, Method::GET, "/healthz", None, None).await.status,
         200
     );
     assert_eq!(
-        call(&c, &base, Method::GET, "/readyz", None, None)
-            .await
-            .status,
+        call(&s, Method::GET, "/readyz", None, None).await.status,
         200
     );
-    let r = call(&c, &base, Method::GET, "/v1/sessions", None, None).await;
+    let r = call(&s, Method::GET, "/v1/sessions", None, None).await;
     assert_eq!(r.status, StatusCode::UNAUTHORIZED);
     assert!(
         r.headers["www-authenticate"]
@@ -116,7 +86,7 @@ async fn keys_and_roles_decide_who_may_do_what() {
             .starts_with("Bearer")
     );
     assert!(r.body["type"].as_str().unwrap().ends_with("unauthorized"));
-    let r = call(&c, &base, Method::GET, "/v1/sessions", Some("guess"), None).await;
+    let r = call(&s, Method::GET, "/v1/sessions", Some("guess"), None).await;
     assert_eq!(r.status, StatusCode::UNAUTHORIZED);
 
     // A robot creates and changes a session; the event names the key, the request's actor is
@@ -124,21 +94,13 @@ async fn keys_and_roles_decide_who_may_do_what() {
     let body = json!({"framework": "frailty-repeat", "active": ["CG4", "CG5", "CR3"],
         "preferences": {"caregiver": {"r": "+", "not_r": "-"}, "care_recipient": {"r": "-", "not_r": "+"}},
         "actor": "tablet"});
-    let r = call(&c, &base, Method::POST, "/v1/sessions", robot, Some(body)).await;
+    let r = call(&s, Method::POST, "/v1/sessions", robot, Some(body)).await;
     assert_eq!(r.status, StatusCode::CREATED);
     let path = format!("/v1/sessions/{}", r.body["id"].as_str().unwrap());
     let change = json!({"activate": ["T3"], "actor": "carer-jo"});
-    let r = call(&c, &base, Method::PATCH, &path, robot, Some(change)).await;
+    let r = call(&s, Method::PATCH, &path, robot, Some(change)).await;
     assert_eq!(r.status, StatusCode::OK);
-    let r = call(
-        &c,
-        &base,
-        Method::GET,
-        &format!("{path}/decision"),
-        robot,
-        None,
-    )
-    .await;
+    let r = call(&s, Method::GET, &format!("{path}/decision"), robot, None).await;
     assert_eq!(r.body["decision"]["selected"], "not_r");
 
     // A robot may not read the audit trail or lists, delete, or create frameworks.
@@ -148,7 +110,7 @@ async fn keys_and_roles_decide_who_may_do_what() {
         (Method::DELETE, path.clone()),
         (Method::GET, "/metrics".to_string()),
     ] {
-        let r = call(&c, &base, method.clone(), &p, robot, None).await;
+        let r = call(&s, method.clone(), &p, robot, None).await;
         assert_eq!(r.status, StatusCode::FORBIDDEN, "{method} {p}");
         assert!(r.body["detail"].as_str().unwrap().contains("robot-7"));
         assert!(
@@ -160,15 +122,7 @@ async fn keys_and_roles_decide_who_may_do_what() {
     }
 
     // A clinician reads the audit trail: the key's name is the actor.
-    let r = call(
-        &c,
-        &base,
-        Method::GET,
-        &format!("{path}/events"),
-        nurse,
-        None,
-    )
-    .await;
+    let r = call(&s, Method::GET, &format!("{path}/events"), nurse, None).await;
     assert_eq!(r.status, StatusCode::OK);
     let items = r.body["items"].as_array().unwrap();
     assert_eq!(
@@ -179,31 +133,31 @@ async fn keys_and_roles_decide_who_may_do_what() {
         (&items[1]["actor"], &items[1]["on_behalf_of"]),
         (&json!("robot-7"), &json!("carer-jo"))
     );
-    let r = call(&c, &base, Method::DELETE, &path, nurse, None).await;
+    let r = call(&s, Method::DELETE, &path, nurse, None).await;
     assert_eq!(r.status, StatusCode::FORBIDDEN);
 
     // A robot may read a past decision by its id, not the erasure log; an admin's erasure is
     // recorded under the key's name, the request's actor as whom it acted for.
     let decision_id = items[1]["decision"]["decision_id"].as_str().unwrap();
     let past = format!("/v1/decisions/{decision_id}");
-    let r = call(&c, &base, Method::GET, &past, robot, None).await;
+    let r = call(&s, Method::GET, &past, robot, None).await;
     assert_eq!((r.status, &r.body["version"]), (StatusCode::OK, &json!(2)));
-    let r = call(&c, &base, Method::GET, "/v1/erasures", nurse, None).await;
+    let r = call(&s, Method::GET, "/v1/erasures", nurse, None).await;
     assert_eq!(r.status, StatusCode::FORBIDDEN);
     let erase = format!("{path}?actor=ward-lead");
-    let r = call(&c, &base, Method::DELETE, &erase, admin, None).await;
+    let r = call(&s, Method::DELETE, &erase, admin, None).await;
     assert_eq!(r.status, StatusCode::NO_CONTENT);
-    let r = call(&c, &base, Method::GET, "/v1/erasures", admin, None).await;
+    let r = call(&s, Method::GET, "/v1/erasures", admin, None).await;
     let record = &r.body["items"][0];
     assert_eq!(
         (&record["actor"], &record["on_behalf_of"], &record["events"]),
         (&json!("ops"), &json!("ward-lead"), &json!(2))
     );
-    let r = call(&c, &base, Method::GET, &past, robot, None).await;
+    let r = call(&s, Method::GET, &past, robot, None).await;
     assert_eq!(r.status, StatusCode::NOT_FOUND);
     // The session is gone: recreate one for the reload checks below.
     let body = json!({"framework": "frailty-repeat"});
-    let r = call(&c, &base, Method::POST, "/v1/sessions", robot, Some(body)).await;
+    let r = call(&s, Method::POST, "/v1/sessions", robot, Some(body)).await;
     let path = format!("/v1/sessions/{}", r.body["id"].as_str().unwrap());
 
     // A reload replaces the keys: the robot's key stops working, a new one starts.
@@ -215,21 +169,20 @@ async fn keys_and_roles_decide_who_may_do_what() {
         ],
     );
     assert_eq!(ring.reload().unwrap(), 2);
-    let r = call(&c, &base, Method::GET, &path, robot, None).await;
+    let r = call(&s, Method::GET, &path, robot, None).await;
     assert_eq!(r.status, StatusCode::UNAUTHORIZED);
-    let r = call(&c, &base, Method::GET, &path, Some("robot-key-8"), None).await;
+    let r = call(&s, Method::GET, &path, Some("robot-key-8"), None).await;
     assert_eq!(r.status, StatusCode::OK);
     // A file that does not load leaves the keys in force.
     std::fs::write(&keys, "not json").unwrap();
     assert!(ring.reload().is_err());
-    let r = call(&c, &base, Method::GET, &path, Some("robot-key-8"), None).await;
+    let r = call(&s, Method::GET, &path, Some("robot-key-8"), None).await;
     assert_eq!(r.status, StatusCode::OK);
 
     // An admin may delete.
-    let r = call(&c, &base, Method::DELETE, &path, admin, None).await;
+    let r = call(&s, Method::DELETE, &path, admin, None).await;
     assert_eq!(r.status, StatusCode::NO_CONTENT);
-    let _ = stop.send(());
-    server.await.unwrap().unwrap();
+    s.stop().await;
 }
 
 #[test]

@@ -9,108 +9,45 @@
 
 #![cfg(target_os = "linux")]
 
-use std::fs::File;
-use std::net::SocketAddr;
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 use reqwest::{Client, StatusCode};
 use serde_json::{Value, json};
 
-struct Server {
-    child: Child,
-    base: String,
-    log: std::path::PathBuf,
+use crate::support::server::Process;
+
+/// Starts the binary on a SQLite file in `dir` with the `extra` flags.
+async fn start(dir: &Path, extra: &[&str]) -> Process {
+    Process::start(dir, &dir.join("db.sqlite"), extra).await
 }
 
-impl Server {
-    async fn start(dir: &Path, extra: &[&str]) -> Server {
-        let port_file = dir.join("port");
-        let log = dir.join("server.log");
-        let child = Command::new(env!("CARGO_BIN_EXE_mupqbaf"))
-            .arg("serve")
-            .args(["--listen", "127.0.0.1:0", "--port-file"])
-            .arg(&port_file)
-            .arg("--database")
-            .arg(dir.join("db.sqlite"))
-            .args(extra)
-            .env("RUST_LOG", "warn")
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .stderr(File::create(&log).expect("log file"))
-            .spawn()
-            .expect("the mupqbaf binary starts");
-        let mut server = Server {
-            child,
-            base: String::new(),
-            log,
-        };
-        let deadline = Instant::now() + Duration::from_secs(60);
-        let addr = loop {
-            if let Ok(text) = std::fs::read_to_string(&port_file)
-                && let Ok(addr) = text.trim().parse::<SocketAddr>()
-            {
-                break addr;
-            }
-            assert!(
-                server.child.try_wait().expect("status").is_none(),
-                "{}",
-                server.log_text()
-            );
-            assert!(
-                Instant::now() < deadline,
-                "no port file:\n{}",
-                server.log_text()
-            );
-            tokio::time::sleep(Duration::from_millis(20)).await;
-        };
-        server.base = format!("http://{addr}");
-        server
-    }
+/// CPU seconds the process has used (user + system).
+fn cpu_seconds(server: &Process) -> f64 {
+    let stat = std::fs::read_to_string(format!("/proc/{}/stat", server.pid())).expect("/proc stat");
+    // Fields after the command name, which is in parentheses and may hold spaces.
+    let rest = &stat[stat.rfind(')').expect("comm") + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 =
+        fields[11].parse::<f64>().expect("utime") + fields[12].parse::<f64>().expect("stime");
+    ticks / 100.0 // USER_HZ is 100 on Linux
+}
 
-    fn url(&self, path: &str) -> String {
-        format!("{}{path}", self.base)
-    }
-
-    fn log_text(&self) -> String {
-        std::fs::read_to_string(&self.log).unwrap_or_default()
-    }
-
-    /// CPU seconds the process has used (user + system).
-    fn cpu_seconds(&self) -> f64 {
-        let stat =
-            std::fs::read_to_string(format!("/proc/{}/stat", self.child.id())).expect("/proc stat");
-        // Fields after the command name, which is in parentheses and may hold spaces.
-        let rest = &stat[stat.rfind(')').expect("comm") + 2..];
-        let fields: Vec<&str> = rest.split_whitespace().collect();
-        let ticks: f64 =
-            fields[11].parse::<f64>().expect("utime") + fields[12].parse::<f64>().expect("stime");
-        ticks / 100.0 // USER_HZ is 100 on Linux
-    }
-
-    /// Waits until the process has used almost no CPU over half a second; returns how long that took.
-    async fn until_idle(&self, within: Duration) -> Duration {
-        let start = Instant::now();
-        loop {
-            let before = self.cpu_seconds();
-            tokio::time::sleep(Duration::from_millis(500)).await;
-            if self.cpu_seconds() - before <= 0.05 {
-                return start.elapsed();
-            }
-            assert!(
-                start.elapsed() < within,
-                "the server still burns CPU {:?} after its request ended",
-                start.elapsed()
-            );
+/// Waits until the process has used almost no CPU over half a second; returns how long that took.
+async fn until_idle(server: &Process, within: Duration) -> Duration {
+    let start = Instant::now();
+    loop {
+        let before = cpu_seconds(server);
+        tokio::time::sleep(Duration::from_millis(500)).await;
+        if cpu_seconds(server) - before <= 0.05 {
+            return start.elapsed();
         }
-    }
-}
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
+        assert!(
+            start.elapsed() < within,
+            "the server still burns CPU {:?} after its request ended",
+            start.elapsed()
+        );
     }
 }
 
@@ -133,7 +70,7 @@ fn hostile() -> Value {
            "samples": 200000})
 }
 
-async fn post(http: &Client, server: &Server, body: &Value) -> reqwest::Response {
+async fn post(http: &Client, server: &Process, body: &Value) -> reqwest::Response {
     http.post(server.url("/v1/evaluate"))
         .json(body)
         .send()
@@ -141,7 +78,7 @@ async fn post(http: &Client, server: &Server, body: &Value) -> reqwest::Response
         .expect("the server answers")
 }
 
-async fn metrics(http: &Client, server: &Server) -> String {
+async fn metrics(http: &Client, server: &Process) -> String {
     let res = http.get(server.url("/metrics")).send().await;
     res.expect("metrics").text().await.expect("text")
 }
@@ -149,7 +86,7 @@ async fn metrics(http: &Client, server: &Server) -> String {
 #[tokio::test]
 async fn a_computation_past_the_request_timeout_answers_503_and_frees_its_core() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let server = Server::start(dir.path(), &["--request-timeout", "2"]).await;
+    let server = start(dir.path(), &["--request-timeout", "2"]).await;
     let http = Client::new();
     let started = Instant::now();
     let res = post(&http, &server, &hostile()).await;
@@ -161,7 +98,7 @@ async fn a_computation_past_the_request_timeout_answers_503_and_frees_its_core()
         "{problem}"
     );
     assert!(took < Duration::from_secs(10), "answered after {took:?}");
-    let idle = server.until_idle(Duration::from_secs(10)).await;
+    let idle = until_idle(&server, Duration::from_secs(10)).await;
     eprintln!("503 after {took:?}; CPU idle {idle:?} later");
     let metrics = metrics(&http, &server).await;
     assert!(
@@ -176,7 +113,7 @@ async fn a_computation_past_the_request_timeout_answers_503_and_frees_its_core()
 #[tokio::test]
 async fn a_full_heavy_queue_refuses_with_retry_after_and_light_work_still_runs() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let server = Server::start(
+    let server = start(
         dir.path(),
         &[
             "--request-timeout",
@@ -243,14 +180,14 @@ async fn a_full_heavy_queue_refuses_with_retry_after_and_light_work_still_runs()
             "the held requests time out client-side"
         );
     }
-    let idle = server.until_idle(Duration::from_secs(10)).await;
+    let idle = until_idle(&server, Duration::from_secs(10)).await;
     eprintln!("CPU idle {idle:?} after the clients went away");
 }
 
 #[tokio::test]
 async fn sigterm_ends_the_process_within_the_grace_period() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let mut server = Server::start(
+    let mut server = start(
         dir.path(),
         &["--request-timeout", "60", "--shutdown-grace", "1"],
     )
@@ -262,11 +199,11 @@ async fn sigterm_ends_the_process_within_the_grace_period() {
     };
     // Let it start computing.
     let deadline = Instant::now() + Duration::from_secs(20);
-    while server.cpu_seconds() < 0.3 {
+    while cpu_seconds(&server) < 0.3 {
         assert!(Instant::now() < deadline, "the computation did not start");
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
-    let pid = server.child.id().to_string();
+    let pid = server.pid().to_string();
     let signalled = Instant::now();
     let killed = Command::new("kill")
         .args(["-TERM", &pid])
@@ -274,7 +211,7 @@ async fn sigterm_ends_the_process_within_the_grace_period() {
         .expect("kill");
     assert!(killed.success());
     let status = loop {
-        if let Some(status) = server.child.try_wait().expect("status") {
+        if let Some(status) = server.try_wait() {
             break status;
         }
         assert!(

@@ -28,10 +28,6 @@
 //! cut (that rests on the store's `synchronous=FULL`).
 
 use std::collections::BTreeMap;
-use std::fs::File;
-use std::net::SocketAddr;
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
@@ -41,6 +37,8 @@ use rand_pcg::Pcg64;
 use reqwest::header::HeaderMap;
 use reqwest::{Client, StatusCode};
 use serde_json::{Map, Value, json};
+
+use crate::support::server::Process;
 
 const CLIENTS: usize = 8;
 const SESSIONS: usize = 4;
@@ -52,7 +50,6 @@ const ADDS_PER_CLIENT_CYCLE: usize = 4;
 const DEFAULT_SEED: u64 = 0x6d75_7071_6261_6631;
 
 /// Generous bounds for a loaded two-core CI machine; none of them is reached in a normal run.
-const STARTUP_TIMEOUT: Duration = Duration::from_secs(60);
 const REQUEST_TIMEOUT: Duration = Duration::from_secs(60);
 const MIN_ACKS_TIMEOUT: Duration = Duration::from_secs(30);
 
@@ -83,102 +80,6 @@ const SEMANTICS: [&str; 6] = [
 ];
 const TIE_POLICIES: [&str; 4] = ["report", "first", "prefer:r", "prefer:not_r"];
 const SIGNS: [&str; 3] = ["+", "-", "0"];
-
-/// The binary, started as a child process; killed (SIGKILL) when dropped.
-struct Server {
-    child: Child,
-    base: String,
-    log: PathBuf,
-}
-
-impl Server {
-    /// Starts `mupqbaf serve` on 127.0.0.1:0 and waits until `/readyz` answers 200.
-    async fn start(dir: &Path, db: &Path, run: usize) -> Server {
-        let port_file = dir.join(format!("port-{run}"));
-        let log = dir.join(format!("server-{run}.log"));
-        let child = Command::new(env!("CARGO_BIN_EXE_mupqbaf"))
-            .arg("serve")
-            .args(["--listen", "127.0.0.1:0", "--port-file"])
-            .arg(&port_file)
-            .arg("--database")
-            .arg(db)
-            .env("RUST_LOG", "warn")
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .stderr(File::create(&log).expect("log file"))
-            .spawn()
-            .expect("the mupqbaf binary starts");
-        let mut server = Server {
-            child,
-            base: String::new(),
-            log,
-        };
-        let deadline = Instant::now() + STARTUP_TIMEOUT;
-        // The port file is written once the socket is bound (not atomically: parse until whole).
-        let addr = loop {
-            if let Some(status) = server.child.try_wait().expect("child status") {
-                panic!(
-                    "the server exited ({status}) before listening:\n{}",
-                    server.log_text()
-                );
-            }
-            if let Ok(text) = std::fs::read_to_string(&port_file)
-                && let Ok(addr) = text.trim().parse::<SocketAddr>()
-            {
-                break addr;
-            }
-            assert!(
-                Instant::now() < deadline,
-                "no port file after {STARTUP_TIMEOUT:?}:\n{}",
-                server.log_text()
-            );
-            tokio::time::sleep(Duration::from_millis(20)).await;
-        };
-        assert!(addr.ip().is_loopback(), "{addr}");
-        server.base = format!("http://{addr}");
-        let http = Client::new();
-        loop {
-            if let Ok(r) = http.get(server.url("/readyz")).send().await
-                && r.status() == StatusCode::OK
-            {
-                break;
-            }
-            assert!(
-                Instant::now() < deadline,
-                "not ready after {STARTUP_TIMEOUT:?}:\n{}",
-                server.log_text()
-            );
-            tokio::time::sleep(Duration::from_millis(20)).await;
-        }
-        server
-    }
-
-    fn url(&self, path: &str) -> String {
-        format!("{}{path}", self.base)
-    }
-
-    /// SIGKILL (`Child::kill`), and reaps the process.
-    fn kill(&mut self) {
-        self.child.kill().expect("SIGKILL");
-        self.child.wait().expect("the killed server is reaped");
-    }
-
-    fn log_text(&self) -> String {
-        let text = std::fs::read_to_string(&self.log).unwrap_or_default();
-        let start = text.len().saturating_sub(4000);
-        let start = (start..text.len())
-            .find(|&i| text.is_char_boundary(i))
-            .unwrap_or(0);
-        text[start..].to_string()
-    }
-}
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
 
 /// A change acknowledged by the server: 201 for a creation (version 1), 200 for a PATCH.
 #[derive(Clone, Debug)]
@@ -466,7 +367,7 @@ struct Retried {
 }
 
 /// Retries each request in flight at the kill with its key, body and `If-Match`.
-async fn retry(http: &Client, server: &Server, pending: &[Pending]) -> Retried {
+async fn retry(http: &Client, server: &Process, pending: &[Pending]) -> Retried {
     let mut out = Retried::default();
     for p in pending {
         let mut req = http
@@ -503,7 +404,7 @@ async fn retry(http: &Client, server: &Server, pending: &[Pending]) -> Retried {
 }
 
 /// Every event of a session, following the cursors.
-async fn all_events(http: &Client, server: &Server, id: &str) -> Vec<Value> {
+async fn all_events(http: &Client, server: &Process, id: &str) -> Vec<Value> {
     let mut events = Vec::new();
     let mut cursor: Option<String> = None;
     loop {
@@ -559,7 +460,7 @@ struct Check {
 }
 
 /// Checks every session of `sessions` on the restarted `server` against `acks`.
-async fn check(http: &Client, server: &Server, sessions: &[String], acks: &[Ack]) -> Check {
+async fn check(http: &Client, server: &Process, sessions: &[String], acks: &[Ack]) -> Check {
     let mut out = Check::default();
     for id in sessions {
         let events = all_events(http, server, id).await;
@@ -735,7 +636,7 @@ async fn acknowledged_changes_survive_kill_9_under_load() {
     let db = dir.path().join("crash.db");
     let http = Client::builder().timeout(REQUEST_TIMEOUT).build().unwrap();
 
-    let mut server = Server::start(dir.path(), &db, 0).await;
+    let mut server = Process::start(dir.path(), &db, &[]).await;
     let mut acks: Vec<Ack> = Vec::new();
     let mut sessions = Vec::new();
     for i in 0..SESSIONS {
@@ -765,7 +666,7 @@ async fn acknowledged_changes_survive_kill_9_under_load() {
     for cycle in 1..=CYCLES {
         let cycle_started = Instant::now();
         let shared = Arc::new(Traffic {
-            base: server.base.clone(),
+            base: server.url(""),
             sessions: sessions.clone(),
             stop: AtomicBool::new(false),
             acked: AtomicUsize::new(0),
@@ -823,7 +724,7 @@ async fn acknowledged_changes_survive_kill_9_under_load() {
         );
 
         drop(server);
-        server = Server::start(dir.path(), &db, cycle).await;
+        server = Process::start(dir.path(), &db, &[]).await;
         let retried = retry(&http, &server, &pending).await;
         let retried_acks = retried.acks.len();
         acks.extend(retried.acks);

@@ -1,7 +1,7 @@
 //! The committed OpenAPI document's examples run: every request body example
 //! (`requestBody.content["application/json"].example` or `.examples`, else the body schema's
 //! `example`, which is what Swagger UI fills in) is sent to a fresh server
-//! (`mupqbaf::http::serve` on 127.0.0.1:0 with a fresh database on the run's backend, as tests/api.rs),
+//! (`mupqbaf::http::serve` on 127.0.0.1:0 with a fresh database on the run's backend, tests/support/server.rs),
 //! after creating what its path refers to, and must be answered 2xx with a response that conforms to
 //! the document (tests/support/openapi.rs). Operations without a body run too, with their path
 //! parameters filled in.
@@ -14,98 +14,25 @@
 //! `every_request_body_has_an_example` lists what has no example yet (and what cannot run for it).
 
 use crate::support::openapi;
+use crate::support::server::{Reply, Server};
 
 use crate::support::database;
 
 use std::fmt::Write as _;
 
-use mupqbaf::http::{AppState, Config};
-use reqwest::{Client, Method};
+use reqwest::Method;
 use serde_json::{Value, json};
-use tokio::sync::oneshot;
-use tokio::task::JoinHandle;
 
 const METHODS: [&str; 5] = ["get", "put", "post", "patch", "delete"];
 
-struct Server {
-    base: String,
-    client: Client,
-    stop: Option<oneshot::Sender<()>>,
-    task: JoinHandle<std::io::Result<()>>,
-    _db: database::TestDb,
-}
-
-/// What a request got back.
-struct Answer {
-    status: u16,
-    body: Value,
-    text: String,
-    /// `Err` when the response does not conform to the document.
-    conformance: Result<(), String>,
-}
-
-impl Server {
-    async fn start() -> Self {
-        let db = database::TestDb::new();
-        let state = AppState::open(Config {
-            database: db.path().to_path_buf(),
-            ..Config::default()
-        })
-        .await
-        .expect("database opens");
-        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let base = format!("http://{}", listener.local_addr().unwrap());
-        let (tx, rx) = oneshot::channel::<()>();
-        let task = tokio::spawn(mupqbaf::http::serve(listener, state, async {
-            let _ = rx.await;
-        }));
-        Server {
-            base,
-            client: Client::new(),
-            stop: Some(tx),
-            task,
-            _db: db,
-        }
+/// Sends one request without failing on a mismatch with the document (the caller reports it).
+async fn exchange(s: &Server, method: &str, path: &str, body: Option<&Value>) -> Reply {
+    let method = Method::from_bytes(method.to_ascii_uppercase().as_bytes()).unwrap();
+    let mut req = s.request(method, path);
+    if let Some(b) = body {
+        req = req.json(b);
     }
-
-    async fn stop(mut self) {
-        if let Some(tx) = self.stop.take() {
-            let _ = tx.send(());
-        }
-        (&mut self.task).await.unwrap().unwrap();
-    }
-
-    async fn call(&self, method: &str, path: &str, body: Option<&Value>) -> Answer {
-        let method = Method::from_bytes(method.to_ascii_uppercase().as_bytes()).unwrap();
-        let mut req = self
-            .client
-            .request(method.clone(), format!("{}{path}", self.base));
-        if let Some(b) = body {
-            req = req.json(b);
-        }
-        let r = req.send().await.unwrap();
-        let status = r.status().as_u16();
-        let content_type = r
-            .headers()
-            .get("content-type")
-            .and_then(|v| v.to_str().ok())
-            .unwrap_or("")
-            .to_string();
-        // A live stream never ends: its status and media type are the answer, and its body is
-        // checked as the text it is (an SSE comment line stands for it).
-        let text = if content_type.starts_with("text/event-stream") {
-            ":\n\n".to_string()
-        } else {
-            r.text().await.unwrap()
-        };
-        let conformance = openapi::conformance(method.as_str(), path, status, &content_type, &text);
-        Answer {
-            status,
-            body: serde_json::from_str(&text).unwrap_or(Value::Null),
-            text,
-            conformance,
-        }
-    }
+    Reply::read(req).await
 }
 
 /// One request the document's examples make possible.
@@ -330,20 +257,21 @@ async fn run(doc: &Value, call: &Call) -> Result<(), String> {
                 Needs::Interaction => ("/v1/interactions", "interaction"),
             };
             let body = creation_example(doc, collection).expect("planned with an example");
-            let created = s.call("post", collection, Some(&body)).await;
-            match (created.status, created.body["id"].as_str()) {
+            let created = exchange(&s, "post", collection, Some(&body)).await;
+            match (created.status.as_u16(), created.body["id"].as_str()) {
                 (201, Some(id)) => {
                     path = path.replace("{id}", id);
                     if let Some(d) = created.body["decision"]["decision_id"].as_str() {
                         path = path.replace("{decision_id}", d);
                     }
                     created
-                        .conformance
+                        .conformance()
                         .map_err(|e| format!("creating the {what}: {e}"))
                 }
                 _ => Err(format!(
                     "creating the {what} from the POST {collection} example answered {}: {}",
-                    created.status, created.text
+                    created.status.as_u16(),
+                    created.text
                 )),
             }
         }
@@ -351,17 +279,21 @@ async fn run(doc: &Value, call: &Call) -> Result<(), String> {
     let result = match setup {
         Err(e) => Err(e),
         Ok(()) => {
-            let a = s
-                .call(
-                    &call.method,
-                    &format!("{path}{}", call.query),
-                    call.body.as_ref(),
-                )
-                .await;
-            if !(200..300).contains(&a.status) {
-                Err(format!("answered {}: {}", a.status, clip(&a.text, 600)))
+            let a = exchange(
+                &s,
+                &call.method,
+                &format!("{path}{}", call.query),
+                call.body.as_ref(),
+            )
+            .await;
+            if !(200..300).contains(&a.status.as_u16()) {
+                Err(format!(
+                    "answered {}: {}",
+                    a.status.as_u16(),
+                    clip(&a.text, 600)
+                ))
             } else {
-                a.conformance
+                a.conformance()
             }
         }
     };

@@ -4,139 +4,39 @@
 //! that remove a session with its log and leave a record. Every response is checked against the
 //! committed OpenAPI document.
 
-use std::path::Path;
-
-use mupqbaf::http::{AppState, Config};
-use reqwest::{Client, Method, StatusCode};
+use reqwest::{Method, StatusCode};
 use serde_json::{Value, json};
-use tokio::sync::oneshot;
-use tokio::task::JoinHandle;
 
 use crate::support::database;
-use crate::support::openapi;
+use crate::support::server::{Reply, Server};
 
 #[test]
 fn on_postgres() {
     database::rerun_on_postgres(module_path!());
 }
 
-struct Server {
-    base: String,
-    client: Client,
-    stop: Option<oneshot::Sender<()>>,
-    task: JoinHandle<std::io::Result<()>>,
+/// Creates a session and returns its id (201 asserted).
+async fn create(s: &Server, body: Value) -> String {
+    let r = s.post("/v1/sessions", body).await;
+    assert_eq!(r.status, StatusCode::CREATED, "{}", r.text);
+    r.body["id"].as_str().unwrap().to_string()
 }
 
-struct Reply {
-    status: StatusCode,
-    body: Value,
-    text: String,
+/// Applies a change set (200 asserted).
+async fn change(s: &Server, id: &str, body: Value) -> Reply {
+    let r = s.patch(&format!("/v1/sessions/{id}"), body).await;
+    assert_eq!(r.status, StatusCode::OK, "{}", r.text);
+    r
 }
 
-impl Server {
-    async fn start(db: &Path) -> Self {
-        let config = Config {
-            database: db.to_path_buf(),
-            ..Config::default()
-        };
-        let state = AppState::open(config).await.expect("database opens");
-        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let base = format!("http://{}", listener.local_addr().unwrap());
-        let (tx, rx) = oneshot::channel::<()>();
-        let task = tokio::spawn(mupqbaf::http::serve(listener, state, async {
-            let _ = rx.await;
-        }));
-        Server {
-            base,
-            client: Client::new(),
-            stop: Some(tx),
-            task,
-        }
-    }
-
-    async fn stop(mut self) {
-        if let Some(tx) = self.stop.take() {
-            let _ = tx.send(());
-        }
-        (&mut self.task).await.unwrap().unwrap();
-    }
-
-    /// Sends a request; the reply must conform to the committed OpenAPI document.
-    async fn send(&self, method: Method, path: &str, body: Option<Value>) -> Reply {
-        self.send_if(method, path, body, None).await
-    }
-
-    /// [`Server::send`] with `If-Match` when given.
-    async fn send_if(
-        &self,
-        method: Method,
-        path: &str,
-        body: Option<Value>,
-        if_match: Option<&str>,
-    ) -> Reply {
-        let mut req = self
-            .client
-            .request(method.clone(), format!("{}{path}", self.base));
-        if let Some(tag) = if_match {
-            req = req.header("if-match", tag);
-        }
-        if let Some(b) = body {
-            req = req.json(&b);
-        }
-        let r = req.send().await.unwrap();
-        let status = r.status();
-        let ct = r
-            .headers()
-            .get("content-type")
-            .and_then(|v| v.to_str().ok())
-            .unwrap_or("")
-            .to_string();
-        let text = r.text().await.unwrap();
-        let url_path = path.split('?').next().unwrap_or(path);
-        openapi::assert_conforms(method.as_str(), url_path, status.as_u16(), &ct, &text);
-        Reply {
-            status,
-            body: serde_json::from_str(&text).unwrap_or(Value::Null),
-            text,
-        }
-    }
-
-    async fn get(&self, path: &str) -> Reply {
-        self.send(Method::GET, path, None).await
-    }
-
-    async fn create(&self, body: Value) -> String {
-        let r = self.send(Method::POST, "/v1/sessions", Some(body)).await;
-        assert_eq!(r.status, StatusCode::CREATED, "{}", r.text);
-        r.body["id"].as_str().unwrap().to_string()
-    }
-
-    async fn change(&self, id: &str, body: Value) -> Reply {
-        let r = self
-            .send(Method::PATCH, &format!("/v1/sessions/{id}"), Some(body))
-            .await;
-        assert_eq!(r.status, StatusCode::OK, "{}", r.text);
-        r
-    }
-}
-
-impl Reply {
-    fn problem(&self, status: u16, field: &str) {
-        assert_eq!(self.status.as_u16(), status, "{}", self.text);
-        assert_eq!(self.body["status"], status);
-        if !field.is_empty() {
-            assert_eq!(self.body["field"], field, "{}", self.text);
-        }
-    }
-
-    fn versions(&self) -> Vec<i64> {
-        self.body["items"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|e| e["version"].as_i64().unwrap())
-            .collect()
-    }
+/// The versions of an event page's items.
+fn versions(r: &Reply) -> Vec<i64> {
+    r.body["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["version"].as_i64().unwrap())
+        .collect()
 }
 
 /// The current-state decision, explained with counterfactuals and plain.
@@ -165,7 +65,7 @@ async fn walk(s: &Server, first: &str) -> Vec<Vec<i64>> {
     let mut r = s.get(first).await;
     loop {
         assert_eq!(r.status, StatusCode::OK, "{}", r.text);
-        pages.push(r.versions());
+        pages.push(versions(&r));
         match r.body["next"].as_str() {
             Some(next) => r = s.get(&format!("{first}&cursor={next}")).await,
             None => return pages,
@@ -176,30 +76,40 @@ async fn walk(s: &Server, first: &str) -> Vec<Vec<i64>> {
 #[tokio::test]
 async fn events_in_either_order_within_windows_with_lines_in_words() {
     let db = database::TestDb::new();
-    let s = Server::start(db.path()).await;
-    let id = s.create(example1()).await;
-    s.change(&id, json!({"activate": ["T3"]})).await;
-    s.change(&id, json!({"base_scores": {"T1": 0.8}})).await;
-    s.change(
+    let s = Server::builder().at(db.path()).start().await;
+    let id = create(&s, example1()).await;
+    change(&s, &id, json!({"activate": ["T3"]})).await;
+    change(&s, &id, json!({"base_scores": {"T1": 0.8}})).await;
+    change(
+        &s,
         &id,
         json!({"base_scores": {"T1": 0.25}, "deactivate": ["CG5"]}),
     )
     .await;
-    s.change(&id, json!({"preferences": {"care_recipient": {"r": "+"}}}))
-        .await;
-    s.change(
+    change(
+        &s,
+        &id,
+        json!({"preferences": {"care_recipient": {"r": "+"}}}),
+    )
+    .await;
+    change(
+        &s,
         &id,
         json!({"add_arguments": [{"id": "X1", "label": "Dizzy today", "owner": "task"}],
                "add_relations": [{"type": "attack", "from": "X1", "to": "r"}]}),
     )
     .await;
-    s.change(&id, json!({"semantics": "df_quad", "tie_policy": "first"}))
-        .await;
+    change(
+        &s,
+        &id,
+        json!({"semantics": "df_quad", "tie_policy": "first"}),
+    )
+    .await;
     let events = format!("/v1/sessions/{id}/events");
 
     // Ascending by default, each event with its line.
     let r = s.get(&events).await;
-    assert_eq!(r.versions(), [1, 2, 3, 4, 5, 6, 7]);
+    assert_eq!(versions(&r), [1, 2, 3, 4, 5, 6, 7]);
     let lines: Vec<&str> = r.body["items"]
         .as_array()
         .unwrap()
@@ -257,36 +167,37 @@ async fn events_in_either_order_within_windows_with_lines_in_words() {
         [vec![3, 4, 5], vec![6]]
     );
     assert!(
-        s.get(&format!("{events}?after_version=5&before_version=6"))
-            .await
-            .versions()
-            .is_empty()
+        versions(
+            &s.get(&format!("{events}?after_version=5&before_version=6"))
+                .await
+        )
+        .is_empty()
     );
     // An event appended while paging newest first does not shift the pages already read.
     let r = s.get(&format!("{events}?order=desc&limit=4")).await;
     let next = r.body["next"].as_str().unwrap().to_string();
-    s.change(&id, json!({"activate": ["T2"]})).await;
+    change(&s, &id, json!({"activate": ["T2"]})).await;
     let r = s
         .get(&format!("{events}?order=desc&limit=4&cursor={next}"))
         .await;
-    assert_eq!(r.versions(), [3, 2, 1]);
+    assert_eq!(versions(&r), [3, 2, 1]);
 
     // Bad values are 422s naming the parameter; a cursor of the other order is refused.
     s.get(&format!("{events}?order=sideways"))
         .await
-        .problem(422, "order");
+        .problem_at(422, "order");
     s.get(&format!("{events}?after_version=-1"))
         .await
-        .problem(422, "after_version");
+        .problem_at(422, "after_version");
     s.get(&format!("{events}?before_version=x"))
         .await
-        .problem(422, "before_version");
+        .problem_at(422, "before_version");
     s.get(&format!("{events}?order=asc&cursor={next}"))
         .await
-        .problem(422, "cursor");
+        .problem_at(422, "cursor");
     s.get("/v1/sessions/00000000-0000-7000-8000-000000000000/events")
         .await
-        .problem(404, "");
+        .problem(404);
     s.stop().await;
 }
 
@@ -300,8 +211,8 @@ fn numbers(v: &Value) -> Value {
 #[tokio::test]
 async fn past_decisions_are_explained_bit_for_bit_as_they_were_served() {
     let db = database::TestDb::new();
-    let s = Server::start(db.path()).await;
-    let id = s.create(example1()).await;
+    let s = Server::builder().at(db.path()).start().await;
+    let id = create(&s, example1()).await;
     let scores: Vec<String> = s.get(&format!("/v1/sessions/{id}")).await.body["base_scores"]
         .as_object()
         .unwrap()
@@ -311,11 +222,14 @@ async fn past_decisions_are_explained_bit_for_bit_as_they_were_served() {
     // (decision_id, version, the answer of the current-state endpoint then) at several versions.
     let mut seen = Vec::new();
     seen.push(record(&s, &id).await);
-    s.change(&id, json!({"activate": ["T3"], "base_scores": {"T1": 0.7}}))
-        .await;
+    change(
+        &s,
+        &id,
+        json!({"activate": ["T3"], "base_scores": {"T1": 0.7}}),
+    )
+    .await;
     seen.push(record(&s, &id).await);
-    s.change(&id, json!({"preferences": {"caregiver": {"r": "0"}}}))
-        .await;
+    change(&s, &id, json!({"preferences": {"caregiver": {"r": "0"}}})).await;
     seen.push(record(&s, &id).await);
     // Then the session changes further: every argument's score, several times, so a checkpoint
     // is written past the recorded versions (they must be rebuilt from the creation).
@@ -324,10 +238,10 @@ async fn past_decisions_are_explained_bit_for_bit_as_they_were_served() {
             .iter()
             .map(|a| (a.clone(), json!(0.1 + 0.1 * f64::from(k))))
             .collect();
-        s.change(&id, json!({"base_scores": all})).await;
+        change(&s, &id, json!({"base_scores": all})).await;
     }
     seen.push(record(&s, &id).await);
-    s.change(&id, json!({"deactivate": ["CG4"]})).await;
+    change(&s, &id, json!({"deactivate": ["CG4"]})).await;
     s.stop().await;
 
     // After a restart (nothing cached), each past decision answers what was served then.
@@ -336,7 +250,7 @@ async fn past_decisions_are_explained_bit_for_bit_as_they_were_served() {
         checkpoint > 3,
         "a checkpoint past the first versions: {checkpoint}"
     );
-    let s = Server::start(db.path()).await;
+    let s = Server::builder().at(db.path()).start().await;
     for (explained, plain) in &seen {
         let decision_id = explained["decision"]["decision_id"].as_str().unwrap();
         let version = explained["version"].as_i64().unwrap();
@@ -364,36 +278,38 @@ async fn past_decisions_are_explained_bit_for_bit_as_they_were_served() {
     }
     s.get("/v1/decisions/00000000-0000-7000-8000-000000000000")
         .await
-        .problem(404, "");
-    s.get("/v1/decisions/not-a-decision").await.problem(404, "");
+        .problem(404);
+    s.get("/v1/decisions/not-a-decision").await.problem(404);
     let some = seen[0].0["decision"]["decision_id"].as_str().unwrap();
     s.get(&format!("/v1/decisions/{some}?explain=maybe"))
         .await
-        .problem(422, "explain");
+        .problem_at(422, "explain");
     s.stop().await;
 }
 
 #[tokio::test]
 async fn an_erasure_removes_the_session_and_its_log_and_leaves_a_record() {
     let db = database::TestDb::new();
-    let s = Server::start(db.path()).await;
-    let first = s.create(example1()).await;
+    let s = Server::builder().at(db.path()).start().await;
+    let first = create(&s, example1()).await;
     let decision =
-        s.change(&first, json!({"activate": ["T3"]})).await.body["decision"]["decision_id"]
+        change(&s, &first, json!({"activate": ["T3"]})).await.body["decision"]["decision_id"]
             .as_str()
             .unwrap()
             .to_string();
-    s.change(&first, json!({"activate": ["T2"]})).await;
-    let second = s
-        .create(json!({"framework": "frailty-repeat",
-                       "labels": {"subject": "p-0042", "room": "3B"}}))
-        .await;
+    change(&s, &first, json!({"activate": ["T2"]})).await;
+    let second = create(
+        &s,
+        json!({"framework": "frailty-repeat",
+                       "labels": {"subject": "p-0042", "room": "3B"}}),
+    )
+    .await;
 
     // Refused deletions change nothing and record nothing.
     let path = format!("/v1/sessions/{first}");
     s.send(Method::DELETE, &format!("{path}?actor="), None)
         .await
-        .problem(422, "actor");
+        .problem_at(422, "actor");
     let r = s.send(Method::DELETE, &format!("{path}?who=x"), None).await;
     assert_eq!(r.status, StatusCode::UNPROCESSABLE_ENTITY);
     assert_eq!(s.get(&path).await.status, StatusCode::OK);
@@ -413,12 +329,12 @@ async fn an_erasure_removes_the_session_and_its_log_and_leaves_a_record() {
         .await;
     assert_eq!(r.status, StatusCode::NO_CONTENT);
     // Gone: the session, its events, its decisions.
-    s.get(&path).await.problem(404, "");
-    s.get(&format!("{path}/events")).await.problem(404, "");
+    s.get(&path).await.problem(404);
+    s.get(&format!("{path}/events")).await.problem(404);
     s.get(&format!("/v1/decisions/{decision}"))
         .await
-        .problem(404, "");
-    s.send(Method::DELETE, &path, None).await.problem(404, "");
+        .problem(404);
+    s.send(Method::DELETE, &path, None).await.problem(404);
 
     // The records, newest first, one page at a time.
     let r = s.get("/v1/erasures?limit=1").await;
@@ -441,7 +357,9 @@ async fn an_erasure_removes_the_session_and_its_log_and_leaves_a_record() {
     assert_eq!(older["actor"], "ward-lead");
     assert_eq!(older["label_keys"], json!([]));
     assert!(older["erased_at"].as_str().unwrap().ends_with('Z'));
-    s.get("/v1/erasures?cursor=zz").await.problem(422, "cursor");
+    s.get("/v1/erasures?cursor=zz")
+        .await
+        .problem_at(422, "cursor");
     s.stop().await;
 }
 
@@ -453,11 +371,10 @@ async fn an_erasure_removes_the_session_and_its_log_and_leaves_a_record() {
 #[tokio::test]
 async fn changes_of_decision_are_explained_from_the_event_log() {
     let db = database::TestDb::new();
-    let s = Server::start(db.path()).await;
-    let id = s.create(example1()).await;
-    s.change(&id, json!({"activate": ["T3"], "actor": "robot-1"}))
-        .await;
-    s.change(&id, json!({"labels": {"ward": "b"}})).await;
+    let s = Server::builder().at(db.path()).start().await;
+    let id = create(&s, example1()).await;
+    change(&s, &id, json!({"activate": ["T3"], "actor": "robot-1"})).await;
+    change(&s, &id, json!({"labels": {"ward": "b"}})).await;
     let events = s.get(&format!("/v1/sessions/{id}/events")).await;
     assert_eq!(events.status, StatusCode::OK, "{}", events.text);
     let items = events.body["items"].as_array().unwrap();
@@ -511,7 +428,7 @@ async fn changes_of_decision_are_explained_from_the_event_log() {
         let r = s
             .get(&format!("/v1/sessions/{id}/events/{v}/explanation"))
             .await;
-        r.problem(404, "");
+        r.problem(404);
     }
     s.stop().await;
 }
@@ -522,8 +439,8 @@ async fn changes_of_decision_are_explained_from_the_event_log() {
 #[tokio::test]
 async fn what_if_answers_and_writes_nothing() {
     let db = database::TestDb::new();
-    let s = Server::start(db.path()).await;
-    let id = s.create(example1()).await;
+    let s = Server::builder().at(db.path()).start().await;
+    let id = create(&s, example1()).await;
     let before = s.get(&format!("/v1/sessions/{id}")).await.body;
     let events_before = s.get(&format!("/v1/sessions/{id}/events")).await.body;
     let path = format!("/v1/sessions/{id}/what-if");
@@ -560,17 +477,17 @@ async fn what_if_answers_and_writes_nothing() {
     // Refused like PATCH refuses it.
     s.send(Method::POST, &path, Some(json!({"activate": ["nope"]})))
         .await
-        .problem(422, "activate[0]");
+        .problem_at(422, "activate[0]");
     s.send(Method::POST, &path, Some(json!({})))
         .await
-        .problem(422, "");
+        .problem(422);
     s.send(
         Method::POST,
         "/v1/sessions/0193a5b2-7c1d-7e4f-9a8b-0c1d2e3f4a5b/what-if",
         Some(json!({"activate": ["T3"]})),
     )
     .await
-    .problem(404, "");
+    .problem(404);
     // Undoing the observation: T1 and T3 go together, and the sentence says it once.
     let r = s
         .send(
@@ -593,11 +510,16 @@ async fn what_if_answers_and_writes_nothing() {
     // With If-Match, only on the version it names (the session is at 2).
     let body = json!({"deactivate": ["T3"]});
     let stale = s
-        .send_if(Method::POST, &path, Some(body.clone()), Some("\"1\""))
+        .send_with(
+            Method::POST,
+            &path,
+            Some(body.clone()),
+            &[("if-match", "\"1\"")],
+        )
         .await;
-    stale.problem(412, "");
+    stale.problem(412);
     let r = s
-        .send_if(Method::POST, &path, Some(body), Some("\"2\""))
+        .send_with(Method::POST, &path, Some(body), &[("if-match", "\"2\"")])
         .await;
     assert_eq!(r.status, StatusCode::OK, "{}", r.text);
     s.stop().await;
@@ -608,7 +530,7 @@ async fn what_if_answers_and_writes_nothing() {
 #[tokio::test]
 async fn evaluate_change_over_http() {
     let db = database::TestDb::new();
-    let s = Server::start(db.path()).await;
+    let s = Server::builder().at(db.path()).start().await;
     let side = |extra: bool| {
         let mut args = vec![
             json!({"id": "r", "label": "Repeat the test"}),
@@ -651,13 +573,13 @@ async fn evaluate_change_over_http() {
         Some(json!({"before": side(false), "after": bad})),
     )
     .await
-    .problem(422, "after.options");
+    .problem_at(422, "after.options");
     s.send(
         Method::POST,
         "/v1/evaluate/change",
         Some(json!({"before": side(false)})),
     )
     .await
-    .problem(422, "");
+    .problem(422);
     s.stop().await;
 }

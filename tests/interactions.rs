@@ -6,12 +6,12 @@
 
 use std::collections::BTreeMap;
 
-use mupqbaf::http::{AppState, Config};
-use reqwest::{Client, Method, StatusCode};
+use mupqbaf::http::Config;
+use reqwest::{Method, StatusCode};
 use serde_json::{Value, json};
 
 use crate::support::database;
-use crate::support::openapi;
+use crate::support::server::{Reply, Server};
 
 #[test]
 fn on_postgres() {
@@ -22,129 +22,26 @@ fn on_postgres() {
 /// float noise of a few additions and one division (the acyclic pass is exact otherwise).
 const CLOSED_FORM: f64 = 1e-9;
 
-struct Server {
-    base: String,
-    client: Client,
-    db: database::TestDb,
+/// `PATCH /v1/interactions/{id}`, with `If-Match` when given.
+async fn patch(s: &Server, id: &str, body: Value, if_match: Option<&str>) -> Reply {
+    let path = format!("/v1/interactions/{id}");
+    match if_match {
+        Some(tag) => s.patch_if(&path, body, tag).await,
+        None => s.patch(&path, body).await,
+    }
 }
 
-struct Reply {
-    status: StatusCode,
-    etag: Option<String>,
-    /// `Idempotent-Replayed: true`.
-    replayed: bool,
-    body: Value,
-    text: String,
+/// Creates an interaction and returns its view (201 asserted).
+async fn create(s: &Server, body: Value) -> Value {
+    let r = s.post("/v1/interactions", body).await;
+    assert_eq!(r.status, StatusCode::CREATED, "{}", r.text);
+    assert_eq!(r.etag(), Some("\"1\""));
+    r.body
 }
 
-impl Server {
-    async fn start() -> Self {
-        Self::start_with(Config::default()).await
-    }
-
-    /// A server with `config` on a fresh database.
-    async fn start_with(config: Config) -> Self {
-        let db = database::TestDb::new();
-        let config = Config {
-            database: db.path().to_path_buf(),
-            ..config
-        };
-        let state = AppState::open(config).await.expect("database opens");
-        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let base = format!("http://{}", listener.local_addr().unwrap());
-        tokio::spawn(mupqbaf::http::serve(
-            listener,
-            state,
-            std::future::pending(),
-        ));
-        Server {
-            base,
-            client: Client::new(),
-            db,
-        }
-    }
-
-    /// Sends a request (with `If-Match` when given); the reply must conform to the OpenAPI
-    /// document.
-    async fn send(
-        &self,
-        method: Method,
-        path: &str,
-        body: Option<Value>,
-        if_match: Option<&str>,
-    ) -> Reply {
-        let headers: Vec<(&str, &str)> = if_match.map(|m| ("if-match", m)).into_iter().collect();
-        self.send_with(method, path, body, &headers).await
-    }
-
-    /// [`Server::send`] with any request headers.
-    async fn send_with(
-        &self,
-        method: Method,
-        path: &str,
-        body: Option<Value>,
-        headers: &[(&str, &str)],
-    ) -> Reply {
-        let mut req = self
-            .client
-            .request(method.clone(), format!("{}{path}", self.base));
-        if let Some(b) = body {
-            req = req.json(&b);
-        }
-        for (name, value) in headers {
-            req = req.header(*name, *value);
-        }
-        let r = req.send().await.unwrap();
-        let status = r.status();
-        let header = |name: &str| {
-            r.headers()
-                .get(name)
-                .and_then(|v| v.to_str().ok())
-                .map(str::to_string)
-        };
-        let (content_type, etag) = (header("content-type").unwrap_or_default(), header("etag"));
-        let replayed = header("idempotent-replayed").is_some_and(|v| v == "true");
-        let text = r.text().await.unwrap();
-        let route = path.split('?').next().unwrap_or(path);
-        openapi::assert_conforms(
-            method.as_str(),
-            route,
-            status.as_u16(),
-            &content_type,
-            &text,
-        );
-        Reply {
-            status,
-            etag,
-            replayed,
-            body: serde_json::from_str(&text).unwrap_or(Value::Null),
-            text,
-        }
-    }
-
-    async fn get(&self, path: &str) -> Reply {
-        self.send(Method::GET, path, None, None).await
-    }
-
-    async fn patch(&self, id: &str, body: Value, if_match: Option<&str>) -> Reply {
-        let path = format!("/v1/interactions/{id}");
-        self.send(Method::PATCH, &path, Some(body), if_match).await
-    }
-
-    /// Creates an interaction and returns its view (201 asserted).
-    async fn create(&self, body: Value) -> Value {
-        let r = self
-            .send(Method::POST, "/v1/interactions", Some(body), None)
-            .await;
-        assert_eq!(r.status, StatusCode::CREATED, "{}", r.text);
-        assert_eq!(r.etag.as_deref(), Some("\"1\""));
-        r.body
-    }
-
-    /// A number read straight from the database.
-    async fn count(&self, sql: &'static str) -> i64 {
-        self.db.query_i64(sql).await
-    }
+/// A number read straight from the database.
+async fn count(s: &Server, sql: &'static str) -> i64 {
+    s.db().query_i64(sql).await
 }
 
 fn paper_preferences() -> Value {
@@ -188,7 +85,7 @@ fn session_of(view: &Value, feature: &str) -> String {
 #[tokio::test]
 async fn one_observation_moves_both_decisions_in_one_version_step() {
     let s = Server::start().await;
-    let created = s.create(ward_interaction()).await;
+    let created = create(&s, ward_interaction()).await;
     let id = created["id"].as_str().unwrap().to_string();
     assert_eq!(created["version"], 1);
     // Example 1: σ(r) = 0.6, σ(not_r) = 0.4, the robot repeats the test. Speed: CGS2 supports
@@ -208,15 +105,15 @@ async fn one_observation_moves_both_decisions_in_one_version_step() {
     assert_eq!(session.body["labels"]["room"], "3B");
 
     // The lost balance (T3) is observed once; T1 follows in both frameworks.
-    let changed = s
-        .patch(
-            &id,
-            json!({"activate": ["T3"], "actor": "robot-1"}),
-            Some("\"1\""),
-        )
-        .await;
+    let changed = patch(
+        &s,
+        &id,
+        json!({"activate": ["T3"], "actor": "robot-1"}),
+        Some("\"1\""),
+    )
+    .await;
     assert_eq!(changed.status, StatusCode::OK, "{}", changed.text);
-    assert_eq!(changed.etag.as_deref(), Some("\"2\""));
+    assert_eq!(changed.etag(), Some("\"2\""));
     let v = &changed.body;
     assert_eq!(v["version"], 2);
     assert_eq!(
@@ -262,19 +159,17 @@ async fn one_observation_moves_both_decisions_in_one_version_step() {
     assert_eq!(events.body["items"][1]["change"]["activate"], json!(["T3"]));
 
     // A stale If-Match is refused with the current ETag.
-    let stale = s
-        .patch(&id, json!({"activate": ["T5"]}), Some("\"1\""))
-        .await;
+    let stale = patch(&s, &id, json!({"activate": ["T5"]}), Some("\"1\"")).await;
     assert_eq!(
         stale.status,
         StatusCode::PRECONDITION_FAILED,
         "{}",
         stale.text
     );
-    assert_eq!(stale.etag.as_deref(), Some("\"2\""));
+    assert_eq!(stale.etag(), Some("\"2\""));
 
     // An observation only one framework has moves only that feature.
-    let t9 = s.patch(&id, json!({"activate": ["T9"]}), None).await;
+    let t9 = patch(&s, &id, json!({"activate": ["T9"]}), None).await;
     assert_eq!(t9.status, StatusCode::OK, "{}", t9.text);
     assert_eq!(t9.body["features"]["repeat"]["version"], 2);
     assert_eq!(t9.body["features"]["speed"]["version"], 3);
@@ -291,7 +186,7 @@ async fn one_observation_moves_both_decisions_in_one_version_step() {
     assert_eq!(none.body["items"], json!([]));
 
     // Pages: a cursor walks the list it came from, and only that one.
-    let second = s.create(ward_interaction()).await;
+    let second = create(&s, ward_interaction()).await;
     let page = s.get("/v1/interactions?label=room=3B&limit=1").await;
     assert_eq!(page.body["items"][0]["id"], second["id"]);
     let next = page.body["next"].as_str().unwrap();
@@ -318,19 +213,18 @@ async fn one_observation_moves_both_decisions_in_one_version_step() {
 #[tokio::test]
 async fn a_change_that_fails_for_one_feature_changes_none() {
     let s = Server::start().await;
-    let created = s.create(ward_interaction()).await;
+    let created = create(&s, ward_interaction()).await;
     let id = created["id"].as_str().unwrap();
     let before = (
-        s.count("SELECT COUNT(*) FROM events").await,
-        s.count("SELECT COUNT(*) FROM interaction_events").await,
-        s.count("SELECT CAST(SUM(version) AS BIGINT) FROM sessions")
-            .await,
+        count(&s, "SELECT COUNT(*) FROM events").await,
+        count(&s, "SELECT COUNT(*) FROM interaction_events").await,
+        count(&s, "SELECT CAST(SUM(version) AS BIGINT) FROM sessions").await,
     );
     assert_eq!(before, (2, 1, 2));
 
     // T3 is fine for both, but `slow` is an option of the speed framework: refused there, so
     // the repeat feature does not get T3 either.
-    let r = s.patch(id, json!({"activate": ["T3", "slow"]}), None).await;
+    let r = patch(&s, id, json!({"activate": ["T3", "slow"]}), None).await;
     assert_eq!(r.status, StatusCode::UNPROCESSABLE_ENTITY, "{}", r.text);
     assert_eq!(r.body["field"], "activate[1]");
     assert!(
@@ -340,22 +234,21 @@ async fn a_change_that_fails_for_one_feature_changes_none() {
     );
 
     // An argument no feature has is a 422 naming it.
-    let r = s.patch(id, json!({"activate": ["T3", "X9"]}), None).await;
+    let r = patch(&s, id, json!({"activate": ["T3", "X9"]}), None).await;
     assert_eq!(r.status, StatusCode::UNPROCESSABLE_ENTITY, "{}", r.text);
     assert_eq!(r.body["field"], "activate[1]");
     assert_eq!(r.body["argument"], "X9");
-    let r = s.patch(id, json!({"base_scores": {"T2": 1.5}}), None).await;
+    let r = patch(&s, id, json!({"base_scores": {"T2": 1.5}}), None).await;
     assert_eq!(r.status, StatusCode::UNPROCESSABLE_ENTITY, "{}", r.text);
     assert_eq!(r.body["field"], "base_scores.T2");
-    let r = s.patch(id, json!({"actor": "robot-1"}), None).await;
+    let r = patch(&s, id, json!({"actor": "robot-1"}), None).await;
     assert_eq!(r.status, StatusCode::UNPROCESSABLE_ENTITY, "{}", r.text);
 
     // Nothing moved, in the database either.
     let after = (
-        s.count("SELECT COUNT(*) FROM events").await,
-        s.count("SELECT COUNT(*) FROM interaction_events").await,
-        s.count("SELECT CAST(SUM(version) AS BIGINT) FROM sessions")
-            .await,
+        count(&s, "SELECT COUNT(*) FROM events").await,
+        count(&s, "SELECT COUNT(*) FROM interaction_events").await,
+        count(&s, "SELECT CAST(SUM(version) AS BIGINT) FROM sessions").await,
     );
     assert_eq!(after, before);
     let view = s.get(&format!("/v1/interactions/{id}")).await;
@@ -378,17 +271,17 @@ async fn a_change_that_would_split_a_shared_observation_is_refused() {
         .as_array_mut()
         .unwrap()
         .push(json!({"type": "support", "from": "T9", "to": "T1"}));
-    let r = s
-        .send(Method::POST, "/v1/frameworks", Some(variant), None)
-        .await;
+    let r = s.send(Method::POST, "/v1/frameworks", Some(variant)).await;
     assert_eq!(r.status, StatusCode::CREATED, "{}", r.text);
-    let created = s
-        .create(json!({"features": {
+    let created = create(
+        &s,
+        json!({"features": {
             "repeat": {"framework": "frailty-repeat"},
-            "speed": {"framework": "speed-variant"}}}))
-        .await;
+            "speed": {"framework": "speed-variant"}}}),
+    )
+    .await;
     let id = created["id"].as_str().unwrap();
-    let r = s.patch(id, json!({"activate": ["T9"]}), None).await;
+    let r = patch(&s, id, json!({"activate": ["T9"]}), None).await;
     assert_eq!(r.status, StatusCode::UNPROCESSABLE_ENTITY, "{}", r.text);
     assert_eq!(r.body["argument"], "T1");
     assert!(
@@ -400,10 +293,10 @@ async fn a_change_that_would_split_a_shared_observation_is_refused() {
         r.text
     );
     // Observing what activates T1 in both keeps it one fact.
-    let r = s.patch(id, json!({"activate": ["T9", "T3"]}), None).await;
+    let r = patch(&s, id, json!({"activate": ["T9", "T3"]}), None).await;
     assert_eq!(r.status, StatusCode::OK, "{}", r.text);
     // A base score is one fact too: set for both at once.
-    let r = s.patch(id, json!({"base_scores": {"T1": 0.8}}), None).await;
+    let r = patch(&s, id, json!({"base_scores": {"T1": 0.8}}), None).await;
     assert_eq!(r.status, StatusCode::OK, "{}", r.text);
     let t1: Vec<&Value> = r.body["observations"]
         .as_array()
@@ -418,7 +311,7 @@ async fn a_change_that_would_split_a_shared_observation_is_refused() {
 #[tokio::test]
 async fn concurrent_changes_to_one_interaction_lose_nothing() {
     let s = std::sync::Arc::new(Server::start().await);
-    let created = s.create(ward_interaction()).await;
+    let created = create(&s, ward_interaction()).await;
     let id = created["id"].as_str().unwrap().to_string();
     // Without If-Match every change chains after the others: all are applied.
     let n = 12;
@@ -427,8 +320,7 @@ async fn concurrent_changes_to_one_interaction_lose_nothing() {
             let (s, id) = (s.clone(), id.clone());
             tokio::spawn(async move {
                 let score = f64::from(k) / 20.0;
-                s.patch(&id, json!({"base_scores": {"T2": score}}), None)
-                    .await
+                patch(&s, &id, json!({"base_scores": {"T2": score}}), None).await
             })
         })
         .collect();
@@ -459,7 +351,7 @@ async fn concurrent_changes_to_one_interaction_lose_nothing() {
         assert_eq!(e["sessions"], json!({"repeat": v, "speed": v}));
     }
     assert_eq!(
-        s.count("SELECT COUNT(*) FROM events").await,
+        count(&s, "SELECT COUNT(*) FROM events").await,
         2 * (1 + i64::from(n))
     );
 
@@ -470,7 +362,7 @@ async fn concurrent_changes_to_one_interaction_lose_nothing() {
             let (s, id, at) = (s.clone(), id.clone(), at.clone());
             tokio::spawn(async move {
                 let score = 0.3 + f64::from(k) / 100.0;
-                s.patch(&id, json!({"base_scores": {"T4": score}}), Some(&at))
+                patch(&s, &id, json!({"base_scores": {"T4": score}}), Some(&at))
                     .await
                     .status
             })
@@ -497,7 +389,7 @@ async fn speed_decision(s: &Server, preferences: Value, tie_policy: &str, active
                                "tie_policy": tie_policy}},
         "active": active
     });
-    let created = s.create(body).await;
+    let created = create(s, body).await;
     created["features"]["speed"]["decision"].clone()
 }
 
@@ -546,7 +438,6 @@ async fn three_options_tie_under_each_tie_policy() {
             "/v1/interactions",
             Some(json!({"features": {"speed": {"framework": "robot-speed",
                                                "tie_policy": "prefer:r"}}})),
-            None,
         )
         .await;
     assert_eq!(r.status, StatusCode::UNPROCESSABLE_ENTITY, "{}", r.text);
@@ -556,7 +447,7 @@ async fn three_options_tie_under_each_tie_policy() {
 #[tokio::test]
 async fn explanations_come_per_feature() {
     let s = Server::start().await;
-    let created = s.create(ward_interaction()).await;
+    let created = create(&s, ward_interaction()).await;
     let id = created["id"].as_str().unwrap();
     assert!(created["features"]["repeat"].get("explanation").is_none());
     let r = s.get(&format!("/v1/interactions/{id}?explain=true")).await;
@@ -591,18 +482,18 @@ async fn explanations_come_per_feature() {
 #[tokio::test]
 async fn deleting_an_interaction_erases_its_sessions_with_records() {
     let s = Server::start().await;
-    let created = s.create(ward_interaction()).await;
+    let created = create(&s, ward_interaction()).await;
     let id = created["id"].as_str().unwrap();
     let sessions = [
         session_of(&created, "repeat"),
         session_of(&created, "speed"),
     ];
     let stale = s
-        .send(
+        .send_with(
             Method::DELETE,
             &format!("/v1/interactions/{id}"),
             None,
-            Some("\"7\""),
+            &[("if-match", "\"7\"")],
         )
         .await;
     assert_eq!(
@@ -612,11 +503,11 @@ async fn deleting_an_interaction_erases_its_sessions_with_records() {
         stale.text
     );
     let r = s
-        .send(
+        .send_with(
             Method::DELETE,
             &format!("/v1/interactions/{id}?actor=nurse-1"),
             None,
-            Some("\"1\""),
+            &[("if-match", "\"1\"")],
         )
         .await;
     assert_eq!(r.status, StatusCode::NO_CONTENT, "{}", r.text);
@@ -638,16 +529,14 @@ async fn deleting_an_interaction_erases_its_sessions_with_records() {
         assert_eq!(e["label_keys"], json!(["feature", "interaction", "room"]));
         assert!(sessions.iter().any(|s| e["session_id"] == s.as_str()));
     }
-    assert_eq!(s.count("SELECT COUNT(*) FROM events").await, 0);
-    assert_eq!(s.count("SELECT COUNT(*) FROM interaction_events").await, 0);
-    assert_eq!(s.count("SELECT COUNT(*) FROM interactions").await, 0);
+    assert_eq!(count(&s, "SELECT COUNT(*) FROM events").await, 0);
+    assert_eq!(
+        count(&s, "SELECT COUNT(*) FROM interaction_events").await,
+        0
+    );
+    assert_eq!(count(&s, "SELECT COUNT(*) FROM interactions").await, 0);
     let gone = s
-        .send(
-            Method::DELETE,
-            &format!("/v1/interactions/{id}"),
-            None,
-            None,
-        )
+        .send(Method::DELETE, &format!("/v1/interactions/{id}"), None)
         .await;
     assert_eq!(gone.status, StatusCode::NOT_FOUND);
 }
@@ -655,7 +544,7 @@ async fn deleting_an_interaction_erases_its_sessions_with_records() {
 #[tokio::test]
 async fn a_feature_session_changed_on_its_own_stays_in_step() {
     let s = Server::start().await;
-    let created = s.create(ward_interaction()).await;
+    let created = create(&s, ward_interaction()).await;
     let id = created["id"].as_str().unwrap();
     let speed = session_of(&created, "speed");
     // The session is a full session: a change of its own preferences goes to it alone.
@@ -664,11 +553,10 @@ async fn a_feature_session_changed_on_its_own_stays_in_step() {
             Method::PATCH,
             &format!("/v1/sessions/{speed}"),
             Some(json!({"preferences": {"caregiver": {"slow": "+"}}})),
-            None,
         )
         .await;
     assert_eq!(own.status, StatusCode::OK, "{}", own.text);
-    let r = s.patch(id, json!({"activate": ["T5"]}), None).await;
+    let r = patch(&s, id, json!({"activate": ["T5"]}), None).await;
     assert_eq!(r.status, StatusCode::OK, "{}", r.text);
     assert_eq!(r.body["features"]["repeat"]["version"], 2);
     assert_eq!(r.body["features"]["speed"]["version"], 3);
@@ -682,11 +570,11 @@ async fn a_feature_session_changed_on_its_own_stays_in_step() {
 #[tokio::test]
 async fn a_feature_session_may_not_move_a_shared_observation_on_its_own() {
     let s = Server::start().await;
-    let created = s.create(ward_interaction()).await;
+    let created = create(&s, ward_interaction()).await;
     let id = created["id"].as_str().unwrap();
     let speed = session_of(&created, "speed");
     let path = format!("/v1/sessions/{speed}");
-    let direct = |body: Value| s.send(Method::PATCH, &path, Some(body), None);
+    let direct = |body: Value| s.send(Method::PATCH, &path, Some(body));
     let refused = [
         (
             json!({"activate": ["CGS1", "T3"]}),
@@ -734,7 +622,7 @@ async fn a_feature_session_may_not_move_a_shared_observation_on_its_own() {
         json!({"labels": {"interaction": "x"}}),
     ] {
         let r = s
-            .send(Method::POST, &format!("{path}/what-if"), Some(body), None)
+            .send(Method::POST, &format!("{path}/what-if"), Some(body))
             .await;
         assert_eq!(r.status, StatusCode::CONFLICT, "{}", r.text);
     }
@@ -747,8 +635,8 @@ async fn a_feature_session_may_not_move_a_shared_observation_on_its_own() {
     assert_eq!(r.body["argument"], "T3");
     // Nothing was written; the interaction changes the observation in both at once.
     let r = s.get(&path).await;
-    assert_eq!(r.etag.as_deref(), Some("\"1\""));
-    let r = s.patch(id, json!({"activate": ["T3"]}), None).await;
+    assert_eq!(r.etag(), Some("\"1\""));
+    let r = patch(&s, id, json!({"activate": ["T3"]}), None).await;
     assert_eq!(r.status, StatusCode::OK, "{}", r.text);
     // Its own arguments and other labels still change directly.
     let r = direct(json!({"activate": ["T9"], "labels": {"robot": "tiago-2"}})).await;
@@ -756,7 +644,7 @@ async fn a_feature_session_may_not_move_a_shared_observation_on_its_own() {
     // A session merely carrying a copy of the link label links nothing.
     let body =
         json!({"framework": "robot-speed", "labels": {"interaction": id, "feature": "speed"}});
-    let other = s.send(Method::POST, "/v1/sessions", Some(body), None).await;
+    let other = s.send(Method::POST, "/v1/sessions", Some(body)).await;
     assert_eq!(other.status, StatusCode::CREATED, "{}", other.text);
     let other = other.body["id"].as_str().unwrap().to_string();
     let r = s
@@ -764,7 +652,6 @@ async fn a_feature_session_may_not_move_a_shared_observation_on_its_own() {
             Method::PATCH,
             &format!("/v1/sessions/{other}"),
             Some(json!({"activate": ["T3"]})),
-            None,
         )
         .await;
     assert_eq!(r.status, StatusCode::OK, "{}", r.text);
@@ -775,23 +662,20 @@ async fn a_feature_session_may_not_move_a_shared_observation_on_its_own() {
 /// state no longer restores can still be erased.
 #[tokio::test]
 async fn without_a_cache_the_store_says_which_sessions_are_features() {
-    let s = Server::start_with(Config {
-        session_cache: 0,
-        ..Config::default()
-    })
-    .await;
-    let created = s.create(ward_interaction()).await;
+    let s = Server::builder()
+        .config(|c| Config {
+            session_cache: 0,
+            ..c
+        })
+        .start()
+        .await;
+    let created = create(&s, ward_interaction()).await;
     let speed = session_of(&created, "speed");
     let path = format!("/v1/sessions/{speed}");
-    let r = s.send(Method::DELETE, &path, None, None).await;
+    let r = s.send(Method::DELETE, &path, None).await;
     assert_eq!(r.status, StatusCode::CONFLICT, "{}", r.text);
     let r = s
-        .send(
-            Method::PATCH,
-            &path,
-            Some(json!({"activate": ["T3"]})),
-            None,
-        )
+        .send(Method::PATCH, &path, Some(json!({"activate": ["T3"]})))
         .await;
     assert_eq!(r.status, StatusCode::CONFLICT, "{}", r.text);
     let plain = s
@@ -799,22 +683,22 @@ async fn without_a_cache_the_store_says_which_sessions_are_features() {
             Method::POST,
             "/v1/sessions",
             Some(json!({"framework": "frailty-repeat"})),
-            None,
         )
         .await;
     assert_eq!(plain.status, StatusCode::CREATED, "{}", plain.text);
     let plain = format!("/v1/sessions/{}", plain.body["id"].as_str().unwrap());
     // Break the plain session's stored state: it no longer restores.
-    s.db.execute(
-        "UPDATE checkpoints SET snapshot = '{\"format\": 99}' \
+    s.db()
+        .execute(
+            "UPDATE checkpoints SET snapshot = '{\"format\": 99}' \
          WHERE session_id NOT IN (SELECT session_id FROM interaction_features)",
-    )
-    .await;
+        )
+        .await;
     let broken = s.get(&plain).await;
     assert!(broken.status.is_server_error(), "{}", broken.text);
-    let r = s.send(Method::DELETE, &plain, None, None).await;
+    let r = s.send(Method::DELETE, &plain, None).await;
     assert_eq!(r.status, StatusCode::NO_CONTENT, "{}", r.text);
-    assert_eq!(s.count("SELECT COUNT(*) FROM erasures").await, 1);
+    assert_eq!(count(&s, "SELECT COUNT(*) FROM erasures").await, 1);
 }
 
 #[tokio::test]
@@ -847,7 +731,7 @@ async fn bad_creations_name_the_field_and_create_nothing() {
     ];
     for (body, field) in cases {
         let r = s
-            .send(Method::POST, "/v1/interactions", Some(body.clone()), None)
+            .send(Method::POST, "/v1/interactions", Some(body.clone()))
             .await;
         assert_eq!(
             r.status,
@@ -858,24 +742,21 @@ async fn bad_creations_name_the_field_and_create_nothing() {
         let got = r.body["field"].as_str().unwrap_or("");
         assert!(got.starts_with(field), "{body}: field {got:?}, not {field}");
     }
-    assert_eq!(s.count("SELECT COUNT(*) FROM sessions").await, 0);
-    assert_eq!(s.count("SELECT COUNT(*) FROM interactions").await, 0);
+    assert_eq!(count(&s, "SELECT COUNT(*) FROM sessions").await, 0);
+    assert_eq!(count(&s, "SELECT COUNT(*) FROM interactions").await, 0);
 }
 
 #[tokio::test]
 async fn the_stream_sends_each_change_of_the_interaction() {
     let s = Server::start().await;
-    let created = s.create(ward_interaction()).await;
+    let created = create(&s, ward_interaction()).await;
     let id = created["id"].as_str().unwrap();
-    let r = s.patch(id, json!({"activate": ["T3"]}), None).await;
+    let r = patch(&s, id, json!({"activate": ["T3"]}), None).await;
     assert_eq!(r.status, StatusCode::OK);
     // Resume after version 0: the creation and the change, then wait for the next.
     let mut stream = s
-        .client
-        .get(format!(
-            "{}/v1/interactions/{id}/stream?after_version=0",
-            s.base
-        ))
+        .client()
+        .get(s.url(&format!("/v1/interactions/{id}/stream?after_version=0")))
         .send()
         .await
         .unwrap();
@@ -893,13 +774,13 @@ async fn the_stream_sends_each_change_of_the_interaction() {
     // Each feature's own session stream sees the versions the interaction's changes made.
     let speed = session_of(&created, "speed");
     let mut own = s
-        .client
-        .get(format!("{}/v1/sessions/{speed}/stream", s.base))
+        .client()
+        .get(s.url(&format!("/v1/sessions/{speed}/stream")))
         .send()
         .await
         .unwrap();
     assert_eq!(own.status(), StatusCode::OK);
-    let third = s.patch(id, json!({"activate": ["T4"]}), None).await;
+    let third = patch(&s, id, json!({"activate": ["T4"]}), None).await;
     assert_eq!(third.status, StatusCode::OK);
     while !text.contains("id: 3") {
         let chunk = stream
@@ -934,14 +815,16 @@ async fn the_store_commits_every_feature_or_none() {
     use mupqbaf::app::store::{Commit, InteractionAppend, InteractionEvent, SessionAppend};
 
     let s = Server::start().await;
-    let created = s.create(ward_interaction()).await;
+    let created = create(&s, ward_interaction()).await;
     let id = created["id"].as_str().unwrap();
     // A second handle on the same database, as another process would have.
     let settings = mupqbaf::store::PgSettings {
         pool_size: 2,
         ..Default::default()
     };
-    let store = mupqbaf::store::open(s.db.path(), &settings).await.unwrap();
+    let store = mupqbaf::store::open(s.db().path(), &settings)
+        .await
+        .unwrap();
     let record = store.interaction(id).await.unwrap().unwrap();
     assert_eq!(record.version, 1);
     let mut appends = Vec::new();
@@ -987,12 +870,10 @@ async fn the_store_commits_every_feature_or_none() {
     };
     let counts = || async {
         (
-            s.count("SELECT COUNT(*) FROM events").await,
-            s.count("SELECT COUNT(*) FROM interaction_events").await,
-            s.count("SELECT CAST(SUM(version) AS BIGINT) FROM sessions")
-                .await,
-            s.count("SELECT CAST(SUM(version) AS BIGINT) FROM interactions")
-                .await,
+            count(&s, "SELECT COUNT(*) FROM events").await,
+            count(&s, "SELECT COUNT(*) FROM interaction_events").await,
+            count(&s, "SELECT CAST(SUM(version) AS BIGINT) FROM sessions").await,
+            count(&s, "SELECT CAST(SUM(version) AS BIGINT) FROM interactions").await,
         )
     };
     assert_eq!(counts().await, (2, 1, 2, 1));
@@ -1055,7 +936,7 @@ async fn retries_with_an_idempotency_key_apply_once() {
         )
         .await;
     assert_eq!(first.status, StatusCode::CREATED, "{}", first.text);
-    assert!(!first.replayed);
+    assert!(!first.replayed());
     let again = s
         .send_with(
             Method::POST,
@@ -1065,10 +946,10 @@ async fn retries_with_an_idempotency_key_apply_once() {
         )
         .await;
     assert_eq!(again.status, StatusCode::CREATED, "{}", again.text);
-    assert!(again.replayed);
+    assert!(again.replayed());
     assert_eq!(again.body, first.body);
-    assert_eq!(s.count("SELECT COUNT(*) FROM interactions").await, 1);
-    assert_eq!(s.count("SELECT COUNT(*) FROM sessions").await, 2);
+    assert_eq!(count(&s, "SELECT COUNT(*) FROM interactions").await, 1);
+    assert_eq!(count(&s, "SELECT COUNT(*) FROM sessions").await, 2);
     // The same key for another body is refused.
     let other = s
         .send_with(
@@ -1090,16 +971,22 @@ async fn retries_with_an_idempotency_key_apply_once() {
     assert_eq!(changed.status, StatusCode::OK, "{}", changed.text);
     let retried = s.send_with(Method::PATCH, &path, Some(change), &key).await;
     assert_eq!(retried.status, StatusCode::OK, "{}", retried.text);
-    assert!(retried.replayed);
+    assert!(retried.replayed());
     assert_eq!(retried.body, changed.body);
-    assert_eq!(s.count("SELECT COUNT(*) FROM interaction_events").await, 2);
-    assert_eq!(s.count("SELECT COUNT(*) FROM events").await, 4);
+    assert_eq!(
+        count(&s, "SELECT COUNT(*) FROM interaction_events").await,
+        2
+    );
+    assert_eq!(count(&s, "SELECT COUNT(*) FROM events").await, 4);
     // Erasing the interaction forgets its keys.
-    let r = s.send(Method::DELETE, &path, None, None).await;
+    let r = s.send(Method::DELETE, &path, None).await;
     assert_eq!(r.status, StatusCode::NO_CONTENT);
     assert_eq!(
-        s.count("SELECT COUNT(*) FROM idempotency WHERE scope <> '/v1/interactions'")
-            .await,
+        count(
+            &s,
+            "SELECT COUNT(*) FROM idempotency WHERE scope <> '/v1/interactions'"
+        )
+        .await,
         0
     );
 }
@@ -1107,11 +994,11 @@ async fn retries_with_an_idempotency_key_apply_once() {
 #[tokio::test]
 async fn a_feature_session_is_erased_only_with_its_interaction() {
     let s = Server::start().await;
-    let created = s.create(ward_interaction()).await;
+    let created = create(&s, ward_interaction()).await;
     let id = created["id"].as_str().unwrap();
     let speed = session_of(&created, "speed");
     let r = s
-        .send(Method::DELETE, &format!("/v1/sessions/{speed}"), None, None)
+        .send(Method::DELETE, &format!("/v1/sessions/{speed}"), None)
         .await;
     assert_eq!(r.status, StatusCode::CONFLICT, "{}", r.text);
     assert!(
@@ -1132,17 +1019,12 @@ async fn a_feature_session_is_erased_only_with_its_interaction() {
         view.body["decisions"],
         json!({"repeat": "r", "speed": "slow"})
     );
-    assert_eq!(s.count("SELECT COUNT(*) FROM erasures").await, 0);
+    assert_eq!(count(&s, "SELECT COUNT(*) FROM erasures").await, 0);
     // Erasing the interaction erases both, with a record each.
     let r = s
-        .send(
-            Method::DELETE,
-            &format!("/v1/interactions/{id}"),
-            None,
-            None,
-        )
+        .send(Method::DELETE, &format!("/v1/interactions/{id}"), None)
         .await;
     assert_eq!(r.status, StatusCode::NO_CONTENT);
-    assert_eq!(s.count("SELECT COUNT(*) FROM sessions").await, 0);
-    assert_eq!(s.count("SELECT COUNT(*) FROM erasures").await, 2);
+    assert_eq!(count(&s, "SELECT COUNT(*) FROM sessions").await, 0);
+    assert_eq!(count(&s, "SELECT COUNT(*) FROM erasures").await, 2);
 }

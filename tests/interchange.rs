@@ -4,132 +4,22 @@
 
 use crate::support::database;
 
-use mupqbaf::http::{AppState, Config};
-use reqwest::{Client, StatusCode};
+use reqwest::{Method, StatusCode};
 use serde_json::{Value, json};
-use tokio::sync::oneshot;
-use tokio::task::JoinHandle;
 
 use crate::support::openapi;
+use crate::support::server::{Reply, Server};
 
 /// Paper Example 1 after T3 (and with it T1) became active, as a bag.
 const EXAMPLE_1: &str = include_str!("../examples/example1.bag");
 
-struct Server {
-    base: String,
-    client: Client,
-    stop: Option<oneshot::Sender<()>>,
-    task: JoinHandle<std::io::Result<()>>,
-    _db: database::TestDb,
-}
-
-struct Reply {
-    status: StatusCode,
-    headers: reqwest::header::HeaderMap,
-    body: Value,
-    text: String,
-}
-
-impl Server {
-    async fn start() -> Self {
-        let db = database::TestDb::new();
-        let config = Config {
-            database: db.path().to_path_buf(),
-            ..Config::default()
-        };
-        let state = AppState::open(config).await.expect("database opens");
-        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let base = format!("http://{}", listener.local_addr().unwrap());
-        let (tx, rx) = oneshot::channel::<()>();
-        let task = tokio::spawn(mupqbaf::http::serve(listener, state, async {
-            let _ = rx.await;
-        }));
-        Server {
-            base,
-            client: Client::new(),
-            stop: Some(tx),
-            task,
-            _db: db,
-        }
-    }
-
-    async fn stop(mut self) {
-        if let Some(tx) = self.stop.take() {
-            let _ = tx.send(());
-        }
-        (&mut self.task).await.unwrap().unwrap();
-    }
-
-    /// Sends a request; the reply must conform to the committed OpenAPI document.
-    async fn send(&self, req: reqwest::RequestBuilder) -> Reply {
-        let req = req.build().expect("the request builds");
-        let (method, path) = (req.method().to_string(), req.url().path().to_string());
-        let r = self.client.execute(req).await.unwrap();
-        let (status, headers) = (r.status(), r.headers().clone());
-        let text = r.text().await.unwrap();
-        let content_type = headers
-            .get("content-type")
-            .and_then(|v| v.to_str().ok())
-            .unwrap_or("");
-        openapi::assert_conforms(&method, &path, status.as_u16(), content_type, &text);
-        let body = serde_json::from_str(&text).unwrap_or(Value::Null);
-        Reply {
-            status,
-            headers,
-            body,
-            text,
-        }
-    }
-
-    async fn bag(&self, query: &str, content_type: &str, text: &str) -> Reply {
-        let url = format!("{}/v1/evaluate{query}", self.base);
-        self.send(
-            self.client
-                .post(url)
-                .header("content-type", content_type)
-                .body(text.to_string()),
-        )
-        .await
-    }
-
-    async fn post(&self, path: &str, body: &Value) -> Reply {
-        self.send(self.client.post(format!("{}{path}", self.base)).json(body))
-            .await
-    }
-
-    async fn get(&self, path: &str, if_none_match: Option<&str>) -> Reply {
-        let mut req = self.client.get(format!("{}{path}", self.base));
-        if let Some(tag) = if_none_match {
-            req = req.header("if-none-match", tag);
-        }
-        self.send(req).await
-    }
-}
-
-impl Reply {
-    fn header(&self, name: &str) -> &str {
-        self.headers
-            .get(name)
-            .and_then(|v| v.to_str().ok())
-            .unwrap_or("")
-    }
-
-    fn ok(&self) -> &Value {
-        assert_eq!(self.status, StatusCode::OK, "{}", self.text);
-        &self.body
-    }
-
-    fn problem(&self, status: u16, kind: &str) -> &Value {
-        assert_eq!(self.status.as_u16(), status, "{}", self.text);
-        assert_eq!(self.header("content-type"), "application/problem+json");
-        assert_eq!(
-            self.body["type"],
-            format!("https://mupqbaf.org/problems/{kind}"),
-            "{}",
-            self.text
-        );
-        &self.body
-    }
+/// `POST /v1/evaluate{query}` with a body of this content type.
+async fn evaluate_bag(s: &Server, query: &str, content_type: &str, text: &str) -> Reply {
+    let req = s
+        .request(Method::POST, &format!("/v1/evaluate{query}"))
+        .header("content-type", content_type)
+        .body(text.to_string());
+    Reply::send(req).await
 }
 
 /// The JSON body of the same QBAF as [`EXAMPLE_1`].
@@ -153,7 +43,7 @@ async fn a_text_plain_bag_evaluates_as_the_json_body_of_the_same_qbaf() {
     let s = Server::start().await;
     let json_body = example_1_json();
     let from_json = s.post("/v1/evaluate", &json_body).await;
-    let from_bag = s.bag("", "text/plain; charset=utf-8", EXAMPLE_1).await;
+    let from_bag = evaluate_bag(&s, "", "text/plain; charset=utf-8", EXAMPLE_1).await;
     // The same request after parsing, so the same response, bit for bit.
     assert_eq!(from_bag.ok(), from_json.ok());
     // σ(r) = 0.5 − 0.5·0.01/1.01 (paper Example 1: 0.495).
@@ -164,7 +54,7 @@ async fn a_text_plain_bag_evaluates_as_the_json_body_of_the_same_qbaf() {
     let mut df = json_body.clone();
     df["semantics"] = json!("df_quad");
     let from_json = s.post("/v1/evaluate", &df).await;
-    let from_bag = s.bag("?semantics=df_quad", "text/plain", EXAMPLE_1).await;
+    let from_bag = evaluate_bag(&s, "?semantics=df_quad", "text/plain", EXAMPLE_1).await;
     assert_eq!(from_bag.ok(), from_json.ok());
     assert_eq!(from_bag.body["semantics"], "df_quad");
 
@@ -173,7 +63,7 @@ async fn a_text_plain_bag_evaluates_as_the_json_body_of_the_same_qbaf() {
         ["text/plain"]["example"]
         .as_str()
         .expect("a documented .bag example");
-    let r = s.bag("", "text/plain", example).await;
+    let r = evaluate_bag(&s, "", "text/plain", example).await;
     assert_eq!(r.ok()["strengths"].as_object().unwrap().len(), 3);
     s.stop().await;
 }
@@ -181,20 +71,18 @@ async fn a_text_plain_bag_evaluates_as_the_json_body_of_the_same_qbaf() {
 #[tokio::test]
 async fn bag_errors_name_line_and_column_and_other_media_types_stay_415() {
     let s = Server::start().await;
-    let p = s
-        .bag("", "text/plain", "arg(a, 0.5).\narg(b 0.5).\n")
+    let p = evaluate_bag(&s, "", "text/plain", "arg(a, 0.5).\narg(b 0.5).\n")
         .await
-        .problem(400, "malformed-bag")
+        .problem_type(400, "malformed-bag")
         .clone();
     assert_eq!(
         (p["line"].as_u64(), p["column"].as_u64()),
         (Some(2), Some(7))
     );
 
-    let p = s
-        .bag("", "text/plain", "arg(a, 0.5).\n\natt(a, ghost).\n")
+    let p = evaluate_bag(&s, "", "text/plain", "arg(a, 0.5).\n\natt(a, ghost).\n")
         .await
-        .problem(422, "unknown-argument")
+        .problem_type(422, "unknown-argument")
         .clone();
     assert_eq!(
         (p["line"].as_u64(), p["column"].as_u64()),
@@ -203,20 +91,18 @@ async fn bag_errors_name_line_and_column_and_other_media_types_stay_415() {
     assert_eq!(p["field"], "relations[0].to");
     assert_eq!(p["argument"], "ghost");
 
-    let p = s
-        .bag("", "text/plain", "arg(a, 0.5).\narg(a, 0.7).")
+    let p = evaluate_bag(&s, "", "text/plain", "arg(a, 0.5).\narg(a, 0.7).")
         .await
-        .problem(422, "duplicate-argument")
+        .problem_type(422, "duplicate-argument")
         .clone();
     assert_eq!(
         (p["line"].as_u64(), p["column"].as_u64()),
         (Some(2), Some(5))
     );
 
-    let p = s
-        .bag("", "text/plain", "arg(a, 1.5).")
+    let p = evaluate_bag(&s, "", "text/plain", "arg(a, 1.5).")
         .await
-        .problem(422, "invalid-value")
+        .problem_type(422, "invalid-value")
         .clone();
     assert_eq!(
         (p["field"].as_str(), p["column"].as_u64()),
@@ -224,22 +110,22 @@ async fn bag_errors_name_line_and_column_and_other_media_types_stay_415() {
     );
 
     // The query is for bag bodies; a JSON body names its semantics itself.
-    let p = s
-        .bag(
-            "?semantics=df_quad",
-            "application/json",
-            &example_1_json().to_string(),
-        )
-        .await
-        .problem(422, "invalid-query")
-        .clone();
+    let p = evaluate_bag(
+        &s,
+        "?semantics=df_quad",
+        "application/json",
+        &example_1_json().to_string(),
+    )
+    .await
+    .problem_type(422, "invalid-query")
+    .clone();
     assert_eq!(p["field"], "semantics");
-    s.bag("?semantics=nope", "text/plain", EXAMPLE_1)
+    evaluate_bag(&s, "?semantics=nope", "text/plain", EXAMPLE_1)
         .await
-        .problem(422, "invalid-query");
-    s.bag("", "text/html", EXAMPLE_1)
+        .problem_type(422, "invalid-query");
+    evaluate_bag(&s, "", "text/html", EXAMPLE_1)
         .await
-        .problem(415, "unsupported-media-type");
+        .problem_type(415, "unsupported-media-type");
     s.stop().await;
 }
 
@@ -263,17 +149,16 @@ async fn a_sessions_bag_evaluates_to_the_sessions_strengths() {
         .await;
     assert_eq!(created.status, StatusCode::CREATED, "{}", created.text);
     let id = created.body["id"].as_str().unwrap().to_string();
-    let changed = s
-        .send(
-            s.client
-                .patch(format!("{}/v1/sessions/{id}", s.base))
-                .json(&json!({"activate": ["T3"], "base_scores": {"CG1": 0.6}})),
-        )
-        .await;
+    let changed = Reply::send(
+        s.client()
+            .patch(s.url(&format!("/v1/sessions/{id}")))
+            .json(&json!({"activate": ["T3"], "base_scores": {"CG1": 0.6}})),
+    )
+    .await;
     changed.ok();
 
     let path = format!("/v1/sessions/{id}/framework.bag");
-    let bag = s.get(&path, None).await;
+    let bag = s.get(&path).await;
     assert_eq!(bag.status, StatusCode::OK, "{}", bag.text);
     assert_eq!(bag.header("content-type"), "text/plain; charset=utf-8");
     assert_eq!(bag.header("etag"), "\"2\"");
@@ -292,11 +177,9 @@ async fn a_sessions_bag_evaluates_to_the_sessions_strengths() {
     );
     assert!(!bag.text.contains("T2") && !bag.text.contains('%'));
 
-    let decision = s.get(&format!("/v1/sessions/{id}/decision"), None).await;
+    let decision = s.get(&format!("/v1/sessions/{id}/decision")).await;
     let session_strengths = decision.ok()["strengths"].as_object().unwrap().clone();
-    let evaluated = s
-        .bag("?semantics=euler_based", "text/plain", &bag.text)
-        .await;
+    let evaluated = evaluate_bag(&s, "?semantics=euler_based", "text/plain", &bag.text).await;
     let strengths = evaluated.ok()["strengths"].as_object().unwrap();
     assert_eq!(
         strengths.keys().collect::<Vec<_>>(),
@@ -310,15 +193,16 @@ async fn a_sessions_bag_evaluates_to_the_sessions_strengths() {
     }
 
     // The session GETs' caching, and their 404.
-    let again = s.get(&path, Some("\"2\"")).await;
+    let again = Reply::send(
+        s.request(Method::GET, &path)
+            .header("if-none-match", "\"2\""),
+    )
+    .await;
     assert_eq!(again.status, StatusCode::NOT_MODIFIED);
     assert_eq!(again.header("etag"), "\"2\"");
-    s.get(
-        "/v1/sessions/0193a1f2-5c3d-7e4f-8a9b-0c1d2e3f4a5b/framework.bag",
-        None,
-    )
-    .await
-    .problem(404, "not-found");
+    s.get("/v1/sessions/0193a1f2-5c3d-7e4f-8a9b-0c1d2e3f4a5b/framework.bag")
+        .await
+        .problem_type(404, "not-found");
     s.stop().await;
 }
 

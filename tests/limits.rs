@@ -11,119 +11,89 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use mupqbaf::api::limits::Limits;
+use mupqbaf::http::Config;
 use mupqbaf::http::conn::ConnLimits;
-use mupqbaf::http::{AppState, Config};
 use serde_json::{Value, json};
-use tokio::sync::oneshot;
 
 use crate::support::openapi;
+use crate::support::server::Server;
 
-/// A server on 127.0.0.1:0 in this process, with a temporary SQLite file.
-struct Server {
-    addr: SocketAddr,
-    stop: Option<oneshot::Sender<()>>,
-    task: tokio::task::JoinHandle<std::io::Result<()>>,
-    _dir: tempfile::TempDir,
+/// A server with these connection limits (tests/support/server.rs).
+async fn start(connections: ConnLimits) -> Server {
+    start_with(Config {
+        connections,
+        ..Config::default()
+    })
+    .await
 }
 
-impl Server {
-    async fn start(connections: ConnLimits) -> Self {
-        Self::start_with(Config {
-            connections,
-            ..Config::default()
-        })
-        .await
-    }
+/// A server with `config` on a fresh database.
+async fn start_with(config: Config) -> Server {
+    Server::builder().config(|_| config).start().await
+}
 
-    async fn start_with(config: Config) -> Self {
-        let dir = tempfile::tempdir().unwrap();
-        let config = Config {
-            database: dir.path().join("limits.db"),
-            ..config
-        };
-        let state = AppState::open(config).await.expect("database opens");
-        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let addr = listener.local_addr().unwrap();
-        let (tx, rx) = oneshot::channel::<()>();
-        let task = tokio::spawn(mupqbaf::http::serve(listener, state, async {
-            let _ = rx.await;
-        }));
-        Server {
-            addr,
-            stop: Some(tx),
-            task,
-            _dir: dir,
-        }
-    }
+/// One request on a fresh connection (`Connection: close`), checked against the document.
+async fn call(server: &Server, method: &str, path: &str, extra_headers: &str) -> Answer {
+    send(server, method, path, extra_headers, None).await
+}
 
-    async fn stop(mut self) {
-        if let Some(tx) = self.stop.take() {
-            let _ = tx.send(());
-        }
-        (&mut self.task).await.unwrap().unwrap();
-    }
+/// A JSON body sent with `method`.
+async fn json(server: &Server, method: &str, path: &str, body: &Value) -> Answer {
+    send(server, method, path, "", Some(body)).await
+}
 
-    /// One request on a fresh connection (`Connection: close`), checked against the document.
-    async fn call(&self, method: &str, path: &str, extra_headers: &str) -> Answer {
-        self.send(method, path, extra_headers, None).await
-    }
+/// Writes the request by hand, so a test controls the connection (this file tests the server's
+/// connection handling, which a client library would hide).
+async fn send(
+    server: &Server,
+    method: &str,
+    path: &str,
+    extra_headers: &str,
+    body: Option<&Value>,
+) -> Answer {
+    let addr = server.addr();
+    let body = body.map(|b| b.to_string()).unwrap_or_default();
+    let content = if body.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "Content-Type: application/json\r\nContent-Length: {}\r\n",
+            body.len()
+        )
+    };
+    let request = format!(
+        "{method} {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n{content}{extra_headers}\r\n{body}"
+    );
+    let (method, path) = (method.to_string(), path.to_string());
+    tokio::task::spawn_blocking(move || {
+        let mut s = connect(addr);
+        s.write_all(request.as_bytes()).unwrap();
+        let answer = read_answer(&mut s).expect("an answer");
+        answer.conforms(&method, &path);
+        answer
+    })
+    .await
+    .unwrap()
+}
 
-    /// A JSON body sent with `method`.
-    async fn json(&self, method: &str, path: &str, body: &Value) -> Answer {
-        self.send(method, path, "", Some(body)).await
-    }
+/// A new frailty-repeat session's id (201 asserted).
+async fn new_session(server: &Server) -> String {
+    let body = json!({"framework": "frailty-repeat"});
+    let created = json(server, "POST", "/v1/sessions", &body).await;
+    assert_eq!(created.status, 201, "{created:?}");
+    created.json()["id"].as_str().unwrap().to_string()
+}
 
-    async fn send(
-        &self,
-        method: &str,
-        path: &str,
-        extra_headers: &str,
-        body: Option<&Value>,
-    ) -> Answer {
-        let addr = self.addr;
-        let body = body.map(|b| b.to_string()).unwrap_or_default();
-        let content = if body.is_empty() {
-            String::new()
-        } else {
-            format!(
-                "Content-Type: application/json\r\nContent-Length: {}\r\n",
-                body.len()
-            )
-        };
-        let request = format!(
-            "{method} {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n{content}{extra_headers}\r\n{body}"
-        );
-        let (method, path) = (method.to_string(), path.to_string());
-        tokio::task::spawn_blocking(move || {
-            let mut s = connect(addr);
-            s.write_all(request.as_bytes()).unwrap();
-            let answer = read_answer(&mut s).expect("an answer");
-            answer.conforms(&method, &path);
-            answer
-        })
-        .await
+async fn metric(server: &Server, line_prefix: &str) -> u64 {
+    let m = call(server, "GET", "/metrics", "").await;
+    assert_eq!(m.status, 200);
+    m.body
+        .lines()
+        .find_map(|l| l.strip_prefix(line_prefix))
+        .unwrap_or_else(|| panic!("no {line_prefix} in /metrics:\n{}", m.body))
+        .trim()
+        .parse()
         .unwrap()
-    }
-
-    /// A new frailty-repeat session's id (201 asserted).
-    async fn new_session(&self) -> String {
-        let body = json!({"framework": "frailty-repeat"});
-        let created = self.json("POST", "/v1/sessions", &body).await;
-        assert_eq!(created.status, 201, "{created:?}");
-        created.json()["id"].as_str().unwrap().to_string()
-    }
-
-    async fn metric(&self, line_prefix: &str) -> u64 {
-        let m = self.call("GET", "/metrics", "").await;
-        assert_eq!(m.status, 200);
-        m.body
-            .lines()
-            .find_map(|l| l.strip_prefix(line_prefix))
-            .unwrap_or_else(|| panic!("no {line_prefix} in /metrics:\n{}", m.body))
-            .trim()
-            .parse()
-            .unwrap()
-    }
 }
 
 fn connect(addr: SocketAddr) -> TcpStream {
@@ -241,7 +211,7 @@ fn status_of(addr: SocketAddr, path: &str) -> u16 {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_stream_whose_client_stops_reading_is_closed_and_its_slot_freed() {
-    let server = Server::start_with(Config {
+    let server = start_with(Config {
         connections: ConnLimits {
             write_timeout: Duration::from_secs(1),
             ..ConnLimits::default()
@@ -251,24 +221,24 @@ async fn a_stream_whose_client_stops_reading_is_closed_and_its_slot_freed() {
     })
     .await;
     // A session with a log of ~300 KB: 60 changes of 16 labels of 250 characters each.
-    let id = server.new_session().await;
+    let id = new_session(&server).await;
     for n in 0..60 {
         let labels: serde_json::Map<String, Value> = (0..16)
             .map(|k| (format!("k{k}"), json!(format!("{n:03}{}", "x".repeat(247)))))
             .collect();
-        let r = server
-            .json(
-                "PATCH",
-                &format!("/v1/sessions/{id}"),
-                &json!({"labels": labels}),
-            )
-            .await;
+        let r = json(
+            &server,
+            "PATCH",
+            &format!("/v1/sessions/{id}"),
+            &json!({"labels": labels}),
+        )
+        .await;
         assert_eq!(r.status, 200, "{r:?}");
     }
     // A client with a tiny receive window asks for the whole log and reads nothing.
     let socket = tokio::net::TcpSocket::new_v4().unwrap();
     socket.set_recv_buffer_size(2048).unwrap();
-    let mut sleeper = socket.connect(server.addr).await.unwrap();
+    let mut sleeper = socket.connect(server.addr()).await.unwrap();
     let request =
         format!("GET /v1/sessions/{id}/stream?after_version=0 HTTP/1.1\r\nHost: x\r\n\r\n");
     tokio::io::AsyncWriteExt::write_all(&mut sleeper, request.as_bytes())
@@ -284,7 +254,7 @@ async fn a_stream_whose_client_stops_reading_is_closed_and_its_slot_freed() {
         line.push(b[0]);
     }
     assert!(line.starts_with(b"HTTP/1.1 200"), "{line:?}");
-    let addr = server.addr;
+    let addr = server.addr();
     let path = format!("/v1/sessions/{id}/stream");
     // The one stream slot is taken, until the blocked write times out and the server lets go.
     let start = Instant::now();
@@ -307,9 +277,11 @@ async fn a_stream_whose_client_stops_reading_is_closed_and_its_slot_freed() {
     assert_eq!(statuses[0], 503, "the slot was free at once: {statuses:?}");
     assert!(freed >= Duration::from_millis(900), "freed after {freed:?}");
     assert_eq!(
-        server
-            .metric("mupqbaf_http_connection_timeouts_total{kind=\"write\"}")
-            .await,
+        metric(
+            &server,
+            "mupqbaf_http_connection_timeouts_total{kind=\"write\"}"
+        )
+        .await,
         1
     );
     drop(sleeper);
@@ -318,8 +290,8 @@ async fn a_stream_whose_client_stops_reading_is_closed_and_its_slot_freed() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn slow_headers_are_cut_off_at_the_header_read_timeout() {
-    let server = Server::start(limits(64, 1, 30)).await;
-    let addr = server.addr;
+    let server = start(limits(64, 1, 30)).await;
+    let addr = server.addr();
     let cut = tokio::task::spawn_blocking(move || {
         let mut s = connect(addr);
         let start = Instant::now();
@@ -352,20 +324,22 @@ async fn slow_headers_are_cut_off_at_the_header_read_timeout() {
     .unwrap();
     assert!(silent >= Duration::from_millis(900), "{silent:?}");
     assert_eq!(
-        server
-            .metric("mupqbaf_http_connection_timeouts_total{kind=\"header_read\"}")
-            .await,
+        metric(
+            &server,
+            "mupqbaf_http_connection_timeouts_total{kind=\"header_read\"}"
+        )
+        .await,
         2
     );
     // The server still answers.
-    assert_eq!(server.call("GET", "/healthz", "").await.status, 200);
+    assert_eq!(call(&server, "GET", "/healthz", "").await.status, 200);
     server.stop().await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn an_idle_keep_alive_connection_is_closed_after_the_idle_timeout() {
-    let server = Server::start(limits(64, 10, 1)).await;
-    let addr = server.addr;
+    let server = start(limits(64, 10, 1)).await;
+    let addr = server.addr();
     let idle_for = tokio::task::spawn_blocking(move || {
         let mut s = connect(addr);
         // Requests 600 ms apart keep the connection open past the 1 s idle timeout: idleness is
@@ -389,9 +363,11 @@ async fn an_idle_keep_alive_connection_is_closed_after_the_idle_timeout() {
         "closed after {idle_for:?} idle"
     );
     assert_eq!(
-        server
-            .metric("mupqbaf_http_connection_timeouts_total{kind=\"idle\"}")
-            .await,
+        metric(
+            &server,
+            "mupqbaf_http_connection_timeouts_total{kind=\"idle\"}"
+        )
+        .await,
         1
     );
     server.stop().await;
@@ -399,12 +375,12 @@ async fn an_idle_keep_alive_connection_is_closed_after_the_idle_timeout() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn connections_beyond_the_limit_are_answered_503_and_counted() {
-    let server = Server::start(limits(8, 30, 30)).await;
-    let addr = server.addr;
+    let server = start(limits(8, 30, 30)).await;
+    let addr = server.addr();
     let mut idle: Vec<TcpStream> = (0..8).map(|_| connect(addr)).collect();
     // Let the server accept all eight before the ninth arrives.
     tokio::time::sleep(Duration::from_millis(300)).await;
-    let refused = server.call("GET", "/healthz", "").await;
+    let refused = call(&server, "GET", "/healthz", "").await;
     assert_eq!(refused.status, 503, "{refused:?}");
     assert_eq!(refused.header("connection"), Some("close"));
     assert_eq!(refused.header("retry-after"), Some("1"));
@@ -417,23 +393,25 @@ async fn connections_beyond_the_limit_are_answered_503_and_counted() {
     // One idle client leaves: the next request is served, and the refusal was counted.
     drop(idle.pop());
     tokio::time::sleep(Duration::from_millis(200)).await;
-    assert_eq!(server.call("GET", "/healthz", "").await.status, 200);
+    assert_eq!(call(&server, "GET", "/healthz", "").await.status, 200);
     assert_eq!(
-        server
-            .metric("mupqbaf_http_connections_refused_total{reason=\"max_connections\"}")
-            .await,
+        metric(
+            &server,
+            "mupqbaf_http_connections_refused_total{reason=\"max_connections\"}"
+        )
+        .await,
         1
     );
-    assert_eq!(server.metric("mupqbaf_http_connections_open").await, 8);
+    assert_eq!(metric(&server, "mupqbaf_http_connections_open").await, 8);
     drop(idle);
     server.stop().await;
 }
 
 #[tokio::test]
 async fn a_long_uri_is_a_414_and_large_headers_a_431_problem() {
-    let server = Server::start(ConnLimits::default()).await;
+    let server = start(ConnLimits::default()).await;
     let q = "a".repeat(mupqbaf::http::head::MAX_URI_BYTES);
-    let long = server.call("GET", &format!("/healthz?q={q}"), "").await;
+    let long = call(&server, "GET", &format!("/healthz?q={q}"), "").await;
     assert_eq!(long.status, 414, "{long:?}");
     let p = long.json();
     assert_eq!(p["type"], "https://mupqbaf.org/problems/uri-too-long");
@@ -442,12 +420,12 @@ async fn a_long_uri_is_a_414_and_large_headers_a_431_problem() {
     assert!(p["instance"].is_string(), "{p}");
     // Just under the limit is served.
     let under = "a".repeat(mupqbaf::http::head::MAX_URI_BYTES - "/healthz?q=".len());
-    let ok = server.call("GET", &format!("/healthz?q={under}"), "").await;
+    let ok = call(&server, "GET", &format!("/healthz?q={under}"), "").await;
     assert_eq!(ok.status, 200);
 
     // 17 KiB of headers: above the 16 KiB limit, far below hyper's 64 KiB buffer.
     let big = format!("X-Big: {}\r\n", "b".repeat(17 * 1024));
-    let large = server.call("GET", "/v1/frameworks", &big).await;
+    let large = call(&server, "GET", "/v1/frameworks", &big).await;
     assert_eq!(large.status, 431, "{large:?}");
     let p = large.json();
     assert_eq!(p["type"], "https://mupqbaf.org/problems/headers-too-large");
@@ -455,7 +433,7 @@ async fn a_long_uri_is_a_414_and_large_headers_a_431_problem() {
     assert!(p["detail"].as_str().unwrap().contains("16384"));
 
     let many: String = (0..120).map(|i| format!("X-H{i}: v\r\n")).collect();
-    let counted = server.call("GET", "/healthz", &many).await;
+    let counted = call(&server, "GET", "/healthz", &many).await;
     assert_eq!(counted.status, 431, "{counted:?}");
     assert_eq!(counted.json()["limit"]["name"], "max_header_fields");
     server.stop().await;
@@ -550,12 +528,15 @@ fn small_limits() -> Config {
 async fn sessions_beyond_max_sessions_are_refused_until_one_is_deleted() {
     let mut config = small_limits();
     config.limits.max_sessions = Some(2);
-    let server = Server::start_with(config).await;
+    let server = start_with(config).await;
     let body = json!({"framework": "frailty-repeat"});
-    let first = server.json("POST", "/v1/sessions", &body).await;
+    let first = json(&server, "POST", "/v1/sessions", &body).await;
     assert_eq!(first.status, 201, "{first:?}");
-    assert_eq!(server.json("POST", "/v1/sessions", &body).await.status, 201);
-    let refused = server.json("POST", "/v1/sessions", &body).await;
+    assert_eq!(
+        json(&server, "POST", "/v1/sessions", &body).await.status,
+        201
+    );
+    let refused = json(&server, "POST", "/v1/sessions", &body).await;
     assert_eq!(refused.status, 422, "{refused:?}");
     let p = refused.json();
     assert_eq!(
@@ -564,11 +545,14 @@ async fn sessions_beyond_max_sessions_are_refused_until_one_is_deleted() {
     );
     assert_eq!(p["limit"]["name"], "max_sessions", "{p}");
     assert_eq!(p["limit"]["value"], 2, "{p}");
-    let listed = server.call("GET", "/v1/sessions", "").await;
+    let listed = call(&server, "GET", "/v1/sessions", "").await;
     assert_eq!(listed.json()["items"].as_array().map(Vec::len), Some(2));
     let path = format!("/v1/sessions/{}", first.json()["id"].as_str().unwrap());
-    assert_eq!(server.call("DELETE", &path, "").await.status, 204);
-    assert_eq!(server.json("POST", "/v1/sessions", &body).await.status, 201);
+    assert_eq!(call(&server, "DELETE", &path, "").await.status, 204);
+    assert_eq!(
+        json(&server, "POST", "/v1/sessions", &body).await.status,
+        201
+    );
     server.stop().await;
 }
 
@@ -598,41 +582,43 @@ fn framework(id: &str, arguments: usize, relations: usize) -> Value {
 
 #[tokio::test]
 async fn a_framework_beyond_a_limit_is_refused_and_not_created() {
-    let server = Server::start_with(small_limits()).await;
+    let server = start_with(small_limits()).await;
     // 2 options + 2 arguments = 4, 2 relations: at the limits, accepted.
-    let ok = server
-        .json("POST", "/v1/frameworks", &framework("fits", 2, 2))
-        .await;
+    let ok = json(&server, "POST", "/v1/frameworks", &framework("fits", 2, 2)).await;
     assert_eq!(ok.status, 201, "{ok:?}");
-    let big = server
-        .json("POST", "/v1/frameworks", &framework("too-many", 3, 2))
-        .await;
+    let big = json(
+        &server,
+        "POST",
+        "/v1/frameworks",
+        &framework("too-many", 3, 2),
+    )
+    .await;
     assert_limit(&big, "arguments", "max_framework_arguments", 4);
-    let missing = server.call("GET", "/v1/frameworks/too-many", "").await;
+    let missing = call(&server, "GET", "/v1/frameworks/too-many", "").await;
     assert_eq!(missing.status, 404);
     let mut rels = framework("too-many-relations", 2, 2);
     rels["relations"].as_array_mut().unwrap().extend([
         json!({"type": "attack", "from": "A0", "to": "no"}),
         json!({"type": "attack", "from": "A1", "to": "no"}),
     ]);
-    let r = server.json("POST", "/v1/frameworks", &rels).await;
+    let r = json(&server, "POST", "/v1/frameworks", &rels).await;
     assert_limit(&r, "relations", "max_framework_relations", 3);
 
     // Lengths are fixed limits: a 100,000-character name, a long label and description.
     let mut named = framework("long-name", 1, 1);
     named["name"] = json!("n".repeat(100_000));
-    let a = server.json("POST", "/v1/frameworks", &named).await;
+    let a = json(&server, "POST", "/v1/frameworks", &named).await;
     assert_limit(&a, "name", "max_name_chars", 256);
     let mut labelled = framework("long-label", 1, 1);
     labelled["arguments"][0]["label"] = json!("l".repeat(257));
-    let a = server.json("POST", "/v1/frameworks", &labelled).await;
+    let a = json(&server, "POST", "/v1/frameworks", &labelled).await;
     assert_limit(&a, "arguments[0].label", "max_name_chars", 256);
     assert_eq!(a.json()["argument"], "A0");
     let mut described = framework("long-description", 1, 1);
     described["description"] = json!("d".repeat(4097));
-    let a = server.json("POST", "/v1/frameworks", &described).await;
+    let a = json(&server, "POST", "/v1/frameworks", &described).await;
     assert_limit(&a, "description", "max_description_chars", 4096);
-    let list = server.call("GET", "/v1/frameworks", "").await.json();
+    let list = call(&server, "GET", "/v1/frameworks", "").await.json();
     let mut ids: Vec<String> = list["items"]
         .as_array()
         .unwrap()
@@ -647,49 +633,53 @@ async fn a_framework_beyond_a_limit_is_refused_and_not_created() {
 
 #[tokio::test]
 async fn an_evaluation_beyond_a_limit_is_refused() {
-    let server = Server::start_with(small_limits()).await;
+    let server = start_with(small_limits()).await;
     let args =
         |n: usize| -> Vec<Value> { (0..n).map(|i| json!({"id": format!("a{i}")})).collect() };
-    let ok = server
-        .json(
-            "POST",
-            "/v1/evaluate",
-            &json!({"arguments": args(3),
+    let ok = json(
+        &server,
+        "POST",
+        "/v1/evaluate",
+        &json!({"arguments": args(3),
             "relations": [{"type": "attack", "from": "a1", "to": "a0"}]}),
-        )
-        .await;
+    )
+    .await;
     assert_eq!(ok.status, 200, "{ok:?}");
-    let a = server
-        .json("POST", "/v1/evaluate", &json!({"arguments": args(4)}))
-        .await;
+    let a = json(
+        &server,
+        "POST",
+        "/v1/evaluate",
+        &json!({"arguments": args(4)}),
+    )
+    .await;
     assert_limit(&a, "arguments", "max_evaluate_arguments", 3);
-    let a = server
-        .json(
-            "POST",
-            "/v1/evaluate",
-            &json!({"arguments": args(3), "relations": [
+    let a = json(
+        &server,
+        "POST",
+        "/v1/evaluate",
+        &json!({"arguments": args(3), "relations": [
             {"type": "attack", "from": "a1", "to": "a0"},
             {"type": "attack", "from": "a2", "to": "a0"},
             {"type": "support", "from": "a2", "to": "a1"}]}),
-        )
-        .await;
+    )
+    .await;
     assert_limit(&a, "relations", "max_evaluate_relations", 2);
-    let a = server
-        .json(
-            "POST",
-            "/v1/evaluate",
-            &json!({"arguments": args(3), "explain": true,
+    let a = json(
+        &server,
+        "POST",
+        "/v1/evaluate",
+        &json!({"arguments": args(3), "explain": true,
             "topics": ["a0", "a1", "a2"]}),
-        )
-        .await;
+    )
+    .await;
     assert_limit(&a, "topics", "max_topics", 2);
     server.stop().await;
 }
 
 #[tokio::test]
 async fn a_session_may_add_only_so_much_over_all_its_change_sets() {
-    let server = Server::start_with(small_limits()).await;
-    let path = format!("/v1/sessions/{}", server.new_session().await);
+    let server = start_with(small_limits()).await;
+    let path = format!("/v1/sessions/{}", new_session(&server,).await);
     let add = |ids: &[&str]| -> Value {
         let args: Vec<Value> = ids
             .iter()
@@ -701,21 +691,21 @@ async fn a_session_may_add_only_so_much_over_all_its_change_sets() {
             .collect();
         json!({"add_arguments": args, "add_relations": rels})
     };
-    let first = server.json("PATCH", &path, &add(&["X1", "X2"])).await;
+    let first = json(&server, "PATCH", &path, &add(&["X1", "X2"])).await;
     assert_eq!(first.status, 200, "{first:?}");
     // Two more would make four added arguments in total, above 3.
-    let second = server.json("PATCH", &path, &add(&["X3", "X4"])).await;
+    let second = json(&server, "PATCH", &path, &add(&["X3", "X4"])).await;
     assert_limit(&second, "add_arguments", "max_session_added_arguments", 3);
     let mut relations_only = add(&[]);
     relations_only["add_relations"] = json!([
         {"type": "support", "from": "X1", "to": "CR3"},
         {"type": "support", "from": "X2", "to": "CR3"}]);
-    let third = server.json("PATCH", &path, &relations_only).await;
+    let third = json(&server, "PATCH", &path, &relations_only).await;
     assert_limit(&third, "add_relations", "max_session_added_relations", 3);
     // Nothing changed: still version 2 with two added arguments.
-    let now = server.call("GET", &path, "").await;
+    let now = call(&server, "GET", &path, "").await;
     assert_eq!(now.header("etag"), Some("\"2\""));
-    let one_more = server.json("PATCH", &path, &add(&["X3"])).await;
+    let one_more = json(&server, "PATCH", &path, &add(&["X3"])).await;
     assert_eq!(one_more.status, 200, "{one_more:?}");
     server.stop().await;
 }

@@ -1,6 +1,6 @@
 //! Pictures of frameworks (issue 12): `graph.svg` / `graph.dot` of sessions and past decisions and
 //! `POST /v1/evaluate` with an image `Accept`, against the real server on a random port with a real
-//! SQLite file (the harness of tests/api.rs); every response checked against the committed
+//! SQLite file (tests/support/server.rs); every response checked against the committed
 //! OpenAPI document. And the committed example pictures under docs/pictures/ are what the code
 //! draws (`MUPQBAF_WRITE_PICTURES=1 cargo test --test integration pictures::` rewrites them).
 
@@ -11,130 +11,22 @@ use mupqbaf::api::dto::{Preferences, parse_preferences};
 use mupqbaf::api::framework::builtin_frameworks;
 use mupqbaf::api::picture::{Format, framework_picture};
 use mupqbaf::explain::{ExplainOptions, explain_decision};
-use mupqbaf::http::{AppState, Config};
+use mupqbaf::http::Config;
 use mupqbaf::mup::{State, TiePolicy};
 use mupqbaf::qbaf::SemanticsKind;
-use reqwest::{Client, StatusCode};
+use reqwest::{Method, StatusCode};
 use serde_json::{Value, json};
-use tokio::sync::oneshot;
-use tokio::task::JoinHandle;
 
-use crate::support::openapi;
+use crate::support::server::{Reply, Server};
 
-struct Server {
-    base: String,
-    client: Client,
-    stop: Option<oneshot::Sender<()>>,
-    task: JoinHandle<std::io::Result<()>>,
-}
-
-impl Server {
-    async fn start(db: &Path) -> Self {
-        Self::start_with(Config {
-            database: db.to_path_buf(),
-            ..Config::default()
-        })
-        .await
-    }
-
-    async fn start_with(config: Config) -> Self {
-        let state = AppState::open(config).await.expect("database opens");
-        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let base = format!("http://{}", listener.local_addr().unwrap());
-        let (tx, rx) = oneshot::channel::<()>();
-        let task = tokio::spawn(mupqbaf::http::serve(listener, state, async {
-            let _ = rx.await;
-        }));
-        Server {
-            base,
-            client: Client::new(),
-            stop: Some(tx),
-            task,
-        }
-    }
-
-    async fn stop(mut self) {
-        if let Some(tx) = self.stop.take() {
-            let _ = tx.send(());
-        }
-        (&mut self.task).await.unwrap().unwrap();
-    }
-
-    fn url(&self, path: &str) -> String {
-        format!("{}{path}", self.base)
-    }
-
-    async fn get(&self, path: &str) -> Reply {
-        Reply::send(self.client.get(self.url(path))).await
-    }
-
-    async fn get_with(&self, path: &str, name: &str, value: &str) -> Reply {
-        Reply::send(self.client.get(self.url(path)).header(name, value)).await
-    }
-
-    async fn post(&self, path: &str, body: &Value) -> Reply {
-        Reply::send(self.client.post(self.url(path)).json(body)).await
-    }
-
-    async fn post_accept(&self, path: &str, body: &Value, accept: &str) -> Reply {
-        Reply::send(
-            self.client
-                .post(self.url(path))
-                .header("accept", accept)
-                .json(body),
-        )
-        .await
-    }
-
-    async fn patch(&self, path: &str, body: &Value) -> Reply {
-        Reply::send(self.client.patch(self.url(path)).json(body)).await
-    }
-}
-
-struct Reply {
-    status: StatusCode,
-    headers: reqwest::header::HeaderMap,
-    body: Value,
-    text: String,
-}
-
-impl Reply {
-    /// Sends the request; the reply must conform to the committed OpenAPI document.
-    async fn send(req: reqwest::RequestBuilder) -> Self {
-        let (client, req) = req.build_split();
-        let req = req.expect("the request builds");
-        let method = req.method().clone();
-        let path = req.url().path().to_string();
-        let r = client.execute(req).await.unwrap();
-        let status = r.status();
-        let headers = r.headers().clone();
-        let text = r.text().await.unwrap();
-        let content_type = headers
-            .get("content-type")
-            .and_then(|v| v.to_str().ok())
-            .unwrap_or("");
-        openapi::assert_conforms(method.as_str(), &path, status.as_u16(), content_type, &text);
-        let body = serde_json::from_str(&text).unwrap_or(Value::Null);
-        Reply {
-            status,
-            headers,
-            body,
-            text,
-        }
-    }
-
-    fn header(&self, name: &str) -> &str {
-        self.headers
-            .get(name)
-            .and_then(|v| v.to_str().ok())
-            .unwrap_or("")
-    }
-
-    fn ok(&self, content_type: &str) -> &str {
-        assert_eq!(self.status, StatusCode::OK, "{}", self.text);
-        assert_eq!(self.header("content-type"), content_type);
-        &self.text
-    }
+/// POST with an `Accept` header.
+async fn post_accept(s: &Server, path: &str, body: &Value, accept: &str) -> Reply {
+    Reply::send(
+        s.request(Method::POST, path)
+            .header("accept", accept)
+            .json(body),
+    )
+    .await
 }
 
 fn temp_db() -> (tempfile::TempDir, PathBuf) {
@@ -259,14 +151,14 @@ fn printed(x: f64, decimals: usize) -> String {
 #[tokio::test]
 async fn a_session_picture_shows_every_active_argument_and_relation_with_its_numbers() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let created = s.post("/v1/sessions", &example1_session()).await;
     assert_eq!(created.status, StatusCode::CREATED, "{}", created.text);
     let id = created.body["id"].as_str().unwrap().to_string();
     let path = format!("/v1/sessions/{id}/graph.svg");
 
     let first = s.get(&path).await;
-    let svg = first.ok("image/svg+xml").to_string();
+    let svg = first.ok_text("image/svg+xml").to_string();
     assert_eq!(first.header("etag"), "\"1\"");
     assert_eq!(
         first.header("x-decision-id"),
@@ -327,8 +219,10 @@ async fn a_session_picture_shows_every_active_argument_and_relation_with_its_num
 
     // Same state, same bytes; the ETag gives 304.
     let again = s.get(&path).await;
-    assert_eq!(again.ok("image/svg+xml"), svg);
-    let cached = s.get_with(&path, "if-none-match", "\"1\"").await;
+    assert_eq!(again.ok_text("image/svg+xml"), svg);
+    let cached = s
+        .send_with(Method::GET, &path, None, &[("if-none-match", "\"1\"")])
+        .await;
     assert_eq!(cached.status, StatusCode::NOT_MODIFIED);
     assert!(cached.text.is_empty());
     assert_eq!(cached.header("etag"), "\"1\"");
@@ -336,14 +230,16 @@ async fn a_session_picture_shows_every_active_argument_and_relation_with_its_num
     // DOT: the same graph for Graphviz, with its own 304.
     let dot_path = format!("/v1/sessions/{id}/graph.dot");
     let dot = s.get(&dot_path).await;
-    let text = dot.ok("text/vnd.graphviz");
+    let text = dot.ok_text("text/vnd.graphviz");
     assert!(text.starts_with("digraph"));
     assert!(text.contains("{ rank=sink; \"r\"; \"not_r\"; }"));
     assert!(text.contains("\"CR3\" -> \"r\" [style=solid"));
     assert!(text.contains("\"CG4\" -> \"r\" [style=dashed"));
     assert_eq!(text.matches(" -> ").count(), 30);
     assert_eq!(s.get(&dot_path).await.text, text);
-    let cached = s.get_with(&dot_path, "if-none-match", "\"1\"").await;
+    let cached = s
+        .send_with(Method::GET, &dot_path, None, &[("if-none-match", "\"1\"")])
+        .await;
     assert_eq!(cached.status, StatusCode::NOT_MODIFIED);
 
     // An unknown session is a 404 problem.
@@ -358,13 +254,13 @@ async fn a_session_picture_shows_every_active_argument_and_relation_with_its_num
 #[tokio::test]
 async fn a_past_decision_is_drawn_as_it_was() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let created = s.post("/v1/sessions", &example1_session()).await;
     let id = created.body["id"].as_str().unwrap().to_string();
     let first = created.header("x-decision-id").to_string();
     let past_path = format!("/v1/decisions/{first}/graph.svg");
     let before = s.get(&past_path).await;
-    let past_svg = before.ok("image/svg+xml").to_string();
+    let past_svg = before.ok_text("image/svg+xml").to_string();
     assert_eq!(before.header("x-session-id"), id);
 
     // Example 1's change: T3 brings in T1 and the decision flips to not_r.
@@ -377,11 +273,11 @@ async fn a_past_decision_is_drawn_as_it_was() {
     let current = parse_svg(
         s.get(&format!("/v1/sessions/{id}/graph.svg"))
             .await
-            .ok("image/svg+xml"),
+            .ok_text("image/svg+xml"),
     );
     let past = s.get(&past_path).await;
     assert_eq!(
-        past.ok("image/svg+xml"),
+        past.ok_text("image/svg+xml"),
         past_svg,
         "a past picture never changes"
     );
@@ -395,7 +291,10 @@ async fn a_past_decision_is_drawn_as_it_was() {
     assert_eq!(current.nodes["r"].strength.as_deref(), Some("0.495"));
 
     let dot = s.get(&format!("/v1/decisions/{first}/graph.dot")).await;
-    assert!(dot.ok("text/vnd.graphviz").contains("\"T3\" [label=\"T3"));
+    assert!(
+        dot.ok_text("text/vnd.graphviz")
+            .contains("\"T3\" [label=\"T3")
+    );
     let unknown = s
         .get("/v1/decisions/01890000-0000-7000-8000-000000000000/graph.svg")
         .await;
@@ -417,11 +316,11 @@ fn example1_request() -> Value {
 #[tokio::test]
 async fn evaluate_answers_the_picture_the_accept_header_asks_for() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let body = example1_request();
 
-    let svg = s.post_accept("/v1/evaluate", &body, "image/svg+xml").await;
-    let drawn = parse_svg(svg.ok("image/svg+xml"));
+    let svg = post_accept(&s, "/v1/evaluate", &body, "image/svg+xml").await;
+    let drawn = parse_svg(svg.ok_text("image/svg+xml"));
     assert_eq!(drawn.nodes.len(), 7);
     assert_eq!(drawn.edges.len(), 9);
     assert!(drawn.nodes["not_r"].selected);
@@ -429,31 +328,27 @@ async fn evaluate_answers_the_picture_the_accept_header_asks_for() {
     assert_eq!(drawn.nodes["r"].strength.as_deref(), Some("0.495"));
     assert_eq!(drawn.nodes["not_r"].strength.as_deref(), Some("0.505"));
     assert!(drawn.edges.values().all(|e| e.contribution.is_some()));
-    let again = s.post_accept("/v1/evaluate", &body, "image/svg+xml").await;
+    let again = post_accept(&s, "/v1/evaluate", &body, "image/svg+xml").await;
     assert_eq!(again.text, svg.text, "same request, same bytes");
 
-    let dot = s
-        .post_accept("/v1/evaluate", &body, "text/vnd.graphviz")
-        .await;
-    assert!(dot.ok("text/vnd.graphviz").starts_with("digraph"));
+    let dot = post_accept(&s, "/v1/evaluate", &body, "text/vnd.graphviz").await;
+    assert!(dot.ok_text("text/vnd.graphviz").starts_with("digraph"));
     // A browser's image Accept prefers the picture; q-values are honoured.
-    let img = s
-        .post_accept("/v1/evaluate", &body, "image/webp,image/*,*/*;q=0.8")
-        .await;
+    let img = post_accept(&s, "/v1/evaluate", &body, "image/webp,image/*,*/*;q=0.8").await;
     assert_eq!(img.text, svg.text);
-    let prefer = s
-        .post_accept(
-            "/v1/evaluate",
-            &body,
-            "application/json;q=0.5, text/vnd.graphviz",
-        )
-        .await;
+    let prefer = post_accept(
+        &s,
+        "/v1/evaluate",
+        &body,
+        "application/json;q=0.5, text/vnd.graphviz",
+    )
+    .await;
     assert_eq!(prefer.text, dot.text);
 
     // JSON stays the default.
     for accept in [None, Some("*/*"), Some("application/json")] {
         let r = match accept {
-            Some(a) => s.post_accept("/v1/evaluate", &body, a).await,
+            Some(a) => post_accept(&s, "/v1/evaluate", &body, a).await,
             None => s.post("/v1/evaluate", &body).await,
         };
         assert_eq!(r.status, StatusCode::OK);
@@ -467,7 +362,7 @@ async fn evaluate_answers_the_picture_the_accept_header_asks_for() {
         "image/png",
         "image/svg+xml;q=0, application/json;q=0",
     ] {
-        let r = s.post_accept("/v1/evaluate", &body, accept).await;
+        let r = post_accept(&s, "/v1/evaluate", &body, accept).await;
         assert_eq!(r.status, StatusCode::NOT_ACCEPTABLE, "{accept}");
         assert_eq!(r.header("content-type"), "application/problem+json");
         assert_eq!(r.body["field"], "Accept");
@@ -475,25 +370,25 @@ async fn evaluate_answers_the_picture_the_accept_header_asks_for() {
     }
 
     // Invalid input is still the problem it always was.
-    let bad = s
-        .post_accept(
-            "/v1/evaluate",
-            &json!({"arguments": [{"id": "a", "base_score": 2}]}),
-            "image/svg+xml",
-        )
-        .await;
+    let bad = post_accept(
+        &s,
+        "/v1/evaluate",
+        &json!({"arguments": [{"id": "a", "base_score": 2}]}),
+        "image/svg+xml",
+    )
+    .await;
     assert_eq!(bad.status, StatusCode::UNPROCESSABLE_ENTITY);
 
     // Without options there is no decision: the picture says why it is not coloured.
-    let plain = s
-        .post_accept(
-            "/v1/evaluate",
-            &json!({"arguments": [{"id": "a"}, {"id": "b", "label": "<b> & \"c\""}],
+    let plain = post_accept(
+        &s,
+        "/v1/evaluate",
+        &json!({"arguments": [{"id": "a"}, {"id": "b", "label": "<b> & \"c\""}],
                     "relations": [{"type": "attack", "from": "a", "to": "b"}]}),
-            "image/svg+xml",
-        )
-        .await;
-    let drawn = parse_svg(plain.ok("image/svg+xml"));
+        "image/svg+xml",
+    )
+    .await;
+    let drawn = parse_svg(plain.ok_text("image/svg+xml"));
     assert!(drawn.desc.contains("no options"), "{}", drawn.desc);
     assert!(plain.text.contains("&lt;b&gt; &amp; &quot;c&quot;"));
     s.stop().await;
@@ -558,7 +453,7 @@ fn generated(n: usize) -> Value {
 #[tokio::test]
 async fn the_full_frailty_framework_and_two_hundred_arguments_render_without_overlaps() {
     let (_dir, db) = temp_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     let created = s
         .post(
             "/v1/sessions",
@@ -572,7 +467,7 @@ async fn the_full_frailty_framework_and_two_hundred_arguments_render_without_ove
     let drawn = parse_svg(
         s.get(&format!("/v1/sessions/{id}/graph.svg"))
             .await
-            .ok("image/svg+xml"),
+            .ok_text("image/svg+xml"),
     );
     assert_eq!(drawn.nodes.len(), 23);
     assert!(drawn.nodes.values().all(|n| n.active));
@@ -595,8 +490,8 @@ async fn the_full_frailty_framework_and_two_hundred_arguments_render_without_ove
     );
 
     let body = generated(200);
-    let r = s.post_accept("/v1/evaluate", &body, "image/svg+xml").await;
-    let drawn = parse_svg(r.ok("image/svg+xml"));
+    let r = post_accept(&s, "/v1/evaluate", &body, "image/svg+xml").await;
+    let drawn = parse_svg(r.ok_text("image/svg+xml"));
     assert_eq!(drawn.nodes.len(), 200);
     assert_eq!(
         drawn.edges.len(),
@@ -613,17 +508,19 @@ async fn the_full_frailty_framework_and_two_hundred_arguments_render_without_ove
 async fn an_explanation_cut_short_leaves_a_picture_without_colouring() {
     let (_dir, db) = temp_db();
     // Pictures wait half the request timeout (1 s) for their explanation.
-    let s = Server::start_with(Config {
-        database: db.clone(),
-        request_timeout: std::time::Duration::from_secs(2),
-        ..Config::default()
-    })
-    .await;
+    let s = Server::builder()
+        .at(&db)
+        .config(|c| Config {
+            request_timeout: std::time::Duration::from_secs(2),
+            ..c
+        })
+        .start()
+        .await;
     let mut body = generated(200);
     // 200,000 permutations of some 250 relations take far longer than a second.
     body["samples"] = json!(200_000);
-    let r = s.post_accept("/v1/evaluate", &body, "image/svg+xml").await;
-    let drawn = parse_svg(r.ok("image/svg+xml"));
+    let r = post_accept(&s, "/v1/evaluate", &body, "image/svg+xml").await;
+    let drawn = parse_svg(r.ok_text("image/svg+xml"));
     assert_eq!(drawn.nodes.len(), 200);
     assert!(
         drawn.desc.contains("did not finish in time"),

@@ -3,7 +3,6 @@
 //! that variable each test says it was skipped and passes.
 
 use std::collections::{BTreeMap, HashMap};
-use std::process::{Child, Command, Stdio};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -11,75 +10,15 @@ use reqwest::{Client, StatusCode};
 use serde_json::{Value, json};
 
 use crate::support::database;
+use crate::support::server::Process;
 
-/// One `mupqbaf serve` process.
-struct Replica {
-    base: String,
-    child: Child,
-}
-
-impl Replica {
-    /// Starts a replica on `db` and waits until it is ready.
-    async fn start(db: &database::TestDb, name: &str) -> Self {
-        let port_file = db.dir().join(format!("{name}.port"));
-        let log = std::fs::File::create(db.dir().join(format!("{name}.log"))).unwrap();
-        let child = Command::new(env!("CARGO_BIN_EXE_mupqbaf"))
-            .arg("serve")
-            .arg("--database")
-            .arg(db.path())
-            .args(["--listen", "127.0.0.1:0", "--database-pool", "4"])
-            .arg("--port-file")
-            .arg(&port_file)
-            .env("RUST_LOG", "warn")
-            .stdout(Stdio::null())
-            .stderr(log)
-            .spawn()
-            .expect("mupqbaf serve starts");
-        let deadline = Instant::now() + Duration::from_secs(30);
-        let addr = loop {
-            if let Ok(addr) = std::fs::read_to_string(&port_file)
-                && !addr.is_empty()
-            {
-                break addr;
-            }
-            assert!(Instant::now() < deadline, "replica {name} did not start");
-            tokio::time::sleep(Duration::from_millis(20)).await;
-        };
-        let replica = Replica {
-            base: format!("http://{addr}"),
-            child,
-        };
-        let client = Client::new();
-        loop {
-            let ready = client.get(replica.url("/readyz")).send().await;
-            if ready.is_ok_and(|r| r.status() == StatusCode::OK) {
-                return replica;
-            }
-            assert!(Instant::now() < deadline, "replica {name} is not ready");
-            tokio::time::sleep(Duration::from_millis(20)).await;
-        }
-    }
-
-    fn url(&self, path: &str) -> String {
-        format!("{}{path}", self.base)
-    }
-
-    /// SIGKILL: no shutdown, no flush.
-    fn kill(&mut self) {
-        self.child.kill().expect("kill -9");
-        let _ = self.child.wait();
-    }
-}
-
-impl Drop for Replica {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
+/// A replica: `mupqbaf serve` on `db` (tests/support/server.rs), ready.
+async fn replica(db: &database::TestDb) -> Process {
+    Process::start(db.dir(), db.path(), &["--database-pool", "4"]).await
 }
 
 /// A fresh database and two replicas on it; `None` (the test is skipped) without a server.
-async fn two_replicas(test: &str) -> Option<(database::TestDb, Replica, Replica)> {
+async fn two_replicas(test: &str) -> Option<(database::TestDb, Process, Process)> {
     let Some(db) = database::TestDb::postgres() else {
         eprintln!(
             "{test}: skipped (set {}=postgres://…)",
@@ -88,12 +27,12 @@ async fn two_replicas(test: &str) -> Option<(database::TestDb, Replica, Replica)
         return None;
     };
     // Started together: migrations and built-ins must come out once.
-    let (a, b) = tokio::join!(Replica::start(&db, "a"), Replica::start(&db, "b"));
+    let (a, b) = tokio::join!(replica(&db), replica(&db));
     Some((db, a, b))
 }
 
 /// Paper Example 1's session, on `r`; its id.
-async fn create(client: &Client, r: &Replica) -> String {
+async fn create(client: &Client, r: &Process) -> String {
     let body = json!({
         "framework": "frailty-repeat",
         "active": ["CG4", "CG5", "CR3"],
@@ -119,7 +58,7 @@ fn change(actor: &str, n: usize) -> Value {
 /// PATCH; the status and, when accepted, the version it made.
 async fn patch(
     client: &Client,
-    r: &Replica,
+    r: &Process,
     id: &str,
     body: &Value,
     if_match: Option<i64>,
@@ -136,7 +75,7 @@ async fn patch(
     Ok((status, v["version"].as_i64()))
 }
 
-async fn version(client: &Client, r: &Replica, id: &str) -> i64 {
+async fn version(client: &Client, r: &Process, id: &str) -> i64 {
     let v: Value = client
         .get(r.url(&format!("/v1/sessions/{id}")))
         .send()
@@ -149,7 +88,7 @@ async fn version(client: &Client, r: &Replica, id: &str) -> i64 {
 }
 
 /// Every event of a session: version → actor.
-async fn events(client: &Client, r: &Replica, id: &str) -> BTreeMap<i64, Option<String>> {
+async fn events(client: &Client, r: &Process, id: &str) -> BTreeMap<i64, Option<String>> {
     let mut out = BTreeMap::new();
     let mut path = format!("/v1/sessions/{id}/events?limit=1000");
     loop {
@@ -403,7 +342,7 @@ async fn a_replica_killed_under_load_loses_nothing_acknowledged() {
         }
         ids
     };
-    let (a_url, b_url) = (a.base.clone(), b.base.clone());
+    let (a_url, b_url) = (a.url(""), b.url(""));
     let stop = Arc::new(std::sync::atomic::AtomicBool::new(false));
     let mut tasks = Vec::new();
     // Six writers, three on each replica, for a bounded time.

@@ -14,46 +14,17 @@ use mupqbaf::app::store::{
     Insert, ListCursor, PastDecision, Remember, Remembered, SessionRecord, SessionStore,
     SessionSummaryRecord, StoreError,
 };
-use mupqbaf::http::{AppState, Config};
-use reqwest::{Client, Method, StatusCode};
+use mupqbaf::http::Config;
+use reqwest::{Method, StatusCode};
 use serde_json::{Value, json};
 use sha2::{Digest, Sha256};
-use tokio::sync::oneshot;
 
 use crate::support::database;
-use crate::support::openapi;
+use crate::support::server::{Reply, Server};
 
 #[test]
 fn on_postgres() {
     database::rerun_on_postgres(module_path!());
-}
-
-struct Server {
-    base: String,
-    client: Client,
-    stop: Option<oneshot::Sender<()>>,
-    task: tokio::task::JoinHandle<std::io::Result<()>>,
-    _db: database::TestDb,
-}
-
-struct Reply {
-    status: StatusCode,
-    headers: reqwest::header::HeaderMap,
-    body: Value,
-    text: String,
-}
-
-impl Reply {
-    fn header(&self, name: &str) -> &str {
-        self.headers
-            .get(name)
-            .and_then(|v| v.to_str().ok())
-            .unwrap_or("")
-    }
-
-    fn replayed(&self) -> bool {
-        self.header("idempotent-replayed") == "true"
-    }
 }
 
 /// A request: method, path, body, and headers (`Idempotency-Key`, `If-Match`, `Authorization`).
@@ -85,89 +56,16 @@ impl<'a> Req<'a> {
     }
 }
 
-impl Server {
-    async fn start(config: impl FnOnce(Config) -> Config) -> Self {
-        Self::start_on(config, |store| store).await
-    }
+/// Sends `r`; the reply must conform to the OpenAPI document.
+async fn send(s: &Server, r: Req<'_>) -> Reply {
+    let headers: Vec<(&str, &str)> = r.headers.iter().map(|(n, v)| (*n, v.as_str())).collect();
+    s.send_with(r.method, r.path, r.body, &headers).await
+}
 
-    /// A server over a fresh database, its store optionally wrapped (a slow commit).
-    async fn start_on(
-        config: impl FnOnce(Config) -> Config,
-        wrap: impl FnOnce(Arc<dyn SessionStore>) -> Arc<dyn SessionStore>,
-    ) -> Self {
-        let db = database::TestDb::new();
-        let config = config(Config {
-            database: db.path().to_path_buf(),
-            ..Config::default()
-        });
-        let settings = mupqbaf::store::PgSettings {
-            pool_size: 4,
-            ..Default::default()
-        };
-        let store = mupqbaf::store::open(&config.database, &settings)
-            .await
-            .unwrap();
-        let state = AppState::with_store(wrap(store), config)
-            .await
-            .expect("server starts");
-        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let base = format!("http://{}", listener.local_addr().unwrap());
-        let (tx, rx) = oneshot::channel::<()>();
-        let task = tokio::spawn(mupqbaf::http::serve(listener, state, async {
-            let _ = rx.await;
-        }));
-        Server {
-            base,
-            client: Client::new(),
-            stop: Some(tx),
-            task,
-            _db: db,
-        }
-    }
-
-    async fn stop(mut self) {
-        if let Some(tx) = self.stop.take() {
-            let _ = tx.send(());
-        }
-        (&mut self.task).await.unwrap().unwrap();
-    }
-
-    async fn send(&self, r: Req<'_>) -> Reply {
-        let mut req = self
-            .client
-            .request(r.method.clone(), format!("{}{}", self.base, r.path));
-        for (name, value) in &r.headers {
-            req = req.header(*name, value);
-        }
-        if let Some(b) = &r.body {
-            req = req.json(b);
-        }
-        let res = req.send().await.unwrap();
-        let status = res.status();
-        let headers = res.headers().clone();
-        let text = res.text().await.unwrap();
-        let ct = headers
-            .get("content-type")
-            .and_then(|v| v.to_str().ok())
-            .unwrap_or("")
-            .to_string();
-        openapi::assert_conforms(r.method.as_str(), r.path, status.as_u16(), &ct, &text);
-        Reply {
-            status,
-            headers,
-            body: serde_json::from_str(&text).unwrap_or(Value::Null),
-            text,
-        }
-    }
-
-    async fn get(&self, path: &str) -> Reply {
-        self.send(Req::new(Method::GET, path, None)).await
-    }
-
-    async fn events(&self, id: &str) -> usize {
-        let r = self.get(&format!("/v1/sessions/{id}/events")).await;
-        r.body["items"].as_array().unwrap().len()
-    }
+/// How many events the session's log holds.
+async fn events(s: &Server, id: &str) -> usize {
+    let r = s.get(&format!("/v1/sessions/{id}/events")).await;
+    r.body["items"].as_array().unwrap().len()
 }
 
 fn create_body() -> Value {
@@ -196,11 +94,11 @@ fn outcome(r: &Reply) -> (StatusCode, &str, &str, &str, &str) {
 
 #[tokio::test]
 async fn a_retry_answers_the_first_outcome_and_writes_nothing() {
-    let s = Server::start(|c| c).await;
-    let first = s.send(create("create-1")).await;
+    let s = Server::start().await;
+    let first = send(&s, create("create-1")).await;
     assert_eq!(first.status, StatusCode::CREATED, "{}", first.text);
     assert!(!first.replayed());
-    let again = s.send(create("create-1")).await;
+    let again = send(&s, create("create-1")).await;
     assert!(again.replayed());
     assert_eq!(outcome(&again), outcome(&first));
     assert_eq!(again.header("content-type"), "application/json");
@@ -211,34 +109,34 @@ async fn a_retry_answers_the_first_outcome_and_writes_nothing() {
     let id = first.body["id"].as_str().unwrap().to_string();
     let path = format!("/v1/sessions/{id}");
     let change = json!({"activate": ["T3"], "actor": "robot-1"});
-    let applied = s
-        .send(
-            patch(&path, change.clone())
-                .key("change-1")
-                .header("if-match", "\"1\""),
-        )
-        .await;
+    let applied = send(
+        &s,
+        patch(&path, change.clone())
+            .key("change-1")
+            .header("if-match", "\"1\""),
+    )
+    .await;
     assert_eq!(applied.status, StatusCode::OK, "{}", applied.text);
     assert_eq!(applied.body["version"], 2);
     // The retry, even with its now stale If-Match, answers the first outcome (not a 412) ...
-    let retried = s
-        .send(
-            patch(&path, change)
-                .key("change-1")
-                .header("if-match", "\"1\""),
-        )
-        .await;
+    let retried = send(
+        &s,
+        patch(&path, change)
+            .key("change-1")
+            .header("if-match", "\"1\""),
+    )
+    .await;
     assert!(retried.replayed());
     assert_eq!(outcome(&retried), outcome(&applied));
     assert_eq!(retried.header("etag"), "\"2\"");
     // ... and the version does not move, no event is written.
     let now = s.get(&path).await;
     assert_eq!(now.body["version"], 2);
-    assert_eq!(s.events(&id).await, 2);
+    assert_eq!(events(&s, &id).await, 2);
     // Deleting the session forgets the answers about it: its creation's key makes a new one.
-    let deleted = s.send(Req::new(Method::DELETE, &path, None)).await;
+    let deleted = send(&s, Req::new(Method::DELETE, &path, None)).await;
     assert_eq!(deleted.status, StatusCode::NO_CONTENT);
-    let anew = s.send(create("create-1")).await;
+    let anew = send(&s, create("create-1")).await;
     assert_eq!(anew.status, StatusCode::CREATED);
     assert!(!anew.replayed());
     assert_ne!(anew.body["id"], first.body["id"]);
@@ -247,13 +145,11 @@ async fn a_retry_answers_the_first_outcome_and_writes_nothing() {
 
 #[tokio::test]
 async fn another_request_with_a_key_is_refused_and_failures_are_not_remembered() {
-    let s = Server::start(|c| c).await;
-    let created = s.send(create("k")).await;
+    let s = Server::start().await;
+    let created = send(&s, create("k")).await;
     let id = created.body["id"].as_str().unwrap().to_string();
     let path = format!("/v1/sessions/{id}");
-    let r = s
-        .send(patch(&path, json!({"activate": ["T3"]})).key("k1"))
-        .await;
+    let r = send(&s, patch(&path, json!({"activate": ["T3"]})).key("k1")).await;
     assert_eq!(r.status, StatusCode::OK);
     // The same key with another body, or another If-Match: 422 naming the header, nothing written.
     for req in [
@@ -262,7 +158,7 @@ async fn another_request_with_a_key_is_refused_and_failures_are_not_remembered()
             .key("k1")
             .header("if-match", "\"2\""),
     ] {
-        let r = s.send(req).await;
+        let r = send(&s, req).await;
         assert_eq!(r.status, StatusCode::UNPROCESSABLE_ENTITY, "{}", r.text);
         assert!(
             r.body["type"]
@@ -274,33 +170,31 @@ async fn another_request_with_a_key_is_refused_and_failures_are_not_remembered()
     }
     assert_eq!(s.get(&path).await.body["version"], 2);
     // A create's key is not a change set's: the same key string on the collection is another key.
-    let other = s.send(create("k1")).await;
+    let other = send(&s, create("k1")).await;
     assert_eq!(other.status, StatusCode::CREATED);
     assert!(!other.replayed());
     // A refusal is not remembered: after fixing the precondition the same key applies.
-    let stale = s
-        .send(
-            patch(&path, json!({"activate": ["T2"]}))
-                .key("k2")
-                .header("if-match", "\"1\""),
-        )
-        .await;
+    let stale = send(
+        &s,
+        patch(&path, json!({"activate": ["T2"]}))
+            .key("k2")
+            .header("if-match", "\"1\""),
+    )
+    .await;
     assert_eq!(stale.status, StatusCode::PRECONDITION_FAILED);
-    let invalid = s
-        .send(patch(&path, json!({"activate": ["nope"]})).key("k3"))
-        .await;
+    let invalid = send(&s, patch(&path, json!({"activate": ["nope"]})).key("k3")).await;
     assert_eq!(invalid.status, StatusCode::UNPROCESSABLE_ENTITY);
-    let again = s
-        .send(patch(&path, json!({"activate": ["nope"]})).key("k3"))
-        .await;
+    let again = send(&s, patch(&path, json!({"activate": ["nope"]})).key("k3")).await;
     assert_eq!(again.status, StatusCode::UNPROCESSABLE_ENTITY);
     assert!(!again.replayed());
     assert_eq!(s.get(&path).await.body["version"], 2);
     // Malformed keys: 400 naming the header, nothing written.
     for bad in ["\"\"", "\"open", "a b", &format!("\"{}\"", "x".repeat(256))] {
-        let r = s
-            .send(patch(&path, json!({"activate": ["T2"]})).header("idempotency-key", bad))
-            .await;
+        let r = send(
+            &s,
+            patch(&path, json!({"activate": ["T2"]})).header("idempotency-key", bad),
+        )
+        .await;
         assert_eq!(r.status, StatusCode::BAD_REQUEST, "{bad}: {}", r.text);
         assert!(
             r.body["type"]
@@ -311,36 +205,40 @@ async fn another_request_with_a_key_is_refused_and_failures_are_not_remembered()
         assert_eq!(r.body["field"], "Idempotency-Key");
     }
     // A bare token is accepted too.
-    let bare = s
-        .send(patch(&path, json!({"activate": ["T2"]})).header("idempotency-key", "bare-1"))
-        .await;
+    let bare = send(
+        &s,
+        patch(&path, json!({"activate": ["T2"]})).header("idempotency-key", "bare-1"),
+    )
+    .await;
     assert_eq!(bare.status, StatusCode::OK);
-    assert_eq!(s.events(&id).await, 3);
+    assert_eq!(events(&s, &id).await, 3);
     s.stop().await;
 }
 
 #[tokio::test]
 async fn an_expired_key_is_applied_again() {
-    let s = Server::start(|c| Config {
-        idempotency_ttl: Duration::from_secs(1),
-        ..c
-    })
-    .await;
-    let created = s.send(create("c")).await;
+    let s = Server::builder()
+        .config(|c| Config {
+            idempotency_ttl: Duration::from_secs(1),
+            ..c
+        })
+        .start()
+        .await;
+    let created = send(&s, create("c")).await;
     let id = created.body["id"].as_str().unwrap().to_string();
     let path = format!("/v1/sessions/{id}");
     let change = || json!({"base_scores": {"CG1": 0.9}});
     assert_eq!(
-        s.send(patch(&path, change()).key("k")).await.body["version"],
+        send(&s, patch(&path, change()).key("k")).await.body["version"],
         2
     );
-    assert!(s.send(patch(&path, change()).key("k")).await.replayed());
+    assert!(send(&s, patch(&path, change()).key("k")).await.replayed());
     tokio::time::sleep(Duration::from_millis(1100)).await;
-    let later = s.send(patch(&path, change()).key("k")).await;
+    let later = send(&s, patch(&path, change()).key("k")).await;
     assert_eq!(later.status, StatusCode::OK);
     assert!(!later.replayed());
     assert_eq!(later.body["version"], 3);
-    assert_eq!(s.events(&id).await, 3);
+    assert_eq!(events(&s, &id).await, 3);
     s.stop().await;
 }
 
@@ -364,30 +262,28 @@ fn keys_file(dir: &std::path::Path) -> std::path::PathBuf {
 async fn keys_are_each_callers_own() {
     let keys_dir = tempfile::tempdir().unwrap();
     let keys = keys_file(keys_dir.path());
-    let s = Server::start(|c| Config {
-        api_keys: Some(keys),
-        ..c
-    })
-    .await;
-    let one = s
-        .send(create("same").header("authorization", "Bearer key-one"))
+    let s = Server::builder()
+        .config(|c| Config {
+            api_keys: Some(keys),
+            ..c
+        })
+        .start()
         .await;
+    let one = send(&s, create("same").header("authorization", "Bearer key-one")).await;
     assert_eq!(one.status, StatusCode::CREATED, "{}", one.text);
     // Another caller with the same key and body gets its own session, not the first's answer.
-    let two = s
-        .send(create("same").header("authorization", "Bearer key-two"))
-        .await;
+    let two = send(&s, create("same").header("authorization", "Bearer key-two")).await;
     assert_eq!(two.status, StatusCode::CREATED);
     assert!(!two.replayed());
     assert_ne!(one.body["id"], two.body["id"]);
-    let again = s
-        .send(create("same").header("authorization", "Bearer key-one"))
-        .await;
+    let again = send(&s, create("same").header("authorization", "Bearer key-one")).await;
     assert!(again.replayed());
     assert_eq!(again.body["id"], one.body["id"]);
-    let list = s
-        .send(Req::new(Method::GET, "/v1/sessions", None).header("authorization", "Bearer key-one"))
-        .await;
+    let list = send(
+        &s,
+        Req::new(Method::GET, "/v1/sessions", None).header("authorization", "Bearer key-one"),
+    )
+    .await;
     assert_eq!(list.body["items"].as_array().unwrap().len(), 2);
     s.stop().await;
 }
@@ -567,22 +463,25 @@ fn slow(delay: Duration) -> impl FnOnce(Arc<dyn SessionStore>) -> Arc<dyn Sessio
 
 #[tokio::test]
 async fn a_key_in_flight_is_a_409_and_its_retry_then_replays() {
-    let s = Arc::new(Server::start_on(|c| c, slow(Duration::from_millis(600))).await);
-    let created = s.send(create("c")).await;
+    let s = Arc::new(
+        Server::builder()
+            .store(slow(Duration::from_millis(600)))
+            .start()
+            .await,
+    );
+    let created = send(&s, create("c")).await;
     let id = created.body["id"].as_str().unwrap().to_string();
     let path = format!("/v1/sessions/{id}");
     let first = {
         let (s, path) = (s.clone(), path.clone());
         tokio::spawn(async move {
-            s.send(patch(&path, json!({"activate": ["T3"]})).key("slow"))
+            send(&s, patch(&path, json!({"activate": ["T3"]})).key("slow"))
                 .await
                 .status
         })
     };
     tokio::time::sleep(Duration::from_millis(200)).await;
-    let concurrent = s
-        .send(patch(&path, json!({"activate": ["T3"]})).key("slow"))
-        .await;
+    let concurrent = send(&s, patch(&path, json!({"activate": ["T3"]})).key("slow")).await;
     assert_eq!(
         concurrent.status,
         StatusCode::CONFLICT,
@@ -596,52 +495,52 @@ async fn a_key_in_flight_is_a_409_and_its_retry_then_replays() {
             .ends_with("/idempotency-key-in-flight")
     );
     assert_eq!(first.await.unwrap(), StatusCode::OK);
-    let retry = s
-        .send(patch(&path, json!({"activate": ["T3"]})).key("slow"))
-        .await;
+    let retry = send(&s, patch(&path, json!({"activate": ["T3"]})).key("slow")).await;
     assert!(retry.replayed());
     assert_eq!(retry.body["version"], 2);
-    assert_eq!(s.events(&id).await, 2);
+    assert_eq!(events(&s, &id).await, 2);
 }
 
 #[tokio::test]
 async fn a_change_committing_past_the_timeout_answers_its_real_outcome() {
-    let s = Server::start_on(
-        |c| Config {
+    let s = Server::builder()
+        .config(|c| Config {
             request_timeout: Duration::from_millis(300),
             ..c
-        },
-        slow(Duration::from_millis(900)),
+        })
+        .store(slow(Duration::from_millis(900)))
+        .start()
+        .await;
+    let created = send(
+        &s,
+        Req::new(Method::POST, "/v1/sessions", Some(create_body())),
     )
     .await;
-    let created = s
-        .send(Req::new(Method::POST, "/v1/sessions", Some(create_body())))
-        .await;
     let id = created.body["id"].as_str().unwrap().to_string();
     let path = format!("/v1/sessions/{id}");
     // The append takes 900 ms, past the 300 ms timeout: the change was handed to the commit, so
     // the answer is its outcome, not a 503 for a change that is then committed anyway.
-    let r = s.send(patch(&path, json!({"activate": ["T3"]}))).await;
+    let r = send(&s, patch(&path, json!({"activate": ["T3"]}))).await;
     assert_eq!(r.status, StatusCode::OK, "{}", r.text);
     assert_eq!(r.body["version"], 2);
     assert_eq!(s.get(&path).await.body["version"], 2);
-    assert_eq!(s.events(&id).await, 2);
+    assert_eq!(events(&s, &id).await, 2);
     s.stop().await;
 }
 
 #[tokio::test]
 async fn a_framework_created_with_a_key_answers_its_retry_not_409() {
-    let s = Server::start(|c| c).await;
+    let s = Server::start().await;
     let spec = json!({"id": "tiny", "name": "Tiny", "options": [{"id": "a"}, {"id": "b"}]});
     let create = |key: &str| Req::new(Method::POST, "/v1/frameworks", Some(spec.clone())).key(key);
-    let first = s.send(create("fw-1")).await;
+    let first = send(&s, create("fw-1")).await;
     assert_eq!(first.status, StatusCode::CREATED, "{}", first.text);
     assert_eq!(first.header("location"), "/v1/frameworks/tiny");
-    let again = s.send(create("fw-1")).await;
+    let again = send(&s, create("fw-1")).await;
     assert!(again.replayed());
     assert_eq!(outcome(&again), outcome(&first));
     // Without the key (or with another), the framework exists: 409.
-    let other = s.send(create("fw-2")).await;
+    let other = send(&s, create("fw-2")).await;
     assert_eq!(other.status, StatusCode::CONFLICT);
     assert!(
         other.body["type"]

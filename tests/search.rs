@@ -5,141 +5,51 @@
 
 use std::collections::{BTreeMap, HashSet};
 
-use mupqbaf::http::{AppState, Config};
-use reqwest::{Client, Method, StatusCode};
+use reqwest::StatusCode;
 use serde_json::{Value, json};
 
 use crate::support::database;
-use crate::support::openapi;
+use crate::support::server::{Reply, Server};
 
 #[test]
 fn on_postgres() {
     database::rerun_on_postgres(module_path!());
 }
 
-struct Server {
-    base: String,
-    client: Client,
-    _db: database::TestDb,
+/// Applies a change set to the session `id`.
+async fn patch(s: &Server, id: &str, body: Value) -> Reply {
+    s.patch(&format!("/v1/sessions/{id}"), body).await
 }
 
-impl Server {
-    async fn start() -> Self {
-        let db = database::TestDb::new();
-        let config = Config {
-            database: db.path().to_path_buf(),
-            ..Config::default()
-        };
-        let state = AppState::open(config).await.expect("database opens");
-        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let base = format!("http://{}", listener.local_addr().unwrap());
-        tokio::spawn(mupqbaf::http::serve(
-            listener,
-            state,
-            std::future::pending(),
-        ));
-        Server {
-            base,
-            client: Client::new(),
-            _db: db,
-        }
-    }
-
-    /// Sends a request; the reply must conform to openapi/openapi.json.
-    async fn send(&self, method: Method, path: &str, body: Option<Value>) -> Reply {
-        let mut req = self
-            .client
-            .request(method.clone(), format!("{}{path}", self.base));
-        if let Some(b) = body {
-            req = req.json(&b);
-        }
-        let r = req.send().await.unwrap();
-        let status = r.status();
-        let content_type = r
-            .headers()
-            .get("content-type")
-            .and_then(|v| v.to_str().ok())
-            .unwrap_or("")
-            .to_string();
-        let text = r.text().await.unwrap();
-        let route = path.split('?').next().unwrap_or(path);
-        openapi::assert_conforms(
-            method.as_str(),
-            route,
-            status.as_u16(),
-            &content_type,
-            &text,
-        );
-        Reply {
-            status,
-            body: serde_json::from_str(&text).unwrap_or(Value::Null),
-            text,
-        }
-    }
-
-    async fn get(&self, path: &str) -> Reply {
-        self.send(Method::GET, path, None).await
-    }
-
-    async fn post(&self, path: &str, body: Value) -> Reply {
-        self.send(Method::POST, path, Some(body)).await
-    }
-
-    async fn patch(&self, id: &str, body: Value) -> Reply {
-        self.send(Method::PATCH, &format!("/v1/sessions/{id}"), Some(body))
-            .await
-    }
-
-    /// Creates a session and returns its view.
-    async fn create(&self, body: Value) -> Value {
-        let r = self.post("/v1/sessions", body).await;
-        assert_eq!(r.status, StatusCode::CREATED, "{}", r.text);
-        r.body
-    }
-
-    /// One page of a list (200 asserted).
-    async fn page(&self, query: &str, limit: u32, cursor: Option<&str>) -> Value {
-        let mut path = format!("/v1/sessions?limit={limit}&{query}");
-        if let Some(c) = cursor {
-            path.push_str(&format!("&cursor={c}"));
-        }
-        let page = self.get(&path).await;
-        assert_eq!(page.status, StatusCode::OK, "{path}: {}", page.text);
-        page.body
-    }
-
-    /// Every page of a list, following `next`; the ids in order.
-    async fn walk(&self, query: &str, limit: u32) -> Vec<String> {
-        let mut ids = Vec::new();
-        let mut cursor: Option<String> = None;
-        loop {
-            let page = self.page(query, limit, cursor.as_deref()).await;
-            ids.extend(ids_of(&page));
-            match page["next"].as_str() {
-                Some(next) => cursor = Some(next.to_string()),
-                None => return ids,
-            }
-        }
-    }
+/// Creates a session and returns its view.
+async fn create(s: &Server, body: Value) -> Value {
+    let r = s.post("/v1/sessions", body).await;
+    assert_eq!(r.status, StatusCode::CREATED, "{}", r.text);
+    r.body
 }
 
-struct Reply {
-    status: StatusCode,
-    body: Value,
-    text: String,
+/// One page of a list (200 asserted).
+async fn page(s: &Server, query: &str, limit: u32, cursor: Option<&str>) -> Value {
+    let mut path = format!("/v1/sessions?limit={limit}&{query}");
+    if let Some(c) = cursor {
+        path.push_str(&format!("&cursor={c}"));
+    }
+    let page = s.get(&path).await;
+    assert_eq!(page.status, StatusCode::OK, "{path}: {}", page.text);
+    page.body
 }
 
-impl Reply {
-    /// Asserts a 422 problem document naming `field`.
-    fn invalid(&self, field: &str) {
-        assert_eq!(
-            self.status,
-            StatusCode::UNPROCESSABLE_ENTITY,
-            "{}",
-            self.text
-        );
-        assert_eq!(self.body["field"], field, "{}", self.text);
-        assert!(!self.body["detail"].as_str().unwrap_or("").is_empty());
+/// Every page of a list, following `next`; the ids in order.
+async fn walk(s: &Server, query: &str, limit: u32) -> Vec<String> {
+    let mut ids = Vec::new();
+    let mut cursor: Option<String> = None;
+    loop {
+        let page = page(s, query, limit, cursor.as_deref()).await;
+        ids.extend(ids_of(&page));
+        match page["next"].as_str() {
+            Some(next) => cursor = Some(next.to_string()),
+            None => return ids,
+        }
     }
 }
 
@@ -171,22 +81,24 @@ async fn tick() {
 #[tokio::test]
 async fn labels_are_set_changed_removed_and_recorded_in_the_events() {
     let s = Server::start().await;
-    let v = s
-        .create(json!({"framework": "frailty-repeat",
-                       "labels": {"subject": "p-0042", "room": "3B", "robot": "tiago-2"}}))
-        .await;
+    let v = create(
+        &s,
+        json!({"framework": "frailty-repeat",
+                       "labels": {"subject": "p-0042", "room": "3B", "robot": "tiago-2"}}),
+    )
+    .await;
     let id = v["id"].as_str().unwrap();
     assert_eq!(
         v["labels"],
         json!({"subject": "p-0042", "room": "3B", "robot": "tiago-2"})
     );
     // null removes a label, a string sets one, labels not named keep theirs.
-    let r = s
-        .patch(
-            id,
-            json!({"labels": {"room": "4A", "robot": null}, "actor": "nurse-1"}),
-        )
-        .await;
+    let r = patch(
+        &s,
+        id,
+        json!({"labels": {"room": "4A", "robot": null}, "actor": "nurse-1"}),
+    )
+    .await;
     assert_eq!(r.status, StatusCode::OK, "{}", r.text);
     assert_eq!(r.body["version"], 2);
     assert_eq!(r.body["labels"], json!({"subject": "p-0042", "room": "4A"}));
@@ -196,7 +108,7 @@ async fn labels_are_set_changed_removed_and_recorded_in_the_events() {
     );
     // A change of labels that changes nothing records nothing.
     for nothing in [json!({"room": "4A"}), json!({"robot": null}), json!({})] {
-        let r = s.patch(id, json!({"labels": nothing})).await;
+        let r = patch(&s, id, json!({"labels": nothing})).await;
         assert_eq!(r.status, StatusCode::UNPROCESSABLE_ENTITY, "{}", r.text);
         assert_eq!(r.body["type"], "https://mupqbaf.org/problems/empty-change");
     }
@@ -214,12 +126,12 @@ async fn labels_are_set_changed_removed_and_recorded_in_the_events() {
     );
     assert_eq!(items[1]["change"]["actor"], "nurse-1");
     // A label change that rides along with another change is recorded with it.
-    let r = s
-        .patch(
-            id,
-            json!({"activate": ["T1"], "labels": {"bed": "7", "room": "4A"}}),
-        )
-        .await;
+    let r = patch(
+        &s,
+        id,
+        json!({"activate": ["T1"], "labels": {"bed": "7", "room": "4A"}}),
+    )
+    .await;
     assert_eq!(r.status, StatusCode::OK, "{}", r.text);
     let events = s.get(&format!("/v1/sessions/{id}/events")).await.body;
     assert_eq!(events["items"][2]["change"]["labels"], json!({"bed": "7"}));
@@ -230,10 +142,12 @@ async fn labels_are_set_changed_removed_and_recorded_in_the_events() {
 async fn every_label_rule_is_a_422_naming_the_label_and_changes_nothing() {
     let s = Server::start().await;
     let long_key = "k".repeat(63);
-    let ok = s
-        .create(json!({"framework": "frailty-repeat",
-                       "labels": {long_key.clone(): "v".repeat(256), "a.b/c_d-9": "ü ok"}}))
-        .await;
+    let ok = create(
+        &s,
+        json!({"framework": "frailty-repeat",
+                       "labels": {long_key.clone(): "v".repeat(256), "a.b/c_d-9": "ü ok"}}),
+    )
+    .await;
     assert_eq!(ok["labels"][&long_key], "v".repeat(256));
     let id = ok["id"].as_str().unwrap().to_string();
     let bad_keys = ["Room", "room 1", "räum", &"k".repeat(64), "a=b"];
@@ -244,24 +158,24 @@ async fn every_label_rule_is_a_422_naming_the_label_and_changes_nothing() {
             json!({"framework": "frailty-repeat", "labels": {key: "x"}}),
         )
         .await
-        .invalid(&field);
-        s.patch(&id, json!({"labels": {key: "x"}}))
+        .problem_at(422, &field);
+        patch(&s, &id, json!({"labels": {key: "x"}}))
             .await
-            .invalid(&field);
+            .problem_at(422, &field);
     }
-    s.patch(&id, json!({"labels": {"": "x"}}))
+    patch(&s, &id, json!({"labels": {"": "x"}}))
         .await
-        .invalid("labels.");
+        .problem_at(422, "labels.");
     for value in [String::new(), "v".repeat(257), "line\nbreak".to_string()] {
         s.post(
             "/v1/sessions",
             json!({"framework": "frailty-repeat", "labels": {"room": value}}),
         )
         .await
-        .invalid("labels.room");
-        s.patch(&id, json!({"labels": {"room": value}}))
+        .problem_at(422, "labels.room");
+        patch(&s, &id, json!({"labels": {"room": value}}))
             .await
-            .invalid("labels.room");
+            .problem_at(422, "labels.room");
     }
     // At creation a label needs a value; a value is a string.
     let r = s
@@ -276,7 +190,7 @@ async fn every_label_rule_is_a_422_naming_the_label_and_changes_nothing() {
         "{}",
         r.text
     );
-    let r = s.patch(&id, json!({"labels": {"room": 3}})).await;
+    let r = patch(&s, &id, json!({"labels": {"room": 3}})).await;
     assert_eq!(r.status, StatusCode::UNPROCESSABLE_ENTITY, "{}", r.text);
     // At most 16 labels, counted after the change (removals first make room).
     let sixteen: BTreeMap<String, String> = (0..16)
@@ -289,17 +203,17 @@ async fn every_label_rule_is_a_422_naming_the_label_and_changes_nothing() {
         json!({"framework": "frailty-repeat", "labels": seventeen}),
     )
     .await
-    .invalid("labels");
-    let full = s
-        .create(json!({"framework": "frailty-repeat", "labels": sixteen}))
-        .await;
+    .problem_at(422, "labels");
+    let full = create(
+        &s,
+        json!({"framework": "frailty-repeat", "labels": sixteen}),
+    )
+    .await;
     let full_id = full["id"].as_str().unwrap();
-    s.patch(full_id, json!({"labels": {"k16": "v"}}))
+    patch(&s, full_id, json!({"labels": {"k16": "v"}}))
         .await
-        .invalid("labels");
-    let r = s
-        .patch(full_id, json!({"labels": {"k16": "v", "k0": null}}))
-        .await;
+        .problem_at(422, "labels");
+    let r = patch(&s, full_id, json!({"labels": {"k16": "v", "k0": null}})).await;
     assert_eq!(r.status, StatusCode::OK, "{}", r.text);
     assert_eq!(r.body["labels"].as_object().unwrap().len(), 16);
     // Nothing refused was recorded.
@@ -334,13 +248,10 @@ async fn the_list_filters_by_labels_status_selected_framework_and_time() {
     {
         let room = if i % 2 == 0 { "3B" } else { "4A" };
         let labels = json!({"room": room, "robot": format!("tiago-{}", i % 3)});
-        all.push(s.create(frailty(prefer, labels)).await);
+        all.push(create(&s, frailty(prefer, labels)).await);
         tick().await;
     }
-    all.push(
-        s.create(json!({"framework": "tiny", "labels": {"room": "3B"}}))
-            .await,
-    );
+    all.push(create(&s, json!({"framework": "tiny", "labels": {"room": "3B"}})).await);
     tick().await;
     // Newest first; the list repeats labels, preferences and the decision of each session.
     let listed = s.get("/v1/sessions").await.body;
@@ -393,7 +304,7 @@ async fn the_list_filters_by_labels_status_selected_framework_and_time() {
             !want.is_empty() || query.contains("5C"),
             "{query} matches something"
         );
-        assert_eq!(&s.walk(query, 2).await, want, "{query}");
+        assert_eq!(&walk(&s, query, 2).await, want, "{query}");
     }
     assert!(
         cases[3].1.len() >= 2 && cases[4].1.len() >= 2,
@@ -406,7 +317,7 @@ async fn the_list_filters_by_labels_status_selected_framework_and_time() {
         .iter()
         .map(|&i| all[i]["id"].as_str().unwrap().to_string())
         .collect();
-    assert_eq!(s.walk(&window.replace('+', "%2B"), 10).await, want);
+    assert_eq!(walk(&s, &window.replace('+', "%2B"), 10).await, want);
     let t = time::OffsetDateTime::parse(&at(5), &time::format_description::well_known::Rfc3339)
         .unwrap()
         .to_offset(time::macros::offset!(+02:00));
@@ -415,7 +326,7 @@ async fn the_list_filters_by_labels_status_selected_framework_and_time() {
         .unwrap()
         .replace('+', "%2B");
     assert_eq!(
-        s.walk(&format!("updated_after={shifted}"), 10).await,
+        walk(&s, &format!("updated_after={shifted}"), 10).await,
         [all[6]["id"].as_str().unwrap()]
     );
     // Bad parameters are 422s naming them; unknown ones too.
@@ -431,12 +342,14 @@ async fn the_list_filters_by_labels_status_selected_framework_and_time() {
         ("labels=room=3B", "query"),
         ("status=tie&status=resolved", "query"),
     ] {
-        s.get(&format!("/v1/sessions?{query}")).await.invalid(field);
+        s.get(&format!("/v1/sessions?{query}"))
+            .await
+            .problem_at(422, field);
     }
     let many: Vec<String> = (0..17).map(|i| format!("label=k{i}=v")).collect();
     s.get(&format!("/v1/sessions?{}", many.join("&")))
         .await
-        .invalid("label");
+        .problem_at(422, "label");
 }
 
 #[tokio::test]
@@ -444,25 +357,23 @@ async fn order_updated_puts_the_latest_change_first_and_cursors_belong_to_their_
     let s = Server::start().await;
     let mut ids = Vec::new();
     for i in 0..4 {
-        let v = s
-            .create(frailty(None, json!({"ward": "A", "n": i.to_string()})))
-            .await;
+        let v = create(&s, frailty(None, json!({"ward": "A", "n": i.to_string()}))).await;
         ids.push(v["id"].as_str().unwrap().to_string());
         tick().await;
     }
-    let r = s.patch(&ids[1], json!({"activate": ["T1"]})).await;
+    let r = patch(&s, &ids[1], json!({"activate": ["T1"]})).await;
     assert_eq!(r.status, StatusCode::OK, "{}", r.text);
     let created: Vec<String> = ids.iter().rev().cloned().collect();
-    assert_eq!(s.walk("label=ward=A", 3).await, created);
-    assert_eq!(s.walk("order=created&label=ward=A", 1).await, created);
+    assert_eq!(walk(&s, "label=ward=A", 3).await, created);
+    assert_eq!(walk(&s, "order=created&label=ward=A", 1).await, created);
     let updated = vec![
         ids[1].clone(),
         ids[3].clone(),
         ids[2].clone(),
         ids[0].clone(),
     ];
-    assert_eq!(s.walk("order=updated&label=ward=A", 3).await, updated);
-    assert_eq!(s.walk("order=updated", 1).await, updated);
+    assert_eq!(walk(&s, "order=updated&label=ward=A", 3).await, updated);
+    assert_eq!(walk(&s, "order=updated", 1).await, updated);
     // A cursor is read only by the list that made it.
     let page = s.get("/v1/sessions?order=updated&limit=1").await.body;
     let cursor = page["next"].as_str().unwrap();
@@ -474,7 +385,7 @@ async fn order_updated_puts_the_latest_change_first_and_cursors_belong_to_their_
     ] {
         s.get(&format!("/v1/sessions?{other}&cursor={cursor}"))
             .await
-            .invalid("cursor");
+            .problem_at(422, "cursor");
     }
     let r = s
         .get(&format!(
@@ -486,7 +397,7 @@ async fn order_updated_puts_the_latest_change_first_and_cursors_belong_to_their_
     let cursor = plain["next"].as_str().unwrap();
     s.get(&format!("/v1/sessions?order=updated&cursor={cursor}"))
         .await
-        .invalid("cursor");
+        .problem_at(422, "cursor");
 }
 
 /// A walk of `order` in pages of 2 while sessions are created and changed between the pages:
@@ -496,7 +407,7 @@ async fn walk_while_changing(s: &Server, order: &str) {
     let ward = format!("walk-{order}");
     let mut before = Vec::new();
     for _ in 0..9 {
-        let v = s.create(frailty(None, json!({"ward": ward}))).await;
+        let v = create(s, frailty(None, json!({"ward": ward}))).await;
         before.push(v["id"].as_str().unwrap().to_string());
         tick().await;
     }
@@ -506,15 +417,13 @@ async fn walk_while_changing(s: &Server, order: &str) {
     let mut round = 0;
     loop {
         let query = format!("order={order}&label=ward={ward}");
-        let page = s.page(&query, 2, cursor.as_deref()).await;
+        let page = page(s, &query, 2, cursor.as_deref()).await;
         seen.extend(ids_of(&page));
         // Between pages: a new session, and a change to one seen and one not yet seen.
-        s.create(frailty(None, json!({"ward": ward}))).await;
+        create(s, frailty(None, json!({"ward": ward}))).await;
         let first_seen = ids_of(&page).into_iter().next();
         for id in first_seen.iter().chain([&before[round]]) {
-            let r = s
-                .patch(id, json!({"labels": {"round": round.to_string()}}))
-                .await;
+            let r = patch(s, id, json!({"labels": {"round": round.to_string()}})).await;
             assert_eq!(r.status, StatusCode::OK, "{}", r.text);
             changed.insert(id.clone());
         }
@@ -554,12 +463,12 @@ async fn include_summary_adds_the_explanations_sentence() {
     let s = Server::start().await;
     let mut ids = Vec::new();
     for prefer in [Some("r"), None] {
-        let v = s
-            .create(
-                json!({"framework": "frailty-repeat", "active": ["CG4", "CR3"],
+        let v = create(
+            &s,
+            json!({"framework": "frailty-repeat", "active": ["CG4", "CR3"],
                            "preferences": frailty(prefer, json!({}))["preferences"]}),
-            )
-            .await;
+        )
+        .await;
         ids.push(v["id"].as_str().unwrap().to_string());
     }
     for _ in 0..2 {
@@ -577,7 +486,7 @@ async fn include_summary_adds_the_explanations_sentence() {
         }
     }
     // After a change, the summary is the new version's.
-    let r = s.patch(&ids[0], json!({"activate": ["T3"]})).await;
+    let r = patch(&s, &ids[0], json!({"activate": ["T3"]})).await;
     assert_eq!(r.status, StatusCode::OK, "{}", r.text);
     let listed = s
         .get("/v1/sessions?include=summary&limit=1&order=updated")

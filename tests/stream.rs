@@ -4,110 +4,60 @@
 
 use std::time::Duration;
 
-use mupqbaf::http::{AppState, Config};
-use reqwest::{Client, Response, StatusCode};
+use mupqbaf::http::Config;
+use reqwest::{Method, Response, StatusCode};
 use serde_json::{Value, json};
-use tokio::sync::oneshot;
 
 use crate::support::database;
+use crate::support::server::Server;
 
 #[test]
 fn on_postgres() {
     database::rerun_on_postgres(module_path!());
 }
 
-struct Server {
-    base: String,
-    client: Client,
-    stop: Option<oneshot::Sender<()>>,
-    task: tokio::task::JoinHandle<std::io::Result<()>>,
-    db: database::TestDb,
+/// A server that admits `max_streams` live streams, on a fresh database.
+async fn start(max_streams: usize) -> Server {
+    Server::builder()
+        .config(|c| Config { max_streams, ..c })
+        .start()
+        .await
 }
 
-impl Server {
-    async fn start(max_streams: usize) -> Self {
-        Self::start_in(database::TestDb::new(), max_streams).await
-    }
+async fn session(s: &Server) -> String {
+    session_with(s, json!({})).await
+}
 
-    /// A server on the database `db` (a restart when one ran there before).
-    async fn start_in(db: database::TestDb, max_streams: usize) -> Self {
-        let config = Config {
-            database: db.path().to_path_buf(),
-            max_streams,
-            ..Config::default()
-        };
-        let state = AppState::open(config).await.expect("database opens");
-        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let base = format!("http://{}", listener.local_addr().unwrap());
-        let (tx, rx) = oneshot::channel::<()>();
-        let task = tokio::spawn(mupqbaf::http::serve(listener, state, async {
-            let _ = rx.await;
-        }));
-        Server {
-            base,
-            client: Client::new(),
-            stop: Some(tx),
-            task,
-            db,
-        }
-    }
+/// A frailty-repeat session in conflict, with `labels`.
+async fn session_with(s: &Server, labels: Value) -> String {
+    let body = json!({"framework": "frailty-repeat", "labels": labels, "preferences": {
+        "caregiver": {"r": "+", "not_r": "-"}, "care_recipient": {"r": "-", "not_r": "+"}}});
+    let res = s.post("/v1/sessions", body).await;
+    assert_eq!(res.status, StatusCode::CREATED);
+    res.body["id"].as_str().unwrap().to_string()
+}
 
-    /// Stops the server and hands back its database.
-    async fn stop(mut self) -> database::TestDb {
-        self.stop.take().map(|tx| tx.send(()));
-        self.task.await.unwrap().unwrap();
-        self.db
-    }
+async fn change(s: &Server, id: &str, change: Value) {
+    let res = s.patch(&format!("/v1/sessions/{id}"), change).await;
+    assert_eq!(res.status, StatusCode::OK, "{:?}", res.text);
+}
 
-    async fn session(&self) -> String {
-        self.session_with(json!({})).await
+/// `GET path`, resuming after `last_event_id` when given; the response as it streams.
+async fn open(s: &Server, path: &str, last_event_id: Option<i64>) -> Response {
+    let mut req = s.request(Method::GET, path);
+    if let Some(v) = last_event_id {
+        req = req.header("last-event-id", v.to_string());
     }
+    req.send().await.unwrap()
+}
 
-    /// A frailty-repeat session in conflict, with `labels`.
-    async fn session_with(&self, labels: Value) -> String {
-        let body = json!({"framework": "frailty-repeat", "labels": labels, "preferences": {
-            "caregiver": {"r": "+", "not_r": "-"}, "care_recipient": {"r": "-", "not_r": "+"}}});
-        let res = self
-            .client
-            .post(format!("{}/v1/sessions", self.base))
-            .json(&body)
-            .send()
-            .await
-            .unwrap();
-        assert_eq!(res.status(), StatusCode::CREATED);
-        let v: Value = res.json().await.unwrap();
-        v["id"].as_str().unwrap().to_string()
-    }
+async fn subscribe(s: &Server, id: &str, last_event_id: Option<i64>) -> Response {
+    open(s, &format!("/v1/sessions/{id}/stream"), last_event_id).await
+}
 
-    async fn change(&self, id: &str, change: Value) {
-        let res = self
-            .client
-            .patch(format!("{}/v1/sessions/{id}", self.base))
-            .json(&change)
-            .send()
-            .await
-            .unwrap();
-        assert_eq!(res.status(), StatusCode::OK, "{:?}", res.text().await);
-    }
-
-    async fn subscribe(&self, id: &str, last_event_id: Option<i64>) -> Response {
-        let mut req = self
-            .client
-            .get(format!("{}/v1/sessions/{id}/stream", self.base));
-        if let Some(v) = last_event_id {
-            req = req.header("last-event-id", v.to_string());
-        }
-        req.send().await.unwrap()
-    }
-
-    /// `GET /v1/stream?query`, resuming after `last_event_id` when given.
-    async fn ward(&self, query: &str, last_event_id: Option<i64>) -> Response {
-        let mut req = self.client.get(format!("{}/v1/stream?{query}", self.base));
-        if let Some(v) = last_event_id {
-            req = req.header("last-event-id", v.to_string());
-        }
-        req.send().await.unwrap()
-    }
+/// `GET /v1/stream?query`, resuming after `last_event_id` when given.
+async fn ward_stream(s: &Server, query: &str, last_event_id: Option<i64>) -> Response {
+    open(s, &format!("/v1/stream?{query}"), last_event_id).await
 }
 
 /// One parsed SSE event.
@@ -174,12 +124,12 @@ fn observe(arg: &str) -> Value {
 
 #[tokio::test]
 async fn two_subscribers_see_every_change_once_in_order() {
-    let s = Server::start(8).await;
-    let id = s.session().await;
-    let mut a = Reader::new(s.subscribe(&id, None).await);
-    let mut b = Reader::new(s.subscribe(&id, None).await);
+    let s = start(8).await;
+    let id = session(&s).await;
+    let mut a = Reader::new(subscribe(&s, &id, None).await);
+    let mut b = Reader::new(subscribe(&s, &id, None).await);
     for arg in ["T2", "T3", "T4"] {
-        s.change(&id, observe(arg)).await;
+        change(&s, &id, observe(arg)).await;
     }
     for reader in [&mut a, &mut b] {
         let mut versions = Vec::new();
@@ -214,23 +164,22 @@ async fn two_subscribers_see_every_change_once_in_order() {
         }
         assert_eq!(versions, [2, 3, 4]);
     }
-    s.stop.map(|tx| tx.send(()));
-    s.task.await.unwrap().unwrap();
+    s.stop().await;
 }
 
 #[tokio::test]
 async fn last_event_id_resumes_without_a_gap_or_a_repeat() {
-    let s = Server::start(8).await;
-    let id = s.session().await;
-    let mut first = Reader::new(s.subscribe(&id, None).await);
-    s.change(&id, observe("T2")).await;
+    let s = start(8).await;
+    let id = session(&s).await;
+    let mut first = Reader::new(subscribe(&s, &id, None).await);
+    change(&s, &id, observe("T2")).await;
     let got = first.next().await.unwrap();
     assert_eq!(got.id.as_deref(), Some("2"));
     drop(first); // the client goes away
-    s.change(&id, observe("T3")).await;
-    s.change(&id, observe("T4")).await;
-    let mut again = Reader::new(s.subscribe(&id, Some(2)).await);
-    s.change(&id, observe("T5")).await;
+    change(&s, &id, observe("T3")).await;
+    change(&s, &id, observe("T4")).await;
+    let mut again = Reader::new(subscribe(&s, &id, Some(2)).await);
+    change(&s, &id, observe("T5")).await;
     let ids: Vec<String> = [
         again.next().await.unwrap(),
         again.next().await.unwrap(),
@@ -241,7 +190,7 @@ async fn last_event_id_resumes_without_a_gap_or_a_repeat() {
     .collect();
     assert_eq!(ids, ["3", "4", "5"]);
     // From the start: the creation event too.
-    let mut all = Reader::new(s.subscribe(&id, Some(0)).await);
+    let mut all = Reader::new(subscribe(&s, &id, Some(0)).await);
     let first = all.next().await.unwrap();
     assert_eq!(
         (first.id.as_deref(), first.data["kind"].as_str()),
@@ -249,8 +198,8 @@ async fn last_event_id_resumes_without_a_gap_or_a_repeat() {
     );
     // A malformed Last-Event-ID is a 422 naming it.
     let bad = s
-        .client
-        .get(format!("{}/v1/sessions/{id}/stream", s.base))
+        .client()
+        .get(s.url(&format!("/v1/sessions/{id}/stream")))
         .header("last-event-id", "yesterday")
         .send()
         .await
@@ -259,8 +208,8 @@ async fn last_event_id_resumes_without_a_gap_or_a_repeat() {
     let p: Value = bad.json().await.unwrap();
     assert_eq!(p["field"], "Last-Event-ID");
     // An id from another history (ahead of the session, at 5) resumes from now, not from 99.
-    let mut ahead = Reader::new(s.subscribe(&id, Some(99)).await);
-    s.change(&id, observe("T6")).await;
+    let mut ahead = Reader::new(subscribe(&s, &id, Some(99)).await);
+    change(&s, &id, observe("T6")).await;
     assert_eq!(ahead.next().await.unwrap().id.as_deref(), Some("6"));
     // Asked for in the query, a position ahead is a mistake: a 422 naming it.
     for (path, field) in [
@@ -273,22 +222,14 @@ async fn last_event_id_resumes_without_a_gap_or_a_repeat() {
             "after_seq",
         ),
     ] {
-        let r = s
-            .client
-            .get(format!("{}{path}", s.base))
-            .send()
-            .await
-            .unwrap();
+        let r = s.client().get(s.url(&path)).send().await.unwrap();
         assert_eq!(r.status(), StatusCode::UNPROCESSABLE_ENTITY, "{path}");
         let p: Value = r.json().await.unwrap();
         assert_eq!(p["field"], field, "{p}");
     }
     let missing = s
-        .client
-        .get(format!(
-            "{}/v1/sessions/0190c0de-0000-7000-8000-000000000000/stream",
-            s.base
-        ))
+        .client()
+        .get(s.url("/v1/sessions/0190c0de-0000-7000-8000-000000000000/stream"))
         .send()
         .await
         .unwrap();
@@ -297,11 +238,11 @@ async fn last_event_id_resumes_without_a_gap_or_a_repeat() {
 
 #[tokio::test]
 async fn streams_beyond_the_limit_are_refused_and_erasure_and_shutdown_end_them() {
-    let s = Server::start(2).await;
-    let id = s.session().await;
-    let mut a = Reader::new(s.subscribe(&id, None).await);
-    let b = Reader::new(s.subscribe(&id, None).await);
-    let refused = s.subscribe(&id, None).await;
+    let mut s = start(2).await;
+    let id = session(&s).await;
+    let mut a = Reader::new(subscribe(&s, &id, None).await);
+    let b = Reader::new(subscribe(&s, &id, None).await);
+    let refused = subscribe(&s, &id, None).await;
     assert_eq!(refused.status(), StatusCode::SERVICE_UNAVAILABLE);
     assert!(refused.headers().contains_key("retry-after"));
     let p: Value = refused.json().await.unwrap();
@@ -314,7 +255,7 @@ async fn streams_beyond_the_limit_are_refused_and_erasure_and_shutdown_end_them(
     drop(b);
     let mut c = None;
     for _ in 0..50 {
-        let res = s.subscribe(&id, None).await;
+        let res = subscribe(&s, &id, None).await;
         if res.status() == StatusCode::OK {
             c = Some(Reader::new(res));
             break;
@@ -323,12 +264,12 @@ async fn streams_beyond_the_limit_are_refused_and_erasure_and_shutdown_end_them(
     }
     let mut c = c.expect("a place after a stream closed");
     // Ward streams count towards the same limit.
-    let refused = s.ward("", None).await;
+    let refused = ward_stream(&s, "", None).await;
     assert_eq!(refused.status(), StatusCode::SERVICE_UNAVAILABLE);
     // Erasing the session ends its streams with `deleted`.
     let del = s
-        .client
-        .delete(format!("{}/v1/sessions/{id}", s.base))
+        .client()
+        .delete(s.url(&format!("/v1/sessions/{id}")))
         .send()
         .await
         .unwrap();
@@ -346,20 +287,18 @@ async fn streams_beyond_the_limit_are_refused_and_erasure_and_shutdown_end_them(
         );
     }
     // Shutdown ends the open streams promptly, so the server stops without waiting for them.
-    let other = s.session().await;
-    let mut d = Reader::new(s.subscribe(&other, None).await);
-    let mut w = Reader::new(s.ward("", None).await);
+    let other = session(&s).await;
+    let mut d = Reader::new(subscribe(&s, &other, None).await);
+    let mut w = Reader::new(ward_stream(&s, "", None).await);
     let started = std::time::Instant::now();
-    s.stop.map(|tx| tx.send(()));
+    s.begin_stop();
     for reader in [&mut d, &mut w] {
         let end = reader.next().await.expect("a last event");
         assert_eq!(end.event, "shutdown", "{end:?}");
     }
-    tokio::time::timeout(Duration::from_secs(5), s.task)
+    tokio::time::timeout(Duration::from_secs(5), s.stop())
         .await
-        .expect("the server stops within 5 s with streams open")
-        .unwrap()
-        .unwrap();
+        .expect("the server stops within 5 s with streams open");
     assert!(started.elapsed() < Duration::from_secs(5));
 }
 
@@ -382,19 +321,19 @@ fn change_of(e: &SseEvent) -> (String, i64) {
 
 #[tokio::test]
 async fn the_ward_stream_sends_every_matching_change_in_log_order() {
-    let s = Server::start(8).await;
-    let in_3b = s.session_with(json!({"room": "3B"})).await;
-    let in_4a = s.session_with(json!({"room": "4A"})).await;
-    let mut all = Reader::new(s.ward("", None).await);
-    let mut ward = Reader::new(s.ward("label=room%3D3B", None).await);
-    let mut ties = Reader::new(s.ward("status=tie&framework=frailty-repeat", None).await);
-    s.change(&in_4a, observe("T2")).await;
-    s.change(&in_3b, observe("T2")).await;
+    let s = start(8).await;
+    let in_3b = session_with(&s, json!({"room": "3B"})).await;
+    let in_4a = session_with(&s, json!({"room": "4A"})).await;
+    let mut all = Reader::new(ward_stream(&s, "", None).await);
+    let mut ward = Reader::new(ward_stream(&s, "label=room%3D3B", None).await);
+    let mut ties = Reader::new(ward_stream(&s, "status=tie&framework=frailty-repeat", None).await);
+    change(&s, &in_4a, observe("T2")).await;
+    change(&s, &in_3b, observe("T2")).await;
     // Moving the session out of room 3B is told to the ward (its labels before the change
     // matched); its next change is not.
-    s.change(&in_3b, json!({"labels": {"room": "4A"}})).await;
-    s.change(&in_3b, observe("T3")).await;
-    let in_3b_again = s.session_with(json!({"room": "3B"})).await;
+    change(&s, &in_3b, json!({"labels": {"room": "4A"}})).await;
+    change(&s, &in_3b, observe("T3")).await;
+    let in_3b_again = session_with(&s, json!({"room": "3B"})).await;
 
     let mut seen = Vec::new();
     let mut last_seq = 0;
@@ -431,8 +370,8 @@ async fn the_ward_stream_sends_every_matching_change_in_log_order() {
     assert_eq!(tie.data["decision"]["status"], "tie", "{tie:?}");
     // An erasure is told to every stream of its framework (its labels are gone with it).
     let del = s
-        .client
-        .delete(format!("{}/v1/sessions/{in_4a}", s.base))
+        .client()
+        .delete(s.url(&format!("/v1/sessions/{in_4a}")))
         .send()
         .await
         .unwrap();
@@ -447,13 +386,13 @@ async fn the_ward_stream_sends_every_matching_change_in_log_order() {
         ("status=maybe", "status"),
         ("after_seq=-1", "after_seq"),
     ] {
-        let res = s.ward(query, None).await;
+        let res = ward_stream(&s, query, None).await;
         assert_eq!(res.status(), StatusCode::UNPROCESSABLE_ENTITY, "{query}");
         let p: Value = res.json().await.unwrap();
         assert_eq!(p["field"], field, "{query}");
     }
     // A change has no "updated" range to filter on: the parameter is refused, not ignored.
-    let unknown = s.ward("updated_after=2026-01-01T00:00:00Z", None).await;
+    let unknown = ward_stream(&s, "updated_after=2026-01-01T00:00:00Z", None).await;
     assert_eq!(unknown.status(), StatusCode::UNPROCESSABLE_ENTITY);
     let p: Value = unknown.json().await.unwrap();
     assert!(
@@ -465,35 +404,34 @@ async fn the_ward_stream_sends_every_matching_change_in_log_order() {
 
 #[tokio::test]
 async fn the_ward_stream_resumes_across_a_restart_without_a_gap_or_a_repeat() {
-    let s = Server::start(8).await;
-    let a = s.session().await;
-    let b = s.session().await;
-    let mut first = Reader::new(s.ward("", Some(0)).await);
+    let s = start(8).await;
+    let a = session(&s).await;
+    let b = session(&s).await;
+    let mut first = Reader::new(ward_stream(&s, "", Some(0)).await);
     // From 0: the whole log so far, creations included.
     let created: Vec<_> = [first.next().await.unwrap(), first.next().await.unwrap()]
         .iter()
         .map(change_of)
         .collect();
     assert_eq!(created, [(a.clone(), 1), (b.clone(), 1)]);
-    s.change(&a, observe("T2")).await;
+    change(&s, &a, observe("T2")).await;
     let got = first.next().await.unwrap();
     assert_eq!(change_of(&got), (a.clone(), 2));
     let resume_at: i64 = got.id.unwrap().parse().unwrap();
     drop(first);
     // Changes while the client is away, an erasure, and a restart of the server.
-    s.change(&b, observe("T2")).await;
-    s.change(&a, observe("T3")).await;
-    let dir = s.stop().await;
-    let s = Server::start_in(dir, 8).await;
-    s.change(&b, observe("T3")).await;
-    let c = s.session().await;
-    s.client
-        .delete(format!("{}/v1/sessions/{c}", s.base))
+    change(&s, &b, observe("T2")).await;
+    change(&s, &a, observe("T3")).await;
+    let s = s.restart().await;
+    change(&s, &b, observe("T3")).await;
+    let c = session(&s).await;
+    s.client()
+        .delete(s.url(&format!("/v1/sessions/{c}")))
         .send()
         .await
         .unwrap();
-    s.change(&a, observe("T4")).await;
-    let mut again = Reader::new(s.ward("", Some(resume_at)).await);
+    change(&s, &a, observe("T4")).await;
+    let mut again = Reader::new(ward_stream(&s, "", Some(resume_at)).await);
     let mut got = Vec::new();
     let mut seqs = vec![resume_at];
     for _ in 0..5 {

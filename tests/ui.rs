@@ -7,112 +7,42 @@
 
 use base64::Engine as _;
 use base64::engine::general_purpose::STANDARD as BASE64;
-use mupqbaf::http::{AppState, Config};
+use mupqbaf::http::Config;
 use reqwest::{Client, Method, StatusCode, redirect};
 use sha2::{Digest, Sha256};
 
-use crate::support::openapi;
+use crate::support::database::TestDb;
+use crate::support::server::{Reply, Server};
 
 const SESSION_PAGE: &str = "/ui/sessions/01a279dc-282c-7108-92eb-8fcd69a434cc";
 
-struct Server {
-    base: String,
-    client: Client,
-    stop: Option<tokio::sync::oneshot::Sender<()>>,
-    task: tokio::task::JoinHandle<std::io::Result<()>>,
-    _dir: tempfile::TempDir,
-}
-
-impl Server {
-    async fn start(keys: Option<&str>) -> Self {
-        let dir = tempfile::tempdir().unwrap();
-        let api_keys = keys.map(|key| {
-            let digest: String = Sha256::digest(key.as_bytes())
-                .iter()
-                .map(|b| format!("{b:02x}"))
-                .collect();
-            let path = dir.path().join("keys.json");
-            std::fs::write(
-                &path,
-                format!(r#"[{{"name":"nurse","role":"clinician","key_sha256":"{digest}"}}]"#),
-            )
-            .unwrap();
-            path
-        });
-        let state = AppState::open(Config {
-            database: dir.path().join("db.sqlite"),
-            api_keys,
-            ..Config::default()
-        })
+/// A server with the nurse's key when `keys` is given (else open), whose client does not follow
+/// redirects.
+async fn start(keys: Option<&str>) -> Server {
+    let db = TestDb::new();
+    let api_keys = keys.map(|key| {
+        let digest: String = Sha256::digest(key.as_bytes())
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect();
+        let path = db.dir().join("keys.json");
+        std::fs::write(
+            &path,
+            format!(r#"[{{"name":"nurse","role":"clinician","key_sha256":"{digest}"}}]"#),
+        )
+        .unwrap();
+        path
+    });
+    let client = Client::builder()
+        .redirect(redirect::Policy::none())
+        .build()
+        .unwrap();
+    Server::builder()
+        .on(db)
+        .config(|c| Config { api_keys, ..c })
+        .client(client)
+        .start()
         .await
-        .expect("server starts");
-        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let base = format!("http://{}", listener.local_addr().unwrap());
-        let (tx, rx) = tokio::sync::oneshot::channel::<()>();
-        let task = tokio::spawn(mupqbaf::http::serve(listener, state, async {
-            let _ = rx.await;
-        }));
-        Server {
-            base,
-            client: Client::builder()
-                .redirect(redirect::Policy::none())
-                .build()
-                .unwrap(),
-            stop: Some(tx),
-            task,
-            _dir: dir,
-        }
-    }
-
-    async fn stop(mut self) {
-        if let Some(tx) = self.stop.take() {
-            let _ = tx.send(());
-        }
-        (&mut self.task).await.unwrap().unwrap();
-    }
-
-    /// Sends a request; the answer must conform to the OpenAPI document (pages are exempt there).
-    async fn send(&self, method: Method, path: &str, headers: &[(&str, &str)]) -> Reply {
-        let mut req = self
-            .client
-            .request(method.clone(), format!("{}{path}", self.base));
-        for (k, v) in headers {
-            req = req.header(*k, *v);
-        }
-        let r = req.send().await.unwrap();
-        let status = r.status();
-        let headers = r.headers().clone();
-        let text = r.text().await.unwrap();
-        let ct = headers
-            .get("content-type")
-            .and_then(|v| v.to_str().ok())
-            .unwrap_or("");
-        openapi::assert_conforms(method.as_str(), path, status.as_u16(), ct, &text);
-        Reply {
-            status,
-            headers,
-            text,
-        }
-    }
-
-    async fn get(&self, path: &str) -> Reply {
-        self.send(Method::GET, path, &[]).await
-    }
-}
-
-struct Reply {
-    status: StatusCode,
-    headers: reqwest::header::HeaderMap,
-    text: String,
-}
-
-impl Reply {
-    fn header(&self, name: &str) -> &str {
-        self.headers
-            .get(name)
-            .and_then(|v| v.to_str().ok())
-            .unwrap_or("")
-    }
 }
 
 /// The text between `<script>` and `</script>` (each page has exactly one inline script).
@@ -197,7 +127,7 @@ fn assert_page(r: &Reply, path: &str) {
 
 #[tokio::test]
 async fn pages_are_self_contained_html_under_a_strict_policy() {
-    let s = Server::start(None).await;
+    let s = start(None).await;
     for path in ["/ui/", SESSION_PAGE, "/ui/sessions/not-a-session"] {
         let r = s.get(path).await;
         assert_page(&r, path);
@@ -212,7 +142,7 @@ async fn pages_are_self_contained_html_under_a_strict_policy() {
         // Revalidation: the same page is a 304 with the same validators and policy.
         let etag = r.header("etag").to_string();
         let again = s
-            .send(Method::GET, path, &[("if-none-match", etag.as_str())])
+            .send_with(Method::GET, path, None, &[("if-none-match", etag.as_str())])
             .await;
         assert_eq!(again.status, StatusCode::NOT_MODIFIED, "{path}");
         assert!(again.text.is_empty());
@@ -222,7 +152,7 @@ async fn pages_are_self_contained_html_under_a_strict_policy() {
             r.header("content-security-policy")
         );
         let stale = s
-            .send(Method::GET, path, &[("if-none-match", "\"ui-0\"")])
+            .send_with(Method::GET, path, None, &[("if-none-match", "\"ui-0\"")])
             .await;
         assert_eq!(stale.status, StatusCode::OK, "{path}");
     }
@@ -251,10 +181,10 @@ async fn pages_are_self_contained_html_under_a_strict_policy() {
     }
 
     // HEAD is answered like GET; other methods are the usual 405 problem; /ui goes to /ui/.
-    let head = s.send(Method::HEAD, "/ui/", &[]).await;
+    let head = s.send_with(Method::HEAD, "/ui/", None, &[]).await;
     assert_eq!(head.status, StatusCode::OK);
     assert_eq!(head.header("content-type"), "text/html; charset=utf-8");
-    let post = s.send(Method::POST, "/ui/", &[]).await;
+    let post = s.send_with(Method::POST, "/ui/", None, &[]).await;
     assert_eq!(post.status, StatusCode::METHOD_NOT_ALLOWED);
     assert_eq!(post.header("content-type"), "application/problem+json");
     let bare = s.get("/ui").await;
@@ -268,7 +198,7 @@ async fn pages_are_self_contained_html_under_a_strict_policy() {
 
 #[tokio::test]
 async fn with_keys_the_pages_are_open_and_the_api_behind_them_is_not() {
-    let s = Server::start(Some("nurse-key")).await;
+    let s = start(Some("nurse-key")).await;
     for path in ["/ui/", SESSION_PAGE] {
         assert_page(&s.get(path).await, path);
     }
@@ -276,9 +206,10 @@ async fn with_keys_the_pages_are_open_and_the_api_behind_them_is_not() {
     let r = s.get("/v1/sessions?include=summary&limit=50").await;
     assert_eq!(r.status, StatusCode::UNAUTHORIZED);
     let r = s
-        .send(
+        .send_with(
             Method::GET,
             "/v1/sessions?include=summary&limit=50",
+            None,
             &[("authorization", "Bearer nurse-key")],
         )
         .await;

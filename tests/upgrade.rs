@@ -1,7 +1,7 @@
 //! Upgrade from release 0.1.0: `tests/fixtures/v0.1.0/mupqbaf.db` was written by the 0.1.0 server
 //! through its REST API (`tests/fixtures/make-v0.1.0.sh`), and `served.json` / `headers.json` record
 //! what that server served for it. This opens a copy of that database with the current code
-//! (in-process, as tests/api.rs does), checks every recorded GET answers exactly the same body and
+//! (in-process, tests/support/server.rs), checks every recorded GET answers exactly the same body and
 //! headers, the deleted session stays gone, a new change set is accepted on top of the old history,
 //! and both survive a restart.
 //!
@@ -16,13 +16,10 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use mupqbaf::http::{AppState, Config};
-use reqwest::{Client, StatusCode};
+use reqwest::StatusCode;
 use serde_json::{Map, Value, json};
-use tokio::sync::oneshot;
-use tokio::task::JoinHandle;
 
-use crate::support::openapi;
+use crate::support::server::Server;
 
 const FIXTURE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/v0.1.0");
 
@@ -31,98 +28,6 @@ const PATCHED: &str = "ex1-history";
 const PATCH_ACTIVATES: &str = "T5";
 /// Sessions the test never changes, checked again after the restart.
 const UNTOUCHED: [&str; 2] = ["speed-history", "added-arguments"];
-
-struct Server {
-    base: String,
-    client: Client,
-    stop: Option<oneshot::Sender<()>>,
-    task: JoinHandle<std::io::Result<()>>,
-}
-
-impl Server {
-    async fn start(db: &Path) -> Self {
-        let state = AppState::open(Config {
-            database: db.to_path_buf(),
-            ..Config::default()
-        })
-        .await
-        .expect("the 0.1.0 database opens");
-        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let base = format!("http://{}", listener.local_addr().unwrap());
-        let (tx, rx) = oneshot::channel::<()>();
-        let task = tokio::spawn(mupqbaf::http::serve(listener, state, async {
-            let _ = rx.await;
-        }));
-        Server {
-            base,
-            client: Client::new(),
-            stop: Some(tx),
-            task,
-        }
-    }
-
-    /// Graceful shutdown; returns once the server has closed the database.
-    async fn stop(mut self) {
-        if let Some(tx) = self.stop.take() {
-            let _ = tx.send(());
-        }
-        (&mut self.task).await.unwrap().unwrap();
-    }
-
-    async fn get(&self, path: &str) -> Reply {
-        Reply::send(self.client.get(format!("{}{path}", self.base))).await
-    }
-
-    async fn patch(&self, path: &str, body: &Value, if_match: &str) -> Reply {
-        let r = self
-            .client
-            .patch(format!("{}{path}", self.base))
-            .header("if-match", if_match)
-            .json(body);
-        Reply::send(r).await
-    }
-}
-
-struct Reply {
-    status: StatusCode,
-    headers: reqwest::header::HeaderMap,
-    body: Value,
-    text: String,
-}
-
-impl Reply {
-    /// Sends the request and reads the reply, which must conform to the committed OpenAPI document
-    /// (tests/support/openapi.rs).
-    async fn send(req: reqwest::RequestBuilder) -> Self {
-        let (client, req) = req.build_split();
-        let req = req.expect("the request builds");
-        let method = req.method().clone();
-        let path = req.url().path().to_string();
-        let r = client.execute(req).await.unwrap();
-        let status = r.status();
-        let headers = r.headers().clone();
-        let text = r.text().await.unwrap();
-        let content_type = headers
-            .get("content-type")
-            .and_then(|v| v.to_str().ok())
-            .unwrap_or("");
-        openapi::assert_conforms(method.as_str(), &path, status.as_u16(), content_type, &text);
-        let body = serde_json::from_str(&text).unwrap_or(Value::Null);
-        Reply {
-            status,
-            headers,
-            body,
-            text,
-        }
-    }
-
-    fn header(&self, name: &str) -> &str {
-        self.headers
-            .get(name)
-            .and_then(|v| v.to_str().ok())
-            .unwrap_or("")
-    }
-}
 
 /// What make-v0.1.0.sh recorded.
 struct Fixture {
@@ -332,7 +237,7 @@ async fn a_0_1_0_database_is_served_unchanged_and_accepts_new_changes() {
         fx.served.len()
     );
     let (_dir, db) = copy_db();
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
 
     // 1. Every recorded GET, body and headers.
     let all: Vec<&String> = fx.served.keys().collect();
@@ -386,7 +291,7 @@ async fn a_0_1_0_database_is_served_unchanged_and_accepts_new_changes() {
         "{PATCH_ACTIVATES} is already active in {PATCHED}"
     );
     let change = json!({"activate": [PATCH_ACTIVATES], "actor": "upgrade-test"});
-    let patched = s.patch(&path, &change, etag).await;
+    let patched = s.patch_if(&path, &change, etag).await;
     assert_eq!(patched.status, StatusCode::OK, "{}", patched.text);
     assert_eq!(patched.body["version"], version + 1);
     assert_eq!(patched.header("etag"), format!("\"{}\"", version + 1));
@@ -411,7 +316,7 @@ async fn a_0_1_0_database_is_served_unchanged_and_accepts_new_changes() {
             .contains(&json!(PATCH_ACTIVATES))
     );
     // A second change based on the recorded (now stale) version is refused.
-    let stale = s.patch(&path, &change, etag).await;
+    let stale = s.patch_if(&path, &change, etag).await;
     assert_eq!(
         stale.status,
         StatusCode::PRECONDITION_FAILED,
@@ -471,7 +376,7 @@ async fn a_0_1_0_database_is_served_unchanged_and_accepts_new_changes() {
     s.stop().await;
 
     // 4. Restart on the same file: the change and the untouched sessions are still there, unchanged.
-    let s = Server::start(&db).await;
+    let s = Server::builder().at(&db).start().await;
     assert_eq!(s.get(&path).await.body, view.body);
     assert_eq!(s.get(&events_path).await.body, events.body);
     assert_eq!(

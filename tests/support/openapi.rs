@@ -1,6 +1,7 @@
 //! Response conformance: checks an HTTP response against the committed `openapi/openapi.json`.
 //!
-//! Include it from a test file with `#[path = "support/openapi.rs"] mod openapi;`.
+//! Use it with `use crate::support::openapi;`; tests/support/server.rs's `Reply` checks every
+//! response it reads with it.
 //!
 //! [`validate`] finds the operation whose path template (`/v1/sessions/{id}/decision`) matches the
 //! concrete path, the response documented for the status (or `default`), checks the content type is
