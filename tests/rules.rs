@@ -5,66 +5,23 @@
 //! each growth limit (what-if once skipped them).
 
 use mupqbaf::api::limits::Limits;
-use mupqbaf::http::{AppState, Config};
+use reqwest::Method;
 use serde_json::{Value, json};
-use tokio::sync::oneshot;
 
-use crate::support::database::TestDb;
+use crate::support::server::Server;
 
-struct Server {
-    base: String,
-    client: reqwest::Client,
-    stop: Option<oneshot::Sender<()>>,
-    _db: TestDb,
+async fn start(limits: Limits) -> Server {
+    Server::builder()
+        .config(|c| mupqbaf::http::Config { limits, ..c })
+        .start()
+        .await
 }
 
-impl Server {
-    async fn start(limits: Limits) -> Self {
-        let db = TestDb::new();
-        let config = Config {
-            database: db.path().to_path_buf(),
-            limits,
-            ..Config::default()
-        };
-        let state = AppState::open(config).await.expect("database opens");
-        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let addr = listener.local_addr().unwrap();
-        let (tx, rx) = oneshot::channel::<()>();
-        tokio::spawn(mupqbaf::http::serve(listener, state, async {
-            let _ = rx.await;
-        }));
-        Server {
-            base: format!("http://{addr}"),
-            client: reqwest::Client::new(),
-            stop: Some(tx),
-            _db: db,
-        }
-    }
-
-    async fn send(&self, method: reqwest::Method, path: &str, body: &Value) -> (u16, Value) {
-        let r = self
-            .client
-            .request(method, format!("{}{path}", self.base))
-            .json(body)
-            .send()
-            .await
-            .unwrap();
-        let status = r.status().as_u16();
-        let text = r.text().await.unwrap();
-        (status, serde_json::from_str(&text).unwrap_or(Value::Null))
-    }
-
-    async fn get(&self, path: &str) -> Value {
-        self.send(reqwest::Method::GET, path, &Value::Null).await.1
-    }
-}
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        if let Some(tx) = self.stop.take() {
-            let _ = tx.send(());
-        }
-    }
+/// Sends `body` with `method`; the status and the JSON answer (each checked against the OpenAPI
+/// document by the harness).
+async fn send(s: &Server, method: Method, path: &str, body: &Value) -> (u16, Value) {
+    let r = s.send(method, path, Some(body.clone())).await;
+    (r.status.as_u16(), r.body.clone())
 }
 
 /// The parts of a problem document every path must agree on.
@@ -88,34 +45,34 @@ fn speed_preferences() -> Value {
 
 #[tokio::test]
 async fn patch_what_if_and_interactions_refuse_the_same_bodies_alike() {
-    let s = Server::start(Limits {
+    let s = start(Limits {
         max_session_added_arguments: 2,
         max_session_added_relations: 2,
         ..Limits::default()
     })
     .await;
-    let (status, created) = s
-        .send(
-            reqwest::Method::POST,
-            "/v1/interactions",
-            &json!({
-                "features": {
-                    "repeat": {"framework": "frailty-repeat", "preferences": paper_preferences()},
-                    "speed": {"framework": "robot-speed", "preferences": speed_preferences()}
-                },
-                "active": ["CG4", "CG5", "CR3", "CGS1", "CGS2", "CRS2"]
-            }),
-        )
-        .await;
+    let (status, created) = send(
+        &s,
+        Method::POST,
+        "/v1/interactions",
+        &json!({
+            "features": {
+                "repeat": {"framework": "frailty-repeat", "preferences": paper_preferences()},
+                "speed": {"framework": "robot-speed", "preferences": speed_preferences()}
+            },
+            "active": ["CG4", "CG5", "CR3", "CGS1", "CGS2", "CRS2"]
+        }),
+    )
+    .await;
     assert_eq!(status, 201, "{created}");
     let ix = created["id"].as_str().unwrap().to_string();
     let feature = created["features"]["repeat"]["session"]
         .as_str()
         .unwrap()
         .to_string();
-    let (status, plain) = s
-        .send(
-            reqwest::Method::POST,
+    let (status, plain) = send(
+            &s,
+            Method::POST,
             "/v1/sessions",
             &json!({"framework": "frailty-repeat", "active": ["CG4"], "preferences": paper_preferences()}),
         )
@@ -172,20 +129,14 @@ async fn patch_what_if_and_interactions_refuse_the_same_bodies_alike() {
         ),
     ];
     for (what, body, on_interaction, kind) in &rows {
-        let patch = s
-            .send(
-                reqwest::Method::PATCH,
-                &format!("/v1/sessions/{plain}"),
-                body,
-            )
-            .await;
-        let what_if = s
-            .send(
-                reqwest::Method::POST,
-                &format!("/v1/sessions/{plain}/what-if"),
-                body,
-            )
-            .await;
+        let patch = send(&s, Method::PATCH, &format!("/v1/sessions/{plain}"), body).await;
+        let what_if = send(
+            &s,
+            Method::POST,
+            &format!("/v1/sessions/{plain}/what-if"),
+            body,
+        )
+        .await;
         let expected = refusal(patch.0, &patch.1);
         assert!(
             patch.1["type"].as_str().unwrap_or("").ends_with(kind),
@@ -194,26 +145,14 @@ async fn patch_what_if_and_interactions_refuse_the_same_bodies_alike() {
         );
         assert_eq!(refusal(what_if.0, &what_if.1), expected, "{what}: what-if");
         // A feature's own change of its own arguments passes the same chain.
-        let feature_patch = s
-            .send(
-                reqwest::Method::PATCH,
-                &format!("/v1/sessions/{feature}"),
-                body,
-            )
-            .await;
+        let feature_patch = send(&s, Method::PATCH, &format!("/v1/sessions/{feature}"), body).await;
         assert_eq!(
             refusal(feature_patch.0, &feature_patch.1),
             expected,
             "{what}: PATCH of a feature session"
         );
         if *on_interaction {
-            let ix_patch = s
-                .send(
-                    reqwest::Method::PATCH,
-                    &format!("/v1/interactions/{ix}"),
-                    body,
-                )
-                .await;
+            let ix_patch = send(&s, Method::PATCH, &format!("/v1/interactions/{ix}"), body).await;
             assert_eq!(
                 refusal(ix_patch.0, &ix_patch.1),
                 expected,
@@ -235,20 +174,14 @@ async fn patch_what_if_and_interactions_refuse_the_same_bodies_alike() {
             "interaction-label",
         ),
     ] {
-        let patch = s
-            .send(
-                reqwest::Method::PATCH,
-                &format!("/v1/sessions/{feature}"),
-                &body,
-            )
-            .await;
-        let what_if = s
-            .send(
-                reqwest::Method::POST,
-                &format!("/v1/sessions/{feature}/what-if"),
-                &body,
-            )
-            .await;
+        let patch = send(&s, Method::PATCH, &format!("/v1/sessions/{feature}"), &body).await;
+        let what_if = send(
+            &s,
+            Method::POST,
+            &format!("/v1/sessions/{feature}/what-if"),
+            &body,
+        )
+        .await;
         assert_eq!(patch.0, 409, "{}", patch.1);
         assert_eq!(patch.1["field"], field);
         assert!(patch.1["type"].as_str().unwrap().ends_with(kind));
@@ -256,40 +189,32 @@ async fn patch_what_if_and_interactions_refuse_the_same_bodies_alike() {
     }
     // Nothing was written on any path.
     for id in [&plain, &feature] {
-        let view = s.get(&format!("/v1/sessions/{id}")).await;
+        let view = s.get(&format!("/v1/sessions/{id}")).await.body;
         assert_eq!(view["version"], 1, "{view}");
     }
-    let view = s.get(&format!("/v1/interactions/{ix}")).await;
+    let view = s.get(&format!("/v1/interactions/{ix}")).await.body;
     assert_eq!(view["version"], 1, "{view}");
 }
 
 #[tokio::test]
 async fn the_session_cap_is_one_rule_for_sessions_and_interactions() {
-    let s = Server::start(Limits {
+    let s = start(Limits {
         max_sessions: Some(2),
         ..Limits::default()
     })
     .await;
     let session = json!({"framework": "frailty-repeat", "preferences": paper_preferences()});
-    let (status, body) = s
-        .send(reqwest::Method::POST, "/v1/sessions", &session)
-        .await;
+    let (status, body) = send(&s, Method::POST, "/v1/sessions", &session).await;
     assert_eq!(status, 201, "{body}");
     // Two features would make three sessions.
     let interaction = json!({"features": {
         "repeat": {"framework": "frailty-repeat", "preferences": paper_preferences()},
         "speed": {"framework": "robot-speed", "preferences": speed_preferences()}}});
-    let (status, refused) = s
-        .send(reqwest::Method::POST, "/v1/interactions", &interaction)
-        .await;
+    let (status, refused) = send(&s, Method::POST, "/v1/interactions", &interaction).await;
     assert_eq!(status, 422, "{refused}");
     assert_eq!(refused["limit"]["name"], "max_sessions");
-    let (status, body) = s
-        .send(reqwest::Method::POST, "/v1/sessions", &session)
-        .await;
+    let (status, body) = send(&s, Method::POST, "/v1/sessions", &session).await;
     assert_eq!(status, 201, "{body}");
-    let (status, again) = s
-        .send(reqwest::Method::POST, "/v1/sessions", &session)
-        .await;
+    let (status, again) = send(&s, Method::POST, "/v1/sessions", &session).await;
     assert_eq!(refusal(status, &again), refusal(422, &refused));
 }

@@ -1,4 +1,4 @@
-//! Growth limits (README "Limits"): how large one framework, one evaluation and one session may
+//! Growth limits (docs/OPERATIONS.md "Limits"): how large one framework, one evaluation and one session may
 //! become, and how long names, labels and descriptions may be. Exceeding one is a 422
 //! `limit-exceeded` problem whose `field` names the request list and whose `limit` names the limit
 //! and its value; nothing is changed.

@@ -70,4 +70,3 @@ impl From<StoreError> for AppError {
         }
     }
 }
-

@@ -103,7 +103,7 @@ pub struct ServeArgs {
     pub limits: LimitArgs,
 }
 
-/// The growth limits of `serve` (README "Limits"); exceeding one is a 422 naming it.
+/// The growth limits of `serve` (docs/OPERATIONS.md "Limits"); exceeding one is a 422 naming it.
 #[derive(Clone, Debug, clap::Args)]
 pub struct LimitArgs {
     /// Most arguments (options included) in one framework.
@@ -167,7 +167,7 @@ impl LimitArgs {
     }
 }
 
-/// The connection limits of `serve` (README "Limits").
+/// The connection limits of `serve` (docs/OPERATIONS.md "Limits").
 #[derive(Clone, Debug, clap::Args)]
 pub struct ConnArgs {
     /// Most HTTP connections open at once; more are answered 503 and closed (lowered to the
@@ -281,7 +281,7 @@ async fn run(args: &ServeArgs) -> Result<(), Box<dyn std::error::Error>> {
     if let Some(path) = &args.port_file {
         std::fs::write(path, addr.to_string())?;
     }
-    let database = crate::store::postgres::redacted(&config.database.to_string_lossy());
+    let database = super::redacted_database(&config.database);
     tracing::info!(%addr, %database, "mupqbaf listening");
     match state.keys() {
         Some(ring) => {

@@ -76,7 +76,7 @@ impl From<ErasureRecord> for ErasureView {
 }
 
 /// Erased sessions, newest first: the audit trail of erasures (kept when the session's data is
-/// gone; README "Retention").
+/// gone; docs/GUIDE.md "Audit trail, past decisions and retention").
 #[utoipa::path(get, operation_id = "listErasures", path = "/v1/erasures", tag = "sessions",
     params(ErasureQuery),
     responses((status = 200, description = "A page of erasure records.", body = ErasureList), QueryErrors, ServerErrors))]

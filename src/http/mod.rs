@@ -314,6 +314,11 @@ pub fn openapi() -> utoipa::openapi::OpenApi {
 }
 
 /// The OpenAPI document as committed in `openapi/openapi.json` (pretty, trailing newline).
+/// The database as the log may show it (a PostgreSQL URL without its password).
+pub(crate) fn redacted_database(database: &std::path::Path) -> String {
+    crate::store::postgres::redacted(&database.to_string_lossy())
+}
+
 pub fn openapi_json() -> String {
     let mut s = serde_json::to_string_pretty(&openapi()).unwrap_or_default();
     s.push('\n');

@@ -263,7 +263,11 @@ fn cursor_scope(filter: &SessionFilter) -> Option<String> {
     let canonical = serde_json::json!([
         filter.framework,
         filter.labels,
-        filter.status.map(crate::store::format::status_text),
+        // As the store names them, so cursors made before keep their scope.
+        filter.status.map(|s| match s {
+            DecisionStatus::Resolved => "resolved",
+            DecisionStatus::Tie => "tie",
+        }),
         filter.selected,
         filter.updated_after_ms,
         filter.updated_before_ms,

@@ -233,7 +233,7 @@ impl SessionStore for SqliteStore {
         self.pool.close().await;
     }
 
-    /// One server process per database file (README) unless declared [`SqliteStore::shared`].
+    /// One server process per database file (docs/GUIDE.md "Sessions and change sets") unless declared [`SqliteStore::shared`].
     fn exclusive(&self) -> bool {
         !self.shared
     }
