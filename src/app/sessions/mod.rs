@@ -69,6 +69,7 @@ impl Retries {
 }
 
 /// A change set resolved by the edge against the session it applies to.
+#[derive(Debug)]
 pub struct Resolved {
     /// What is recorded in the event log.
     pub change: Change,
