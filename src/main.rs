@@ -95,16 +95,18 @@ fn read(
     format: cli::convert::Format,
     semantics: Option<mupqbaf::qbaf::SemanticsKind>,
 ) -> Result<mupqbaf::api::evaluate::EvaluateRequest, Problem> {
-    cli::convert::read_input(file).and_then(|b| request(&b, format, semantics))
+    cli::convert::read_input(file, format).and_then(|b| request(file, &b, format, semantics))
 }
 
-/// One request body in `format`, with `--semantics` for `.bag` input.
+/// One request body in `format` read from `file`, with `--semantics` for `.bag` input.
 fn request(
+    file: Option<&str>,
     body: &[u8],
     format: cli::convert::Format,
     semantics: Option<mupqbaf::qbaf::SemanticsKind>,
 ) -> Result<mupqbaf::api::evaluate::EvaluateRequest, Problem> {
-    let mut req = cli::convert::read_request(body, format)?;
+    let mut req = cli::convert::read_request(body, format)
+        .map_err(|p| cli::convert::in_input(file, format, p))?;
     if semantics.is_some() {
         if format == cli::convert::Format::Json {
             return Err(Problem::invalid(
@@ -130,7 +132,7 @@ fn run_evaluate(
     format: cli::convert::Format,
     semantics: Option<mupqbaf::qbaf::SemanticsKind>,
 ) -> ExitCode {
-    let input = cli::convert::read_input(file);
+    let input = cli::convert::read_input(file, format);
     if format == cli::convert::Format::Json
         && let Ok(body) = &input
         && serde_json::from_slice::<serde_json::Value>(body)
@@ -139,7 +141,7 @@ fn run_evaluate(
         return cli::finish(run_interaction(body));
     }
     let result = input
-        .and_then(|b| request(&b, format, semantics))
+        .and_then(|b| request(file, &b, format, semantics))
         .and_then(|req| evaluate(&req))
         .map(|resp| pretty(&resp));
     cli::finish(result)

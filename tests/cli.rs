@@ -207,7 +207,31 @@ fn missing_file_exits_2() {
     let path = dir.path().join("absent.json");
     let p = problem(&mupqbaf(&["evaluate", path.to_str().unwrap()], None));
     assert_eq!(p["status"], 400);
-    assert!(p["detail"].as_str().unwrap().len() > 3);
+    // The detail names the file and what it should hold, not only the OS error.
+    let detail = p["detail"].as_str().unwrap();
+    assert!(detail.contains("absent.json"), "{detail}");
+    assert!(
+        detail.contains("expected a JSON body of POST /v1/evaluate"),
+        "{detail}"
+    );
+    let p = problem(&mupqbaf(
+        &["evaluate", "--format", "bag", path.to_str().unwrap()],
+        None,
+    ));
+    let detail = p["detail"].as_str().unwrap();
+    assert!(
+        detail.contains("absent.json") && detail.contains("a .bag text"),
+        "{detail}"
+    );
+    // A file that is there but not the format: the parse error names the file too.
+    let bad = dir.path().join("bad.json");
+    std::fs::write(&bad, "not json").unwrap();
+    let p = problem(&mupqbaf(&["evaluate", bad.to_str().unwrap()], None));
+    let detail = p["detail"].as_str().unwrap();
+    assert!(
+        detail.starts_with(&format!("{:?}: ", bad.to_str().unwrap())),
+        "{detail}"
+    );
 }
 
 /// Paper Example 1 after T3 and T1, as Uncertainpy's `.bag` (the committed example).

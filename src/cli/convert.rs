@@ -28,8 +28,27 @@ pub struct ConvertArgs {
     file: Option<String>,
 }
 
-/// Reads FILE, or standard input for `-` or none.
-pub fn read_input(file: Option<&str>) -> Result<Vec<u8>, Problem> {
+impl Format {
+    /// What an input in this format must hold, for error messages.
+    fn expected(self) -> &'static str {
+        match self {
+            Format::Json => "a JSON body of POST /v1/evaluate",
+            Format::Bag => "a .bag text (arg(a, 0.5). att(a, b). sup(a, b).)",
+        }
+    }
+}
+
+/// Where the input comes from, as an error message names it.
+fn source(file: Option<&str>) -> String {
+    match file {
+        None | Some("-") => "standard input".to_string(),
+        Some(path) => format!("{path:?}"),
+    }
+}
+
+/// Reads FILE, or standard input for `-` or none, holding `format`. An error names the file and
+/// what it should hold: a bare "No such file or directory" does not say which file was meant.
+pub fn read_input(file: Option<&str>, format: Format) -> Result<Vec<u8>, Problem> {
     let body = match file {
         None | Some("-") => {
             let mut buf = Vec::new();
@@ -37,7 +56,18 @@ pub fn read_input(file: Option<&str>) -> Result<Vec<u8>, Problem> {
         }
         Some(path) => std::fs::read(path),
     };
-    body.map_err(|e| Problem::new(400, "unreadable-input", "Cannot read input", e.to_string()))
+    body.map_err(|e| {
+        Problem::new(
+            400,
+            "unreadable-input",
+            "Cannot read input",
+            format!(
+                "cannot read {}: {e}; expected {}",
+                source(file),
+                format.expected()
+            ),
+        )
+    })
 }
 
 /// The `/v1/evaluate` body an input holds.
@@ -48,6 +78,17 @@ pub fn read_request(body: &[u8], format: Format) -> Result<EvaluateRequest, Prob
     }
 }
 
+/// `problem` of the input read from `file`, its detail naming that file and what it should hold.
+pub fn in_input(file: Option<&str>, format: Format, mut problem: Problem) -> Problem {
+    problem.detail = format!(
+        "{}: {} (expected {})",
+        source(file),
+        problem.detail,
+        format.expected()
+    );
+    problem
+}
+
 /// `--to bag` validates the JSON body's QBAF first (the bag of an invalid QBAF would only fail
 /// later) and drops what a bag cannot carry; `--to json` prints the body `POST /v1/evaluate`
 /// would evaluate for the bag.
@@ -56,8 +97,9 @@ pub fn run(args: &ConvertArgs) -> ExitCode {
         Format::Bag => Format::Json,
         Format::Json => Format::Bag,
     };
-    let result = read_input(args.file.as_deref())
-        .and_then(|b| read_request(&b, from))
+    let file = args.file.as_deref();
+    let result = read_input(file, from)
+        .and_then(|b| read_request(&b, from).map_err(|p| in_input(file, from, p)))
         .and_then(|req| match args.to {
             Format::Bag => {
                 req.parse()?;
