@@ -232,23 +232,21 @@ pub fn for_and_despite(choice: Option<&str>, reasons: &[(Option<String>, String,
 /// At most this many words in [`short`] (for the robot to say aloud).
 pub const SHORT_WORDS: usize = 25;
 
-/// A spoken form of a decision, in the robot's voice: `Do not repeat the test. Reason: I observed
-/// lost balance. Against it: the caregiver said allow retaking tests.`, cut to [`SHORT_WORDS`]
-/// words.
+/// A spoken form of a decision, in the robot's voice, one sentence: `Do not repeat the test,
+/// because I observed "Lost balance", even though the caregiver said "Allow retaking tests".`
+/// Labels are quoted as written (never lower-cased into the sentence: a label is a name, not a
+/// phrase to paste), cut to [`SHORT_WORDS`] words.
 pub fn short(
     choice: Option<&str>,
     tied: &[String],
     reasons: &[(Option<String>, String, f64)],
 ) -> String {
     let spoken = |owner: Option<&str>, label: &str| {
-        let mut l = label.to_string();
-        if let Some(c) = l.get(..1) {
-            l.replace_range(..1, &c.to_lowercase());
-        }
+        let label = quoted(label.to_string());
         match owner {
-            Some("task") => format!("I observed {l}"),
-            Some("option") | None => l,
-            Some(user) => format!("the {} said {l}", user.replace('_', " ")),
+            Some("task") => format!("I observed {label}"),
+            Some("option") | None => format!("of {label}"),
+            Some(user) => format!("the {} said {label}", user.replace('_', " ")),
         }
     };
     let notable = |positive: bool| {
@@ -259,13 +257,16 @@ pub fn short(
     };
     let full = match choice {
         Some(c) => {
-            let mut s = format!("{c}.");
+            let mut s = c.trim_end_matches('.').to_string();
             if let Some(p) = notable(true) {
-                s.push_str(&format!(" Reason: {p}."));
+                s.push_str(&format!(", because {p}"));
             }
             if let Some(d) = notable(false) {
-                s.push_str(&format!(" Against it: {d}."));
+                // "even though of X" does not read: an owner-less argument is named alone.
+                let d = d.strip_prefix("of ").map_or(d.clone(), str::to_string);
+                s.push_str(&format!(", even though {d}"));
             }
+            s.push('.');
             s
         }
         None => format!("{} are tied; please give me more arguments.", join(tied)),
@@ -317,7 +318,7 @@ mod tests {
         );
         assert_eq!(
             short(Some("Do not repeat"), &[], &r),
-            "Do not repeat. Reason: I observed lost balance. Against it: the caregiver said allow retaking."
+            "Do not repeat, because I observed \"Lost balance\", even though the caregiver said \"Allow retaking\"."
         );
     }
 
