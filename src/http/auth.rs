@@ -195,8 +195,9 @@ impl KeyRing {
     }
 }
 
-/// The least role a route needs; `None` = open.
-fn required_role(method: &Method, route: &str) -> Option<Role> {
+/// The least role a route needs; `None` = open. The OpenAPI document's `security` follows it
+/// (`contract`).
+pub(crate) fn required_role(method: &Method, route: &str) -> Option<Role> {
     use Role::*;
     match (method.as_str(), route) {
         (_, "/healthz" | "/readyz" | "/openapi.json") => None,

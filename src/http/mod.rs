@@ -8,6 +8,7 @@ pub mod bag;
 pub mod change;
 pub mod cli;
 pub mod conn;
+pub mod contract;
 pub mod decisions;
 pub mod erasures;
 pub mod error;
@@ -306,9 +307,12 @@ fn routes() -> OpenApiRouter<AppState> {
         .routes(routes!(ops::openapi))
 }
 
-/// The generated OpenAPI 3.1 document.
+/// The generated OpenAPI 3.1 document, with its global parts (`contract`) applied over every
+/// route's operation: they exist only once the routes are gathered, so not as an `ApiDoc` modifier.
 pub fn openapi() -> utoipa::openapi::OpenApi {
-    routes().split_for_parts().1
+    let mut doc = routes().split_for_parts().1;
+    utoipa::Modify::modify(&contract::Contract, &mut doc);
+    doc
 }
 
 /// The OpenAPI document as committed in `openapi/openapi.json` (pretty, trailing newline).

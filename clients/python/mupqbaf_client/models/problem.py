@@ -43,7 +43,10 @@ class Problem:
     MUP-QBAF structure rule; `argument`/`arguments`/`relation` name what breaks it),
     `too-many-patterns` (422, an analysis above the server's limit), `internal` (500, details in the
     server log under `instance`), `storage-full` (507, the disk is full; nothing was written), `timeout` (503), `too-
-    many-connections` (503, at `--max-connections`), `not-ready` (503), `http-error` (any other status).
+    many-connections` (503, at `--max-connections`), `not-ready` (503), `http-error` (any other status). `not-
+    acceptable` (406, `Accept` names no type the endpoint answers). `too-many-streams` (503, at `--max-streams` live
+    streams; `Retry-After`). `busy` (503, the heavy-work queue is full; `Retry-After`). `shutting-down` (503, the server
+    is stopping; retry on another replica or once it is back).
 
         Attributes:
             detail (str): What went wrong with this request, in a sentence a user can act on.

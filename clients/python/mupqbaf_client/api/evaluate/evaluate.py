@@ -139,7 +139,7 @@ def _build_response(
 
 def sync_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: EvaluateRequest | File | Unset = UNSET,
     semantics: SemanticsKind | Unset = UNSET,
 ) -> Response[EvaluateResponse | Problem]:
@@ -152,6 +152,8 @@ def sync_detailed(
     framework that `GET /v1/sessions/{id}/graph.svg` draws, its edges coloured by the explanation of
     the decision (`Accept` is negotiated with q-values and wildcards; OpenAPI describes it by the
     response's media types, not as a parameter).
+
+    With API keys on, needs a key of role `robot` or above.
 
     Args:
         semantics (SemanticsKind | Unset): The semantics a request can name.
@@ -196,7 +198,7 @@ def sync_detailed(
 
 def sync(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: EvaluateRequest | File | Unset = UNSET,
     semantics: SemanticsKind | Unset = UNSET,
 ) -> EvaluateResponse | Problem | None:
@@ -209,6 +211,8 @@ def sync(
     framework that `GET /v1/sessions/{id}/graph.svg` draws, its edges coloured by the explanation of
     the decision (`Accept` is negotiated with q-values and wildcards; OpenAPI describes it by the
     response's media types, not as a parameter).
+
+    With API keys on, needs a key of role `robot` or above.
 
     Args:
         semantics (SemanticsKind | Unset): The semantics a request can name.
@@ -248,7 +252,7 @@ def sync(
 
 async def asyncio_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: EvaluateRequest | File | Unset = UNSET,
     semantics: SemanticsKind | Unset = UNSET,
 ) -> Response[EvaluateResponse | Problem]:
@@ -261,6 +265,8 @@ async def asyncio_detailed(
     framework that `GET /v1/sessions/{id}/graph.svg` draws, its edges coloured by the explanation of
     the decision (`Accept` is negotiated with q-values and wildcards; OpenAPI describes it by the
     response's media types, not as a parameter).
+
+    With API keys on, needs a key of role `robot` or above.
 
     Args:
         semantics (SemanticsKind | Unset): The semantics a request can name.
@@ -303,7 +309,7 @@ async def asyncio_detailed(
 
 async def asyncio(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: EvaluateRequest | File | Unset = UNSET,
     semantics: SemanticsKind | Unset = UNSET,
 ) -> EvaluateResponse | Problem | None:
@@ -316,6 +322,8 @@ async def asyncio(
     framework that `GET /v1/sessions/{id}/graph.svg` draws, its edges coloured by the explanation of
     the decision (`Accept` is negotiated with q-values and wildcards; OpenAPI describes it by the
     response's media types, not as a parameter).
+
+    With API keys on, needs a key of role `robot` or above.
 
     Args:
         semantics (SemanticsKind | Unset): The semantics a request can name.

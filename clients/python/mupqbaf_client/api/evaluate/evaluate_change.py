@@ -117,13 +117,15 @@ def _build_response(
 
 def sync_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: ChangeRequest,
 ) -> Response[ChangeExplanationView | Problem]:
     """Explains why the decision of `after` differs from that of `before` (two `POST /v1/evaluate`
     bodies with the same options and semantics): both decisions, whether the options' order
     changed, and the minimal sufficient, counterfactual and necessary sets of arguments
     (Kampik, Čyras & Ruiz Alarcón 2024), each counterfactual with a sentence.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         body (ChangeRequest): Body of `POST /v1/evaluate/change`: two `POST /v1/evaluate` bodies
@@ -162,13 +164,15 @@ def sync_detailed(
 
 def sync(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: ChangeRequest,
 ) -> ChangeExplanationView | Problem | None:
     """Explains why the decision of `after` differs from that of `before` (two `POST /v1/evaluate`
     bodies with the same options and semantics): both decisions, whether the options' order
     changed, and the minimal sufficient, counterfactual and necessary sets of arguments
     (Kampik, Čyras & Ruiz Alarcón 2024), each counterfactual with a sentence.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         body (ChangeRequest): Body of `POST /v1/evaluate/change`: two `POST /v1/evaluate` bodies
@@ -202,13 +206,15 @@ def sync(
 
 async def asyncio_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: ChangeRequest,
 ) -> Response[ChangeExplanationView | Problem]:
     """Explains why the decision of `after` differs from that of `before` (two `POST /v1/evaluate`
     bodies with the same options and semantics): both decisions, whether the options' order
     changed, and the minimal sufficient, counterfactual and necessary sets of arguments
     (Kampik, Čyras & Ruiz Alarcón 2024), each counterfactual with a sentence.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         body (ChangeRequest): Body of `POST /v1/evaluate/change`: two `POST /v1/evaluate` bodies
@@ -245,13 +251,15 @@ async def asyncio_detailed(
 
 async def asyncio(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: ChangeRequest,
 ) -> ChangeExplanationView | Problem | None:
     """Explains why the decision of `after` differs from that of `before` (two `POST /v1/evaluate`
     bodies with the same options and semantics): both decisions, whether the options' order
     changed, and the minimal sufficient, counterfactual and necessary sets of arguments
     (Kampik, Čyras & Ruiz Alarcón 2024), each counterfactual with a sentence.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         body (ChangeRequest): Body of `POST /v1/evaluate/change`: two `POST /v1/evaluate` bodies

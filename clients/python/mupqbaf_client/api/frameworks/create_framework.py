@@ -125,12 +125,14 @@ def _build_response(
 
 def sync_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: FrameworkSpec,
     idempotency_key: str | Unset = UNSET,
 ) -> Response[FrameworkView | Problem]:
     """Creates a framework after checking ids, scores and the MUP-QBAF structure rules. With
     `Idempotency-Key`, a retry answers the first outcome (not a 409 for its own framework).
+
+     With API keys on, needs a key of role `admin` or above.
 
     Args:
         idempotency_key (str | Unset):
@@ -168,12 +170,14 @@ def sync_detailed(
 
 def sync(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: FrameworkSpec,
     idempotency_key: str | Unset = UNSET,
 ) -> FrameworkView | Problem | None:
     """Creates a framework after checking ids, scores and the MUP-QBAF structure rules. With
     `Idempotency-Key`, a retry answers the first outcome (not a 409 for its own framework).
+
+     With API keys on, needs a key of role `admin` or above.
 
     Args:
         idempotency_key (str | Unset):
@@ -206,12 +210,14 @@ def sync(
 
 async def asyncio_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: FrameworkSpec,
     idempotency_key: str | Unset = UNSET,
 ) -> Response[FrameworkView | Problem]:
     """Creates a framework after checking ids, scores and the MUP-QBAF structure rules. With
     `Idempotency-Key`, a retry answers the first outcome (not a 409 for its own framework).
+
+     With API keys on, needs a key of role `admin` or above.
 
     Args:
         idempotency_key (str | Unset):
@@ -247,12 +253,14 @@ async def asyncio_detailed(
 
 async def asyncio(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: FrameworkSpec,
     idempotency_key: str | Unset = UNSET,
 ) -> FrameworkView | Problem | None:
     """Creates a framework after checking ids, scores and the MUP-QBAF structure rules. With
     `Idempotency-Key`, a retry answers the first outcome (not a 409 for its own framework).
+
+     With API keys on, needs a key of role `admin` or above.
 
     Args:
         idempotency_key (str | Unset):

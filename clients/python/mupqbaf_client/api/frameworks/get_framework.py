@@ -98,9 +98,11 @@ def _build_response(
 def sync_detailed(
     id: str,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> Response[FrameworkView | Problem]:
     """One framework.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (str):
@@ -127,9 +129,11 @@ def sync_detailed(
 def sync(
     id: str,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> FrameworkView | Problem | None:
     """One framework.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (str):
@@ -151,9 +155,11 @@ def sync(
 async def asyncio_detailed(
     id: str,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> Response[FrameworkView | Problem]:
     """One framework.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (str):
@@ -178,9 +184,11 @@ async def asyncio_detailed(
 async def asyncio(
     id: str,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> FrameworkView | Problem | None:
     """One framework.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (str):

@@ -105,11 +105,13 @@ def _build_response(
 
 def sync_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> Response[FrameworkList | Problem]:
     """Lists frameworks in id order.
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         limit (int | Unset):
@@ -137,11 +139,13 @@ def sync_detailed(
 
 def sync(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> FrameworkList | Problem | None:
     """Lists frameworks in id order.
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         limit (int | Unset):
@@ -164,11 +168,13 @@ def sync(
 
 async def asyncio_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> Response[FrameworkList | Problem]:
     """Lists frameworks in id order.
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         limit (int | Unset):
@@ -194,11 +200,13 @@ async def asyncio_detailed(
 
 async def asyncio(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> FrameworkList | Problem | None:
     """Lists frameworks in id order.
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         limit (int | Unset):

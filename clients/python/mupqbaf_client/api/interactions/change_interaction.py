@@ -145,7 +145,7 @@ def _build_response(
 def sync_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: InteractionChange,
     if_match: str | Unset = UNSET,
     idempotency_key: str | Unset = UNSET,
@@ -155,6 +155,8 @@ def sync_detailed(
     or nothing). An argument no feature has is a 422 naming it; a change one feature refuses
     changes none; a change that would leave a shared observation different between features is
     a 422 (`observation-conflict`). With `If-Match: "<version>"` only at that interaction version.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -190,7 +192,7 @@ def sync_detailed(
 def sync(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: InteractionChange,
     if_match: str | Unset = UNSET,
     idempotency_key: str | Unset = UNSET,
@@ -200,6 +202,8 @@ def sync(
     or nothing). An argument no feature has is a 422 naming it; a change one feature refuses
     changes none; a change that would leave a shared observation different between features is
     a 422 (`observation-conflict`). With `If-Match: "<version>"` only at that interaction version.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -230,7 +234,7 @@ def sync(
 async def asyncio_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: InteractionChange,
     if_match: str | Unset = UNSET,
     idempotency_key: str | Unset = UNSET,
@@ -240,6 +244,8 @@ async def asyncio_detailed(
     or nothing). An argument no feature has is a 422 naming it; a change one feature refuses
     changes none; a change that would leave a shared observation different between features is
     a 422 (`observation-conflict`). With `If-Match: "<version>"` only at that interaction version.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -273,7 +279,7 @@ async def asyncio_detailed(
 async def asyncio(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: InteractionChange,
     if_match: str | Unset = UNSET,
     idempotency_key: str | Unset = UNSET,
@@ -283,6 +289,8 @@ async def asyncio(
     or nothing). An argument no feature has is a 422 naming it; a change one feature refuses
     changes none; a change that would leave a shared observation different between features is
     a 422 (`observation-conflict`). With `If-Match: "<version>"` only at that interaction version.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):

@@ -125,7 +125,7 @@ def _build_response(
 
 def sync_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: CreateInteraction,
     idempotency_key: str | Unset = UNSET,
 ) -> Response[InteractionView | Problem]:
@@ -133,6 +133,8 @@ def sync_detailed(
     its own log, labelled `interaction=<id>` and `feature=<name>` beside the interaction's
     labels), with the shared observations `active` and `base_scores` applied to every feature
     that has them; all in one transaction.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         idempotency_key (str | Unset):
@@ -165,7 +167,7 @@ def sync_detailed(
 
 def sync(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: CreateInteraction,
     idempotency_key: str | Unset = UNSET,
 ) -> InteractionView | Problem | None:
@@ -173,6 +175,8 @@ def sync(
     its own log, labelled `interaction=<id>` and `feature=<name>` beside the interaction's
     labels), with the shared observations `active` and `base_scores` applied to every feature
     that has them; all in one transaction.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         idempotency_key (str | Unset):
@@ -200,7 +204,7 @@ def sync(
 
 async def asyncio_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: CreateInteraction,
     idempotency_key: str | Unset = UNSET,
 ) -> Response[InteractionView | Problem]:
@@ -208,6 +212,8 @@ async def asyncio_detailed(
     its own log, labelled `interaction=<id>` and `feature=<name>` beside the interaction's
     labels), with the shared observations `active` and `base_scores` applied to every feature
     that has them; all in one transaction.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         idempotency_key (str | Unset):
@@ -238,7 +244,7 @@ async def asyncio_detailed(
 
 async def asyncio(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: CreateInteraction,
     idempotency_key: str | Unset = UNSET,
 ) -> InteractionView | Problem | None:
@@ -246,6 +252,8 @@ async def asyncio(
     its own log, labelled `interaction=<id>` and `feature=<name>` beside the interaction's
     labels), with the shared observations `active` and `base_scores` applied to every feature
     that has them; all in one transaction.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         idempotency_key (str | Unset):

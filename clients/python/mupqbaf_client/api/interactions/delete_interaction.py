@@ -122,12 +122,14 @@ def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 def sync_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     actor: str | Unset = UNSET,
     if_match: str | Unset = UNSET,
 ) -> Response[Any | Problem]:
     """Deletes an interaction, its log and every session of it; each session's erasure is recorded
     (`GET /v1/erasures`, naming the interaction). With `If-Match`, only at that version.
+
+     With API keys on, needs a key of role `admin` or above.
 
     Args:
         id (UUID):
@@ -158,12 +160,14 @@ def sync_detailed(
 def sync(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     actor: str | Unset = UNSET,
     if_match: str | Unset = UNSET,
 ) -> Any | Problem | None:
     """Deletes an interaction, its log and every session of it; each session's erasure is recorded
     (`GET /v1/erasures`, naming the interaction). With `If-Match`, only at that version.
+
+     With API keys on, needs a key of role `admin` or above.
 
     Args:
         id (UUID):
@@ -189,12 +193,14 @@ def sync(
 async def asyncio_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     actor: str | Unset = UNSET,
     if_match: str | Unset = UNSET,
 ) -> Response[Any | Problem]:
     """Deletes an interaction, its log and every session of it; each session's erasure is recorded
     (`GET /v1/erasures`, naming the interaction). With `If-Match`, only at that version.
+
+     With API keys on, needs a key of role `admin` or above.
 
     Args:
         id (UUID):
@@ -223,12 +229,14 @@ async def asyncio_detailed(
 async def asyncio(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     actor: str | Unset = UNSET,
     if_match: str | Unset = UNSET,
 ) -> Any | Problem | None:
     """Deletes an interaction, its log and every session of it; each session's erasure is recorded
     (`GET /v1/erasures`, naming the interaction). With `If-Match`, only at that version.
+
+     With API keys on, needs a key of role `admin` or above.
 
     Args:
         id (UUID):

@@ -116,13 +116,15 @@ def _build_response(
 def sync_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     explain: bool | Unset = UNSET,
     counterfactuals: bool | Unset = UNSET,
 ) -> Response[InteractionView | Problem]:
     """The interaction with every feature's decision: `decisions` are the robot's action
     parameters (`{"repeat": "not_r", "speed": "slow"}`); with `explain=true` each feature's
     explanation and summary too.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -153,13 +155,15 @@ def sync_detailed(
 def sync(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     explain: bool | Unset = UNSET,
     counterfactuals: bool | Unset = UNSET,
 ) -> InteractionView | Problem | None:
     """The interaction with every feature's decision: `decisions` are the robot's action
     parameters (`{"repeat": "not_r", "speed": "slow"}`); with `explain=true` each feature's
     explanation and summary too.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -185,13 +189,15 @@ def sync(
 async def asyncio_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     explain: bool | Unset = UNSET,
     counterfactuals: bool | Unset = UNSET,
 ) -> Response[InteractionView | Problem]:
     """The interaction with every feature's decision: `decisions` are the robot's action
     parameters (`{"repeat": "not_r", "speed": "slow"}`); with `explain=true` each feature's
     explanation and summary too.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -220,13 +226,15 @@ async def asyncio_detailed(
 async def asyncio(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     explain: bool | Unset = UNSET,
     counterfactuals: bool | Unset = UNSET,
 ) -> InteractionView | Problem | None:
     """The interaction with every feature's decision: `decisions` are the robot's action
     parameters (`{"repeat": "not_r", "speed": "slow"}`); with `explain=true` each feature's
     explanation and summary too.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):

@@ -119,13 +119,15 @@ def _build_response(
 def sync_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     after_version: int | Unset = UNSET,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> Response[InteractionEventList | Problem]:
     """The interaction's own log, oldest first: each accepted change with the session versions it
     produced (version 1 is the creation).
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         id (UUID):
@@ -158,13 +160,15 @@ def sync_detailed(
 def sync(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     after_version: int | Unset = UNSET,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> InteractionEventList | Problem | None:
     """The interaction's own log, oldest first: each accepted change with the session versions it
     produced (version 1 is the creation).
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         id (UUID):
@@ -192,13 +196,15 @@ def sync(
 async def asyncio_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     after_version: int | Unset = UNSET,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> Response[InteractionEventList | Problem]:
     """The interaction's own log, oldest first: each accepted change with the session versions it
     produced (version 1 is the creation).
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         id (UUID):
@@ -229,13 +235,15 @@ async def asyncio_detailed(
 async def asyncio(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     after_version: int | Unset = UNSET,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> InteractionEventList | Problem | None:
     """The interaction's own log, oldest first: each accepted change with the session versions it
     produced (version 1 is the creation).
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         id (UUID):

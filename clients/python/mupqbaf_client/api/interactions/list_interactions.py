@@ -112,12 +112,14 @@ def _build_response(
 
 def sync_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     label: list[str] | Unset = UNSET,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> Response[InteractionList | Problem]:
     """Lists interactions carrying every label given, newest first by creation.
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         label (list[str] | Unset):
@@ -147,12 +149,14 @@ def sync_detailed(
 
 def sync(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     label: list[str] | Unset = UNSET,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> InteractionList | Problem | None:
     """Lists interactions carrying every label given, newest first by creation.
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         label (list[str] | Unset):
@@ -177,12 +181,14 @@ def sync(
 
 async def asyncio_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     label: list[str] | Unset = UNSET,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> Response[InteractionList | Problem]:
     """Lists interactions carrying every label given, newest first by creation.
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         label (list[str] | Unset):
@@ -210,12 +216,14 @@ async def asyncio_detailed(
 
 async def asyncio(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     label: list[str] | Unset = UNSET,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> InteractionList | Problem | None:
     """Lists interactions carrying every label given, newest first by creation.
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         label (list[str] | Unset):

@@ -71,7 +71,7 @@ def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 
 def sync_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> Response[Problem | str]:
     """Prometheus metrics: `mupqbaf_http_requests_total`, `mupqbaf_http_request_duration_seconds`
     (by method and route pattern), `mupqbaf_decisions_total` (by outcome), the heavy-work queue
@@ -80,6 +80,8 @@ def sync_detailed(
     `mupqbaf_http_connections_open`, `mupqbaf_http_connections_total`,
     `mupqbaf_http_connections_refused_total` (by reason), `mupqbaf_http_connection_timeouts_total`
     (by kind).
+
+     With API keys on, needs a key of role `admin` or above.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -100,7 +102,7 @@ def sync_detailed(
 
 def sync(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> Problem | str | None:
     """Prometheus metrics: `mupqbaf_http_requests_total`, `mupqbaf_http_request_duration_seconds`
     (by method and route pattern), `mupqbaf_decisions_total` (by outcome), the heavy-work queue
@@ -109,6 +111,8 @@ def sync(
     `mupqbaf_http_connections_open`, `mupqbaf_http_connections_total`,
     `mupqbaf_http_connections_refused_total` (by reason), `mupqbaf_http_connection_timeouts_total`
     (by kind).
+
+     With API keys on, needs a key of role `admin` or above.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -125,7 +129,7 @@ def sync(
 
 async def asyncio_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> Response[Problem | str]:
     """Prometheus metrics: `mupqbaf_http_requests_total`, `mupqbaf_http_request_duration_seconds`
     (by method and route pattern), `mupqbaf_decisions_total` (by outcome), the heavy-work queue
@@ -134,6 +138,8 @@ async def asyncio_detailed(
     `mupqbaf_http_connections_open`, `mupqbaf_http_connections_total`,
     `mupqbaf_http_connections_refused_total` (by reason), `mupqbaf_http_connection_timeouts_total`
     (by kind).
+
+     With API keys on, needs a key of role `admin` or above.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -152,7 +158,7 @@ async def asyncio_detailed(
 
 async def asyncio(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> Problem | str | None:
     """Prometheus metrics: `mupqbaf_http_requests_total`, `mupqbaf_http_request_duration_seconds`
     (by method and route pattern), `mupqbaf_decisions_total` (by outcome), the heavy-work queue
@@ -161,6 +167,8 @@ async def asyncio(
     `mupqbaf_http_connections_open`, `mupqbaf_http_connections_total`,
     `mupqbaf_http_connections_refused_total` (by reason), `mupqbaf_http_connection_timeouts_total`
     (by kind).
+
+     With API keys on, needs a key of role `admin` or above.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

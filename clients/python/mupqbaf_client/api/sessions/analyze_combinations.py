@@ -128,13 +128,15 @@ def _build_response(
 def sync_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: CombinationsRequest,
 ) -> Response[CombinationsResponse | Problem]:
     """Enumerates every activation pattern of the free arguments (default: every non-option,
     non-derived argument with a path to an option) under the session's preferences, base scores and
     semantics, and counts the selected options and ties. Requests above the server's pattern limit
     (`--max-patterns`, default 2^24) are refused with 422.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -164,13 +166,15 @@ def sync_detailed(
 def sync(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: CombinationsRequest,
 ) -> CombinationsResponse | Problem | None:
     """Enumerates every activation pattern of the free arguments (default: every non-option,
     non-derived argument with a path to an option) under the session's preferences, base scores and
     semantics, and counts the selected options and ties. Requests above the server's pattern limit
     (`--max-patterns`, default 2^24) are refused with 422.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -195,13 +199,15 @@ def sync(
 async def asyncio_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: CombinationsRequest,
 ) -> Response[CombinationsResponse | Problem]:
     """Enumerates every activation pattern of the free arguments (default: every non-option,
     non-derived argument with a path to an option) under the session's preferences, base scores and
     semantics, and counts the selected options and ties. Requests above the server's pattern limit
     (`--max-patterns`, default 2^24) are refused with 422.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -229,13 +235,15 @@ async def asyncio_detailed(
 async def asyncio(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: CombinationsRequest,
 ) -> CombinationsResponse | Problem | None:
     """Enumerates every activation pattern of the free arguments (default: every non-option,
     non-derived argument with a path to an option) under the session's preferences, base scores and
     semantics, and counts the selected options and ties. Requests above the server's pattern limit
     (`--max-patterns`, default 2^24) are refused with 422.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):

@@ -128,11 +128,13 @@ def _build_response(
 def sync_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: SweepRequest,
 ) -> Response[Problem | SweepResponse]:
     """The combination analysis repeated while one argument's base score runs over a grid
     (`from + k·step` up to and including `to`). Refused with 422 above the pattern or point limits.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -164,11 +166,13 @@ def sync_detailed(
 def sync(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: SweepRequest,
 ) -> Problem | SweepResponse | None:
     """The combination analysis repeated while one argument's base score runs over a grid
     (`from + k·step` up to and including `to`). Refused with 422 above the pattern or point limits.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -195,11 +199,13 @@ def sync(
 async def asyncio_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: SweepRequest,
 ) -> Response[Problem | SweepResponse]:
     """The combination analysis repeated while one argument's base score runs over a grid
     (`from + k·step` up to and including `to`). Refused with 422 above the pattern or point limits.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -229,11 +235,13 @@ async def asyncio_detailed(
 async def asyncio(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: SweepRequest,
 ) -> Problem | SweepResponse | None:
     """The combination analysis repeated while one argument's base score runs over a grid
     (`from + k·step` up to and including `to`). Refused with 422 above the pattern or point limits.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):

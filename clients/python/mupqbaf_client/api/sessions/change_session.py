@@ -143,7 +143,7 @@ def _build_response(
 def sync_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: ChangeSet,
     if_match: str | Unset = UNSET,
     idempotency_key: str | Unset = UNSET,
@@ -153,6 +153,8 @@ def sync_detailed(
     With `Idempotency-Key`, a retry answers the first outcome and applies nothing. A change handed
     to the commit answers its real outcome even past the request timeout (never a 503 for a
     committed change).
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -190,7 +192,7 @@ def sync_detailed(
 def sync(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: ChangeSet,
     if_match: str | Unset = UNSET,
     idempotency_key: str | Unset = UNSET,
@@ -200,6 +202,8 @@ def sync(
     With `Idempotency-Key`, a retry answers the first outcome and applies nothing. A change handed
     to the commit answers its real outcome even past the request timeout (never a 503 for a
     committed change).
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -232,7 +236,7 @@ def sync(
 async def asyncio_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: ChangeSet,
     if_match: str | Unset = UNSET,
     idempotency_key: str | Unset = UNSET,
@@ -242,6 +246,8 @@ async def asyncio_detailed(
     With `Idempotency-Key`, a retry answers the first outcome and applies nothing. A change handed
     to the commit answers its real outcome even past the request timeout (never a 503 for a
     committed change).
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -277,7 +283,7 @@ async def asyncio_detailed(
 async def asyncio(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: ChangeSet,
     if_match: str | Unset = UNSET,
     idempotency_key: str | Unset = UNSET,
@@ -287,6 +293,8 @@ async def asyncio(
     With `Idempotency-Key`, a retry answers the first outcome and applies nothing. A change handed
     to the commit answers its real outcome even past the request timeout (never a 503 for a
     committed change).
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):

@@ -123,13 +123,15 @@ def _build_response(
 
 def sync_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: CreateSession,
     idempotency_key: str | Unset = UNSET,
 ) -> Response[Problem | SessionView]:
     """Starts a session of a framework: the body is validated like a change set applied to the
     template's initial state (nothing active, everyone indifferent) and recorded as version 1.
     With `Idempotency-Key`, a retry answers the session the first request created.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         idempotency_key (str | Unset):
@@ -159,13 +161,15 @@ def sync_detailed(
 
 def sync(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: CreateSession,
     idempotency_key: str | Unset = UNSET,
 ) -> Problem | SessionView | None:
     """Starts a session of a framework: the body is validated like a change set applied to the
     template's initial state (nothing active, everyone indifferent) and recorded as version 1.
     With `Idempotency-Key`, a retry answers the session the first request created.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         idempotency_key (str | Unset):
@@ -190,13 +194,15 @@ def sync(
 
 async def asyncio_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: CreateSession,
     idempotency_key: str | Unset = UNSET,
 ) -> Response[Problem | SessionView]:
     """Starts a session of a framework: the body is validated like a change set applied to the
     template's initial state (nothing active, everyone indifferent) and recorded as version 1.
     With `Idempotency-Key`, a retry answers the session the first request created.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         idempotency_key (str | Unset):
@@ -224,13 +230,15 @@ async def asyncio_detailed(
 
 async def asyncio(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: CreateSession,
     idempotency_key: str | Unset = UNSET,
 ) -> Problem | SessionView | None:
     """Starts a session of a framework: the body is validated like a change set applied to the
     template's initial state (nothing active, everyone indifferent) and recorded as version 1.
     With `Idempotency-Key`, a retry answers the session the first request created.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         idempotency_key (str | Unset):

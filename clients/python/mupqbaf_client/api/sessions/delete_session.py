@@ -127,12 +127,14 @@ def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 def sync_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     actor: str | Unset = UNSET,
     if_match: str | Unset = UNSET,
 ) -> Response[Any | Problem]:
     """Deletes a session and its event log. With `If-Match`, only if the session is still at that
     version.
+
+     With API keys on, needs a key of role `admin` or above.
 
     Args:
         id (UUID):
@@ -163,12 +165,14 @@ def sync_detailed(
 def sync(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     actor: str | Unset = UNSET,
     if_match: str | Unset = UNSET,
 ) -> Any | Problem | None:
     """Deletes a session and its event log. With `If-Match`, only if the session is still at that
     version.
+
+     With API keys on, needs a key of role `admin` or above.
 
     Args:
         id (UUID):
@@ -194,12 +198,14 @@ def sync(
 async def asyncio_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     actor: str | Unset = UNSET,
     if_match: str | Unset = UNSET,
 ) -> Response[Any | Problem]:
     """Deletes a session and its event log. With `If-Match`, only if the session is still at that
     version.
+
+     With API keys on, needs a key of role `admin` or above.
 
     Args:
         id (UUID):
@@ -228,12 +234,14 @@ async def asyncio_detailed(
 async def asyncio(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     actor: str | Unset = UNSET,
     if_match: str | Unset = UNSET,
 ) -> Any | Problem | None:
     """Deletes a session and its event log. With `If-Match`, only if the session is still at that
     version.
+
+     With API keys on, needs a key of role `admin` or above.
 
     Args:
         id (UUID):

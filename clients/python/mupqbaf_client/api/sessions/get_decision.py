@@ -17,7 +17,7 @@ def _get_kwargs(
     *,
     explain: bool | Unset = UNSET,
     counterfactuals: bool | Unset = UNSET,
-    if_none_match: None | str | Unset = UNSET,
+    if_none_match: str | Unset = UNSET,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
     if not isinstance(if_none_match, Unset):
@@ -125,18 +125,20 @@ def _build_response(
 def sync_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     explain: bool | Unset = UNSET,
     counterfactuals: bool | Unset = UNSET,
-    if_none_match: None | str | Unset = UNSET,
+    if_none_match: str | Unset = UNSET,
 ) -> Response[Any | DecisionView | Problem]:
     """The decision of the current state with every active argument's strength.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
         explain (bool | Unset):
         counterfactuals (bool | Unset):
-        if_none_match (None | str | Unset):
+        if_none_match (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -163,18 +165,20 @@ def sync_detailed(
 def sync(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     explain: bool | Unset = UNSET,
     counterfactuals: bool | Unset = UNSET,
-    if_none_match: None | str | Unset = UNSET,
+    if_none_match: str | Unset = UNSET,
 ) -> Any | DecisionView | Problem | None:
     """The decision of the current state with every active argument's strength.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
         explain (bool | Unset):
         counterfactuals (bool | Unset):
-        if_none_match (None | str | Unset):
+        if_none_match (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -196,18 +200,20 @@ def sync(
 async def asyncio_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     explain: bool | Unset = UNSET,
     counterfactuals: bool | Unset = UNSET,
-    if_none_match: None | str | Unset = UNSET,
+    if_none_match: str | Unset = UNSET,
 ) -> Response[Any | DecisionView | Problem]:
     """The decision of the current state with every active argument's strength.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
         explain (bool | Unset):
         counterfactuals (bool | Unset):
-        if_none_match (None | str | Unset):
+        if_none_match (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -232,18 +238,20 @@ async def asyncio_detailed(
 async def asyncio(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     explain: bool | Unset = UNSET,
     counterfactuals: bool | Unset = UNSET,
-    if_none_match: None | str | Unset = UNSET,
+    if_none_match: str | Unset = UNSET,
 ) -> Any | DecisionView | Problem | None:
     """The decision of the current state with every active argument's strength.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
         explain (bool | Unset):
         counterfactuals (bool | Unset):
-        if_none_match (None | str | Unset):
+        if_none_match (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

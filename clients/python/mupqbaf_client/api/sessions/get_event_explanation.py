@@ -102,12 +102,14 @@ def sync_detailed(
     id: UUID,
     version: int,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> Response[ChangeExplanationView | Problem]:
     """Why the decision at `version` is what it is, against `version − 1`: the change explanation of
     the event at `version`, both states rebuilt from the event log (as for past decisions); the
     creation (version 1) against the framework's initial state. Events whose decision differs
     from the previous one link here (`explanation`). 404 for versions the session does not have.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -137,12 +139,14 @@ def sync(
     id: UUID,
     version: int,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> ChangeExplanationView | Problem | None:
     """Why the decision at `version` is what it is, against `version − 1`: the change explanation of
     the event at `version`, both states rebuilt from the event log (as for past decisions); the
     creation (version 1) against the framework's initial state. Events whose decision differs
     from the previous one link here (`explanation`). 404 for versions the session does not have.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -167,12 +171,14 @@ async def asyncio_detailed(
     id: UUID,
     version: int,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> Response[ChangeExplanationView | Problem]:
     """Why the decision at `version` is what it is, against `version − 1`: the change explanation of
     the event at `version`, both states rebuilt from the event log (as for past decisions); the
     creation (version 1) against the framework's initial state. Events whose decision differs
     from the previous one link here (`explanation`). 404 for versions the session does not have.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -200,12 +206,14 @@ async def asyncio(
     id: UUID,
     version: int,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> ChangeExplanationView | Problem | None:
     """Why the decision at `version` is what it is, against `version − 1`: the change explanation of
     the event at `version`, both states rebuilt from the event log (as for past decisions); the
     creation (version 1) against the framework's initial state. Events whose decision differs
     from the previous one link here (`explanation`). 404 for versions the session does not have.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):

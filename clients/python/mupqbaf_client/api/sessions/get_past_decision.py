@@ -116,7 +116,7 @@ def _build_response(
 def sync_detailed(
     decision_id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     explain: bool | Unset = UNSET,
     counterfactuals: bool | Unset = UNSET,
 ) -> Response[PastDecisionView | Problem]:
@@ -125,6 +125,8 @@ def sync_detailed(
     log (the checkpoint at or before it, or the creation, and the events up to it) and explains
     it; the numbers are those `GET /v1/sessions/{id}/decision` gave at that version. An erased
     session's decisions are gone with it (404).
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         decision_id (UUID):
@@ -155,7 +157,7 @@ def sync_detailed(
 def sync(
     decision_id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     explain: bool | Unset = UNSET,
     counterfactuals: bool | Unset = UNSET,
 ) -> PastDecisionView | Problem | None:
@@ -164,6 +166,8 @@ def sync(
     log (the checkpoint at or before it, or the creation, and the events up to it) and explains
     it; the numbers are those `GET /v1/sessions/{id}/decision` gave at that version. An erased
     session's decisions are gone with it (404).
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         decision_id (UUID):
@@ -189,7 +193,7 @@ def sync(
 async def asyncio_detailed(
     decision_id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     explain: bool | Unset = UNSET,
     counterfactuals: bool | Unset = UNSET,
 ) -> Response[PastDecisionView | Problem]:
@@ -198,6 +202,8 @@ async def asyncio_detailed(
     log (the checkpoint at or before it, or the creation, and the events up to it) and explains
     it; the numbers are those `GET /v1/sessions/{id}/decision` gave at that version. An erased
     session's decisions are gone with it (404).
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         decision_id (UUID):
@@ -226,7 +232,7 @@ async def asyncio_detailed(
 async def asyncio(
     decision_id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     explain: bool | Unset = UNSET,
     counterfactuals: bool | Unset = UNSET,
 ) -> PastDecisionView | Problem | None:
@@ -235,6 +241,8 @@ async def asyncio(
     log (the checkpoint at or before it, or the creation, and the events up to it) and explains
     it; the numbers are those `GET /v1/sessions/{id}/decision` gave at that version. An erased
     session's decisions are gone with it (404).
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         decision_id (UUID):

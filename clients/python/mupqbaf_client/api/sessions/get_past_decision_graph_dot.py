@@ -93,9 +93,11 @@ def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 def sync_detailed(
     decision_id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> Response[Problem | str]:
     """The picture of a past decision as Graphviz DOT.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         decision_id (UUID):
@@ -122,9 +124,11 @@ def sync_detailed(
 def sync(
     decision_id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> Problem | str | None:
     """The picture of a past decision as Graphviz DOT.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         decision_id (UUID):
@@ -146,9 +150,11 @@ def sync(
 async def asyncio_detailed(
     decision_id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> Response[Problem | str]:
     """The picture of a past decision as Graphviz DOT.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         decision_id (UUID):
@@ -173,9 +179,11 @@ async def asyncio_detailed(
 async def asyncio(
     decision_id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> Problem | str | None:
     """The picture of a past decision as Graphviz DOT.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         decision_id (UUID):

@@ -93,11 +93,13 @@ def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 def sync_detailed(
     decision_id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> Response[Problem | str]:
     """The picture of a past decision: the state of its version rebuilt from the event log (as
     `GET /v1/decisions/{decision_id}?explain=true` rebuilds it) and drawn as `graph.svg` draws
     the current state.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         decision_id (UUID):
@@ -124,11 +126,13 @@ def sync_detailed(
 def sync(
     decision_id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> Problem | str | None:
     """The picture of a past decision: the state of its version rebuilt from the event log (as
     `GET /v1/decisions/{decision_id}?explain=true` rebuilds it) and drawn as `graph.svg` draws
     the current state.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         decision_id (UUID):
@@ -150,11 +154,13 @@ def sync(
 async def asyncio_detailed(
     decision_id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> Response[Problem | str]:
     """The picture of a past decision: the state of its version rebuilt from the event log (as
     `GET /v1/decisions/{decision_id}?explain=true` rebuilds it) and drawn as `graph.svg` draws
     the current state.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         decision_id (UUID):
@@ -179,11 +185,13 @@ async def asyncio_detailed(
 async def asyncio(
     decision_id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
 ) -> Problem | str | None:
     """The picture of a past decision: the state of its version rebuilt from the event log (as
     `GET /v1/decisions/{decision_id}?explain=true` rebuilds it) and drawn as `graph.svg` draws
     the current state.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         decision_id (UUID):

@@ -14,7 +14,7 @@ from ...types import UNSET, Response, Unset
 def _get_kwargs(
     id: UUID,
     *,
-    if_none_match: None | str | Unset = UNSET,
+    if_none_match: str | Unset = UNSET,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
     if not isinstance(if_none_match, Unset):
@@ -103,8 +103,8 @@ def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 def sync_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
-    if_none_match: None | str | Unset = UNSET,
+    client: AuthenticatedClient,
+    if_none_match: str | Unset = UNSET,
 ) -> Response[Any | Problem | str]:
     """The session's current QBAF in Uncertainpy's `.bag` format: the active arguments (options
     always) with their current base scores, and the relations between them. Inactive arguments are
@@ -112,9 +112,11 @@ def sync_detailed(
     preferences and the semantics, which the format cannot carry: `POST /v1/evaluate` of this body
     (with `?semantics=` the session's) gives the session's strengths.
 
+     With API keys on, needs a key of role `robot` or above.
+
     Args:
         id (UUID):
-        if_none_match (None | str | Unset):
+        if_none_match (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -139,8 +141,8 @@ def sync_detailed(
 def sync(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
-    if_none_match: None | str | Unset = UNSET,
+    client: AuthenticatedClient,
+    if_none_match: str | Unset = UNSET,
 ) -> Any | Problem | str | None:
     """The session's current QBAF in Uncertainpy's `.bag` format: the active arguments (options
     always) with their current base scores, and the relations between them. Inactive arguments are
@@ -148,9 +150,11 @@ def sync(
     preferences and the semantics, which the format cannot carry: `POST /v1/evaluate` of this body
     (with `?semantics=` the session's) gives the session's strengths.
 
+     With API keys on, needs a key of role `robot` or above.
+
     Args:
         id (UUID):
-        if_none_match (None | str | Unset):
+        if_none_match (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -170,8 +174,8 @@ def sync(
 async def asyncio_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
-    if_none_match: None | str | Unset = UNSET,
+    client: AuthenticatedClient,
+    if_none_match: str | Unset = UNSET,
 ) -> Response[Any | Problem | str]:
     """The session's current QBAF in Uncertainpy's `.bag` format: the active arguments (options
     always) with their current base scores, and the relations between them. Inactive arguments are
@@ -179,9 +183,11 @@ async def asyncio_detailed(
     preferences and the semantics, which the format cannot carry: `POST /v1/evaluate` of this body
     (with `?semantics=` the session's) gives the session's strengths.
 
+     With API keys on, needs a key of role `robot` or above.
+
     Args:
         id (UUID):
-        if_none_match (None | str | Unset):
+        if_none_match (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -204,8 +210,8 @@ async def asyncio_detailed(
 async def asyncio(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
-    if_none_match: None | str | Unset = UNSET,
+    client: AuthenticatedClient,
+    if_none_match: str | Unset = UNSET,
 ) -> Any | Problem | str | None:
     """The session's current QBAF in Uncertainpy's `.bag` format: the active arguments (options
     always) with their current base scores, and the relations between them. Inactive arguments are
@@ -213,9 +219,11 @@ async def asyncio(
     preferences and the semantics, which the format cannot carry: `POST /v1/evaluate` of this body
     (with `?semantics=` the session's) gives the session's strengths.
 
+     With API keys on, needs a key of role `robot` or above.
+
     Args:
         id (UUID):
-        if_none_match (None | str | Unset):
+        if_none_match (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

@@ -14,7 +14,7 @@ from ...types import UNSET, Response, Unset
 def _get_kwargs(
     id: UUID,
     *,
-    if_none_match: None | str | Unset = UNSET,
+    if_none_match: str | Unset = UNSET,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
     if not isinstance(if_none_match, Unset):
@@ -103,15 +103,17 @@ def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 def sync_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
-    if_none_match: None | str | Unset = UNSET,
+    client: AuthenticatedClient,
+    if_none_match: str | Unset = UNSET,
 ) -> Response[Any | Problem | str]:
     """The picture of `graph.svg` as a Graphviz DOT digraph (`dot -Tsvg` draws it), with the same
     labels, styles, colours and tooltips as far as DOT has them.
 
+     With API keys on, needs a key of role `robot` or above.
+
     Args:
         id (UUID):
-        if_none_match (None | str | Unset):
+        if_none_match (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -136,15 +138,17 @@ def sync_detailed(
 def sync(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
-    if_none_match: None | str | Unset = UNSET,
+    client: AuthenticatedClient,
+    if_none_match: str | Unset = UNSET,
 ) -> Any | Problem | str | None:
     """The picture of `graph.svg` as a Graphviz DOT digraph (`dot -Tsvg` draws it), with the same
     labels, styles, colours and tooltips as far as DOT has them.
 
+     With API keys on, needs a key of role `robot` or above.
+
     Args:
         id (UUID):
-        if_none_match (None | str | Unset):
+        if_none_match (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -164,15 +168,17 @@ def sync(
 async def asyncio_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
-    if_none_match: None | str | Unset = UNSET,
+    client: AuthenticatedClient,
+    if_none_match: str | Unset = UNSET,
 ) -> Response[Any | Problem | str]:
     """The picture of `graph.svg` as a Graphviz DOT digraph (`dot -Tsvg` draws it), with the same
     labels, styles, colours and tooltips as far as DOT has them.
 
+     With API keys on, needs a key of role `robot` or above.
+
     Args:
         id (UUID):
-        if_none_match (None | str | Unset):
+        if_none_match (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -195,15 +201,17 @@ async def asyncio_detailed(
 async def asyncio(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
-    if_none_match: None | str | Unset = UNSET,
+    client: AuthenticatedClient,
+    if_none_match: str | Unset = UNSET,
 ) -> Any | Problem | str | None:
     """The picture of `graph.svg` as a Graphviz DOT digraph (`dot -Tsvg` draws it), with the same
     labels, styles, colours and tooltips as far as DOT has them.
 
+     With API keys on, needs a key of role `robot` or above.
+
     Args:
         id (UUID):
-        if_none_match (None | str | Unset):
+        if_none_match (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

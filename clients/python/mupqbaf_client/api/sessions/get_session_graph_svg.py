@@ -14,7 +14,7 @@ from ...types import UNSET, Response, Unset
 def _get_kwargs(
     id: UUID,
     *,
-    if_none_match: None | str | Unset = UNSET,
+    if_none_match: str | Unset = UNSET,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
     if not isinstance(if_none_match, Unset):
@@ -103,8 +103,8 @@ def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 def sync_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
-    if_none_match: None | str | Unset = UNSET,
+    client: AuthenticatedClient,
+    if_none_match: str | Unset = UNSET,
 ) -> Response[Any | Problem | str]:
     """The framework of a session as an SVG picture: options at the bottom, their attackers and
     supporters above (a layered layout with few crossings); each node with its id, label, base
@@ -113,9 +113,11 @@ def sync_detailed(
     option (blue towards, red against), with a legend above the drawing. `<title>`/`<desc>` give
     a text alternative. The same state always gives the same bytes.
 
+     With API keys on, needs a key of role `robot` or above.
+
     Args:
         id (UUID):
-        if_none_match (None | str | Unset):
+        if_none_match (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -140,8 +142,8 @@ def sync_detailed(
 def sync(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
-    if_none_match: None | str | Unset = UNSET,
+    client: AuthenticatedClient,
+    if_none_match: str | Unset = UNSET,
 ) -> Any | Problem | str | None:
     """The framework of a session as an SVG picture: options at the bottom, their attackers and
     supporters above (a layered layout with few crossings); each node with its id, label, base
@@ -150,9 +152,11 @@ def sync(
     option (blue towards, red against), with a legend above the drawing. `<title>`/`<desc>` give
     a text alternative. The same state always gives the same bytes.
 
+     With API keys on, needs a key of role `robot` or above.
+
     Args:
         id (UUID):
-        if_none_match (None | str | Unset):
+        if_none_match (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -172,8 +176,8 @@ def sync(
 async def asyncio_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
-    if_none_match: None | str | Unset = UNSET,
+    client: AuthenticatedClient,
+    if_none_match: str | Unset = UNSET,
 ) -> Response[Any | Problem | str]:
     """The framework of a session as an SVG picture: options at the bottom, their attackers and
     supporters above (a layered layout with few crossings); each node with its id, label, base
@@ -182,9 +186,11 @@ async def asyncio_detailed(
     option (blue towards, red against), with a legend above the drawing. `<title>`/`<desc>` give
     a text alternative. The same state always gives the same bytes.
 
+     With API keys on, needs a key of role `robot` or above.
+
     Args:
         id (UUID):
-        if_none_match (None | str | Unset):
+        if_none_match (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -207,8 +213,8 @@ async def asyncio_detailed(
 async def asyncio(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
-    if_none_match: None | str | Unset = UNSET,
+    client: AuthenticatedClient,
+    if_none_match: str | Unset = UNSET,
 ) -> Any | Problem | str | None:
     """The framework of a session as an SVG picture: options at the bottom, their attackers and
     supporters above (a layered layout with few crossings); each node with its id, label, base
@@ -217,9 +223,11 @@ async def asyncio(
     option (blue towards, red against), with a legend above the drawing. `<title>`/`<desc>` give
     a text alternative. The same state always gives the same bytes.
 
+     With API keys on, needs a key of role `robot` or above.
+
     Args:
         id (UUID):
-        if_none_match (None | str | Unset):
+        if_none_match (str | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

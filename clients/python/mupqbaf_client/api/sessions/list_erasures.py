@@ -103,12 +103,14 @@ def _build_response(
 
 def sync_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> Response[ErasureList | Problem]:
     """Erased sessions, newest first: the audit trail of erasures (kept when the session's data is
     gone; README "Retention").
+
+     With API keys on, needs a key of role `admin` or above.
 
     Args:
         limit (int | Unset):
@@ -136,12 +138,14 @@ def sync_detailed(
 
 def sync(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> ErasureList | Problem | None:
     """Erased sessions, newest first: the audit trail of erasures (kept when the session's data is
     gone; README "Retention").
+
+     With API keys on, needs a key of role `admin` or above.
 
     Args:
         limit (int | Unset):
@@ -164,12 +168,14 @@ def sync(
 
 async def asyncio_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> Response[ErasureList | Problem]:
     """Erased sessions, newest first: the audit trail of erasures (kept when the session's data is
     gone; README "Retention").
+
+     With API keys on, needs a key of role `admin` or above.
 
     Args:
         limit (int | Unset):
@@ -195,12 +201,14 @@ async def asyncio_detailed(
 
 async def asyncio(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     limit: int | Unset = UNSET,
     cursor: str | Unset = UNSET,
 ) -> ErasureList | Problem | None:
     """Erased sessions, newest first: the audit trail of erasures (kept when the session's data is
     gone; README "Retention").
+
+     With API keys on, needs a key of role `admin` or above.
 
     Args:
         limit (int | Unset):

@@ -121,7 +121,7 @@ def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 def sync_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     order: str | Unset = UNSET,
     after_version: int | Unset = UNSET,
     before_version: int | Unset = UNSET,
@@ -132,6 +132,8 @@ def sync_detailed(
     between `after_version` and `before_version` (both exclusive): each accepted change set with
     its time, actor, the decision it led to and a line in words (version 1 is the creation). The
     cursor continues in the order it was made for.
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         id (UUID):
@@ -168,7 +170,7 @@ def sync_detailed(
 def sync(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     order: str | Unset = UNSET,
     after_version: int | Unset = UNSET,
     before_version: int | Unset = UNSET,
@@ -179,6 +181,8 @@ def sync(
     between `after_version` and `before_version` (both exclusive): each accepted change set with
     its time, actor, the decision it led to and a line in words (version 1 is the creation). The
     cursor continues in the order it was made for.
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         id (UUID):
@@ -210,7 +214,7 @@ def sync(
 async def asyncio_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     order: str | Unset = UNSET,
     after_version: int | Unset = UNSET,
     before_version: int | Unset = UNSET,
@@ -221,6 +225,8 @@ async def asyncio_detailed(
     between `after_version` and `before_version` (both exclusive): each accepted change set with
     its time, actor, the decision it led to and a line in words (version 1 is the creation). The
     cursor continues in the order it was made for.
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         id (UUID):
@@ -255,7 +261,7 @@ async def asyncio_detailed(
 async def asyncio(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     order: str | Unset = UNSET,
     after_version: int | Unset = UNSET,
     before_version: int | Unset = UNSET,
@@ -266,6 +272,8 @@ async def asyncio(
     between `after_version` and `before_version` (both exclusive): each accepted change set with
     its time, actor, the decision it led to and a line in words (version 1 is the creation). The
     cursor continues in the order it was made for.
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         id (UUID):

@@ -153,7 +153,7 @@ def _build_response(
 
 def sync_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     framework: str | Unset = UNSET,
     label: list[str] | Unset = UNSET,
     status: DecisionStatus | Unset = UNSET,
@@ -170,6 +170,8 @@ def sync_detailed(
     created and changed: a walk with `cursor` sees every session that existed when it started and
     did not change during it exactly once (a session that changes moves to the front of
     `order=updated`, before the cursor).
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         framework (str | Unset):
@@ -213,7 +215,7 @@ def sync_detailed(
 
 def sync(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     framework: str | Unset = UNSET,
     label: list[str] | Unset = UNSET,
     status: DecisionStatus | Unset = UNSET,
@@ -230,6 +232,8 @@ def sync(
     created and changed: a walk with `cursor` sees every session that existed when it started and
     did not change during it exactly once (a session that changes moves to the front of
     `order=updated`, before the cursor).
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         framework (str | Unset):
@@ -268,7 +272,7 @@ def sync(
 
 async def asyncio_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     framework: str | Unset = UNSET,
     label: list[str] | Unset = UNSET,
     status: DecisionStatus | Unset = UNSET,
@@ -285,6 +289,8 @@ async def asyncio_detailed(
     created and changed: a walk with `cursor` sees every session that existed when it started and
     did not change during it exactly once (a session that changes moves to the front of
     `order=updated`, before the cursor).
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         framework (str | Unset):
@@ -326,7 +332,7 @@ async def asyncio_detailed(
 
 async def asyncio(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     framework: str | Unset = UNSET,
     label: list[str] | Unset = UNSET,
     status: DecisionStatus | Unset = UNSET,
@@ -343,6 +349,8 @@ async def asyncio(
     created and changed: a walk with `cursor` sees every session that existed when it started and
     did not change during it exactly once (a session that changes moves to the front of
     `order=updated`, before the cursor).
+
+     With API keys on, needs a key of role `clinician` or above.
 
     Args:
         framework (str | Unset):

@@ -15,11 +15,11 @@ def _get_kwargs(
     id: UUID,
     *,
     after_version: int | Unset = UNSET,
-    last_event_id: int | None | Unset = UNSET,
+    last_event_id: int | Unset = UNSET,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
     if not isinstance(last_event_id, Unset):
-        headers["Last-Event-ID"] = last_event_id
+        headers["Last-Event-ID"] = str(last_event_id)
 
     params: dict[str, Any] = {}
 
@@ -112,9 +112,9 @@ def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 def sync_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     after_version: int | Unset = UNSET,
-    last_event_id: int | None | Unset = UNSET,
+    last_event_id: int | Unset = UNSET,
 ) -> Response[Problem | str]:
     """Streams the session's accepted changes: one SSE event `change` per change set, its `id` the
     session version and its data a [`StreamEvent`]. Reconnect with `Last-Event-ID` (browsers'
@@ -122,10 +122,24 @@ def sync_detailed(
     keep the connection open. The stream ends with an event `deleted` when the session is erased,
     `lagged` when the client fell too far behind (reconnect to resume), or `shutdown`.
 
+     **A stream** (Server-Sent Events, `text/event-stream`): the response stays open and sends events as
+    they happen, so Swagger UI's *Try it out* shows nothing until the stream ends (it waits for the end
+    of the response). Follow it with
+
+    ```
+    curl -N -H 'Accept: text/event-stream' -H "Authorization: Bearer $KEY"
+    http://localhost:8080/v1/sessions/0193a1f2-5c3d-7e4f-8a9b-0c1d2e3f4a5b/stream
+    ```
+
+    (`-N`: print each event as it arrives; leave out `Authorization` on a server without keys), or with
+    `EventSource`, or the Python client's `mupqbaf_follow`.
+
+    With API keys on, needs a key of role `clinician` or above.
+
     Args:
         id (UUID):
         after_version (int | Unset):
-        last_event_id (int | None | Unset):
+        last_event_id (int | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -151,9 +165,9 @@ def sync_detailed(
 def sync(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     after_version: int | Unset = UNSET,
-    last_event_id: int | None | Unset = UNSET,
+    last_event_id: int | Unset = UNSET,
 ) -> Problem | str | None:
     """Streams the session's accepted changes: one SSE event `change` per change set, its `id` the
     session version and its data a [`StreamEvent`]. Reconnect with `Last-Event-ID` (browsers'
@@ -161,10 +175,24 @@ def sync(
     keep the connection open. The stream ends with an event `deleted` when the session is erased,
     `lagged` when the client fell too far behind (reconnect to resume), or `shutdown`.
 
+     **A stream** (Server-Sent Events, `text/event-stream`): the response stays open and sends events as
+    they happen, so Swagger UI's *Try it out* shows nothing until the stream ends (it waits for the end
+    of the response). Follow it with
+
+    ```
+    curl -N -H 'Accept: text/event-stream' -H "Authorization: Bearer $KEY"
+    http://localhost:8080/v1/sessions/0193a1f2-5c3d-7e4f-8a9b-0c1d2e3f4a5b/stream
+    ```
+
+    (`-N`: print each event as it arrives; leave out `Authorization` on a server without keys), or with
+    `EventSource`, or the Python client's `mupqbaf_follow`.
+
+    With API keys on, needs a key of role `clinician` or above.
+
     Args:
         id (UUID):
         after_version (int | Unset):
-        last_event_id (int | None | Unset):
+        last_event_id (int | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -185,9 +213,9 @@ def sync(
 async def asyncio_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     after_version: int | Unset = UNSET,
-    last_event_id: int | None | Unset = UNSET,
+    last_event_id: int | Unset = UNSET,
 ) -> Response[Problem | str]:
     """Streams the session's accepted changes: one SSE event `change` per change set, its `id` the
     session version and its data a [`StreamEvent`]. Reconnect with `Last-Event-ID` (browsers'
@@ -195,10 +223,24 @@ async def asyncio_detailed(
     keep the connection open. The stream ends with an event `deleted` when the session is erased,
     `lagged` when the client fell too far behind (reconnect to resume), or `shutdown`.
 
+     **A stream** (Server-Sent Events, `text/event-stream`): the response stays open and sends events as
+    they happen, so Swagger UI's *Try it out* shows nothing until the stream ends (it waits for the end
+    of the response). Follow it with
+
+    ```
+    curl -N -H 'Accept: text/event-stream' -H "Authorization: Bearer $KEY"
+    http://localhost:8080/v1/sessions/0193a1f2-5c3d-7e4f-8a9b-0c1d2e3f4a5b/stream
+    ```
+
+    (`-N`: print each event as it arrives; leave out `Authorization` on a server without keys), or with
+    `EventSource`, or the Python client's `mupqbaf_follow`.
+
+    With API keys on, needs a key of role `clinician` or above.
+
     Args:
         id (UUID):
         after_version (int | Unset):
-        last_event_id (int | None | Unset):
+        last_event_id (int | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -222,9 +264,9 @@ async def asyncio_detailed(
 async def asyncio(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     after_version: int | Unset = UNSET,
-    last_event_id: int | None | Unset = UNSET,
+    last_event_id: int | Unset = UNSET,
 ) -> Problem | str | None:
     """Streams the session's accepted changes: one SSE event `change` per change set, its `id` the
     session version and its data a [`StreamEvent`]. Reconnect with `Last-Event-ID` (browsers'
@@ -232,10 +274,24 @@ async def asyncio(
     keep the connection open. The stream ends with an event `deleted` when the session is erased,
     `lagged` when the client fell too far behind (reconnect to resume), or `shutdown`.
 
+     **A stream** (Server-Sent Events, `text/event-stream`): the response stays open and sends events as
+    they happen, so Swagger UI's *Try it out* shows nothing until the stream ends (it waits for the end
+    of the response). Follow it with
+
+    ```
+    curl -N -H 'Accept: text/event-stream' -H "Authorization: Bearer $KEY"
+    http://localhost:8080/v1/sessions/0193a1f2-5c3d-7e4f-8a9b-0c1d2e3f4a5b/stream
+    ```
+
+    (`-N`: print each event as it arrives; leave out `Authorization` on a server without keys), or with
+    `EventSource`, or the Python client's `mupqbaf_follow`.
+
+    With API keys on, needs a key of role `clinician` or above.
+
     Args:
         id (UUID):
         after_version (int | Unset):
-        last_event_id (int | None | Unset):
+        last_event_id (int | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

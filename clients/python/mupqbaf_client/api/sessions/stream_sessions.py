@@ -17,11 +17,11 @@ def _get_kwargs(
     status: DecisionStatus | Unset = UNSET,
     selected: str | Unset = UNSET,
     after_seq: int | Unset = UNSET,
-    last_event_id: int | None | Unset = UNSET,
+    last_event_id: int | Unset = UNSET,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
     if not isinstance(last_event_id, Unset):
-        headers["Last-Event-ID"] = last_event_id
+        headers["Last-Event-ID"] = str(last_event_id)
 
     params: dict[str, Any] = {}
 
@@ -122,13 +122,13 @@ def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 
 def sync_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     framework: str | Unset = UNSET,
     label: list[str] | Unset = UNSET,
     status: DecisionStatus | Unset = UNSET,
     selected: str | Unset = UNSET,
     after_seq: int | Unset = UNSET,
-    last_event_id: int | None | Unset = UNSET,
+    last_event_id: int | Unset = UNSET,
 ) -> Response[Problem | str]:
     """Streams the accepted changes of every session matching the filters (a ward's tablet): one
     SSE event `change` per change set (data: WardEvent) and one `erased` per erasure (data:
@@ -137,13 +137,27 @@ def sync_detailed(
     the last event received. Comment lines every 15 s keep the connection open. The stream ends
     with `lagged` when the client fell too far behind (reconnect to resume) or `shutdown`.
 
+     **A stream** (Server-Sent Events, `text/event-stream`): the response stays open and sends events as
+    they happen, so Swagger UI's *Try it out* shows nothing until the stream ends (it waits for the end
+    of the response). Follow it with
+
+    ```
+    curl -N -H 'Accept: text/event-stream' -H "Authorization: Bearer $KEY"
+    http://localhost:8080/v1/stream?label=room%3D3B
+    ```
+
+    (`-N`: print each event as it arrives; leave out `Authorization` on a server without keys), or with
+    `EventSource`, or the Python client's `mupqbaf_follow`.
+
+    With API keys on, needs a key of role `clinician` or above.
+
     Args:
         framework (str | Unset):
         label (list[str] | Unset):
         status (DecisionStatus | Unset): Whether MUPCR found a unique maximum.
         selected (str | Unset):
         after_seq (int | Unset):
-        last_event_id (int | None | Unset):
+        last_event_id (int | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -171,13 +185,13 @@ def sync_detailed(
 
 def sync(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     framework: str | Unset = UNSET,
     label: list[str] | Unset = UNSET,
     status: DecisionStatus | Unset = UNSET,
     selected: str | Unset = UNSET,
     after_seq: int | Unset = UNSET,
-    last_event_id: int | None | Unset = UNSET,
+    last_event_id: int | Unset = UNSET,
 ) -> Problem | str | None:
     """Streams the accepted changes of every session matching the filters (a ward's tablet): one
     SSE event `change` per change set (data: WardEvent) and one `erased` per erasure (data:
@@ -186,13 +200,27 @@ def sync(
     the last event received. Comment lines every 15 s keep the connection open. The stream ends
     with `lagged` when the client fell too far behind (reconnect to resume) or `shutdown`.
 
+     **A stream** (Server-Sent Events, `text/event-stream`): the response stays open and sends events as
+    they happen, so Swagger UI's *Try it out* shows nothing until the stream ends (it waits for the end
+    of the response). Follow it with
+
+    ```
+    curl -N -H 'Accept: text/event-stream' -H "Authorization: Bearer $KEY"
+    http://localhost:8080/v1/stream?label=room%3D3B
+    ```
+
+    (`-N`: print each event as it arrives; leave out `Authorization` on a server without keys), or with
+    `EventSource`, or the Python client's `mupqbaf_follow`.
+
+    With API keys on, needs a key of role `clinician` or above.
+
     Args:
         framework (str | Unset):
         label (list[str] | Unset):
         status (DecisionStatus | Unset): Whether MUPCR found a unique maximum.
         selected (str | Unset):
         after_seq (int | Unset):
-        last_event_id (int | None | Unset):
+        last_event_id (int | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -215,13 +243,13 @@ def sync(
 
 async def asyncio_detailed(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     framework: str | Unset = UNSET,
     label: list[str] | Unset = UNSET,
     status: DecisionStatus | Unset = UNSET,
     selected: str | Unset = UNSET,
     after_seq: int | Unset = UNSET,
-    last_event_id: int | None | Unset = UNSET,
+    last_event_id: int | Unset = UNSET,
 ) -> Response[Problem | str]:
     """Streams the accepted changes of every session matching the filters (a ward's tablet): one
     SSE event `change` per change set (data: WardEvent) and one `erased` per erasure (data:
@@ -230,13 +258,27 @@ async def asyncio_detailed(
     the last event received. Comment lines every 15 s keep the connection open. The stream ends
     with `lagged` when the client fell too far behind (reconnect to resume) or `shutdown`.
 
+     **A stream** (Server-Sent Events, `text/event-stream`): the response stays open and sends events as
+    they happen, so Swagger UI's *Try it out* shows nothing until the stream ends (it waits for the end
+    of the response). Follow it with
+
+    ```
+    curl -N -H 'Accept: text/event-stream' -H "Authorization: Bearer $KEY"
+    http://localhost:8080/v1/stream?label=room%3D3B
+    ```
+
+    (`-N`: print each event as it arrives; leave out `Authorization` on a server without keys), or with
+    `EventSource`, or the Python client's `mupqbaf_follow`.
+
+    With API keys on, needs a key of role `clinician` or above.
+
     Args:
         framework (str | Unset):
         label (list[str] | Unset):
         status (DecisionStatus | Unset): Whether MUPCR found a unique maximum.
         selected (str | Unset):
         after_seq (int | Unset):
-        last_event_id (int | None | Unset):
+        last_event_id (int | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -262,13 +304,13 @@ async def asyncio_detailed(
 
 async def asyncio(
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     framework: str | Unset = UNSET,
     label: list[str] | Unset = UNSET,
     status: DecisionStatus | Unset = UNSET,
     selected: str | Unset = UNSET,
     after_seq: int | Unset = UNSET,
-    last_event_id: int | None | Unset = UNSET,
+    last_event_id: int | Unset = UNSET,
 ) -> Problem | str | None:
     """Streams the accepted changes of every session matching the filters (a ward's tablet): one
     SSE event `change` per change set (data: WardEvent) and one `erased` per erasure (data:
@@ -277,13 +319,27 @@ async def asyncio(
     the last event received. Comment lines every 15 s keep the connection open. The stream ends
     with `lagged` when the client fell too far behind (reconnect to resume) or `shutdown`.
 
+     **A stream** (Server-Sent Events, `text/event-stream`): the response stays open and sends events as
+    they happen, so Swagger UI's *Try it out* shows nothing until the stream ends (it waits for the end
+    of the response). Follow it with
+
+    ```
+    curl -N -H 'Accept: text/event-stream' -H "Authorization: Bearer $KEY"
+    http://localhost:8080/v1/stream?label=room%3D3B
+    ```
+
+    (`-N`: print each event as it arrives; leave out `Authorization` on a server without keys), or with
+    `EventSource`, or the Python client's `mupqbaf_follow`.
+
+    With API keys on, needs a key of role `clinician` or above.
+
     Args:
         framework (str | Unset):
         label (list[str] | Unset):
         status (DecisionStatus | Unset): Whether MUPCR found a unique maximum.
         selected (str | Unset):
         after_seq (int | Unset):
-        last_event_id (int | None | Unset):
+        last_event_id (int | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

@@ -139,7 +139,7 @@ def _build_response(
 def sync_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: ChangeSet,
     if_match: str | Unset = UNSET,
 ) -> Response[Problem | WhatIfView]:
@@ -147,6 +147,8 @@ def sync_detailed(
     answers the decision, explanation and change explanation it would lead to. Writes nothing: no
     new version, no event, no stream notice. Invalid change sets are refused with 422 as `PATCH`
     refuses them, and a change a feature of an interaction may not make on its own with 409.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -182,7 +184,7 @@ def sync_detailed(
 def sync(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: ChangeSet,
     if_match: str | Unset = UNSET,
 ) -> Problem | WhatIfView | None:
@@ -190,6 +192,8 @@ def sync(
     answers the decision, explanation and change explanation it would lead to. Writes nothing: no
     new version, no event, no stream notice. Invalid change sets are refused with 422 as `PATCH`
     refuses them, and a change a feature of an interaction may not make on its own with 409.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -220,7 +224,7 @@ def sync(
 async def asyncio_detailed(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: ChangeSet,
     if_match: str | Unset = UNSET,
 ) -> Response[Problem | WhatIfView]:
@@ -228,6 +232,8 @@ async def asyncio_detailed(
     answers the decision, explanation and change explanation it would lead to. Writes nothing: no
     new version, no event, no stream notice. Invalid change sets are refused with 422 as `PATCH`
     refuses them, and a change a feature of an interaction may not make on its own with 409.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
@@ -261,7 +267,7 @@ async def asyncio_detailed(
 async def asyncio(
     id: UUID,
     *,
-    client: AuthenticatedClient | Client,
+    client: AuthenticatedClient,
     body: ChangeSet,
     if_match: str | Unset = UNSET,
 ) -> Problem | WhatIfView | None:
@@ -269,6 +275,8 @@ async def asyncio(
     answers the decision, explanation and change explanation it would lead to. Writes nothing: no
     new version, no event, no stream notice. Invalid change sets are refused with 422 as `PATCH`
     refuses them, and a change a feature of an interaction may not make on its own with 409.
+
+     With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (UUID):
