@@ -8,9 +8,13 @@
 #              showing the diff, when it differs from the committed clients/python/
 #   build      cargo test --no-run: the binary as the tests build it (CARGO_TARGET_DIR is honoured)
 #   robot      starts the server on a free loopback port with a temporary SQLite database, installs
-#              the committed client into the venv (pip install ./clients/python) and runs
-#              examples/robot_loop.py against it; the server is stopped on exit
-#   typecheck  mypy --strict examples/robot_loop.py against the installed client
+#              the committed client and its hand-written follow layer into the venv
+#              (pip install ./clients/python ./clients/python-follow) and runs
+#              examples/robot_loop.py and clients/python-follow/test_follow.py (streams followed as
+#              typed events, explanation links, If-Match retry, Idempotency-Key) against it; the
+#              server is stopped on exit
+#   typecheck  mypy --strict on examples/robot_loop.py and the follow layer with its test, against
+#              the installed client (mypy installed into the venv only when missing)
 # Prints how long each stage took; exits non-zero on the first failure.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -81,9 +85,9 @@ stage_start robot
 SERVER_PID=$!
 # The committed client, as a user installs it (its build backend is in the venv already), while the
 # server starts.
-"$PY" -m pip uninstall -q -y mupqbaf-client >/dev/null 2>&1 || true
-"$PY" -m pip install -q --disable-pip-version-check --no-build-isolation ./clients/python ||
-  fail "pip install ./clients/python"
+"$PY" -m pip uninstall -q -y mupqbaf-client mupqbaf-follow >/dev/null 2>&1 || true
+"$PY" -m pip install -q --disable-pip-version-check --no-build-isolation ./clients/python ./clients/python-follow ||
+  fail "pip install ./clients/python ./clients/python-follow"
 for _ in $(seq 1 100); do
   [ -s "$WORK/addr" ] && break
   kill -0 "$SERVER_PID" 2>/dev/null || { cat "$WORK/server.log" >&2; fail "the server exited during start-up"; }
@@ -96,11 +100,19 @@ if ! "$PY" examples/robot_loop.py --base-url "http://$ADDR"; then
   cat "$WORK/server.log" >&2
   fail "examples/robot_loop.py against http://$ADDR"
 fi
+if ! "$PY" clients/python-follow/test_follow.py --base-url "http://$ADDR"; then
+  echo "--- server log ---" >&2
+  cat "$WORK/server.log" >&2
+  fail "clients/python-follow/test_follow.py against http://$ADDR"
+fi
 stage_end
 
 stage_start typecheck
-mypy --strict --cache-dir "$(dirname "$MUPQBAF_VENV")/mypy-cache" examples/robot_loop.py ||
-  fail "examples/robot_loop.py does not type-check against the generated client"
+command -v mypy >/dev/null 2>&1 || "$PY" -m pip install -q --disable-pip-version-check "$(grep '^mypy==' clients/python-requirements.txt)" ||
+  fail "pip install mypy"
+mypy --strict --cache-dir "$(dirname "$MUPQBAF_VENV")/mypy-cache" examples/robot_loop.py \
+  clients/python-follow/mupqbaf_follow clients/python-follow/test_follow.py ||
+  fail "examples/robot_loop.py or clients/python-follow do not type-check against the generated client"
 stage_end
 
 echo "python-client: all stages passed"

@@ -13,7 +13,7 @@ session's `preferences` back unchanged in a change set.
 Every step checks what the service answers; the first mismatch prints FAIL and exits with status 1
 (2 when the server cannot be reached). About 15 requests.
 
-    pip install ./clients/python
+    pip install ./clients/python ./clients/python-follow
     python3 examples/robot_loop.py --base-url http://127.0.0.1:8080
 """
 
@@ -24,12 +24,13 @@ import sys
 from typing import Any, TypeVar, cast
 
 import httpx
-from mupqbaf_client import Client
+from mupqbaf_client import AuthenticatedClient
 
 # The endpoint modules are named after the document's operation ids.
 from mupqbaf_client.api.sessions import change_session, create_session, get_decision, get_session, list_events
 from mupqbaf_client.models import ChangeSet, CreateSession, DecisionView, EventList, Explanation, Problem, SessionView
 from mupqbaf_client.types import Response
+from mupqbaf_follow import connect
 
 ROBOT = "robot-1"
 TABLET = "tablet"
@@ -70,7 +71,7 @@ def strengths(view: SessionView | DecisionView) -> dict[str, float]:
     return dict(view.decision.strengths.additional_properties)
 
 
-def report(client: Client, session: SessionView, etag: str, change: ChangeSet, what: str) -> tuple[SessionView, str]:
+def report(client: AuthenticatedClient, session: SessionView, etag: str, change: ChangeSet, what: str) -> tuple[SessionView, str]:
     """Sends one observation as a conditional change to `session`, held at `etag`; on 412 re-reads the
     session and tries again. Returns the new session view and its ETag."""
     session_id = session.id
@@ -90,7 +91,9 @@ def report(client: Client, session: SessionView, etag: str, change: ChangeSet, w
 
 
 def run(base_url: str) -> None:
-    with Client(base_url=base_url, timeout=httpx.Timeout(10.0), raise_on_unexpected_status=True) as client:
+    # The contract declares the bearer key (optional on a server without --api-keys), so the calls
+    # take an AuthenticatedClient; `connect` makes one that sends no key.
+    with connect(base_url, key=None, raise_on_unexpected_status=True) as client:
         # 1. Start the interaction: the paper's first example.
         body = CreateSession.from_dict(
             {
