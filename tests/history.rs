@@ -220,7 +220,7 @@ async fn events_in_either_order_within_windows_with_lines_in_words() {
              Risk of falling detected: base score 0.8 → 0.25",
             "Care recipient now prefers Repeat the test",
             "added argument Dizzy today; added: Dizzy today attacks Repeat the test",
-            "semantics set to df_quad; ties now go to the first option",
+            "arguments now weighed with the DF-QuAD semantics; ties now go to the first option",
         ]
     );
     // The score before a change comes from the log even when the page starts after it.

@@ -31,4 +31,5 @@ mod search;
 mod stream;
 mod ui;
 mod upgrade;
+mod words;
 mod write_size;

@@ -54,12 +54,17 @@ impl Names {
         }
     }
 
-    /// The user's label, or their id.
+    /// The user's label, or their id as words ("Care recipient" for `care_recipient`): a person
+    /// reads the line, not a program.
     pub fn user(&self, id: &str) -> String {
-        self.users
-            .get(id)
-            .cloned()
-            .unwrap_or_else(|| id.to_string())
+        self.users.get(id).cloned().unwrap_or_else(|| {
+            let words = id.replace('_', " ");
+            let mut chars = words.chars();
+            match chars.next() {
+                Some(c) => c.to_uppercase().chain(chars).collect(),
+                None => words,
+            }
+        })
     }
 
     /// The words for an argument being put forward: task arguments are observed, a user's
@@ -187,7 +192,10 @@ fn clauses(change: &Change, names: &Names, before: &Scores) -> Vec<String> {
         out.push(preference(names, user, row));
     }
     if let Some(s) = change.semantics {
-        out.push(format!("semantics set to {s}"));
+        out.push(format!(
+            "arguments now weighed with the {} semantics",
+            semantics_name(s)
+        ));
     }
     if let Some(p) = &change.tie_policy {
         out.push(match p {
@@ -219,6 +227,19 @@ fn clauses(change: &Change, names: &Names, before: &Scores) -> Vec<String> {
         ));
     }
     out
+}
+
+/// A semantics as the literature names it (not its wire id).
+fn semantics_name(s: crate::qbaf::SemanticsKind) -> &'static str {
+    use crate::qbaf::SemanticsKind::*;
+    match s {
+        QuadraticEnergy => "quadratic energy",
+        DfQuad => "DF-QuAD",
+        EulerBased => "Euler-based",
+        MlpBased => "MLP-based",
+        SquaredDfQuad => "squared DF-QuAD",
+        EulerBasedTop => "Euler-based top",
+    }
 }
 
 /// A label value as it reads in a description: quoted (JSON-escaped) when it holds a space, a
@@ -426,11 +447,11 @@ mod tests {
             ])),
             ..Change::default()
         };
-        // Users in the framework's order; a user without a label is named by id.
+        // Users in the framework's order; a user without a label is named by their id in words.
         assert_eq!(
             line(2, c),
             "Caregiver now prefers Repeat the test; \
-             care_recipient now prefers Do not repeat the test and is against Repeat the test"
+             Care recipient now prefers Do not repeat the test and is against Repeat the test"
         );
         let c = Change {
             preferences: Some(BTreeMap::from([
@@ -441,7 +462,7 @@ mod tests {
         };
         assert_eq!(
             line(2, c),
-            "Caregiver is now indifferent; care_recipient is now against Repeat the test"
+            "Caregiver is now indifferent; Care recipient is now against Repeat the test"
         );
     }
 
@@ -479,7 +500,7 @@ mod tests {
         };
         assert_eq!(
             line(2, c),
-            "semantics set to df_quad; ties now go to Do not repeat the test"
+            "arguments now weighed with the DF-QuAD semantics; ties now go to Do not repeat the test"
         );
         let first = Change {
             tie_policy: Some(TiePolicy::First),
@@ -549,7 +570,7 @@ mod tests {
             line(2, c),
             "no longer observed: Lost balance in the SPPB standing-balance test; \
              observed: Risk of falling; Packed schedule: base score 0.9 → 0.5; \
-             semantics set to euler_based"
+             arguments now weighed with the Euler-based semantics"
         );
     }
 

@@ -264,7 +264,11 @@ pub fn short(
             if let Some(d) = notable(false) {
                 // "even though of X" does not read: an owner-less argument is named alone.
                 let d = d.strip_prefix("of ").map_or(d.clone(), str::to_string);
-                s.push_str(&format!(", even though {d}"));
+                let both = format!("{s}, even though {d}.");
+                // Too long to say whole: the reason alone, rather than a label cut off mid-way.
+                if both.split_whitespace().count() <= SHORT_WORDS {
+                    return both;
+                }
             }
             s.push('.');
             s
