@@ -2,14 +2,18 @@
 # End-to-end test of the session viewer (/ui/) in headless Chromium (issue 12), in stages:
 #   setup   Debian's chromium and chromium-driver (apt only when missing), Python 3 with venv, and
 #           the pins of .ci/browser-requirements.txt (selenium) in a venv outside the clone,
-#           ${XDG_CACHE_HOME:-$HOME/.cache}/mupqbaf-ci/browser (reinstalled only when the pins change)
+#           ${XDG_CACHE_HOME:-$HOME/.cache}/mupqbaf-ci/browser (reinstalled only when the pins change),
+#           and the npm package axe-core (pinned: AXE_VERSION) beside it, installed with npm only
+#           when missing; the test injects its axe.min.js into the pages (the pages never load it)
 #   build   cargo test --no-run: the debug binary as the tests build it (CARGO_TARGET_DIR is honoured)
 #   server  two servers on free loopback ports (127.0.0.1:0, --port-file), each with a temporary
 #           database: one open, one with --api-keys (a clinician key and a robot key made here)
-#   e2e     .ci/browser_test.py: the list and session pages at 800x1280 and 1280x800, a PATCH that
-#           shows up without a reload, no horizontal overflow, keyboard focus, touch targets, the
-#           API-key flow, and a reconnect after the server restarts (a third server, which the
-#           test starts and stops itself on the same port and file; see that file)
+#   e2e     .ci/browser_test.py: the list and session pages at 800x1280 and 1280x800 (and the list
+#           on a phone), a PATCH that shows up without a reload on the session page and in its list
+#           row (within 1 s), words without ids, axe-core (no serious or critical violation), no
+#           horizontal overflow, keyboard focus, touch targets, the API-key flow, Swagger UI's
+#           Authorize with keys on, and a reconnect after the server restarts (a third server,
+#           which the test starts and stops itself on the same port and file; see that file)
 # Selenium is pointed at /usr/bin/chromedriver; Selenium Manager is kept offline (SE_OFFLINE).
 # Prints how long each stage took.
 #
@@ -34,6 +38,9 @@ esac
 
 VENV=${XDG_CACHE_HOME:-$HOME/.cache}/mupqbaf-ci/browser
 REQ=$ROOT/.ci/browser-requirements.txt
+AXE_VERSION=4.14.1
+AXE_DIR=${XDG_CACHE_HOME:-$HOME/.cache}/mupqbaf-ci/axe-core-$AXE_VERSION
+AXE=$AXE_DIR/node_modules/axe-core/axe.min.js
 WORK=$(mktemp -d)
 PIDS=()
 cleanup() {
@@ -88,6 +95,15 @@ if ! cmp -s "$REQ" "$VENV/.mupqbaf-requirements" ||
   "$VENV/bin/python" -m pip install -q --disable-pip-version-check -r "$REQ" || fail "pip install -r $REQ"
   cp "$REQ" "$VENV/.mupqbaf-requirements"
 fi
+if [ ! -s "$AXE" ]; then
+  command -v npm >/dev/null 2>&1 || apt_install npm || fail "apt-get install npm"
+  mkdir -p "$AXE_DIR"
+  echo "browser: installing axe-core@$AXE_VERSION into $AXE_DIR" >&2
+  npm install --prefix "$AXE_DIR" --no-save --no-audit --no-fund --silent "axe-core@$AXE_VERSION" >/dev/null ||
+    fail "npm install axe-core@$AXE_VERSION"
+  [ -s "$AXE" ] || fail "npm installed axe-core without $AXE"
+fi
+echo "axe-core $AXE_VERSION"
 /usr/bin/chromium --version 2>/dev/null | head -n 1
 /usr/bin/chromedriver --version | head -n 1
 echo "selenium $("$VENV/bin/python" -c 'import selenium; print(selenium.__version__)')"
@@ -146,7 +162,7 @@ else
   picture=()
   [ "${MUPQBAF_BROWSER_PICTURE:-1}" = 1 ] && picture=(--expect-picture)
   "$VENV/bin/python" .ci/browser_test.py --open "$OPEN" --keyed "$KEYED" --key "$CLINICIAN_KEY" \
-    --robot-key "$ROBOT_KEY" --bin "$BIN" "${picture[@]}" || status=$?
+    --robot-key "$ROBOT_KEY" --bin "$BIN" --axe "$AXE" "${picture[@]}" || status=$?
 fi
 if [ "$status" != 0 ]; then
   for log in "$WORK"/*.log; do

@@ -1,10 +1,13 @@
 """End-to-end test of the session viewer (/ui/) in headless Chromium, driven by .ci/browser.sh.
 
 Modes:
-  test         --open URL --keyed URL --key KEY [--robot-key KEY] [--expect-picture]
-               the viewer against an open server and a server with API keys (see check_* below)
+  test         --open URL --keyed URL --key KEY [--robot-key KEY] [--expect-picture] [--axe FILE]
+               the viewer against an open server and a server with API keys (see check_* below);
+               with --axe (axe-core's axe.min.js), axe-core audits the list and session pages in
+               both orientations: no serious or critical violation
   screenshots  --open URL --screenshots DIR
-               PNGs of the viewer for the paper's worked examples 1 and 2 and scenario 2
+               PNGs of the viewer for the paper's worked examples 1 and 2 and scenario 2, and of
+               the list in landscape, portrait and on a phone
 
 Selenium is pointed at Debian's /usr/bin/chromedriver and /usr/bin/chromium explicitly, and
 Selenium Manager is told to stay offline: nothing is downloaded. Every check waits for the page
@@ -40,6 +43,8 @@ CHROMEDRIVER = os.environ.get("MUPQBAF_CHROMEDRIVER", "/usr/bin/chromedriver")
 WAIT = float(os.environ.get("MUPQBAF_BROWSER_WAIT", "20"))
 PORTRAIT = (800, 1280)
 LANDSCAPE = (1280, 800)
+PHONE = (390, 844)
+AXE = None  # axe-core's source, injected by the test (never served by the page)
 
 CAREGIVER_REPEATS = {"caregiver": {"r": "+", "not_r": "-"}, "care_recipient": {"r": "-", "not_r": "+"}}
 CAREGIVER_DOES_NOT = {"caregiver": {"r": "-", "not_r": "+"}, "care_recipient": {"r": "+", "not_r": "-"}}
@@ -163,6 +168,43 @@ def no_stray_values(driver, where):
     check(not stray, f"{where}: the page shows {sorted(set(stray))} as text")
 
 
+RAW_ID = re.compile(r"\b(?:CG\d+|CR\d+|T\d+|CGS\d+|CRS\d+|not_r|care_recipient)\b|/v1/")
+
+
+def no_raw_ids(driver, where):
+    """A clinician reads labels, never argument or option ids or API routes (the picture aside:
+    its boxes are drawn by the server)."""
+    shown = js(
+        driver,
+        """
+        const m = document.querySelector('main').cloneNode(true);
+        for (const e of m.querySelectorAll('#picture, script, style')) e.remove();
+        return m.textContent;""",
+    )
+    raw = sorted(set(RAW_ID.findall(shown)))
+    check(not raw, f"{where}: the page shows ids or API routes: {raw}")
+
+
+def axe(driver, where):
+    """axe-core on the page as it is: no serious or critical violation."""
+    if AXE is None:
+        return
+    js(driver, AXE)
+    result = driver.execute_async_script(
+        """
+        const done = arguments[arguments.length - 1];
+        axe.run(document, {resultTypes: ['violations']})
+          .then((r) => done(r.violations.map((v) => ({id: v.id, impact: v.impact, help: v.help,
+                nodes: v.nodes.slice(0, 3).map((n) => n.target.join(' '))}))),
+                (e) => done({error: String(e)}));"""
+    )
+    check(not isinstance(result, dict), f"{where}: axe-core failed: {result}")
+    bad = [v for v in result if v["impact"] in ("serious", "critical")]
+    check(not bad, f"{where}: axe-core finds serious or critical violations: {bad}")
+    minor = sorted({v["id"] for v in result})
+    print(f"browser: {where}: axe-core clean (serious/critical); minor: {minor or 'none'}")
+
+
 def touch_targets(driver, where):
     small = js(
         driver,
@@ -253,6 +295,13 @@ def check_list(driver, base, sid, size):
     row = js(driver, "return document.querySelector(arguments[0]).closest('tr').innerText", link)
     check("room=3B" in row and "robot=tiago-2" in row, f"{where}: labels missing from the row: {row!r}")
     check("Repeat the test" in row or "Do not repeat the test" in row, f"{where}: no decision in the row: {row!r}")
+    # Room first, then the robot (not alphabetical), in the row's name and its tags.
+    name = text(driver, link) or ""
+    check(name.startswith("room 3B") and "robot tiago-2" in name, f"{where}: the row's name {name!r}")
+    check(row.index("room=3B") < row.index("robot=tiago-2"), f"{where}: tags not room first: {row!r}")
+    wait_for(driver, f"{where}: the ward stream", lambda d: js(d, "return document.getElementById('live').dataset.state") == "open")
+    no_raw_ids(driver, where)
+    axe(driver, where)
     check(js(driver, "return document.querySelectorAll('th[scope=col]').length") == 4, f"{where}: table headers")
     no_horizontal_overflow(driver, where)
     touch_targets(driver, where)
@@ -368,8 +417,15 @@ def check_session(
     open_session(driver, base, sid, size)
     verdict = text(driver, "#verdict") or ""
     check(verdict == "Selected: " + expect_before, f"{where}: verdict {verdict!r}, expected {expect_before!r}")
+    # The because/despite summary leads; the long one is one tap away.
     summary = text(driver, "#summary") or ""
-    check(summary.startswith(f'The robot chose "{expect_before}"'), f"{where}: summary {summary!r}")
+    check(summary.startswith(f'For "{expect_before}"'), f"{where}: summary {summary!r}")
+    full = js(driver, "const e = document.getElementById('summary-full'); return e ? e.textContent : ''")
+    check(full.startswith(f'The robot chose "{expect_before}"'), f"{where}: the full summary {full!r}")
+    case = text(driver, "#case") or ""
+    check("C.1" not in case and "users disagree" in case, f"{where}: the case in words {case!r}")
+    no_raw_ids(driver, where)
+    axe(driver, where)
     rae_sorted(driver, where)
     users = text(driver, "#users") or ""
     check("Caregiver" in users and "Care recipient" in users, f"{where}: users missing: {users!r}")
@@ -419,8 +475,9 @@ def check_session(
     wait_for(
         driver,
         f"{where}: the summary of the new decision",
-        lambda d: (text(d, "#summary") or "").startswith(f'The robot chose "{expect_after}"'),
+        lambda d: (text(d, "#summary") or "").startswith(f'For "{expect_after}"'),
     )
+    no_raw_ids(driver, where + " after the change")
     check_picture(driver, where, expect_picture)
     no_horizontal_overflow(driver, where + " after the change")
     no_stray_values(driver, where + " after the change")
@@ -456,7 +513,8 @@ def check_tie_and_history(driver, base):
     open_session(driver, base, s["id"], PORTRAIT)
     verdict = text(driver, "#verdict")
     check(
-        verdict == "Tie between Repeat the test and Do not repeat the test: the robot reports it",
+        verdict == "A tie between Repeat the test and Do not repeat the test: "
+        "the robot asks the users for more arguments",
         f"{where}: {verdict!r}",
     )
     versions = "return [...document.querySelectorAll('#timeline li')].map((li) => Number(li.dataset.version))"
@@ -478,7 +536,7 @@ def check_erasure(driver, base):
     check(js(driver, "return document.getElementById('live').dataset.state") == "off", f"{where}: still following")
     check(text(driver, "#verdict") == "Selected: Repeat the test", f"{where}: the last state is gone")
     driver.refresh()
-    wait_for(driver, f"{where}: the page of an erased session", lambda d: "no session" in (text(d, "#problems") or ""))
+    wait_for(driver, f"{where}: the page of an erased session", lambda d: "does not exist" in (text(d, "#problems") or ""))
 
 
 def check_keys(driver, base, key, robot_key):
@@ -528,6 +586,7 @@ def check_keys(driver, base, key, robot_key):
         )
         check(text(driver, "#verdict") == "Selected: Do not repeat the test", f"{where}: robot key verdict")
         check(driver.find_element(By.ID, "key-panel").is_displayed(), f"{where}: no key form after a 403")
+        no_raw_ids(driver, where + ", robot key")
     # Forgetting the key brings the form back.
     js(driver, "sessionStorage.setItem('mupqbaf.apiKey', arguments[0])", key)
     driver.refresh()
@@ -538,6 +597,100 @@ def check_keys(driver, base, key, robot_key):
         f"{where}: the key form after forgetting the key",
         lambda d: d.find_element(By.ID, "key-panel").is_displayed(),
     )
+
+
+def check_live_list(driver, base):
+    """The list follows the ward stream: a PATCH updates its row in place (within 1 s, no reload),
+    a new session is announced with a way to show it, an erased one is marked."""
+    where = "live list"
+    room = "L" + str(int(time.time() * 1000) % 100000)
+    s = create_session(base, labels={"room": room}, active=["CG4", "CG5", "CR3"], preferences=CAREGIVER_REPEATS)
+    viewport(driver, PORTRAIT)
+    driver.get(f"{base}/ui/?label=room%3D{room}")
+    row = f'tr[data-session="{s["id"]}"]'
+    wait_for(
+        driver,
+        f"{where}: the row and the open ward stream",
+        lambda d: d.find_elements(By.CSS_SELECTOR, row)
+        and js(d, "return document.getElementById('live').dataset.state") == "open",
+    )
+    check("Repeat the test" in (text(driver, row + " .verdict") or ""), f"{where}: {text(driver, row)!r}")
+    js(driver, "window.__viewerSentinel = 'list'")
+    t0 = time.monotonic()
+    patch(base, s["id"], {"activate": ["T3"], "actor": "browser-test"})
+    wait_for(
+        driver,
+        f"{where}: the row's new decision",
+        lambda d: text(d, row + " .verdict") == "Do not repeat the test",
+        timeout=1.0,
+    )
+    ms = 1000 * (time.monotonic() - t0)
+    print(f"browser: {where}: the row showed the new decision {ms:.0f} ms after the PATCH")
+    check("1 change" in (text(driver, row + " td.updated") or ""), f"{where}: {text(driver, row + ' td.updated')!r}")
+    wait_for(
+        driver,
+        f"{where}: the row's new summary",
+        lambda d: "Do not repeat the test" in (text(d, row + " td.decision .muted") or ""),
+    )
+    check(js(driver, "return window.__viewerSentinel") == "list", f"{where}: the page reloaded")
+    # A new session of the ward is announced, not inserted unasked.
+    create_session(base, labels={"room": room, "robot": "tiago-9"}, active=["CG4"], preferences=CAREGIVER_REPEATS)
+    wait_for(driver, f"{where}: the new session announced", lambda d: "new session" in (text(d, "#news") or ""))
+    check(f"room {room}, robot tiago-9" in (text(driver, "#news") or ""), f"{where}: {text(driver, '#news')!r}")
+    axe(driver, where + " with news")
+    # Erased while shown.
+    call(base, "DELETE", f"/v1/sessions/{s['id']}")
+    wait_for(driver, f"{where}: the erased row", lambda d: "Erased" in (text(d, row + " td.decision") or ""))
+    check(js(driver, "return window.__viewerSentinel") == "list", f"{where}: the page reloaded")
+
+
+def check_phone_list(driver, base, sid):
+    """On a phone the filters are collapsed: the results are on the first screen."""
+    where = f"/ui/ at {PHONE[0]}x{PHONE[1]}"
+    viewport(driver, PHONE)
+    driver.get(base + "/ui/")
+    link = f'a[href="/ui/sessions/{sid}"]'
+    wait_for(driver, f"{where}: the session's row", lambda d: d.find_elements(By.CSS_SELECTOR, link))
+    check(not js(driver, "return document.getElementById('filter-box').open"), f"{where}: the filters are open")
+    top = js(driver, "return document.getElementById('sessions').getBoundingClientRect().top")
+    check(top < PHONE[1] * 0.6, f"{where}: the results start at {top:.0f} px, below the first screen")
+    driver.find_element(By.ID, "filter-summary").click()
+    wait_for(driver, f"{where}: the filters opened", lambda d: d.find_element(By.ID, "f-label-1").is_displayed())
+    no_horizontal_overflow(driver, where)
+
+
+def check_swagger(driver, base, key):
+    """Swagger UI with keys on: Authorize takes the bearer key, and Try-it-out of a protected
+    operation answers 200 (without the key: 401)."""
+    where = "Swagger UI"
+    viewport(driver, LANDSCAPE)
+    driver.get(base + "/docs/")
+    op = "#operations-sessions-listSessions"
+    wait_for(driver, f"{where}: the Authorize button", lambda d: d.find_elements(By.CSS_SELECTOR, "button.authorize"))
+    driver.find_element(By.CSS_SELECTOR, "button.authorize").click()
+    field = wait_for(
+        driver,
+        f"{where}: the bearer field",
+        lambda d: (d.find_elements(By.CSS_SELECTOR, ".auth-container input") or [None])[0],
+    )
+    field.send_keys(key)
+    driver.find_element(By.CSS_SELECTOR, ".auth-container button.authorize").click()
+    wait_for(driver, f"{where}: authorized", lambda d: "Authorized" in (text(d, ".auth-container") or ""))
+    driver.find_element(By.XPATH, "//div[contains(@class,'auth-container')]//button[normalize-space()='Close']").click()
+    wait_for(driver, f"{where}: the list operation", lambda d: d.find_elements(By.CSS_SELECTOR, op + " .opblock-summary"))
+    driver.find_element(By.CSS_SELECTOR, op + " .opblock-summary").click()
+    wait_for(driver, f"{where}: Try it out", lambda d: d.find_elements(By.CSS_SELECTOR, op + " .try-out__btn"))
+    driver.find_element(By.CSS_SELECTOR, op + " .try-out__btn").click()
+    wait_for(driver, f"{where}: Execute", lambda d: d.find_elements(By.CSS_SELECTOR, op + " button.execute"))
+    driver.find_element(By.CSS_SELECTOR, op + " button.execute").click()
+    status = op + " .live-responses-table .response .response-col_status"
+    wait_for(driver, f"{where}: the answer", lambda d: (text(d, status) or "").strip()[:3].isdigit())
+    got = (text(driver, status) or "").strip()[:3]
+    check(got == "200", f"{where}: Try-it-out with the key answered {got}: {text(driver, op + ' .live-responses-table')!r}")
+    # The stream operations say they are streams, with curl -N.
+    stream = "#operations-sessions-streamSessions"
+    driver.find_element(By.CSS_SELECTOR, stream + " .opblock-summary").click()
+    wait_for(driver, f"{where}: the stream's description", lambda d: "curl -N" in (text(d, stream) or ""))
 
 
 class OwnServer:
@@ -647,6 +800,8 @@ def run_tests(args):
         steps = [
             ("list, portrait", lambda: check_list(driver, args.open, sid, PORTRAIT)),
             ("list, landscape", lambda: check_list(driver, args.open, sid, LANDSCAPE)),
+            ("list, phone", lambda: check_phone_list(driver, args.open, sid)),
+            ("live list", lambda: check_live_list(driver, args.open)),
             *[
                 (f"session, {name}", functools.partial(check_session, driver, args.open, sid, *case, **picture))
                 for name, *case in session_cases
@@ -655,6 +810,7 @@ def run_tests(args):
             ("tie and history", lambda: check_tie_and_history(driver, args.open)),
             ("erasure", lambda: check_erasure(driver, args.open)),
             ("API keys", lambda: check_keys(driver, args.keyed, args.key, args.robot_key)),
+            ("Swagger UI with keys", lambda: check_swagger(driver, args.keyed, args.key)),
             ("reconnect", lambda: check_reconnect(driver, args.bin)),
         ]
         for name, step in steps:
@@ -733,6 +889,11 @@ def run_screenshots(args):
         driver.get(base + "/ui/")
         wait_for(driver, "the list", lambda d: len(d.find_elements(By.CSS_SELECTOR, "#rows tr")) >= 3)
         screenshot(driver, os.path.join(args.screenshots, "list-landscape.png"), full=False)
+        for name, size in [("list-portrait", PORTRAIT), ("list-phone", PHONE)]:
+            viewport(driver, size)
+            driver.get(base + "/ui/")
+            wait_for(driver, "the list", lambda d: len(d.find_elements(By.CSS_SELECTOR, "#rows tr")) >= 3)
+            screenshot(driver, os.path.join(args.screenshots, f"{name}.png"), full=False)
         for name, s in [("example-1", ex1), ("example-2", ex2), ("scenario-2", sc2)]:
             open_session(driver, base, s["id"], PORTRAIT)
             settle(driver)
@@ -753,7 +914,12 @@ def main():
     p.add_argument("--bin", help="the mupqbaf binary (the reconnect test starts and stops its own server)")
     p.add_argument("--expect-picture", action="store_true", help="the picture must be an inline SVG")
     p.add_argument("--screenshots", metavar="DIR", help="write screenshots instead of testing")
+    p.add_argument("--axe", metavar="FILE", help="axe-core's axe.min.js: audit the pages with it")
     args = p.parse_args()
+    if args.axe:
+        global AXE
+        with open(args.axe, encoding="utf-8") as f:
+            AXE = f.read()
     try:
         if args.screenshots:
             run_screenshots(args)

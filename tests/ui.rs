@@ -238,6 +238,16 @@ async fn pages_are_self_contained_html_under_a_strict_policy() {
             "filter {name}"
         );
     }
+    // The list follows the ward stream for its rows, and names rows room, subject, robot first
+    // unless `label_order` says otherwise.
+    for needle in [
+        "\"/v1/stream\"",
+        "label_order",
+        "room,subject,robot",
+        "id=\"filter-box\"",
+    ] {
+        assert!(list.contains(needle), "the list page lacks {needle:?}");
+    }
     let page = s.get(SESSION_PAGE).await.text;
     for needle in [
         "/decision?explain=true&counterfactuals=true",

@@ -30,9 +30,18 @@ async function problemOf(res) {
   }
 }
 
+/** Aborted when the page goes (navigation, tab closed): an open stream holds one of the
+ * browser's few connections per host, and a page kept for "back" would hold it until evicted. */
+const pageGone = new AbortController();
+window.addEventListener("pagehide", () => pageGone.abort());
+// A page restored from the back/forward cache has no streams left: load it afresh.
+window.addEventListener("pageshow", (e) => {
+  if (e.persisted) location.reload();
+});
+
 /** fetch() with `Authorization: Bearer <key>` when a key is stored; 401/403 open the key form. */
 async function api(path, options) {
-  const opts = Object.assign({ cache: "no-store" }, options || {});
+  const opts = Object.assign({ cache: "no-store", signal: pageGone.signal }, options || {});
   const headers = new Headers(opts.headers || {});
   if (!headers.has("Accept")) headers.set("Accept", "application/json");
   const key = storedKey();
@@ -59,12 +68,13 @@ function askForKey(status, problem) {
   const panel = document.getElementById("key-panel");
   const message = document.getElementById("key-message");
   if (!panel || !message) return;
-  const detail = problem && problem.detail ? " (" + problem.detail + ")" : "";
   if (status === 403) {
+    // The server's detail names the API route refused; a person needs to know what to do.
     message.textContent =
-      "Your API key is not allowed to read this" + detail + ". Enter a key with the clinician role or above.";
+      "Your API key may not read all of this page (a robot's key reads decisions, not the timeline). " +
+      "Enter a key with the clinician role or above to see everything.";
   } else if (storedKey()) {
-    message.textContent = "The server did not accept your API key" + detail + ". Enter another key.";
+    message.textContent = "The server did not accept your API key. Enter another key.";
   } else {
     message.textContent = "This server requires an API key. Enter yours to see the sessions.";
   }
@@ -129,8 +139,9 @@ function notice(kind, text) {
 function failure(what, err) {
   if (err instanceof ApiError) {
     if (err.status === 401) return what + ": an API key is needed (see the form above).";
-    if (err.status === 403) return what + ": your API key may not read this (" + err.message + ").";
-    if (err.status === 404) return what + ": not found (" + err.message + ").";
+    // Not the server's detail: it names API routes and roles, which mean nothing to a clinician.
+    if (err.status === 403) return what + ": your API key may not read this. A key with the clinician role can.";
+    if (err.status === 404) return what + ": not found (it may have been erased).";
     return what + ": the server answered " + err.status + " (" + err.message + ").";
   }
   return what + ": the server could not be reached (" + (err && err.message ? err.message : err) + ").";
@@ -150,6 +161,22 @@ function num(x, signed) {
   if (x === 0) return "0";
   const s = x.toFixed(3);
   return signed && x > 0 ? "+" + s : s;
+}
+
+/** "A", "A and B", "A, B and C" (as the server's sentences join lists). */
+function joinWords(items) {
+  if (items.length <= 1) return items.join("");
+  return items.slice(0, -1).join(", ") + " and " + items[items.length - 1];
+}
+
+/** A decision's verdict in words, options by `name`: the choice, or the tie and what happens. */
+function verdictWords(d, name) {
+  const tied = joinWords((d.tied || []).map(name));
+  if (d.selected && d.status === "tie") {
+    return name(d.selected) + " (a tie between " + tied + ", settled by the tie policy)";
+  }
+  if (d.selected) return name(d.selected);
+  return "A tie between " + tied + ": the robot asks the users for more arguments";
 }
 
 function sleep(ms) {
@@ -183,6 +210,7 @@ async function readStream(path, lastEventId, handlers) {
         return handlers.onEvent(event);
       });
     } catch (err) {
+      if (pageGone.signal.aborted) return;
       if (err instanceof ApiError && (err.status === 401 || err.status === 403)) {
         handlers.onState("refused", err);
         return;

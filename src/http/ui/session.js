@@ -22,10 +22,49 @@ function name(id) {
   return view.names.get(id) || id;
 }
 
-/** "Label (id)", or the id alone when it has no label. */
-function named(id) {
-  const label = view.names.get(id);
-  return label && label !== id ? label + " (" + id + ")" : id;
+
+/** What the robot does on a tie, in words. */
+function tiePolicyWords(p) {
+  if (p === "report" || !p) return "On a tie the robot asks the users for more arguments";
+  if (p === "first") return "On a tie the robot takes the first option";
+  if (typeof p === "object" && p.prefer) return "On a tie the robot takes " + name(p.prefer);
+  return "On a tie the robot follows its tie policy";
+}
+
+/** The conflict cases (SPEC §4) in words: how the users' preferences relate. */
+const CASE_WORDS = {
+  "C.1": "one user wants an option another is against",
+  "C.2": "the users want different options",
+  "C.3": "the users reject different options",
+  "NC.1": "the users agree",
+  "NC.2": "the options some users want, no one wants another option instead",
+  "NC.3": "no user wants any option",
+  unclassified: "the users' preferences are mixed",
+};
+
+/** Why the robot weighed the options it did, in a sentence. */
+function caseWords(d) {
+  const cases = (d.cases && d.cases.length ? d.cases : [d.case]).filter((c) => c in CASE_WORDS);
+  const over = joinWords((d.candidates || []).map(name));
+  if (cases.length === 0) return "The robot weighed " + over + ".";
+  const conflict = cases.some((c) => c.startsWith("C.") || c === "unclassified");
+  const how = joinWords(cases.map((c) => CASE_WORDS[c]));
+  const first = how.charAt(0).toUpperCase() + how.slice(1);
+  return conflict
+    ? "The users disagree: " + how + ". So the robot weighed every option: " + over + "."
+    : first + ", so the robot chose among " + over + ".";
+}
+
+/** A warning as a sentence with labels (the server's message names ids). */
+function warningWords(w) {
+  if (w.kind !== "inconsistent_user" || !w.user || !w.option) return w.message || w.kind;
+  const who = name(w.user);
+  const option = name(w.option);
+  if (w.preference === "+") return who + " wants " + option + ", but none of their active arguments speaks for it.";
+  if (w.preference === "-") return who + " is against " + option + ", but none of their active arguments speaks against it.";
+  const only = /only (pro|con) it$/.exec(w.message || "");
+  const side = only && only[1] === "con" ? "against" : "for";
+  return who + " has no preference about " + option + ", but their active arguments speak only " + side + " it.";
 }
 
 function learnNames(framework) {
@@ -35,18 +74,21 @@ function learnNames(framework) {
   for (const u of framework.users || []) if (u.label) view.names.set(u.id, u.label);
   view.options = (framework.options || []).map((o) => o.id);
   view.users = (framework.users || []).map((u) => u.id);
+  view.frameworkName = framework.name || "";
 }
 
 function renderSession(s) {
   for (const a of s.added_arguments || []) if (a.label) view.names.set(a.id, a.label);
   const labels = Object.entries(s.labels || {});
-  const title = labels.length ? labels.map(([k, v]) => k + " " + v).join(", ") : "Session " + s.id.slice(0, 8);
+  const title = labels.length ? labels.map(([k, v]) => k + " " + v).join(", ") : "Unlabelled session";
   document.getElementById("title").textContent = title;
   document.title = title + " · mupqbaf";
+  const changes = s.version - 1;
   document.getElementById("subtitle").replaceChildren(
-    "Framework " + s.framework + " · version " + s.version + " · " + s.semantics.replace(/_/g, " ") +
-      " · tie policy " + s.tie_policy + " · created ",
-    timeEl(s.created_at), " · last change ", timeEl(s.updated_at));
+    (view.frameworkName || "A decision") + ". Started ", timeEl(s.created_at),
+    changes === 0 ? "; not changed since." : "; " + changes + (changes === 1 ? " change" : " changes") + " since, the last ",
+    ...(changes === 0 ? [] : [timeEl(s.updated_at), "."]),
+    " " + tiePolicyWords(s.tie_policy) + ".");
   document.body.dataset.version = String(s.version);
   renderUsers(s);
 }
@@ -60,8 +102,8 @@ function renderUsers(s) {
     return;
   }
   const head = el("tr", {}, el("th", { scope: "col", text: "User" }),
-    ...options.map((o) => el("th", { scope: "col", text: named(o) })));
-  const rows = users.map((u) => el("tr", {}, el("th", { scope: "row", text: named(u) }),
+    ...options.map((o) => el("th", { scope: "col", text: name(o) })));
+  const rows = users.map((u) => el("tr", {}, el("th", { scope: "row", text: name(u) }),
     ...options.map((o) => {
       const sign = (prefs[u] || {})[o] || "0";
       const mark = { "+": "+ ", "-": "\u2212 ", "0": "" }[sign] || "";
@@ -73,9 +115,7 @@ function renderUsers(s) {
 }
 
 function verdictText(d) {
-  if (d.selected && d.status === "tie") return name(d.selected) + " (a tie, broken by the " + d.tie_policy + " policy)";
-  if (d.selected) return name(d.selected);
-  return "Tie between " + (d.tied || []).map(name).join(" and ") + ": the robot reports it";
+  return verdictWords(d, name);
 }
 
 function renderDecision(dv) {
@@ -88,18 +128,22 @@ function renderDecision(dv) {
       const bar = el("span");
       bar.style.width = Math.max(0, Math.min(1, d.strengths[o])) * 100 + "%";
       return el("li", { class: o === d.selected ? "selected" : "" },
-        el("span", { text: named(o) }), el("span", { class: "bar", "aria-hidden": "true" }, bar),
+        el("span", { text: name(o) }), el("span", { class: "bar", "aria-hidden": "true" }, bar),
         el("span", { class: "num", text: num(d.strengths[o]) }));
     }));
-  const facts = "Status " + d.status + " · case " + d.case +
-    (d.cases && d.cases.length ? " (matching: " + d.cases.join(", ") + ")" : "") +
-    " · decided over " + (d.candidates || []).map(name).join(", ");
-  const warnings = (d.warnings || []).map((w) => notice("warn", w.message || w.kind));
+  const warnings = (d.warnings || []).map((w) => notice("warn", warningWords(w)));
+  // The because/despite summary first; the long one (strengths and relations) on a tap.
+  const lead = x.for_and_despite || x.summary || "";
+  const full = x.for_and_despite && x.summary
+    ? [el("details", { id: "summary-more" }, el("summary", { text: "The full explanation" }),
+      el("p", { id: "summary-full", text: x.summary }))]
+    : [];
   box.replaceChildren(
     el("p", { class: "verdict", id: "verdict" }, d.selected ? "Selected: " : "", verdictText(d)),
-    el("p", { class: "summary", id: "summary", text: x.summary || "" }),
+    el("p", { class: "summary", id: "summary", text: lead }),
+    ...full,
     strengths,
-    el("p", { class: "muted", text: facts }),
+    el("p", { class: "muted", id: "case", text: caseWords(d) }),
     ...warnings);
   box.dataset.decisionId = d.decision_id || "";
   renderRae(x);
@@ -107,7 +151,7 @@ function renderDecision(dv) {
 }
 
 function relationText(r) {
-  return named(r.from) + (r.type === "attack" ? " attacks " : " supports ") + named(r.to);
+  return name(r.from) + (r.type === "attack" ? " speaks against " : " speaks for ") + name(r.to);
 }
 
 function renderRae(x) {
@@ -169,9 +213,9 @@ function renderCounterfactuals(x) {
   // The server's sentence names who raised the argument; the fallback is for older servers.
   target.replaceChildren(el("ul", { class: "plain", id: "counterfactual-list" }, ...list.map((c) => el("li", {},
     c.sentence || (c.kind === "base_score"
-      ? "Setting the base score of " + named(c.argument) + " from " + num(c.from) + " to " + num(c.to) +
-        " would select " + name(c.selected) + "."
-      : "Removing " + named(c.argument) + " would select " + name(c.selected) + ".")))));
+      ? "If " + name(c.argument) + " weighed " + num(c.to) + " instead of " + num(c.from) +
+        ", the robot would choose " + name(c.selected) + "."
+      : "Without " + name(c.argument) + ", the robot would choose " + name(c.selected) + ".")))));
 }
 
 function timelineItem(e, fresh) {
@@ -192,7 +236,7 @@ function timelineItem(e, fresh) {
         answer.textContent = x.sentence;
         why.remove();
       } catch (err) {
-        answer.textContent = "Could not load the explanation: " + err.message;
+        answer.textContent = failure("The explanation", err);
         why.disabled = false;
       }
     });
@@ -361,7 +405,10 @@ function follow(version) {
       if (state === "open") setLive("open", "on");
       else if (state === "reconnecting") setLive("reconnecting", "reconnecting…");
       else if (state === "gone") setLive("off", "off (the session is gone)");
-      else if (state === "refused") setLive("off", "off (" + (err ? err.message : "refused") + ")");
+      // Not the server's detail: it quotes the API route refused.
+      else if (state === "refused") {
+        setLive("off", err && err.status === 403 ? "off (your API key may not follow this session live)" : "off (an API key is needed)");
+      }
     },
     onEvent(ev) {
       if (ev.event === "change") {
@@ -396,7 +443,7 @@ async function start() {
     s = await getJson(base);
   } catch (err) {
     const text = err instanceof ApiError && err.status === 404
-      ? "There is no session " + sessionId + " (it may have been erased)."
+      ? "This session does not exist (it may have been erased)."
       : failure("The session", err);
     problems.replaceChildren(notice("error", text));
     document.getElementById("decision").replaceChildren();
