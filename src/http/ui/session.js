@@ -85,7 +85,7 @@ function renderSession(s) {
   document.title = title + " · mupqbaf";
   const changes = s.version - 1;
   document.getElementById("subtitle").replaceChildren(
-    (view.frameworkName || "A decision") + ". Started ", timeEl(s.created_at),
+    (view.frameworkName || "A decision").replace(/[.?!]?$/, (p) => p || ".") + " Started ", timeEl(s.created_at),
     changes === 0 ? "; not changed since." : "; " + changes + (changes === 1 ? " change" : " changes") + " since, the last ",
     ...(changes === 0 ? [] : [timeEl(s.updated_at), "."]),
     " " + tiePolicyWords(s.tie_policy) + ".");
