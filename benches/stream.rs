@@ -1,16 +1,18 @@
-//! Delay from an accepted change to its SSE event at the subscribers (issue 11, item 5).
+//! What open streams cost: the PATCH latency of the writer, and the delay from an accepted change
+//! to its SSE event at the subscribers (issue 11, item 5; issue 22, item 2).
 //!
 //! Starts `mupqbaf serve` (this profile's binary) on a free loopback port with a temporary SQLite
-//! file and runs twice:
-//! - `session`: `MUPQBAF_STREAM_SUBSCRIBERS` (default 100) streams on one frailty session
-//!   (`GET /v1/sessions/{id}/stream`);
+//! file (`--max-streams 2100`, `--max-connections 4096`, one client allowed them all) and runs,
+//! for each count in `MUPQBAF_STREAM_SUBSCRIBERS` (default `0,256,1000`):
+//! - `session`: that many streams on one frailty session (`GET /v1/sessions/{id}/stream`);
 //! - `ward`: as many ward streams `GET /v1/stream?label=room=3B` while a session in room 3B and
 //!   one in room 4A change in turn (the ward's streams must skip the other room's changes).
 //!
 //! Each sends `MUPQBAF_STREAM_CHANGES` (default 200) change sets to the measured session one after
-//! another, 20 ms apart. For every change and subscriber it records the time from the moment the
-//! PATCH's 200 arrived (the change is acknowledged) to the moment that subscriber had read the event
-//! with that version: p50, p99, max. `MUPQBAF_STREAM_KIND=session|ward` runs one.
+//! another, 20 ms apart, and records each PATCH's latency (request sent to answer read: p50, p99)
+//! and, for every change and subscriber, the time from the moment the PATCH's 200 arrived (the
+//! change is acknowledged) to the moment that subscriber had read the event with that version:
+//! p50, p99, max. `MUPQBAF_STREAM_KIND=session|ward` runs one.
 //!
 //! ```sh
 //! cargo bench --bench stream
@@ -27,7 +29,7 @@ use tokio::sync::Mutex;
 #[path = "support/server.rs"]
 mod server;
 
-use server::start;
+use server::{pct, start_with};
 
 fn env(name: &str, default: usize) -> usize {
     std::env::var(name)
@@ -59,18 +61,32 @@ async fn subscriber(mut res: reqwest::Response, seen: Arc<Mutex<HashMap<i64, Vec
 
 #[tokio::main]
 async fn main() {
-    let subscribers = env("MUPQBAF_STREAM_SUBSCRIBERS", 100);
+    let counts: Vec<usize> = std::env::var("MUPQBAF_STREAM_SUBSCRIBERS")
+        .unwrap_or_else(|_| "0,256,1000".into())
+        .split(',')
+        .filter_map(|n| n.trim().parse().ok())
+        .collect();
     let changes = env("MUPQBAF_STREAM_CHANGES", 200) as i64;
     let kind = std::env::var("MUPQBAF_STREAM_KIND").unwrap_or_default();
-    let server = start().await;
+    let flags = [
+        "--max-streams",
+        "2100",
+        "--max-connections",
+        "4096",
+        "--max-connections-per-client",
+        "4096",
+    ];
+    let server = start_with(None, &flags).await;
     let http = Client::builder()
-        .pool_max_idle_per_host(1024)
+        .pool_max_idle_per_host(4096)
         .build()
         .expect("client");
     for ward in [false, true] {
         let name = if ward { "ward" } else { "session" };
         if kind.is_empty() || kind == name {
-            run(&http, &server.base, ward, subscribers, changes).await;
+            for &subscribers in &counts {
+                run(&http, &server.base, ward, subscribers, changes).await;
+            }
         }
     }
 }
@@ -117,6 +133,7 @@ async fn run(http: &Client, base: &str, ward: bool, subscribers: usize, changes:
     }
     tokio::time::sleep(Duration::from_millis(300)).await;
     let mut acked = HashMap::new();
+    let mut patches = Vec::new();
     for n in 0..changes {
         if ward {
             // The other room's change, which the ward's streams read past.
@@ -128,6 +145,7 @@ async fn run(http: &Client, base: &str, ward: bool, subscribers: usize, changes:
                 .expect("patch");
             assert!(res.status().is_success(), "{}", res.status());
         }
+        let sent = Instant::now();
         let res = http
             .patch(format!("{base}/v1/sessions/{id}"))
             .json(&nth_change(n))
@@ -137,6 +155,7 @@ async fn run(http: &Client, base: &str, ward: bool, subscribers: usize, changes:
         let at = Instant::now();
         assert!(res.status().is_success(), "{}", res.status());
         let v: Value = res.json().await.expect("session");
+        patches.push(sent.elapsed());
         acked.insert(v["version"].as_i64().expect("version"), at);
         tokio::time::sleep(Duration::from_millis(20)).await;
     }
@@ -153,12 +172,7 @@ async fn run(http: &Client, base: &str, ward: bool, subscribers: usize, changes:
         delays.extend(arrivals.iter().map(|t| t.saturating_duration_since(*at)));
     }
     delays.sort();
-    let pct = |p: f64| {
-        delays
-            .get(((delays.len() as f64 * p).ceil() as usize).saturating_sub(1))
-            .copied()
-            .unwrap_or_default()
-    };
+    patches.sort();
     let ms = |d: Duration| d.as_secs_f64() * 1000.0;
     let name = if ward {
         "ward streams (GET /v1/stream?label=room=3B, another room changing in turn)"
@@ -166,14 +180,19 @@ async fn run(http: &Client, base: &str, ward: bool, subscribers: usize, changes:
         "session streams (GET /v1/sessions/{id}/stream)"
     };
     println!(
-        "{name}: {subscribers} subscribers, {changes} changes: {} deliveries, {missing} missing, \
-         {extra} repeated; delay after the PATCH's answer p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
+        "{name}: {subscribers} subscribers, {changes} changes: PATCH p50 {:.2} ms, p99 {:.2} ms; \
+         {} deliveries, {missing} missing, {extra} repeated; delay after the PATCH's answer p50 \
+         {:.2} ms, p99 {:.2} ms, max {:.2} ms",
+        ms(pct(&patches, 0.50)),
+        ms(pct(&patches, 0.99)),
         delays.len(),
-        ms(pct(0.50)),
-        ms(pct(0.99)),
-        ms(pct(1.0)),
+        ms(pct(&delays, 0.50)),
+        ms(pct(&delays, 0.99)),
+        ms(pct(&delays, 1.0)),
     );
     for t in tasks {
         t.abort();
     }
+    // Let the server see the streams close before the next run.
+    tokio::time::sleep(Duration::from_millis(500)).await;
 }

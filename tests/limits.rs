@@ -401,7 +401,15 @@ async fn an_idle_keep_alive_connection_is_closed_after_the_idle_timeout() {
 async fn connections_beyond_the_limit_are_answered_503_and_counted() {
     let server = Server::start(limits(8, 30, 30)).await;
     let addr = server.addr;
-    let mut idle: Vec<TcpStream> = (0..8).map(|_| connect(addr)).collect();
+    // Eight connections mid-request (half a head sent): busy, so none is closed for the ninth
+    // (idle ones would be: `a_client_holding_2000_idle_sockets...` in tests/hostile.rs).
+    let mut idle: Vec<TcpStream> = (0..8)
+        .map(|_| {
+            let mut s = connect(addr);
+            s.write_all(b"GET /healthz HTTP/1.1\r\n").unwrap();
+            s
+        })
+        .collect();
     // Let the server accept all eight before the ninth arrives.
     tokio::time::sleep(Duration::from_millis(300)).await;
     let refused = server.call("GET", "/healthz", "").await;

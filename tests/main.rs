@@ -17,6 +17,7 @@ mod curl;
 mod examples;
 mod explain;
 mod history;
+mod hostile;
 mod interactions;
 mod interchange;
 mod layering;

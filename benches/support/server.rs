@@ -26,6 +26,11 @@ pub async fn start() -> Server {
 
 /// [`start`] on `database` (a file or a `postgres://` URL) instead of a temporary file.
 pub async fn start_on(database: Option<&std::path::Path>) -> Server {
+    start_with(database, &[]).await
+}
+
+/// [`start_on`] with more `serve` flags.
+pub async fn start_with(database: Option<&std::path::Path>, flags: &[&str]) -> Server {
     let dir = tempfile::tempdir().expect("tempdir");
     let port_file = dir.path().join("port");
     let file = dir.path().join("bench.db");
@@ -34,6 +39,7 @@ pub async fn start_on(database: Option<&std::path::Path>) -> Server {
         .arg(&port_file)
         .arg("--database")
         .arg(database.unwrap_or(&file))
+        .args(flags)
         .env("RUST_LOG", "error")
         .stdin(Stdio::null())
         .stdout(Stdio::null())

@@ -6,21 +6,34 @@
 //! Roles: `robot` may create and change sessions, read sessions and decisions, evaluate and run
 //! analyses (past decisions included); `clinician` may do the same and read event logs and lists;
 //! `admin` may do everything, including creating frameworks, deleting sessions, reading the erasure
-//! log and `/metrics`. `/healthz`, `/readyz`,
+//! log and `/metrics`. `HEAD` needs what `GET` needs. `/healthz`, `/readyz`,
 //! the documentation (`/docs`, `/openapi.json`: no data), the viewer's pages (`/ui/`: static, they
 //! read data through the API with the key the user enters) and CORS preflights stay open.
+//!
+//! A key ends when a reload (SIGHUP) removes it or gives its digest another name or role: its
+//! requests in flight are answered 401 at once (their computations stop with their futures), and
+//! its open streams send a last event `revoked` and end. A keys file with no keys is refused at
+//! start and on reload unless `--allow-no-keys` says it is meant: it would lock every client out.
+//! Requests with unknown keys are counted in `/metrics`; their warning is rate-limited, so a
+//! client cannot flood the log.
 
+use std::future::Future;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, RwLock};
+use std::sync::Arc;
 
+use axum::body::{Body, Bytes};
 use axum::extract::{MatchedPath, Request, State};
 use axum::http::{HeaderValue, Method, header};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
+use futures_util::StreamExt;
 use serde::Deserialize;
 use sha2::{Digest, Sha256};
+use tokio::sync::watch;
 
+use super::conn::RateLimited;
 use super::error::problem_response;
+use super::metrics::Metrics;
 use crate::api::Problem;
 
 /// What a key may do.
@@ -78,6 +91,11 @@ pub enum KeysError {
         #[source]
         source: serde_json::Error,
     },
+    #[error(
+        "the API keys file {path} holds no keys, which would refuse every request; \
+         start with --allow-no-keys if that is meant"
+    )]
+    Empty { path: PathBuf },
     #[error("API key {index} ({name}): {reason}")]
     Entry {
         index: usize,
@@ -140,12 +158,15 @@ impl Keys {
     /// The key's principal. Every entry is compared, each in constant time, so the time taken
     /// says nothing about which digest (or how much of one) matched.
     pub fn identify(&self, key: &str) -> Option<Principal> {
-        let digest: [u8; 32] = Sha256::digest(key.as_bytes()).into();
+        self.identify_digest(&Sha256::digest(key.as_bytes()).into())
+    }
+
+    fn identify_digest(&self, digest: &[u8; 32]) -> Option<Principal> {
         let mut found = None;
         for (principal, stored) in &self.entries {
             let diff = stored
                 .iter()
-                .zip(&digest)
+                .zip(digest)
                 .fold(0u8, |acc, (a, b)| acc | (a ^ b));
             if diff == 0 && found.is_none() {
                 found = Some(principal.clone());
@@ -167,38 +188,99 @@ fn parse_hex(s: &str) -> Option<[u8; 32]> {
     Some(out)
 }
 
-/// The keys in force, replaceable at run time (SIGHUP re-reads the file).
+/// The keys in force, replaceable at run time (SIGHUP re-reads the file). A watch channel, so
+/// the requests and streams of a key learn at once that a reload ended it.
 #[derive(Clone, Debug)]
 pub struct KeyRing {
     path: PathBuf,
-    keys: Arc<RwLock<Arc<Keys>>>,
+    /// `--allow-no-keys`: a file with no keys is meant (every request refused), not a mistake.
+    allow_empty: bool,
+    keys: Arc<watch::Sender<Arc<Keys>>>,
 }
 
 impl KeyRing {
-    pub fn open(path: &Path) -> Result<Self, KeysError> {
-        Ok(Self {
+    /// Loads the keys file; one with no keys is refused unless `allow_empty`.
+    pub fn open(path: &Path, allow_empty: bool) -> Result<Self, KeysError> {
+        let ring = Self {
             path: path.to_path_buf(),
-            keys: Arc::new(RwLock::new(Arc::new(Keys::load(path)?))),
-        })
+            allow_empty,
+            keys: Arc::new(watch::channel(Arc::new(Keys::default())).0),
+        };
+        ring.keys.send_replace(Arc::new(ring.load()?));
+        Ok(ring)
+    }
+
+    fn load(&self) -> Result<Keys, KeysError> {
+        let keys = Keys::load(&self.path)?;
+        if keys.is_empty() && !self.allow_empty {
+            return Err(KeysError::Empty {
+                path: self.path.clone(),
+            });
+        }
+        Ok(keys)
     }
 
     pub fn current(&self) -> Arc<Keys> {
-        self.keys.read().unwrap_or_else(|e| e.into_inner()).clone()
+        self.keys.borrow().clone()
     }
 
-    /// Re-reads the file; on error the keys in force stay (and the error is returned).
+    /// Re-reads the file; on error (unreadable, malformed, or no keys without `--allow-no-keys`)
+    /// the keys in force stay and the error is returned. Keys it removes or changes end their
+    /// requests and streams (see [`KeyRing::revoked`]).
     pub fn reload(&self) -> Result<usize, KeysError> {
-        let keys = Keys::load(&self.path)?;
+        let keys = self.load()?;
         let n = keys.len();
-        *self.keys.write().unwrap_or_else(|e| e.into_inner()) = Arc::new(keys);
+        self.keys.send_replace(Arc::new(keys));
         Ok(n)
     }
+
+    /// Resolves once the keys in force no longer give `digest` this `principal` (removed, or its
+    /// name or role changed); at once if that is so already.
+    fn revoked(
+        &self,
+        digest: [u8; 32],
+        principal: Principal,
+    ) -> impl Future<Output = ()> + Send + 'static {
+        let mut keys = self.keys.subscribe();
+        async move {
+            loop {
+                if keys.borrow_and_update().identify_digest(&digest).as_ref() != Some(&principal) {
+                    return;
+                }
+                if keys.changed().await.is_err() {
+                    // The ring is gone with the server: nothing will revoke the key any more.
+                    std::future::pending::<()>().await;
+                }
+            }
+        }
+    }
 }
+
+/// What the authentication layer needs: the keys, and the counter of unknown keys.
+#[derive(Clone)]
+pub struct Gate {
+    ring: KeyRing,
+    metrics: Arc<Metrics>,
+}
+
+impl Gate {
+    pub fn new(ring: KeyRing, metrics: Arc<Metrics>) -> Self {
+        Self { ring, metrics }
+    }
+}
+
+static WARN_UNKNOWN_KEY: RateLimited = RateLimited::new();
 
 /// The least role a route needs; `None` = open.
 fn required_role(method: &Method, route: &str) -> Option<Role> {
     use Role::*;
-    match (method.as_str(), route) {
+    // A HEAD is the GET without its body: it reads the same data.
+    let method = if method == Method::HEAD {
+        "GET"
+    } else {
+        method.as_str()
+    };
+    match (method, route) {
         (_, "/healthz" | "/readyz" | "/openapi.json") => None,
         (_, r) if r.starts_with("/docs") => None,
         ("OPTIONS", _) => None,
@@ -251,7 +333,7 @@ fn refuse(
 }
 
 /// The authentication layer (only installed when keys are configured).
-pub async fn authenticate(State(ring): State<KeyRing>, mut req: Request, next: Next) -> Response {
+pub async fn authenticate(State(gate): State<Gate>, mut req: Request, next: Next) -> Response {
     let route = req
         .extensions()
         .get::<MatchedPath>()
@@ -278,8 +360,13 @@ pub async fn authenticate(State(ring): State<KeyRing>, mut req: Request, next: N
             "Bearer realm=\"mupqbaf\"",
         );
     };
-    let Some(principal) = ring.current().identify(key) else {
-        tracing::warn!(route, "request with an unknown API key");
+    let digest: [u8; 32] = Sha256::digest(key.as_bytes()).into();
+    let Some(principal) = gate.ring.current().identify_digest(&digest) else {
+        gate.metrics.observe_unknown_key();
+        WARN_UNKNOWN_KEY.warn(
+            "request with an unknown API key (counted in mupqbaf_http_unknown_api_keys_total)",
+            &format_args!("route {route}"),
+        );
         return refuse(
             401,
             "unauthorized",
@@ -303,8 +390,62 @@ pub async fn authenticate(State(ring): State<KeyRing>, mut req: Request, next: N
             "Bearer realm=\"mupqbaf\", error=\"insufficient_scope\"",
         );
     }
-    req.extensions_mut().insert(principal);
-    next.run(req).await.into_response()
+    // One key may hold only its share of the connections, wherever it connects from.
+    if let Some(ticket) = req.extensions().get::<super::conn::ConnTicket>()
+        && !ticket.claim_key(&principal.name)
+    {
+        gate.metrics
+            .observe_connection(super::metrics::ConnEvent::RefusedPerClient);
+        return super::conn::key_refusal();
+    }
+    req.extensions_mut().insert(principal.clone());
+    // A reload that ends the key ends the request too (a long analysis stops with its future).
+    let res = tokio::select! {
+        res = next.run(req) => res.into_response(),
+        () = gate.ring.revoked(digest, principal.clone()) => return revoked_response(),
+    };
+    if is_event_stream(&res) {
+        return until_revoked(res, gate.ring.revoked(digest, principal));
+    }
+    res
+}
+
+fn revoked_response() -> Response {
+    refuse(
+        401,
+        "unauthorized",
+        "Unauthorized",
+        "the API key was removed or changed while the request ran (the keys file was reloaded)"
+            .into(),
+        "Bearer realm=\"mupqbaf\", error=\"invalid_token\"",
+    )
+}
+
+fn is_event_stream(res: &Response) -> bool {
+    res.headers()
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|ct| ct.starts_with("text/event-stream"))
+}
+
+/// The last event of a stream whose key was revoked.
+const REVOKED_EVENT: &str = "event: revoked\ndata: {\"reason\":\"revoked\",\"detail\":\"the API key \
+     was removed or changed when the keys file was reloaded\"}\n\n";
+
+/// An SSE response that ends with a `revoked` event as soon as `revoked` resolves. SSE bodies
+/// yield whole events, so the last event never lands inside another.
+fn until_revoked(res: Response, revoked: impl Future<Output = ()> + Send + 'static) -> Response {
+    let (parts, body) = res.into_parts();
+    let start = Some((body.into_data_stream(), Box::pin(revoked)));
+    let events = futures_util::stream::unfold(start, |state| async move {
+        let (mut data, mut revoked) = state?;
+        tokio::select! {
+            biased;
+            () = &mut revoked => Some((Ok(Bytes::from_static(REVOKED_EVENT.as_bytes())), None)),
+            item = data.next() => item.map(|item| (item, Some((data, revoked)))),
+        }
+    });
+    Response::from_parts(parts, Body::from_stream(events))
 }
 
 #[cfg(test)]
@@ -326,6 +467,7 @@ mod tests {
         )
         .unwrap();
         let keys = Keys::load(&path).unwrap();
+        assert!(KeyRing::open(&path, false).is_ok());
         assert_eq!(
             keys.identify("s3cret"),
             Some(Principal {
@@ -345,8 +487,86 @@ mod tests {
     }
 
     #[test]
+    fn a_file_with_no_keys_is_refused_unless_meant_and_a_reload_to_it_keeps_the_keys() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("keys.json");
+        std::fs::write(&path, "[]").unwrap();
+        assert!(matches!(
+            KeyRing::open(&path, false),
+            Err(KeysError::Empty { .. })
+        ));
+        assert_eq!(KeyRing::open(&path, true).unwrap().current().len(), 0);
+        let d = hex(&Sha256::digest(b"k"));
+        std::fs::write(
+            &path,
+            format!(r#"[{{"name":"a","role":"admin","key_sha256":"{d}"}}]"#),
+        )
+        .unwrap();
+        let ring = KeyRing::open(&path, false).unwrap();
+        std::fs::write(&path, " [ ] ").unwrap();
+        assert!(matches!(ring.reload(), Err(KeysError::Empty { .. })));
+        assert_eq!(
+            ring.current().identify("k").map(|p| p.role),
+            Some(Role::Admin)
+        );
+    }
+
+    #[tokio::test]
+    async fn a_reload_revokes_removed_and_changed_keys_only() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("keys.json");
+        let entry = |name: &str, role: &str, key: &str| {
+            let d = hex(&Sha256::digest(key.as_bytes()));
+            format!(r#"{{"name":"{name}","role":"{role}","key_sha256":"{d}"}}"#)
+        };
+        let write = |entries: &[String]| {
+            std::fs::write(&path, format!("[{}]", entries.join(","))).unwrap();
+        };
+        write(&[entry("a", "robot", "ka"), entry("b", "robot", "kb")]);
+        let ring = KeyRing::open(&path, false).unwrap();
+        let digest = |key: &str| -> [u8; 32] { Sha256::digest(key.as_bytes()).into() };
+        let a = ring.current().identify("ka").unwrap();
+        let b = ring.current().identify("kb").unwrap();
+        let ends_a = tokio::spawn(ring.revoked(digest("ka"), a));
+        let ends_b = tokio::spawn(ring.revoked(digest("kb"), b.clone()));
+        // b's role changes, a stays as it was.
+        write(&[entry("a", "robot", "ka"), entry("b", "admin", "kb")]);
+        ring.reload().unwrap();
+        tokio::time::timeout(std::time::Duration::from_secs(1), ends_b)
+            .await
+            .expect("the changed key is revoked at once")
+            .unwrap();
+        tokio::task::yield_now().await;
+        assert!(!ends_a.is_finished(), "an unchanged key stays valid");
+        ends_a.abort();
+        // A future made after the change resolves at once.
+        tokio::time::timeout(
+            std::time::Duration::from_millis(100),
+            ring.revoked(digest("kb"), b),
+        )
+        .await
+        .expect("already revoked");
+    }
+
+    #[test]
     fn roles_nest_and_probes_stay_open() {
         assert_eq!(required_role(&Method::GET, "/healthz"), None);
+        // HEAD reads what GET reads.
+        for route in [
+            "/v1/sessions/{id}",
+            "/v1/sessions/{id}/decision",
+            "/v1/sessions",
+        ] {
+            assert_eq!(
+                required_role(&Method::HEAD, route),
+                required_role(&Method::GET, route),
+                "{route}"
+            );
+        }
+        assert_eq!(
+            required_role(&Method::HEAD, "/v1/sessions/{id}"),
+            Some(Role::Robot)
+        );
         assert_eq!(required_role(&Method::GET, "/readyz"), None);
         assert_eq!(
             required_role(&Method::PATCH, "/v1/sessions/{id}"),

@@ -78,6 +78,11 @@ pub struct ServeArgs {
     /// Re-read on SIGHUP. Without it the server runs open.
     #[arg(long, env = "MUPQBAF_API_KEYS")]
     pub api_keys: Option<PathBuf>,
+    /// Accept a keys file holding no keys (`[]`), at start and on reload: every request that
+    /// needs a key is then refused. Without this flag such a file is taken for a mistake: the
+    /// server does not start, and a reload keeps the keys in force.
+    #[arg(long, env = "MUPQBAF_ALLOW_NO_KEYS")]
+    pub allow_no_keys: bool,
     /// Heavy computations (explanations of large graphs, counterfactuals, analyses, long cyclic
     /// solves) running at once; default one per core.
     #[arg(long, env = "MUPQBAF_HEAVY_WORKERS")]
@@ -174,6 +179,18 @@ pub struct ConnArgs {
     /// open-file limit, ulimit -n, less 128).
     #[arg(long, env = "MUPQBAF_MAX_CONNECTIONS", default_value_t = 1024)]
     pub max_connections: usize,
+    /// Most connections one peer address, or one API key, may hold; beyond it the client's own
+    /// idle connections are closed first, then new ones are answered 503.
+    #[arg(
+        long,
+        env = "MUPQBAF_MAX_CONNECTIONS_PER_CLIENT",
+        default_value_t = 256
+    )]
+    pub max_connections_per_client: usize,
+    /// Seconds a new connection may take to send its first request's headers (at most
+    /// --header-read-timeout); then it is closed. Silent sockets cannot hold slots for long.
+    #[arg(long, env = "MUPQBAF_FIRST_REQUEST_TIMEOUT", default_value_t = 5)]
+    pub first_request_timeout: u64,
     /// Seconds a client may take to send a request's headers (from connecting, or from a later
     /// request's first byte); then the connection is closed.
     #[arg(long, env = "MUPQBAF_HEADER_READ_TIMEOUT", default_value_t = 10)]
@@ -191,6 +208,8 @@ impl ConnArgs {
     fn limits(&self) -> super::conn::ConnLimits {
         super::conn::ConnLimits {
             max_connections: self.max_connections.max(1),
+            max_connections_per_client: self.max_connections_per_client.max(1),
+            first_request_timeout: Duration::from_secs(self.first_request_timeout.max(1)),
             header_read_timeout: Duration::from_secs(self.header_read_timeout.max(1)),
             idle_timeout: Duration::from_secs(self.idle_timeout.max(1)),
             write_timeout: Duration::from_secs(self.write_timeout.max(1)),
@@ -224,6 +243,7 @@ impl ServeArgs {
             max_points: self.max_points,
             session_cache: self.session_cache,
             api_keys: self.api_keys.clone(),
+            allow_no_keys: self.allow_no_keys,
             connections: self.connections.limits(),
             limits: self.limits.limits(),
             session_cache_bytes: self.limits.session_cache_bytes,

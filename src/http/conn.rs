@@ -21,14 +21,32 @@
 //! an hour of a ward's events. The unacknowledged count is the socket's `SIOCOUTQ` (Linux; elsewhere
 //! only a write blocked for `write_timeout` counts).
 //!
-//! Beyond `max_connections` open connections, a new connection is accepted, answered with a 503
-//! problem document (`Connection: close`) and closed: the client learns why at once instead of
-//! waiting in the listen backlog, and the refusal is counted. When accepting itself fails (out of
-//! file descriptors, `EMFILE`), the loop backs off for a moment instead of spinning.
+//! **Fairness.** No client can hold the server: a connection's first request must arrive within
+//! `first_request_timeout` of its opening (silent sockets go quickly), one peer address may hold
+//! at most `max_connections_per_client` connections, and so may one API key once the key layer
+//! has seen it ([`ConnTicket::claim_key`]). When the server is full (`max_connections`), a new
+//! connection is served by closing an idle one: a keep-alive connection between requests, or one
+//! that has sent nothing yet, taken from the peer holding the most connections, the longest idle
+//! first. Busy connections and those mid-request are never closed for another. A peer (or key) at
+//! its share closes its own idle connections first the same way. Only when nothing is idle is a new
+//! connection answered with a 503 problem document (`Connection: close`) and closed: the client
+//! learns why at once instead of waiting in the listen backlog, and the refusal is counted.
+//!
+//! **The reserve.** Besides the connections, [`FD_RESERVE`] descriptors stay free (the database
+//! and its journal, logs, refused sockets being answered), and `max_connections` is lowered to fit
+//! `ulimit -n` less the reserve. Should `accept` still fail with `EMFILE`, one descriptor held in
+//! reserve (an open `/dev/null`) is let go to accept the waiting client, answer it the 503 and
+//! close it, then taken again: a client is told, not reset.
+//!
+//! hyper answers a request head it cannot parse (a target of 64 KiB or more, more header fields
+//! than its table) with an empty 400/414/431 of its own; [`Watched`] writes a problem document in
+//! its place, as every other refusal is one.
 
+use std::collections::HashMap;
 use std::future::Future;
+use std::net::IpAddr;
 use std::pin::{Pin, pin};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::task::{Context, Poll};
 use std::time::Duration;
@@ -46,12 +64,18 @@ use tower::ServiceExt;
 use super::head::MAX_HEADER_FIELDS;
 use super::metrics::{ConnEvent, Metrics};
 
-/// Connection limits (the `serve` flags `--max-connections`, `--header-read-timeout`,
-/// `--idle-timeout`).
+/// Connection limits (the `serve` flags `--max-connections`, `--max-connections-per-client`,
+/// `--first-request-timeout`, `--header-read-timeout`, `--idle-timeout`, `--write-timeout`).
 #[derive(Clone, Debug)]
 pub struct ConnLimits {
-    /// Most connections open at once; more are answered 503 and closed.
+    /// Most connections open at once; beyond it an idle one is closed for a new one, or the new one
+    /// is answered 503 and closed.
     pub max_connections: usize,
+    /// Most connections one peer address, or one API key, may hold.
+    pub max_connections_per_client: usize,
+    /// Longest time from a connection's opening until its first request's header section is
+    /// complete (at most `header_read_timeout`).
+    pub first_request_timeout: Duration,
     /// Longest time from a connection's opening, or a later request's first byte, until its header
     /// section is complete.
     pub header_read_timeout: Duration,
@@ -65,6 +89,8 @@ impl Default for ConnLimits {
     fn default() -> Self {
         Self {
             max_connections: 1024,
+            max_connections_per_client: 256,
+            first_request_timeout: Duration::from_secs(5),
             header_read_timeout: Duration::from_secs(10),
             idle_timeout: Duration::from_secs(60),
             write_timeout: Duration::from_secs(30),
@@ -74,7 +100,7 @@ impl Default for ConnLimits {
 
 /// File descriptors kept free beyond the connections: the database and its journal, logs, and the
 /// sockets accepted only to be refused.
-const FD_RESERVE: usize = 128;
+pub const FD_RESERVE: usize = 128;
 
 /// hyper's read buffer: four times the documented header limit (16 KiB), so a header section that
 /// is too large reaches [`super::head`] and is answered with a problem document; only one beyond
@@ -84,6 +110,9 @@ const READ_BUFFER: usize = 64 * 1024;
 /// Pause after a failed `accept` (e.g. `EMFILE`), so the loop does not spin while descriptors are
 /// exhausted.
 const ACCEPT_BACKOFF: Duration = Duration::from_millis(100);
+
+/// Connection tasks at most (far above any `max_connections`; a bound the drain can wait for).
+const TASK_PERMITS: usize = (u32::MAX >> 1) as usize;
 
 /// Refused connections being answered at once; beyond it they are closed without an answer.
 const REFUSING: usize = 32;
@@ -125,20 +154,20 @@ const WARN_EVERY: Duration = Duration::from_secs(10);
 
 /// A warn-level log line that is written at most once per [`WARN_EVERY`], with the number of
 /// events it stood for since the last one.
-struct RateLimited {
+pub(crate) struct RateLimited {
     last: Mutex<Option<Instant>>,
     suppressed: AtomicU64,
 }
 
 impl RateLimited {
-    const fn new() -> Self {
+    pub(crate) const fn new() -> Self {
         Self {
             last: Mutex::new(None),
             suppressed: AtomicU64::new(0),
         }
     }
 
-    fn warn(&self, message: &str, detail: &dyn std::fmt::Display) {
+    pub(crate) fn warn(&self, message: &str, detail: &dyn std::fmt::Display) {
         let now = Instant::now();
         let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
         if last.is_some_and(|t| now.duration_since(t) < WARN_EVERY) {
@@ -166,8 +195,12 @@ pub async fn run(
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
     let max = limits.max_connections.clamp(1, Semaphore::MAX_PERMITS);
-    let open = Arc::new(Semaphore::new(max));
+    let registry = Arc::new(Registry::new(max, limits.max_connections_per_client.max(1)));
+    // One permit per connection task (evicted ones may still be ending), so the drain can wait
+    // for all of them.
+    let open = Arc::new(Semaphore::new(TASK_PERMITS));
     let refusing = Arc::new(Semaphore::new(REFUSING));
+    let mut reserve = Reserve::take();
     let (stop_tx, stop_rx) = watch::channel(false);
     let mut builder = hyper::server::conn::http1::Builder::new();
     builder
@@ -177,31 +210,37 @@ pub async fn run(
     let limits = Arc::new(limits);
     let mut shutdown = pin!(shutdown);
     loop {
-        let stream = tokio::select! {
+        let (stream, peer) = tokio::select! {
             () = &mut shutdown => break,
             accepted = listener.accept() => match accepted {
-                Ok((stream, _)) => stream,
+                Ok(accepted) => accepted,
                 Err(e) if is_connection_error(&e) => continue,
                 Err(e) => {
                     metrics.observe_connection(ConnEvent::AcceptFailed);
-                    WARN_ACCEPT.warn("cannot accept connections (out of file descriptors?); backing off", &e);
-                    tokio::time::sleep(ACCEPT_BACKOFF).await;
+                    WARN_ACCEPT.warn("cannot accept connections (out of file descriptors?); answering from the reserve", &e);
+                    if !reserve.answer_one(&listener, &refusing).await {
+                        tokio::time::sleep(ACCEPT_BACKOFF).await;
+                    }
                     continue;
                 }
             },
         };
-        let Ok(permit) = open.clone().try_acquire_owned() else {
-            metrics.observe_connection(ConnEvent::Refused);
-            WARN_REFUSED.warn(
-                "connection refused: at --max-connections",
-                &format_args!("{max} connections open"),
-            );
-            if let Ok(slot) = refusing.clone().try_acquire_owned() {
-                tokio::spawn(async move {
-                    refuse(stream).await;
-                    drop(slot);
+        let slot = match registry.admit(peer.ip(), &metrics) {
+            Ok(slot) => slot,
+            Err(why) => {
+                metrics.observe_connection(match why {
+                    Refusal::Full => ConnEvent::Refused,
+                    Refusal::PerClient => ConnEvent::RefusedPerClient,
                 });
+                WARN_REFUSED.warn(
+                    "connection refused: no idle connection to close for it",
+                    &format_args!("{why} ({peer})"),
+                );
+                answer_refusal(stream, why, &refusing);
+                continue;
             }
+        };
+        let Ok(permit) = open.clone().try_acquire_owned() else {
             continue;
         };
         metrics.observe_connection(ConnEvent::Opened);
@@ -212,6 +251,10 @@ pub async fn run(
             limits: limits.clone(),
             metrics: metrics.clone(),
             stop: stop_rx.clone(),
+            ticket: ConnTicket {
+                registry: registry.clone(),
+                slot,
+            },
         };
         tokio::spawn(async move {
             conn.serve(stream).await;
@@ -220,8 +263,254 @@ pub async fn run(
     }
     drop(listener);
     let _ = stop_tx.send(true);
-    drain(&open, max).await;
+    drain(&open, TASK_PERMITS).await;
     Ok(())
+}
+
+/// Answers a refused connection with the 503 and closes it, in a task of its own; beyond
+/// [`REFUSING`] at once, with what can be written without waiting.
+fn answer_refusal(stream: TcpStream, why: Refusal, refusing: &Arc<Semaphore>) {
+    match refusing.clone().try_acquire_owned() {
+        Ok(slot) => {
+            tokio::spawn(async move {
+                refuse(stream, why).await;
+                drop(slot);
+            });
+        }
+        Err(_) => {
+            let mut buf = [0u8; 4096];
+            let _ = stream.try_read(&mut buf);
+            let _ = stream.try_write(refusal(why).as_bytes());
+        }
+    }
+}
+
+/// One descriptor held back (`/dev/null`), let go when `accept` fails for want of descriptors so
+/// the waiting client can be told 503 instead of reset.
+struct Reserve(Option<std::fs::File>);
+
+impl Reserve {
+    fn take() -> Self {
+        Reserve(std::fs::File::open("/dev/null").ok())
+    }
+
+    /// Frees the reserve, accepts one connection, answers it 503 and takes the reserve again;
+    /// false when there was no reserve or nothing to accept.
+    async fn answer_one(&mut self, listener: &TcpListener, refusing: &Arc<Semaphore>) -> bool {
+        if self.0.take().is_none() {
+            *self = Reserve::take();
+            return false;
+        }
+        let accepted = tokio::time::timeout(Duration::from_millis(10), listener.accept()).await;
+        let answered = match accepted {
+            Ok(Ok((stream, _))) => {
+                answer_refusal(stream, Refusal::Full, refusing);
+                true
+            }
+            _ => false,
+        };
+        *self = Reserve::take();
+        answered
+    }
+}
+
+/// Why a connection was refused.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Refusal {
+    /// At `max_connections`, none idle.
+    Full,
+    /// Its peer address (or API key) holds `max_connections_per_client`, none idle.
+    PerClient,
+}
+
+impl std::fmt::Display for Refusal {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Refusal::Full => "--max-connections reached",
+            Refusal::PerClient => "--max-connections-per-client reached",
+        })
+    }
+}
+
+/// One open connection as the registry sees it.
+struct Slot {
+    id: u64,
+    peer: IpAddr,
+    activity: Arc<Activity>,
+    /// The API key (its name) the connection's requests carry, once the key layer saw one.
+    key: Mutex<Option<Arc<str>>>,
+}
+
+/// The open connections, by peer and key, for the caps and for choosing what to close.
+struct Registry {
+    max: usize,
+    per_client: usize,
+    inner: Mutex<Open>,
+}
+
+#[derive(Default)]
+struct Open {
+    next: u64,
+    slots: HashMap<u64, Arc<Slot>>,
+    by_peer: HashMap<IpAddr, usize>,
+    by_key: HashMap<Arc<str>, usize>,
+}
+
+impl Registry {
+    fn new(max: usize, per_client: usize) -> Self {
+        Registry {
+            max,
+            per_client: per_client.min(max),
+            inner: Mutex::new(Open::default()),
+        }
+    }
+
+    fn open(&self) -> std::sync::MutexGuard<'_, Open> {
+        self.inner.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Registers a new connection from `peer`, closing an idle one when its peer or the server is
+    /// at its cap; refuses it when none is idle.
+    fn admit(&self, peer: IpAddr, metrics: &Metrics) -> Result<Arc<Slot>, Refusal> {
+        let mut open = self.open();
+        if open.by_peer.get(&peer).copied().unwrap_or(0) >= self.per_client {
+            if !open.evict(|s| s.peer == peer) {
+                // With one peer's share as large as the server, the server is what is full.
+                return Err(if open.slots.len() >= self.max {
+                    Refusal::Full
+                } else {
+                    Refusal::PerClient
+                });
+            }
+            metrics.observe_connection(ConnEvent::Evicted);
+        } else if open.slots.len() >= self.max {
+            if !open.evict(|_| true) {
+                return Err(Refusal::Full);
+            }
+            metrics.observe_connection(ConnEvent::Evicted);
+        }
+        open.next += 1;
+        let slot = Arc::new(Slot {
+            id: open.next,
+            peer,
+            activity: Arc::new(Activity::new()),
+            key: Mutex::new(None),
+        });
+        open.slots.insert(slot.id, slot.clone());
+        *open.by_peer.entry(peer).or_default() += 1;
+        Ok(slot)
+    }
+
+    fn close(&self, slot: &Slot) {
+        let mut open = self.open();
+        if open.slots.remove(&slot.id).is_none() {
+            return;
+        }
+        decrement(&mut open.by_peer, &slot.peer);
+        if let Some(key) = slot.key.lock().unwrap_or_else(|e| e.into_inner()).take() {
+            decrement(&mut open.by_key, &key);
+        }
+    }
+}
+
+fn decrement<K: std::hash::Hash + Eq>(counts: &mut HashMap<K, usize>, key: &K) {
+    if let Some(n) = counts.get_mut(key) {
+        *n -= 1;
+        if *n == 0 {
+            counts.remove(key);
+        }
+    }
+}
+
+impl Open {
+    /// Closes one idle connection among those `eligible`: of the peer holding the most
+    /// connections, the longest idle. False when none is idle.
+    fn evict(&mut self, eligible: impl Fn(&Slot) -> bool) -> bool {
+        let by_peer = &self.by_peer;
+        let victim = self
+            .slots
+            .values()
+            .filter(|s| !s.activity.evicted.load(Ordering::Relaxed) && eligible(s))
+            .filter_map(|s| s.activity.idle_since().map(|t| (s, t)))
+            .max_by_key(|(s, since)| {
+                let held = by_peer.get(&s.peer).copied().unwrap_or(0);
+                (held, std::cmp::Reverse(*since))
+            })
+            .map(|(s, _)| s.clone());
+        match victim {
+            Some(slot) => {
+                slot.activity.evict();
+                // It no longer counts: its task ends at once, and the new one takes its place.
+                self.slots.remove(&slot.id);
+                decrement(&mut self.by_peer, &slot.peer);
+                if let Some(key) = slot.key.lock().unwrap_or_else(|e| e.into_inner()).take() {
+                    decrement(&mut self.by_key, &key);
+                }
+                true
+            }
+            None => false,
+        }
+    }
+}
+
+/// A connection's place in the registry; the key layer reaches it through the request's
+/// extensions to count the connection under its API key.
+#[derive(Clone)]
+pub struct ConnTicket {
+    registry: Arc<Registry>,
+    slot: Arc<Slot>,
+}
+
+impl ConnTicket {
+    /// Counts this connection under API key `name` (once). When the key holds its share of
+    /// connections already, one of them that is idle is closed; if none is, false: the request is
+    /// refused (503) and this connection closed.
+    pub fn claim_key(&self, name: &str) -> bool {
+        let mut open = self.registry.open();
+        let mut key = self.slot.key.lock().unwrap_or_else(|e| e.into_inner());
+        if key.as_deref() == Some(name) || !open.slots.contains_key(&self.slot.id) {
+            return true;
+        }
+        let name: Arc<str> = name.into();
+        if open.by_key.get(&name).copied().unwrap_or(0) >= self.registry.per_client {
+            drop(key);
+            let me = self.slot.id;
+            let evicted = open.evict(|s| {
+                s.id != me
+                    && s.key.lock().unwrap_or_else(|e| e.into_inner()).as_deref() == Some(&*name)
+            });
+            if !evicted {
+                return false;
+            }
+            key = self.slot.key.lock().unwrap_or_else(|e| e.into_inner());
+        }
+        if let Some(old) = key.replace(name.clone()) {
+            decrement(&mut open.by_key, &old);
+        }
+        *open.by_key.entry(name).or_default() += 1;
+        true
+    }
+}
+
+/// The answer to a request whose key holds its share of connections, none idle.
+pub fn key_refusal() -> axum::response::Response {
+    let mut res = super::error::problem_response(&crate::api::Problem::new(
+        503,
+        "too-many-connections",
+        "Service Unavailable",
+        "this API key holds its share of the server's connections \
+         (--max-connections-per-client), none idle; retry shortly",
+    ));
+    let headers = res.headers_mut();
+    headers.insert(
+        axum::http::header::RETRY_AFTER,
+        axum::http::HeaderValue::from_static("1"),
+    );
+    headers.insert(
+        axum::http::header::CONNECTION,
+        axum::http::HeaderValue::from_static("close"),
+    );
+    res
 }
 
 /// Waits until every connection has closed (each holds one permit while open). A bounded grace
@@ -241,8 +530,15 @@ fn is_connection_error(e: &std::io::Error) -> bool {
 }
 
 /// The answer to a connection beyond the limit: a 503 problem document, then close.
-fn refusal() -> String {
-    let body = r#"{"type":"https://mupqbaf.org/problems/too-many-connections","title":"Service Unavailable","status":503,"detail":"the server is at its connection limit (--max-connections); retry shortly"}"#;
+fn refusal(why: Refusal) -> String {
+    let body = match why {
+        Refusal::Full => {
+            r#"{"type":"https://mupqbaf.org/problems/too-many-connections","title":"Service Unavailable","status":503,"detail":"the server is at its connection limit (--max-connections), every connection busy; retry shortly"}"#
+        }
+        Refusal::PerClient => {
+            r#"{"type":"https://mupqbaf.org/problems/too-many-connections","title":"Service Unavailable","status":503,"detail":"this client holds its share of the server's connections (--max-connections-per-client), every one busy; retry shortly"}"#
+        }
+    };
     format!(
         "HTTP/1.1 503 Service Unavailable\r\ncontent-type: application/problem+json\r\n\
          connection: close\r\nretry-after: 1\r\ncontent-length: {}\r\n\r\n{body}",
@@ -252,11 +548,11 @@ fn refusal() -> String {
 
 /// Reads what the client sent (briefly), answers [`refusal`] and closes: closing with unread data
 /// would reset the connection and the client might never see the answer.
-async fn refuse(mut stream: TcpStream) {
+async fn refuse(mut stream: TcpStream, why: Refusal) {
     use tokio::io::{AsyncReadExt, AsyncWriteExt};
     let mut buf = [0u8; 4096];
     let _ = tokio::time::timeout(REFUSAL_LINGER, stream.read(&mut buf)).await;
-    let _ = stream.write_all(refusal().as_bytes()).await;
+    let _ = stream.write_all(refusal(why).as_bytes()).await;
     let _ = stream.shutdown().await;
     // Whatever else arrives before the client closes, within the linger time.
     let _ = tokio::time::timeout(REFUSAL_LINGER, async {
@@ -276,7 +572,8 @@ enum Phase {
     Idle(Instant),
 }
 
-/// A connection's phase, shared by its I/O, its service and its watcher (all on one task).
+/// A connection's phase, shared by its I/O, its service and its watcher (all on one task), and
+/// read by the registry choosing an idle connection to close.
 struct Activity {
     phase: Mutex<Phase>,
     /// Bytes written to the socket so far.
@@ -284,9 +581,53 @@ struct Activity {
     /// Since when a write has been blocked (the socket's send buffer full), if it is.
     blocked: Mutex<Option<Instant>>,
     changed: Notify,
+    /// Requests begun on this connection.
+    requests: AtomicU64,
+    /// Whether the client has sent anything.
+    read_any: AtomicBool,
+    /// Closed to make room for another connection.
+    evicted: AtomicBool,
 }
 
 impl Activity {
+    fn new() -> Self {
+        Activity {
+            phase: Mutex::new(Phase::Head(Instant::now())),
+            written: AtomicU64::new(0),
+            blocked: Mutex::new(None),
+            changed: Notify::new(),
+            requests: AtomicU64::new(0),
+            read_any: AtomicBool::new(false),
+            evicted: AtomicBool::new(false),
+        }
+    }
+
+    /// Since when the connection has been idle, if it may be closed for another: between
+    /// requests, or open without having sent a byte.
+    fn idle_since(&self) -> Option<Instant> {
+        match self.get() {
+            Phase::Idle(t) => Some(t),
+            Phase::Head(t)
+                if self.requests.load(Ordering::Relaxed) == 0
+                    && !self.read_any.load(Ordering::Relaxed) =>
+            {
+                Some(t)
+            }
+            _ => None,
+        }
+    }
+
+    /// Asks the connection's task to close it (see [`Registry::admit`]).
+    fn evict(&self) {
+        self.evicted.store(true, Ordering::Relaxed);
+        self.changed.notify_one();
+    }
+
+    /// Reading a request head that has not been handed to the router.
+    fn in_head(&self) -> bool {
+        matches!(self.get(), Phase::Head(_))
+    }
+
     fn set(&self, f: impl FnOnce(Phase) -> Phase) {
         let mut phase = self.phase.lock().unwrap_or_else(|e| e.into_inner());
         let before = std::mem::discriminant(&*phase);
@@ -302,6 +643,7 @@ impl Activity {
 
     /// Bytes arrived: an idle connection starts reading a request head.
     fn on_read(&self) {
+        self.read_any.store(true, Ordering::Relaxed);
         self.set(|p| match p {
             Phase::Idle(_) => Phase::Head(Instant::now()),
             other => other,
@@ -332,6 +674,7 @@ impl Activity {
 
     /// A request head was complete and the request is handed to the router.
     fn begin(self: &Arc<Self>) -> InFlight {
+        self.requests.fetch_add(1, Ordering::Relaxed);
         self.set(|p| match p {
             Phase::Busy(n) => Phase::Busy(n + 1),
             _ => Phase::Busy(1),
@@ -353,13 +696,57 @@ impl Drop for InFlight {
     }
 }
 
-/// The socket, reporting reads and writes to the connection's [`Activity`].
+/// The socket, reporting reads and writes to the connection's [`Activity`], and putting a problem
+/// document in place of hyper's own empty answer to a head it cannot parse.
 struct Watched {
     stream: TcpStream,
     activity: Arc<Activity>,
+    /// The problem document being written instead of hyper's answer, how much of it is written,
+    /// and the length of hyper's answer (reported written once the document is).
+    outbox: Option<(Vec<u8>, usize, usize)>,
 }
 
 impl Watched {
+    /// Writes the outbox; `Ready(Ok(n))` reports hyper's `n` bytes once all of it is written.
+    fn poll_outbox(&mut self, cx: &mut Context<'_>) -> Poll<std::io::Result<usize>> {
+        loop {
+            let Some((bytes, sent, replaces)) = &mut self.outbox else {
+                return Poll::Ready(Ok(0));
+            };
+            match Pin::new(&mut self.stream).poll_write(cx, &bytes[*sent..]) {
+                Poll::Ready(Ok(0)) => {
+                    return Poll::Ready(Err(std::io::ErrorKind::WriteZero.into()));
+                }
+                Poll::Ready(Ok(n)) => {
+                    *sent += n;
+                    self.activity.on_write(n);
+                    if *sent == bytes.len() {
+                        let n = *replaces;
+                        self.outbox = None;
+                        return Poll::Ready(Ok(n));
+                    }
+                }
+                Poll::Ready(Err(e)) => return Poll::Ready(Err(e)),
+                Poll::Pending => {
+                    self.activity.on_blocked();
+                    return Poll::Pending;
+                }
+            }
+        }
+    }
+
+    /// Starts replacing `data` when it is hyper's own answer to an unparsable head: written
+    /// while no request was handed to the router, an error status with an empty body.
+    fn intercept(&mut self, data: &[u8]) -> bool {
+        if self.outbox.is_none()
+            && self.activity.in_head()
+            && let Some(doc) = parse_refusal(data)
+        {
+            self.outbox = Some((doc.into_bytes(), 0, data.len()));
+        }
+        self.outbox.is_some()
+    }
+
     fn wrote(&self, res: &Poll<std::io::Result<usize>>) {
         match res {
             Poll::Ready(Ok(n)) if *n > 0 => self.activity.on_write(*n),
@@ -390,6 +777,9 @@ impl AsyncWrite for Watched {
         cx: &mut Context<'_>,
         data: &[u8],
     ) -> Poll<std::io::Result<usize>> {
+        if self.intercept(data) {
+            return self.poll_outbox(cx);
+        }
         let res = Pin::new(&mut self.stream).poll_write(cx, data);
         self.wrote(&res);
         res
@@ -400,6 +790,13 @@ impl AsyncWrite for Watched {
         cx: &mut Context<'_>,
         bufs: &[std::io::IoSlice<'_>],
     ) -> Poll<std::io::Result<usize>> {
+        // hyper's answer is a head alone, so one buffer holds all of it.
+        let mut parts = bufs.iter().filter(|b| !b.is_empty());
+        if let (Some(only), None) = (parts.next(), parts.next())
+            && self.intercept(only)
+        {
+            return self.poll_outbox(cx);
+        }
         let res = Pin::new(&mut self.stream).poll_write_vectored(cx, bufs);
         self.wrote(&res);
         res
@@ -416,6 +813,69 @@ impl AsyncWrite for Watched {
     fn poll_shutdown(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<std::io::Result<()>> {
         Pin::new(&mut self.stream).poll_shutdown(cx)
     }
+}
+
+/// The problem document replacing hyper's answer `data` to a head it could not parse (a 400, 414
+/// or 431 head with no body), or `None` when `data` is not that.
+fn parse_refusal(data: &[u8]) -> Option<String> {
+    use super::head::{MAX_HEADER_BYTES, MAX_URI_BYTES};
+    use crate::api::Problem;
+    let text = std::str::from_utf8(data).ok()?;
+    let status = text.strip_prefix("HTTP/1.1 ")?.get(..3)?;
+    if !text.ends_with("\r\n\r\n")
+        || !text
+            .to_ascii_lowercase()
+            .contains("\r\ncontent-length: 0\r\n")
+    {
+        return None;
+    }
+    let (problem, reason) = match status {
+        "414" => (
+            Problem::new(
+                414,
+                "uri-too-long",
+                "URI too long",
+                format!(
+                    "the request target is far longer than the {MAX_URI_BYTES} bytes accepted \
+                     (send large inputs in a request body)"
+                ),
+            )
+            .with_limit("max_uri_bytes", MAX_URI_BYTES as u64),
+            "URI Too Long",
+        ),
+        "431" => (
+            Problem::new(
+                431,
+                "headers-too-large",
+                "Request header fields too large",
+                format!(
+                    "the request head is larger than the server reads ({} KiB, or more than {} \
+                     header fields); at most {MAX_HEADER_BYTES} bytes of header fields and \
+                     {MAX_HEADER_FIELDS} fields are accepted",
+                    READ_BUFFER / 1024,
+                    2 * MAX_HEADER_FIELDS
+                ),
+            )
+            .with_limit("max_header_fields", MAX_HEADER_FIELDS as u64),
+            "Request Header Fields Too Large",
+        ),
+        "400" => (
+            Problem::new(
+                400,
+                "malformed-request",
+                "Bad request",
+                "the request head is not valid HTTP/1.1",
+            ),
+            "Bad Request",
+        ),
+        _ => return None,
+    };
+    let body = serde_json::to_string(&problem).ok()?;
+    Some(format!(
+        "HTTP/1.1 {status} {reason}\r\ncontent-type: application/problem+json\r\n\
+         connection: close\r\ncontent-length: {}\r\n\r\n{body}",
+        body.len()
+    ))
 }
 
 /// Whether a client still takes what is sent to it: the acknowledged byte count must move
@@ -480,6 +940,7 @@ fn unacknowledged(_: i32) -> Option<u64> {
 struct Handler {
     router: Router,
     activity: Arc<Activity>,
+    ticket: ConnTicket,
 }
 
 impl hyper::service::Service<hyper::Request<Incoming>> for Handler {
@@ -487,9 +948,10 @@ impl hyper::service::Service<hyper::Request<Incoming>> for Handler {
     type Error = std::convert::Infallible;
     type Future = Pin<Box<dyn Future<Output = Result<Self::Response, Self::Error>> + Send>>;
 
-    fn call(&self, req: hyper::Request<Incoming>) -> Self::Future {
+    fn call(&self, mut req: hyper::Request<Incoming>) -> Self::Future {
         let in_flight = self.activity.begin();
         let router = self.router.clone();
+        req.extensions_mut().insert(self.ticket.clone());
         Box::pin(async move {
             let res = router.oneshot(req.map(Body::new)).await;
             drop(in_flight);
@@ -505,16 +967,18 @@ struct Connection {
     limits: Arc<ConnLimits>,
     metrics: Arc<Metrics>,
     stop: watch::Receiver<bool>,
+    ticket: ConnTicket,
 }
 
 impl Connection {
     async fn serve(mut self, stream: TcpStream) {
-        let activity = Arc::new(Activity {
-            phase: Mutex::new(Phase::Head(Instant::now())),
-            written: AtomicU64::new(0),
-            blocked: Mutex::new(None),
-            changed: Notify::new(),
-        });
+        self.serve_registered(stream).await;
+        self.ticket.registry.close(&self.ticket.slot);
+        self.metrics.observe_connection(ConnEvent::Closed);
+    }
+
+    async fn serve_registered(&mut self, stream: TcpStream) {
+        let activity = self.ticket.slot.activity.clone();
         let fd = raw_fd(&stream);
         let mut stall = Stall::default();
         let mut stall_check = tokio::time::interval_at(
@@ -525,17 +989,39 @@ impl Connection {
         let io = TokioIo::new(Watched {
             stream,
             activity: activity.clone(),
+            outbox: None,
         });
         let handler = Handler {
             router: self.router.clone(),
             activity: activity.clone(),
+            ticket: self.ticket.clone(),
         };
+        let first_deadline = self
+            .limits
+            .first_request_timeout
+            .min(self.limits.header_read_timeout);
         let mut conn = pin!(self.builder.serve_connection(io, handler));
         let mut closing = false;
         let mut idle_closing = false;
         loop {
+            if activity.evicted.load(Ordering::Relaxed) {
+                match activity.get() {
+                    // Raced into a request: it finishes, then the connection closes.
+                    Phase::Busy(_) if !closing => {
+                        closing = true;
+                        conn.as_mut().graceful_shutdown();
+                    }
+                    Phase::Busy(_) => {}
+                    _ => break,
+                }
+            }
+            let head_limit = if activity.requests.load(Ordering::Relaxed) == 0 {
+                first_deadline
+            } else {
+                self.limits.header_read_timeout
+            };
             let phase_deadline = match activity.get() {
-                Phase::Head(t) => Some(t + self.limits.header_read_timeout),
+                Phase::Head(t) => Some(t + head_limit),
                 Phase::Idle(t) => Some(t + self.limits.idle_timeout),
                 Phase::Busy(_) => None,
             };
@@ -566,11 +1052,15 @@ impl Connection {
                 }
                 () = tokio::time::sleep_until(deadline.unwrap_or(far)), if deadline.is_some() => {
                     match activity.get() {
-                        Phase::Head(t) if t.elapsed() >= self.limits.header_read_timeout => {
+                        Phase::Head(t) if t.elapsed() >= head_limit => {
                             self.metrics.observe_connection(ConnEvent::HeaderTimeout);
                             WARN_HEADER_TIMEOUT.warn(
                                 "connection closed: request headers not received in time",
-                                &format_args!("--header-read-timeout {:?}", self.limits.header_read_timeout),
+                                &format_args!(
+                                    "--first-request-timeout {:?}, --header-read-timeout {:?}",
+                                    self.limits.first_request_timeout,
+                                    self.limits.header_read_timeout
+                                ),
                             );
                             break;
                         }
@@ -591,6 +1081,5 @@ impl Connection {
                 }
             }
         }
-        self.metrics.observe_connection(ConnEvent::Closed);
     }
 }

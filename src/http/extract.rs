@@ -1,5 +1,10 @@
 //! Request extraction at the edge: JSON bodies with field paths in their errors, query parameters,
 //! list cursors and `If-Match`.
+//!
+//! Every JSON body is read strictly ([`strict`]): a key repeated in one object, or a struct
+//! written as an array, is a 422 naming the place, whatever the body's type.
+
+pub(crate) mod strict;
 
 use axum::body::Bytes;
 use axum::extract::{FromRequest, FromRequestParts, Request};
@@ -16,8 +21,8 @@ pub const DEFAULT_LIMIT: u32 = 100;
 /// Larger `limit`s are clamped to this.
 pub const MAX_LIMIT: u32 = 1000;
 
-/// A JSON body: wrong content type → 415, too large → 413, syntax → 400, invalid data → 422 with
-/// the offending field path.
+/// A JSON body: wrong content type → 415, too large → 413, syntax → 400, invalid data (a repeated
+/// key and a struct written as an array included) → 422 with the offending field path.
 pub struct ApiJson<T>(pub T);
 
 impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for ApiJson<T> {
@@ -46,7 +51,45 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for ApiJsonBytes<T> {
             .into());
         }
         let bytes = body_bytes(req, state).await?;
-        Ok(ApiJsonBytes(parse_json(&bytes)?, bytes))
+        Ok(ApiJsonBytes(parse_body(&bytes)?, bytes))
+    }
+}
+
+/// A JSON body as `T`, strictly ([`strict`]); any other error is reported as [`parse_json`]
+/// reports it (a body that is no object, syntax, types, missing fields).
+pub fn parse_body<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, Problem> {
+    if !bytes.trim_ascii_start().starts_with(b"{") {
+        return parse_json(bytes);
+    }
+    match strict::deserialize::<T>(bytes) {
+        Ok(Some(value)) => Ok(value),
+        Ok(None) => parse_json(bytes),
+        Err(strict::Refused {
+            path,
+            key: Some(key),
+        }) => {
+            let field = if path == "." {
+                key.clone()
+            } else {
+                format!("{path}.{key}")
+            };
+            let place = if path == "." {
+                "the body".to_string()
+            } else {
+                path
+            };
+            Err(Problem::invalid(
+                field,
+                format!(
+                    "the key {key:?} appears more than once in {place}; each key may appear once \
+                     (JSON objects with repeated keys are ambiguous)"
+                ),
+            ))
+        }
+        Err(strict::Refused { path, key: None }) => Err(Problem::invalid(
+            path.clone(),
+            format!("{path} must be a JSON object, not an array"),
+        )),
     }
 }
 

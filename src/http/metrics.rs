@@ -46,6 +46,10 @@ pub enum ConnEvent {
     IdleTimeout,
     /// The client stopped reading: a write stayed blocked for `--write-timeout`.
     WriteTimeout,
+    /// Beyond `--max-connections-per-client` for its peer address or API key: answered 503.
+    RefusedPerClient,
+    /// An idle keep-alive (or still silent) connection closed to make room for a new one.
+    Evicted,
 }
 
 /// Connection counters, updated without the registry's lock.
@@ -58,6 +62,8 @@ struct Connections {
     header_timeout: AtomicU64,
     idle_timeout: AtomicU64,
     write_timeout: AtomicU64,
+    refused_per_client: AtomicU64,
+    evicted: AtomicU64,
 }
 
 /// The registry; cheap to update from every request (one short critical section).
@@ -65,9 +71,16 @@ struct Connections {
 pub struct Metrics {
     inner: Mutex<Inner>,
     connections: Connections,
+    /// Requests that presented an API key no entry matches.
+    unknown_keys: AtomicU64,
 }
 
 impl Metrics {
+    /// Counts one request with an unknown API key (its warning is rate-limited; the count is not).
+    pub fn observe_unknown_key(&self) {
+        self.unknown_keys.fetch_add(1, Ordering::Relaxed);
+    }
+
     pub fn observe_request(&self, method: &str, route: &str, status: u16, seconds: f64) {
         let mut m = self.inner.lock().unwrap_or_else(|e| e.into_inner());
         *m.requests
@@ -107,6 +120,8 @@ impl Metrics {
             ConnEvent::HeaderTimeout => &c.header_timeout,
             ConnEvent::IdleTimeout => &c.idle_timeout,
             ConnEvent::WriteTimeout => &c.write_timeout,
+            ConnEvent::RefusedPerClient => &c.refused_per_client,
+            ConnEvent::Evicted => &c.evicted,
         };
         counter.fetch_add(1, Ordering::Relaxed);
     }
@@ -129,12 +144,14 @@ impl Metrics {
         let _ = writeln!(out, "mupqbaf_http_connections_total {opened}");
         out.push_str(
             "# HELP mupqbaf_http_connections_refused_total Connections not served, by reason: \
-             max_connections (answered 503 and closed), accept_error (accept failed, e.g. out of \
-             file descriptors).\n",
+             max_connections (answered 503 and closed), max_connections_per_client (the peer \
+             address or API key holds its share; answered 503), accept_error (accept failed, \
+             e.g. out of file descriptors).\n",
         );
         out.push_str("# TYPE mupqbaf_http_connections_refused_total counter\n");
         for (reason, n) in [
             ("max_connections", get(&c.refused)),
+            ("max_connections_per_client", get(&c.refused_per_client)),
             ("accept_error", get(&c.accept_failed)),
         ] {
             let _ = writeln!(
@@ -158,6 +175,26 @@ impl Metrics {
                 "mupqbaf_http_connection_timeouts_total{{kind=\"{kind}\"}} {n}"
             );
         }
+        out.push_str(
+            "# HELP mupqbaf_http_connections_evicted_total Idle keep-alive or silent connections \
+             closed to make room for a new connection when the server was full.\n",
+        );
+        out.push_str("# TYPE mupqbaf_http_connections_evicted_total counter\n");
+        let _ = writeln!(
+            out,
+            "mupqbaf_http_connections_evicted_total {}",
+            get(&c.evicted)
+        );
+        out.push_str(
+            "# HELP mupqbaf_http_unknown_api_keys_total Requests refused 401 because their API \
+             key matches no entry (the log's warning about them is rate-limited).\n",
+        );
+        out.push_str("# TYPE mupqbaf_http_unknown_api_keys_total counter\n");
+        let _ = writeln!(
+            out,
+            "mupqbaf_http_unknown_api_keys_total {}",
+            get(&self.unknown_keys)
+        );
     }
 
     /// The Prometheus text exposition format (version 0.0.4).
@@ -295,7 +332,16 @@ mod tests {
         m.observe_connection(ConnEvent::Closed);
         m.observe_connection(ConnEvent::Refused);
         m.observe_connection(ConnEvent::IdleTimeout);
+        m.observe_connection(ConnEvent::Evicted);
+        m.observe_connection(ConnEvent::RefusedPerClient);
+        m.observe_unknown_key();
+        m.observe_unknown_key();
         let text = m.render();
+        assert!(text.contains("mupqbaf_http_connections_evicted_total 1\n"));
+        assert!(text.contains(
+            "mupqbaf_http_connections_refused_total{reason=\"max_connections_per_client\"} 1"
+        ));
+        assert!(text.contains("mupqbaf_http_unknown_api_keys_total 2\n"));
         assert!(text.contains("mupqbaf_http_connections_open 1\n"));
         assert!(text.contains("mupqbaf_http_connections_total 2\n"));
         assert!(

@@ -74,6 +74,8 @@ pub struct Config {
     pub database_tls: Option<String>,
     /// API keys file (`--api-keys`); `None` runs the server open.
     pub api_keys: Option<PathBuf>,
+    /// `--allow-no-keys`: a keys file with no keys (every request refused) is meant.
+    pub allow_no_keys: bool,
     /// Heavy computations running at once (default: one per core).
     pub heavy_workers: usize,
     /// Heavy computations waiting for a worker before requests are refused with 503.
@@ -107,6 +109,7 @@ impl Default for Config {
             database_statement_timeout: None,
             database_tls: None,
             api_keys: None,
+            allow_no_keys: false,
             heavy_workers: WorkLimits::default().workers,
             heavy_queue: WorkLimits::default().queue,
             shutdown_grace: Duration::from_secs(10),
@@ -146,6 +149,8 @@ struct Inner {
     streams: Arc<tokio::sync::Semaphore>,
     /// Set when the server starts shutting down: open streams end.
     stopping: tokio::sync::watch::Sender<bool>,
+    /// The streams' shared log readers.
+    hub: stream::Hub,
 }
 
 /// Why the server could not start.
@@ -175,7 +180,7 @@ impl AppState {
         let keys = config
             .api_keys
             .as_deref()
-            .map(auth::KeyRing::open)
+            .map(|path| auth::KeyRing::open(path, config.allow_no_keys))
             .transpose()?;
         let app = Service::new(store, config.session_cache)
             .with_cache_bytes(config.session_cache_bytes)
@@ -197,6 +202,7 @@ impl AppState {
                 openapi_json: openapi_json(),
                 streams,
                 stopping: tokio::sync::watch::channel(false).0,
+                hub: stream::Hub::default(),
             }),
         })
     }
@@ -204,6 +210,11 @@ impl AppState {
     /// Permits for live streams (`--max-streams`).
     pub fn streams(&self) -> &Arc<tokio::sync::Semaphore> {
         &self.inner.streams
+    }
+
+    /// The streams' shared log readers (one per session or ward filter followed).
+    pub fn hub(&self) -> &stream::Hub {
+        &self.inner.hub
     }
 
     /// Changes to `true` when the server starts shutting down.
@@ -326,7 +337,7 @@ pub fn app(state: AppState) -> Router {
     if let Some(ring) = state.keys() {
         // After routing, so the layer sees the matched route; unknown routes stay plain 404s.
         router = router.route_layer(axum::middleware::from_fn_with_state(
-            ring.clone(),
+            auth::Gate::new(ring.clone(), state.inner.metrics.clone()),
             auth::authenticate,
         ));
     }

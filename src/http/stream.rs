@@ -2,16 +2,26 @@
 //! `id` = its version), `GET /v1/stream` for every session matching the list's filters (a ward's
 //! tablet; SSE `id` = the whole log's sequence number).
 //!
-//! A stream reads the log from the last entry it sent whenever the live feed (`app::live`) says
-//! something moved, so it can neither miss nor repeat an entry, and resuming with `Last-Event-ID`
-//! is the same read. It subscribes before its first read, so a change accepted between the two is
-//! seen. Streams are bounded (`--max-streams`, both kinds together), end when the server starts
-//! shutting down, and end (with a `lagged` event) when their client falls too far behind.
+//! Streams that want the same events share one reader ([`Hub`]): one task per session followed,
+//! and one per ward filter, subscribes to the live feed (`app::live`), reads the log once per
+//! notice after the last entry it read and broadcasts the rendered frames to its followers. A
+//! write publishes one notice whatever the number of streams; the reads and the rendering happen
+//! once per change, off the write path, and a follower only copies bytes to its socket.
+//!
+//! Nothing is missed or repeated: a follower joins its reader (whose start was read before it
+//! joined), then reads its own backlog from where it resumes (`Last-Event-ID`, the query, or now)
+//! to the end of the log, then takes the reader's frames, skipping those it already sent. Every
+//! frame broadcast before it joined was read from the log before its own read, so its read covers
+//! them; every later one reaches it. Streams are bounded (`--max-streams`, both kinds together),
+//! end when the server starts shutting down, and end (with a `lagged` event) when their client
+//! falls [`FANOUT_CAPACITY`] frames behind.
 
-use std::collections::VecDeque;
+use std::collections::{HashMap, VecDeque};
 use std::convert::Infallible;
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+use axum::body::{Body, Bytes};
 use axum::extract::{Path, State};
 use axum::http::{HeaderMap, HeaderValue, header};
 use axum::response::sse::{Event as Sse, KeepAlive};
@@ -23,17 +33,22 @@ use tokio::sync::{OwnedSemaphorePermit, broadcast, watch};
 use super::AppState;
 use super::error::{ApiError, NotFoundError, ServerErrors, problem_response};
 use super::extract::{ApiQuery, version_bound};
-use super::sessions::{label_selectors, status_filter};
+use super::sessions::{Chose, label_selectors, outcome, status_filter};
 use crate::api::Problem;
 use crate::api::session::EventView;
 use crate::app::AppError;
 use crate::app::live::Notice;
+use crate::app::session::Event;
 use crate::app::store::{EventWindow, LogEntry, LogFilter};
 
 /// Events read from the log per store round trip.
 const BATCH: u32 = 100;
 /// Comment lines that keep idle streams open through proxies.
 const HEARTBEAT: Duration = Duration::from_secs(15);
+/// Frames a shared reader keeps for its slowest follower; one further behind is ended (`lagged`).
+pub const FANOUT_CAPACITY: usize = 1024;
+/// How often a reader with no notice checks whether anyone still follows it.
+const UNFOLLOWED_CHECK: Duration = Duration::from_secs(30);
 
 /// `?after_version=` (the same as `Last-Event-ID`).
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
@@ -82,20 +97,20 @@ pub async fn session_stream(
     let Ok(permit) = state.streams().clone().try_acquire_owned() else {
         return Ok(too_many_streams(state.config().max_streams));
     };
-    // Subscribe before reading anything, so no change slips between the read and the wait.
-    let wait = Waiter::subscribe(&state);
+    // Join the reader before reading anything, so no change slips between the read and the wait.
+    let frames = state
+        .hub()
+        .join(&state, Topic::Session(id.clone()), None)
+        .await?;
     let current = state.app().get(&id).await?.meta.version;
-    let tail = Tail {
-        last: resume.point(current, "the session")?,
-        state: state.clone(),
-        id,
-        wait,
-        pending: VecDeque::new(),
-        previous: None,
-        done: false,
-        _permit: permit,
-    };
-    Ok(respond(futures_util::stream::unfold(tail, Tail::next)))
+    let follower = Follower::new(
+        &state,
+        Follows::Session { id, previous: None },
+        resume.point(current, "the session")?,
+        frames,
+        permit,
+    );
+    Ok(follower.respond())
 }
 
 /// Where a client asked a stream to resume: after `Last-Event-ID` if sent, else after the
@@ -165,92 +180,7 @@ pub(super) fn too_many_streams(max: usize) -> Response {
     res
 }
 
-/// A stream's position: the last version sent, and events read but not sent yet.
-struct Tail {
-    state: AppState,
-    id: String,
-    last: i64,
-    wait: Waiter,
-    pending: VecDeque<(crate::app::session::Event, String)>,
-    /// What the last event sent decided (unknown before the first: its change is linked).
-    previous: Option<super::sessions::Chose>,
-    done: bool,
-    _permit: OwnedSemaphorePermit,
-}
-
 pub(super) type Item = Result<Sse, Infallible>;
-
-impl Tail {
-    async fn next(mut self) -> Option<(Item, Self)> {
-        loop {
-            if self.done {
-                return None;
-            }
-            if let Some((event, line)) = self.pending.pop_front() {
-                self.last = event.version;
-                let now = super::sessions::outcome(&event.decision);
-                let changed = self.previous.as_ref() != Some(&now);
-                self.previous = Some(now);
-                return Some((Ok(self.change(&event, line, changed)), self));
-            }
-            let window = EventWindow {
-                after: self.last,
-                before: None,
-                descending: false,
-            };
-            match self
-                .state
-                .app()
-                .described_events(&self.id, window, BATCH)
-                .await
-            {
-                Ok(events) if !events.is_empty() => {
-                    self.pending.extend(events);
-                    continue;
-                }
-                Ok(_) => {}
-                Err(AppError::NotFound { .. }) => return Some(self.end("deleted")),
-                Err(e) => {
-                    tracing::error!(error = %super::error::error_chain(&e), "stream read failed");
-                    return Some(self.end("error"));
-                }
-            }
-            // Up to date: wait until this session moves past `last`.
-            let (id, last) = (self.id.clone(), self.last);
-            let woken = self
-                .wait
-                .until(|n| *n.session_id == *id && n.version > last)
-                .await;
-            match woken {
-                Wake::Read => {}
-                Wake::End(why) => return Some(self.end(why)),
-                Wake::Closed => return None,
-            }
-        }
-    }
-
-    /// The SSE event of a change; `changed`: its decision differs from the previous event's (or
-    /// that is unknown), so it links its change explanation.
-    fn change(&self, event: &crate::app::session::Event, line: String, changed: bool) -> Sse {
-        let view = EventView::new(event, line);
-        let data = StreamEvent {
-            session_id: self.id.clone(),
-            event: if changed { view.linked(&self.id) } else { view },
-        };
-        let sse = Sse::default().id(event.version.to_string()).event("change");
-        match sse.json_data(&data) {
-            Ok(sse) => sse,
-            Err(_) => Sse::default().event("error").data("{}"),
-        }
-    }
-
-    /// The last event of a stream, saying why it ends and where to resume.
-    fn end(mut self, why: &str) -> (Item, Self) {
-        self.done = true;
-        let data = serde_json::json!({"reason": why, "last_version": self.last}).to_string();
-        (Ok(Sse::default().event(why).data(data)), self)
-    }
-}
 
 /// Why a stream's wait ended.
 pub(super) enum Wake {
@@ -385,103 +315,501 @@ pub async fn ward_stream(
     let Ok(permit) = state.streams().clone().try_acquire_owned() else {
         return Ok(too_many_streams(state.config().max_streams));
     };
-    let wait = Waiter::subscribe(&state);
+    let frames = state
+        .hub()
+        .join(&state, Topic::ward(&filter), Some(filter.clone()))
+        .await?;
     let last = resume.point(state.app().last_seq().await?, "the log")?;
-    let tail = WardTail {
-        state: state.clone(),
-        filter,
-        last,
-        wait,
-        pending: VecDeque::new(),
-        done: false,
-        _permit: permit,
+    let follower = Follower::new(&state, Follows::Ward { filter }, last, frames, permit);
+    Ok(follower.respond())
+}
+
+/// One SSE event as sent: `id` (when it has one), `event`, one `data` line (JSON has no newline).
+fn sse_frame(event: &str, id: Option<i64>, data: &str) -> Bytes {
+    let mut out = String::with_capacity(data.len() + event.len() + 32);
+    if let Some(id) = id {
+        out.push_str("id: ");
+        out.push_str(&id.to_string());
+        out.push('\n');
+    }
+    out.push_str("event: ");
+    out.push_str(event);
+    out.push_str("\ndata: ");
+    out.push_str(data);
+    out.push_str("\n\n");
+    Bytes::from(out)
+}
+
+/// [`sse_frame`] of a serialisable value (an `error` event should it not serialise).
+fn json_frame(event: &str, id: Option<i64>, data: &impl Serialize) -> Bytes {
+    match serde_json::to_string(data) {
+        Ok(json) => sse_frame(event, id, &json),
+        Err(_) => sse_frame("error", None, "{}"),
+    }
+}
+
+/// A session stream's `change` event; `linked`: it links its change explanation (its decision
+/// differs from the previous event's sent, or that is unknown).
+fn session_change(id: &str, event: &Event, line: String, linked: bool) -> Bytes {
+    let view = EventView::new(event, line);
+    let data = StreamEvent {
+        session_id: id.to_string(),
+        event: if linked { view.linked(id) } else { view },
     };
-    Ok(respond(futures_util::stream::unfold(tail, WardTail::next)))
+    json_frame("change", Some(event.version), &data)
 }
 
-/// A ward stream's position: the last sequence number read, and entries read but not sent yet.
-struct WardTail {
-    state: AppState,
-    filter: LogFilter,
-    last: i64,
-    wait: Waiter,
-    pending: VecDeque<(LogEntry, Option<String>)>,
-    done: bool,
-    _permit: OwnedSemaphorePermit,
-}
-
-impl WardTail {
-    async fn next(mut self) -> Option<(Item, Self)> {
-        loop {
-            if self.done {
-                return None;
-            }
-            if let Some((entry, line)) = self.pending.pop_front() {
-                return Some((Ok(ward_event(entry, line)), self));
-            }
-            match self
-                .state
-                .app()
-                .described_log(self.last, &self.filter, BATCH)
-                .await
-            {
-                Ok((entries, read)) if read > self.last => {
-                    // Sent in order; `last` moves on at the read, since the entries go next
-                    // (an entry of a session erased meanwhile is skipped, its erasure follows).
-                    self.last = read;
-                    self.pending.extend(entries);
-                    continue;
-                }
-                Ok(_) => {}
-                Err(e) => {
-                    tracing::error!(error = %super::error::error_chain(&e), "stream read failed");
-                    return Some(self.end("error"));
-                }
-            }
-            match self.wait.until(|_| true).await {
-                Wake::Read => {}
-                Wake::End(why) => return Some(self.end(why)),
-                Wake::Closed => return None,
-            }
-        }
-    }
-
-    /// The last event of a stream, saying why it ends and where to resume.
-    fn end(mut self, why: &str) -> (Item, Self) {
-        self.done = true;
-        let data = serde_json::json!({"reason": why, "last_seq": self.last}).to_string();
-        (Ok(Sse::default().event(why).data(data)), self)
-    }
-}
-
-fn ward_event(entry: LogEntry, line: Option<String>) -> Sse {
-    let seq = entry.seq();
-    let sse = match entry {
+/// A ward stream's `change` or `erased` event.
+fn ward_event(entry: LogEntry, line: Option<String>) -> Bytes {
+    match entry {
         LogEntry::Change {
             seq,
             session_id,
             framework,
             event,
-        } => Sse::default().event("change").json_data(WardEvent {
-            seq,
-            event: EventView::new(&event, line.unwrap_or_default()).linked(&session_id),
-            session_id,
-            framework,
-        }),
+        } => json_frame(
+            "change",
+            Some(seq),
+            &WardEvent {
+                seq,
+                event: EventView::new(&event, line.unwrap_or_default()).linked(&session_id),
+                session_id,
+                framework,
+            },
+        ),
         LogEntry::Erased {
             seq,
             session_id,
             framework,
             at,
-        } => Sse::default().event("erased").json_data(WardErasure {
-            seq,
-            session_id,
-            framework,
-            time: at,
-        }),
-    };
-    match sse {
-        Ok(sse) => sse.id(seq.to_string()),
-        Err(_) => Sse::default().event("error").data("{}"),
+        } => json_frame(
+            "erased",
+            Some(seq),
+            &WardErasure {
+                seq,
+                session_id,
+                framework,
+                time: at,
+            },
+        ),
+    }
+}
+
+/// What a shared reader follows.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub(super) enum Topic {
+    /// One session's changes.
+    Session(String),
+    /// The whole log through one filter (its canonical form: streams with the same filters in
+    /// another order share the reader).
+    Ward(String),
+}
+
+impl Topic {
+    fn ward(filter: &LogFilter) -> Self {
+        let mut labels = filter.labels.clone();
+        labels.sort();
+        labels.dedup();
+        let canonical = serde_json::json!({
+            "framework": filter.framework,
+            "labels": labels,
+            "status": filter.status,
+            "selected": filter.selected,
+        });
+        Topic::Ward(canonical.to_string())
+    }
+}
+
+/// What a shared reader broadcasts.
+#[derive(Clone)]
+enum Msg {
+    Frame(Arc<Frame>),
+    /// The stream ends with this event (`deleted`, `error`, `shutdown`); each follower renders it
+    /// with its own position.
+    End(&'static str),
+}
+
+/// One log entry, rendered once for every follower.
+struct Frame {
+    /// The session version (session streams) or the log's sequence number (ward streams).
+    number: i64,
+    /// The event as sent; a session stream's links its change explanation.
+    linked: Bytes,
+    /// Session streams: the same event without the link, and the decision it records (the link
+    /// is sent when that differs from the follower's previous event's).
+    unlinked: Option<(Bytes, Chose)>,
+}
+
+/// The shared readers of this server, one per topic followed.
+#[derive(Default)]
+pub struct Hub {
+    topics: Mutex<HashMap<Topic, broadcast::Sender<Msg>>>,
+}
+
+impl Hub {
+    fn topics(&self) -> std::sync::MutexGuard<'_, HashMap<Topic, broadcast::Sender<Msg>>> {
+        self.topics.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Shared readers running now (for tests and the benchmark's accounting).
+    pub fn readers(&self) -> usize {
+        self.topics().len()
+    }
+
+    /// Follows `topic`: the frames of its reader from now on, starting the reader if none runs.
+    /// A new reader subscribes to the live feed, then reads where the log ends, before anyone
+    /// joins it (the guarantee in the module documentation rests on that order).
+    async fn join(
+        &self,
+        state: &AppState,
+        topic: Topic,
+        filter: Option<LogFilter>,
+    ) -> Result<broadcast::Receiver<Msg>, AppError> {
+        if let Some(tx) = self.topics().get(&topic) {
+            return Ok(tx.subscribe());
+        }
+        let notices = state.app().live().subscribe();
+        let start = match &topic {
+            Topic::Session(id) => state.app().get(id).await?.meta.version,
+            Topic::Ward(_) => state.app().last_seq().await?,
+        };
+        let mut topics = self.topics();
+        if let Some(tx) = topics.get(&topic) {
+            // Another stream started it meanwhile.
+            return Ok(tx.subscribe());
+        }
+        let (tx, rx) = broadcast::channel(FANOUT_CAPACITY);
+        topics.insert(topic.clone(), tx.clone());
+        drop(topics);
+        let reader = Reader {
+            state: state.clone(),
+            topic,
+            filter: filter.unwrap_or_default(),
+            tx,
+            notices,
+            last: start,
+        };
+        tokio::spawn(reader.run());
+        Ok(rx)
+    }
+
+    /// Forgets `tx`'s topic when nobody follows it (under the lock [`Hub::join`] subscribes
+    /// under, so no one joins a reader that is stopping); true when the reader should stop.
+    fn leave_if_unfollowed(&self, topic: &Topic, tx: &broadcast::Sender<Msg>) -> bool {
+        let mut topics = self.topics();
+        if tx.receiver_count() > 0 {
+            return false;
+        }
+        if topics.get(topic).is_some_and(|t| t.same_channel(tx)) {
+            topics.remove(topic);
+        }
+        true
+    }
+
+    /// Forgets `tx`'s topic (its reader ends); later streams start a new reader.
+    fn remove(&self, topic: &Topic, tx: &broadcast::Sender<Msg>) {
+        let mut topics = self.topics();
+        if topics.get(topic).is_some_and(|t| t.same_channel(tx)) {
+            topics.remove(topic);
+        }
+    }
+}
+
+/// The task reading the log for every follower of one topic.
+struct Reader {
+    state: AppState,
+    topic: Topic,
+    filter: LogFilter,
+    tx: broadcast::Sender<Msg>,
+    notices: broadcast::Receiver<Notice>,
+    /// The last version (session) or sequence number (ward) read.
+    last: i64,
+}
+
+impl Reader {
+    async fn run(mut self) {
+        let mut stopping = self.state.stopping();
+        loop {
+            if let Some(why) = self.read().await {
+                self.finish(why);
+                return;
+            }
+            loop {
+                let (topic, last) = (&self.topic, self.last);
+                tokio::select! {
+                    notice = self.notices.recv() => match notice {
+                        Ok(n) if moves(topic, last, &n) => break,
+                        Ok(_) => {}
+                        // Notices were missed: the log says what moved.
+                        Err(RecvError::Lagged(_)) => break,
+                        Err(RecvError::Closed) => return self.finish("shutdown"),
+                    },
+                    _ = stopping.wait_for(|stop| *stop) => return self.finish("shutdown"),
+                    () = tokio::time::sleep(UNFOLLOWED_CHECK) => {}
+                }
+                if self.state.hub().leave_if_unfollowed(&self.topic, &self.tx) {
+                    return;
+                }
+            }
+            // One read answers the notices queued meanwhile too.
+            while !matches!(
+                self.notices.try_recv(),
+                Err(broadcast::error::TryRecvError::Empty | broadcast::error::TryRecvError::Closed)
+            ) {}
+        }
+    }
+
+    /// Broadcasts the end and forgets the topic.
+    fn finish(&self, why: &'static str) {
+        let _ = self.tx.send(Msg::End(why));
+        self.state.hub().remove(&self.topic, &self.tx);
+    }
+
+    /// Reads and broadcasts every entry after `last`; `Some(why)` when the stream must end.
+    async fn read(&mut self) -> Option<&'static str> {
+        loop {
+            let app = self.state.app();
+            match &self.topic {
+                Topic::Session(id) => {
+                    let window = EventWindow {
+                        after: self.last,
+                        before: None,
+                        descending: false,
+                    };
+                    match app.described_events(id, window, BATCH).await {
+                        Ok(events) => {
+                            let full = events.len() >= BATCH as usize;
+                            for (event, line) in events {
+                                self.last = event.version;
+                                let frame = Frame {
+                                    number: event.version,
+                                    linked: session_change(id, &event, line.clone(), true),
+                                    unlinked: Some((
+                                        session_change(id, &event, line, false),
+                                        outcome(&event.decision),
+                                    )),
+                                };
+                                let _ = self.tx.send(Msg::Frame(Arc::new(frame)));
+                            }
+                            if !full {
+                                return None;
+                            }
+                        }
+                        Err(AppError::NotFound { .. }) => return Some("deleted"),
+                        Err(e) => {
+                            tracing::error!(error = %super::error::error_chain(&e), "stream read failed");
+                            return Some("error");
+                        }
+                    }
+                }
+                Topic::Ward(_) => match app.described_log(self.last, &self.filter, BATCH).await {
+                    Ok((entries, read)) if read > self.last => {
+                        self.last = read;
+                        for (entry, line) in entries {
+                            let number = entry.seq();
+                            let frame = Frame {
+                                number,
+                                linked: ward_event(entry, line),
+                                unlinked: None,
+                            };
+                            let _ = self.tx.send(Msg::Frame(Arc::new(frame)));
+                        }
+                    }
+                    Ok(_) => return None,
+                    Err(e) => {
+                        tracing::error!(error = %super::error::error_chain(&e), "stream read failed");
+                        return Some("error");
+                    }
+                },
+            }
+        }
+    }
+}
+
+/// Whether a notice may move a reader of `topic` that read up to `last`.
+fn moves(topic: &Topic, last: i64, n: &Notice) -> bool {
+    match topic {
+        Topic::Session(id) => *n.session_id == **id && n.version > last,
+        Topic::Ward(_) => true,
+    }
+}
+
+/// What a follower follows, with what its events depend on.
+enum Follows {
+    Session {
+        id: String,
+        /// What the last event sent decided (unknown before the first: its change is linked).
+        previous: Option<Chose>,
+    },
+    Ward {
+        filter: LogFilter,
+    },
+}
+
+/// What a follower's wait ended with.
+enum Got {
+    Msg(Result<Msg, RecvError>),
+    Stop,
+    /// Nothing for a heartbeat interval.
+    Quiet,
+}
+
+/// One open stream: its backlog read by itself, then its reader's frames.
+struct Follower {
+    state: AppState,
+    follows: Follows,
+    /// The last version (session) or sequence number (ward) sent or read past.
+    last: i64,
+    frames: broadcast::Receiver<Msg>,
+    stopping: watch::Receiver<bool>,
+    pending: VecDeque<Bytes>,
+    /// Still reading its own backlog (up to the log's end).
+    catching_up: bool,
+    done: bool,
+    _permit: OwnedSemaphorePermit,
+}
+
+impl Follower {
+    fn new(
+        state: &AppState,
+        follows: Follows,
+        last: i64,
+        frames: broadcast::Receiver<Msg>,
+        permit: OwnedSemaphorePermit,
+    ) -> Self {
+        Follower {
+            state: state.clone(),
+            follows,
+            last,
+            frames,
+            stopping: state.stopping(),
+            pending: VecDeque::new(),
+            catching_up: true,
+            done: false,
+            _permit: permit,
+        }
+    }
+
+    /// The SSE answer: the follower's frames, with heartbeats.
+    fn respond(self) -> Response {
+        let events = futures_util::stream::unfold(self, Follower::next);
+        (
+            [
+                (header::CONTENT_TYPE, "text/event-stream"),
+                (header::CACHE_CONTROL, "no-cache"),
+            ],
+            Body::from_stream(events),
+        )
+            .into_response()
+    }
+
+    async fn next(mut self) -> Option<(Result<Bytes, Infallible>, Self)> {
+        loop {
+            if let Some(bytes) = self.pending.pop_front() {
+                return Some((Ok(bytes), self));
+            }
+            if self.done {
+                return None;
+            }
+            if self.catching_up {
+                self.catch_up().await;
+                continue;
+            }
+            let got = tokio::select! {
+                msg = self.frames.recv() => Got::Msg(msg),
+                _ = self.stopping.wait_for(|stop| *stop) => Got::Stop,
+                () = tokio::time::sleep(HEARTBEAT) => Got::Quiet,
+            };
+            match got {
+                Got::Msg(Ok(Msg::Frame(frame))) if frame.number > self.last => {
+                    self.last = frame.number;
+                    let bytes = self.choose(&frame);
+                    return Some((Ok(bytes), self));
+                }
+                // Sent already, from its own backlog read.
+                Got::Msg(Ok(Msg::Frame(_))) => {}
+                Got::Msg(Ok(Msg::End(why))) => self.end(why),
+                Got::Msg(Err(RecvError::Lagged(_))) => self.end("lagged"),
+                Got::Msg(Err(RecvError::Closed)) => self.end("error"),
+                Got::Stop => self.end("shutdown"),
+                Got::Quiet => return Some((Ok(Bytes::from_static(b":\n\n")), self)),
+            }
+        }
+    }
+
+    /// The frame's bytes for this follower (a session stream links a change whose decision
+    /// differs from the one it sent last).
+    fn choose(&mut self, frame: &Frame) -> Bytes {
+        match (&mut self.follows, &frame.unlinked) {
+            (Follows::Session { previous, .. }, Some((unlinked, now))) => {
+                let changed = previous.as_ref() != Some(now);
+                *previous = Some(now.clone());
+                if changed {
+                    frame.linked.clone()
+                } else {
+                    unlinked.clone()
+                }
+            }
+            _ => frame.linked.clone(),
+        }
+    }
+
+    /// Reads one batch of the backlog after `last`; an empty one ends the catching up.
+    async fn catch_up(&mut self) {
+        let app = self.state.app();
+        match &mut self.follows {
+            Follows::Session { id, previous } => {
+                let window = EventWindow {
+                    after: self.last,
+                    before: None,
+                    descending: false,
+                };
+                match app.described_events(id, window, BATCH).await {
+                    Ok(events) if events.is_empty() => self.catching_up = false,
+                    Ok(events) => {
+                        for (event, line) in events {
+                            let now = outcome(&event.decision);
+                            let changed = previous.as_ref() != Some(&now);
+                            *previous = Some(now);
+                            self.last = event.version;
+                            self.pending
+                                .push_back(session_change(id, &event, line, changed));
+                        }
+                    }
+                    Err(AppError::NotFound { .. }) => self.end("deleted"),
+                    Err(e) => {
+                        tracing::error!(error = %super::error::error_chain(&e), "stream read failed");
+                        self.end("error");
+                    }
+                }
+            }
+            Follows::Ward { filter } => match app.described_log(self.last, filter, BATCH).await {
+                Ok((entries, read)) if read > self.last => {
+                    // `last` moves on at the read, since the entries go next (an entry of a
+                    // session erased meanwhile is skipped, its erasure follows).
+                    self.last = read;
+                    self.pending
+                        .extend(entries.into_iter().map(|(e, line)| ward_event(e, line)));
+                }
+                Ok(_) => self.catching_up = false,
+                Err(e) => {
+                    tracing::error!(error = %super::error::error_chain(&e), "stream read failed");
+                    self.end("error");
+                }
+            },
+        }
+    }
+
+    /// Queues the last event of the stream, saying why it ends and where to resume.
+    fn end(&mut self, why: &str) {
+        self.done = true;
+        let data = match self.follows {
+            Follows::Session { .. } => {
+                serde_json::json!({"reason": why, "last_version": self.last})
+            }
+            Follows::Ward { .. } => serde_json::json!({"reason": why, "last_seq": self.last}),
+        };
+        self.pending
+            .push_back(sse_frame(why, None, &data.to_string()));
     }
 }

@@ -1,0 +1,631 @@
+//! Hostile clients (issue 22): one client holding thousands of sockets cannot fail another's
+//! requests; peers and keys hold only their share; hyper's own refusals are problem documents;
+//! streams share their log reads; a revoked key's streams end; every body is read strictly
+//! (repeated keys, structs written as arrays); `HEAD` needs what `GET` needs.
+
+use std::net::SocketAddr;
+use std::time::{Duration, Instant};
+
+use mupqbaf::http::conn::ConnLimits;
+use mupqbaf::http::{AppState, Config};
+use serde_json::{Value, json};
+use sha2::{Digest, Sha256};
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::net::{TcpSocket, TcpStream};
+use tokio::sync::oneshot;
+
+/// A server on 127.0.0.1:0 in this process, with a temporary SQLite file.
+struct Server {
+    addr: SocketAddr,
+    base: String,
+    state: AppState,
+    stop: Option<oneshot::Sender<()>>,
+    task: tokio::task::JoinHandle<std::io::Result<()>>,
+    _dir: tempfile::TempDir,
+}
+
+impl Server {
+    async fn start(connections: ConnLimits) -> Self {
+        Self::start_with(
+            Config {
+                connections,
+                ..Config::default()
+            },
+            tempfile::tempdir().unwrap(),
+        )
+        .await
+    }
+
+    async fn start_with(config: Config, dir: tempfile::TempDir) -> Self {
+        let config = Config {
+            database: dir.path().join("hostile.db"),
+            ..config
+        };
+        let state = AppState::open(config).await.expect("database opens");
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let addr = listener.local_addr().unwrap();
+        let (tx, rx) = oneshot::channel::<()>();
+        let task = tokio::spawn(mupqbaf::http::serve(listener, state.clone(), async {
+            let _ = rx.await;
+        }));
+        Server {
+            addr,
+            base: format!("http://{addr}"),
+            state,
+            stop: Some(tx),
+            task,
+            _dir: dir,
+        }
+    }
+
+    async fn stop(mut self) {
+        if let Some(tx) = self.stop.take() {
+            let _ = tx.send(());
+        }
+        let _ = tokio::time::timeout(Duration::from_secs(10), self.task).await;
+    }
+}
+
+/// A connection to `addr` from the loopback address `from` (127.0.0.x: another peer).
+async fn connect_from(from: [u8; 4], addr: SocketAddr) -> std::io::Result<TcpStream> {
+    let socket = TcpSocket::new_v4()?;
+    socket.bind(SocketAddr::from((from, 0)))?;
+    socket.connect(addr).await
+}
+
+/// Sends a raw request and reads the answer's head and body (until `Connection: close` ends it
+/// or the body's `Content-Length` has arrived); `(status, head, body)`.
+async fn raw(stream: &mut TcpStream, request: &[u8]) -> (u16, String, String) {
+    let _ = stream.write_all(request).await;
+    let mut buf = Vec::new();
+    let mut chunk = [0u8; 16 * 1024];
+    let deadline = Instant::now() + Duration::from_secs(10);
+    loop {
+        let text = String::from_utf8_lossy(&buf).to_string();
+        if let Some(end) = text.find("\r\n\r\n") {
+            let head = text[..end].to_ascii_lowercase();
+            let length = head
+                .lines()
+                .find_map(|l| l.strip_prefix("content-length: "))
+                .and_then(|n| n.trim().parse::<usize>().ok());
+            if length.is_some_and(|n| buf.len() >= end + 4 + n) {
+                break;
+            }
+        }
+        let left = deadline.saturating_duration_since(Instant::now());
+        match tokio::time::timeout(left, stream.read(&mut chunk)).await {
+            Ok(Ok(n)) if n > 0 => buf.extend_from_slice(&chunk[..n]),
+            _ => break,
+        }
+    }
+    let text = String::from_utf8_lossy(&buf).to_string();
+    let (head, body) = text.split_once("\r\n\r\n").unwrap_or((&text, ""));
+    let status = head
+        .split(' ')
+        .nth(1)
+        .and_then(|c| c.parse().ok())
+        .unwrap_or(0);
+    (status, head.to_string(), body.to_string())
+}
+
+const HEALTHZ: &[u8] = b"GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n";
+
+async fn metric(base: &str, name: &str, key: Option<&str>) -> u64 {
+    let mut req = reqwest::Client::new().get(format!("{base}/metrics"));
+    if let Some(k) = key {
+        req = req.bearer_auth(k);
+    }
+    let text = req.send().await.unwrap().text().await.unwrap();
+    text.lines()
+        .find_map(|l| l.strip_prefix(name))
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no {name} in {text}"))
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_client_holding_2000_idle_sockets_cannot_fail_another_clients_requests() {
+    let server = Server::start(ConnLimits::default()).await;
+    let addr = server.addr;
+    // The hostile client: 2,000 sockets from eight loopback addresses, half of them after one
+    // request (idle keep-alive), half silent; more than the server's 1,024 connections.
+    let mut held = Vec::new();
+    for i in 0..2000u32 {
+        let from = [127, 0, 0, 2 + (i % 8) as u8];
+        let Ok(mut s) = connect_from(from, addr).await else {
+            continue;
+        };
+        if i % 2 == 0 {
+            let _ = s.write_all(HEALTHZ).await;
+            let mut b = [0u8; 1024];
+            let _ = tokio::time::timeout(Duration::from_millis(200), s.read(&mut b)).await;
+        }
+        held.push(s);
+    }
+    // The other client: 100 requests, each on a new connection (each must be admitted).
+    let client = reqwest::Client::builder()
+        .pool_max_idle_per_host(0)
+        .build()
+        .unwrap();
+    let mut statuses = Vec::new();
+    for _ in 0..100 {
+        let r = client
+            .get(format!("{}/v1/frameworks", server.base))
+            .send()
+            .await;
+        statuses.push(r.map(|r| r.status().as_u16()).unwrap_or(0));
+    }
+    let answered = statuses.iter().filter(|s| (200..300).contains(*s)).count();
+    assert_eq!(answered, 100, "{statuses:?}");
+    // The room was made by closing the hostile client's idle connections.
+    assert!(
+        metric(
+            &server.base,
+            "mupqbaf_http_connections_evicted_total ",
+            None
+        )
+        .await
+            >= 100
+    );
+    drop(held);
+    server.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_peer_at_its_share_closes_its_own_idle_connections_then_is_refused_with_a_problem() {
+    let server = Server::start(ConnLimits {
+        max_connections_per_client: 4,
+        ..ConnLimits::default()
+    })
+    .await;
+    let addr = server.addr;
+    let peer = [127, 0, 0, 20];
+    // Four idle keep-alive connections: a fifth is served, closing the oldest.
+    let mut idle = Vec::new();
+    for _ in 0..4 {
+        let mut s = connect_from(peer, addr).await.unwrap();
+        assert_eq!(raw(&mut s, HEALTHZ).await.0, 200);
+        idle.push(s);
+    }
+    let mut fifth = connect_from(peer, addr).await.unwrap();
+    assert_eq!(raw(&mut fifth, HEALTHZ).await.0, 200);
+    let mut b = [0u8; 16];
+    let closed = tokio::time::timeout(Duration::from_secs(2), idle[0].read(&mut b)).await;
+    assert!(matches!(closed, Ok(Ok(0)) | Ok(Err(_))), "{closed:?}");
+    drop(idle);
+    drop(fifth);
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    // Four connections mid-request (busy: never closed for another): the fifth is refused.
+    let mut busy = Vec::new();
+    for _ in 0..4 {
+        let mut s = connect_from(peer, addr).await.unwrap();
+        s.write_all(b"GET /healthz HTTP/1.1\r\n").await.unwrap();
+        busy.push(s);
+    }
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let mut refused = connect_from(peer, addr).await.unwrap();
+    let (status, head, body) = raw(&mut refused, HEALTHZ).await;
+    assert_eq!(status, 503, "{head}");
+    assert!(head.contains("application/problem+json"), "{head}");
+    let p: Value = serde_json::from_str(&body).unwrap();
+    assert_eq!(
+        p["type"],
+        "https://mupqbaf.org/problems/too-many-connections"
+    );
+    assert!(
+        p["detail"]
+            .as_str()
+            .unwrap()
+            .contains("--max-connections-per-client")
+    );
+    // Another peer is served meanwhile.
+    let mut other = connect_from([127, 0, 0, 21], addr).await.unwrap();
+    assert_eq!(raw(&mut other, HEALTHZ).await.0, 200);
+    let refusals = metric(
+        &server.base,
+        "mupqbaf_http_connections_refused_total{reason=\"max_connections_per_client\"} ",
+        None,
+    )
+    .await;
+    assert_eq!(refusals, 1);
+    drop(busy);
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn a_silent_connection_is_closed_at_the_first_request_timeout() {
+    let server = Server::start(ConnLimits {
+        first_request_timeout: Duration::from_secs(1),
+        header_read_timeout: Duration::from_secs(30),
+        ..ConnLimits::default()
+    })
+    .await;
+    let mut s = TcpStream::connect(server.addr).await.unwrap();
+    let start = Instant::now();
+    let mut b = [0u8; 16];
+    let read = tokio::time::timeout(Duration::from_secs(5), s.read(&mut b)).await;
+    assert!(matches!(read, Ok(Ok(0)) | Ok(Err(_))), "{read:?}");
+    let took = start.elapsed();
+    assert!(
+        took >= Duration::from_millis(900) && took < Duration::from_secs(3),
+        "{took:?}"
+    );
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn heads_hyper_cannot_read_are_answered_with_problem_documents() {
+    let server = Server::start(ConnLimits::default()).await;
+    // A 70 KiB target: beyond hyper's read buffer.
+    let target = format!("/healthz?q={}", "a".repeat(70 * 1024));
+    let mut s = TcpStream::connect(server.addr).await.unwrap();
+    let request = format!("GET {target} HTTP/1.1\r\nHost: x\r\n\r\n");
+    let (status, head, body) = raw(&mut s, request.as_bytes()).await;
+    assert!(status == 414 || status == 431, "{head}");
+    assert!(head.contains("application/problem+json"), "{head}");
+    let p: Value = serde_json::from_str(&body).unwrap_or_else(|_| panic!("{head}\n{body}"));
+    assert_eq!(p["status"], status);
+    // 250 header fields: beyond hyper's table.
+    let fields: String = (0..250).map(|i| format!("X-F{i}: v\r\n")).collect();
+    let mut s = TcpStream::connect(server.addr).await.unwrap();
+    let request = format!("GET /healthz HTTP/1.1\r\nHost: x\r\n{fields}\r\n");
+    let (status, head, body) = raw(&mut s, request.as_bytes()).await;
+    assert_eq!(status, 431, "{head}");
+    let p: Value = serde_json::from_str(&body).unwrap_or_else(|_| panic!("{head}\n{body}"));
+    assert_eq!(p["type"], "https://mupqbaf.org/problems/headers-too-large");
+    assert_eq!(p["limit"]["name"], "max_header_fields");
+    // The server still serves.
+    let mut s = TcpStream::connect(server.addr).await.unwrap();
+    assert_eq!(raw(&mut s, HEALTHZ).await.0, 200);
+    server.stop().await;
+}
+
+async fn send_raw(base: &str, method: &str, path: &str, body: &str) -> (u16, Value) {
+    let r = reqwest::Client::new()
+        .request(method.parse().unwrap(), format!("{base}{path}"))
+        .header("content-type", "application/json")
+        .body(body.to_string())
+        .send()
+        .await
+        .unwrap();
+    let status = r.status().as_u16();
+    (status, r.json().await.unwrap_or(Value::Null))
+}
+
+#[tokio::test]
+async fn repeated_keys_and_structs_as_arrays_are_refused_in_every_body() {
+    let server = Server::start(ConnLimits::default()).await;
+    let base = &server.base;
+    let (status, created) = send_raw(
+        base,
+        "POST",
+        "/v1/sessions",
+        r#"{"framework": "frailty-repeat"}"#,
+    )
+    .await;
+    assert_eq!(status, 201, "{created}");
+    let session = format!("/v1/sessions/{}", created["id"].as_str().unwrap());
+    let cases = [
+        (
+            "POST",
+            "/v1/sessions",
+            r#"{"framework": "frailty-repeat", "labels": {"room": "3B", "room": "4A"}}"#,
+            "labels.room",
+        ),
+        (
+            "POST",
+            "/v1/sessions",
+            r#"{"framework": "frailty-repeat", "preferences": {"caregiver": {"r": "+", "r": "-"}}}"#,
+            "preferences.caregiver.r",
+        ),
+        (
+            "PATCH",
+            session.as_str(),
+            r#"{"activate": ["T3"], "actor": "a", "actor": "b"}"#,
+            "actor",
+        ),
+        (
+            "PATCH",
+            session.as_str(),
+            r#"{"base_scores": {"T3": 0.2, "T3": 0.9}}"#,
+            "base_scores.T3",
+        ),
+        (
+            "POST",
+            "/v1/frameworks",
+            r#"{"id": "dup", "id": "dup-2", "name": "Dup"}"#,
+            "id",
+        ),
+        (
+            "POST",
+            "/v1/evaluate",
+            r#"{"arguments": [{"id": "a", "id": "b"}]}"#,
+            "arguments[0].id",
+        ),
+        (
+            "POST",
+            "/v1/interactions",
+            r#"{"features": {"speed": {"framework": "robot-speed", "framework": "x"}}}"#,
+            "features.speed.framework",
+        ),
+        // An argument written as an array, which serde reads as a struct's fields in order.
+        (
+            "POST",
+            "/v1/evaluate",
+            r#"{"arguments": [["a"]]}"#,
+            "arguments[0]",
+        ),
+    ];
+    for (method, path, body, field) in cases {
+        let (status, p) = send_raw(base, method, path, body).await;
+        assert_eq!(status, 422, "{method} {path} {body}: {p}");
+        assert_eq!(p["field"], field, "{method} {path} {body}: {p}");
+        assert_eq!(
+            p["type"], "https://mupqbaf.org/problems/invalid-value",
+            "{p}"
+        );
+    }
+    // Nothing was created or changed by them.
+    let (_, now) = send_raw(base, "GET", &session, "").await;
+    assert_eq!(now["version"], 1, "{now}");
+    server.stop().await;
+}
+
+fn keys_file(path: &std::path::Path, keys: &[(&str, &str, &str)]) {
+    let list: Vec<Value> = keys
+        .iter()
+        .map(|(name, role, key)| {
+            let digest: String = Sha256::digest(key.as_bytes())
+                .iter()
+                .map(|b| format!("{b:02x}"))
+                .collect();
+            json!({"name": name, "role": role, "key_sha256": digest})
+        })
+        .collect();
+    std::fs::write(path, serde_json::to_string(&list).unwrap()).unwrap();
+}
+
+async fn with_keys(keys: &[(&str, &str, &str)]) -> (Server, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("keys.json");
+    keys_file(&path, keys);
+    let config = Config {
+        api_keys: Some(path.clone()),
+        ..Config::default()
+    };
+    (Server::start_with(config, dir).await, path)
+}
+
+/// A frailty-repeat session with `labels`, created with `key`; its id.
+async fn create_session(base: &str, key: Option<&str>, labels: Value) -> String {
+    let mut req = reqwest::Client::new()
+        .post(format!("{base}/v1/sessions"))
+        .json(&json!({"framework": "frailty-repeat", "labels": labels}));
+    if let Some(k) = key {
+        req = req.bearer_auth(k);
+    }
+    let created: Value = req.send().await.unwrap().json().await.unwrap();
+    created["id"].as_str().expect("created").to_string()
+}
+
+const KEYS: [(&str, &str, &str); 3] = [
+    ("robot-7", "robot", "robot-key"),
+    ("nurse-ana", "clinician", "nurse-key"),
+    ("ops", "admin", "admin-key"),
+];
+
+#[tokio::test]
+async fn a_revoked_keys_stream_ends_within_a_second_of_the_reload() {
+    let (server, path) = with_keys(&KEYS).await;
+    let c = reqwest::Client::new();
+    let id = create_session(&server.base, Some("robot-key"), json!({})).await;
+    let mut nurse = c
+        .get(format!("{}/v1/sessions/{id}/stream", server.base))
+        .bearer_auth("nurse-key")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(nurse.status(), 200);
+    let mut ops = c
+        .get(format!("{}/v1/stream", server.base))
+        .bearer_auth("admin-key")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(ops.status(), 200);
+    // The nurse's key is removed; the others stay.
+    keys_file(&path, &[KEYS[0], KEYS[2]]);
+    let ring = server.state.keys().unwrap().clone();
+    let reloaded = Instant::now();
+    assert_eq!(ring.reload().unwrap(), 2);
+    let mut text = String::new();
+    let ended = tokio::time::timeout(Duration::from_secs(1), async {
+        while let Ok(Some(chunk)) = nurse.chunk().await {
+            text.push_str(&String::from_utf8_lossy(&chunk));
+        }
+    })
+    .await;
+    assert!(ended.is_ok(), "the stream did not end: {text:?}");
+    assert!(reloaded.elapsed() < Duration::from_secs(1));
+    assert!(text.contains("event: revoked"), "{text:?}");
+    // The admin's stream is still open and still receives.
+    c.patch(format!("{}/v1/sessions/{id}", server.base))
+        .bearer_auth("robot-key")
+        .json(&json!({"activate": ["T3"]}))
+        .send()
+        .await
+        .unwrap();
+    let got = tokio::time::timeout(Duration::from_secs(5), async {
+        let mut seen = String::new();
+        while !seen.contains("event: change") {
+            match ops.chunk().await {
+                Ok(Some(chunk)) => seen.push_str(&String::from_utf8_lossy(&chunk)),
+                _ => break,
+            }
+        }
+        seen
+    })
+    .await
+    .unwrap();
+    assert!(got.contains("event: change"), "{got}");
+    // A reload to a file with no keys is refused; the keys in force stay.
+    std::fs::write(&path, "[]").unwrap();
+    assert!(ring.reload().is_err());
+    let r = c
+        .get(format!("{}/v1/sessions/{id}", server.base))
+        .bearer_auth("robot-key")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn unknown_keys_are_counted_head_needs_what_get_needs_and_no_keys_needs_a_flag() {
+    let (server, _) = with_keys(&KEYS).await;
+    let c = reqwest::Client::new();
+    for _ in 0..50 {
+        let r = c
+            .get(format!("{}/v1/frameworks", server.base))
+            .bearer_auth("guess")
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status(), 401);
+    }
+    let unknown = metric(
+        &server.base,
+        "mupqbaf_http_unknown_api_keys_total ",
+        Some("admin-key"),
+    )
+    .await;
+    assert_eq!(unknown, 50);
+    let id = create_session(&server.base, Some("robot-key"), json!({})).await;
+    for path in [
+        format!("/v1/sessions/{id}"),
+        format!("/v1/sessions/{id}/decision"),
+    ] {
+        let head = c
+            .head(format!("{}{path}", server.base))
+            .bearer_auth("robot-key")
+            .send()
+            .await
+            .unwrap();
+        let get = c
+            .get(format!("{}{path}", server.base))
+            .bearer_auth("robot-key")
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(head.status(), get.status(), "{path}");
+        assert_eq!(head.status(), 200, "{path}");
+    }
+    server.stop().await;
+    // A keys file with no keys does not start the server, unless it is meant.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("keys.json");
+    std::fs::write(&path, "[]").unwrap();
+    let config = |allow: bool| Config {
+        api_keys: Some(path.clone()),
+        allow_no_keys: allow,
+        database: dir.path().join("none.db"),
+        ..Config::default()
+    };
+    let refused = AppState::open(config(false)).await.err().expect("refused");
+    assert!(refused.to_string().contains("--allow-no-keys"), "{refused}");
+    assert!(AppState::open(config(true)).await.is_ok());
+}
+
+/// Reads SSE `change` events' `version`s from a stream until `n` arrived (or 10 s passed).
+async fn versions(res: &mut reqwest::Response, n: usize) -> Vec<i64> {
+    let mut seen = Vec::new();
+    let mut buf = String::new();
+    let _ = tokio::time::timeout(Duration::from_secs(10), async {
+        while seen.len() < n {
+            let Ok(Some(chunk)) = res.chunk().await else {
+                break;
+            };
+            buf.push_str(&String::from_utf8_lossy(&chunk));
+            while let Some(end) = buf.find("\n\n") {
+                let block: String = buf.drain(..end + 2).collect();
+                if !block.contains("event: change") {
+                    continue;
+                }
+                let version = block
+                    .lines()
+                    .find_map(|l| l.strip_prefix("data: "))
+                    .and_then(|d| serde_json::from_str::<Value>(d).ok())
+                    .and_then(|d| d["version"].as_i64());
+                seen.extend(version);
+            }
+        }
+    })
+    .await;
+    seen
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn streams_of_one_session_or_filter_share_one_log_reader() {
+    let server = Server::start(ConnLimits::default()).await;
+    let c = reqwest::Client::new();
+    let id = create_session(&server.base, None, json!({"room": "3B"})).await;
+    let mut streams = Vec::new();
+    for _ in 0..40 {
+        streams.push(
+            c.get(format!("{}/v1/sessions/{id}/stream", server.base))
+                .send()
+                .await
+                .unwrap(),
+        );
+    }
+    // The same filters in another order are the same reader.
+    for query in [
+        "label=room=3B&framework=frailty-repeat",
+        "framework=frailty-repeat&label=room=3B",
+    ] {
+        for _ in 0..20 {
+            streams.push(
+                c.get(format!("{}/v1/stream?{query}", server.base))
+                    .send()
+                    .await
+                    .unwrap(),
+            );
+        }
+    }
+    assert!(streams.iter().all(|s| s.status() == 200));
+    assert_eq!(server.state.hub().readers(), 2);
+    for n in 0..6 {
+        let change = if n % 2 == 0 {
+            json!({"activate": ["T3"]})
+        } else {
+            json!({"deactivate": ["T3"]})
+        };
+        let r = c
+            .patch(format!("{}/v1/sessions/{id}", server.base))
+            .json(&change)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status(), 200);
+    }
+    // Every stream got every change once, in order.
+    for s in &mut streams {
+        assert_eq!(versions(s, 6).await, vec![2, 3, 4, 5, 6, 7]);
+    }
+    // A latecomer resuming from the middle gets the rest from its own read, then live ones.
+    let mut late = c
+        .get(format!("{}/v1/sessions/{id}/stream", server.base))
+        .header("last-event-id", "4")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(versions(&mut late, 3).await, vec![5, 6, 7]);
+    c.patch(format!("{}/v1/sessions/{id}", server.base))
+        .json(&json!({"activate": ["T3"]}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(versions(&mut late, 1).await, vec![8]);
+    assert_eq!(server.state.hub().readers(), 2);
+    server.stop().await;
+}
