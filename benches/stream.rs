@@ -47,11 +47,16 @@ async fn subscriber(mut res: reqwest::Response, seen: Arc<Mutex<HashMap<i64, Vec
         buf.push_str(&String::from_utf8_lossy(&chunk));
         while let Some(end) = buf.find("\n\n") {
             let block: String = buf.drain(..end + 2).collect();
+            // The version by a search rather than a JSON parse: with 1,000 streams in this
+            // process, parsing every event would take the cores the server is measured on.
             let version = block
                 .lines()
                 .find_map(|l| l.strip_prefix("data:"))
-                .and_then(|d| serde_json::from_str::<Value>(d.trim()).ok())
-                .and_then(|d| d["version"].as_i64());
+                .and_then(|d| d.split("\"version\":").nth(1))
+                .and_then(|rest| {
+                    let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
+                    digits.parse::<i64>().ok()
+                });
             if let Some(version) = version {
                 seen.lock().await.entry(version).or_default().push(now);
             }

@@ -188,9 +188,26 @@ async fn a_peer_at_its_share_closes_its_own_idle_connections_then_is_refused_wit
     }
     let mut fifth = connect_from(peer, addr).await.unwrap();
     assert_eq!(raw(&mut fifth, HEALTHZ).await.0, 200);
-    let mut b = [0u8; 16];
-    let closed = tokio::time::timeout(Duration::from_secs(2), idle[0].read(&mut b)).await;
-    assert!(matches!(closed, Ok(Ok(0)) | Ok(Err(_))), "{closed:?}");
+    // One of the four idle ones was closed for it (generous timeouts: the machine may be busy).
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    let mut closed = Vec::new();
+    for (i, s) in idle.iter_mut().enumerate() {
+        let mut b = [0u8; 16];
+        let read = tokio::time::timeout(Duration::from_millis(500), s.read(&mut b)).await;
+        if matches!(read, Ok(Ok(0)) | Ok(Err(_))) {
+            closed.push(i);
+        }
+    }
+    assert_eq!(closed.len(), 1, "closed: {closed:?}");
+    assert_eq!(
+        metric(
+            &server.base,
+            "mupqbaf_http_connections_evicted_total ",
+            None
+        )
+        .await,
+        1
+    );
     drop(idle);
     drop(fifth);
     tokio::time::sleep(Duration::from_millis(200)).await;
@@ -628,4 +645,73 @@ async fn streams_of_one_session_or_filter_share_one_log_reader() {
     assert_eq!(versions(&mut late, 1).await, vec![8]);
     assert_eq!(server.state.hub().readers(), 2);
     server.stop().await;
+}
+
+/// Under `ulimit -n 256` (128 connections after the descriptor reserve): with every connection
+/// busy, new clients are told 503 in a problem document, not reset; with idle ones, served.
+#[cfg(target_os = "linux")]
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn under_a_low_open_file_limit_clients_are_told_503_not_reset() {
+    use std::process::{Command, Stdio};
+    let dir = tempfile::tempdir().unwrap();
+    let port_file = dir.path().join("port");
+    let mut child = Command::new("sh")
+        .arg("-c")
+        .arg(r#"ulimit -n 256 && exec "$0" serve --listen 127.0.0.1:0 --port-file "$1" --database "$2""#)
+        .arg(env!("CARGO_BIN_EXE_mupqbaf"))
+        .arg(&port_file)
+        .arg(dir.path().join("db.sqlite"))
+        .env("RUST_LOG", "error")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let addr: SocketAddr = loop {
+        if let Ok(text) = std::fs::read_to_string(&port_file)
+            && let Ok(addr) = text.trim().parse()
+        {
+            break addr;
+        }
+        assert!(Instant::now() < deadline, "the server did not start");
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    };
+    // 400 connections from other peers, each mid-request (busy: not closed for anyone).
+    let mut busy = Vec::new();
+    for i in 0..400u32 {
+        if let Ok(mut s) = connect_from([127, 0, 0, 30 + (i % 4) as u8], addr).await {
+            let _ = s.write_all(b"GET /healthz HTTP/1.1\r\n").await;
+            busy.push(s);
+        }
+    }
+    // Let the refusals of those beyond the limit drain.
+    tokio::time::sleep(Duration::from_secs(2)).await;
+    for _ in 0..20 {
+        let mut s = TcpStream::connect(addr).await.expect("accepted");
+        let (status, head, body) = raw(&mut s, HEALTHZ).await;
+        assert_eq!(status, 503, "{head}");
+        let p: Value = serde_json::from_str(&body).unwrap_or_else(|_| panic!("{head}\n{body}"));
+        assert_eq!(
+            p["type"],
+            "https://mupqbaf.org/problems/too-many-connections"
+        );
+    }
+    drop(busy);
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    // 200 idle keep-alive connections instead: new clients are served.
+    let mut idle = Vec::new();
+    for i in 0..200u32 {
+        if let Ok(mut s) = connect_from([127, 0, 0, 30 + (i % 4) as u8], addr).await {
+            let _ = raw(&mut s, HEALTHZ).await;
+            idle.push(s);
+        }
+    }
+    for _ in 0..20 {
+        let mut s = TcpStream::connect(addr).await.expect("accepted");
+        assert_eq!(raw(&mut s, HEALTHZ).await.0, 200);
+    }
+    drop(idle);
+    let _ = child.kill();
+    let _ = child.wait();
 }

@@ -724,7 +724,7 @@ impl Follower {
                 Got::Msg(Ok(Msg::Frame(frame))) if frame.number > self.last => {
                     self.last = frame.number;
                     let bytes = self.choose(&frame);
-                    return Some((Ok(bytes), self));
+                    return Some((Ok(self.with_queued(bytes)), self));
                 }
                 // Sent already, from its own backlog read.
                 Got::Msg(Ok(Msg::Frame(_))) => {}
@@ -742,9 +742,8 @@ impl Follower {
     fn choose(&mut self, frame: &Frame) -> Bytes {
         match (&mut self.follows, &frame.unlinked) {
             (Follows::Session { previous, .. }, Some((unlinked, now))) => {
-                let changed = previous.as_ref() != Some(now);
-                *previous = Some(now.clone());
-                if changed {
+                if previous.as_ref() != Some(now) {
+                    *previous = Some(now.clone());
                     frame.linked.clone()
                 } else {
                     unlinked.clone()
@@ -752,6 +751,35 @@ impl Follower {
             }
             _ => frame.linked.clone(),
         }
+    }
+
+    /// `first` and the frames already queued for this follower, as one chunk: a follower woken
+    /// late (the server busy) writes its socket once, not once per frame. An end or a lag found
+    /// here is queued after them.
+    fn with_queued(&mut self, first: Bytes) -> Bytes {
+        let mut chunk: Option<Vec<u8>> = None;
+        loop {
+            match self.frames.try_recv() {
+                Ok(Msg::Frame(frame)) if frame.number > self.last => {
+                    self.last = frame.number;
+                    let bytes = self.choose(&frame);
+                    chunk
+                        .get_or_insert_with(|| first.to_vec())
+                        .extend_from_slice(&bytes);
+                }
+                Ok(Msg::Frame(_)) => {}
+                Ok(Msg::End(why)) => {
+                    self.end(why);
+                    break;
+                }
+                Err(broadcast::error::TryRecvError::Lagged(_)) => {
+                    self.end("lagged");
+                    break;
+                }
+                Err(_) => break,
+            }
+        }
+        chunk.map_or(first, Bytes::from)
     }
 
     /// Reads one batch of the backlog after `last`; an empty one ends the catching up.
