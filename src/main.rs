@@ -4,8 +4,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use mupqbaf::app::Rejection;
 use mupqbaf::api::evaluate::evaluate;
+use mupqbaf::app::Rejection;
 
 mod cli;
 
@@ -83,7 +83,7 @@ fn main() -> ExitCode {
 /// A stateless interaction answer: every feature's decision from its built-in framework.
 fn run_interaction(body: &[u8]) -> Result<String, Rejection> {
     use mupqbaf::api::interaction::{CreateInteraction, evaluate_interaction};
-    let req: CreateInteraction = mupqbaf::api::evaluate::parse_json(body)?;
+    let req: CreateInteraction = mupqbaf::api::strict::parse_body(body)?;
     let answer = evaluate_interaction(&req)?;
     Ok(pretty(&answer))
 }

@@ -12,6 +12,7 @@ pub mod limits;
 pub mod picture;
 pub mod problem;
 pub mod session;
+pub mod strict;
 pub mod wire;
 
 pub use problem::Problem;

@@ -18,9 +18,9 @@ use mupqbaf::api::analysis::{
     combinations_with_progress, sweep_with_progress,
 };
 use mupqbaf::api::dto::Preferences;
-use mupqbaf::api::evaluate::parse_json;
 use mupqbaf::api::framework::{FrameworkSpec, builtin_frameworks};
 use mupqbaf::api::session::CreateSession;
+use mupqbaf::api::strict::parse_body;
 use mupqbaf::app::{RejectKind, Rejection};
 use mupqbaf::mup::{MupFramework, State, TiePolicy};
 use mupqbaf::qbaf::SemanticsKind;
@@ -244,7 +244,7 @@ fn load(c: &CommonArgs) -> Result<(MupFramework, State), Rejection> {
                     ),
                 )
             })?;
-            parse_json::<FrameworkSpec>(&bytes)?
+            parse_body::<FrameworkSpec>(&bytes)?
         }
     };
     let template = spec.template()?;
@@ -269,7 +269,7 @@ fn load(c: &CommonArgs) -> Result<(MupFramework, State), Rejection> {
                     Rejection::invalid("preferences", format!("cannot read {text:?}: {e}"))
                 })?
             };
-            Some(parse_json::<Preferences>(&bytes)?)
+            Some(parse_body::<Preferences>(&bytes)?)
         }
     };
     // The state is built as the service builds a new session, with the same checks.

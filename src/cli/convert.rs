@@ -6,9 +6,10 @@ use std::process::ExitCode;
 
 use clap::{Args, ValueEnum};
 
-use mupqbaf::app::{RejectKind, Rejection};
 use mupqbaf::api::bag;
-use mupqbaf::api::evaluate::{EvaluateRequest, parse_json};
+use mupqbaf::api::evaluate::EvaluateRequest;
+use mupqbaf::api::strict::parse_body;
+use mupqbaf::app::{RejectKind, Rejection};
 
 /// A QBAF's text format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -57,7 +58,9 @@ pub fn read_input(file: Option<&str>, format: Format) -> Result<Vec<u8>, Rejecti
         Some(path) => std::fs::read(path),
     };
     body.map_err(|e| {
-        Rejection::new(RejectKind::UnreadableInput, format!(
+        Rejection::new(
+            RejectKind::UnreadableInput,
+            format!(
                 "cannot read {}: {e}; expected {}",
                 source(file),
                 format.expected()
@@ -69,7 +72,7 @@ pub fn read_input(file: Option<&str>, format: Format) -> Result<Vec<u8>, Rejecti
 /// The `/v1/evaluate` body an input holds.
 pub fn read_request(body: &[u8], format: Format) -> Result<EvaluateRequest, Rejection> {
     match format {
-        Format::Json => parse_json(body),
+        Format::Json => parse_body(body),
         Format::Bag => bag::parse_bytes(body),
     }
 }

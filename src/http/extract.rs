@@ -1,5 +1,8 @@
 //! Request extraction at the edge: JSON bodies with field paths in their errors, query parameters,
 //! list cursors and `If-Match`.
+//!
+//! Every JSON body is read strictly ([`strict`]): a key repeated in one object, or a struct
+//! written as an array, is a 422 naming the place, whatever the body's type.
 
 use axum::body::Bytes;
 use axum::extract::{FromRequest, FromRequestParts, Request};
@@ -9,15 +12,15 @@ use serde::de::DeserializeOwned;
 
 use super::error::ApiError;
 use crate::api::Problem;
-use crate::api::evaluate::parse_json;
+use crate::api::strict::parse_body;
 
 /// Items per page when `limit` is absent.
 pub const DEFAULT_LIMIT: u32 = 100;
 /// Larger `limit`s are clamped to this.
 pub const MAX_LIMIT: u32 = 1000;
 
-/// A JSON body: wrong content type → 415, too large → 413, syntax → 400, invalid data → 422 with
-/// the offending field path.
+/// A JSON body: wrong content type → 415, too large → 413, syntax → 400, invalid data (a repeated
+/// key and a struct written as an array included) → 422 with the offending field path.
 pub struct ApiJson<T>(pub T);
 
 impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for ApiJson<T> {
@@ -46,7 +49,7 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for ApiJsonBytes<T> {
             .into());
         }
         let bytes = body_bytes(req, state).await?;
-        Ok(ApiJsonBytes(parse_json(&bytes)?, bytes))
+        Ok(ApiJsonBytes(parse_body(&bytes)?, bytes))
     }
 }
 
