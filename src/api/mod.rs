@@ -13,6 +13,7 @@ pub mod picture;
 pub mod problem;
 pub mod session;
 pub mod strict;
+pub mod views;
 pub mod wire;
 
 pub use problem::Problem;

@@ -2,39 +2,16 @@
 //! and, when asked, explains the state of its version rebuilt from the log, with the numbers the
 //! current-state decision gave at that version.
 
-use std::collections::BTreeMap;
+use crate::api::views::decisions::PastDecisionView;
 
 use axum::Json;
 use axum::extract::{Path, State};
-use serde::{Deserialize, Serialize};
 
 use super::AppState;
 use super::error::{ApiError, NotFoundError, QueryErrors, ServerErrors};
 use super::extract::ApiQuery;
 use super::sessions::{DecisionQuery, explain_level};
-use crate::api::session::SessionDecision;
 use crate::api::wire::Explanation;
-
-/// `GET /v1/decisions/{decision_id}`: a decision, where and when it was taken.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct PastDecisionView {
-    /// The session the decision belongs to.
-    #[schema(format = Uuid)]
-    pub session_id: String,
-    /// The session version it was taken at.
-    pub version: i64,
-    /// When it was taken (its event's time), RFC 3339.
-    #[schema(format = DateTime)]
-    pub time: String,
-    /// The decision as recorded in the event log.
-    pub decision: SessionDecision,
-    /// σ of every active argument at that version, options included.
-    pub strengths: BTreeMap<String, f64>,
-    /// With `explain=true` (and `counterfactuals=true`): the explanation of that version's state.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(nullable = false)]
-    pub explanation: Option<Explanation>,
-}
 
 /// A decision by its `decision_id` (the one `X-Decision-Id` and the event log carry): its
 /// session, version and time. `explain=true` rebuilds the state of that version from the event

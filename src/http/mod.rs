@@ -274,10 +274,10 @@ impl AppState {
     // The data of the streams' SSE events, which no response body names.
     components(schemas(
         crate::api::Problem,
-        stream::StreamEvent,
-        stream::WardEvent,
-        stream::WardErasure,
-        interactions::InteractionStreamEvent
+        crate::api::views::stream::StreamEvent,
+        crate::api::views::stream::WardEvent,
+        crate::api::views::stream::WardErasure,
+        crate::api::views::interactions::InteractionStreamEvent
     ))
 )]
 struct ApiDoc;

@@ -16,6 +16,7 @@
 //! end when the server starts shutting down, and end (with a `lagged` event) when their client
 //! falls [`FANOUT_CAPACITY`] frames behind.
 
+use crate::api::views::stream::{StreamEvent, WardErasure, WardEvent};
 use std::collections::{HashMap, VecDeque};
 use std::convert::Infallible;
 use std::sync::{Arc, Mutex};
@@ -59,14 +60,6 @@ pub struct StreamQuery {
     /// changes). `Last-Event-ID` takes precedence.
     #[param(value_type = Option<u64>, minimum = 0)]
     pub after_version: Option<String>,
-}
-
-/// One SSE `change` event's data: the event as the event log lists it, with its session.
-#[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct StreamEvent {
-    pub session_id: String,
-    #[serde(flatten)]
-    pub event: EventView,
 }
 
 /// Streams the session's accepted changes: one SSE event `change` per change set, its `id` the
@@ -255,31 +248,6 @@ pub struct WardQuery {
     /// new changes). `Last-Event-ID` takes precedence.
     #[param(value_type = Option<u64>, minimum = 0)]
     pub after_seq: Option<String>,
-}
-
-/// One `change` event of `GET /v1/stream`: the event as the session's event log lists it, with
-/// its session, framework and place in the whole log.
-#[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct WardEvent {
-    /// Its number in the whole log's sequence (also the SSE `id`).
-    pub seq: i64,
-    pub session_id: String,
-    pub framework: String,
-    #[serde(flatten)]
-    pub event: EventView,
-}
-
-/// One `erased` event of `GET /v1/stream`: a session was erased with its log (see
-/// `GET /v1/erasures`). Sent to every stream of its framework whatever the other filters, since
-/// the erased session's labels and decision are gone with it.
-#[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct WardErasure {
-    pub seq: i64,
-    pub session_id: String,
-    pub framework: String,
-    /// When it was erased (RFC 3339).
-    #[schema(format = DateTime)]
-    pub time: String,
 }
 
 /// Streams the accepted changes of every session matching the filters (a ward's tablet): one
