@@ -3,10 +3,13 @@
 //! the options' order changed, and the minimal sufficient, counterfactual and necessary sets out
 //! ([`crate::explain::change`]).
 
+use std::time::Duration;
+
 use serde::{Deserialize, Serialize};
 
+use crate::app::session::Session;
 use crate::explain::change::{
-    self, Cmp, Decided, MupChange, explain_change, selects, semantics_strengths,
+    self, Cmp, Decided, MupChange, explain_change_within, selects, semantics_strengths,
 };
 
 use super::evaluate::EvaluateRequest;
@@ -36,15 +39,30 @@ pub struct PairOrder {
     pub relation: String,
 }
 
-/// How far the search for explanations went.
+/// How far the search for explanations went. It visits subsets of the candidates by increasing
+/// size under a time budget: exact (every subset) while the budget lasts; when it runs out, every
+/// minimal set up to `max_size` is listed, with those of the next size found before it ran out.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct ChangeSearch {
-    /// Every subset of the candidates was evaluated (at most 14 candidates).
+    /// Every subset of the candidates was examined: the sets are all the minimal ones.
     pub exact: bool,
-    /// Every subset up to this size was evaluated; larger minimal sets may exist when not exact.
+    /// Every subset up to this size was examined; larger minimal sets may exist when not exact.
     pub max_size: usize,
     /// Reversals evaluated.
     pub evaluated: usize,
+    /// The time the search was given, in milliseconds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false, example = 2000)]
+    pub budget_ms: Option<u64>,
+    /// Subsets of the candidates whose sufficiency was decided, the empty set included
+    /// (2^candidates when exact).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub subsets_examined: Option<u64>,
+    /// Subsets of size `max_size` + 1 examined before the budget ran out (0 when exact).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub next_size_examined: Option<u64>,
     /// Remarks, e.g. that the search was cut.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(nullable = false)]
@@ -71,7 +89,7 @@ pub struct ChangeExplanationView {
     /// Minimal sufficient S such that reverting S alone restores the earlier order.
     pub counterfactual: Vec<Vec<String>>,
     /// Minimal necessary S (the paper's Sec. 4: sufficient, and no sufficient set avoids it);
-    /// absent when the search was bounded.
+    /// absent when the search was not exact.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(nullable = false)]
     pub necessary: Option<Vec<Vec<String>>>,
@@ -83,11 +101,40 @@ pub struct ChangeExplanationView {
 }
 
 /// Explains the change from `before` to `after` (both MUP-QBAF states with the same options and
-/// semantics, which the caller checked).
+/// semantics, which the caller checked), the search taking at most
+/// [`change::DEFAULT_BUDGET`]. Every path (two evaluate bodies, a session's event, what-if)
+/// comes here, so one reading of a change holds for all of them
+/// ([`crate::explain::change`]'s module doc).
 pub fn explain(before: Decided<'_>, after: Decided<'_>) -> ChangeExplanationView {
+    explain_within(before, after, change::DEFAULT_BUDGET)
+}
+
+/// Explains the change from session state `before` to `after` (the same framework, so the same
+/// options; a semantics switch is explained under the new one): a session event's explanation
+/// (`Service::change_at` renders it) and what-if.
+pub fn explain_sessions(before: &Session, after: &Session) -> ChangeExplanationView {
+    let (b, a) = (before.evaluate(), after.evaluate());
+    explain(decided(before, &b), decided(after, &a))
+}
+
+/// A session's state as the core sees it.
+fn decided<'a>(session: &'a Session, evaluation: &'a crate::mup::Evaluation) -> Decided<'a> {
+    Decided {
+        framework: session.framework(),
+        state: session.state(),
+        evaluation,
+    }
+}
+
+/// [`explain`] with the search's time budget given.
+pub fn explain_within(
+    before: Decided<'_>,
+    after: Decided<'_>,
+    budget: Duration,
+) -> ChangeExplanationView {
     let change = MupChange::new(before, after);
     let strengths = semantics_strengths(after.state.semantics);
-    let e = explain_change(&change.problem, &strengths);
+    let e = explain_change_within(&change.problem, &strengths, budget);
     let ids = |set: &[usize]| {
         set.iter()
             .map(|&u| change.ids[u].clone())
@@ -100,16 +147,9 @@ pub fn explain(before: Decided<'_>, after: Decided<'_>) -> ChangeExplanationView
             .filter(|_| s.status == crate::mup::DecisionStatus::Resolved)
     };
     let undone: Vec<Option<usize>> = e
-        .counterfactual
+        .undone
         .iter()
-        .map(|set| {
-            let mut mask = vec![false; change.ids.len()];
-            for &u in set {
-                mask[u] = true;
-            }
-            let s = strengths(&change.problem.reversal(&mask), &change.problem.topics);
-            selects(after.state, &option_ids, &s)
-        })
+        .map(|s| selects(after.state, &option_ids, s))
         .collect();
     let (sentence, counterfactual_sentences) =
         change::sentences(&change, &e, chosen(before), chosen(after), &undone);
@@ -132,13 +172,17 @@ pub fn explain(before: Decided<'_>, after: Decided<'_>) -> ChangeExplanationView
         }
         out
     };
-    let note = (!e.coverage.exact).then(|| {
+    let c = &e.coverage;
+    let note = (!c.exact).then(|| {
         format!(
-            "{} candidates exceed the exact search's {}; every subset of up to {} of them was evaluated ({} reversals), so larger minimal sets may be missing and necessary sets were not searched",
+            "the search had {} ms for {} candidates: every subset of up to {} of them was examined, and {} of size {} ({} subsets, {} reversals), so larger minimal sets may be missing and necessary sets were not searched",
+            budget.as_millis(),
             e.candidates.len(),
-            change::EXACT_LIMIT,
-            e.coverage.max_size,
-            e.coverage.evaluated
+            c.max_size,
+            c.next_size_examined,
+            c.max_size + 1,
+            c.examined,
+            c.evaluated
         )
     });
     let bd = &before.evaluation.decision;
@@ -158,9 +202,12 @@ pub fn explain(before: Decided<'_>, after: Decided<'_>) -> ChangeExplanationView
             .as_ref()
             .map(|l| l.iter().map(|s| ids(s)).collect()),
         search: ChangeSearch {
-            exact: e.coverage.exact,
-            max_size: e.coverage.max_size,
-            evaluated: e.coverage.evaluated,
+            exact: c.exact,
+            max_size: c.max_size,
+            evaluated: c.evaluated,
+            budget_ms: Some(u64::try_from(budget.as_millis()).unwrap_or(u64::MAX)),
+            subsets_examined: Some(c.examined),
+            next_size_examined: Some(c.next_size_examined),
             note,
         },
         sentence,

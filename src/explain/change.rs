@@ -3,29 +3,57 @@
 //! caused the order of the topic arguments (the options) to change from a QBAF G to its update G′.
 //!
 //! Both QBAFs live over one set of arguments (the union of their ids): each [`Side`] says which are
-//! present, their base scores and their outgoing relations. The *reversal* of G′ to G on S puts every
-//! argument of S back as it is in G (present or absent, base score, outgoing attacks and supports)
-//! and leaves the others as in G′; it is evaluated as a general QBAF (cyclic ones iteratively), and a
-//! relation with an absent end has no effect.
+//! present, their base scores and their outgoing relations. A side is read as the QBAF of its
+//! present arguments: a relation with an end absent on that side is not part of it, so an argument
+//! a framework declares but a session has not activated and an argument a request does not list at
+//! all are the same thing, and every path (two `POST /v1/evaluate` bodies, a session's event, a
+//! what-if) gets the same answer for the same change.
 //!
-//! The search covers the *candidates* (paper Sec. 5: arguments that differ between G and G′ and
-//! reach a topic): every other argument is a null player, since reverting it changes nothing a
-//! topic sees, so every minimal explanation is a set of candidates. Reachability is taken over the
-//! relations of G and G′ together, because a reversal mixes both (an argument may reach a topic only
-//! through an edge of G followed by one of G′). With at most [`EXACT_LIMIT`] candidates every subset
-//! is evaluated once and the minimal sets are exact; beyond, subsets are visited by increasing size
-//! within [`BOUNDED_EVALUATIONS`] evaluations, which finds every minimal sufficient and counterfactual
-//! set up to the size reported in [`Coverage::max_size`], and necessary sets are not searched.
+//! # One reading of a change: relations to an argument that exists on one side only
+//!
+//! The *reversal* of G′ to G on S ([`ChangeProblem::reversal`]) puts every argument of S back as it
+//! is in G (present or absent, base score, outgoing attacks and supports) and leaves the others as
+//! in G′. An argument's outgoing relations are its own, but only towards arguments G has: reverting
+//! `a` replaces its relations *into arguments of G* by G's, and keeps a relation of G′ into an
+//! argument that G lacks, which goes only when that argument is reverted (removed). In the other
+//! direction, a relation of G into an argument that G′ lacks comes back only when both its ends
+//! are reverted. This is the reversal of QBAF-Py (the authors' library, `QBAFramework.reversal`),
+//! and the reason for it: a relation into a new argument `n` arrived with `n`, so `n` alone
+//! explains it (`a` supports new `n`: the explanation is `{n}`, not `{a, n}`), while undoing the
+//! withdrawal of `n` needs both `n` and the support `a` gave it (sufficient `{a}`, `{n}`,
+//! counterfactual `{a, n}`).
+//!
+//! # The search
+//!
+//! It covers the *candidates* (paper Sec. 5): arguments that reach a topic and whose reversal can
+//! change something (presence, base score of a present argument, outgoing relations into arguments
+//! present on both sides, or relations into arguments that only G has). Every other argument is a
+//! null player, so every minimal explanation is a set of candidates. Reachability is taken over the
+//! relations of G and G′ together, because a reversal mixes both.
+//!
+//! Subsets are visited by increasing size, S together with its complement (sufficiency of S asks
+//! about C \ S), under a time budget ([`DEFAULT_BUDGET`]; not a count of subsets): while the budget
+//! lasts the search is exact, each subset evaluated once (remembered up to [`MEMO_LIMIT`]
+//! candidates) and necessary sets derived; when it runs out, every minimal sufficient and
+//! counterfactual set up to [`Coverage::max_size`] has been found, and those of the next size
+//! found before it ran out are listed too (every proper subset of theirs was examined, so they are
+//! minimal). The loops also stop at the request's interrupt ([`interrupted`]).
+
+use std::time::{Duration, Instant};
 
 use crate::mup::select::TIE_TOLERANCE;
 use crate::mup::{DecisionStatus, Evaluation, MupFramework, State, mupcr};
 use crate::qbaf::interrupt::interrupted;
 use crate::qbaf::{RelationKind, SemanticsKind, SolverOptions, Topology};
 
-/// Candidates up to this many are searched exhaustively (2^14 = 16384 reversals).
-pub const EXACT_LIMIT: usize = 14;
-/// Beyond [`EXACT_LIMIT`], at most this many reversals are evaluated.
-pub const BOUNDED_EVALUATIONS: usize = 20_000;
+/// The time the search for minimal sets may take: exact up to about 18 candidates on ward-sized
+/// frameworks, and far inside a 30 s request timeout.
+pub const DEFAULT_BUDGET: Duration = Duration::from_secs(2);
+
+/// Up to this many candidates the search remembers each reversal it evaluated (one byte per
+/// subset, 4 MiB at 22), so an exact search evaluates every subset once and can list necessary
+/// sets; beyond, an exact search could not finish within any budget a request has.
+pub const MEMO_LIMIT: usize = 22;
 
 /// One QBAF over the shared arguments `0..n`.
 #[derive(Clone, Debug, PartialEq)]
@@ -33,7 +61,7 @@ pub struct Side {
     pub present: Vec<bool>,
     /// τ by argument (ignored for absent arguments).
     pub base: Vec<f64>,
-    /// `(kind, from, to)`; a relation with an absent end has no effect.
+    /// `(kind, from, to)`; a relation with an absent end is not part of this side's QBAF.
     pub relations: Vec<(RelationKind, usize, usize)>,
 }
 
@@ -42,11 +70,16 @@ impl Side {
         self.present.len()
     }
 
-    /// Outgoing relations of each argument, sorted (to compare two sides).
+    /// Whether a relation is part of this side's QBAF (both ends present).
+    fn live(&self, &(_, f, t): &(RelationKind, usize, usize)) -> bool {
+        self.present[f] && self.present[t]
+    }
+
+    /// Outgoing relations of each argument that are part of this side's QBAF, sorted.
     fn outgoing(&self) -> Vec<Vec<(usize, RelationKind)>> {
         let mut out = vec![Vec::new(); self.len()];
-        for &(k, f, t) in &self.relations {
-            out[f].push((t, k));
+        for r in self.relations.iter().filter(|r| self.live(r)) {
+            out[r.1].push((r.2, r.0));
         }
         for o in &mut out {
             o.sort_by_key(|&(t, k)| (t, k == RelationKind::Support));
@@ -91,38 +124,63 @@ pub struct ChangeProblem {
 }
 
 impl ChangeProblem {
-    /// The reversal of G′ to G on `set` (by argument): [`Side`] of the mixed QBAF.
+    /// The reversal of G′ to G on `set` (by argument), read as the module doc says: an argument of
+    /// `set` takes G's presence, base score and outgoing relations into arguments of G; a relation
+    /// of G′ into an argument G lacks stays; only relations whose ends are both present in the
+    /// result are kept.
     pub fn reversal(&self, set: &[bool]) -> Side {
         let (g, h) = (&self.before, &self.after);
         let pick = |a: usize| if set[a] { g } else { h };
         let n = g.len();
+        let present: Vec<bool> = (0..n).map(|a| pick(a).present[a]).collect();
+        let relations = g
+            .relations
+            .iter()
+            .filter(|r| set[r.1] && g.live(r))
+            // A relation of G′ from a reverted argument stays when its target is not in G: it
+            // came with that target. Disjoint from G's part, so nothing is counted twice.
+            .chain(
+                h.relations
+                    .iter()
+                    .filter(|r| h.live(r) && (!set[r.1] || !g.present[r.2])),
+            )
+            .filter(|r| present[r.1] && present[r.2])
+            .copied()
+            .collect();
         Side {
-            present: (0..n).map(|a| pick(a).present[a]).collect(),
             base: (0..n).map(|a| pick(a).base[a]).collect(),
-            relations: g
-                .relations
-                .iter()
-                .filter(|r| set[r.1])
-                .chain(h.relations.iter().filter(|r| !set[r.1]))
-                .copied()
-                .collect(),
+            present,
+            relations,
         }
     }
 
-    /// Arguments that differ between G and G′ (presence, base score of a present argument,
-    /// outgoing relations) and reach a topic over the relations of both.
+    /// Arguments that reach a topic over the relations of both sides and whose reversal can change
+    /// something: presence, the base score of an argument present on both sides, its relations
+    /// into arguments present on both sides, or relations into arguments only G has (which come
+    /// back with them). Relations into arguments only G′ has are the new argument's, not theirs.
     pub fn candidates(&self) -> Vec<usize> {
         let (g, h) = (&self.before, &self.after);
         let n = g.len();
-        let edges = g.relations.iter().chain(&h.relations).copied();
+        let edges = g
+            .relations
+            .iter()
+            .filter(|r| g.live(r))
+            .chain(h.relations.iter().filter(|r| h.live(r)))
+            .copied();
         let reach = Topology::from_edges(n, edges).reaching(&self.topics, |_| true);
         let (og, oh) = (g.outgoing(), h.outgoing());
+        let both = |t: &usize| g.present[*t] && h.present[*t];
+        let into_both = |o: &[(usize, RelationKind)]| -> Vec<(usize, RelationKind)> {
+            o.iter().copied().filter(|(t, _)| both(t)).collect()
+        };
         (0..n)
             .filter(|&a| reach[a])
             .filter(|&a| {
                 g.present[a] != h.present[a]
-                    || (g.present[a] && g.base[a] != h.base[a])
-                    || (og[a] != oh[a] && (g.present[a] || h.present[a]))
+                    || (g.present[a]
+                        && (g.base[a] != h.base[a]
+                            || into_both(&og[a]) != into_both(&oh[a])
+                            || og[a].iter().any(|(t, _)| !h.present[*t])))
             })
             .collect()
     }
@@ -132,16 +190,11 @@ impl ChangeProblem {
 /// solved in one pass when acyclic and with RK4 (default settings) when a reversal made a cycle.
 pub fn semantics_strengths(kind: SemanticsKind) -> impl Fn(&Side, &[usize]) -> Vec<f64> {
     move |side: &Side, topics: &[usize]| {
-        let p = &side.present;
-        let edges = side
-            .relations
-            .iter()
-            .copied()
-            .filter(|&(_, f, t)| p[f] && p[t]);
+        let edges = side.relations.iter().copied().filter(|r| side.live(r));
         let s = Topology::from_edges(side.len(), edges).solve(
             kind,
             &side.base,
-            Some(p),
+            Some(&side.present),
             &SolverOptions::default(),
         );
         topics.iter().map(|&t| s.strengths[t]).collect()
@@ -151,12 +204,18 @@ pub fn semantics_strengths(kind: SemanticsKind) -> impl Fn(&Side, &[usize]) -> V
 /// How far the search went.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Coverage {
-    /// Every subset of the candidates was evaluated.
+    /// Every subset of the candidates was examined: the sets are all the minimal ones.
     pub exact: bool,
-    /// All subsets up to this size were evaluated (the number of candidates when exact).
+    /// Every subset up to this size was examined (the number of candidates when exact).
     pub max_size: usize,
     /// Reversals evaluated.
     pub evaluated: usize,
+    /// Subsets whose sufficiency (and, when sufficient, counterfactuality) was decided, ∅
+    /// included: 2^candidates when exact.
+    pub examined: u64,
+    /// Subsets of size `max_size + 1` examined before the budget ran out (0 when exact); the
+    /// minimal sets among them are listed too.
+    pub next_size_examined: u64,
 }
 
 /// The minimal explanations of a change, as sets of argument indices (each sorted, the sets by
@@ -170,7 +229,10 @@ pub struct ChangeExplanation {
     pub candidates: Vec<usize>,
     pub sufficient: Vec<Vec<usize>>,
     pub counterfactual: Vec<Vec<usize>>,
-    /// `None` when the search was bounded (necessary sets need every subset).
+    /// Topic strengths of the reversal on each counterfactual set (G′ for ∅), in the same order:
+    /// what MUPCR would see with that set undone.
+    pub undone: Vec<Vec<f64>>,
+    /// `None` when the search was not exact (necessary sets need every subset).
     pub necessary: Option<Vec<Vec<usize>>>,
     pub coverage: Coverage,
 }
@@ -185,149 +247,268 @@ pub struct ChangeExplanation {
 ///   authors' QBAF-Py `isNSIExplanation` implements it): S is sufficient and no non-empty
 ///   sufficient explanation is disjoint from S.
 ///
-/// With no inconsistency only ∅ is an explanation of each kind.
+/// With no inconsistency only ∅ is an explanation of each kind. The search takes at most
+/// [`DEFAULT_BUDGET`] ([`explain_change_within`] to choose another).
 pub fn explain_change(
     problem: &ChangeProblem,
     strengths: impl Fn(&Side, &[usize]) -> Vec<f64>,
 ) -> ChangeExplanation {
-    explain_change_with(problem, strengths, EXACT_LIMIT, BOUNDED_EVALUATIONS)
+    explain_change_within(problem, strengths, DEFAULT_BUDGET)
 }
 
-/// [`explain_change`] with explicit limits (tests use small ones to reach the bounded search).
-pub fn explain_change_with(
+/// [`explain_change`] within `budget` of wall-clock time, counted from the call.
+pub fn explain_change_within(
     problem: &ChangeProblem,
     strengths: impl Fn(&Side, &[usize]) -> Vec<f64>,
-    exact_limit: usize,
-    bounded_evaluations: usize,
+    budget: Duration,
+) -> ChangeExplanation {
+    let deadline = Instant::now().checked_add(budget);
+    explain_change_until(problem, strengths, || {
+        deadline.is_some_and(|d| Instant::now() >= d)
+    })
+}
+
+/// [`explain_change`] that stops once `spent()` says the budget is spent; it is asked before each
+/// reversal is evaluated (tests pass a count, to stop at a known place).
+pub fn explain_change_until(
+    problem: &ChangeProblem,
+    strengths: impl Fn(&Side, &[usize]) -> Vec<f64>,
+    mut spent: impl FnMut() -> bool,
 ) -> ChangeExplanation {
     let topics = &problem.topics;
+    let after_strengths = strengths(&problem.after, topics);
     let order_before = order(&strengths(&problem.before, topics));
-    let order_after = order(&strengths(&problem.after, topics));
+    let order_after = order(&after_strengths);
     let changed = order_before != order_after;
     let candidates = problem.candidates();
     let k = candidates.len();
     let n = problem.before.len();
-    let none = |exact: bool, max_size: usize, evaluated: usize| ChangeExplanation {
+    let none = |coverage: Coverage| ChangeExplanation {
         changed,
         order_before: order_before.clone(),
         order_after: order_after.clone(),
         candidates: candidates.clone(),
         sufficient: vec![Vec::new()],
         counterfactual: vec![Vec::new()],
+        undone: vec![after_strengths.clone()],
         necessary: Some(vec![Vec::new()]),
-        coverage: Coverage {
-            exact,
-            max_size,
-            evaluated,
-        },
+        coverage,
     };
     if !changed {
-        return none(true, k, 0);
+        return none(Coverage {
+            exact: true,
+            max_size: k,
+            evaluated: 0,
+            examined: 0,
+            next_size_examined: 0,
+        });
     }
-    let restored_of = |members: &mut dyn Iterator<Item = usize>| {
-        let mut set = vec![false; n];
-        for c in members {
-            set[c] = true;
-        }
-        order(&strengths(&problem.reversal(&set), topics)) == order_before
+    let full: u64 = if k >= 64 { u64::MAX } else { (1u64 << k) - 1 };
+    let mut search = Search {
+        problem,
+        strengths: &strengths,
+        candidates: &candidates,
+        order_before: &order_before,
+        memo: (k <= MEMO_LIMIT).then(|| {
+            let mut memo = vec![UNKNOWN; 1usize << k];
+            // Reverting every candidate gives G back (the others are null players).
+            memo[full as usize] = RESTORED;
+            memo
+        }),
+        set: vec![false; n],
+        evaluated: 0,
     };
-    let to_ids = |mask: u64| -> Vec<usize> {
-        (0..k)
-            .filter(|&i| mask >> i & 1 == 1)
-            .map(|i| candidates[i])
-            .collect()
-    };
-    if k <= exact_limit {
-        let full: u64 = (1u64 << k) - 1;
-        let size = 1usize << k;
-        let mut restored = vec![false; size];
-        for (m, r) in restored.iter_mut().enumerate() {
-            if interrupted() {
-                // Cut short: the caller drops the result (qbaf::interrupt).
-                return none(false, 0, m);
-            }
-            let m = m as u64;
-            *r = restored_of(&mut (0..k).filter(|&i| m >> i & 1 == 1).map(|i| candidates[i]));
-        }
-        let sufficient: Vec<bool> = (0..size)
-            .map(|m| !restored[(full ^ m as u64) as usize])
-            .collect();
-        let counterfactual: Vec<bool> = (0..size).map(|m| sufficient[m] && restored[m]).collect();
-        let any_sufficient = subsets_any(&sufficient, k);
-        let necessary: Vec<bool> = (0..size)
-            .map(|m| sufficient[m] && !any_sufficient[(full ^ m as u64) as usize])
-            .collect();
-        let listed = |p: &[bool]| -> Vec<Vec<usize>> {
-            let mut out: Vec<u64> = minimal(p, k);
-            out.sort_by_key(|&m| (m.count_ones(), to_ids(m)));
-            out.into_iter().map(to_ids).collect()
-        };
-        return ChangeExplanation {
-            changed,
-            order_before: order_before.clone(),
-            order_after: order_after.clone(),
-            candidates: candidates.clone(),
-            sufficient: listed(&sufficient),
-            counterfactual: listed(&counterfactual),
-            necessary: Some(listed(&necessary)),
-            coverage: Coverage {
-                exact: true,
-                max_size: k,
-                evaluated: size,
-            },
-        };
-    }
-    // Bounded: subsets by increasing size, two reversals each (S and its complement), while the
-    // whole next size fits in the budget; minimality holds because every smaller size was done.
-    let mut evaluated = 0usize;
-    let mut max_size = 0usize;
-    let (mut suff, mut cf): (Vec<Vec<usize>>, Vec<Vec<usize>>) = (Vec::new(), Vec::new());
-    for s in 1..=k {
-        let count = binomial(k, s).saturating_mul(2);
-        if evaluated.saturating_add(count) > bounded_evaluations {
-            break;
-        }
+    let words = k.div_ceil(64).max(1);
+    let mut inside = vec![0u64; words];
+    let mut outside = vec![0u64; words];
+    // Minimal sets found so far, as bit sets over candidate positions.
+    let mut suff: Vec<Vec<u64>> = Vec::new();
+    let mut cf: Vec<Vec<u64>> = Vec::new();
+    let mut undone: Vec<Vec<f64>> = Vec::new();
+    // ∅ is never sufficient: reverting every candidate gives G back.
+    let mut examined: u64 = 1;
+    let mut max_size = 0;
+    let mut next_size_examined: u64 = 0;
+    let mut cut = false;
+    'sizes: for s in 1..=k {
         let mut combo: Vec<usize> = (0..s).collect();
+        next_size_examined = 0;
         loop {
+            // Asked per subset too: past the middle sizes every reversal is remembered.
             if interrupted() {
-                return none(false, max_size, evaluated);
+                break 'sizes;
             }
-            let members: Vec<usize> = combo.iter().map(|&i| candidates[i]).collect();
-            let inside = |a: &usize| members.contains(a);
-            let suff_here = !restored_of(&mut candidates.iter().copied().filter(|a| !inside(a)));
-            let restored_here = restored_of(&mut members.iter().copied());
-            evaluated += 2;
-            let contains = |found: &[Vec<usize>]| {
-                found
-                    .iter()
-                    .any(|f| f.len() < members.len() && f.iter().all(inside))
+            inside.fill(0);
+            for &i in &combo {
+                inside[i / 64] |= 1 << (i % 64);
+            }
+            for (w, o) in outside.iter_mut().enumerate() {
+                *o = !inside[w] & word_mask(k, w);
+            }
+            let Some((rest_restored, _)) = search.restored(&outside, &mut spent) else {
+                cut = true;
+                break 'sizes;
             };
-            if suff_here && !contains(&suff) {
-                suff.push(members.clone());
+            // Sufficient: reverting everything outside S keeps the order changed.
+            if !rest_restored {
+                if !has_subset(&suff, &inside) {
+                    suff.push(inside.clone());
+                }
+                if !has_subset(&cf, &inside) {
+                    let Some((restored, s)) = search.restored(&inside, &mut spent) else {
+                        cut = true;
+                        break 'sizes;
+                    };
+                    if restored {
+                        cf.push(inside.clone());
+                        undone.push(match s {
+                            Some(s) => s,
+                            None => search.strengths_of(&inside),
+                        });
+                    }
+                }
             }
-            if suff_here && restored_here && !contains(&cf) {
-                cf.push(members.clone());
-            }
+            examined = examined.saturating_add(1);
+            next_size_examined += 1;
             if !next_combination(&mut combo, k) {
                 break;
             }
         }
         max_size = s;
     }
+    if interrupted() {
+        // Cut short: the caller drops the result (qbaf::interrupt).
+        return none(Coverage {
+            exact: false,
+            max_size,
+            evaluated: search.evaluated,
+            examined,
+            next_size_examined,
+        });
+    }
+    let exact = !cut && max_size == k;
+    let necessary = match (&search.memo, exact) {
+        (Some(memo), true) => Some(necessary_sets(memo, k)),
+        _ => None,
+    };
+    let evaluated = search.evaluated;
+    let ids = |m: &[u64]| -> Vec<usize> {
+        (0..k)
+            .filter(|&i| m[i / 64] >> (i % 64) & 1 == 1)
+            .map(|i| candidates[i])
+            .collect()
+    };
     ChangeExplanation {
         changed,
+        sufficient: suff.iter().map(|m| ids(m)).collect(),
+        counterfactual: cf.iter().map(|m| ids(m)).collect(),
+        necessary: necessary.map(|l| l.iter().map(|&m| ids(&[m])).collect()),
+        undone,
+        coverage: Coverage {
+            exact,
+            max_size,
+            evaluated,
+            examined,
+            next_size_examined: if exact { 0 } else { next_size_examined },
+        },
         order_before,
         order_after,
         candidates,
-        sufficient: suff,
-        counterfactual: cf,
-        necessary: None,
-        coverage: Coverage {
-            exact: false,
-            max_size,
-            evaluated,
-        },
     }
+}
+
+/// The bits of word `w` that are candidate positions (of `k`).
+fn word_mask(k: usize, w: usize) -> u64 {
+    let bits = k.saturating_sub(w * 64);
+    if bits >= 64 {
+        u64::MAX
+    } else {
+        (1u64 << bits) - 1
+    }
+}
+
+/// Whether some set of `found` is a subset of `set` (bit sets over candidate positions).
+fn has_subset(found: &[Vec<u64>], set: &[u64]) -> bool {
+    found
+        .iter()
+        .any(|f| f.iter().zip(set).all(|(&a, &b)| a & b == a))
+}
+
+const UNKNOWN: u8 = 0;
+const NOT_RESTORED: u8 = 1;
+const RESTORED: u8 = 2;
+
+/// The reversals of one search: evaluated on demand, remembered by subset when the candidates are
+/// few enough ([`MEMO_LIMIT`]).
+struct Search<'a, F> {
+    problem: &'a ChangeProblem,
+    strengths: &'a F,
+    candidates: &'a [usize],
+    order_before: &'a [Cmp],
+    memo: Option<Vec<u8>>,
+    /// Scratch: the reversal's set by argument.
+    set: Vec<bool>,
+    evaluated: usize,
+}
+
+impl<F: Fn(&Side, &[usize]) -> Vec<f64>> Search<'_, F> {
+    /// The topic strengths of the reversal on `subset` (a bit set over candidate positions).
+    fn strengths_of(&mut self, subset: &[u64]) -> Vec<f64> {
+        self.set.fill(false);
+        for (i, &c) in self.candidates.iter().enumerate() {
+            if subset[i / 64] >> (i % 64) & 1 == 1 {
+                self.set[c] = true;
+            }
+        }
+        self.evaluated += 1;
+        let side = self.problem.reversal(&self.set);
+        (self.strengths)(&side, &self.problem.topics)
+    }
+
+    /// Whether the reversal on `subset` has G's order, with its topic strengths when it was
+    /// evaluated now; `None` when it had to be evaluated and `spent()` said the budget is gone
+    /// (or the computation was interrupted).
+    fn restored(
+        &mut self,
+        subset: &[u64],
+        spent: &mut impl FnMut() -> bool,
+    ) -> Option<(bool, Option<Vec<f64>>)> {
+        // The memo exists only for at most MEMO_LIMIT (< 64) candidates: one word.
+        let slot = subset[0] as usize;
+        if let Some(memo) = &self.memo
+            && memo[slot] != UNKNOWN
+        {
+            return Some((memo[slot] == RESTORED, None));
+        }
+        if interrupted() || spent() {
+            return None;
+        }
+        let s = self.strengths_of(subset);
+        let restored = order(&s) == self.order_before;
+        if let Some(memo) = self.memo.as_mut() {
+            memo[slot] = if restored { RESTORED } else { NOT_RESTORED };
+        }
+        Some((restored, Some(s)))
+    }
+}
+
+/// The minimal necessary sets from a complete memo (every subset's `restored`), as masks sorted
+/// by size, then by their candidate positions.
+fn necessary_sets(memo: &[u8], k: usize) -> Vec<u64> {
+    let full = (1usize << k) - 1;
+    let sufficient: Vec<bool> = (0..memo.len())
+        .map(|m| memo[full ^ m] == NOT_RESTORED)
+        .collect();
+    let any_sufficient = subsets_any(&sufficient, k);
+    let necessary: Vec<bool> = (0..memo.len())
+        .map(|m| sufficient[m] && !any_sufficient[full ^ m])
+        .collect();
+    let mut out = minimal(&necessary, k);
+    out.sort_by_key(|&m| {
+        let positions: Vec<u32> = (0..k as u32).filter(|&i| m >> i & 1 == 1).collect();
+        (m.count_ones(), positions)
+    });
+    out
 }
 
 /// `out[m]` = some submask of m (m included) satisfies `p` (the subset-sum transform over OR).
@@ -350,14 +531,6 @@ fn minimal(p: &[bool], k: usize) -> Vec<u64> {
         .filter(|&m| p[m] && (0..k).all(|i| m >> i & 1 == 0 || !any[m ^ (1 << i)]))
         .map(|m| m as u64)
         .collect()
-}
-
-fn binomial(n: usize, k: usize) -> usize {
-    let mut r: usize = 1;
-    for i in 0..k {
-        r = r.saturating_mul(n - i) / (i + 1);
-    }
-    r
 }
 
 /// The next k-combination of 0..n in lexicographic order; false after the last.
@@ -386,11 +559,12 @@ pub struct Decided<'a> {
 /// A decision change G → G′ over the union of both frameworks' arguments (G's in order, then
 /// those only G′ has), topics the options of G′ (which the caller checks are G's too).
 ///
-/// A side is the QBAF of its *active* arguments with their base scores; its relations are the
-/// framework's, so an argument's outgoing relations do not change when their target is
-/// (de)activated (a relation with an inactive end simply has no effect). That reading gives the
-/// same strengths as the active subgraph, and keeps "the caregiver's argument" out of the
-/// candidates when only the robot's observation it attacks was switched on.
+/// A side is the QBAF of its *active* arguments with their base scores. Its relations are the
+/// framework's; those with an inactive end are not part of the side ([`Side`]), so a session's
+/// declared-but-inactive argument and an argument a request leaves out read the same, and the
+/// reversal's rule for relations into arguments of one side only (module doc) decides the rest:
+/// "the caregiver's argument" that attacks a newly observed argument is no candidate, while one
+/// that supported a withdrawn argument is.
 #[derive(Clone, Debug)]
 pub struct MupChange {
     pub ids: Vec<String>,
@@ -550,10 +724,38 @@ impl MupChange {
                 h.base[u]
             ),
             _ => format!(
-                "{} now relates differently to the others",
-                super::text::owned(owner, &self.labels[u])
+                "{} {}",
+                super::text::owned(owner, &self.labels[u]),
+                self.relations_changed(u)
             ),
         }
+    }
+}
+
+impl MupChange {
+    /// How argument `u`'s relations (present on both sides, the same base score) differ, for
+    /// people: `no longer supports "n"`, `now attacks "x" and no longer attacks "y"`.
+    fn relations_changed(&self, u: usize) -> String {
+        let (g, h) = (&self.problem.before, &self.problem.after);
+        let (og, oh) = (&g.outgoing()[u], &h.outgoing()[u]);
+        let verb = |k: RelationKind| match k {
+            RelationKind::Attack => "attacks",
+            RelationKind::Support => "supports",
+        };
+        let mut parts: Vec<String> = oh
+            .iter()
+            .filter(|r| !og.contains(r))
+            .map(|&(t, k)| format!("now {} \"{}\"", verb(k), self.labels[t]))
+            .collect();
+        parts.extend(
+            og.iter()
+                .filter(|r| !oh.contains(r))
+                .map(|&(t, k)| format!("no longer {} \"{}\"", verb(k), self.labels[t])),
+        );
+        if parts.is_empty() {
+            return "relates differently to the others".to_string();
+        }
+        super::text::join(&parts)
     }
 }
 
@@ -754,40 +956,168 @@ mod tests {
         );
     }
 
+    /// Issue 20's example: options o1 (0.8), o2 (0.5), a (0.9), n (0.3); a supports o2 and n, n
+    /// supports o2; indices o1, o2, a, n. `with_n` is whether n is present; `declared` whether the
+    /// side lists a→n and n→o2 even without n (a session's framework declares them; a request
+    /// body without n does not).
+    fn issue20(with_n: bool, declared: bool) -> Side {
+        let mut relations = vec![(Support, 2, 1)];
+        if with_n || declared {
+            relations.extend([(Support, 2, 3), (Support, 3, 1)]);
+        }
+        Side {
+            present: vec![true, true, true, with_n],
+            base: vec![0.8, 0.5, 0.9, 0.3],
+            relations,
+        }
+    }
+
     #[test]
-    fn bounded_search_reports_what_it_covered() {
+    fn a_new_argument_explains_the_relations_into_it_and_its_withdrawal_needs_both_ends() {
+        let qe = semantics_strengths(SemanticsKind::QuadraticEnergy);
+        for declared in [false, true] {
+            // Added: σ(o2) 0.72 → 0.85 against o1's 0.8. Reverting a alone changes nothing (its
+            // support of n came with n), so only n explains it, as QBAF-Py answers.
+            let added = ChangeProblem {
+                before: issue20(false, declared),
+                after: issue20(true, declared),
+                topics: vec![0, 1],
+            };
+            let e = explain_change(&added, &qe);
+            assert!(e.changed);
+            assert_eq!(e.candidates, vec![3], "declared {declared}");
+            assert_eq!(e.sufficient, vec![vec![3]]);
+            assert_eq!(e.counterfactual, vec![vec![3]]);
+            assert_eq!(e.necessary, Some(vec![vec![3]]));
+            // Withdrawn: n back without a's support leaves σ(o2) at 0.795 < 0.8, so either end
+            // alone keeps the change and only both undo it (QBAF-Py's answer).
+            let withdrawn = ChangeProblem {
+                before: issue20(true, declared),
+                after: issue20(false, declared),
+                topics: vec![0, 1],
+            };
+            let e = explain_change(&withdrawn, &qe);
+            assert_eq!(e.candidates, vec![2, 3], "declared {declared}");
+            assert_eq!(e.sufficient, vec![vec![2], vec![3]]);
+            assert_eq!(e.counterfactual, vec![vec![2, 3]]);
+            assert_eq!(e.necessary, Some(vec![vec![2, 3]]));
+            assert_eq!(e.coverage.examined, 4);
+        }
+    }
+
+    #[test]
+    fn a_relation_into_an_argument_of_one_side_follows_that_argument() {
+        let (g, h) = (issue20(false, true), issue20(true, true));
+        let added = ChangeProblem {
+            before: g.clone(),
+            after: h.clone(),
+            topics: vec![0, 1],
+        };
+        // Reverting a keeps a→n (n is not in G); reverting n drops both of n's relations.
+        let on_a = added.reversal(&[false, false, true, false]);
+        assert_eq!(
+            on_a.relations,
+            vec![(Support, 2, 1), (Support, 2, 3), (Support, 3, 1)]
+        );
+        let on_n = added.reversal(&[false, false, false, true]);
+        assert_eq!(
+            (on_n.present[3], on_n.relations),
+            (false, vec![(Support, 2, 1)])
+        );
+        let withdrawn = ChangeProblem {
+            before: h,
+            after: g,
+            topics: vec![0, 1],
+        };
+        // n reverted alone comes back with its own support of o2 but not a's support of it.
+        let on_n = withdrawn.reversal(&[false, false, false, true]);
+        assert_eq!(on_n.relations, vec![(Support, 3, 1), (Support, 2, 1)]);
+        let both = withdrawn.reversal(&[false, false, true, true]);
+        assert_eq!(both.relations.len(), 3);
+    }
+
+    #[test]
+    fn a_spent_budget_reports_what_it_covered() {
         let (g, h) = paper();
         let p = ChangeProblem {
             before: g,
             after: h,
             topics: vec![1, 2],
         };
-        // Exact limit 1 with 2 candidates: size 1 fits (4 evaluations), size 2 would too.
-        let e = explain_change_with(&p, basic, 1, 4);
-        assert_eq!(
-            e.coverage,
-            Coverage {
-                exact: false,
-                max_size: 1,
-                evaluated: 4
-            }
-        );
+        // Size 1 takes two reversals: on {3} (= C \ {0}: not restored, so {0} is sufficient)
+        // and on {0} (is {0} counterfactual? no); {3}'s are remembered. Size 2 needs the
+        // reversal on ∅, which the budget refuses.
+        let mut left = 2;
+        let e = explain_change_until(&p, basic, || {
+            left -= 1;
+            left < 0
+        });
+        assert!(!e.coverage.exact);
+        assert_eq!(e.coverage.max_size, 1);
         assert_eq!(e.sufficient, vec![vec![0], vec![3]]);
         assert!(e.counterfactual.is_empty());
         assert_eq!(e.necessary, None);
-        let e = explain_change_with(&p, basic, 1, 100);
-        assert_eq!(e.coverage.max_size, 2);
+        let e = explain_change_until(&p, basic, || false);
+        assert!(e.coverage.exact);
+        assert_eq!(
+            (
+                e.coverage.max_size,
+                e.coverage.examined,
+                e.coverage.next_size_examined
+            ),
+            (2, 4, 0)
+        );
         assert_eq!(e.counterfactual, vec![vec![0, 3]]);
+        assert_eq!(e.undone.len(), 1);
+        // Nothing spent at all: no reversal beyond G and G′, nothing listed but the coverage.
+        let e = explain_change_until(&p, basic, || true);
+        assert_eq!((e.coverage.evaluated, e.coverage.max_size), (0, 0));
+        assert!(e.sufficient.is_empty());
     }
 
     #[test]
-    fn combinations_and_binomials() {
+    fn a_time_budget_of_zero_stops_before_any_reversal() {
+        let (g, h) = paper();
+        let p = ChangeProblem {
+            before: g,
+            after: h,
+            topics: vec![1, 2],
+        };
+        let e = explain_change_within(&p, basic, Duration::ZERO);
+        assert_eq!((e.coverage.exact, e.coverage.evaluated), (false, 0));
+        let e = explain_change_within(&p, basic, Duration::from_secs(60));
+        assert!(e.coverage.exact);
+    }
+
+    #[test]
+    fn the_interrupt_stops_the_search() {
+        let (g, h) = paper();
+        let p = ChangeProblem {
+            before: g,
+            after: h,
+            topics: vec![1, 2],
+        };
+        let token = crate::qbaf::interrupt::Interrupt::new();
+        let seen = std::cell::Cell::new(0);
+        let r = token.run(|| {
+            explain_change_until(&p, basic, || {
+                seen.set(seen.get() + 1);
+                token.stop();
+                false
+            })
+        });
+        assert!(r.is_err());
+        assert_eq!(seen.get(), 1, "no reversal is asked for after the stop");
+    }
+
+    #[test]
+    fn combinations_in_lexicographic_order() {
         let mut c = vec![0, 1];
         let mut seen = vec![c.clone()];
         while next_combination(&mut c, 4) {
             seen.push(c.clone());
         }
-        assert_eq!(seen.len(), binomial(4, 2));
+        assert_eq!(seen.len(), 6);
         assert_eq!(seen.last(), Some(&vec![2, 3]));
     }
 }

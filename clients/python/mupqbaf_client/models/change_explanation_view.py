@@ -33,12 +33,15 @@ class ChangeExplanationView:
             order_before (list[PairOrder]):
             order_changed (bool): Whether the options' order differs (a strength inconsistency): explanations other than
                 the empty set exist exactly then.
-            search (ChangeSearch): How far the search for explanations went.
+            search (ChangeSearch): How far the search for explanations went. It visits subsets of the candidates by
+                increasing
+                size under a time budget: exact (every subset) while the budget lasts; when it runs out, every
+                minimal set up to `max_size` is listed, with those of the next size found before it ran out.
             sentence (str): The change in one sentence ("The robot changed its mind because ...").
             sufficient (list[list[str]]): Minimal S such that reverting everything outside S keeps the order changed.
             necessary (list[list[str]] | Unset): Minimal necessary S (the paper's Sec. 4: sufficient, and no sufficient set
                 avoids it);
-                absent when the search was bounded.
+                absent when the search was not exact.
     """
 
     after: Decision
