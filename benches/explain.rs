@@ -117,8 +117,8 @@ fn change(c: &mut Criterion) {
     g.bench_function("example1_observation_flip", |b| {
         b.iter(|| mupqbaf::api::change::explain(decided(&example1, &e1), decided(&observed, &e2)))
     });
-    // Many candidates: from Example 1 to scenario 2 (15 arguments differ, over the exact limit of
-    // 14: the bounded search by increasing size within 20 000 reversals).
+    // Many candidates: from Example 1 to scenario 2 (16 arguments differ; exact within the
+    // search's time budget, every subset once).
     g.bench_function("example1_to_scenario2_bounded", |b| {
         b.iter(|| mupqbaf::api::change::explain(decided(&example1, &e1), decided(&after, &ea)))
     });
