@@ -282,3 +282,36 @@ pub fn evaluate_change(req: &ChangeRequest) -> Result<ChangeExplanationView, Rej
         },
     ))
 }
+
+/// What a change set would lead to (`POST /v1/sessions/{id}/what-if`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct WhatIfView {
+    /// The session version the change set was tried on (nothing was written: it stays current).
+    pub version: i64,
+    /// The decision the change set would lead to.
+    pub decision: Decision,
+    /// Its explanation.
+    pub explanation: super::wire::Explanation,
+    /// Why it would differ from the current decision.
+    pub change: ChangeExplanationView,
+}
+
+/// What a change from `current` to `next` (the session at `version`) would lead to: the decision,
+/// its explanation and the change explanation, as what-if answers it (computed on a worker).
+pub fn what_if_view(current: &Session, next: &Session, version: i64) -> WhatIfView {
+    let evaluation = next.evaluate();
+    let f = next.framework();
+    let explanation = crate::explain::explain_decision(
+        f,
+        next.state(),
+        &evaluation,
+        f.options(),
+        &crate::explain::ExplainOptions::default(),
+    );
+    WhatIfView {
+        version,
+        decision: super::wire::Decision::from(&evaluation.decision),
+        explanation: super::wire::Explanation::from(&explanation),
+        change: explain_sessions(current, next),
+    }
+}

@@ -5,7 +5,6 @@
 use axum::Json;
 use axum::extract::{Path, State as Extract};
 use axum::http::HeaderMap;
-use serde::{Deserialize, Serialize};
 
 use super::AppState;
 use super::error::{
@@ -13,15 +12,14 @@ use super::error::{
     ServerErrors, WhatIfConflict,
 };
 use super::extract::ApiJson;
-use crate::api::change::{ChangeExplanationView, ChangeRequest, evaluate_change, explain};
+use crate::api::change::{
+    ChangeExplanationView, ChangeRequest, WhatIfView, evaluate_change, explain_sessions,
+    what_if_view,
+};
 use crate::api::session::ChangeSet;
-use crate::api::wire::{Decision, Explanation};
 use crate::app::AppError;
 use crate::app::compute::combined;
-use crate::app::session::Session;
 use crate::app::sessions::Precondition;
-use crate::explain::change::Decided;
-use crate::explain::{ExplainOptions, explain_decision};
 
 /// Explains why the decision of `after` differs from that of `before` (two `POST /v1/evaluate`
 /// bodies with the same options and semantics): both decisions, whether the options' order
@@ -46,23 +44,6 @@ pub async fn evaluate(
         .compute(cost, move || evaluate_change(&req))
         .await?;
     Ok(Json(view))
-}
-
-/// The state of both sessions as the core sees it.
-fn decided<'a>(session: &'a Session, evaluation: &'a crate::mup::Evaluation) -> Decided<'a> {
-    Decided {
-        framework: session.framework(),
-        state: session.state(),
-        evaluation,
-    }
-}
-
-/// Explains the change from `before` to `after` (same framework, so same options and, when the
-/// change set did not switch it, the same semantics; a semantics switch is explained under the
-/// new one).
-fn explain_sessions(before: &Session, after: &Session) -> ChangeExplanationView {
-    let (b, a) = (before.evaluate(), after.evaluate());
-    explain(decided(before, &b), decided(after, &a))
 }
 
 /// Why the decision at `version` is what it is, against `version − 1`: the change explanation of
@@ -99,19 +80,6 @@ pub async fn event_explanation(
     Ok(Json(view))
 }
 
-/// What a change set would lead to (`POST /v1/sessions/{id}/what-if`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct WhatIfView {
-    /// The session version the change set was tried on (nothing was written: it stays current).
-    pub version: i64,
-    /// The decision the change set would lead to.
-    pub decision: Decision,
-    /// Its explanation.
-    pub explanation: Explanation,
-    /// Why it would differ from the current decision.
-    pub change: ChangeExplanationView,
-}
-
 /// Tries a change set (the body of `PATCH /v1/sessions/{id}`) on the session's current state and
 /// answers the decision, explanation and change explanation it would lead to. Writes nothing: no
 /// new version, no event, no stream notice. Invalid change sets are refused with 422 as `PATCH`
@@ -141,23 +109,7 @@ pub async fn what_if(
             &id,
             precondition.as_ref().map(|p| p as Precondition<'_>),
             &change,
-            |current, next, version| {
-                let evaluation = next.evaluate();
-                let f = next.framework();
-                let explanation = explain_decision(
-                    f,
-                    next.state(),
-                    &evaluation,
-                    f.options(),
-                    &ExplainOptions::default(),
-                );
-                WhatIfView {
-                    version,
-                    decision: Decision::from(&evaluation.decision),
-                    explanation: Explanation::from(&explanation),
-                    change: explain_sessions(current, next),
-                }
-            },
+            what_if_view,
         )
         .await?;
     Ok(Json(view))
