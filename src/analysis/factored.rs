@@ -307,6 +307,10 @@ fn tabulate<S: Semantics>(
     let mut mask = 0u64;
     let total = 1u64 << bits.len();
     for i in 0..total {
+        if i % 1024 == 0 && interrupted() {
+            // Cut short: the plain enumeration that follows stops at once too.
+            return None;
+        }
         if i > 0 {
             let bit = bits[i.trailing_zeros() as usize];
             mask ^= 1 << bit;

@@ -16,7 +16,9 @@ use rand_pcg::Pcg64;
 
 use super::{ExplainOptions, Method};
 use crate::mup::{Evaluation, MupFramework, State};
+use crate::qbaf::incremental::Propagator;
 use crate::qbaf::interrupt::interrupted;
+use crate::qbaf::semantics::Semantics;
 use crate::with_semantics;
 
 /// Exact Shapley values up to this many reaching active arguments (2^16 passes per decision).
@@ -25,6 +27,10 @@ pub const EXACT_ARGUMENTS: usize = 16;
 const MIN_PERMUTATIONS: u64 = 128;
 /// And at most this many.
 pub const MAX_PERMUTATIONS: u64 = 20_000;
+/// The most work the sampler may take (`explain::cost`'s units, like RAE's
+/// [`super::rae::MAX_SAMPLE_WORK`]): it stops there with fewer permutations, their count and the
+/// standard errors saying how precise the values are.
+pub const MAX_SAMPLE_WORK: u64 = 40_000_000;
 /// Permutations per batch between two checks of the stopping rule.
 const BATCH: u64 = 64;
 
@@ -57,22 +63,6 @@ pub struct ArgumentAttributions {
     pub items: Vec<ArgumentAttribution>,
 }
 
-/// Evaluates option strengths by position-level activation: one acyclic pass per call.
-struct Game<'a> {
-    framework: &'a MupFramework,
-    state: &'a State,
-    base_pos: Vec<f64>,
-    option_pos: Vec<usize>,
-}
-
-impl Game<'_> {
-    fn value(&self, active_pos: &[bool], sigma: &mut [f64]) -> Vec<f64> {
-        let t = self.framework.topology();
-        with_semantics!(self.state.semantics, S => t.pass::<S>(&self.base_pos, Some(active_pos), sigma));
-        self.option_pos.iter().map(|&p| sigma[p]).collect()
-    }
-}
-
 /// Removal contributions and Shapley values over arguments for every option of `evaluation`.
 pub fn attribute_arguments(
     framework: &MupFramework,
@@ -91,83 +81,69 @@ pub fn attribute_arguments_with(
     opts: &ExplainOptions,
     exact_limit: usize,
 ) -> ArgumentAttributions {
+    with_semantics!(state.semantics, S => attribute_with::<S>(framework, state, evaluation, opts, exact_limit))
+}
+
+fn attribute_with<S: Semantics>(
+    framework: &MupFramework,
+    state: &State,
+    evaluation: &Evaluation,
+    opts: &ExplainOptions,
+    exact_limit: usize,
+) -> ArgumentAttributions {
     let t = framework.topology();
     let n_args = framework.qbaf().len();
-    let game = Game {
-        framework,
-        state,
-        base_pos: t.to_positions(&state.base),
-        option_pos: framework.options().iter().map(|&o| t.position(o)).collect(),
-    };
-    let active_pos = t.to_positions(&evaluation.active);
-    let mut sigma = vec![0.0; n_args];
-    let full = game.value(&active_pos, &mut sigma);
+    let option_pos: Vec<usize> = framework.options().iter().map(|&o| t.position(o)).collect();
+    let m = option_pos.len();
     let active = &evaluation.active;
     let reach = t.reaching(framework.options(), |a| active[a]);
     let listed: Vec<usize> = (0..n_args)
         .filter(|&a| active[a] && !framework.is_option(a))
         .collect();
     let players: Vec<usize> = listed.iter().copied().filter(|&a| reach[a]).collect();
-    let m = game.option_pos.len();
-    let with = |on: &dyn Fn(usize) -> bool, sigma: &mut [f64]| {
-        let mut act = active_pos.clone();
-        for &a in &players {
-            act[t.position(a)] = on(a);
+    let player_pos: Vec<usize> = players.iter().map(|&a| t.position(a)).collect();
+    let mut pr = Propagator::<S>::new(
+        t,
+        t.to_positions(&state.base),
+        t.to_positions(&evaluation.active),
+    );
+    let options = |pr: &Propagator<S>| -> Vec<f64> { option_pos.iter().map(|&p| pr.sigma[p]).collect() };
+    let full = options(&pr);
+    // Each removal changes only what lies downstream of the argument; it is taken back at once.
+    let mut removal: Vec<Vec<f64>> = Vec::with_capacity(listed.len());
+    for &a in &listed {
+        if interrupted() {
+            // Cut short: the caller drops the result (qbaf::interrupt).
+            removal.push(vec![0.0; m]);
+            continue;
         }
-        game.value(&act, sigma)
-    };
-    let baseline = with(&|_| false, &mut sigma);
-    let removal: Vec<Vec<f64>> = listed
-        .iter()
-        .map(|&a| {
-            let mut act = active_pos.clone();
-            act[t.position(a)] = false;
-            let v = game.value(&act, &mut sigma);
-            (0..m).map(|o| full[o] - v[o]).collect()
-        })
-        .collect();
+        let p = t.position(a);
+        pr.mark();
+        pr.set_active(p, false);
+        let v = options(&pr);
+        pr.active[p] = true;
+        pr.restore();
+        removal.push((0..m).map(|o| full[o] - v[o]).collect());
+    }
+    // From here on the players start switched off: the game's empty coalition.
+    for &p in &player_pos {
+        pr.set_active(p, false);
+    }
+    let baseline = options(&pr);
     let n = players.len();
     let (shapley, std_error, samples) = if n == 0 || n <= exact_limit.min(EXACT_ARGUMENTS) {
-        (
-            exact(
-                n,
-                m,
-                &|mask: u64, s: &mut [f64]| {
-                    with(
-                        &|a| {
-                            players
-                                .iter()
-                                .position(|&p| p == a)
-                                .is_some_and(|k| mask >> k & 1 == 1)
-                        },
-                        s,
-                    )
-                },
-                n_args,
-            ),
-            None,
-            0,
-        )
+        (exact(&mut pr, &player_pos, &option_pos), None, 0)
     } else {
-        let (mean, se, drawn) = sampled(
-            n,
-            m,
-            opts,
-            &|on: &[bool], s: &mut [f64]| {
-                with(
-                    &|a| players.iter().position(|&p| p == a).is_some_and(|k| on[k]),
-                    s,
-                )
-            },
-            n_args,
-        );
+        let (mean, se, drawn) = sampled(&mut pr, &player_pos, &option_pos, opts);
         (mean, Some(se), drawn)
     };
+    let slot: std::collections::HashMap<usize, usize> =
+        players.iter().enumerate().map(|(k, &a)| (a, k)).collect();
     let items = listed
         .iter()
         .zip(removal)
         .map(|(&a, removal)| {
-            let k = players.iter().position(|&p| p == a);
+            let k = slot.get(&a).copied();
             let pick = |v: &[Vec<f64>]| k.map_or(vec![0.0; m], |k| v[k].clone());
             ArgumentAttribution {
                 argument: a,
@@ -196,22 +172,29 @@ pub fn attribute_arguments_with(
     }
 }
 
-/// Exact Shapley values: φ_i = Σ_{S ∌ i} w(|S|)·(v(S ∪ {i}) − v(S)), w(s) = s!(n−s−1)!/n!.
-fn exact(
-    n: usize,
-    m: usize,
-    value: &dyn Fn(u64, &mut [f64]) -> Vec<f64>,
-    n_args: usize,
+/// Exact Shapley values: φ_i = Σ_{S ∌ i} w(|S|)·(v(S ∪ {i}) − v(S)), w(s) = s!(n−s−1)!/n!. The
+/// coalitions are visited in Gray-code order, so each differs from the last by one player and
+/// costs only what that player moves. `pr` starts (and ends) with every player off.
+fn exact<S: Semantics>(
+    pr: &mut Propagator<S>,
+    player_pos: &[usize],
+    option_pos: &[usize],
 ) -> Vec<Vec<f64>> {
-    let mut sigma = vec![0.0; n_args];
+    let n = player_pos.len();
+    let m = option_pos.len();
     let size = 1usize << n;
-    let mut v = Vec::with_capacity(size);
-    for mask in 0..size {
-        if mask % 1024 == 0 && interrupted() {
+    let mut v = vec![Vec::new(); size];
+    v[0] = option_pos.iter().map(|&p| pr.sigma[p]).collect();
+    let mut gray = 0usize;
+    for i in 1..size {
+        if i % 64 == 0 && interrupted() {
             // Cut short: the caller drops the result (qbaf::interrupt).
             return vec![vec![0.0; m]; n];
         }
-        v.push(value(mask as u64, &mut sigma));
+        let j = i.trailing_zeros() as usize;
+        gray ^= 1 << j;
+        pr.set_active(player_pos[j], gray >> j & 1 == 1);
+        v[gray] = option_pos.iter().map(|&p| pr.sigma[p]).collect();
     }
     let mut w = vec![0.0; n.max(1)];
     let mut binom = 1.0f64; // C(n−1, s)
@@ -234,22 +217,21 @@ fn exact(
     phi
 }
 
-/// Option strengths with the players switched on as given (by player).
-type Value<'a> = dyn Fn(&[bool], &mut [f64]) -> Vec<f64> + 'a;
-
 /// Mean and standard error per player and option, and the permutations drawn.
 type Estimates = (Vec<Vec<f64>>, Vec<Vec<f64>>, u64);
 
 /// Permutation sampling: mean marginal contribution and its standard error per player and option.
-fn sampled(
-    n: usize,
-    m: usize,
+/// Each permutation switches the players on one by one from the empty coalition, each step
+/// costing only what that player moves, then takes them all back.
+fn sampled<S: Semantics>(
+    pr: &mut Propagator<S>,
+    player_pos: &[usize],
+    option_pos: &[usize],
     opts: &ExplainOptions,
-    value: &Value<'_>,
-    n_args: usize,
 ) -> Estimates {
+    let n = player_pos.len();
+    let m = option_pos.len();
     let mut rng = Pcg64::seed_from_u64(opts.seed);
-    let mut sigma = vec![0.0; n_args];
     let mut sum = vec![vec![0.0; m]; n];
     let mut sq = vec![vec![0.0; m]; n];
     let target = opts.samples.map(|s| s.clamp(2, MAX_PERMUTATIONS));
@@ -270,25 +252,35 @@ fn sampled(
             })
             .collect()
     };
-    loop {
+    let empty: Vec<f64> = option_pos.iter().map(|&p| pr.sigma[p]).collect();
+    let mut prev = vec![0.0; m];
+    let start = pr.work;
+    'draws: loop {
         for _ in 0..BATCH {
             order.shuffle(&mut rng);
-            let mut on = vec![false; n];
-            let mut prev = value(&on, &mut sigma);
-            for &i in &order {
-                on[i] = true;
-                let next = value(&on, &mut sigma);
+            prev.copy_from_slice(&empty);
+            pr.mark();
+            for (step, &i) in order.iter().enumerate() {
+                if step % 64 == 0 && interrupted() {
+                    break 'draws;
+                }
+                pr.set_active(player_pos[i], true);
                 for o in 0..m {
-                    let d = next[o] - prev[o];
+                    let next = pr.sigma[option_pos[o]];
+                    let d = next - prev[o];
                     sum[i][o] += d;
                     sq[i][o] += d * d;
+                    prev[o] = next;
                 }
-                prev = next;
             }
+            for &p in player_pos {
+                pr.active[p] = false;
+            }
+            pr.restore();
             drawn += 1;
-        }
-        if interrupted() {
-            break;
+            if drawn >= 2 && pr.work.saturating_sub(start) >= MAX_SAMPLE_WORK {
+                break 'draws;
+            }
         }
         let done = match target {
             Some(t) => drawn >= t,
@@ -305,9 +297,10 @@ fn sampled(
             break;
         }
     }
+    let drawn_f = drawn.max(1) as f64;
     let mean = sum
         .iter()
-        .map(|s| s.iter().map(|&x| x / drawn as f64).collect())
+        .map(|s| s.iter().map(|&x| x / drawn_f).collect())
         .collect();
-    (mean, se(&sum, &sq, drawn), drawn)
+    (mean, se(&sum, &sq, drawn.max(1)), drawn)
 }

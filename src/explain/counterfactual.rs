@@ -8,16 +8,19 @@
 //! end: re-evaluating at `to` gives `selected`. With quadratic energy the strengths are flat near a
 //! balance point, so the 1e-9 tie band spans about ±3e-5 in base score; `to` lies beyond it.
 
-use std::cell::RefCell;
-
 use crate::mup::{DecisionStatus, Evaluation, MupFramework, Selection, State, activation, mupcr};
+use crate::qbaf::incremental::Propagator;
 use crate::qbaf::interrupt::interrupted;
+use crate::qbaf::semantics::Semantics;
 use crate::with_semantics;
 
 /// The scan visits base scores `from ± k·SCAN_STEP` (and the ends 0 and 1).
 pub const SCAN_STEP: f64 = 1.0 / 256.0;
 /// Bisection stops once the bracket is this narrow; `to` is then within it of the boundary.
 const BISECT_WIDTH: f64 = 2e-7;
+/// At most this many re-evaluations per argument: 256 grid points and about 15 bisection steps on
+/// each side, plus the rounded point (the cost estimate's bound, `explain::cost`).
+pub const MAX_PROBES: u64 = 600;
 /// `to` is reported on this grid when that keeps it on the changing side.
 const REPORT_GRID: f64 = 1e6;
 
@@ -43,18 +46,20 @@ pub enum Counterfactual {
 }
 
 /// Re-evaluates decisions of one state with one argument changed.
-struct Probe<'a> {
+struct Probe<'a, S> {
     framework: &'a MupFramework,
     state: &'a State,
     current: Option<usize>,
     /// Option positions in the topological order, and their ids.
     option_pos: Vec<usize>,
     ids: Vec<&'a str>,
-    /// Strengths by position, reused across probes.
-    sigma: RefCell<Vec<f64>>,
+    /// The state's strengths, updated incrementally when one base score moves.
+    pr: Propagator<'a, S>,
+    /// Strengths by position for whole re-evaluations (a removal re-derives the activation).
+    sigma: Vec<f64>,
 }
 
-impl<'a> Probe<'a> {
+impl<'a, S: Semantics> Probe<'a, S> {
     fn new(framework: &'a MupFramework, state: &'a State, evaluation: &Evaluation) -> Self {
         let t = framework.topology();
         Self {
@@ -63,18 +68,32 @@ impl<'a> Probe<'a> {
             current: evaluation.selection.selected,
             option_pos: framework.options().iter().map(|&o| t.position(o)).collect(),
             ids: framework.option_ids(),
-            sigma: RefCell::new(vec![0.0; t.len()]),
+            pr: Propagator::new(
+                t,
+                t.to_positions(&state.base),
+                t.to_positions(&evaluation.active),
+            ),
+            sigma: vec![0.0; t.len()],
         }
     }
 
-    /// MUPCR on the strengths of one acyclic pass (the same pass [`MupFramework::evaluate`]
-    /// runs), with base scores and activation by position.
-    fn decide(&self, base_pos: &[f64], active_pos: &[bool]) -> Selection {
-        let t = self.framework.topology();
-        let mut sigma = self.sigma.borrow_mut();
-        with_semantics!(self.state.semantics, S => t.pass::<S>(base_pos, Some(active_pos), &mut sigma));
+    fn select(&self, sigma: &[f64]) -> Selection {
         let os: Vec<f64> = self.option_pos.iter().map(|&p| sigma[p]).collect();
         mupcr(&os, &self.state.profile, &self.state.tie_policy, &self.ids)
+    }
+
+    /// MUPCR with the base score of position `p` set to `x` (only what `p` reaches is
+    /// recomputed; the strengths equal those of [`MupFramework::evaluate`]'s pass).
+    fn decide_base(&mut self, p: usize, x: f64) -> Selection {
+        self.pr.set_base(p, x);
+        self.select(&self.pr.sigma)
+    }
+
+    /// MUPCR on the strengths of one whole acyclic pass with activation `active_pos`.
+    fn decide_active(&mut self, active_pos: &[bool]) -> Selection {
+        let t = self.framework.topology();
+        t.pass::<S>(&self.pr.base, Some(active_pos), &mut self.sigma);
+        self.select(&self.sigma)
     }
 
     /// The newly selected option (position) when `sel` is a change.
@@ -93,10 +112,16 @@ pub fn counterfactuals(
     state: &State,
     evaluation: &Evaluation,
 ) -> Vec<Counterfactual> {
-    let probe = Probe::new(framework, state, evaluation);
+    with_semantics!(state.semantics, S => counterfactuals_with::<S>(framework, state, evaluation))
+}
+
+fn counterfactuals_with<S: Semantics>(
+    framework: &MupFramework,
+    state: &State,
+    evaluation: &Evaluation,
+) -> Vec<Counterfactual> {
+    let mut probe = Probe::<S>::new(framework, state, evaluation);
     let t = framework.topology();
-    let base_pos = t.to_positions(&state.base);
-    let active_pos = t.to_positions(&evaluation.active);
     let ids = framework.option_ids();
     let qbaf = framework.qbaf();
     // Arguments whose every path to the options is cut by inactive ones cannot change anything.
@@ -121,7 +146,11 @@ pub fn counterfactuals(
             let label = framework.info(o).label.as_deref().unwrap_or(ids[k]);
             format!("the robot would choose \"{label}\"")
         };
-        if let Some((to, k)) = nearest_flip(&probe, &base_pos, &active_pos, t.position(a)) {
+        let p = t.position(a);
+        let flip = nearest_flip(&mut probe, p);
+        // Back to the state's own base score (recomputes exactly the strengths it had).
+        probe.decide_base(p, state.base[a]);
+        if let Some((to, k)) = flip {
             let from = state.base[a];
             out.push(Counterfactual::BaseScore {
                 argument: argument.clone(),
@@ -139,7 +168,8 @@ pub fn counterfactuals(
         let Some(without) = remove(framework, &evaluation.active, &state.explicit, a) else {
             continue;
         };
-        if let Some(k) = probe.change(&probe.decide(&base_pos, &without)) {
+        let sel = probe.decide_active(&without);
+        if let Some(k) = probe.change(&sel) {
             out.push(Counterfactual::Deactivate {
                 sentence: format!("Without {who}, {}.", choose(k)),
                 argument,
@@ -165,18 +195,13 @@ fn apart(a: f64, b: f64) -> (String, String) {
 }
 
 /// The base score of the argument at position `p` nearest its current one at which the decision
-/// changes, with the new selection.
-fn nearest_flip(
-    probe: &Probe,
-    base_pos: &[f64],
-    active_pos: &[bool],
-    p: usize,
-) -> Option<(f64, usize)> {
-    let from = base_pos[p];
-    let mut base = base_pos.to_vec();
+/// changes, with the new selection (`None` as well when interrupted). Leaves `p`'s base score
+/// moved: the caller puts it back.
+fn nearest_flip<S: Semantics>(probe: &mut Probe<'_, S>, p: usize) -> Option<(f64, usize)> {
+    let from = probe.pr.base[p];
     let mut at = |x: f64| {
-        base[p] = x;
-        probe.change(&probe.decide(&base, active_pos))
+        let sel = probe.decide_base(p, x);
+        probe.change(&sel)
     };
     let mut best: Option<(f64, usize)> = None;
     for dir in [1.0, -1.0] {
@@ -186,7 +211,7 @@ fn nearest_flip(
         let mut k = 1u32;
         loop {
             let x = (from + dir * f64::from(k) * SCAN_STEP).clamp(0.0, 1.0);
-            if x == lo {
+            if x == lo || interrupted() {
                 break;
             }
             if let Some(sel) = at(x) {

@@ -4,6 +4,7 @@
 
 pub mod arguments;
 pub mod change;
+pub mod cost;
 pub mod counterfactual;
 pub mod rae;
 pub mod text;

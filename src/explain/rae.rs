@@ -13,6 +13,9 @@
 //! one toggle recomputes only the arguments downstream of that relation. Above the exact limit,
 //! antithetic permutation sampling with a fixed seed and a standard error per contribution.
 
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_pcg::Pcg64;
@@ -30,6 +33,10 @@ pub const MAX_EXACT: usize = 30;
 const BATCH_PAIRS: u64 = 16;
 /// The adaptive sampler stops at this many permutations even if the target is not reached.
 pub const MAX_SAMPLES: u64 = 200_000;
+/// The most work one sampled topic may take (in [`super::cost`]'s units: strengths recomputed
+/// plus relations read), about 0.2 s on the reference machine (BENCHMARKS.md "Explanations at
+/// size"); the sampler stops there, fewer permutations than asked, and says so in `samples`.
+pub const MAX_SAMPLE_WORK: u64 = 40_000_000;
 /// Cyclic subgraphs solve every coalition with RK4 (~10-100 µs each instead of one pass), so they are
 /// exact only up to this many reaching relations (2^16 solves, about a second per topic); above it
 /// they are sampled, with at most [`MAX_SAMPLES_CYCLIC`] permutations, so a request never ties up a
@@ -262,6 +269,12 @@ struct Compiled {
 }
 
 impl Compiled {
+    /// Work of recomputing node `p`: one, plus each incoming relation read.
+    #[inline(always)]
+    fn cost(&self, p: usize) -> u64 {
+        (1 + self.att_off[p + 1] - self.att_off[p] + self.sup_off[p + 1] - self.sup_off[p]) as u64
+    }
+
     /// `bit[k]` is player k's bit.
     fn new(sub: &Sub, bit: &[u32]) -> Self {
         let m = sub.len();
@@ -656,15 +669,21 @@ fn exact_cyclic(sub: &Sub, kind: SemanticsKind) -> Vec<f64> {
     phi
 }
 
-/// Fills `out[k]` with player k's marginal contribution along permutation `perm`.
+/// Fills `out[k]` with player k's marginal contribution along permutation `perm`, and returns the
+/// work it took in [`super::cost`]'s units (strengths recomputed plus relations read).
 trait Marginals: Sync {
-    fn marginals(&self, perm: &[usize], out: &mut [f64]);
+    fn marginals(&self, perm: &[usize], out: &mut [f64]) -> u64;
 }
 
-/// Acyclic: add edges one by one, recomputing only what each addition changes.
+/// Acyclic: add edges one by one, recomputing only the nodes whose inputs each addition changes
+/// (in topological order, stopping where a strength does not move), so a step costs what it moves
+/// rather than everything downstream of it.
 struct AcyclicMarginals<S> {
     c: Compiled,
-    downstream: Vec<Vec<usize>>,
+    /// Out-edges of each local node as (player, target), CSR.
+    out_off: Vec<u32>,
+    out: Vec<(u32, u32)>,
+    targets: Vec<u32>,
     sigma0: Vec<f64>,
     topic: usize,
     _s: std::marker::PhantomData<fn() -> S>,
@@ -673,15 +692,31 @@ struct AcyclicMarginals<S> {
 impl<S: Semantics> AcyclicMarginals<S> {
     fn new(sub: &Sub) -> Self {
         let n = sub.edges.len();
+        let m = sub.len();
         let bit: Vec<u32> = (0..n as u32).collect();
         let c = Compiled::new(sub, &bit);
-        let mut sigma0 = vec![0.0; sub.len()];
-        for p in 0..sub.len() {
+        let mut sigma0 = vec![0.0; m];
+        for p in 0..m {
             sigma0[p] = c.node::<S>(p, &sigma0, |_| false);
+        }
+        let mut out_off = vec![0u32; m + 1];
+        for &(_, f, _) in &sub.edges {
+            out_off[f + 1] += 1;
+        }
+        for i in 0..m {
+            out_off[i + 1] += out_off[i];
+        }
+        let mut out = vec![(0u32, 0u32); n];
+        let mut fill = out_off.clone();
+        for (k, &(_, f, t)) in sub.edges.iter().enumerate() {
+            out[fill[f] as usize] = (k as u32, t as u32);
+            fill[f] += 1;
         }
         Self {
             c,
-            downstream: (0..n).map(|k| sub.downstream(k)).collect(),
+            out_off,
+            out,
+            targets: sub.edges.iter().map(|e| e.2 as u32).collect(),
             sigma0,
             topic: sub.topic,
             _s: std::marker::PhantomData,
@@ -690,22 +725,43 @@ impl<S: Semantics> AcyclicMarginals<S> {
 }
 
 impl<S: Semantics> Marginals for AcyclicMarginals<S> {
-    fn marginals(&self, perm: &[usize], out: &mut [f64]) {
+    fn marginals(&self, perm: &[usize], out: &mut [f64]) -> u64 {
+        let mut work = 0u64;
         let mut on = vec![false; perm.len()];
         let mut sigma = self.sigma0.clone();
+        let mut queued = vec![false; sigma.len()];
+        let mut heap: BinaryHeap<Reverse<u32>> = BinaryHeap::new();
         let mut prev = sigma[self.topic];
         for (i, &k) in perm.iter().enumerate() {
-            if i % 256 == 0 && interrupted() {
-                return;
+            if i % 64 == 0 && interrupted() {
+                return work;
             }
             on[k] = true;
-            for &p in &self.downstream[k] {
-                sigma[p] = self.c.node::<S>(p, &sigma, |b| on[b as usize]);
+            let t = self.targets[k];
+            queued[t as usize] = true;
+            heap.push(Reverse(t));
+            // Local nodes are numbered topologically: the smallest queued one has final inputs.
+            while let Some(Reverse(p)) = heap.pop() {
+                let p = p as usize;
+                queued[p] = false;
+                work += self.c.cost(p);
+                let new = self.c.node::<S>(p, &sigma, |b| on[b as usize]);
+                if new.to_bits() == sigma[p].to_bits() {
+                    continue;
+                }
+                sigma[p] = new;
+                for &(e, c) in &self.out[self.out_off[p] as usize..self.out_off[p + 1] as usize] {
+                    if on[e as usize] && !queued[c as usize] {
+                        queued[c as usize] = true;
+                        heap.push(Reverse(c));
+                    }
+                }
             }
             let v = sigma[self.topic];
             out[k] = v - prev;
             prev = v;
         }
+        work
     }
 }
 
@@ -716,18 +772,23 @@ struct CyclicMarginals<'a> {
 }
 
 impl Marginals for CyclicMarginals<'_> {
-    fn marginals(&self, perm: &[usize], out: &mut [f64]) {
+    fn marginals(&self, perm: &[usize], out: &mut [f64]) -> u64 {
         let mut on = vec![false; perm.len()];
         let mut prev = value_general(self.sub, self.kind, |_| false);
+        // At least one pass over the subgraph per prefix (RK4 takes many).
+        let pass = (self.sub.len() + self.sub.edges.len()) as u64;
+        let mut work = pass;
         for &k in perm {
             if interrupted() {
-                return;
+                return work;
             }
+            work += pass;
             on[k] = true;
             let v = value_general(self.sub, self.kind, |j| on[j]);
             out[k] = v - prev;
             prev = v;
         }
+        work
     }
 }
 
@@ -737,6 +798,8 @@ struct Moments {
     pairs: u64,
     sum: Vec<f64>,
     sumsq: Vec<f64>,
+    /// Work spent drawing them ([`Marginals::marginals`]' units).
+    work: u64,
 }
 
 impl Moments {
@@ -745,11 +808,13 @@ impl Moments {
             pairs: 0,
             sum: vec![0.0; n],
             sumsq: vec![0.0; n],
+            work: 0,
         }
     }
 
     fn add(&mut self, other: &Moments) {
         self.pairs += other.pairs;
+        self.work += other.work;
         for (a, b) in self.sum.iter_mut().zip(&other.sum) {
             *a += b;
         }
@@ -780,8 +845,15 @@ impl Moments {
     }
 }
 
-/// `pairs` antithetic pairs from batch `b`'s own RNG stream.
-fn batch(game: &dyn Marginals, n: usize, seed: u64, stream: u64, b: u64, pairs: u64) -> Moments {
+/// `pairs` antithetic pairs from batch `b`'s own RNG stream, fewer (at least one) once their work
+/// reaches `allowance`: a function of the stream alone, so the result stays reproducible.
+fn batch(
+    game: &dyn Marginals,
+    n: usize,
+    seed: u64,
+    stream: u64,
+    (b, pairs, allowance): (u64, u64, u64),
+) -> Moments {
     // Distinct, reproducible stream per (seed, topic, batch).
     let mut rng = Pcg64::seed_from_u64(
         seed ^ stream.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ b.wrapping_mul(0xD1B5_4A32_D192_ED03),
@@ -791,15 +863,15 @@ fn batch(game: &dyn Marginals, n: usize, seed: u64, stream: u64, b: u64, pairs: 
     let mut fwd = vec![0.0; n];
     let mut rev = vec![0.0; n];
     for _ in 0..pairs {
-        if interrupted() {
+        if interrupted() || (m.pairs > 0 && m.work >= allowance) {
             break;
         }
         // A uniform permutation: every coalition size, including the largest, is reachable (unlike
         // drawing sizes with randrange(0, n−1)).
         perm.shuffle(&mut rng);
-        game.marginals(&perm, &mut fwd);
+        m.work += game.marginals(&perm, &mut fwd);
         perm.reverse();
-        game.marginals(&perm, &mut rev);
+        m.work += game.marginals(&perm, &mut rev);
         for k in 0..n {
             let y = 0.5 * (fwd[k] + rev[k]);
             m.sum[k] += y;
@@ -836,7 +908,10 @@ fn sample(
     let round = ROUND_BATCHES;
     let mut total = Moments::new(n);
     let mut next_batch = 0u64;
-    while total.pairs < target_pairs {
+    // Whatever the target or the fixed count asks, a topic never takes more than MAX_SAMPLE_WORK:
+    // the standard errors then say how precise the estimate is.
+    let mut drawn_pairs = 0u64;
+    while drawn_pairs < target_pairs && total.work < MAX_SAMPLE_WORK {
         let batches: Vec<(u64, u64)> = (0..round)
             .map(|i| next_batch + i)
             .map(|b| {
@@ -848,11 +923,17 @@ fn sample(
         if batches.is_empty() {
             break;
         }
+        let allowance = (MAX_SAMPLE_WORK - total.work) / batches.len() as u64;
+        drawn_pairs += batches.iter().map(|&(_, p)| p).sum::<u64>();
         next_batch += round;
         let token = interrupt::current();
         let parts: Vec<Moments> = batches
             .par_iter()
-            .map(|&(b, p)| interrupt::carry(&token, || batch(game, n, budget.seed, stream, b, p)))
+            .map(|&(b, p)| {
+                interrupt::carry(&token, || {
+                    batch(game, n, budget.seed, stream, (b, p, allowance))
+                })
+            })
             .collect();
         if interrupted() {
             break;

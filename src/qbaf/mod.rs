@@ -3,6 +3,7 @@
 
 pub mod graph;
 pub mod interrupt;
+pub mod incremental;
 mod reach;
 pub mod semantics;
 pub mod solve;

@@ -1,0 +1,213 @@
+//! Incremental re-evaluation of an acyclic QBAF: after one argument is switched on or off or its
+//! base score changes, only the strengths downstream of it can change, and only those whose
+//! inputs did change are recomputed (in topological order). Every recomputed strength is the same
+//! function of the same inputs as in the full pass ([`Topology::pass`]), so the results are equal
+//! to the bit; the cost of a change is the size of what it actually moves, not of the graph.
+//!
+//! Used where one evaluation follows another with a single difference: permutation sampling of
+//! argument Shapley values (one argument added per step), removal contributions (one argument
+//! removed, then restored) and counterfactual probes (one base score moved).
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use super::semantics::Semantics;
+use super::solve::Topology;
+
+/// Strengths by position of an acyclic topology under a changing activation and base scores.
+pub struct Propagator<'t, S> {
+    t: &'t Topology,
+    /// Children of each position (the targets of its relations), CSR.
+    child_off: Vec<u32>,
+    child: Vec<u32>,
+    pub base: Vec<f64>,
+    pub active: Vec<bool>,
+    pub sigma: Vec<f64>,
+    heap: BinaryHeap<Reverse<u32>>,
+    queued: Vec<bool>,
+    /// (position, previous σ) of every strength changed since the last [`Propagator::mark`], when
+    /// recording.
+    undo: Vec<(u32, f64)>,
+    recording: bool,
+    /// Strengths recomputed plus relations read so far (`explain::cost`'s units).
+    pub work: u64,
+    _s: std::marker::PhantomData<fn() -> S>,
+}
+
+impl<'t, S: Semantics> Propagator<'t, S> {
+    /// Evaluates the full pass once (`base` and `active` by position).
+    pub fn new(t: &'t Topology, base: Vec<f64>, active: Vec<bool>) -> Self {
+        debug_assert!(t.is_acyclic());
+        let n = t.len();
+        let mut count = vec![0u32; n + 1];
+        for p in 0..n {
+            for &q in t.attackers(p).iter().chain(t.supporters(p)) {
+                count[q as usize + 1] += 1;
+            }
+        }
+        for i in 0..n {
+            count[i + 1] += count[i];
+        }
+        let mut child = vec![0u32; count[n] as usize];
+        let mut fill = count.clone();
+        for p in 0..n {
+            for &q in t.attackers(p).iter().chain(t.supporters(p)) {
+                child[fill[q as usize] as usize] = p as u32;
+                fill[q as usize] += 1;
+            }
+        }
+        let mut sigma = vec![0.0; n];
+        t.pass::<S>(&base, Some(&active), &mut sigma);
+        Self {
+            t,
+            child_off: count,
+            child,
+            base,
+            active,
+            sigma,
+            heap: BinaryHeap::new(),
+            queued: vec![false; n],
+            undo: Vec::new(),
+            recording: false,
+            work: 0,
+            _s: std::marker::PhantomData,
+        }
+    }
+
+    /// Switches position `p` on or off and updates every strength it moves.
+    pub fn set_active(&mut self, p: usize, on: bool) {
+        if self.active[p] != on {
+            self.active[p] = on;
+            self.push(p);
+            self.propagate();
+        }
+    }
+
+    /// Sets the base score of position `p` and updates every strength it moves.
+    pub fn set_base(&mut self, p: usize, base: f64) {
+        if self.base[p] != base {
+            self.base[p] = base;
+            self.push(p);
+            self.propagate();
+        }
+    }
+
+    /// Starts recording changes so that [`Propagator::restore`] can take them back.
+    pub fn mark(&mut self) {
+        self.undo.clear();
+        self.recording = true;
+    }
+
+    /// Puts back every strength changed since [`Propagator::mark`] (the caller restores the
+    /// activation or base score it changed).
+    pub fn restore(&mut self) {
+        while let Some((p, v)) = self.undo.pop() {
+            self.sigma[p as usize] = v;
+        }
+        self.recording = false;
+    }
+
+    fn push(&mut self, p: usize) {
+        if !self.queued[p] {
+            self.queued[p] = true;
+            self.heap.push(Reverse(p as u32));
+        }
+    }
+
+    fn propagate(&mut self) {
+        // Positions are a topological order: the smallest queued one has all its inputs final.
+        while let Some(Reverse(p)) = self.heap.pop() {
+            let p = p as usize;
+            self.queued[p] = false;
+            self.work += 1 + (self.t.attackers(p).len() + self.t.supporters(p).len()) as u64;
+            let new = if self.active[p] {
+                self.t.strength_at::<S>(p, self.base[p], &self.sigma)
+            } else {
+                0.0
+            };
+            if new.to_bits() == self.sigma[p].to_bits() {
+                continue;
+            }
+            if self.recording {
+                self.undo.push((p as u32, self.sigma[p]));
+            }
+            self.sigma[p] = new;
+            for i in self.child_off[p]..self.child_off[p + 1] {
+                let c = self.child[i as usize] as usize;
+                if self.active[c] {
+                    self.push(c);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::qbaf::semantics::SemanticsKind;
+    use crate::qbaf::{Qbaf, RelationKind};
+    use crate::with_semantics;
+    use rand::{Rng, SeedableRng};
+
+    /// A random acyclic QBAF: each argument attacks or supports up to three earlier ones.
+    fn random(n: usize, seed: u64) -> Qbaf {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+        let ids: Vec<String> = (0..n).map(|i| format!("a{i}")).collect();
+        let mut b = Qbaf::builder();
+        for id in &ids {
+            b = b.argument(id, rng.random_range(0.0..1.0)).expect("valid");
+        }
+        let mut seen = std::collections::HashSet::new();
+        for i in 1..n {
+            for _ in 0..3 {
+                let j = rng.random_range(0..i);
+                if !seen.insert((i, j)) {
+                    continue;
+                }
+                let kind = if rng.random_bool(0.5) {
+                    RelationKind::Attack
+                } else {
+                    RelationKind::Support
+                };
+                b = b.relation(kind, &ids[i], &ids[j]).expect("a new pair");
+            }
+        }
+        b.build()
+    }
+
+    #[test]
+    fn every_change_gives_the_full_pass_to_the_bit() {
+        for kind in SemanticsKind::ALL {
+            with_semantics!(kind, S => {
+                for seed in 0..5 {
+                    let q = random(60, seed);
+                    let t = Topology::new(&q);
+                    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed + 100);
+                    let base = t.to_positions(q.base_scores());
+                    let mut pr = Propagator::<S>::new(&t, base, vec![true; t.len()]);
+                    for _ in 0..200 {
+                        let p = rng.random_range(0..t.len());
+                        if rng.random_bool(0.5) {
+                            let on = !pr.active[p];
+                            pr.set_active(p, on);
+                        } else {
+                            pr.set_base(p, rng.random_range(0.0..1.0));
+                        }
+                        let mut full = vec![0.0; t.len()];
+                        t.pass::<S>(&pr.base, Some(&pr.active), &mut full);
+                        assert_eq!(full, pr.sigma, "{kind}");
+                    }
+                    // A change taken back leaves every strength as it was.
+                    let before = pr.sigma.clone();
+                    pr.mark();
+                    let on = !pr.active[0];
+                    pr.set_active(0, on);
+                    pr.active[0] = !on;
+                    pr.restore();
+                    assert_eq!(before, pr.sigma, "{kind}");
+                }
+            });
+        }
+    }
+}
