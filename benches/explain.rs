@@ -85,6 +85,100 @@ fn bench(c: &mut Criterion) {
     });
     g.finish();
     change(c);
+    at_size(c);
+}
+
+/// A random acyclic MUP-QBAF of `n` arguments: options 0 and 1 (a caregiver prefers option 0),
+/// every other argument attacks or supports `per` distinct earlier ones (so it reaches an option),
+/// all active, base scores in [0.05, 0.95]. Seeded, so runs compare.
+fn random_mup(n: usize, per: usize, seed: u64) -> (MupFramework, State) {
+    use mupqbaf::mup::{Profile, Sign, TiePolicy};
+    let mut rng = Pcg64::seed_from_u64(seed);
+    let ids: Vec<String> = (0..n).map(|i| format!("a{i}")).collect();
+    let mut b = Qbaf::builder();
+    for id in &ids {
+        b = b.argument(id, rng.random_range(0.05..0.95)).expect("valid");
+    }
+    let mut seen = std::collections::HashSet::new();
+    for i in 2..n {
+        let mut added = 0;
+        while added < per.min(i) {
+            let j = rng.random_range(0..i);
+            if !seen.insert((i, j)) {
+                continue;
+            }
+            let kind = if rng.random_bool(0.5) {
+                RelationKind::Attack
+            } else {
+                RelationKind::Support
+            };
+            b = b.relation(kind, &ids[i], &ids[j]).expect("a new pair");
+            added += 1;
+        }
+    }
+    let f = MupFramework::new(
+        b.build(),
+        vec![0, 1],
+        vec![ArgumentInfo::default(); n],
+        vec!["caregiver".into()],
+    )
+    .expect("every argument reaches an option");
+    let mut profile = Profile::new(vec!["caregiver".into()], 2);
+    profile.set(0, 0, Sign::Plus);
+    let state = State {
+        explicit: vec![true; n],
+        base: f.qbaf().base_scores().to_vec(),
+        profile,
+        semantics: SemanticsKind::QuadraticEnergy,
+        tie_policy: TiePolicy::default(),
+    };
+    (f, state)
+}
+
+/// Explanations at size (issue 21): a decision's whole explanation (sampled RAE of both options
+/// and the argument attributions) on random MUP-QBAFs of 100, 1,000 and 10,000 arguments with 5
+/// relations each; the permutations drawn and the largest standard errors are printed.
+fn at_size(c: &mut Criterion) {
+    let mut g = c.benchmark_group("explain_at_size");
+    g.sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(5));
+    let opts = ExplainOptions::default();
+    for n in [100usize, 1_000, 10_000] {
+        let (f, state) = random_mup(n, 5, n as u64);
+        let e = f.evaluate(&state);
+        let ex = explain_decision(&f, &state, &e, f.options(), &opts);
+        let worst_rae = ex
+            .relations
+            .iter()
+            .filter_map(|r| r.std_error.as_ref())
+            .flat_map(|m| m.values().copied())
+            .fold(0.0, f64::max);
+        let args = ex
+            .arguments
+            .as_ref()
+            .expect("a decision has argument attributions");
+        let worst_args = args
+            .items
+            .iter()
+            .filter_map(|i| i.std_error.as_ref())
+            .flatten()
+            .copied()
+            .fold(0.0, f64::max);
+        eprintln!(
+            "{n} arguments, {} relations: RAE {:?} {} permutations, largest standard error {worst_rae:.2e}; \
+             arguments {:?} {} permutations, largest standard error {worst_args:.2e}",
+            f.qbaf().relations().len(),
+            ex.method,
+            ex.samples,
+            args.method,
+            args.samples,
+        );
+        g.bench_with_input(BenchmarkId::new("decision_sampled", n), &n, |b, _| {
+            b.iter(|| explain_decision(&f, &state, &e, f.options(), &opts))
+        });
+    }
+    g.finish();
 }
 
 /// Change explanations (issue 15) on the 21-argument frailty framework: scenario 2 before and

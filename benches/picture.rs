@@ -83,6 +83,7 @@ fn generated(n: usize) -> Picture {
             topic: "not_r".into(),
             method: "generated".into(),
         },
+        note: None,
     }
 }
 
@@ -119,5 +120,95 @@ fn pictures(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, pictures);
+/// A chain of `n` arguments in which each supports the one before it and attacks the option `r`
+/// (the case that grew quadratically: every argument's edge to the option spans the chain), all
+/// active, with contributions.
+fn chain(n: usize) -> Picture {
+    let mut nodes = vec![Node {
+        id: "r".into(),
+        label: Some("Repeat the test".into()),
+        base_score: 0.5,
+        strength: Some(0.4),
+        active: true,
+        option: true,
+    }];
+    let mut edges = Vec::new();
+    for i in 1..n {
+        nodes.push(Node {
+            id: format!("A{i}"),
+            label: Some(format!(
+                "Argument {i}: an observation worded at some length"
+            )),
+            base_score: 0.5,
+            strength: Some(0.5),
+            active: true,
+            option: false,
+        });
+        if i > 1 {
+            edges.push(Edge {
+                kind: RelationKind::Support,
+                from: format!("A{i}"),
+                to: format!("A{}", i - 1),
+                contribution: Some(0.001 * i as f64),
+            });
+        }
+        edges.push(Edge {
+            kind: RelationKind::Attack,
+            from: format!("A{i}"),
+            to: "r".into(),
+            contribution: Some(-0.002 * i as f64),
+        });
+    }
+    Picture {
+        title: format!("chain of {n}"),
+        nodes,
+        edges,
+        selected: Some("r".into()),
+        summary: "The robot chose r.".into(),
+        contributions: Contributions::Shown {
+            topic: "r".into(),
+            method: "generated".into(),
+        },
+        note: None,
+    }
+}
+
+/// Peak resident memory of this process so far, in MB.
+fn peak_mb() -> f64 {
+    // SAFETY: getrusage fills the struct it is given.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
+    u.ru_maxrss as f64 / 1024.0
+}
+
+/// Pictures at size (issue 21): chains of 1,000, 3,000 and 10,000 arguments drawn whole (SVG,
+/// layout included) and focused (`Picture::focused`); prints bytes and the process's peak memory
+/// after each case (sizes grow, so each peak is that case's).
+fn chains(c: &mut Criterion) {
+    let mut g = c.benchmark_group("picture_chain");
+    g.sample_size(10).measurement_time(Duration::from_secs(5));
+    for n in [1_000usize, 3_000, 10_000] {
+        let p = chain(n);
+        let focused = p.focused(mupqbaf::picture::FOCUS_NODES);
+        let before = peak_mb();
+        let svg = Format::Svg.render(&p);
+        eprintln!(
+            "chain {n}: whole svg {} bytes, peak {:.0} MB (before {before:.0} MB); focused svg {} bytes ({} nodes)",
+            svg.len(),
+            peak_mb(),
+            Format::Svg.render(&focused).len(),
+            focused.nodes.len()
+        );
+        drop(svg);
+        g.bench_with_input(BenchmarkId::new("svg_all", n), &p, |b, p| {
+            b.iter(|| black_box(Format::Svg.render(p)))
+        });
+        g.bench_with_input(BenchmarkId::new("svg_focused", n), &p, |b, p| {
+            b.iter(|| black_box(Format::Svg.render(&p.focused(mupqbaf::picture::FOCUS_NODES))))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, pictures, chains);
 criterion_main!(benches);

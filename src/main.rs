@@ -133,8 +133,7 @@ fn run_evaluate(
     let input = cli::convert::read_input(file);
     if format == cli::convert::Format::Json
         && let Ok(body) = &input
-        && serde_json::from_slice::<serde_json::Value>(body)
-            .is_ok_and(|v| v.get("features").is_some())
+        && cli::is_interaction(body)
     {
         return cli::finish(run_interaction(body));
     }

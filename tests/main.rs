@@ -22,6 +22,7 @@ mod interchange;
 mod layering;
 mod limits;
 mod paper;
+mod picture_size;
 mod pictures;
 mod properties;
 mod reference;

@@ -408,13 +408,17 @@ impl<'a> Plan<'a> {
         let options = self.option_pos.len();
         let mut all = Tally::new(options, shift);
         let mut conds = vec![Tally::new(options, shift); self.cond_pos.len()];
+        // Chunks still queued after a stop must not each start with a full evaluation.
+        if interrupted() {
+            return (all, conds);
+        }
         let mut active = vec![false; n];
         let mut sigma = vec![0.0; n];
         let mut mask = start ^ (start >> 1);
         self.full::<S>(mask, &mut active, &mut sigma);
         self.record(&sigma, &active, &mut all, &mut conds);
         for i in start + 1..start + len {
-            if i % 1024 == 0 && interrupted() {
+            if i % 16 == 0 && interrupted() {
                 break;
             }
             let bit = i.trailing_zeros() as usize;

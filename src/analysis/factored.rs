@@ -233,7 +233,7 @@ impl Factored {
         let options = plan.option_pos.len();
         let mut all = Tally::new(options, shift);
         let mut conds = vec![Tally::new(options, shift); plan.cond_pos.len()];
-        if start >= end {
+        if start >= end || interrupted() {
             return (all, conds);
         }
         let mut sigma = self.base_sigma.clone();
@@ -249,7 +249,7 @@ impl Factored {
             c.apply(d, &mut sigma);
         }
         for i in start..end {
-            if i % 1024 == 0 && interrupted() {
+            if i % 16 == 0 && interrupted() {
                 break;
             }
             for &o in &plan.option_pos {
@@ -307,7 +307,7 @@ fn tabulate<S: Semantics>(
     let mut mask = 0u64;
     let total = 1u64 << bits.len();
     for i in 0..total {
-        if i % 1024 == 0 && interrupted() {
+        if i % 16 == 0 && interrupted() {
             // Cut short: the plain enumeration that follows stops at once too.
             return None;
         }

@@ -494,6 +494,11 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, Prob
             format!("the body must be a JSON object, not {kind}"),
         ));
     }
+    // The plain parse first: tracking the path of every value costs a third of the time of a
+    // large body, and only an error needs it (the body is then parsed again for the message).
+    if let Ok(value) = serde_json::from_slice::<T>(body) {
+        return Ok(value);
+    }
     let value = serde_path_to_error::deserialize(&mut *de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();

@@ -169,6 +169,7 @@ impl Parts<'_> {
             selected,
             summary,
             contributions,
+            note: None,
         }
     }
 }

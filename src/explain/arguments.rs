@@ -107,7 +107,8 @@ fn attribute_with<S: Semantics>(
         t.to_positions(&state.base),
         t.to_positions(&evaluation.active),
     );
-    let options = |pr: &Propagator<S>| -> Vec<f64> { option_pos.iter().map(|&p| pr.sigma[p]).collect() };
+    let options =
+        |pr: &Propagator<S>| -> Vec<f64> { option_pos.iter().map(|&p| pr.sigma[p]).collect() };
     let full = options(&pr);
     // Each removal changes only what lies downstream of the argument; it is taken back at once.
     let mut removal: Vec<Vec<f64>> = Vec::with_capacity(listed.len());
@@ -126,9 +127,11 @@ fn attribute_with<S: Semantics>(
         removal.push((0..m).map(|o| full[o] - v[o]).collect());
     }
     // From here on the players start switched off: the game's empty coalition.
+    let mut empty = pr.active.clone();
     for &p in &player_pos {
-        pr.set_active(p, false);
+        empty[p] = false;
     }
+    pr.reset(empty);
     let baseline = options(&pr);
     let n = players.len();
     let (shapley, std_error, samples) = if n == 0 || n <= exact_limit.min(EXACT_ARGUMENTS) {
@@ -187,7 +190,7 @@ fn exact<S: Semantics>(
     v[0] = option_pos.iter().map(|&p| pr.sigma[p]).collect();
     let mut gray = 0usize;
     for i in 1..size {
-        if i % 64 == 0 && interrupted() {
+        if i % 8 == 0 && interrupted() {
             // Cut short: the caller drops the result (qbaf::interrupt).
             return vec![vec![0.0; m]; n];
         }
@@ -253,15 +256,18 @@ fn sampled<S: Semantics>(
             .collect()
     };
     let empty: Vec<f64> = option_pos.iter().map(|&p| pr.sigma[p]).collect();
+    // The empty coalition, put back after each permutation by a copy (an undo log of a long
+    // permutation on a large framework would hold every strength many times over).
+    let (empty_active, empty_sigma) = (pr.active.clone(), pr.sigma.clone());
     let mut prev = vec![0.0; m];
     let start = pr.work;
     'draws: loop {
         for _ in 0..BATCH {
             order.shuffle(&mut rng);
             prev.copy_from_slice(&empty);
-            pr.mark();
-            for (step, &i) in order.iter().enumerate() {
-                if step % 64 == 0 && interrupted() {
+            for &i in &order {
+                // Every step: one may move most of a large framework.
+                if interrupted() {
                     break 'draws;
                 }
                 pr.set_active(player_pos[i], true);
@@ -273,10 +279,8 @@ fn sampled<S: Semantics>(
                     prev[o] = next;
                 }
             }
-            for &p in player_pos {
-                pr.active[p] = false;
-            }
-            pr.restore();
+            pr.active.copy_from_slice(&empty_active);
+            pr.sigma.copy_from_slice(&empty_sigma);
             drawn += 1;
             if drawn >= 2 && pr.work.saturating_sub(start) >= MAX_SAMPLE_WORK {
                 break 'draws;

@@ -87,7 +87,11 @@ pub fn permutations_for(target_std_error: f64, samples: Option<u64>, cap: u64) -
         return cap;
     }
     let k = (1.0 / target_std_error).powi(2).ceil();
-    if k >= cap as f64 { cap } else { (k as u64).max(2) }
+    if k >= cap as f64 {
+        cap
+    } else {
+        (k as u64).max(2)
+    }
 }
 
 /// Relation Attribution Explanations of one topic with `reaching` players.
@@ -115,9 +119,13 @@ pub fn topic(size: &ExplainSize, reaching: usize, opts: &ExplainOptions) -> Cost
     if size.acyclic {
         // The sampler stops at its work budget whatever the target asks; a permutation costs
         // at least one recomputation per player, so fewer players stop it earlier.
+        // Each batch stops after the pair that passes its share of the budget, and a
+        // permutation moves at most the subgraph once per player.
         let perms = permutations_for(opts.target_std_error, opts.samples, rae::MAX_SAMPLES);
-        let asked = Cost(perms.saturating_mul(sub.0));
-        sub.plus(asked.min(Cost(MAX_SAMPLE_WORK)))
+        let per = sub.0.saturating_mul(reaching as u64);
+        let asked = Cost(perms.saturating_mul(per));
+        let most = Cost(MAX_SAMPLE_WORK.saturating_add(per.saturating_mul(2 * 4)));
+        sub.plus(asked.min(most))
     } else {
         // Every prefix of every permutation is a cyclic solve.
         let perms = permutations_for(opts.target_std_error, opts.samples, MAX_SAMPLES_CYCLIC);
@@ -153,8 +161,12 @@ pub fn arguments(size: &ExplainSize, players: usize, opts: &ExplainOptions) -> C
     let shapley = if players <= EXACT_ARGUMENTS {
         p.times(1u64 << players)
     } else {
+        // The sampler stops after the permutation that passes its budget (at least two), and a
+        // permutation moves at most the framework once per player.
         let perms = permutations_for(opts.target_std_error, opts.samples, MAX_PERMUTATIONS);
-        Cost(perms.saturating_mul(p.0)).min(Cost(super::arguments::MAX_SAMPLE_WORK))
+        let per = p.0.saturating_mul(players as u64);
+        let most = super::arguments::MAX_SAMPLE_WORK.saturating_add(per.saturating_mul(2));
+        Cost(perms.saturating_mul(per).min(most))
     };
     removals.plus(shapley)
 }
@@ -167,13 +179,17 @@ pub fn counterfactuals(arguments: usize, relations: usize, candidates: usize) ->
         .times(candidates as u64)
 }
 
-/// Laying out and writing a picture of `nodes` drawn nodes and `edges` drawn edges spanning
-/// `layers` layers at most (the layout is near-linear in nodes plus the edges' dummies, which
-/// `edges · layers` bounds).
-pub fn picture(nodes: usize, edges: usize, layers: usize) -> Cost {
-    let dummies = (edges as u64).saturating_mul(layers.max(1) as u64);
-    let sweeps = crate::picture::layout::Params::default().sweeps as u64;
-    Cost((nodes as u64).saturating_add(dummies).saturating_mul(sweeps + 8))
+/// Laying out and writing a picture of `nodes` drawn nodes and `edges` drawn edges: the layout
+/// adds at most [`DUMMIES_PER_ITEM`] dummies per item and sweeps over all of them a fixed number
+/// of times, so the cost is linear in the drawing (draw `Picture::focused` to keep it small).
+///
+/// [`DUMMIES_PER_ITEM`]: crate::picture::layout::DUMMIES_PER_ITEM
+pub fn picture(nodes: usize, edges: usize) -> Cost {
+    let p = crate::picture::layout::Params::default();
+    let items = (nodes as u64).saturating_add(edges as u64);
+    let vertices = items.saturating_mul(1 + crate::picture::layout::DUMMIES_PER_ITEM as u64);
+    // Each sweep sorts a layer and counts its crossings: a few units per vertex.
+    Cost(vertices.saturating_mul(4 * (p.sweeps + p.passes) as u64 + 16))
 }
 
 #[cfg(test)]
@@ -202,8 +218,12 @@ mod tests {
             };
             let c = explain(&s, &opts);
             assert!(c >= default, "{target}: {c:?} < {default:?}");
-            // Bounded by the work budget of each sampled topic plus the passes.
-            assert!(c <= Cost(2 * MAX_SAMPLE_WORK + 3 * 100), "{target}: {c:?}");
+            // Bounded by the work budget of each sampled topic and its last batches.
+            let per = 100 * 60;
+            assert!(
+                c <= Cost(2 * (MAX_SAMPLE_WORK + 8 * per + 100) + 100),
+                "{target}: {c:?}"
+            );
         }
         assert_eq!(permutations_for(1e-300, None, 200_000), 200_000);
         assert_eq!(permutations_for(0.005, None, 200_000), 40_000);
@@ -230,7 +250,8 @@ mod tests {
 
     #[test]
     fn picture_cost_grows_with_the_drawing() {
-        assert!(picture(23, 30, 4).is_light());
-        assert!(picture(10_000, 50_000, 100) > picture(3_000, 3_000, 3_000).min(Cost(u64::MAX)));
+        assert!(picture(23, 30).is_light());
+        assert!(!picture(3_000, 3_000).is_light());
+        assert_eq!(picture(2_000, 4_000).0, 2 * picture(1_000, 2_000).0);
     }
 }

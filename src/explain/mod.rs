@@ -7,6 +7,8 @@ pub mod change;
 pub mod cost;
 pub mod counterfactual;
 pub mod rae;
+#[cfg(test)]
+pub(crate) mod stops;
 pub mod text;
 
 use std::collections::BTreeMap;
@@ -245,6 +247,9 @@ pub fn explain_decision(
         .copied()
         .collect();
     let att = Attributions::compute(&state.base, relations, topics, state.semantics, opts);
+    if interrupted() {
+        return cut_short();
+    }
     let info: Vec<ArgumentInfo> = (0..qbaf.len()).map(|a| framework.info(a).clone()).collect();
     let names = |a: usize| name(qbaf, &info, a);
     let summary = text::decision_summary(
@@ -257,7 +262,13 @@ pub fn explain_decision(
     let cf = opts
         .counterfactuals
         .then(|| counterfactuals(framework, state, evaluation));
+    if interrupted() {
+        return cut_short();
+    }
     let arguments = attribute_arguments(framework, state, evaluation, opts);
+    if interrupted() {
+        return cut_short();
+    }
     let reasons = argument_reasons(framework, evaluation, &arguments, &names);
     let sel = &evaluation.selection;
     let chosen = sel
@@ -276,6 +287,22 @@ pub fn explain_decision(
         arguments: Some(arguments),
     };
     att.into_explanation(qbaf, opts, words, cf)
+}
+
+/// What an interrupted explanation returns: nothing, cheaply (the caller drops it, see
+/// `qbaf::interrupt`), instead of words and tables over a large framework.
+fn cut_short() -> Explanation {
+    Explanation {
+        method: Method::Exact,
+        samples: 0,
+        seed: None,
+        relations: Vec::new(),
+        summary: String::new(),
+        summary_short: String::new(),
+        for_and_despite: None,
+        arguments: None,
+        counterfactuals: None,
+    }
 }
 
 /// `(owner, label, effect)` of each attributed argument, largest effect first: the effect is its
@@ -329,6 +356,9 @@ pub fn explain_qbaf(
         semantics,
         opts,
     );
+    if interrupted() {
+        return cut_short();
+    }
     let strengths = qbaf.solve(semantics).strengths;
     let names = |a: usize| name(qbaf, info, a);
     let first = att.topics.first().copied();

@@ -732,8 +732,9 @@ impl<S: Semantics> Marginals for AcyclicMarginals<S> {
         let mut queued = vec![false; sigma.len()];
         let mut heap: BinaryHeap<Reverse<u32>> = BinaryHeap::new();
         let mut prev = sigma[self.topic];
-        for (i, &k) in perm.iter().enumerate() {
-            if i % 64 == 0 && interrupted() {
+        for &k in perm {
+            // Every step: late in a permutation one step may move most of a large graph.
+            if interrupted() {
                 return work;
             }
             on[k] = true;

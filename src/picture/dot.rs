@@ -7,6 +7,7 @@ use std::fmt::Write;
 
 use super::{Contributions, Picture, clean, num, wrap};
 use crate::qbaf::RelationKind;
+use crate::qbaf::interrupt::interrupted;
 
 /// A DOT double-quoted string: `"` and `\` escaped, line breaks as `\n`.
 pub fn quote(text: &str) -> String {
@@ -50,7 +51,11 @@ pub fn render(picture: &Picture) -> String {
         .iter()
         .filter_map(|e| e.contribution)
         .fold(0.0, |m: f64, c| m.max(c.abs()));
-    for n in &picture.nodes {
+    for (i, n) in picture.nodes.iter().enumerate() {
+        // Cut short when interrupted: the caller drops the text (qbaf::interrupt).
+        if i % 256 == 0 && interrupted() {
+            break;
+        }
         let mut label = n.id.clone();
         if let Some(l) = n.label.as_ref().filter(|l| **l != n.id) {
             for line in wrap(&clean(l), 28, 3) {
@@ -99,7 +104,10 @@ pub fn render(picture: &Picture) -> String {
         .iter()
         .map(|n| (n.id.as_str(), n.active))
         .collect();
-    for e in &picture.edges {
+    for (i, e) in picture.edges.iter().enumerate() {
+        if i % 256 == 0 && interrupted() {
+            break;
+        }
         let on = active.get(e.from.as_str()).copied().unwrap_or(false)
             && active.get(e.to.as_str()).copied().unwrap_or(false);
         let mut attrs = vec![format!(

@@ -16,6 +16,8 @@
 
 use std::cmp::Ordering;
 
+use crate::qbaf::interrupt::interrupted;
+
 /// Sizes and effort of a layout.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Params {
@@ -100,7 +102,7 @@ pub fn feedback_arcs(g: &Graph<'_>) -> Vec<bool> {
     let mut state = vec![0u8; g.n];
     let mut feedback = vec![false; g.edges.len()];
     for root in roots {
-        if state[root] != 0 {
+        if state[root] != 0 || interrupted() {
             continue;
         }
         state[root] = 1;
@@ -145,6 +147,9 @@ pub fn layers(g: &Graph<'_>, feedback: &[bool]) -> (Vec<usize>, Vec<bool>) {
         .collect();
     let mut order = Vec::with_capacity(n);
     while let Some((k, v)) = ready.iter().next().copied() {
+        if order.len() % 1024 == 0 && interrupted() {
+            break;
+        }
         ready.remove(&(k, v));
         order.push(v);
         for &t in &out[v] {
@@ -205,15 +210,42 @@ struct Layered {
     key: Vec<(usize, usize, usize)>,
 }
 
+/// Dummies per node or edge of the input at most: long edges beyond this budget (the longest
+/// first) are drawn straight, without dummies, so the layout and the picture's size stay linear
+/// in the input (a chain whose every argument also reaches the option would otherwise need
+/// n²/2 dummies).
+pub const DUMMIES_PER_ITEM: usize = 4;
+
 fn build(g: &Graph<'_>, layer: &[usize]) -> Layered {
     let mut vertices: Vec<Vertex> = vec![Vertex::Node; g.n];
     let mut layer_of = layer.to_vec();
     let mut key: Vec<(usize, usize, usize)> = (0..g.n).map(|v| (0, g.keys[v], 0)).collect();
     let mut chains = Vec::with_capacity(g.edges.len());
+    // The shortest long edges get their dummies first, while the budget lasts.
+    let span = |e: usize| {
+        let (f, t) = g.edges[e];
+        layer[f].abs_diff(layer[t])
+    };
+    let mut by_span: Vec<usize> = (0..g.edges.len()).filter(|&e| span(e) > 1).collect();
+    by_span.sort_by_key(|&e| (span(e), e));
+    let mut budget = DUMMIES_PER_ITEM * (g.n + g.edges.len());
+    let mut routed = vec![false; g.edges.len()];
+    for e in by_span {
+        let need = span(e) - 1;
+        if need > budget {
+            break;
+        }
+        budget -= need;
+        routed[e] = true;
+    }
     for (e, &(f, t)) in g.edges.iter().enumerate() {
+        // Interrupted: the rest are drawn straight (the caller drops the result).
+        if e % 1024 == 0 && interrupted() {
+            routed.iter_mut().for_each(|r| *r = false);
+        }
         let (lf, lt) = (layer[f], layer[t]);
         let mut chain = vec![f];
-        if lf.abs_diff(lt) > 1 {
+        if routed[e] {
             let steps: Vec<usize> = if lf > lt {
                 (lt + 1..lf).rev().collect()
             } else {
@@ -234,6 +266,10 @@ fn build(g: &Graph<'_>, layer: &[usize]) -> Layered {
     for chain in &chains {
         for w in chain.windows(2) {
             let (a, b) = (w[0], w[1]);
+            // A straight long edge joins no adjacent layers: it takes no part in the ordering.
+            if layer_of[a].abs_diff(layer_of[b]) > 1 {
+                continue;
+            }
             match layer_of[a].cmp(&layer_of[b]) {
                 Ordering::Greater => {
                     down[a].push(b);
@@ -291,6 +327,7 @@ fn bilayer_crossings(lg: &Layered, order: &[Vec<usize>], pos: &[usize], l: usize
 
 fn total_crossings(lg: &Layered, order: &[Vec<usize>], pos: &[usize]) -> usize {
     (0..order.len().saturating_sub(1))
+        .take_while(|_| !interrupted())
         .map(|l| bilayer_crossings(lg, order, pos, l))
         .sum()
 }
@@ -364,8 +401,17 @@ fn place(desired: &[f64], weight: &[f64], sep: &[f64]) -> Vec<f64> {
 /// Lays out `g`.
 pub fn layout(g: &Graph<'_>, p: &Params) -> Layout {
     let feedback = feedback_arcs(g);
+    if interrupted() {
+        return cut_short(g);
+    }
     let (layer, reaches) = layers(g, &feedback);
+    if interrupted() {
+        return cut_short(g);
+    }
     let lg = build(g, &layer);
+    if interrupted() {
+        return cut_short(g);
+    }
     let count = lg.vertices.len();
     let top = lg.layer_of.iter().copied().max().unwrap_or(0);
 
@@ -378,15 +424,21 @@ pub fn layout(g: &Graph<'_>, p: &Params) -> Layout {
     let initial_crossings = total_crossings(&lg, &order, &pos);
     let mut best = (initial_crossings, order.clone());
     for sweep in 0..p.sweeps {
-        if best.0 == 0 {
+        if best.0 == 0 || interrupted() {
             break;
         }
         if sweep % 2 == 0 {
             for l in (0..top).rev() {
+                if interrupted() {
+                    break;
+                }
                 reorder(&lg, &mut order, &mut pos, l, true);
             }
         } else {
             for l in 1..=top {
+                if interrupted() {
+                    break;
+                }
                 reorder(&lg, &mut order, &mut pos, l, false);
             }
         }
@@ -431,12 +483,18 @@ pub fn layout(g: &Graph<'_>, p: &Params) -> Layout {
         }
     }
     for pass in 0..p.passes {
+        if interrupted() {
+            break;
+        }
         let layers: Vec<usize> = if pass % 2 == 0 {
             (0..top).rev().collect()
         } else {
             (1..=top).collect()
         };
         for l in layers {
+            if interrupted() {
+                break;
+            }
             let vs = &order[l];
             let mut desired = Vec::with_capacity(vs.len());
             let mut weight = Vec::with_capacity(vs.len());
@@ -508,6 +566,27 @@ pub fn layout(g: &Graph<'_>, p: &Params) -> Layout {
     }
 }
 
+/// What an interrupted layout returns: every node at the origin, two-point routes (well-formed
+/// and cheap; the caller drops it, see `qbaf::interrupt`).
+fn cut_short(g: &Graph<'_>) -> Layout {
+    Layout {
+        nodes: vec![
+            Placed {
+                layer: 0,
+                x: 0.0,
+                y: 0.0
+            };
+            g.n
+        ],
+        routes: vec![vec![(0.0, 0.0); 2]; g.edges.len()],
+        width: 0.0,
+        height: 0.0,
+        band: None,
+        crossings: 0,
+        initial_crossings: 0,
+    }
+}
+
 /// Each edge's points: it leaves its source's bottom (top, when it runs upwards) and enters its
 /// target's top (bottom), at ports spread along the border in the order of the other ends, so
 /// edges sharing a node do not share a point. Flat edges (same layer) arc over the row.
@@ -538,6 +617,9 @@ fn routes(
     }
     let mut at: Vec<[(f64, f64); 2]> = vec![[(0.0, 0.0); 2]; g.edges.len()];
     for (v, sides) in ports.iter_mut().enumerate() {
+        if v % 256 == 0 && interrupted() {
+            break;
+        }
         for (side, list) in sides.iter_mut().enumerate() {
             list.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
             let m = list.len() as f64;
@@ -554,6 +636,10 @@ fn routes(
         }
     }
     let row = p.node_height + p.layer_gap;
+    if interrupted() {
+        // Cut short: two-point routes keep the result well-formed; the caller drops it.
+        return vec![vec![(0.0, 0.0); 2]; g.edges.len()];
+    }
     g.edges
         .iter()
         .enumerate()

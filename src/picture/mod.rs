@@ -59,9 +59,145 @@ pub struct Picture {
     /// The decision in words, for the text alternative.
     pub summary: String,
     pub contributions: Contributions,
+    /// What the picture leaves out, in words (e.g. "18 inactive reasons are not drawn"), set by
+    /// [`Picture::focused`]; shown under the legend and in the text alternative.
+    pub note: Option<String>,
 }
 
+/// Drawn nodes of a focused picture at most: beyond it only the most influential relations are
+/// drawn (a tablet shows about this many boxes legibly when scrolled).
+pub const FOCUS_NODES: usize = 60;
+
 impl Picture {
+    /// The picture a reader needs: the options and the active arguments with a path to one
+    /// through active arguments, with the relations between them; the rest is summarised in
+    /// [`Picture::note`]. When that is still more than `max_nodes` nodes, only the relations
+    /// with the largest contributions (|Shapley value|; relations into an option first when
+    /// there are none) are kept, with the nodes they join, until `max_nodes` are drawn.
+    pub fn focused(&self, max_nodes: usize) -> Picture {
+        let n = self.nodes.len();
+        let ends = self.edge_ends();
+        // Active arguments reaching an option through active arguments, backwards from them.
+        let mut parents: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for &(f, t) in ends.iter().flatten() {
+            parents[t].push(f);
+        }
+        let mut keep = vec![false; n];
+        // Without options (a plain QBAF) the sinks play their part, as in the layout.
+        let mut stack: Vec<usize> = (0..n).filter(|&v| self.nodes[v].option).collect();
+        if stack.is_empty() {
+            let mut has_out = vec![false; n];
+            for &(f, _) in ends.iter().flatten() {
+                has_out[f] = true;
+            }
+            stack = (0..n)
+                .filter(|&v| !has_out[v] && self.nodes[v].active)
+                .collect();
+        }
+        for &v in &stack {
+            keep[v] = true;
+        }
+        while let Some(v) = stack.pop() {
+            for &u in &parents[v] {
+                if !keep[u] && self.nodes[u].active {
+                    keep[u] = true;
+                    stack.push(u);
+                }
+            }
+        }
+        let inactive = (0..n)
+            .filter(|&v| !keep[v] && !self.nodes[v].active)
+            .count();
+        let unreaching = (0..n).filter(|&v| !keep[v] && self.nodes[v].active).count();
+        let mut edges: Vec<usize> = (0..self.edges.len())
+            .filter(|&e| ends[e].is_some_and(|(f, t)| keep[f] && keep[t]))
+            .collect();
+        let kept_relations = edges.len();
+        let mut limited = None;
+        if keep.iter().filter(|&&k| k).count() > max_nodes {
+            let into_option = |e: usize| ends[e].is_some_and(|(_, t)| self.nodes[t].option);
+            let weight = |e: usize| self.edges[e].contribution.map_or(0.0, f64::abs);
+            edges.sort_by(|&a, &b| {
+                weight(b)
+                    .total_cmp(&weight(a))
+                    .then(into_option(b).cmp(&into_option(a)))
+                    .then(a.cmp(&b))
+            });
+            let mut drawn: Vec<bool> = (0..n).map(|v| self.nodes[v].option && keep[v]).collect();
+            let mut count = drawn.iter().filter(|&&d| d).count();
+            let mut chosen = Vec::new();
+            for e in edges {
+                let Some((f, t)) = ends[e] else { continue };
+                let new = usize::from(!drawn[f]) + usize::from(!drawn[t] && t != f);
+                if count + new > max_nodes {
+                    continue;
+                }
+                drawn[f] = true;
+                drawn[t] = true;
+                count += new;
+                chosen.push(e);
+            }
+            chosen.sort_unstable();
+            limited = Some(chosen.len());
+            keep = drawn;
+            edges = chosen;
+        }
+        let mut words = Vec::new();
+        if inactive > 0 {
+            words.push(format!(
+                "{inactive} inactive {} not drawn",
+                if inactive == 1 {
+                    "reason is"
+                } else {
+                    "reasons are"
+                }
+            ));
+        }
+        if unreaching > 0 {
+            words.push(format!(
+                "{unreaching} active {} no path to an option",
+                if unreaching == 1 {
+                    "argument with"
+                } else {
+                    "arguments with"
+                }
+            ));
+        }
+        if let Some(k) = limited {
+            words.push(format!(
+                "only the {k} most influential of {kept_relations} relations are drawn"
+            ));
+        }
+        let note = (!words.is_empty()).then(|| {
+            let mut t = words.join("; ");
+            if let Some(first) = t.get(..1) {
+                t = first.to_uppercase() + &t[1..];
+            }
+            t + "."
+        });
+        Picture {
+            title: self.title.clone(),
+            nodes: (0..n)
+                .filter(|&v| keep[v])
+                .map(|v| self.nodes[v].clone())
+                .collect(),
+            edges: edges.iter().map(|&e| self.edges[e].clone()).collect(),
+            selected: self.selected.clone(),
+            summary: self.summary.clone(),
+            contributions: self.contributions.clone(),
+            note,
+        }
+    }
+
+    /// A node's name for people: its label when it has one, else its id.
+    pub fn name_of<'a>(&'a self, id: &'a str) -> &'a str {
+        self.nodes
+            .iter()
+            .find(|n| n.id == id)
+            .and_then(|n| n.label.as_deref())
+            .unwrap_or(id)
+    }
+
     /// Index of each edge's ends (`None` for an edge naming an unknown argument).
     pub fn edge_ends(&self) -> Vec<Option<(usize, usize)>> {
         let index: std::collections::HashMap<&str, usize> = self
@@ -133,6 +269,10 @@ impl Picture {
             self.nodes.len(),
             self.edges.len()
         ));
+        if let Some(note) = &self.note {
+            s.push(' ');
+            s.push_str(note);
+        }
         match &self.contributions {
             Contributions::Shown { topic, method } => s.push_str(&format!(
                 " Edge colour and width show each relation's contribution to the strength of \

@@ -11,6 +11,7 @@ use std::fmt::Write;
 use super::layout::{Layout, Params};
 use super::{Contributions, Edge, Node, Picture, clean, num, wrap};
 use crate::qbaf::RelationKind;
+use crate::qbaf::interrupt::interrupted;
 
 /// Characters per label line and label lines per node (the full label is in the tooltip).
 const LABEL_CHARS: usize = 28;
@@ -158,9 +159,38 @@ fn node_title(n: &Node) -> String {
 
 /// The picture as an SVG document.
 pub fn render(picture: &Picture) -> String {
+    // No cap, so no error.
+    render_capped(picture, usize::MAX).unwrap_or_default()
+}
+
+/// The picture would be larger than the caller allows: draw fewer arguments (the focused
+/// picture, `Picture::focused`) or refuse (HTTP 413/422 with `max`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("the picture is larger than {max} bytes (at least {bytes})")]
+pub struct TooLarge {
+    /// Bytes written when the writer stopped (a lower bound of the whole).
+    pub bytes: usize,
+    pub max: usize,
+}
+
+/// The default cap on an SVG picture's size: 20 MB, more than a 3,000-argument picture takes.
+pub const MAX_SVG_BYTES: usize = 20_000_000;
+
+/// The picture as an SVG document of at most `max_bytes` bytes; the writer stops as soon as it
+/// passes the cap, so a refused picture costs no more than the cap.
+pub fn render_capped(picture: &Picture, max_bytes: usize) -> Result<String, TooLarge> {
     let params = Params::default();
     let (layout, edge_of) = picture.layout(&params);
-    render_laid_out(picture, &layout, &edge_of, &params)
+    if interrupted() {
+        // Cut short: the caller drops the text (qbaf::interrupt).
+        return Ok(String::new());
+    }
+    render_laid_out(picture, &layout, &edge_of, &params, max_bytes)
+}
+
+/// Height of the header: two more rows for a note.
+fn header_height(picture: &Picture) -> f64 {
+    HEADER + if picture.note.is_some() { 20.0 } else { 0.0 }
 }
 
 fn render_laid_out(
@@ -168,12 +198,20 @@ fn render_laid_out(
     layout: &Layout,
     edge_of: &[Option<usize>],
     params: &Params,
-) -> String {
+    max_bytes: usize,
+) -> Result<String, TooLarge> {
+    let too_large = |s: &String| {
+        (s.len() > max_bytes).then_some(TooLarge {
+            bytes: s.len(),
+            max: max_bytes,
+        })
+    };
     let width = (layout.width + 2.0 * MARGIN).max(MIN_WIDTH);
-    let height = HEADER + layout.height + 2.0 * MARGIN;
+    let header_h = header_height(picture);
+    let height = header_h + layout.height + 2.0 * MARGIN;
     // Centre a drawing narrower than the header.
     let dx = MARGIN + ((width - 2.0 * MARGIN) - layout.width).max(0.0) / 2.0;
-    let dy = HEADER + MARGIN;
+    let dy = header_h + MARGIN;
     let ends = picture.edge_ends();
     let largest = picture
         .edges
@@ -235,6 +273,14 @@ fn render_laid_out(
 
     s.push_str("<g class=\"edges\" fill=\"none\">\n");
     for (e, edge) in picture.edges.iter().enumerate() {
+        if e % 256 == 0 {
+            if let Some(err) = too_large(&s) {
+                return Err(err);
+            }
+            if interrupted() {
+                break;
+            }
+        }
         let (Some(k), Some((f, t))) = (edge_of[e], ends[e]) else {
             continue;
         };
@@ -276,6 +322,14 @@ fn render_laid_out(
     let half_w = params.node_width / 2.0;
     let half_h = params.node_height / 2.0;
     for (v, node) in picture.nodes.iter().enumerate() {
+        if v % 256 == 0 {
+            if let Some(err) = too_large(&s) {
+                return Err(err);
+            }
+            if interrupted() {
+                break;
+            }
+        }
         let at = layout.nodes[v];
         let (x, y) = (at.x + dx - half_w, at.y + dy - half_h);
         let selected = picture.selected.as_deref() == Some(node.id.as_str());
@@ -354,7 +408,10 @@ fn render_laid_out(
         );
     }
     s.push_str("</g>\n</svg>\n");
-    s
+    match too_large(&s) {
+        Some(err) => Err(err),
+        None => Ok(s),
+    }
 }
 
 /// At most `n` characters of `text`, the last an ellipsis when cut.
@@ -433,19 +490,13 @@ fn header(s: &mut String, picture: &Picture, width: f64, largest: f64) {
     }
     match &picture.contributions {
         Contributions::Shown { topic, method } => {
-            sample(s, 0.0, 32.0, TOWARDS, 4.0, "", &format!("towards {topic}"));
-            sample(
-                s,
-                170.0,
-                32.0,
-                AGAINST,
-                4.0,
-                "",
-                &format!("against {topic}"),
-            );
+            // The option by the name its box shows, cut to fit its legend entry.
+            let name = truncate(picture.name_of(topic), 22);
+            sample(s, 0.0, 32.0, TOWARDS, 4.0, "", &format!("towards {name}"));
+            sample(s, 230.0, 32.0, AGAINST, 4.0, "", &format!("against {name}"));
             let _ = write!(
                 s,
-                r#"<text x="340" y="36" fill="{TEXT}">{}</text>"#,
+                r#"<text x="460" y="36" fill="{TEXT}">{}</text>"#,
                 escape(&format!(
                     "width ∝ |RAE contribution| (largest {}; {method})",
                     num(largest, 3)
@@ -468,6 +519,13 @@ fn header(s: &mut String, picture: &Picture, width: f64, largest: f64) {
         r#"<text x="0" y="52" fill="{MUTED}">{}</text>"#,
         escape("τ base score, σ final strength; hover a node or edge for its full text")
     );
+    if let Some(note) = &picture.note {
+        let _ = write!(
+            s,
+            r#"<text class="note" x="0" y="72" fill="{TEXT}">{}</text>"#,
+            escape(&truncate(note, ((width - 2.0 * MARGIN) / 6.5) as usize))
+        );
+    }
     s.push_str("</g></g>\n");
 }
 

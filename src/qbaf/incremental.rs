@@ -74,6 +74,15 @@ impl<'t, S: Semantics> Propagator<'t, S> {
         }
     }
 
+    /// Sets the whole activation at once and recomputes every strength with one pass (cheaper
+    /// than one change at a time when many change).
+    pub fn reset(&mut self, active: Vec<bool>) {
+        self.active = active;
+        self.t
+            .pass::<S>(&self.base, Some(&self.active), &mut self.sigma);
+        self.work += (self.t.len() + self.child.len()) as u64;
+    }
+
     /// Switches position `p` on or off and updates every strength it moves.
     pub fn set_active(&mut self, p: usize, on: bool) {
         if self.active[p] != on {
@@ -146,43 +155,17 @@ impl<'t, S: Semantics> Propagator<'t, S> {
 mod tests {
     use super::*;
     use crate::qbaf::semantics::SemanticsKind;
-    use crate::qbaf::{Qbaf, RelationKind};
     use crate::with_semantics;
     use rand::{Rng, SeedableRng};
-
-    /// A random acyclic QBAF: each argument attacks or supports up to three earlier ones.
-    fn random(n: usize, seed: u64) -> Qbaf {
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
-        let ids: Vec<String> = (0..n).map(|i| format!("a{i}")).collect();
-        let mut b = Qbaf::builder();
-        for id in &ids {
-            b = b.argument(id, rng.random_range(0.0..1.0)).expect("valid");
-        }
-        let mut seen = std::collections::HashSet::new();
-        for i in 1..n {
-            for _ in 0..3 {
-                let j = rng.random_range(0..i);
-                if !seen.insert((i, j)) {
-                    continue;
-                }
-                let kind = if rng.random_bool(0.5) {
-                    RelationKind::Attack
-                } else {
-                    RelationKind::Support
-                };
-                b = b.relation(kind, &ids[i], &ids[j]).expect("a new pair");
-            }
-        }
-        b.build()
-    }
 
     #[test]
     fn every_change_gives_the_full_pass_to_the_bit() {
         for kind in SemanticsKind::ALL {
             with_semantics!(kind, S => {
                 for seed in 0..5 {
-                    let q = random(60, seed);
-                    let t = Topology::new(&q);
+                    let (f, _) = crate::explain::stops::framework(60, 3, seed);
+                    let q = f.qbaf();
+                    let t = Topology::new(q);
                     let mut rng = rand_pcg::Pcg64::seed_from_u64(seed + 100);
                     let base = t.to_positions(q.base_scores());
                     let mut pr = Propagator::<S>::new(&t, base, vec![true; t.len()]);

@@ -2,8 +2,8 @@
 //! and the solvers that compute strengths.
 
 pub mod graph;
-pub mod interrupt;
 pub mod incremental;
+pub mod interrupt;
 mod reach;
 pub mod semantics;
 pub mod solve;
