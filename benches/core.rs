@@ -180,6 +180,73 @@ fn random_graphs(c: &mut Criterion) {
     layout.finish();
 }
 
+/// A `/v1/evaluate` body of `n` arguments (each attacks or supports one earlier argument), as
+/// `mupqbaf evaluate` reads it.
+fn evaluate_body(n: usize) -> Vec<u8> {
+    let mut rng = Pcg64Mcg::seed_from_u64(n as u64);
+    let mut s = String::with_capacity(90 * n);
+    s.push_str(r#"{"arguments":["#);
+    for i in 0..n {
+        if i > 0 {
+            s.push(',');
+        }
+        s.push_str(&format!(
+            r#"{{"id":"a{i}","base_score":{:.3}}}"#,
+            rng.random_range(0.05..0.95)
+        ));
+    }
+    s.push_str(r#"],"relations":["#);
+    for i in 1..n {
+        if i > 1 {
+            s.push(',');
+        }
+        let kind = if rng.random_bool(0.5) {
+            "attack"
+        } else {
+            "support"
+        };
+        let j = rng.random_range(0..i);
+        s.push_str(&format!(r#"{{"type":"{kind}","from":"a{i}","to":"a{j}"}}"#));
+    }
+    s.push_str("]}");
+    s.into_bytes()
+}
+
+/// `mupqbaf evaluate` at 10^5 and 10^6 arguments (issue 21), in parts: the JSON parse of the body
+/// (the floor), the evaluation of the parsed request, and the whole (parse, evaluate, print).
+fn evaluate_large(c: &mut Criterion) {
+    use mupqbaf::api::evaluate::{EvaluateRequest, evaluate, parse_json};
+    let mut g = c.benchmark_group("evaluate_body");
+    g.sample_size(10);
+    for n in [100_000usize, 1_000_000] {
+        let body = evaluate_body(n);
+        g.throughput(Throughput::Bytes(body.len() as u64));
+        g.bench_with_input(BenchmarkId::new("parse", n), &body, |b, body| {
+            b.iter(|| parse_json::<EvaluateRequest>(black_box(body)).map(|r| r.arguments.len()))
+        });
+        let req: EvaluateRequest = parse_json(&body).expect("a valid body");
+        g.bench_with_input(BenchmarkId::new("evaluate", n), &req, |b, req| {
+            b.iter(|| evaluate(black_box(req)).map(|r| r.strengths.len()))
+        });
+        g.bench_with_input(BenchmarkId::new("whole", n), &body, |b, body| {
+            b.iter(|| {
+                let req: EvaluateRequest = parse_json(black_box(body)).expect("valid");
+                let resp = evaluate(&req).expect("evaluates");
+                serde_json::to_string_pretty(&resp).map(|s| s.len())
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group! {
+    name = large;
+    config = Criterion::default()
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(5));
+    targets = evaluate_large
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default()
@@ -187,4 +254,4 @@ criterion_group! {
         .measurement_time(Duration::from_secs(2));
     targets = frailty, random_graphs
 }
-criterion_main!(benches);
+criterion_main!(benches, large);

@@ -11,6 +11,8 @@
 use super::arguments::{EXACT_ARGUMENTS, MAX_PERMUTATIONS};
 use super::rae::{self, MAX_EXACT, MAX_EXACT_CYCLIC, MAX_SAMPLE_WORK, MAX_SAMPLES_CYCLIC};
 use super::{ExplainOptions, counterfactual};
+use crate::mup::{Evaluation, MupFramework};
+use crate::qbaf::{Qbaf, Relation, Topology};
 
 /// Estimated work in units (see the module documentation).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord)]
@@ -63,6 +65,59 @@ pub struct ExplainSize {
     pub argument_players: Option<usize>,
     /// Counterfactual candidates (active non-option arguments reaching an option), when asked.
     pub counterfactual_candidates: Option<usize>,
+}
+
+impl ExplainSize {
+    /// The sizes of explaining `topics` (argument indices) of a decision: the players are the
+    /// relations among active arguments; `counterfactuals` when they are asked for. O(topics ×
+    /// (arguments + relations)).
+    pub fn of_decision(
+        framework: &MupFramework,
+        evaluation: &Evaluation,
+        topics: &[usize],
+        counterfactuals: bool,
+    ) -> Self {
+        let q = framework.qbaf();
+        let active = &evaluation.active;
+        let relations: Vec<Relation> = q
+            .relations()
+            .iter()
+            .filter(|r| active[r.from] && active[r.to])
+            .copied()
+            .collect();
+        let reach = framework
+            .topology()
+            .reaching(framework.options(), |a| active[a]);
+        let candidates = (0..q.len())
+            .filter(|&a| active[a] && reach[a] && !framework.is_option(a))
+            .count();
+        Self {
+            arguments: active.iter().filter(|&&a| a).count(),
+            relations: relations.len(),
+            reaching: topics
+                .iter()
+                .map(|&t| rae::reaching(q.len(), &relations, t).len())
+                .collect(),
+            acyclic: true,
+            argument_players: Some(candidates),
+            counterfactual_candidates: counterfactuals.then_some(candidates),
+        }
+    }
+
+    /// The sizes of explaining `topics` of a plain QBAF (every argument present).
+    pub fn of_qbaf(qbaf: &Qbaf, topics: &[usize]) -> Self {
+        Self {
+            arguments: qbaf.len(),
+            relations: qbaf.relations().len(),
+            reaching: topics
+                .iter()
+                .map(|&t| rae::reaching(qbaf.len(), qbaf.relations(), t).len())
+                .collect(),
+            acyclic: Topology::new(qbaf).is_acyclic(),
+            argument_players: None,
+            counterfactual_candidates: None,
+        }
+    }
 }
 
 /// One acyclic pass over `arguments` and `relations`.
@@ -246,6 +301,23 @@ mod tests {
         let c = explain(&large, &ExplainOptions::default());
         assert!(!c.within(30.0), "{c:?} = {} s", c.seconds());
         assert!(explain(&large, &ExplainOptions::default()) > Cost(u64::from(u32::MAX)));
+    }
+
+    #[test]
+    fn sizes_of_a_decision_count_its_players() {
+        let (f, state) = crate::explain::stops::framework(300, 3, 9);
+        let e = f.evaluate(&state);
+        let s = ExplainSize::of_decision(&f, &e, f.options(), true);
+        assert_eq!(s.arguments, 300);
+        assert_eq!(s.relations, f.qbaf().relations().len());
+        // Every argument reaches an option here, so every non-option is a candidate.
+        assert_eq!(s.argument_players, Some(298));
+        assert_eq!(s.counterfactual_candidates, Some(298));
+        let direct = rae::reaching(300, f.qbaf().relations(), 0).len();
+        assert_eq!(s.reaching[0], direct);
+        assert!(s.reaching[0] > MAX_EXACT);
+        let c = explain(&s, &ExplainOptions::default());
+        assert!(!c.is_light() && c.within(30.0), "{c:?}: {} s", c.seconds());
     }
 
     #[test]
