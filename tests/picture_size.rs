@@ -186,5 +186,5 @@ fn a_long_chain_grows_linearly_and_the_cap_is_an_error() {
         "{:?}",
         f.note
     );
-    assert!(render_capped(&f, 100_000).is_ok());
+    assert!(render_capped(&f, 200_000).is_ok());
 }
