@@ -135,8 +135,7 @@ fn run_evaluate(
     let input = cli::convert::read_input(file, format);
     if format == cli::convert::Format::Json
         && let Ok(body) = &input
-        && serde_json::from_slice::<serde_json::Value>(body)
-            .is_ok_and(|v| v.get("features").is_some())
+        && cli::is_interaction(body)
     {
         return cli::finish(run_interaction(body));
     }
