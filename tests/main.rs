@@ -30,5 +30,6 @@ mod retries;
 mod search;
 mod stream;
 mod ui;
+mod unknowns;
 mod upgrade;
 mod write_size;

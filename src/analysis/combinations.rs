@@ -192,7 +192,7 @@ pub(super) struct Plan<'a> {
 }
 
 impl<'a> Plan<'a> {
-    fn new(framework: &'a MupFramework, state: &State, e: &Enumeration) -> Self {
+    pub(super) fn new(framework: &'a MupFramework, state: &State, e: &Enumeration) -> Self {
         let topo = framework.topology();
         let n = topo.len();
         let mut kind: Vec<Kind> = (0..n)
@@ -356,20 +356,28 @@ impl<'a> Plan<'a> {
         activation::closure_positions(self.framework, &explicit, &self.removed)
     }
 
-    /// The outcome index MUPCR gives: the option chosen alone, or `options` for a tie. Mirrors
-    /// `mupcr`'s maximum and tolerance test over the fixed candidate set.
+    /// The candidate options' strengths and the floor a strength must reach to be among the top
+    /// (MUPCR's maximum less its tie tolerance).
     #[inline]
-    pub(super) fn decide(&self, sigma: &[f64]) -> usize {
-        let s = |k: u32| sigma[self.option_pos[k as usize] as usize];
+    fn top_floor<'s>(&'s self, sigma: &'s [f64]) -> (impl Fn(u32) -> f64 + 's, f64) {
+        let s = move |k: u32| sigma[self.option_pos[k as usize] as usize];
         let max = self
             .candidates
             .iter()
             .map(|&k| s(k))
             .fold(f64::NEG_INFINITY, f64::max);
+        (s, max - TIE_TOLERANCE)
+    }
+
+    /// The outcome index MUPCR gives: the option chosen alone, or `options` for a tie. Mirrors
+    /// `mupcr`'s maximum and tolerance test over the fixed candidate set.
+    #[inline]
+    pub(super) fn decide(&self, sigma: &[f64]) -> usize {
+        let (s, floor) = self.top_floor(sigma);
         let mut top = 0;
         let mut count = 0;
         for &k in &self.candidates {
-            if s(k) >= max - TIE_TOLERANCE {
+            if s(k) >= floor {
                 top = k as usize;
                 count += 1;
             }
@@ -379,6 +387,18 @@ impl<'a> Plan<'a> {
         } else {
             self.option_pos.len()
         }
+    }
+
+    /// The candidate options (bit k = option k) within MUPCR's tie tolerance of the maximum: one
+    /// bit when the decision is resolved, the tied set otherwise. [`Plan::decide`]'s test, keeping
+    /// which options tie (the unknown-observation analysis tells ties apart). At most 64 options.
+    #[inline]
+    pub(super) fn top_mask(&self, sigma: &[f64]) -> u64 {
+        let (s, floor) = self.top_floor(sigma);
+        self.candidates
+            .iter()
+            .filter(|&&k| s(k) >= floor)
+            .fold(0u64, |m, &k| m | 1 << k)
     }
 
     #[inline]

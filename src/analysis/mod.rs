@@ -6,6 +6,7 @@ pub mod combinations;
 mod factored;
 pub mod plot;
 pub mod sweep;
+pub mod unknown;
 
 pub use combinations::{
     Enumeration, Method, Outcome, Tally, enumerate, enumerate_with, per_pattern, split_free,

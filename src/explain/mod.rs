@@ -6,6 +6,7 @@ pub mod arguments;
 pub mod change;
 pub mod counterfactual;
 pub mod rae;
+pub mod robustness;
 pub mod text;
 
 use std::collections::BTreeMap;

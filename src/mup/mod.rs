@@ -3,6 +3,7 @@
 
 pub mod activation;
 pub mod conflict;
+pub mod extraction;
 pub mod framework;
 pub mod preferences;
 pub mod select;
@@ -10,6 +11,7 @@ pub mod structure;
 
 pub use activation::Activation;
 pub use conflict::{Case, Classification, classify};
+pub use extraction::{Extraction, OrderError, PreferenceOrder};
 pub use framework::{ArgumentInfo, Evaluation, MupFramework, State};
 pub use preferences::{Profile, Sign};
 pub use select::{
