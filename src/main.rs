@@ -38,6 +38,8 @@ enum Command {
         /// both decisions and the minimal sufficient, counterfactual and necessary sets.
         #[arg(long, num_args = 2, value_names = ["BEFORE", "AFTER"], conflicts_with = "file")]
         change: Option<Vec<String>>,
+        #[command(flatten)]
+        unknowns: cli::unknowns::UnknownArgs,
     },
     /// Convert a QBAF between a `/v1/evaluate` JSON body and Uncertainpy's `.bag` text format.
     Convert(cli::convert::ConvertArgs),
@@ -68,7 +70,8 @@ fn main() -> ExitCode {
             format,
             semantics,
             change: None,
-        } => run_evaluate(file.as_deref(), format, semantics),
+            unknowns,
+        } => run_evaluate(file.as_deref(), format, semantics, &unknowns),
         Command::Convert(args) => cli::convert::run(&args),
         Command::Analyze(args) => cli::analyze::run(args),
         Command::Serve(args) => mupqbaf::http::cli::serve(&args),
@@ -129,6 +132,7 @@ fn run_evaluate(
     file: Option<&str>,
     format: cli::convert::Format,
     semantics: Option<mupqbaf::qbaf::SemanticsKind>,
+    unknowns: &cli::unknowns::UnknownArgs,
 ) -> ExitCode {
     let input = cli::convert::read_input(file);
     if format == cli::convert::Format::Json
@@ -140,6 +144,7 @@ fn run_evaluate(
     }
     let result = input
         .and_then(|b| request(&b, format, semantics))
+        .and_then(|req| unknowns.apply(req))
         .and_then(|req| evaluate(&req))
         .map(|resp| pretty(&resp));
     cli::finish(result)

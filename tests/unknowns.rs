@@ -389,3 +389,64 @@ fn example_1_with_t2_to_t5_unknown() {
     assert_eq!(e.decision.selected.as_deref(), Some("r"));
     assert!(m.lower > 0.0 && m.upper.is_some_and(|u| u >= m.lower));
 }
+
+/// `POST /v1/evaluate` with `unknown`, `next` and `robustness` on a real server: the answer (and a
+/// 422 naming the field) conform to the committed OpenAPI document.
+#[tokio::test]
+async fn evaluate_with_unknowns_over_http() {
+    use mupqbaf::http::{AppState, Config};
+    let dir = tempfile::tempdir().expect("temporary directory");
+    let state = AppState::open(Config {
+        database: dir.path().join("unknowns.db"),
+        ..Config::default()
+    })
+    .await
+    .expect("database opens");
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0")
+        .await
+        .expect("a port");
+    let base = format!("http://{}", listener.local_addr().expect("address"));
+    let (tx, rx) = tokio::sync::oneshot::channel::<()>();
+    let task = tokio::spawn(mupqbaf::http::serve(listener, state, async {
+        let _ = rx.await;
+    }));
+    let client = reqwest::Client::new();
+    let post = |body: serde_json::Value| {
+        let client = client.clone();
+        let url = format!("{base}/v1/evaluate");
+        async move {
+            let r = client.post(url).json(&body).send().await.expect("answer");
+            let status = r.status().as_u16();
+            let ct = r
+                .headers()
+                .get("content-type")
+                .and_then(|v| v.to_str().ok())
+                .unwrap_or("")
+                .to_string();
+            let text = r.text().await.expect("body");
+            crate::support::openapi::assert_conforms("POST", "/v1/evaluate", status, &ct, &text);
+            let body: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+            (status, body)
+        }
+    };
+    let mut body: serde_json::Value =
+        serde_json::from_str(include_str!("../examples/evaluate-example1.json")).expect("example");
+    body["unknown"] = serde_json::json!(["T3"]);
+    body["p_active"] = serde_json::json!([0.25]);
+    body["next"] = serde_json::json!(true);
+    body["robustness"] = serde_json::json!(true);
+    let (status, r) = post(body.clone()).await;
+    assert_eq!(status, 200, "{r}");
+    assert_eq!(r["determined"], false);
+    assert_eq!(r["relevant"], serde_json::json!(["T3"]));
+    assert_eq!(r["next"][0]["argument"], "T3");
+    assert!((r["outcomes"][0]["probability"].as_f64().expect("p") - 0.75).abs() < 1e-12);
+    assert!(r["margin"]["lower"].as_f64().is_some());
+    body["unknown"] = serde_json::json!(["T3", "nope"]);
+    body["p_active"] = serde_json::json!([0.25, 0.5]);
+    let (status, p) = post(body).await;
+    assert_eq!(status, 422);
+    assert_eq!(p["field"], "unknown[1]");
+    let _ = tx.send(());
+    task.await.expect("server task").expect("clean shutdown");
+}

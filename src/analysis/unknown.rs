@@ -114,7 +114,8 @@ pub struct Completions {
     pub enumerated: Vec<usize>,
     /// Every completion gives the same outcome.
     pub determined: bool,
-    /// The possible outcomes, most completions first (then outcome order).
+    /// The possible outcomes, the likeliest first (with priors), then most completions, then
+    /// outcome order.
     pub outcomes: Vec<OutcomeCount>,
     /// The relevant unknowns (argument indices, in `unknown` order).
     pub relevant: Vec<usize>,
@@ -243,8 +244,9 @@ pub fn completions(
         })
         .collect();
     outcomes.sort_by(|a, b| {
-        b.completions
-            .cmp(&a.completions)
+        let p = |o: &OutcomeCount| o.probability.unwrap_or(0.0);
+        p(b).total_cmp(&p(a))
+            .then(b.completions.cmp(&a.completions))
             .then_with(|| a.outcome.cmp(&b.outcome))
     });
     let relevant: Vec<usize> = enumerated
@@ -547,14 +549,14 @@ mod tests {
             .iter()
             .map(|o| (o.outcome.clone(), o.completions))
             .collect();
-        // Each of the 4 completions of y, z counts twice (w either way).
+        // Each of the 4 completions of y, z counts twice (w either way); the likelier outcome
+        // comes first: P(tie) = P(neither y nor z) = 0.8 · 0.9.
         assert_eq!(
             got,
-            [(Outcome::Selected(1), 6), (Outcome::Tie(vec![0, 1]), 2)]
+            [(Outcome::Tie(vec![0, 1]), 2), (Outcome::Selected(1), 6)]
         );
-        // P(tie) = P(neither y nor z) = 0.8 · 0.9.
-        assert!((c.outcomes[1].probability.unwrap() - 0.72).abs() < 1e-12);
-        assert!((c.outcomes[0].probability.unwrap() - 0.28).abs() < 1e-12);
+        assert!((c.outcomes[0].probability.unwrap() - 0.72).abs() < 1e-12);
+        assert!((c.outcomes[1].probability.unwrap() - 0.28).abs() < 1e-12);
         let n = next(&f, &c);
         assert_eq!(n.iter().map(|k| k.argument).collect::<Vec<_>>(), [3, 4]);
         // Observing y: determined (o2) if it holds (0.2), else both outcomes stay.

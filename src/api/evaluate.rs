@@ -5,11 +5,14 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::analysis::unknown::{self, Check, Outcome, OutcomeCount, UnknownError};
 use crate::app::sessions::LIGHT_EXPLAIN_RELATIONS;
 use crate::app::work::Cost;
+use crate::explain::robustness::{self, Margin};
 use crate::explain::{ExplainOptions, explain_decision, explain_qbaf, rae};
+use crate::mup::extraction::{Extraction, PreferenceOrder};
 use crate::mup::{ArgumentInfo, MupFramework, Profile, State, TiePolicy};
-use crate::qbaf::{Qbaf, SemanticsKind, SolverOptions, Topology};
+use crate::qbaf::{BaseScore, Qbaf, SemanticsKind, SolverOptions, Topology};
 
 use super::dto::{ArgumentDto, Preferences, RelationDto, parse_preferences};
 use super::problem::Problem;
@@ -63,6 +66,36 @@ pub struct EvaluateRequest {
     /// pass and ignore them).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub solver: Option<SolverSettings>,
+
+    /// Arguments whose activation the robot does not know (issue 25; needs `options`): every
+    /// completion (each unknown active or not; derived arguments follow their supporters) is
+    /// evaluated, and the answer says whether the decision is `determined`, the `outcomes` and the
+    /// `relevant` unknowns. The `decision` is the one with every unknown inactive. At most
+    /// 20 unknowns with a path to an option (2^20 completions).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!(["T2", "T3", "T4", "T5"]))]
+    pub unknown: Option<Vec<String>>,
+    /// Prior probability that each unknown is active, in `unknown` order (default: none; the
+    /// outcomes then carry no probability and `next` weighs both answers equally).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub p_active: Option<Vec<f64>>,
+    /// Rank the relevant unknowns by how much observing each settles the decision (needs `unknown`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub next: Option<bool>,
+    /// Add the decision's `margin` (needs `options`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robustness: Option<bool>,
+    /// Preference orders instead of base scores: user → order over the user's own arguments
+    /// (`"CG1 > CG4 = CG5 >> CG3"`: `>` stronger, `=` as strong, `>>` much stronger), turned into
+    /// base scores by `extraction`. An ordered argument must not also give a `base_score`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = json!({"caregiver": "CG4 > CG5"}))]
+    pub orders: Option<BTreeMap<String, String>>,
+    /// The base score extraction function for `orders` (default `from_rank_edged`, over [0, 1]):
+    /// `from_rank`, `from_rank_edged[:t_min:t_max]`, `from_rank_edged_a_b:a:b`, `linear`,
+    /// `inverse`, `inverse_quadratic`, `inverse_cubic`, `tanh`, `sigmoid`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extraction: Option<String>,
 }
 
 /// RK4 settings for cyclic graphs: dσ/dt = f(σ) − σ is integrated from σ(0) = τ.
@@ -101,6 +134,10 @@ pub const LIGHT_SOLVER_WORK: usize = 20_000_000;
 /// Counterfactuals of acyclic requests up to this many arguments plus relations are light work
 /// (each candidate argument is probed on a grid of base scores).
 pub const LIGHT_COUNTERFACTUAL_SIZE: usize = 200;
+
+/// Requests with more unknowns than this are heavy work: 2^12 completions take about a
+/// millisecond (BENCHMARKS.md "Unknowns"), each one more doubles it.
+pub const LIGHT_UNKNOWNS: usize = 12;
 
 impl SolverSettings {
     /// Validates the settings over the defaults.
@@ -155,7 +192,10 @@ impl EvaluateRequest {
         // a fixed `samples` may ask for 200,000 permutations: only small acyclic ones are light.
         let explain_light =
             !cyclic && self.relations.len() <= LIGHT_EXPLAIN_RELATIONS && self.samples.is_none();
+        let unknowns = self.unknown.as_ref().map_or(0, Vec::len);
         let heavy = (cyclic && size.saturating_mul(steps) > LIGHT_SOLVER_WORK)
+            || unknowns > LIGHT_UNKNOWNS
+            || (self.robustness == Some(true) && size > LIGHT_COUNTERFACTUAL_SIZE)
             || (self.explain == Some(true) && !explain_light)
             || (self.counterfactuals == Some(true) && (cyclic || size > LIGHT_COUNTERFACTUAL_SIZE));
         if heavy { Cost::Heavy } else { Cost::Light }
@@ -213,6 +253,240 @@ pub struct EvaluateResponse {
     /// Remarks about how the request was handled.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,
+
+    /// With `unknown`: whether every completion gives the same outcome.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub determined: Option<bool>,
+    /// With `unknown`: the possible outcomes, the likeliest first (with `p_active`), then most
+    /// completions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub outcomes: Option<Vec<OutcomeView>>,
+    /// With `unknown`: the unknowns two completions differing only in which decide differently.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub relevant: Option<Vec<String>>,
+    /// With `next`: what to check next, best first.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub next: Option<Vec<NextView>>,
+    /// With `robustness`: the margin of the decision.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub margin: Option<MarginView>,
+}
+
+/// One possible outcome of the completions of the unknowns.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct OutcomeView {
+    /// `resolved` (one option chosen) or `tie`.
+    pub status: crate::mup::DecisionStatus,
+    /// The option chosen; null for a tie.
+    #[schema(required = true)]
+    pub selected: Option<String>,
+    /// The tied options (empty when resolved).
+    pub tied: Vec<String>,
+    /// Completions leading to it.
+    pub completions: u64,
+    /// Its probability under `p_active`; absent without priors.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub probability: Option<f64>,
+}
+
+/// An unknown worth observing, with what observing it settles.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct NextView {
+    pub argument: String,
+    /// The probability that the decision is determined once it is observed.
+    pub p_determined: f64,
+    /// The expected number of outcomes still possible once it is observed.
+    pub expected_outcomes: f64,
+    /// For the robot to say.
+    pub sentence: String,
+}
+
+/// The margin ε of a decision: no change of at most `lower` in each active non-option argument's
+/// base score changes the outcome; the `perturbation` (at most `upper` each) does.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct MarginView {
+    /// Sound lower bound.
+    pub lower: f64,
+    /// The largest change of a perturbation found to change the outcome; null when none was found.
+    #[schema(required = true)]
+    pub upper: Option<f64>,
+    /// That perturbation: argument id → new base score.
+    pub perturbation: BTreeMap<String, f64>,
+    /// For people.
+    pub sentence: String,
+}
+
+impl OutcomeView {
+    /// The wire form of a domain outcome.
+    pub fn new(framework: &MupFramework, o: &OutcomeCount) -> Self {
+        let ids = framework.option_ids();
+        let (status, selected, tied) = match &o.outcome {
+            Outcome::Selected(k) => (
+                crate::mup::DecisionStatus::Resolved,
+                Some(ids[*k].to_string()),
+                Vec::new(),
+            ),
+            Outcome::Tie(t) => (
+                crate::mup::DecisionStatus::Tie,
+                None,
+                t.iter().map(|&k| ids[k].to_string()).collect(),
+            ),
+        };
+        Self {
+            status,
+            selected,
+            tied,
+            completions: o.completions,
+            probability: o.probability,
+        }
+    }
+}
+
+impl NextView {
+    pub fn new(framework: &MupFramework, c: &Check) -> Self {
+        Self {
+            argument: framework.qbaf().id(c.argument).to_string(),
+            p_determined: c.p_determined,
+            expected_outcomes: c.expected_outcomes,
+            sentence: c.sentence.clone(),
+        }
+    }
+}
+
+impl MarginView {
+    pub fn new(framework: &MupFramework, m: &Margin) -> Self {
+        Self {
+            lower: m.lower,
+            upper: m.upper,
+            perturbation: m
+                .perturbation
+                .iter()
+                .map(|&(a, v)| (framework.qbaf().id(a).to_string(), v))
+                .collect(),
+            sentence: m.sentence.clone(),
+        }
+    }
+}
+
+/// The unknown-observation answer of a framework and state (the fields `determined`, `outcomes`,
+/// `relevant` and, when asked, `next`), with errors naming `unknown[i]` / `p_active[i]`. `unknown`
+/// and `p_active` are as the request gave them (ids resolved to indices by the caller).
+pub fn unknowns_view(
+    framework: &MupFramework,
+    state: &State,
+    unknown: &[usize],
+    p_active: Option<&[f64]>,
+    with_next: bool,
+) -> Result<UnknownsView, Problem> {
+    let c = unknown::completions(framework, state, unknown, p_active, unknown::MAX_ENUMERATED)
+        .map_err(|e| unknown_problem(framework, unknown, &e))?;
+    let q = framework.qbaf();
+    Ok(UnknownsView {
+        determined: c.determined,
+        outcomes: c
+            .outcomes
+            .iter()
+            .map(|o| OutcomeView::new(framework, o))
+            .collect(),
+        relevant: c.relevant.iter().map(|&a| q.id(a).to_string()).collect(),
+        next: with_next.then(|| {
+            unknown::next(framework, &c)
+                .iter()
+                .map(|k| NextView::new(framework, k))
+                .collect()
+        }),
+    })
+}
+
+/// The unknown-observation fields of a decision, in wire form.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnknownsView {
+    pub determined: bool,
+    pub outcomes: Vec<OutcomeView>,
+    pub relevant: Vec<String>,
+    pub next: Option<Vec<NextView>>,
+}
+
+/// The problem document of an unknown-observation error, naming the field and argument.
+pub fn unknown_problem(framework: &MupFramework, unknown: &[usize], e: &UnknownError) -> Problem {
+    let id = |i: usize| framework.qbaf().id(unknown[i]).to_string();
+    let detail = e.to_string();
+    match *e {
+        UnknownError::Option { index }
+        | UnknownError::Derived { index }
+        | UnknownError::Active { index }
+        | UnknownError::Duplicate { index } => {
+            Problem::invalid(format!("unknown[{index}]"), detail).with_argument(id(index))
+        }
+        UnknownError::Prior { index, .. } => {
+            Problem::invalid(format!("p_active[{index}]"), detail).with_argument(id(index))
+        }
+        UnknownError::PriorCount { .. } => Problem::invalid("p_active", detail),
+        UnknownError::TooMany { limit, .. } => {
+            Problem::invalid("unknown", detail).with_limit("unknown", limit as u64)
+        }
+        UnknownError::TooManyUnknowns { .. } => {
+            Problem::invalid("unknown", detail).with_limit("unknown", unknown::MAX_UNKNOWNS as u64)
+        }
+        UnknownError::TooManyOptions => Problem::invalid("unknown", detail),
+    }
+}
+
+/// Base scores from preference orders (issue 25): user → order over the user's own arguments,
+/// under the extraction function named (default `from_rank_edged`). Errors name `orders.<user>`
+/// with the position in the order, or `extraction`. `scored(a)` says whether argument a was given
+/// a base score explicitly (then it may not be ordered too). Returns (argument index, score).
+pub fn order_scores(
+    qbaf: &Qbaf,
+    info: &[ArgumentInfo],
+    orders: &BTreeMap<String, String>,
+    extraction: Option<&str>,
+    scored: impl Fn(usize) -> bool,
+) -> Result<Vec<(usize, f64)>, Problem> {
+    let f: Extraction = match extraction {
+        Some(name) => name
+            .parse()
+            .map_err(|e: String| Problem::invalid("extraction", e))?,
+        None => Extraction::default(),
+    };
+    let mut out = Vec::new();
+    for (user, text) in orders {
+        let field = format!("orders.{user}");
+        let order = PreferenceOrder::parse(text)
+            .map_err(|e| Problem::invalid(&field, format!("{text:?} {e}")))?;
+        for (item, (_, score)) in order.items.iter().zip(order.base_scores(f)) {
+            let at = |what: String| {
+                Problem::invalid(
+                    &field,
+                    format!("{text:?} at position {}: {what}", item.position),
+                )
+                .with_argument(&item.id)
+            };
+            let a = qbaf
+                .index_of(&item.id)
+                .ok_or_else(|| at(format!("{} is not an argument", item.id)))?;
+            if info.get(a).and_then(|i| i.owner.as_deref()) != Some(user.as_str()) {
+                return Err(at(format!(
+                    "{} is not an argument of {user}; an order ranks its user's own arguments",
+                    item.id
+                )));
+            }
+            if scored(a) {
+                return Err(at(format!(
+                    "{} also gives a base_score; give an argument either a score or a place in an order",
+                    item.id
+                )));
+            }
+            out.push((a, score));
+        }
+    }
+    Ok(out)
 }
 
 /// A validated evaluation request: the QBAF and, when options were given, the MUP-QBAF with its state.
@@ -228,6 +502,12 @@ pub struct Parsed {
     pub explain: ExplainOptions,
     /// RK4 settings for cyclic graphs.
     pub solver: SolverOptions,
+    /// The unknowns (argument indices, in request order) and their priors.
+    pub unknown: Option<(Vec<usize>, Option<Vec<f64>>)>,
+    /// Rank what to check next.
+    pub next: bool,
+    /// Compute the margin.
+    pub robustness: bool,
 }
 
 impl EvaluateRequest {
@@ -247,10 +527,54 @@ impl EvaluateRequest {
             qbaf.push_relation(r.kind, &r.from, &r.to, i)
                 .map_err(|e| Problem::from_qbaf(&e, "arguments", "relations"))?;
         }
+        match &self.orders {
+            Some(orders) => {
+                let scores = order_scores(&qbaf, &info, orders, self.extraction.as_deref(), |a| {
+                    self.arguments[a].base_score.is_some()
+                })?;
+                for (a, score) in scores {
+                    let score = BaseScore::new(score)
+                        .map_err(|e| Problem::invalid("extraction", e.to_string()))?;
+                    qbaf.set_base_score(a, score);
+                }
+            }
+            None if self.extraction.is_some() => {
+                return Err(Problem::invalid(
+                    "extraction",
+                    "an extraction function needs `orders`",
+                ));
+            }
+            None => {}
+        }
         let semantics = self.semantics.unwrap_or_default();
         let explain = self.explain.unwrap_or(false);
         let counterfactuals = self.counterfactuals.unwrap_or(false);
+        let next = self.next.unwrap_or(false);
+        let robustness = self.robustness.unwrap_or(false);
+        if self.unknown.is_none() {
+            if self.p_active.is_some() {
+                return Err(Problem::invalid("p_active", "p_active needs `unknown`"));
+            }
+            if next {
+                return Err(Problem::invalid(
+                    "next",
+                    "what to check next needs `unknown`",
+                ));
+            }
+        }
         if self.options.is_none() {
+            if self.unknown.is_some() {
+                return Err(Problem::invalid(
+                    "unknown",
+                    "unknown observations need `options` (a decision)",
+                ));
+            }
+            if robustness {
+                return Err(Problem::invalid(
+                    "robustness",
+                    "robustness needs `options` (a decision)",
+                ));
+            }
             if self.preferences.is_some() {
                 return Err(Problem::invalid(
                     "preferences",
@@ -312,6 +636,7 @@ impl EvaluateRequest {
             None
         };
 
+        let mut unknowns = None;
         let mup = match &self.options {
             None => None,
             Some(ids) => {
@@ -355,13 +680,32 @@ impl EvaluateRequest {
                 {
                     *t = framework.options().to_vec();
                 }
-                let state = State {
+                let mut state = State {
                     explicit: vec![true; qbaf.len()],
                     base: qbaf.base_scores().to_vec(),
                     profile,
                     semantics,
                     tie_policy,
                 };
+                if let Some(ids) = &self.unknown {
+                    let u = ids
+                        .iter()
+                        .enumerate()
+                        .map(|(i, id)| {
+                            qbaf.index_of(id).ok_or_else(|| {
+                                Problem::invalid(
+                                    format!("unknown[{i}]"),
+                                    format!("unknown {id:?} is not an argument"),
+                                )
+                                .with_argument(id)
+                            })
+                        })
+                        .collect::<Result<Vec<_>, _>>()?;
+                    unobserved(&framework, &mut state.explicit, &u);
+                    unknown::check(&framework, &state, &u, self.p_active.as_deref())
+                        .map_err(|e| unknown_problem(&framework, &u, &e))?;
+                    unknowns = Some((u, self.p_active.clone()));
+                }
                 Some((framework, state))
             }
         };
@@ -379,6 +723,9 @@ impl EvaluateRequest {
             counterfactuals,
             explain,
             solver,
+            unknown: unknowns,
+            next,
+            robustness,
         })
     }
 
@@ -418,6 +765,7 @@ pub fn evaluate(req: &EvaluateRequest) -> Result<EvaluateResponse, Problem> {
     let parsed = req.parse()?;
     let mut notes = Vec::new();
     let mut explanation = None;
+    let mut extra = Extra::default();
     let (strengths, converged, iterations, decision) = match &parsed.mup {
         Some((framework, state)) => {
             let e = framework.evaluate(state);
@@ -425,6 +773,17 @@ pub fn evaluate(req: &EvaluateRequest) -> Result<EvaluateResponse, Problem> {
                 let topics = parsed.topics.as_deref().unwrap_or(&[]);
                 let ex = explain_decision(framework, state, &e, topics, &parsed.explain);
                 explanation = Some(Explanation::from(&ex));
+            }
+            if let Some((u, p)) = &parsed.unknown {
+                let v = unknowns_view(framework, state, u, p.as_deref(), parsed.next)?;
+                extra.determined = Some(v.determined);
+                extra.outcomes = Some(v.outcomes);
+                extra.relevant = Some(v.relevant);
+                extra.next = v.next;
+            }
+            if parsed.robustness {
+                let m = robustness::margin(framework, state, &e, None);
+                extra.margin = Some(MarginView::new(framework, &m));
             }
             (e.strengths, true, 1, Some(Decision::from(&e.decision)))
         }
@@ -468,7 +827,41 @@ pub fn evaluate(req: &EvaluateRequest) -> Result<EvaluateResponse, Problem> {
         decision,
         explanation,
         notes,
+        determined: extra.determined,
+        outcomes: extra.outcomes,
+        relevant: extra.relevant,
+        next: extra.next,
+        margin: extra.margin,
     })
+}
+
+/// The issue-25 parts of a response, filled as they are computed.
+#[derive(Default)]
+struct Extra {
+    determined: Option<bool>,
+    outcomes: Option<Vec<OutcomeView>>,
+    relevant: Option<Vec<String>>,
+    next: Option<Vec<NextView>>,
+    margin: Option<MarginView>,
+}
+
+/// Marks the unknowns unobserved in a stateless request, where every listed argument is otherwise
+/// observed: the unknowns, and the derived arguments they support (transitively), which then follow
+/// their supporters instead of counting as observed.
+pub fn unobserved(framework: &MupFramework, explicit: &mut [bool], unknown: &[usize]) {
+    let t = framework.topology();
+    let mut downstream = vec![false; t.len()];
+    for &a in unknown {
+        downstream[t.position(a)] = true;
+        explicit[a] = false;
+    }
+    for p in 0..t.len() {
+        let a = t.order()[p] as usize;
+        if framework.is_derived(a) && t.supporters(p).iter().any(|&q| downstream[q as usize]) {
+            downstream[p] = true;
+            explicit[a] = false;
+        }
+    }
 }
 
 /// Parses a JSON body with the offending path in the error (`arguments[2].base_score: ...`).
@@ -813,5 +1206,172 @@ mod tests {
         assert!(r.converged);
         assert!(r.iterations > 1);
         assert!(r.decision.is_none());
+    }
+
+    /// Example 1 with T2-T5 unknown (T1 derived from them), as a stateless body.
+    fn example_1_unknown(extra: serde_json::Value) -> serde_json::Value {
+        let mut body = serde_json::json!({
+            "arguments": [
+                {"id": "r", "label": "Repeat the test"},
+                {"id": "not_r", "label": "Do not repeat the test"},
+                {"id": "CG4", "owner": "caregiver"},
+                {"id": "CG5", "owner": "caregiver"},
+                {"id": "CR3", "owner": "care_recipient"},
+                {"id": "T1", "owner": "task", "activation": "any_supporter"},
+                {"id": "T2", "owner": "task"},
+                {"id": "T3", "owner": "task", "label": "Lost balance"},
+                {"id": "T4", "owner": "task"},
+                {"id": "T5", "owner": "task"}
+            ],
+            "relations": [
+                {"type": "support", "from": "CG4", "to": "r"},
+                {"type": "attack", "from": "CG4", "to": "not_r"},
+                {"type": "support", "from": "CG5", "to": "r"},
+                {"type": "attack", "from": "CG5", "to": "not_r"},
+                {"type": "attack", "from": "CR3", "to": "r"},
+                {"type": "support", "from": "CR3", "to": "not_r"},
+                {"type": "support", "from": "T2", "to": "T1"},
+                {"type": "support", "from": "T3", "to": "T1"},
+                {"type": "support", "from": "T4", "to": "T1"},
+                {"type": "support", "from": "T5", "to": "T1"},
+                {"type": "attack", "from": "T1", "to": "r"},
+                {"type": "support", "from": "T1", "to": "not_r"}
+            ],
+            "options": ["r", "not_r"],
+            "preferences": {
+                "caregiver": {"r": "+", "not_r": "-"},
+                "care_recipient": {"r": "-", "not_r": "+"}
+            },
+            "unknown": ["T2", "T3", "T4", "T5"]
+        });
+        for (k, v) in extra.as_object().expect("an object") {
+            body[k] = v.clone();
+        }
+        body
+    }
+
+    #[test]
+    fn unknowns_next_and_margin_of_example_1() {
+        let r = eval(
+            &example_1_unknown(serde_json::json!({
+                "p_active": [0.1, 0.3, 0.2, 0.1], "next": true, "robustness": true
+            }))
+            .to_string(),
+        )
+        .unwrap();
+        // With every unknown inactive T1 follows them out: the decision is Example 1's, r.
+        assert_eq!(r.decision.unwrap().selected.as_deref(), Some("r"));
+        assert_eq!(r.determined, Some(false));
+        let o = r.outcomes.unwrap();
+        assert_eq!(o[0].selected.as_deref(), Some("not_r"));
+        assert_eq!((o[0].completions, o[1].completions), (15, 1));
+        // P(r) = P(no unknown active) = 0.9 · 0.7 · 0.8 · 0.9.
+        let p = 0.9 * 0.7 * 0.8 * 0.9;
+        assert!((o[1].probability.unwrap() - p).abs() < 1e-12);
+        assert_eq!(r.relevant.unwrap(), ["T2", "T3", "T4", "T5"]);
+        // The likeliest observation settles it most often: T3 first.
+        let next = r.next.unwrap();
+        assert_eq!(next[0].argument, "T3");
+        assert!((next[0].p_determined - 0.3).abs() < 1e-12);
+        assert!(
+            next[0]
+                .sentence
+                .starts_with("Whether \"Lost balance\" holds settles it only if it does")
+        );
+        let m = r.margin.unwrap();
+        assert!(m.lower > 0.0 && m.upper.is_some_and(|u| u >= m.lower));
+        assert!(!m.perturbation.is_empty());
+    }
+
+    #[test]
+    fn unknown_errors_name_the_field() {
+        let field = |extra: serde_json::Value| {
+            let p = eval(&example_1_unknown(extra).to_string()).unwrap_err();
+            assert_eq!(p.status, 422, "{p:?}");
+            p.field.unwrap_or_default()
+        };
+        assert_eq!(
+            field(serde_json::json!({"unknown": ["T2", "X"]})),
+            "unknown[1]"
+        );
+        assert_eq!(
+            field(serde_json::json!({"unknown": ["T2", "r"]})),
+            "unknown[1]"
+        );
+        assert_eq!(field(serde_json::json!({"unknown": ["T1"]})), "unknown[0]");
+        assert_eq!(
+            field(serde_json::json!({"unknown": ["T2", "T2"]})),
+            "unknown[1]"
+        );
+        assert_eq!(
+            field(serde_json::json!({"p_active": [0.5, 2.0, 0.5, 0.5]})),
+            "p_active[1]"
+        );
+        assert_eq!(field(serde_json::json!({"p_active": [0.5]})), "p_active");
+        assert_eq!(
+            field(serde_json::json!({"options": null, "preferences": null})),
+            "unknown"
+        );
+        assert_eq!(
+            field(serde_json::json!({"unknown": null, "next": true})),
+            "next"
+        );
+        assert_eq!(
+            field(serde_json::json!({"orders": {"caregiver": "CG4 > "}})),
+            "orders.caregiver"
+        );
+        assert_eq!(
+            field(serde_json::json!({"orders": {"caregiver": "CG4 > CR3"}})),
+            "orders.caregiver"
+        );
+        assert_eq!(
+            field(serde_json::json!({"orders": {"caregiver": "CG4 > CG5"}, "extraction": "cubic"})),
+            "extraction"
+        );
+        assert_eq!(
+            field(serde_json::json!({"extraction": "linear"})),
+            "extraction"
+        );
+    }
+
+    #[test]
+    fn too_many_relevant_unknowns_is_a_422_with_the_limit() {
+        let mut body = example_1_unknown(serde_json::json!({}));
+        let mut unknown = Vec::new();
+        for i in 0..21 {
+            let id = format!("X{i}");
+            body["arguments"]
+                .as_array_mut()
+                .unwrap()
+                .push(serde_json::json!({"id": id, "owner": "task"}));
+            body["relations"]
+                .as_array_mut()
+                .unwrap()
+                .push(serde_json::json!({"type": "support", "from": id, "to": "T1"}));
+            unknown.push(id);
+        }
+        body["unknown"] = serde_json::json!(unknown);
+        let p = eval(&body.to_string()).unwrap_err();
+        assert_eq!(p.field.as_deref(), Some("unknown"));
+        assert!(p.detail.contains("at most 20"), "{}", p.detail);
+    }
+
+    #[test]
+    fn orders_become_base_scores() {
+        let r = eval(
+            &example_1_unknown(serde_json::json!({
+                "unknown": null,
+                "orders": {"caregiver": "CG4 >> CG5"},
+                "extraction": "from_rank"
+            }))
+            .to_string(),
+        )
+        .unwrap();
+        // R = 4: CG4 (4 − 1 + 1)/5 = 0.8, CG5 (4 − 4 + 1)/5 = 0.2; both weigh in on r and not_r.
+        let s = r.strengths;
+        assert!(
+            (s["CG4"] - 0.8).abs() < 1e-12 && (s["CG5"] - 0.2).abs() < 1e-12,
+            "{s:?}"
+        );
     }
 }

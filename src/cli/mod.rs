@@ -6,6 +6,7 @@ use mupqbaf::api::Problem;
 
 pub mod analyze;
 pub mod convert;
+pub mod unknowns;
 
 /// The commands' shared ending: output on stdout and exit 0, or the problem document on stderr and
 /// exit 2 (API.md, "Command line").

@@ -308,8 +308,8 @@ fn search<S: Semantics>(
     }
 }
 
-/// `x` with the fewest decimals (2 to 6) that keep it non-zero, rounded down (`up`: up), so the
-/// sentence never claims more than the bound.
+/// `x` with the fewest decimals (2 to 6) that say it, rounded down (`up`: up), so the sentence
+/// never claims more than the bound.
 fn decimals(x: f64, up: bool) -> String {
     for d in 2..=6 {
         let scale = 10f64.powi(d);
@@ -318,7 +318,9 @@ fn decimals(x: f64, up: bool) -> String {
         } else {
             (x * scale).floor()
         } / scale;
-        if v > 0.0 || d == 6 {
+        // Down: the first non-zero; up: the first within half the value of it (not "0.01" for 8e-6).
+        let close = if up { v <= 1.5 * x } else { v > 0.0 };
+        if close || d == 6 {
             return format!("{v:.*}", d as usize);
         }
     }
@@ -421,5 +423,6 @@ mod tests {
         assert_eq!(decimals(0.0849, false), "0.08");
         assert_eq!(decimals(0.0841, true), "0.09");
         assert_eq!(decimals(0.00042, false), "0.0004");
+        assert_eq!(decimals(7.9e-6, true), "0.00001");
     }
 }

@@ -44,6 +44,7 @@ from .difference import Difference
 from .erasure_list import ErasureList
 from .erasure_view import ErasureView
 from .evaluate_request import EvaluateRequest
+from .evaluate_request_orders_type_0 import EvaluateRequestOrdersType0
 from .evaluate_response import EvaluateResponse
 from .evaluate_response_strengths import EvaluateResponseStrengths
 from .event_list import EventList
@@ -70,9 +71,13 @@ from .interaction_view_features import InteractionViewFeatures
 from .interaction_view_labels import InteractionViewLabels
 from .list_sessions_include import ListSessionsInclude
 from .list_sessions_order import ListSessionsOrder
+from .margin_view import MarginView
+from .margin_view_perturbation import MarginViewPerturbation
 from .method import Method
+from .next_view import NextView
 from .observation_view import ObservationView
 from .openapi_response_200 import OpenapiResponse200
+from .outcome_view import OutcomeView
 from .pair_order import PairOrder
 from .past_decision_view import PastDecisionView
 from .past_decision_view_strengths import PastDecisionViewStrengths
@@ -148,6 +153,7 @@ __all__ = (
     "ErasureList",
     "ErasureView",
     "EvaluateRequest",
+    "EvaluateRequestOrdersType0",
     "EvaluateResponse",
     "EvaluateResponseStrengths",
     "EventList",
@@ -174,9 +180,13 @@ __all__ = (
     "InteractionViewLabels",
     "ListSessionsInclude",
     "ListSessionsOrder",
+    "MarginView",
+    "MarginViewPerturbation",
     "Method",
+    "NextView",
     "ObservationView",
     "OpenapiResponse200",
+    "OutcomeView",
     "PairOrder",
     "PastDecisionView",
     "PastDecisionViewStrengths",
