@@ -40,7 +40,9 @@ class EvaluateResponse:
             base score changes the outcome; the `perturbation` (at most `upper` each) does.
         next_ (list[NextView] | Unset): With `next`: what to check next, best first.
         notes (list[str] | Unset): Remarks about how the request was handled.
-        outcomes (list[OutcomeView] | Unset): With `unknown`: the possible outcomes, most completions first.
+        outcomes (list[OutcomeView] | Unset): With `unknown`: the possible outcomes, the likeliest first (with
+            `p_active`), then most
+            completions.
         relevant (list[str] | Unset): With `unknown`: the unknowns two completions differing only in which decide
             differently.
     """
