@@ -33,6 +33,7 @@ mod rules;
 mod search;
 mod stream;
 mod ui;
+mod unknowns;
 mod upgrade;
 mod words;
 mod write_size;

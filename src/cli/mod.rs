@@ -7,6 +7,7 @@ use mupqbaf::app::Rejection;
 
 pub mod analyze;
 pub mod convert;
+pub mod unknowns;
 
 /// Whether a JSON body is an interaction (it has `features`), read without building the document:
 /// a body of 10^6 arguments as a `serde_json::Value` takes more memory than its evaluation.

@@ -7,6 +7,7 @@ pub mod change;
 pub mod cost;
 pub mod counterfactual;
 pub mod rae;
+pub mod robustness;
 #[cfg(test)]
 pub(crate) mod stops;
 pub mod text;

@@ -108,7 +108,7 @@ def sync_detailed(
     cursor: str | Unset = UNSET,
 ) -> Response[ErasureList | Problem]:
     """Erased sessions, newest first: the audit trail of erasures (kept when the session's data is
-    gone; README "Retention").
+    gone; docs/GUIDE.md "Audit trail, past decisions and retention").
 
      With API keys on, needs a key of role `admin` or above.
 
@@ -143,7 +143,7 @@ def sync(
     cursor: str | Unset = UNSET,
 ) -> ErasureList | Problem | None:
     """Erased sessions, newest first: the audit trail of erasures (kept when the session's data is
-    gone; README "Retention").
+    gone; docs/GUIDE.md "Audit trail, past decisions and retention").
 
      With API keys on, needs a key of role `admin` or above.
 
@@ -173,7 +173,7 @@ async def asyncio_detailed(
     cursor: str | Unset = UNSET,
 ) -> Response[ErasureList | Problem]:
     """Erased sessions, newest first: the audit trail of erasures (kept when the session's data is
-    gone; README "Retention").
+    gone; docs/GUIDE.md "Audit trail, past decisions and retention").
 
      With API keys on, needs a key of role `admin` or above.
 
@@ -206,7 +206,7 @@ async def asyncio(
     cursor: str | Unset = UNSET,
 ) -> ErasureList | Problem | None:
     """Erased sessions, newest first: the audit trail of erasures (kept when the session's data is
-    gone; README "Retention").
+    gone; docs/GUIDE.md "Audit trail, past decisions and retention").
 
      With API keys on, needs a key of role `admin` or above.
 
