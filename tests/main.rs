@@ -11,6 +11,7 @@ mod app;
 mod auth;
 mod bounded;
 mod change;
+mod change_paths;
 mod cli;
 mod crash;
 mod curl;

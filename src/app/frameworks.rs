@@ -152,3 +152,137 @@ impl Frameworks {
         self.templates.write().unwrap_or_else(|e| e.into_inner())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::app::clock::SystemClock;
+    use crate::app::idempotency::{Begin, DEFAULT_IDEMPOTENCY_TTL, Idempotent};
+    use crate::app::session::{ArgumentDef, RelationDef, UserDef};
+    use crate::app::store::{IdempotencyKey, StoredResponse};
+    use crate::qbaf::RelationKind;
+
+    fn def(id: &str) -> FrameworkDef {
+        let arg = |id: &str, owner: &str| ArgumentDef {
+            id: id.into(),
+            base_score: Some(0.5),
+            owner: Some(owner.into()),
+            ..ArgumentDef::default()
+        };
+        FrameworkDef {
+            id: id.into(),
+            name: id.into(),
+            description: None,
+            semantics: None,
+            tie_policy: None,
+            options: vec![arg("o1", "option"), arg("o2", "option")],
+            users: vec![UserDef {
+                id: "u".into(),
+                label: None,
+            }],
+            arguments: vec![arg("a", "u")],
+            relations: vec![RelationDef {
+                kind: RelationKind::Support,
+                from: "a".into(),
+                to: "o1".into(),
+            }],
+        }
+    }
+
+    async fn rooms() -> (Arc<Idempotency>, Frameworks) {
+        let store: Arc<dyn SessionStore> = Arc::new(
+            crate::store::sqlite::SqliteStore::open_url("sqlite::memory:")
+                .await
+                .unwrap(),
+        );
+        let clock: Arc<dyn Clock> = Arc::new(SystemClock);
+        let idempotency = Arc::new(Idempotency::new(
+            store.clone(),
+            clock.clone(),
+            DEFAULT_IDEMPOTENCY_TTL,
+        ));
+        let frameworks = Frameworks::new(store, clock, idempotency.clone());
+        (idempotency, frameworks)
+    }
+
+    #[tokio::test]
+    async fn a_framework_is_stored_once_and_compiled_once() {
+        let (_, frameworks) = rooms().await;
+        let template = Template::compile(def("f")).unwrap();
+        let record = frameworks.create(template.clone()).await.unwrap();
+        assert!(!record.builtin);
+        assert_eq!(frameworks.get("f").await.unwrap().def, def("f"));
+        assert!(matches!(
+            frameworks.create(template).await,
+            Err(AppError::Exists(id)) if id == "f"
+        ));
+        let first = frameworks.template("f").await.unwrap().unwrap();
+        let again = frameworks.template("f").await.unwrap().unwrap();
+        assert!(Arc::ptr_eq(&first, &again), "compiled once, then kept");
+        assert!(frameworks.template("nope").await.unwrap().is_none());
+        assert!(matches!(
+            frameworks.get("nope").await,
+            Err(AppError::NotFound {
+                what: "framework",
+                ..
+            })
+        ));
+        // Built-ins are installed once; a second start changes nothing.
+        frameworks.ensure(vec![def("b")]).await.unwrap();
+        frameworks.ensure(vec![def("b")]).await.unwrap();
+        let listed: Vec<String> = frameworks
+            .list(None, 10)
+            .await
+            .unwrap()
+            .into_iter()
+            .map(|r| r.def.id)
+            .collect();
+        assert_eq!(listed, ["b", "f"]);
+    }
+
+    #[tokio::test]
+    async fn a_keyed_creation_is_answered_again_and_its_key_is_not_reused() {
+        let (idempotency, frameworks) = rooms().await;
+        let key = IdempotencyKey {
+            scope: "/v1/frameworks".into(),
+            principal: String::new(),
+            key: "k1".into(),
+        };
+        let respond = |r: &FrameworkRecord| StoredResponse {
+            status: 201,
+            headers: vec![],
+            body: r.def.id.clone().into_bytes(),
+        };
+        let claim = match idempotency.begin(&key, "fp").await.unwrap() {
+            Begin::Claimed(c) => c,
+            Begin::Replay(_) => panic!("nothing remembered yet"),
+        };
+        // While the first request runs, its key is taken.
+        assert!(matches!(
+            idempotency.begin(&key, "fp").await,
+            Err(AppError::KeyInFlight)
+        ));
+        let write = Write {
+            idempotent: Some(Idempotent {
+                key: key.clone(),
+                fingerprint: "fp".into(),
+                respond: &respond,
+            }),
+            committing: None,
+        };
+        let done = frameworks
+            .create_with(Template::compile(def("f")).unwrap(), write)
+            .await
+            .unwrap();
+        assert!(matches!(done, Outcome::Done(_)));
+        drop(claim);
+        match idempotency.begin(&key, "fp").await.unwrap() {
+            Begin::Replay(r) => assert_eq!(r.response.body, b"f"),
+            Begin::Claimed(_) => panic!("the response is remembered"),
+        }
+        assert!(matches!(
+            idempotency.begin(&key, "another body").await,
+            Err(AppError::KeyReused)
+        ));
+    }
+}

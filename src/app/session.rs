@@ -538,3 +538,94 @@ impl Template {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mup::Activation;
+
+    fn arg(id: &str, owner: &str, activation: Option<Activation>) -> ArgumentDef {
+        ArgumentDef {
+            id: id.into(),
+            base_score: Some(0.5),
+            owner: Some(owner.into()),
+            activation,
+            ..ArgumentDef::default()
+        }
+    }
+
+    fn support(from: &str, to: &str) -> RelationDef {
+        RelationDef {
+            kind: RelationKind::Support,
+            from: from.into(),
+            to: to.into(),
+        }
+    }
+
+    /// Options `o1`, `o2`; an observation `t` and a derived `d` it supports (as T3 and T1).
+    fn template() -> Template {
+        Template::compile(FrameworkDef {
+            id: "f".into(),
+            name: "f".into(),
+            description: None,
+            semantics: None,
+            tie_policy: None,
+            options: vec![arg("o1", "option", None), arg("o2", "option", None)],
+            users: vec![UserDef {
+                id: "u".into(),
+                label: None,
+            }],
+            arguments: vec![
+                arg("t", "task", None),
+                arg("d", "task", Some(Activation::AnySupporter)),
+            ],
+            relations: vec![support("t", "d"), support("d", "o2")],
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn apply_carries_out_a_change_on_a_copy() {
+        let s = Session::new(&template());
+        let change = Change {
+            activate: Some(vec!["t".into()]),
+            base_scores: Some(BTreeMap::from([("t".to_string(), 0.9)])),
+            ..Change::default()
+        };
+        let next = s.apply(&change).unwrap();
+        // The derived argument follows its supporter; the original is untouched.
+        assert_eq!(next.active_ids(), ["t", "d"]);
+        assert_eq!(next.explicit_ids(), ["t"]);
+        assert_eq!(next.base_scores()["t"], 0.9);
+        assert!(s.active_ids().is_empty());
+        // σ(o2) grows with the support through d: the decision moves to o2.
+        assert_eq!(next.evaluate().decision.selected.as_deref(), Some("o2"));
+        assert_eq!(change.weight(), 2);
+    }
+
+    #[test]
+    fn a_snapshot_restores_the_same_session() {
+        let t = template();
+        let next = Session::new(&t)
+            .apply(&Change {
+                activate: Some(vec!["t".into()]),
+                ..Change::default()
+            })
+            .unwrap();
+        let restored = Session::restore(&t, &next.snapshot()).unwrap();
+        assert_eq!(restored.snapshot(), next.snapshot());
+        assert_eq!(restored.active_ids(), next.active_ids());
+    }
+
+    #[test]
+    fn an_unknown_id_is_refused_not_ignored() {
+        let s = Session::new(&template());
+        let e = s
+            .apply(&Change {
+                activate: Some(vec!["zz".into()]),
+                ..Change::default()
+            })
+            .unwrap_err();
+        assert!(matches!(e, ApplyError::Unknown { id, .. } if id == "zz"));
+    }
+}

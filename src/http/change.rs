@@ -102,7 +102,7 @@ pub async fn what_if(
     headers: HeaderMap,
     ApiJson(change): ApiJson<ChangeSet>,
 ) -> Result<Json<WhatIfView>, ApiError> {
-    let precondition = super::sessions::if_match(&state, &id, &headers).await?;
+    let precondition = super::common::if_match(&state, &id, &headers).await?;
     let view = state
         .app()
         .what_if(

@@ -8,9 +8,10 @@ use axum::Json;
 use axum::extract::{Path, State};
 
 use super::AppState;
+use super::common::explain_level;
 use super::error::{ApiError, NotFoundError, QueryErrors, ServerErrors};
 use super::extract::ApiQuery;
-use super::sessions::{DecisionQuery, explain_level};
+use super::sessions::DecisionQuery;
 use crate::api::wire::Explanation;
 
 /// A decision by its `decision_id` (the one `X-Decision-Id` and the event log carry): its

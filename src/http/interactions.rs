@@ -21,6 +21,7 @@ use tokio::sync::OwnedSemaphorePermit;
 
 use super::AppState;
 use super::auth::Principal;
+use super::common::{explain_level, label_selectors, name};
 use super::error::{
     ApiError, ConditionalBodyErrors, IdempotencyErrors, InteractionChangeErrors, JsonBodyErrors,
     NotFoundError, PreconditionError, QueryErrors, ServerErrors,
@@ -30,7 +31,7 @@ use super::extract::{
     foreign_cursor, if_match_allows, limit, page, version_bound,
 };
 use super::idempotency::{self, IdempotencyKeyHeader, start, write};
-use super::sessions::{DecisionQuery, DeleteQuery, explain_level, label_selectors, name};
+use super::sessions::{DecisionQuery, DeleteQuery};
 use super::stream::{Item, Waiter, Wake, respond, resume_after, too_many_streams};
 use crate::api::Problem;
 use crate::api::interaction::{CreateInteraction, InteractionChange, resolve_interaction_change};

@@ -7,6 +7,7 @@ pub mod auth;
 pub mod bag;
 pub mod change;
 pub mod cli;
+mod common;
 pub mod conn;
 pub mod contract;
 pub mod decisions;

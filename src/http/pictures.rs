@@ -17,9 +17,9 @@ use axum::http::{HeaderMap, HeaderName, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 
 use super::AppState;
+use super::common::session_headers;
 use super::error::{ApiError, NotFoundError, ServerErrors};
 use super::extract::not_modified;
-use super::sessions::session_headers;
 use crate::api::Problem;
 use crate::api::evaluate::EvaluateRequest;
 use crate::api::picture::{

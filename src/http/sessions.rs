@@ -2,6 +2,9 @@
 //! decision (optionally explained) and the event log. Each handler extracts, calls the session
 //! service (`app::sessions`) and maps the result to a status, headers and a body.
 
+use super::common::{
+    explain_level, if_match, label_selectors, name, outcome, session_headers, status_filter,
+};
 use crate::api::views::sessions::{DecisionView, EventList, SessionList, SessionSummary};
 use std::collections::BTreeMap;
 
@@ -19,14 +22,12 @@ use super::error::{
     JsonBodyErrors, NotFoundError, PreconditionError, QueryErrors, ServerErrors,
 };
 use super::extract::{
-    ApiJsonBytes, ApiQuery, check_if_match, decode_cursor, encode_cursor, etag, filter_fingerprint,
-    flag, foreign_cursor, if_match_allows, limit, not_modified, page, version_bound,
+    ApiJsonBytes, ApiQuery, decode_cursor, encode_cursor, filter_fingerprint, foreign_cursor,
+    limit, not_modified, page, version_bound,
 };
 use super::idempotency::{self, IdempotencyKeyHeader, start, write};
 use crate::api::Problem;
-use crate::api::session::{
-    ChangeSet, CreateSession, EventView, SessionView, resolve_labels, validate_actor,
-};
+use crate::api::session::{ChangeSet, CreateSession, EventView, SessionView, validate_actor};
 use crate::api::wire::Explanation;
 use crate::app::sessions::Precondition;
 use crate::app::store::{EventWindow, ListCursor, ListOrder, SessionFilter};
@@ -88,49 +89,6 @@ pub struct SessionQuery {
     pub limit: Option<String>,
     /// The `next` of the previous page, with the same filters and order (another's is a 422).
     pub cursor: Option<String>,
-}
-
-/// `label=key=value` selectors (at most [`MAX_LABEL_SELECTORS`]), each checked by the labels'
-/// own rules; 422 naming `label`.
-pub(super) fn label_selectors(selectors: &[String]) -> Result<Vec<(String, String)>, Problem> {
-    if selectors.len() > MAX_LABEL_SELECTORS {
-        return Err(Problem::invalid(
-            "label",
-            format!("at most {MAX_LABEL_SELECTORS} label selectors"),
-        ));
-    }
-    selectors
-        .iter()
-        .map(|selector| {
-            let (key, value) = selector.split_once('=').ok_or_else(|| {
-                Problem::invalid(
-                    "label",
-                    format!("a label selector is key=value, not {selector:?}"),
-                )
-            })?;
-            // The same rules as the labels themselves: a selector that breaks them is a
-            // mistake, not a filter that matches nothing.
-            let change = BTreeMap::from([(key.to_string(), Some(value.to_string()))]);
-            resolve_labels(&BTreeMap::new(), &change).map_err(|mut p| {
-                p.field = Some("label".into());
-                p
-            })?;
-            Ok((key.to_string(), value.to_string()))
-        })
-        .collect()
-}
-
-/// `status=resolved|tie`; 422 naming `status`.
-pub(super) fn status_filter(raw: Option<&str>) -> Result<Option<DecisionStatus>, Problem> {
-    match raw {
-        None => Ok(None),
-        Some("resolved") => Ok(Some(DecisionStatus::Resolved)),
-        Some("tie") => Ok(Some(DecisionStatus::Tie)),
-        Some(other) => Err(Problem::invalid(
-            "status",
-            format!("status is resolved or tie, not {other:?}"),
-        )),
-    }
 }
 
 /// Most `label` selectors of one list request.
@@ -271,60 +229,8 @@ pub struct DecisionQuery {
     pub counterfactuals: Option<String>,
 }
 
-/// The explanation `?explain=&counterfactuals=` asks for.
-pub fn explain_level(q: &DecisionQuery) -> Result<Explain, Problem> {
-    let counterfactuals = flag(q.counterfactuals.as_deref(), "counterfactuals")?;
-    Ok(
-        match (flag(q.explain.as_deref(), "explain")?, counterfactuals) {
-            (_, true) => Explain::WithCounterfactuals,
-            (true, false) => Explain::Relations,
-            (false, false) => Explain::None,
-        },
-    )
-}
-
-/// `ETag` and `X-Decision-Id` (and `Location` when given).
-pub(super) fn session_headers(
-    version: i64,
-    decision_id: &str,
-    location: Option<&str>,
-) -> HeaderMap {
-    let mut h = HeaderMap::new();
-    if let Ok(v) = HeaderValue::from_str(&etag(version)) {
-        h.insert(header::ETAG, v);
-    }
-    if let Ok(v) = HeaderValue::from_str(decision_id) {
-        h.insert(X_DECISION_ID, v);
-    }
-    if let Some(v) = location.and_then(|l| HeaderValue::from_str(l).ok()) {
-        h.insert(header::LOCATION, v);
-    }
-    h
-}
-
-/// The authenticated caller's name (API keys on).
-pub(super) fn name(principal: &Option<Extension<Principal>>) -> Option<&str> {
-    principal.as_ref().map(|Extension(p)| p.name.as_str())
-}
-
 fn view(entry: &Entry) -> SessionView {
     SessionView::new(&entry.meta, &entry.session, &entry.decision)
-}
-
-/// The `If-Match` precondition of a request, when it has one. One that is not an entity tag is a
-/// 400 saying so, with the session's current `ETag` (so the client can fix it without a re-read).
-pub(super) async fn if_match<'a>(
-    state: &AppState,
-    id: &str,
-    headers: &'a HeaderMap,
-) -> Result<Option<impl Fn(i64) -> bool + Send + Sync + 'a>, ApiError> {
-    if let Err(p) = check_if_match(headers) {
-        let current = state.app().get(id).await?.meta.version;
-        return Err(ApiError::Unmatchable(p, current));
-    }
-    Ok(headers
-        .contains_key(header::IF_MATCH)
-        .then_some(move |version| if_match_allows(headers, version)))
 }
 
 /// `ETag`, `X-Decision-Id` and `Location` of a created session.
@@ -735,8 +641,3 @@ pub async fn events(
 
 /// What a decision chose: the selected option and whether it was a tie.
 pub(super) type Chose = (Option<String>, DecisionStatus);
-
-/// The [`Chose`] of a recorded decision (what an event's change explanation link depends on).
-pub(super) fn outcome(d: &crate::app::session::SessionDecision) -> Chose {
-    (d.decision.selected.clone(), d.decision.status)
-}

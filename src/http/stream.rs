@@ -32,9 +32,10 @@ use tokio::sync::broadcast::error::RecvError;
 use tokio::sync::{OwnedSemaphorePermit, broadcast, watch};
 
 use super::AppState;
+use super::common::{label_selectors, outcome, status_filter};
 use super::error::{ApiError, NotFoundError, ServerErrors, problem_response};
 use super::extract::{ApiQuery, version_bound};
-use super::sessions::{Chose, label_selectors, outcome, status_filter};
+use super::sessions::Chose;
 use crate::api::Problem;
 use crate::api::session::EventView;
 use crate::app::AppError;
