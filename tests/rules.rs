@@ -122,6 +122,36 @@ async fn patch_what_if_and_interactions_refuse_the_same_bodies_alike() {
             "invalid-value",
         ),
         (
+            "an argument the framework has",
+            json!({"add_arguments": [arg("CG4")]}),
+            false,
+            "duplicate-argument",
+        ),
+        (
+            "a relation the framework has",
+            json!({"add_relations": [{"type": "attack", "from": "CG4", "to": "not_r"}]}),
+            false,
+            "duplicate-relation",
+        ),
+        (
+            "a support where an attack is",
+            json!({"add_relations": [{"type": "support", "from": "CG4", "to": "not_r"}]}),
+            false,
+            "attack-and-support",
+        ),
+        (
+            "an argument with no path to an option",
+            json!({"add_arguments": [arg("X9")]}),
+            false,
+            "invalid-structure",
+        ),
+        (
+            "a relation from an unknown argument",
+            json!({"add_relations": [{"type": "support", "from": "NOPE", "to": "r"}]}),
+            false,
+            "unknown-argument",
+        ),
+        (
             "a bad actor",
             json!({"activate": ["CG5"], "actor": ""}),
             true,
