@@ -25,6 +25,18 @@ use crate::app::sessions::Precondition;
 /// bodies with the same options and semantics): both decisions, whether the options' order
 /// changed, and the minimal sufficient, counterfactual and necessary sets of arguments
 /// (Kampik, Čyras & Ruiz Alarcón 2024), each counterfactual with a sentence.
+///
+/// A change explanation reads each state as the QBAF of its present arguments: an argument a
+/// framework declares but a session has not activated is the same as one a request leaves out, so
+/// `POST /v1/evaluate/change`, a session event's explanation and what-if give the same sets for the
+/// same change. Undoing an argument restores its presence, base score and relations into arguments
+/// the earlier state has; a relation into an argument only the new state has belongs to that new
+/// argument, and a relation into an argument only the earlier state had comes back only when both
+/// its ends are undone. This is the reversal of the authors' library QBAF-Py: a new argument `n`
+/// that `a` supports is explained by `{n}` alone, because the support arrived with `n`; undoing the
+/// withdrawal of `n` needs both `n` and `a`'s support of it (sufficient `{a}`, `{n}`, counterfactual
+/// `{a, n}`). The search checks subsets by increasing size within a 2 s time budget, is exact while
+/// the budget lasts, and reports what it covered in `search`.
 #[utoipa::path(post, operation_id = "evaluateChange", path = "/v1/evaluate/change", tag = "evaluate",
     request_body = ChangeRequest,
     responses(

@@ -125,7 +125,19 @@ def sync_detailed(
     changed, and the minimal sufficient, counterfactual and necessary sets of arguments
     (Kampik, Čyras & Ruiz Alarcón 2024), each counterfactual with a sentence.
 
-     With API keys on, needs a key of role `robot` or above.
+     A change explanation reads each state as the QBAF of its present arguments: an argument a
+    framework declares but a session has not activated is the same as one a request leaves out, so
+    `POST /v1/evaluate/change`, a session event's explanation and what-if give the same sets for the
+    same change. Undoing an argument restores its presence, base score and relations into arguments
+    the earlier state has; a relation into an argument only the new state has belongs to that new
+    argument, and a relation into an argument only the earlier state had comes back only when both
+    its ends are undone. This is the reversal of the authors' library QBAF-Py: a new argument `n`
+    that `a` supports is explained by `{n}` alone, because the support arrived with `n`; undoing the
+    withdrawal of `n` needs both `n` and `a`'s support of it (sufficient `{a}`, `{n}`, counterfactual
+    `{a, n}`). The search checks subsets by increasing size within a 2 s time budget, is exact while
+    the budget lasts, and reports what it covered in `search`.
+
+    With API keys on, needs a key of role `robot` or above.
 
     Args:
         body (ChangeRequest): Body of `POST /v1/evaluate/change`: two `POST /v1/evaluate` bodies
@@ -172,7 +184,19 @@ def sync(
     changed, and the minimal sufficient, counterfactual and necessary sets of arguments
     (Kampik, Čyras & Ruiz Alarcón 2024), each counterfactual with a sentence.
 
-     With API keys on, needs a key of role `robot` or above.
+     A change explanation reads each state as the QBAF of its present arguments: an argument a
+    framework declares but a session has not activated is the same as one a request leaves out, so
+    `POST /v1/evaluate/change`, a session event's explanation and what-if give the same sets for the
+    same change. Undoing an argument restores its presence, base score and relations into arguments
+    the earlier state has; a relation into an argument only the new state has belongs to that new
+    argument, and a relation into an argument only the earlier state had comes back only when both
+    its ends are undone. This is the reversal of the authors' library QBAF-Py: a new argument `n`
+    that `a` supports is explained by `{n}` alone, because the support arrived with `n`; undoing the
+    withdrawal of `n` needs both `n` and `a`'s support of it (sufficient `{a}`, `{n}`, counterfactual
+    `{a, n}`). The search checks subsets by increasing size within a 2 s time budget, is exact while
+    the budget lasts, and reports what it covered in `search`.
+
+    With API keys on, needs a key of role `robot` or above.
 
     Args:
         body (ChangeRequest): Body of `POST /v1/evaluate/change`: two `POST /v1/evaluate` bodies
@@ -214,7 +238,19 @@ async def asyncio_detailed(
     changed, and the minimal sufficient, counterfactual and necessary sets of arguments
     (Kampik, Čyras & Ruiz Alarcón 2024), each counterfactual with a sentence.
 
-     With API keys on, needs a key of role `robot` or above.
+     A change explanation reads each state as the QBAF of its present arguments: an argument a
+    framework declares but a session has not activated is the same as one a request leaves out, so
+    `POST /v1/evaluate/change`, a session event's explanation and what-if give the same sets for the
+    same change. Undoing an argument restores its presence, base score and relations into arguments
+    the earlier state has; a relation into an argument only the new state has belongs to that new
+    argument, and a relation into an argument only the earlier state had comes back only when both
+    its ends are undone. This is the reversal of the authors' library QBAF-Py: a new argument `n`
+    that `a` supports is explained by `{n}` alone, because the support arrived with `n`; undoing the
+    withdrawal of `n` needs both `n` and `a`'s support of it (sufficient `{a}`, `{n}`, counterfactual
+    `{a, n}`). The search checks subsets by increasing size within a 2 s time budget, is exact while
+    the budget lasts, and reports what it covered in `search`.
+
+    With API keys on, needs a key of role `robot` or above.
 
     Args:
         body (ChangeRequest): Body of `POST /v1/evaluate/change`: two `POST /v1/evaluate` bodies
@@ -259,7 +295,19 @@ async def asyncio(
     changed, and the minimal sufficient, counterfactual and necessary sets of arguments
     (Kampik, Čyras & Ruiz Alarcón 2024), each counterfactual with a sentence.
 
-     With API keys on, needs a key of role `robot` or above.
+     A change explanation reads each state as the QBAF of its present arguments: an argument a
+    framework declares but a session has not activated is the same as one a request leaves out, so
+    `POST /v1/evaluate/change`, a session event's explanation and what-if give the same sets for the
+    same change. Undoing an argument restores its presence, base score and relations into arguments
+    the earlier state has; a relation into an argument only the new state has belongs to that new
+    argument, and a relation into an argument only the earlier state had comes back only when both
+    its ends are undone. This is the reversal of the authors' library QBAF-Py: a new argument `n`
+    that `a` supports is explained by `{n}` alone, because the support arrived with `n`; undoing the
+    withdrawal of `n` needs both `n` and `a`'s support of it (sufficient `{a}`, `{n}`, counterfactual
+    `{a, n}`). The search checks subsets by increasing size within a 2 s time budget, is exact while
+    the budget lasts, and reports what it covered in `search`.
+
+    With API keys on, needs a key of role `robot` or above.
 
     Args:
         body (ChangeRequest): Body of `POST /v1/evaluate/change`: two `POST /v1/evaluate` bodies
