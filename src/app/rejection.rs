@@ -228,16 +228,6 @@ impl Rejection {
             ExtendError::Structure(s) => Self::from_structure(s, "options"),
         }
     }
-
-    /// The same refusal with its field (if any) placed under `prefix` (`features.speed`).
-    pub fn under(mut self, prefix: &str) -> Self {
-        self.field = Some(match self.field.take() {
-            Some(f) if f.starts_with('[') => format!("{prefix}{f}"),
-            Some(f) => format!("{prefix}.{f}"),
-            None => prefix.to_string(),
-        });
-        self
-    }
 }
 
 impl std::fmt::Display for Rejection {
@@ -277,14 +267,6 @@ mod tests {
             r.detail,
             "added: 3, more than the server's limit max_session_added_arguments = 2"
         );
-    }
-
-    #[test]
-    fn under_prefixes_the_field() {
-        let r = Rejection::invalid("activate[1]", "x").under("features.speed");
-        assert_eq!(r.field.as_deref(), Some("features.speed.activate[1]"));
-        let r = Rejection::new(RejectKind::EmptyChange, "x").under("features.speed");
-        assert_eq!(r.field.as_deref(), Some("features.speed"));
     }
 
     #[test]

@@ -495,11 +495,6 @@ impl Service {
         }
     }
 
-    /// How many sessions the store holds (for `--max-sessions`).
-    pub async fn session_count(&self) -> Result<u64, AppError> {
-        Ok(self.store.count().await?)
-    }
-
     /// The decision of `entry`'s version, with the explanation asked for, passed through `render`
     /// (e.g. serialisation). The rendered value is memoised with the entry, so a repeated read of
     /// an unchanged session costs a lookup. Explanations run on the blocking pool: exact Shapley
