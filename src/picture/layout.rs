@@ -107,7 +107,13 @@ pub fn feedback_arcs(g: &Graph<'_>) -> Vec<bool> {
         }
         state[root] = 1;
         let mut stack = vec![(root, 0usize)];
+        let mut steps = 0usize;
         while let Some(&mut (v, ref mut next)) = stack.last_mut() {
+            // One search can cover the whole graph: look at the interrupt on the way too.
+            steps += 1;
+            if steps % 4096 == 0 && interrupted() {
+                break;
+            }
             if let Some(&e) = out[v].get(*next) {
                 *next += 1;
                 let t = g.edges[e].1;
@@ -216,7 +222,8 @@ struct Layered {
 /// n²/2 dummies).
 pub const DUMMIES_PER_ITEM: usize = 4;
 
-fn build(g: &Graph<'_>, layer: &[usize]) -> Layered {
+/// `None` when interrupted.
+fn build(g: &Graph<'_>, layer: &[usize]) -> Option<Layered> {
     let mut vertices: Vec<Vertex> = vec![Vertex::Node; g.n];
     let mut layer_of = layer.to_vec();
     let mut key: Vec<(usize, usize, usize)> = (0..g.n).map(|v| (0, g.keys[v], 0)).collect();
@@ -239,9 +246,9 @@ fn build(g: &Graph<'_>, layer: &[usize]) -> Layered {
         routed[e] = true;
     }
     for (e, &(f, t)) in g.edges.iter().enumerate() {
-        // Interrupted: the rest are drawn straight (the caller drops the result).
+        // Interrupted: stop here (the caller drops the result).
         if e % 1024 == 0 && interrupted() {
-            routed.iter_mut().for_each(|r| *r = false);
+            return None;
         }
         let (lf, lt) = (layer[f], layer[t]);
         let mut chain = vec![f];
@@ -263,7 +270,10 @@ fn build(g: &Graph<'_>, layer: &[usize]) -> Layered {
     }
     let mut up = vec![Vec::new(); vertices.len()];
     let mut down = vec![Vec::new(); vertices.len()];
-    for chain in &chains {
+    for (e, chain) in chains.iter().enumerate() {
+        if e % 1024 == 0 && interrupted() {
+            return None;
+        }
         for w in chain.windows(2) {
             let (a, b) = (w[0], w[1]);
             // A straight long edge joins no adjacent layers: it takes no part in the ordering.
@@ -283,14 +293,14 @@ fn build(g: &Graph<'_>, layer: &[usize]) -> Layered {
             }
         }
     }
-    Layered {
+    Some(Layered {
         vertices,
         layer_of,
         up,
         down,
         chains,
         key,
-    }
+    })
 }
 
 /// Crossings between layer `l` and `l + 1` for the positions `pos`: the inversions of the lower
@@ -408,10 +418,9 @@ pub fn layout(g: &Graph<'_>, p: &Params) -> Layout {
     if interrupted() {
         return cut_short(g);
     }
-    let lg = build(g, &layer);
-    if interrupted() {
+    let Some(lg) = build(g, &layer) else {
         return cut_short(g);
-    }
+    };
     let count = lg.vertices.len();
     let top = lg.layer_of.iter().copied().max().unwrap_or(0);
 
@@ -448,6 +457,10 @@ pub fn layout(g: &Graph<'_>, p: &Params) -> Layout {
         }
     }
     let (crossings, order) = best;
+    // Interrupted: every pass below is linear but not free; the caller drops the result.
+    if interrupted() {
+        return cut_short(g);
+    }
 
     // Coordinates.
     let width = |v: usize| match lg.vertices[v] {
@@ -518,6 +531,9 @@ pub fn layout(g: &Graph<'_>, p: &Params) -> Layout {
                 x[v] = xv;
             }
         }
+    }
+    if interrupted() {
+        return cut_short(g);
     }
     let left = (0..count)
         .map(|v| x[v] - width(v) / 2.0)
@@ -768,7 +784,7 @@ mod tests {
             // Brute force over the laid-out segments of adjacent layers.
             let fb = feedback_arcs(&g);
             let (layer, _) = layers(&g, &fb);
-            let lg = build(&g, &layer);
+            let lg = build(&g, &layer).expect("not interrupted");
             let count = lg.vertices.len();
             let top = lg.layer_of.iter().copied().max().unwrap_or(0);
             let mut order: Vec<Vec<usize>> = vec![Vec::new(); top + 1];
