@@ -18,20 +18,18 @@ use serde_json::{Value, json};
 
 use crate::support::server::Process;
 
+/// A `--work-speed` no machine has: every estimate is admitted, so the tests below see
+/// computations that run until they are stopped.
+const FAST: &str = "1000000000000000";
+
 /// Starts the binary on a SQLite file in `dir` with the `extra` flags.
 async fn start(dir: &Path, extra: &[&str]) -> Process {
     Process::start(dir, &dir.join("db.sqlite"), extra).await
 }
 
-/// CPU seconds the process has used (user + system).
+/// CPU seconds the process has used.
 fn cpu_seconds(server: &Process) -> f64 {
-    let stat = std::fs::read_to_string(format!("/proc/{}/stat", server.pid())).expect("/proc stat");
-    // Fields after the command name, which is in parentheses and may hold spaces.
-    let rest = &stat[stat.rfind(')').expect("comm") + 2..];
-    let fields: Vec<&str> = rest.split_whitespace().collect();
-    let ticks: f64 =
-        fields[11].parse::<f64>().expect("utime") + fields[12].parse::<f64>().expect("stime");
-    ticks / 100.0 // USER_HZ is 100 on Linux
+    server.cpu_seconds()
 }
 
 /// Waits until the process has used almost no CPU over half a second; returns how long that took.
@@ -86,7 +84,12 @@ async fn metrics(http: &Client, server: &Process) -> String {
 #[tokio::test]
 async fn a_computation_past_the_request_timeout_answers_503_and_frees_its_core() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let server = start(dir.path(), &["--request-timeout", "2"]).await;
+    // A speed no machine has admits every estimate: the computation runs until it is stopped.
+    let server = start(
+        dir.path(),
+        &["--request-timeout", "2", "--work-speed", FAST],
+    )
+    .await;
     let http = Client::new();
     let started = Instant::now();
     let res = post(&http, &server, &hostile()).await;
@@ -118,6 +121,8 @@ async fn a_full_heavy_queue_refuses_with_retry_after_and_light_work_still_runs()
         &[
             "--request-timeout",
             "30",
+            "--work-speed",
+            FAST,
             "--heavy-workers",
             "1",
             "--heavy-queue",
@@ -189,7 +194,14 @@ async fn sigterm_ends_the_process_within_the_grace_period() {
     let dir = tempfile::tempdir().expect("tempdir");
     let mut server = start(
         dir.path(),
-        &["--request-timeout", "60", "--shutdown-grace", "1"],
+        &[
+            "--request-timeout",
+            "60",
+            "--work-speed",
+            FAST,
+            "--shutdown-grace",
+            "1",
+        ],
     )
     .await;
     let http = Client::new();

@@ -8,6 +8,7 @@ mod support;
 mod analysis;
 mod api;
 mod app;
+mod at_size;
 mod auth;
 mod bounded;
 mod change;

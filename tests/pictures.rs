@@ -490,7 +490,7 @@ async fn the_full_frailty_framework_and_two_hundred_arguments_render_without_ove
     );
 
     let body = generated(200);
-    let r = post_accept(&s, "/v1/evaluate", &body, "image/svg+xml").await;
+    let r = post_accept(&s, "/v1/evaluate?all=true", &body, "image/svg+xml").await;
     let drawn = parse_svg(r.ok_text("image/svg+xml"));
     assert_eq!(drawn.nodes.len(), 200);
     assert_eq!(
@@ -519,7 +519,7 @@ async fn an_explanation_cut_short_leaves_a_picture_without_colouring() {
     let mut body = generated(200);
     // 200,000 permutations of some 250 relations take far longer than a second.
     body["samples"] = json!(200_000);
-    let r = post_accept(&s, "/v1/evaluate", &body, "image/svg+xml").await;
+    let r = post_accept(&s, "/v1/evaluate?all=true", &body, "image/svg+xml").await;
     let drawn = parse_svg(r.ok_text("image/svg+xml"));
     assert_eq!(drawn.nodes.len(), 200);
     assert!(

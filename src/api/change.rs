@@ -14,7 +14,10 @@ use crate::explain::change::{
 
 use super::evaluate::EvaluateRequest;
 use super::wire::Decision;
+use crate::app::compute::Estimate;
 use crate::app::rejection::Rejection;
+use crate::explain::cost as units;
+use crate::mup::{MupFramework, State};
 
 /// Body of `POST /v1/evaluate/change`: two `POST /v1/evaluate` bodies with the same options and
 /// semantics (their `explain`, `counterfactuals` and `topics` are not used here).
@@ -218,6 +221,18 @@ pub fn explain_within(
 /// `POST /v1/evaluate/change`: validates both bodies (errors name `before.…` / `after.…`) and
 /// explains the change.
 pub fn evaluate_change(req: &ChangeRequest) -> Result<ChangeExplanationView, Rejection> {
+    Ok(parse_change(req)?.explain())
+}
+
+/// Both sides of a change request, validated: MUP-QBAFs with the same options in the same order
+/// and the same semantics.
+pub struct ChangeSides {
+    pub before: (MupFramework, State),
+    pub after: (MupFramework, State),
+}
+
+/// Validates both sides of a change request (errors name `before.…` / `after.…`).
+pub fn parse_change(req: &ChangeRequest) -> Result<ChangeSides, Rejection> {
     let side = |body: &EvaluateRequest, name: &str| {
         for (set, field) in [
             (body.explain.is_some(), "explain"),
@@ -268,19 +283,79 @@ pub fn evaluate_change(req: &ChangeRequest) -> Result<ChangeExplanationView, Rej
             "both sides must use the same semantics",
         ));
     }
-    let (be, ae) = (bf.evaluate(bs), af.evaluate(as_));
-    Ok(explain(
-        Decided {
-            framework: bf,
-            state: bs,
-            evaluation: &be,
-        },
-        Decided {
-            framework: af,
-            state: as_,
-            evaluation: &ae,
-        },
-    ))
+    let (Some(before), Some(after)) = (b.mup, a.mup) else {
+        return Err(Rejection::invalid(
+            "before.options",
+            "both sides need options",
+        ));
+    };
+    Ok(ChangeSides { before, after })
+}
+
+impl ChangeSides {
+    /// The change explanation from `before` to `after`.
+    pub fn explain(&self) -> ChangeExplanationView {
+        let ((bf, bs), (af, as_)) = (&self.before, &self.after);
+        let (be, ae) = (bf.evaluate(bs), af.evaluate(as_));
+        explain(
+            Decided {
+                framework: bf,
+                state: bs,
+                evaluation: &be,
+            },
+            Decided {
+                framework: af,
+                state: as_,
+                evaluation: &ae,
+            },
+        )
+    }
+
+    /// What [`ChangeSides::explain`] costs: both evaluations and the search over what differs,
+    /// cut by its time budget. The candidates are bounded by the arguments that differ
+    /// (presence, base score, activation) and the relations that differ or touch one.
+    pub fn estimate(&self) -> Estimate {
+        use std::collections::{HashMap, HashSet};
+        type Side = (MupFramework, State);
+        let arguments = |(f, state): &Side| -> HashMap<String, (f64, bool)> {
+            let q = f.qbaf();
+            (0..q.len())
+                .map(|a| (q.id(a).to_string(), (state.base[a], state.explicit[a])))
+                .collect()
+        };
+        let relations = |(f, _): &Side| -> HashSet<(String, String, bool)> {
+            let q = f.qbaf();
+            q.relations()
+                .iter()
+                .map(|r| {
+                    let attack = r.kind == crate::qbaf::RelationKind::Attack;
+                    (q.id(r.from).to_string(), q.id(r.to).to_string(), attack)
+                })
+                .collect()
+        };
+        let (g, h) = (arguments(&self.before), arguments(&self.after));
+        let differs: HashSet<&String> = g
+            .iter()
+            .filter(|(id, v)| h.get(*id) != Some(v))
+            .chain(h.iter().filter(|(id, v)| g.get(*id) != Some(v)))
+            .map(|(id, _)| id)
+            .collect();
+        let (rg, rh) = (relations(&self.before), relations(&self.after));
+        let touched = rg
+            .symmetric_difference(&rh)
+            .chain(
+                rh.iter()
+                    .filter(|r| differs.contains(&r.0) || differs.contains(&r.1)),
+            )
+            .count();
+        let (n, m) = (g.len().max(h.len()), rg.len().max(rh.len()));
+        let evaluations = units::pass(g.len(), rg.len()).plus(units::pass(h.len(), rh.len()));
+        Estimate::new(
+            evaluations.plus(units::change(n, m, differs.len() + touched)),
+            "after",
+            "explain a smaller change",
+        )
+    }
 }
 
 /// What a change set would lead to (`POST /v1/sessions/{id}/what-if`).

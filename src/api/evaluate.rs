@@ -6,8 +6,8 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::unknown::{self, Check, Outcome, OutcomeCount, UnknownError};
-use crate::app::compute::LIGHT_EXPLAIN_RELATIONS;
-use crate::app::work::Cost;
+use crate::app::compute::{EXPLAIN_REMEDY, Estimate};
+use crate::explain::cost::{self as units, ExplainSize};
 use crate::explain::robustness::{self, Margin};
 use crate::explain::{ExplainOptions, explain_decision, explain_qbaf, rae};
 use crate::mup::extraction::{Extraction, PreferenceOrder};
@@ -124,21 +124,6 @@ pub const MAX_SOLVER_STEPS: u32 = 1_000_000;
 /// units in the last place, so smaller tolerances only burn steps.
 pub const MIN_SOLVER_EPSILON: f64 = 1e-15;
 
-/// Requests with more arguments plus relations than this are heavy work (`app::work`).
-pub const LIGHT_SIZE: usize = 2_000;
-
-/// Cyclic requests whose (arguments + relations) × `max_steps` exceeds this are heavy work: the
-/// solver may need every step.
-pub const LIGHT_SOLVER_WORK: usize = 20_000_000;
-
-/// Counterfactuals of acyclic requests up to this many arguments plus relations are light work
-/// (each candidate argument is probed on a grid of base scores).
-pub const LIGHT_COUNTERFACTUAL_SIZE: usize = 200;
-
-/// Requests with more unknowns than this are heavy work: 2^12 completions take about a
-/// millisecond (BENCHMARKS.md "Unknowns"), each one more doubles it.
-pub const LIGHT_UNKNOWNS: usize = 12;
-
 impl SolverSettings {
     /// Validates the settings over the defaults.
     fn options(&self) -> Result<SolverOptions, Rejection> {
@@ -175,62 +160,100 @@ impl SolverSettings {
 }
 
 impl EvaluateRequest {
-    /// Whether answering may take long (see `app::work`): large graphs, explanations beyond the
-    /// ward-sized, and long possible cyclic solves are heavy; everything else is light.
-    pub fn cost(&self) -> Cost {
-        let size = self.arguments.len() + self.relations.len();
-        if size > LIGHT_SIZE {
-            return Cost::Heavy;
-        }
-        let steps = self
-            .solver
-            .as_ref()
-            .and_then(|s| s.max_steps)
-            .unwrap_or(SolverOptions::default().max_steps) as usize;
-        let cyclic = has_cycle(&self.arguments, &self.relations);
-        // Attributions of a cyclic graph solve it once per coalition or permutation prefix, and
-        // a fixed `samples` may ask for 200,000 permutations: only small acyclic ones are light.
-        let explain_light =
-            !cyclic && self.relations.len() <= LIGHT_EXPLAIN_RELATIONS && self.samples.is_none();
-        let unknowns = self.unknown.as_ref().map_or(0, Vec::len);
-        let heavy = (cyclic && size.saturating_mul(steps) > LIGHT_SOLVER_WORK)
-            || unknowns > LIGHT_UNKNOWNS
-            || (self.robustness == Some(true) && size > LIGHT_COUNTERFACTUAL_SIZE)
-            || (self.explain == Some(true) && !explain_light)
-            || (self.counterfactuals == Some(true) && (cyclic || size > LIGHT_COUNTERFACTUAL_SIZE));
-        if heavy { Cost::Heavy } else { Cost::Light }
+    /// What answering costs, known before the work starts: the request validated (linear) and
+    /// its estimate ([`Parsed::estimate`]). Every path that evaluates a request body (JSON or
+    /// picture answers, change explanations) admits it through this.
+    pub fn estimated(&self) -> Result<(Parsed, Estimate), Rejection> {
+        let parsed = self.parse()?;
+        let estimate = parsed.estimate();
+        Ok((parsed, estimate))
     }
 }
 
-/// Whether the relations (by argument id) form a cycle (Kahn's algorithm; unknown ids, which
-/// validation refuses later, are ignored).
-fn has_cycle(arguments: &[ArgumentDto], relations: &[RelationDto]) -> bool {
-    let index: std::collections::HashMap<&str, usize> = arguments
-        .iter()
-        .enumerate()
-        .map(|(i, a)| (a.id.as_str(), i))
-        .collect();
-    let mut indegree = vec![0usize; arguments.len()];
-    let mut out: Vec<Vec<usize>> = vec![Vec::new(); arguments.len()];
-    for r in relations {
-        if let (Some(&f), Some(&t)) = (index.get(r.from.as_str()), index.get(r.to.as_str())) {
-            out[f].push(t);
-            indegree[t] += 1;
-        }
-    }
-    let mut ready: Vec<usize> = (0..arguments.len()).filter(|&i| indegree[i] == 0).collect();
-    let mut seen = 0;
-    while let Some(v) = ready.pop() {
-        seen += 1;
-        for &t in &out[v] {
-            indegree[t] -= 1;
-            if indegree[t] == 0 {
-                ready.push(t);
+impl Parsed {
+    /// The estimate of evaluating this request with everything it asks for (`explain::cost`):
+    /// the evaluation (a pass, or a cyclic solve to `max_steps`), the explanation of its topics
+    /// with the sampling settings asked for, counterfactuals, unknowns and the margin. It names
+    /// the costliest part's field, so a refusal says what to ask for less of.
+    pub fn estimate(&self) -> Estimate {
+        let q = &self.qbaf;
+        let (n, m) = (q.len(), q.relations().len());
+        let topics = self.topics.as_deref().unwrap_or(&[]);
+        let mut parts: Vec<Estimate> = Vec::new();
+        match &self.mup {
+            Some((framework, state)) => {
+                parts.push(Estimate::new(units::pass(n, m), "arguments", SMALLER));
+                let evaluation = framework.evaluate(state);
+                if self.topics.is_some() || self.counterfactuals {
+                    let size = ExplainSize::of_decision(
+                        framework,
+                        &evaluation,
+                        topics,
+                        self.counterfactuals,
+                    );
+                    parts.push(Estimate::new(
+                        units::explain(&size, &self.explain),
+                        if self.topics.is_some() {
+                            "explain"
+                        } else {
+                            "counterfactuals"
+                        },
+                        EXPLAIN_REMEDY,
+                    ));
+                }
+                if let Some((u, _)) = &self.unknown {
+                    parts.push(Estimate::new(
+                        units::unknowns(n, m, u.len(), self.next),
+                        "unknown",
+                        "name fewer unknowns, or ask without next",
+                    ));
+                }
+                if self.robustness {
+                    let candidates = evaluation.active.iter().filter(|&&a| a).count();
+                    parts.push(Estimate::new(
+                        units::margin(n, m, candidates),
+                        "robustness",
+                        "ask without robustness",
+                    ));
+                }
+            }
+            None => {
+                let acyclic = Topology::new(q).is_acyclic();
+                parts.push(Estimate::new(
+                    units::evaluate(n, m, acyclic, self.solver.max_steps),
+                    if acyclic {
+                        "arguments"
+                    } else {
+                        "solver.max_steps"
+                    },
+                    SMALLER,
+                ));
+                if self.topics.is_some() {
+                    let size = ExplainSize::of_qbaf(q, topics);
+                    parts.push(Estimate::new(
+                        units::explain(&size, &self.explain),
+                        "explain",
+                        EXPLAIN_REMEDY,
+                    ));
+                }
             }
         }
+        let total = parts
+            .iter()
+            .fold(units::Cost::default(), |t, p| t.plus(p.units));
+        let costliest = parts
+            .into_iter()
+            .max_by_key(|p| p.units)
+            .unwrap_or_else(|| Estimate::new(total, "arguments", SMALLER));
+        Estimate {
+            units: total,
+            ..costliest
+        }
     }
-    seen < arguments.len()
 }
+
+/// What to change when evaluating alone is too much.
+const SMALLER: &str = "send a smaller framework, or (cyclic graphs) a smaller solver.max_steps";
 
 /// Response of `POST /v1/evaluate`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
@@ -761,7 +784,11 @@ impl EvaluateRequest {
 
 /// Evaluates a request; the error is a problem document (422 for invalid values).
 pub fn evaluate(req: &EvaluateRequest) -> Result<EvaluateResponse, Rejection> {
-    let parsed = req.parse()?;
+    evaluate_parsed(&req.parse()?)
+}
+
+/// Evaluates a validated request ([`EvaluateRequest::estimated`] gives it with its cost).
+pub fn evaluate_parsed(parsed: &Parsed) -> Result<EvaluateResponse, Rejection> {
     let mut notes = Vec::new();
     let mut explanation = None;
     let mut extra = Extra::default();
@@ -947,35 +974,40 @@ mod tests {
     }
 
     #[test]
-    fn ward_sized_requests_are_light_and_costly_ones_heavy() {
-        let cost = |json: &str| {
-            parse_json::<EvaluateRequest>(json.as_bytes())
+    fn the_estimate_admits_small_requests_at_once_and_refuses_what_cannot_finish() {
+        use crate::app::compute::admit;
+        use crate::app::work::Cost;
+        let admitted = |json: &str| {
+            let (_, estimate) = parse_json::<EvaluateRequest>(json.as_bytes())
                 .unwrap()
-                .cost()
+                .estimated()
+                .unwrap();
+            admit(&estimate, &crate::app::work::WorkLimits::default())
         };
         let pair = r#""arguments":[{"id":"a"},{"id":"b"}]"#;
         let chain = format!(r#"{{{pair},"relations":[{{"type":"attack","from":"a","to":"b"}}]"#);
         let cycle = format!(
             r#"{{{pair},"relations":[{{"type":"attack","from":"a","to":"b"}},{{"type":"attack","from":"b","to":"a"}}]"#
         );
-        assert_eq!(cost(&format!("{chain}}}")), Cost::Light);
+        assert_eq!(admitted(&format!("{chain}}}")), Ok(Cost::Light));
         assert_eq!(
-            cost(&format!(r#"{chain},"explain":true,"topics":["b"]}}"#)),
-            Cost::Light
+            admitted(&format!(r#"{chain},"explain":true,"topics":["b"]}}"#)),
+            Ok(Cost::Light)
         );
-        assert_eq!(
-            cost(&format!(r#"{chain},"counterfactuals":true}}"#)),
-            Cost::Light
-        );
-        // A fixed sample count, or any attribution of a cyclic graph, may run for minutes.
+        // One player is explained exactly: a sample count asks for nothing more.
         let sampled = format!(r#"{chain},"explain":true,"topics":["b"],"samples":200000}}"#);
-        assert_eq!(cost(&sampled), Cost::Heavy);
+        assert_eq!(admitted(&sampled), Ok(Cost::Light));
+        // A cycle may need every step of its cap: light under a small cap, explained or not,
+        // heavy under the default 100,000.
+        let capped = r#""solver":{"max_steps":1000}"#;
+        assert_eq!(admitted(&format!("{cycle},{capped}}}")), Ok(Cost::Light));
         assert_eq!(
-            cost(&format!(r#"{cycle},"explain":true,"topics":["b"]}}"#)),
-            Cost::Heavy
+            admitted(&format!(
+                r#"{cycle},{capped},"explain":true,"topics":["b"]}}"#
+            )),
+            Ok(Cost::Light)
         );
-        // A small cycle solves quickly at the default step cap, not at a million steps of a big one.
-        assert_eq!(cost(&format!("{cycle}}}")), Cost::Light);
+        assert_eq!(admitted(&format!("{cycle}}}")), Ok(Cost::Heavy));
         let args: Vec<String> = (0..300).map(|i| format!(r#"{{"id":"x{i}"}}"#)).collect();
         let ring: Vec<String> = (0..300)
             .map(|i| {
@@ -985,12 +1017,29 @@ mod tests {
                 )
             })
             .collect();
-        let big_cycle = format!(
-            r#"{{"arguments":[{}],"relations":[{}],"solver":{{"max_steps":1000000}}}}"#,
+        let big_cycle = |steps: u32| {
+            format!(
+                r#"{{"arguments":[{}],"relations":[{}],"solver":{{"max_steps":{steps}}}}}"#,
+                args.join(","),
+                ring.join(",")
+            )
+        };
+        assert_eq!(admitted(&big_cycle(1_000)), Ok(Cost::Heavy));
+        // A million RK4 steps of a 300-cycle may take longer than the deadline: refused at once,
+        // naming the field to change.
+        let refused = admitted(&big_cycle(1_000_000)).expect_err("refused");
+        assert_eq!(refused.field.as_deref(), Some("solver.max_steps"));
+        assert_eq!(
+            refused.limit.map(|l| l.name),
+            Some("request_timeout".into())
+        );
+        // No target error makes the explanation of a sampled ring light.
+        let ring_explained = format!(
+            r#"{{"arguments":[{}],"relations":[{}],"explain":true,"topics":["x0"],"target_std_error":1e-300}}"#,
             args.join(","),
             ring.join(",")
         );
-        assert_eq!(cost(&big_cycle), Cost::Heavy);
+        assert_ne!(admitted(&ring_explained), Ok(Cost::Light));
     }
 
     #[test]

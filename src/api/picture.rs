@@ -4,13 +4,15 @@
 
 use std::collections::HashMap;
 
+use crate::explain::cost as units;
 use crate::explain::{self, ExplainOptions, Method, explain_decision, text};
 use crate::mup::{Decision, Evaluation, MupFramework, State};
-use crate::picture::{self, Contributions, Edge, Node, Picture};
+use crate::picture::svg::MAX_SVG_BYTES;
+use crate::picture::{self, Contributions, Edge, FOCUS_NODES, Node, Picture};
 use crate::qbaf::Qbaf;
 
-use super::evaluate::EvaluateRequest;
-use crate::app::rejection::Rejection;
+use super::evaluate::Parsed;
+use crate::app::rejection::{RejectKind, Rejection};
 
 /// The two drawings of a picture.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -29,11 +31,55 @@ impl Format {
         }
     }
 
+    /// The whole drawing of `picture`, uncapped (benchmarks, tests; the service draws through
+    /// [`Format::draw`]).
     pub fn render(self, picture: &Picture) -> String {
         match self {
             Format::Svg => picture::svg::render(picture),
             Format::Dot => picture::dot::render(picture),
         }
+    }
+
+    /// The drawing of `picture`: what a reader needs ([`Picture::focused`]) when it has more
+    /// than [`FOCUS_NODES`] arguments, everything with `all`; an SVG larger than
+    /// [`MAX_SVG_BYTES`] is refused (the writer stops at the cap), naming `all` and the limit.
+    pub fn draw(self, picture: &Picture, all: bool) -> Result<String, Rejection> {
+        let focused;
+        let drawn = if all || picture.nodes.len() <= FOCUS_NODES {
+            picture
+        } else {
+            focused = picture.focused(FOCUS_NODES);
+            &focused
+        };
+        match self {
+            Format::Svg => picture::svg::render_capped(drawn, MAX_SVG_BYTES).map_err(|e| {
+                Rejection::new(
+                    RejectKind::LimitExceeded,
+                    format!(
+                        "the whole picture is larger than the server's limit of {} bytes for an \
+                         SVG: ask without all=true for the focused picture (the active \
+                         arguments with paths to the options)",
+                        e.max
+                    ),
+                )
+                .with_field("all")
+                .with_limit("max_svg_bytes", e.max as u64)
+            }),
+            Format::Dot => Ok(picture::dot::render(drawn)),
+        }
+    }
+}
+
+/// What drawing a framework of `arguments` and `relations` costs (`all` as for
+/// [`Format::draw`]): the whole drawing is linear in its size; a focused one walks the
+/// framework once and draws at most [`FOCUS_NODES`] arguments with the relations among them.
+pub fn drawing_cost(arguments: usize, relations: usize, all: bool) -> units::Cost {
+    let whole = || units::pass(arguments, relations);
+    if all || arguments <= FOCUS_NODES {
+        whole().plus(units::picture(arguments, relations))
+    } else {
+        let edges = relations.min(FOCUS_NODES * FOCUS_NODES);
+        whole().times(4).plus(units::picture(FOCUS_NODES, edges))
     }
 }
 
@@ -71,16 +117,7 @@ pub fn framework_picture(
         .collect();
     let summary = match rae {
         Ok(e) => e.summary.clone(),
-        Err(_) => {
-            let names = |a: usize| labels[a].clone().unwrap_or_else(|| qbaf.id(a).to_string());
-            text::decision_summary(
-                &names,
-                framework.options(),
-                &evaluation.strengths,
-                &evaluation.selection,
-                &[],
-            )
-        }
+        Err(_) => plain_summary(framework, evaluation),
     };
     let parts = Parts {
         qbaf,
@@ -91,6 +128,26 @@ pub fn framework_picture(
         strengths: &evaluation.strengths,
     };
     parts.picture(title, decision.selected.clone(), summary, rae)
+}
+
+/// A decision's summary sentence without an explanation's ranked relations (for a picture or
+/// a list drawn without one).
+pub fn plain_summary(framework: &MupFramework, evaluation: &Evaluation) -> String {
+    let qbaf = framework.qbaf();
+    let names = |a: usize| {
+        framework
+            .info(a)
+            .label
+            .clone()
+            .unwrap_or_else(|| qbaf.id(a).to_string())
+    };
+    text::decision_summary(
+        &names,
+        framework.options(),
+        &evaluation.strengths,
+        &evaluation.selection,
+        &[],
+    )
 }
 
 /// A framework's arguments as evaluated, by argument index.
@@ -178,11 +235,10 @@ impl Parts<'_> {
 /// `rae` is `Ok`) the explanation of its options; without, its strengths alone. `rae` is the
 /// reason to skip the explanation, when there is one.
 pub fn evaluate_picture(
-    req: &EvaluateRequest,
+    parsed: &Parsed,
     title: &str,
     rae: Result<(), String>,
 ) -> Result<Picture, Rejection> {
-    let parsed = req.parse()?;
     let labels: Vec<Option<String>> = parsed.info.iter().map(|i| i.label.clone()).collect();
     match &parsed.mup {
         Some((framework, state)) => {
@@ -239,16 +295,4 @@ pub fn evaluate_picture(
             ))
         }
     }
-}
-
-/// What answering `req` as a picture costs: its explanation is always asked for (when it has
-/// options), so the picture waits in the heavy queue whenever the JSON answer with
-/// `"explain": true` would.
-pub fn evaluate_picture_cost(req: &EvaluateRequest) -> crate::app::work::Cost {
-    let explained = EvaluateRequest {
-        explain: req.options.as_ref().map(|_| true),
-        counterfactuals: None,
-        ..req.clone()
-    };
-    explained.cost()
 }

@@ -7,21 +7,116 @@ use std::time::Duration;
 
 use super::cache::Explain;
 use super::error::AppError;
-use super::rejection::Rejection;
+use super::rejection::{RejectKind, Rejection};
+use super::session::Session;
 use super::sessions::Service;
-use super::work::{Cost, WorkError, Workers};
+use super::work::{Cost, WorkError, WorkLimits, Workers};
+use crate::explain::ExplainOptions;
+use crate::explain::cost::{self as units, ExplainSize};
 
-/// Explanations of sessions with at most this many relations are light work (the frailty
-/// framework has 30; its explained decision takes about 0.1 ms).
-pub const LIGHT_EXPLAIN_RELATIONS: usize = 64;
+/// A computation's cost estimated from its inputs before it runs (`explain::cost`), and what
+/// the client can change when it is too much for the server's deadline.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Estimate {
+    pub units: units::Cost,
+    /// The request field or query parameter that asks for the work.
+    pub field: &'static str,
+    /// How to ask for less, in words a client can act on.
+    pub remedy: &'static str,
+}
 
-/// What explaining a framework of `relations` relations as `explain` asks costs.
-pub fn explain_cost(explain: Explain, relations: usize) -> Cost {
-    if explain == Explain::None || relations <= LIGHT_EXPLAIN_RELATIONS {
-        Cost::Light
-    } else {
-        Cost::Heavy
+impl Estimate {
+    pub fn new(units: units::Cost, field: &'static str, remedy: &'static str) -> Self {
+        Self {
+            units,
+            field,
+            remedy,
+        }
     }
+
+    /// The same request with more work (e.g. drawing what was explained).
+    pub fn plus(mut self, more: units::Cost) -> Self {
+        self.units = self.units.plus(more);
+        self
+    }
+}
+
+/// What to ask for instead of a too costly explanation.
+pub const EXPLAIN_REMEDY: &str = "ask for fewer topics, a larger target_std_error or fewer \
+     samples, no counterfactuals, or explain=false";
+
+/// Where work of `estimate` runs under `deadline`: within the light budget at once, within what
+/// one core finishes before the deadline through the heavy-work queue, and beyond that nowhere:
+/// it is refused at once (422 `limit-exceeded` naming `request_timeout`) instead of being cut
+/// after the client has waited the whole deadline. The estimates are upper bounds that follow
+/// the core's caps, so no number a client chooses makes light work long.
+pub fn admit(estimate: &Estimate, limits: &WorkLimits) -> Result<Cost, Rejection> {
+    if estimate.units.is_light() {
+        return Ok(Cost::Light);
+    }
+    let deadline = limits.deadline;
+    let seconds = deadline.as_secs_f64();
+    let needs = estimate.units.0 as f64 / limits.speed.max(1) as f64;
+    if needs <= seconds {
+        return Ok(Cost::Heavy);
+    }
+    Err(Rejection::new(
+        RejectKind::LimitExceeded,
+        format!(
+            "this request is estimated at {needs:.1} s of work on one core, more than the \
+             server's limit request_timeout = {seconds} s allows: {}",
+            estimate.remedy
+        ),
+    )
+    .with_field(estimate.field)
+    .with_limit(DEADLINE_LIMIT, deadline.as_secs()))
+}
+
+/// What explaining `session`'s decision as `explain` asks costs: the topics are its options,
+/// the players its active relations (one evaluation and a walk per topic: linear).
+pub fn explain_estimate(session: &Session, explain: Explain) -> Estimate {
+    let f = session.framework();
+    let units = match explain {
+        Explain::None => units::pass(f.qbaf().len(), f.qbaf().relations().len()),
+        Explain::Relations | Explain::WithCounterfactuals => {
+            let size = ExplainSize::of_decision(
+                f,
+                &session.evaluate(),
+                f.options(),
+                explain == Explain::WithCounterfactuals,
+            );
+            units::explain(&size, &ExplainOptions::default())
+        }
+    };
+    Estimate::new(units, "explain", EXPLAIN_REMEDY)
+}
+
+/// What explaining the change from `before` to `after` costs: its search runs over the
+/// arguments that differ (in presence, base score or relations), cut by its time budget.
+pub fn change_estimate(before: &Session, after: &Session) -> Estimate {
+    let (g, h) = (before.framework().qbaf(), after.framework().qbaf());
+    let (eg, eh) = (before.evaluate(), after.evaluate());
+    let n = h.len().max(g.len());
+    // A superset of the search's candidates: arguments new, or differing in activity or base
+    // score, and one per relation new or touching such an argument.
+    let differs = |a: usize| {
+        a >= g.len()
+            || a >= h.len()
+            || eg.active[a] != eh.active[a]
+            || before.state().base[a] != after.state().base[a]
+    };
+    let arguments = (0..n).filter(|&a| differs(a)).count();
+    let relations = h
+        .relations()
+        .iter()
+        .enumerate()
+        .filter(|&(i, r)| i >= g.relations().len() || differs(r.from) || differs(r.to))
+        .count();
+    Estimate::new(
+        units::change(n, h.relations().len(), arguments + relations),
+        "explain",
+        "explain a smaller change, or ask with explain=false",
+    )
 }
 
 /// Heavy when any part is.
@@ -34,13 +129,17 @@ pub fn combined(costs: impl IntoIterator<Item = Cost>) -> Cost {
 }
 
 /// Whether a computation failed in a way its fallback can stand in for: refused (the heavy-work
-/// queue is full) or cut at its deadline.
+/// queue is full, or its estimate is beyond the deadline) or cut at its deadline.
 pub fn is_cut(e: &AppError) -> bool {
-    matches!(
-        e,
-        AppError::Work(WorkError::Busy { .. } | WorkError::TimedOut(_))
-    )
+    match e {
+        AppError::Work(WorkError::Busy { .. } | WorkError::TimedOut(_)) => true,
+        AppError::Rejected(r) => r.limit.as_ref().is_some_and(|l| l.name == DEADLINE_LIMIT),
+        _ => false,
+    }
 }
+
+/// The limit an estimate beyond the deadline is refused under: the `--request-timeout` flag.
+pub const DEADLINE_LIMIT: &str = "request_timeout";
 
 /// The result of [`Service::with_fallback`]: the full answer, or the fallback's.
 #[derive(Debug)]
@@ -69,6 +168,19 @@ pub async fn compute<T: Send + 'static>(
     job: impl FnOnce() -> Result<T, Rejection> + Send + 'static,
 ) -> Result<T, AppError> {
     Ok(work.run(cost, job).await??)
+}
+
+/// Runs `prepare` as light work (it builds what the estimate needs: linear in the input),
+/// admits the estimate it returns ([`admit`]) and runs `job` on what it built at the admitted
+/// cost: the cost of every request is known from its built input before its work starts.
+pub async fn compute_estimated<P: Send + 'static, T: Send + 'static>(
+    work: &Workers,
+    prepare: impl FnOnce() -> Result<(P, Estimate), AppError> + Send + 'static,
+    job: impl FnOnce(P) -> Result<T, AppError> + Send + 'static,
+) -> Result<T, AppError> {
+    let (built, estimate) = work.run(Cost::Light, prepare).await??;
+    let cost = admit(&estimate, &work.limits())?;
+    work.run(cost, move || job(built)).await?
 }
 
 /// How long a full answer is waited for before its fallback is drawn: half the deadline, so the
@@ -105,6 +217,20 @@ impl Service {
         compute(self.workers(), cost, job).await
     }
 
+    /// [`admit`] under this service's deadline.
+    pub fn admit(&self, estimate: &Estimate) -> Result<Cost, AppError> {
+        Ok(admit(estimate, &self.workers().limits())?)
+    }
+
+    /// [`compute_estimated`] on this service's workers.
+    pub async fn compute_estimated<P: Send + 'static, T: Send + 'static>(
+        &self,
+        prepare: impl FnOnce() -> Result<(P, Estimate), AppError> + Send + 'static,
+        job: impl FnOnce(P) -> Result<T, AppError> + Send + 'static,
+    ) -> Result<T, AppError> {
+        compute_estimated(self.workers(), prepare, job).await
+    }
+
     /// [`with_fallback`] on this service's workers.
     pub async fn with_fallback<T, F, P>(
         &self,
@@ -122,27 +248,43 @@ impl Service {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::app::work::WorkLimits;
 
     fn workers(deadline: Duration) -> Workers {
         Workers::new(WorkLimits {
             workers: 1,
             queue: 1,
             deadline,
+            ..WorkLimits::default()
         })
     }
 
     #[test]
     fn the_cost_rule() {
-        assert_eq!(explain_cost(Explain::None, 10_000), Cost::Light);
-        assert_eq!(
-            explain_cost(Explain::Relations, LIGHT_EXPLAIN_RELATIONS),
-            Cost::Light
+        let at = |units| Estimate::new(units::Cost(units), "explain", EXPLAIN_REMEDY);
+        let limits = WorkLimits {
+            deadline: Duration::from_secs(30),
+            ..WorkLimits::default()
+        };
+        assert_eq!(admit(&at(units::LIGHT.0), &limits), Ok(Cost::Light));
+        assert_eq!(admit(&at(units::LIGHT.0 + 1), &limits), Ok(Cost::Heavy));
+        let most = 30 * units::UNITS_PER_SECOND;
+        assert_eq!(admit(&at(most), &limits), Ok(Cost::Heavy));
+        let refused = admit(&at(most + 1), &limits).expect_err("beyond the deadline");
+        assert_eq!(refused.kind, RejectKind::LimitExceeded);
+        assert_eq!(refused.field.as_deref(), Some("explain"));
+        let limit = refused.limit.expect("names the limit");
+        assert_eq!((limit.name.as_str(), limit.value), ("request_timeout", 30));
+        assert!(
+            refused.detail.contains("explain=false"),
+            "{}",
+            refused.detail
         );
-        assert_eq!(
-            explain_cost(Explain::Relations, LIGHT_EXPLAIN_RELATIONS + 1),
-            Cost::Heavy
-        );
+        // A machine twice as fast finishes it.
+        let fast = WorkLimits {
+            speed: 2 * units::UNITS_PER_SECOND,
+            ..limits
+        };
+        assert_eq!(admit(&at(most + 1), &fast), Ok(Cost::Heavy));
         assert_eq!(combined([Cost::Light, Cost::Light]), Cost::Light);
         assert_eq!(combined([Cost::Light, Cost::Heavy]), Cost::Heavy);
     }

@@ -3,7 +3,7 @@
 
 use super::cache::Entry;
 use super::cache::Explain;
-use super::compute::explain_cost;
+use super::compute::{change_estimate, explain_estimate};
 use super::describe::{Names, Scores, describe};
 use super::error::AppError;
 use super::service::Service;
@@ -13,6 +13,7 @@ use super::store::{
     ErasureRecord, EventWindow, ListCursor, LogEntry, LogFilter, PastDecision, SessionFilter,
     SessionSummaryRecord,
 };
+use crate::explain::cost as units;
 
 impl Service {
     /// Erasure records newest first, strictly before the record `before`.
@@ -209,17 +210,22 @@ impl Service {
         decision_id: &str,
         explain: Explain,
     ) -> Result<(PastDecision, DecisionResult), AppError> {
-        self.past_decision_with(decision_id, |_| explain, |_, result| result)
-            .await
+        self.past_decision_with(
+            decision_id,
+            move |_| (explain, units::Cost::default()),
+            |_, result| result,
+        )
+        .await
     }
 
-    /// [`Service::past_decision`] with the explanation chosen by the number of relations at that
-    /// version (`explain`), passing the rebuilt session and its result through `render` on the
-    /// worker that rebuilt it (e.g. to draw it).
+    /// [`Service::past_decision`] with the explanation and the rendering's own cost chosen by
+    /// `plan` from the session rebuilt at that version, passing the session and its result
+    /// through `render` on a worker (e.g. to draw it). The rebuild is light work; the estimate
+    /// of what `plan` asks decides where the rest runs, or refuses it at once.
     pub async fn past_decision_with<R: Send + 'static>(
         &self,
         decision_id: &str,
-        explain: impl FnOnce(usize) -> Explain,
+        plan: impl FnOnce(&Session) -> (Explain, units::Cost) + Send + 'static,
         render: impl FnOnce(&Session, DecisionResult) -> R + Send + 'static,
     ) -> Result<(PastDecision, R), AppError> {
         let past = self
@@ -235,25 +241,21 @@ impl Service {
             .template(&past.framework)
             .await?
             .ok_or_else(|| AppError::MissingFramework(past.framework.clone()))?;
-        let relations = template.framework.qbaf().relations().len()
-            + past
-                .changes
-                .iter()
-                .filter_map(|c| c.add_relations.as_ref())
-                .map(Vec::len)
-                .sum::<usize>()
-            + past.base.as_ref().map_or(0, |b| b.added_relations.len());
-        let explain = explain(relations);
-        let cost = explain_cost(explain, relations);
         let job = past.clone();
         let result = self
-            .work
-            .run(cost, move || {
-                let session = rebuild(&template, &job)?;
-                let result = decision_result(&session, job.version, &job.decision, explain);
-                Ok::<_, AppError>(render(&session, result))
-            })
-            .await??;
+            .compute_estimated(
+                move || {
+                    let session = rebuild(&template, &job)?;
+                    let (explain, drawing) = plan(&session);
+                    let estimate = explain_estimate(&session, explain).plus(drawing);
+                    Ok(((session, job, explain), estimate))
+                },
+                move |(session, job, explain)| {
+                    let result = decision_result(&session, job.version, &job.decision, explain);
+                    Ok(render(&session, result))
+                },
+            )
+            .await?;
         Ok((past, result))
     }
 
@@ -301,16 +303,18 @@ impl Service {
             .template(&framework)
             .await?
             .ok_or(AppError::MissingFramework(framework))?;
-        let relations = template.framework.qbaf().relations().len();
-        self.work
-            .run(explain_cost(Explain::Relations, relations), move || {
+        self.compute_estimated(
+            move || {
                 let after = rebuild(&template, &pasts[pasts.len() - 1])?;
                 let before = match pasts.len() {
                     1 => Session::new(&template),
                     _ => rebuild(&template, &pasts[0])?,
                 };
-                Ok::<_, AppError>(render(&before, &after))
-            })
-            .await?
+                let estimate = change_estimate(&before, &after);
+                Ok(((before, after), estimate))
+            },
+            move |(before, after)| Ok(render(&before, &after)),
+        )
+        .await
     }
 }

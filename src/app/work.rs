@@ -39,6 +39,9 @@ pub struct WorkLimits {
     pub queue: usize,
     /// A computation still running after this long is stopped.
     pub deadline: Duration,
+    /// Estimate units (`explain::cost`) one core does per second: work estimated beyond
+    /// `deadline` at this speed is refused at once (`app::compute::admit`).
+    pub speed: u64,
 }
 
 impl Default for WorkLimits {
@@ -48,6 +51,7 @@ impl Default for WorkLimits {
             workers: cores,
             queue: 4 * cores,
             deadline: Duration::from_secs(30),
+            speed: crate::explain::cost::UNITS_PER_SECOND,
         }
     }
 }
@@ -312,6 +316,7 @@ mod tests {
             workers: 1,
             queue: 0,
             deadline: Duration::from_millis(50),
+            ..WorkLimits::default()
         });
         let err = w.run(Cost::Heavy, spin_until_stopped).await.unwrap_err();
         assert!(matches!(err, WorkError::TimedOut(_)), "{err:?}");
@@ -336,6 +341,7 @@ mod tests {
             workers: 1,
             queue: 1,
             deadline: Duration::from_secs(30),
+            ..WorkLimits::default()
         }));
         let running = tokio::spawn({
             let w = w.clone();
@@ -365,6 +371,7 @@ mod tests {
             workers: 2,
             queue: 2,
             deadline: Duration::from_secs(30),
+            ..WorkLimits::default()
         }));
         let jobs: Vec<_> = (0..3)
             .map(|_| {

@@ -120,6 +120,30 @@ impl ExplainSize {
     }
 }
 
+impl ExplainSize {
+    /// An upper bound of the sizes from the counts alone, for when the framework is not built
+    /// yet (a request body, a past decision): every relation reaches every topic and every
+    /// argument is a player and a candidate. Linear-time estimates ([`ExplainSize::of_decision`])
+    /// are tighter.
+    pub fn bound(
+        arguments: usize,
+        relations: usize,
+        topics: usize,
+        acyclic: bool,
+        decision: bool,
+        counterfactuals: bool,
+    ) -> Self {
+        Self {
+            arguments,
+            relations,
+            reaching: vec![relations; topics],
+            acyclic,
+            argument_players: decision.then_some(arguments),
+            counterfactual_candidates: (decision && counterfactuals).then_some(arguments),
+        }
+    }
+}
+
 /// One acyclic pass over `arguments` and `relations`.
 pub fn pass(arguments: usize, relations: usize) -> Cost {
     Cost((arguments as u64).saturating_add(relations as u64))
@@ -245,6 +269,62 @@ pub fn picture(nodes: usize, edges: usize) -> Cost {
     let vertices = items.saturating_mul(1 + crate::picture::layout::DUMMIES_PER_ITEM as u64);
     // Each sweep sorts a layer and counts its crossings: a few units per vertex.
     Cost(vertices.saturating_mul(4 * (p.sweeps + p.passes) as u64 + 16))
+}
+
+/// Evaluating once: one pass, or a cyclic solve of at most `max_steps` RK4 steps.
+pub fn evaluate(arguments: usize, relations: usize, acyclic: bool, max_steps: u32) -> Cost {
+    if acyclic {
+        pass(arguments, relations)
+    } else {
+        solve_cyclic(arguments, relations, max_steps)
+    }
+}
+
+/// A change explanation between two states: both evaluated, then the search over the changed
+/// items, which stops at its time budget ([`change::DEFAULT_BUDGET`]) whatever their number; a
+/// search over few candidates takes 2^candidates reversals of a pass each.
+///
+/// [`change::DEFAULT_BUDGET`]: super::change::DEFAULT_BUDGET
+pub fn change(arguments: usize, relations: usize, candidates: usize) -> Cost {
+    let p = pass(arguments, relations);
+    let budget =
+        Cost((super::change::DEFAULT_BUDGET.as_secs_f64() * UNITS_PER_SECOND as f64) as u64);
+    let search = if candidates < 63 {
+        p.times(1u64 << candidates).min(budget)
+    } else {
+        budget
+    };
+    // One more pass per candidate for the sentences, and the last reversal the budget lets
+    // finish.
+    p.times(4 + candidates as u64).plus(search)
+}
+
+/// The completions of `unknowns` unknown observations (each one evaluated; the Gray-code walk
+/// is cheaper, a pass is its bound) plus the ranking of what to check next (twice the
+/// completions once more).
+pub fn unknowns(arguments: usize, relations: usize, unknowns: usize, next: bool) -> Cost {
+    let completions = if unknowns < 63 {
+        1u64 << unknowns
+    } else {
+        u64::MAX
+    };
+    let walk = pass(arguments, relations).times(completions);
+    if next { walk.times(3) } else { walk }
+}
+
+/// A decision's margin ([`robustness::margin`](super::robustness::margin)): the interval pass
+/// under bisection, per competing option a direction (two probes per argument) and a ray, and
+/// when that finds nothing a ray per `candidates` argument and direction. A ray is a scan and a
+/// bisection, a pass per step; counted with two passes per step (an interval pass has both ends)
+/// and one ray per candidate and direction on top of the directions, it bounds the search for
+/// up to a few hundred options.
+pub fn margin(arguments: usize, relations: usize, candidates: usize) -> Cost {
+    use super::robustness::{BISECTIONS, SCAN_STEPS};
+    let ray = u64::from(SCAN_STEPS + BISECTIONS);
+    pass(arguments, relations)
+        .times(2)
+        .times(ray)
+        .times(2 + candidates as u64)
 }
 
 #[cfg(test)]

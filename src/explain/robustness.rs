@@ -28,9 +28,9 @@ use crate::qbaf::semantics::Semantics;
 use crate::with_semantics;
 
 /// The scan of the flipping search visits ε = k/SCAN_STEPS.
-const SCAN_STEPS: u32 = 256;
+pub(crate) const SCAN_STEPS: u32 = 256;
 /// Bisection steps: the brackets end about 2^-40 wide.
-const BISECTIONS: u32 = 40;
+pub(crate) const BISECTIONS: u32 = 40;
 /// The finite-difference step that picks each argument's direction.
 const PROBE: f64 = 0.05;
 

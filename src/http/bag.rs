@@ -25,6 +25,11 @@ pub struct EvaluateQuery {
     /// With a `text/plain` (`.bag`) body only: the gradual semantics (default `quadratic_energy`).
     /// A JSON body names it in its `semantics` field instead.
     pub semantics: Option<SemanticsKind>,
+    /// With an image `Accept` only: draw every argument (`true`) instead of the focused picture
+    /// (the active arguments with paths to the options) that frameworks of more than 60
+    /// arguments get by default.
+    #[param(value_type = Option<bool>)]
+    pub all: Option<String>,
 }
 
 /// A QBAF in Uncertainpy's `.bag` format, UTF-8: `arg(NAME, SCORE)`, `att(FROM, TO)` and
@@ -37,7 +42,7 @@ pub struct BagText(#[allow(dead_code)] String);
 
 /// The body of `POST /v1/evaluate`: JSON (the default), or a `.bag` when the `Content-Type` is
 /// `text/plain`, read into the JSON body of the same QBAF with the semantics of `?semantics=`.
-pub struct EvaluateBody(pub EvaluateRequest);
+pub struct EvaluateBody(pub EvaluateRequest, pub EvaluateQuery);
 
 impl FromRequest<AppState> for EvaluateBody {
     type Rejection = ApiError;
@@ -59,12 +64,12 @@ impl FromRequest<AppState> for EvaluateBody {
                 .into());
             }
             let ApiJson(json) = ApiJson::from_request(req, state).await?;
-            return Ok(Self(json));
+            return Ok(Self(json, query));
         }
         let bytes = body_bytes(req, state).await?;
         let mut parsed = bag::parse_bytes(&bytes)?;
         parsed.semantics = query.semantics;
-        Ok(Self(parsed))
+        Ok(Self(parsed, query))
     }
 }
 

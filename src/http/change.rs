@@ -13,12 +13,10 @@ use super::error::{
 };
 use super::extract::ApiJson;
 use crate::api::change::{
-    ChangeExplanationView, ChangeRequest, WhatIfView, evaluate_change, explain_sessions,
-    what_if_view,
+    ChangeExplanationView, ChangeRequest, WhatIfView, explain_sessions, parse_change, what_if_view,
 };
 use crate::api::session::ChangeSet;
 use crate::app::AppError;
-use crate::app::compute::combined;
 use crate::app::sessions::Precondition;
 
 /// Explains why the decision of `after` differs from that of `before` (two `POST /v1/evaluate`
@@ -50,10 +48,16 @@ pub async fn evaluate(
     let limits = &state.config().limits;
     limits.check_evaluate(&req.before)?;
     limits.check_evaluate(&req.after)?;
-    let cost = combined([req.before.cost(), req.after.cost()]);
     let view = state
         .app()
-        .compute(cost, move || evaluate_change(&req))
+        .compute_estimated(
+            move || {
+                let sides = parse_change(&req)?;
+                let estimate = sides.estimate();
+                Ok((sides, estimate))
+            },
+            |sides| Ok(sides.explain()),
+        )
         .await?;
     Ok(Json(view))
 }

@@ -50,6 +50,12 @@ pub struct ServeArgs {
     /// Seconds a request may take before it is answered with 503.
     #[arg(long, env = "MUPQBAF_REQUEST_TIMEOUT", default_value_t = 30)]
     pub request_timeout: u64,
+    /// How fast one core of this machine works, in the units of the servers' cost estimates
+    /// (a relation read or a strength recomputed; the default is the reference machine of
+    /// BENCHMARKS.md). A request estimated beyond --request-timeout at this speed is refused at
+    /// once with 422; lower it on a slower machine, raise it on a faster one.
+    #[arg(long, env = "MUPQBAF_WORK_SPEED", default_value_t = crate::explain::cost::UNITS_PER_SECOND)]
+    pub work_speed: u64,
     /// Largest request body in bytes (larger bodies get 413).
     #[arg(long, env = "MUPQBAF_BODY_LIMIT", default_value_t = 2 * 1024 * 1024)]
     pub body_limit: usize,
@@ -238,6 +244,7 @@ impl ServeArgs {
             }),
             body_limit: self.body_limit,
             request_timeout: Duration::from_secs(self.request_timeout.max(1)),
+            work_speed: self.work_speed.max(1),
             cors_origins: self.cors_origins.clone(),
             max_patterns: self.max_patterns,
             max_points: self.max_points,

@@ -8,7 +8,9 @@ use axum::response::{IntoResponse, Response};
 use super::AppState;
 use super::bag::{BagText, EvaluateBody, EvaluateQuery};
 use super::error::{ApiError, EvaluateBodyErrors, ServerErrors};
+use super::extract::flag;
 use super::pictures::{self, Answer};
+use crate::api::Problem;
 use crate::api::evaluate::{EvaluateRequest, EvaluateResponse};
 
 /// Evaluates a QBAF (cyclic graphs allowed, solved iteratively) or, with `options`, a MUP-QBAF with a
@@ -35,18 +37,33 @@ use crate::api::evaluate::{EvaluateRequest, EvaluateResponse};
 pub async fn evaluate(
     State(state): State<AppState>,
     headers: HeaderMap,
-    EvaluateBody(req): EvaluateBody,
+    EvaluateBody(req, query): EvaluateBody,
 ) -> Result<Response, ApiError> {
     let answer = pictures::negotiate(&headers)?;
+    let all = flag(query.all.as_deref(), "all")?;
     state.config().limits.check_evaluate(&req)?;
     if let Answer::Picture(format) = answer {
-        return pictures::evaluate(&state, req, format).await;
+        return pictures::evaluate(&state, req, format, all).await;
     }
-    // Off the async workers, stopped at the deadline or when the client goes away; large or
-    // explained requests wait their turn in the heavy-work queue.
+    if query.all.is_some() {
+        return Err(Problem::new(
+            422,
+            "invalid-query",
+            "Invalid query parameter",
+            "`all` is for picture answers (Accept: image/svg+xml or text/vnd.graphviz)",
+        )
+        .with_field("all")
+        .into());
+    }
+    // Off the async workers, stopped at the deadline or when the client goes away; its cost is
+    // estimated once it is validated: heavy work waits its turn in the heavy-work queue, work
+    // that cannot finish before the deadline is refused at once.
     let response = state
         .app()
-        .compute(req.cost(), move || crate::api::evaluate::evaluate(&req))
+        .compute_estimated(
+            move || Ok(req.estimated()?),
+            |parsed| Ok(crate::api::evaluate::evaluate_parsed(&parsed)?),
+        )
         .await?;
     if let Some(d) = &response.decision {
         state.metrics().observe_decision(d.status);

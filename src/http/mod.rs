@@ -95,6 +95,8 @@ pub struct Config {
     pub idempotency_ttl: Duration,
     /// Live streams open at once (`--max-streams`); more are refused with 503.
     pub max_streams: usize,
+    /// Estimate units one core of this machine does per second (`--work-speed`).
+    pub work_speed: u64,
 }
 
 impl Default for Config {
@@ -120,6 +122,7 @@ impl Default for Config {
             session_cache_bytes: 256 * 1024 * 1024,
             idempotency_ttl: crate::app::idempotency::DEFAULT_IDEMPOTENCY_TTL,
             max_streams: 256,
+            work_speed: crate::explain::cost::UNITS_PER_SECOND,
         }
     }
 }
@@ -193,6 +196,7 @@ impl AppState {
                 workers: config.heavy_workers,
                 queue: config.heavy_queue,
                 deadline: config.request_timeout,
+                speed: config.work_speed,
             });
         let builtins: Vec<FrameworkDef> = builtin_frameworks().iter().map(Into::into).collect();
         app.frameworks().ensure(builtins).await?;

@@ -15,18 +15,21 @@ use axum::body::Bytes;
 use axum::extract::{Path, State};
 use axum::http::{HeaderMap, HeaderName, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
+use serde::Deserialize;
 
 use super::AppState;
 use super::common::session_headers;
-use super::error::{ApiError, NotFoundError, ServerErrors};
-use super::extract::not_modified;
+use super::error::{ApiError, NotFoundError, QueryErrors, ServerErrors};
+use super::extract::{ApiQuery, flag, not_modified};
 use crate::api::Problem;
 use crate::api::evaluate::EvaluateRequest;
 use crate::api::picture::{
-    Format, evaluate_picture, evaluate_picture_cost, framework_picture, too_many_relations,
+    Format, drawing_cost, evaluate_picture, framework_picture, too_many_relations,
 };
+use crate::app::rejection::Rejection;
 use crate::app::session::Session;
-use crate::app::{DecisionResult, Explain};
+use crate::app::{AppError, DecisionResult, Explain};
+use crate::explain::cost as units;
 
 /// Why a picture is drawn without contributions when its explanation was cut or refused.
 const CUT: &str = "the explanation did not finish in time (the server is busy or the framework \
@@ -51,16 +54,49 @@ impl Kind for Dot {
     const FORMAT: Format = Format::Dot;
 }
 
-/// A drawn picture (memoised with the session entry, like the decision bodies).
-struct Drawing<K>(Bytes, PhantomData<K>);
+/// How much of the framework a picture draws, as a type, so the focused and the whole drawings
+/// of a session are memoised apart.
+pub trait Reach: Send + Sync + 'static {
+    const ALL: bool;
+}
+
+/// The picture a reader needs (the default): see [`Format::draw`].
+pub struct Focused;
+/// Every argument (`?all=true`).
+pub struct Whole;
+
+impl Reach for Focused {
+    const ALL: bool = false;
+}
+
+impl Reach for Whole {
+    const ALL: bool = true;
+}
+
+/// `?all=`: draw every argument instead of the focused picture.
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct PictureQuery {
+    /// Draw every argument; by default a framework of more than 60 arguments is drawn focused
+    /// (the active arguments with paths to the options, and beyond 60 of them the most
+    /// influential relations), with a note saying what was left out. A whole SVG beyond the
+    /// server's size limit (20 MB) is refused (422 `limit-exceeded`, field `all`).
+    #[param(value_type = Option<bool>)]
+    pub all: Option<String>,
+}
+
+/// A drawn picture, or why it is refused (memoised with the session entry, like the decision
+/// bodies).
+struct Drawing<K, A>(Result<Bytes, Rejection>, PhantomData<(K, A)>);
 
 /// Draws `session` with `result`'s explanation, or without one for `why`.
-fn draw<K: Kind>(
+fn draw<K: Kind, A: Reach>(
     title: &str,
     session: &Session,
     result: &DecisionResult,
     why: Option<&str>,
-) -> Drawing<K> {
+) -> Drawing<K, A> {
     let evaluation = session.evaluate();
     let rae = match (why, &result.explanation) {
         (Some(why), _) => Err(why.to_string()),
@@ -75,7 +111,16 @@ fn draw<K: Kind>(
         &result.decision.decision,
         rae,
     );
-    Drawing(Bytes::from(K::FORMAT.render(&picture)), PhantomData)
+    Drawing(
+        K::FORMAT.draw(&picture, A::ALL).map(Bytes::from),
+        PhantomData,
+    )
+}
+
+/// What drawing `session` at reach `A` costs (the explanation's cost is added by the caller).
+fn drawing<A: Reach>(session: &Session) -> units::Cost {
+    let q = session.framework().qbaf();
+    drawing_cost(q.len(), q.relations().len(), A::ALL)
 }
 
 fn with_type(mut headers: HeaderMap, format: Format, body: Bytes) -> Response {
@@ -86,7 +131,27 @@ fn with_type(mut headers: HeaderMap, format: Format, body: Bytes) -> Response {
     (headers, body).into_response()
 }
 
+/// The body of a drawing, or its refusal.
+fn drawn_body(result: &Result<Bytes, Rejection>) -> Result<Bytes, ApiError> {
+    result
+        .clone()
+        .map_err(|r| ApiError::from(AppError::Rejected(r)))
+}
+
 async fn session_picture<K: Kind>(
+    state: AppState,
+    id: String,
+    request_headers: HeaderMap,
+    query: PictureQuery,
+) -> Result<Response, ApiError> {
+    if flag(query.all.as_deref(), "all")? {
+        session_picture_at::<K, Whole>(state, id, request_headers).await
+    } else {
+        session_picture_at::<K, Focused>(state, id, request_headers).await
+    }
+}
+
+async fn session_picture_at<K: Kind, A: Reach>(
     state: AppState,
     id: String,
     request_headers: HeaderMap,
@@ -105,21 +170,27 @@ async fn session_picture<K: Kind>(
     let relations = entry.session.framework().qbaf().relations().len();
     let without = |why: String| {
         let title = title.clone();
-        move |s: &Session, r: &DecisionResult| draw::<K>(&title, s, r, Some(&why))
+        move |s: &Session, r: &DecisionResult| draw::<K, A>(&title, s, r, Some(&why))
     };
     let drawing = match too_many_relations(relations) {
         Some(why) => {
-            app.decision_drawn(&entry, Explain::None, without(why))
+            app.decision_drawn(&entry, Explain::None, drawing::<A>, without(why))
                 .await?
         }
         None => {
             let t = title.clone();
-            let explained = app.decision_drawn(&entry, Explain::Relations, move |s, r| {
-                draw::<K>(&t, s, r, None)
-            });
+            let explained =
+                app.decision_drawn(&entry, Explain::Relations, drawing::<A>, move |s, r| {
+                    draw::<K, A>(&t, s, r, None)
+                });
             let drawn = app
                 .with_fallback(explained, || {
-                    app.decision_drawn(&entry, Explain::None, without(CUT.to_string()))
+                    app.decision_drawn(
+                        &entry,
+                        Explain::None,
+                        drawing::<A>,
+                        without(CUT.to_string()),
+                    )
                 })
                 .await?;
             // A picture drawn without its explanation is not the picture of that version.
@@ -129,26 +200,43 @@ async fn session_picture<K: Kind>(
             drawn.into_inner()
         }
     };
-    Ok(with_type(headers, K::FORMAT, drawing.0.clone()))
+    Ok(with_type(headers, K::FORMAT, drawn_body(&drawing.0)?))
 }
 
-async fn past_picture<K: Kind>(state: AppState, decision_id: String) -> Result<Response, ApiError> {
+async fn past_picture<K: Kind>(
+    state: AppState,
+    decision_id: String,
+    query: PictureQuery,
+) -> Result<Response, ApiError> {
+    if flag(query.all.as_deref(), "all")? {
+        past_picture_at::<K, Whole>(state, decision_id).await
+    } else {
+        past_picture_at::<K, Focused>(state, decision_id).await
+    }
+}
+
+async fn past_picture_at<K: Kind, A: Reach>(
+    state: AppState,
+    decision_id: String,
+) -> Result<Response, ApiError> {
     let app = state.app();
     let id = decision_id.clone();
     let attempt = app.past_decision_with(
         &decision_id,
-        |relations| {
-            if too_many_relations(relations).is_some() {
+        |session| {
+            let relations = session.framework().qbaf().relations().len();
+            let explain = if too_many_relations(relations).is_some() {
                 Explain::None
             } else {
                 Explain::Relations
-            }
+            };
+            (explain, drawing::<A>(session))
         },
         move |session, result| {
             let title = format!("Decision {id} (version {})", result.version);
             let relations = session.framework().qbaf().relations().len();
             let why = too_many_relations(relations);
-            draw::<K>(&title, session, &result, why.as_deref())
+            draw::<K, A>(&title, session, &result, why.as_deref())
         },
     );
     let (past, drawing) = app
@@ -156,10 +244,10 @@ async fn past_picture<K: Kind>(state: AppState, decision_id: String) -> Result<R
             let id = decision_id.clone();
             app.past_decision_with(
                 &decision_id,
-                |_| Explain::None,
+                |session| (Explain::None, drawing::<A>(session)),
                 move |session, result| {
                     let title = format!("Decision {id} (version {})", result.version);
-                    draw::<K>(&title, session, &result, Some(CUT))
+                    draw::<K, A>(&title, session, &result, Some(CUT))
                 },
             )
         })
@@ -169,7 +257,7 @@ async fn past_picture<K: Kind>(state: AppState, decision_id: String) -> Result<R
     if let Ok(v) = HeaderValue::from_str(&past.session_id) {
         headers.insert(X_SESSION_ID, v);
     }
-    Ok(with_type(headers, K::FORMAT, drawing.0))
+    Ok(with_type(headers, K::FORMAT, drawn_body(&drawing.0)?))
 }
 
 /// The framework of a session as an SVG picture: options at the bottom, their attackers and
@@ -179,7 +267,7 @@ async fn past_picture<K: Kind>(state: AppState, decision_id: String) -> Result<R
 /// option (blue towards, red against), with a legend above the drawing. `<title>`/`<desc>` give
 /// a text alternative. The same state always gives the same bytes.
 #[utoipa::path(get, operation_id = "getSessionGraphSvg", path = "/v1/sessions/{id}/graph.svg", tag = "sessions",
-    params(("id" = uuid::Uuid, Path, description = "Session id (UUID v7)"),
+    params(("id" = uuid::Uuid, Path, description = "Session id (UUID v7)"), PictureQuery,
         ("If-None-Match" = Option<String>, Header, description = "An ETag held by the client: 304 when still current")),
     responses(
         (status = 200, description = "The picture. Without an `ETag` when its explanation did not finish within half the request timeout or the heavy-work queue was full: it is then drawn without contribution colouring, and its `<desc>` says so.",
@@ -187,20 +275,21 @@ async fn past_picture<K: Kind>(state: AppState, decision_id: String) -> Result<R
             headers(("ETag" = String, description = "The session version, quoted"),
                     ("X-Decision-Id" = String, description = "The decision's decision_id"))),
         (status = 304, description = "Not modified: the version in If-None-Match is current."),
-        NotFoundError, ServerErrors
+        NotFoundError, QueryErrors, ServerErrors
     ))]
 pub async fn session_svg(
     State(state): State<AppState>,
     Path(id): Path<String>,
+    ApiQuery(query): ApiQuery<PictureQuery>,
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
-    session_picture::<Svg>(state, id, headers).await
+    session_picture::<Svg>(state, id, headers, query).await
 }
 
 /// The picture of `graph.svg` as a Graphviz DOT digraph (`dot -Tsvg` draws it), with the same
 /// labels, styles, colours and tooltips as far as DOT has them.
 #[utoipa::path(get, operation_id = "getSessionGraphDot", path = "/v1/sessions/{id}/graph.dot", tag = "sessions",
-    params(("id" = uuid::Uuid, Path, description = "Session id (UUID v7)"),
+    params(("id" = uuid::Uuid, Path, description = "Session id (UUID v7)"), PictureQuery,
         ("If-None-Match" = Option<String>, Header, description = "An ETag held by the client: 304 when still current")),
     responses(
         (status = 200, description = "The DOT text. Without an `ETag` when drawn without contribution colouring because its explanation did not finish in time.",
@@ -208,46 +297,49 @@ pub async fn session_svg(
             headers(("ETag" = String, description = "The session version, quoted"),
                     ("X-Decision-Id" = String, description = "The decision's decision_id"))),
         (status = 304, description = "Not modified: the version in If-None-Match is current."),
-        NotFoundError, ServerErrors
+        NotFoundError, QueryErrors, ServerErrors
     ))]
 pub async fn session_dot(
     State(state): State<AppState>,
     Path(id): Path<String>,
+    ApiQuery(query): ApiQuery<PictureQuery>,
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
-    session_picture::<Dot>(state, id, headers).await
+    session_picture::<Dot>(state, id, headers, query).await
 }
 
 /// The picture of a past decision: the state of its version rebuilt from the event log (as
 /// `GET /v1/decisions/{decision_id}?explain=true` rebuilds it) and drawn as `graph.svg` draws
 /// the current state.
 #[utoipa::path(get, operation_id = "getPastDecisionGraphSvg", path = "/v1/decisions/{decision_id}/graph.svg", tag = "sessions",
-    params(("decision_id" = uuid::Uuid, Path, description = "The decision's decision_id")),
+    params(("decision_id" = uuid::Uuid, Path, description = "The decision's decision_id"), PictureQuery),
     responses(
         (status = 200, description = "The picture of that version.", body = String, content_type = "image/svg+xml",
             headers(("X-Session-Id" = String, description = "The session the decision belongs to"))),
-        NotFoundError, ServerErrors
+        NotFoundError, QueryErrors, ServerErrors
     ))]
 pub async fn decision_svg(
     State(state): State<AppState>,
     Path(decision_id): Path<String>,
+    ApiQuery(query): ApiQuery<PictureQuery>,
 ) -> Result<Response, ApiError> {
-    past_picture::<Svg>(state, decision_id).await
+    past_picture::<Svg>(state, decision_id, query).await
 }
 
 /// The picture of a past decision as Graphviz DOT.
 #[utoipa::path(get, operation_id = "getPastDecisionGraphDot", path = "/v1/decisions/{decision_id}/graph.dot", tag = "sessions",
-    params(("decision_id" = uuid::Uuid, Path, description = "The decision's decision_id")),
+    params(("decision_id" = uuid::Uuid, Path, description = "The decision's decision_id"), PictureQuery),
     responses(
         (status = 200, description = "The DOT text of that version.", body = String, content_type = "text/vnd.graphviz",
             headers(("X-Session-Id" = String, description = "The session the decision belongs to"))),
-        NotFoundError, ServerErrors
+        NotFoundError, QueryErrors, ServerErrors
     ))]
 pub async fn decision_dot(
     State(state): State<AppState>,
     Path(decision_id): Path<String>,
+    ApiQuery(query): ApiQuery<PictureQuery>,
 ) -> Result<Response, ApiError> {
-    past_picture::<Dot>(state, decision_id).await
+    past_picture::<Dot>(state, decision_id, query).await
 }
 
 /// What `POST /v1/evaluate` answers, by `Accept` (RFC 9110 §12.5.1: the highest q of the most
@@ -320,29 +412,62 @@ pub fn negotiate(headers: &HeaderMap) -> Result<Answer, Problem> {
 }
 
 /// `POST /v1/evaluate` answered with a picture: the request evaluated and, with options, its
-/// decision explained (as `"explain": true` would) in the heavy-work queue when that is heavy.
+/// decision explained (as `"explain": true` would), admitted by its estimate with the drawing's
+/// cost; when the explanation is refused or too slow, drawn without it.
 pub async fn evaluate(
     state: &AppState,
     req: EvaluateRequest,
     format: Format,
+    all: bool,
 ) -> Result<Response, ApiError> {
     const TITLE: &str = "POST /v1/evaluate";
     let app = state.app();
     let req = Arc::new(req);
-    let job = req.clone();
-    let explained = app.compute(evaluate_picture_cost(&req), move || {
-        evaluate_picture(&job, TITLE, Ok(())).map(|p| format.render(&p))
-    });
+    // With options the picture colours the decision's explanation; a plain QBAF's picture has
+    // none to draw, so its topics are not explained either.
+    let explained_req = match req.options {
+        Some(_) => EvaluateRequest {
+            explain: Some(true),
+            counterfactuals: None,
+            ..(*req).clone()
+        },
+        None => EvaluateRequest {
+            explain: None,
+            topics: None,
+            counterfactuals: None,
+            ..(*req).clone()
+        },
+    };
+    let explained = app.compute_estimated(
+        move || {
+            let (parsed, estimate) = explained_req.estimated()?;
+            let (n, m) = (parsed.qbaf.len(), parsed.qbaf.relations().len());
+            Ok((parsed, estimate.plus(drawing_cost(n, m, all))))
+        },
+        move |parsed| {
+            let picture = evaluate_picture(&parsed, TITLE, Ok(()))?;
+            Ok(format.draw(&picture, all)?)
+        },
+    );
     let body = app
         .with_fallback(explained, || {
             let plain = EvaluateRequest {
                 explain: None,
+                topics: None,
                 counterfactuals: None,
                 ..(*req).clone()
             };
-            app.compute(plain.cost(), move || {
-                evaluate_picture(&plain, TITLE, Err(CUT.to_string())).map(|p| format.render(&p))
-            })
+            app.compute_estimated(
+                move || {
+                    let (parsed, estimate) = plain.estimated()?;
+                    let (n, m) = (parsed.qbaf.len(), parsed.qbaf.relations().len());
+                    Ok((parsed, estimate.plus(drawing_cost(n, m, all))))
+                },
+                move |parsed| {
+                    let picture = evaluate_picture(&parsed, TITLE, Err(CUT.to_string()))?;
+                    Ok(format.draw(&picture, all)?)
+                },
+            )
         })
         .await?
         .into_inner();

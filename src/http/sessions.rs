@@ -27,6 +27,7 @@ use super::extract::{
 };
 use super::idempotency::{self, IdempotencyKeyHeader, start, write};
 use crate::api::Problem;
+use crate::api::picture::plain_summary;
 use crate::api::session::{ChangeSet, CreateSession, EventView, SessionView, validate_actor};
 use crate::api::wire::Explanation;
 use crate::app::sessions::Precondition;
@@ -365,12 +366,22 @@ async fn summary(state: &AppState, id: &str, version: i64) -> Result<Option<Stri
     if entry.meta.version != version {
         return Ok(None);
     }
-    let text = app
+    let explained = app
         .decision(&entry, Explain::Relations, |r| {
             Summary(r.explanation.as_ref().map(|e| e.summary.clone()))
         })
-        .await?;
-    Ok(text.0.clone())
+        .await;
+    match explained {
+        Ok(text) => Ok(text.0.clone()),
+        // Too costly to explain now (queue full, deadline, or estimated beyond it): the
+        // sentence without the relations that moved it, as an unexplained picture has.
+        Err(e) if crate::app::compute::is_cut(&e) => {
+            let session = &entry.session;
+            let summary = plain_summary(session.framework(), &session.evaluate());
+            Ok(Some(summary))
+        }
+        Err(e) => Err(e.into()),
+    }
 }
 
 /// The session view.

@@ -3,8 +3,7 @@
 
 use super::rules::{self, DirectChange};
 use super::{Outcome, Precondition, Write};
-use crate::app::cache::Explain;
-use crate::app::compute::explain_cost;
+use crate::app::compute::change_estimate;
 use crate::app::error::AppError;
 use crate::app::service::Service;
 use crate::app::session::Session;
@@ -54,13 +53,14 @@ impl Service {
         }
         let membership = self.membership(id).await?;
         let resolved = rules::direct(&entry.session, change, membership.as_ref(), &self.limits)?;
-        let relations = resolved.next.framework().qbaf().relations().len();
-        let cost = explain_cost(Explain::Relations, relations);
-        Ok(self
-            .work
-            .run(cost, move || {
-                render(&entry.session, &resolved.next, version)
-            })
-            .await?)
+        let next = resolved.next;
+        self.compute_estimated(
+            move || {
+                let estimate = change_estimate(&entry.session, &next);
+                Ok(((entry, next), estimate))
+            },
+            move |(entry, next)| Ok(render(&entry.session, &next, version)),
+        )
+        .await
     }
 }

@@ -9,12 +9,14 @@ use std::sync::Arc;
 use tracing::Instrument;
 
 use super::cache::{Entry, Explain, SinceCheckpoint};
+use super::compute::explain_estimate;
 use super::error::AppError;
 use super::live::Notice;
 use super::rejection::Rejection;
 use super::session::{Change, Event, Session, SessionDecision, SessionMeta, Template};
 use super::store::{Append, Commit, Delete, Erasing, LogEntry, PastDecision, SessionRecord};
 use super::work::Cost;
+use crate::explain::cost as units;
 use crate::explain::{ExplainOptions, Explanation, explain_decision};
 
 mod change;
@@ -140,8 +142,6 @@ fn after(since: SinceCheckpoint, change: &Change, next: &Session) -> Option<Sinc
     };
     (next_since.events < MAX_REPLAY && next_since.weight < next.weight()).then_some(next_since)
 }
-
-use super::compute::explain_cost;
 
 /// Sessions up to this many arguments plus relations are decided on the request's own task.
 const INLINE_EVALUATION_SIZE: usize = 500;
@@ -511,12 +511,15 @@ impl Service {
         let result = if explain == Explain::None {
             entry_result(entry, explain)
         } else {
-            let relations = entry.session.framework().qbaf().relations().len();
-            let cost = explain_cost(explain, relations);
             let entry = entry.clone();
-            self.work
-                .run(cost, move || entry_result(&entry, explain))
-                .await?
+            self.compute_estimated(
+                move || {
+                    let estimate = explain_estimate(&entry.session, explain);
+                    Ok((entry, estimate))
+                },
+                move |entry| Ok(entry_result(&entry, explain)),
+            )
+            .await?
         };
         let rendered = Arc::new(render(&result));
         entry.remember(explain, rendered.clone());
@@ -526,23 +529,29 @@ impl Service {
     /// Like [`Service::decision`], with `render` given the session too and run on the worker
     /// that computed the explanation (a drawing of a large session is work of its size, kept off
     /// the async workers); memoised with the entry in the same way.
+    ///
+    /// `drawing` estimates the rendering's own cost from the session (e.g. the picture's size);
+    /// with the explanation's it decides where the work runs, or refuses it at once.
     pub async fn decision_drawn<R: Send + Sync + 'static>(
         &self,
         entry: &Arc<Entry>,
         explain: Explain,
+        drawing: impl FnOnce(&Session) -> units::Cost + Send + 'static,
         render: impl FnOnce(&Session, &DecisionResult) -> R + Send + 'static,
     ) -> Result<Arc<R>, AppError> {
         if let Some(done) = entry.memo::<R>(explain) {
             return Ok(done);
         }
-        let relations = entry.session.framework().qbaf().relations().len();
-        let cost = explain_cost(explain, relations);
         let job = entry.clone();
         let rendered = self
-            .work
-            .run(cost, move || {
-                Arc::new(render(&job.session, &entry_result(&job, explain)))
-            })
+            .compute_estimated(
+                move || {
+                    let estimate =
+                        explain_estimate(&job.session, explain).plus(drawing(&job.session));
+                    Ok((job, estimate))
+                },
+                move |job| Ok(Arc::new(render(&job.session, &entry_result(&job, explain)))),
+            )
             .await?;
         entry.remember(explain, rendered.clone());
         Ok(rendered)

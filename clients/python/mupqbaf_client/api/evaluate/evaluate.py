@@ -16,6 +16,7 @@ def _get_kwargs(
     *,
     body: EvaluateRequest | File | Unset = UNSET,
     semantics: SemanticsKind | Unset = UNSET,
+    all_: bool | Unset = UNSET,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
 
@@ -26,6 +27,8 @@ def _get_kwargs(
         json_semantics = semantics.value
 
     params["semantics"] = json_semantics
+
+    params["all"] = all_
 
     params = {k: v for k, v in params.items() if v is not UNSET and v is not None}
 
@@ -142,6 +145,7 @@ def sync_detailed(
     client: AuthenticatedClient,
     body: EvaluateRequest | File | Unset = UNSET,
     semantics: SemanticsKind | Unset = UNSET,
+    all_: bool | Unset = UNSET,
 ) -> Response[EvaluateResponse | Problem]:
     """Evaluates a QBAF (cyclic graphs allowed, solved iteratively) or, with `options`, a MUP-QBAF with a
     MUPCR decision; optionally with explanations. A `text/plain` body is a QBAF in Uncertainpy's
@@ -157,6 +161,7 @@ def sync_detailed(
 
     Args:
         semantics (SemanticsKind | Unset): The semantics a request can name.
+        all_ (bool | Unset):
         body (EvaluateRequest): Body of `POST /v1/evaluate`. Example: {'arguments': [{'id': 'r',
             'label': 'Repeat the test'}, {'id': 'not_r', 'label': 'Do not repeat the test'}, {'id':
             'CG4', 'label': 'The robot sometimes fails to measure tests accurately', 'owner':
@@ -187,6 +192,7 @@ def sync_detailed(
     kwargs = _get_kwargs(
         body=body,
         semantics=semantics,
+        all_=all_,
     )
 
     response = client.get_httpx_client().request(
@@ -201,6 +207,7 @@ def sync(
     client: AuthenticatedClient,
     body: EvaluateRequest | File | Unset = UNSET,
     semantics: SemanticsKind | Unset = UNSET,
+    all_: bool | Unset = UNSET,
 ) -> EvaluateResponse | Problem | None:
     """Evaluates a QBAF (cyclic graphs allowed, solved iteratively) or, with `options`, a MUP-QBAF with a
     MUPCR decision; optionally with explanations. A `text/plain` body is a QBAF in Uncertainpy's
@@ -216,6 +223,7 @@ def sync(
 
     Args:
         semantics (SemanticsKind | Unset): The semantics a request can name.
+        all_ (bool | Unset):
         body (EvaluateRequest): Body of `POST /v1/evaluate`. Example: {'arguments': [{'id': 'r',
             'label': 'Repeat the test'}, {'id': 'not_r', 'label': 'Do not repeat the test'}, {'id':
             'CG4', 'label': 'The robot sometimes fails to measure tests accurately', 'owner':
@@ -247,6 +255,7 @@ def sync(
         client=client,
         body=body,
         semantics=semantics,
+        all_=all_,
     ).parsed
 
 
@@ -255,6 +264,7 @@ async def asyncio_detailed(
     client: AuthenticatedClient,
     body: EvaluateRequest | File | Unset = UNSET,
     semantics: SemanticsKind | Unset = UNSET,
+    all_: bool | Unset = UNSET,
 ) -> Response[EvaluateResponse | Problem]:
     """Evaluates a QBAF (cyclic graphs allowed, solved iteratively) or, with `options`, a MUP-QBAF with a
     MUPCR decision; optionally with explanations. A `text/plain` body is a QBAF in Uncertainpy's
@@ -270,6 +280,7 @@ async def asyncio_detailed(
 
     Args:
         semantics (SemanticsKind | Unset): The semantics a request can name.
+        all_ (bool | Unset):
         body (EvaluateRequest): Body of `POST /v1/evaluate`. Example: {'arguments': [{'id': 'r',
             'label': 'Repeat the test'}, {'id': 'not_r', 'label': 'Do not repeat the test'}, {'id':
             'CG4', 'label': 'The robot sometimes fails to measure tests accurately', 'owner':
@@ -300,6 +311,7 @@ async def asyncio_detailed(
     kwargs = _get_kwargs(
         body=body,
         semantics=semantics,
+        all_=all_,
     )
 
     response = await client.get_async_httpx_client().request(**kwargs)
@@ -312,6 +324,7 @@ async def asyncio(
     client: AuthenticatedClient,
     body: EvaluateRequest | File | Unset = UNSET,
     semantics: SemanticsKind | Unset = UNSET,
+    all_: bool | Unset = UNSET,
 ) -> EvaluateResponse | Problem | None:
     """Evaluates a QBAF (cyclic graphs allowed, solved iteratively) or, with `options`, a MUP-QBAF with a
     MUPCR decision; optionally with explanations. A `text/plain` body is a QBAF in Uncertainpy's
@@ -327,6 +340,7 @@ async def asyncio(
 
     Args:
         semantics (SemanticsKind | Unset): The semantics a request can name.
+        all_ (bool | Unset):
         body (EvaluateRequest): Body of `POST /v1/evaluate`. Example: {'arguments': [{'id': 'r',
             'label': 'Repeat the test'}, {'id': 'not_r', 'label': 'Do not repeat the test'}, {'id':
             'CG4', 'label': 'The robot sometimes fails to measure tests accurately', 'owner':
@@ -359,5 +373,6 @@ async def asyncio(
             client=client,
             body=body,
             semantics=semantics,
+            all_=all_,
         )
     ).parsed

@@ -8,18 +8,27 @@ import httpx
 from ... import errors
 from ...client import AuthenticatedClient, Client
 from ...models.problem import Problem
-from ...types import Response
+from ...types import UNSET, Response, Unset
 
 
 def _get_kwargs(
     decision_id: UUID,
+    *,
+    all_: bool | Unset = UNSET,
 ) -> dict[str, Any]:
+
+    params: dict[str, Any] = {}
+
+    params["all"] = all_
+
+    params = {k: v for k, v in params.items() if v is not UNSET and v is not None}
 
     _kwargs: dict[str, Any] = {
         "method": "get",
         "url": "/v1/decisions/{decision_id}/graph.dot".format(
             decision_id=quote(str(decision_id), safe=""),
         ),
+        "params": params,
     }
 
     return _kwargs
@@ -54,6 +63,11 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
         response_414 = Problem.from_dict(response.json())
 
         return response_414
+
+    if response.status_code == 422:
+        response_422 = Problem.from_dict(response.json())
+
+        return response_422
 
     if response.status_code == 431:
         response_431 = Problem.from_dict(response.json())
@@ -94,6 +108,7 @@ def sync_detailed(
     decision_id: UUID,
     *,
     client: AuthenticatedClient,
+    all_: bool | Unset = UNSET,
 ) -> Response[Problem | str]:
     """The picture of a past decision as Graphviz DOT.
 
@@ -101,6 +116,7 @@ def sync_detailed(
 
     Args:
         decision_id (UUID):
+        all_ (bool | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -112,6 +128,7 @@ def sync_detailed(
 
     kwargs = _get_kwargs(
         decision_id=decision_id,
+        all_=all_,
     )
 
     response = client.get_httpx_client().request(
@@ -125,6 +142,7 @@ def sync(
     decision_id: UUID,
     *,
     client: AuthenticatedClient,
+    all_: bool | Unset = UNSET,
 ) -> Problem | str | None:
     """The picture of a past decision as Graphviz DOT.
 
@@ -132,6 +150,7 @@ def sync(
 
     Args:
         decision_id (UUID):
+        all_ (bool | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -144,6 +163,7 @@ def sync(
     return sync_detailed(
         decision_id=decision_id,
         client=client,
+        all_=all_,
     ).parsed
 
 
@@ -151,6 +171,7 @@ async def asyncio_detailed(
     decision_id: UUID,
     *,
     client: AuthenticatedClient,
+    all_: bool | Unset = UNSET,
 ) -> Response[Problem | str]:
     """The picture of a past decision as Graphviz DOT.
 
@@ -158,6 +179,7 @@ async def asyncio_detailed(
 
     Args:
         decision_id (UUID):
+        all_ (bool | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -169,6 +191,7 @@ async def asyncio_detailed(
 
     kwargs = _get_kwargs(
         decision_id=decision_id,
+        all_=all_,
     )
 
     response = await client.get_async_httpx_client().request(**kwargs)
@@ -180,6 +203,7 @@ async def asyncio(
     decision_id: UUID,
     *,
     client: AuthenticatedClient,
+    all_: bool | Unset = UNSET,
 ) -> Problem | str | None:
     """The picture of a past decision as Graphviz DOT.
 
@@ -187,6 +211,7 @@ async def asyncio(
 
     Args:
         decision_id (UUID):
+        all_ (bool | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -200,5 +225,6 @@ async def asyncio(
         await asyncio_detailed(
             decision_id=decision_id,
             client=client,
+            all_=all_,
         )
     ).parsed

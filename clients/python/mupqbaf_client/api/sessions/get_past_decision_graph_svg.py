@@ -8,18 +8,27 @@ import httpx
 from ... import errors
 from ...client import AuthenticatedClient, Client
 from ...models.problem import Problem
-from ...types import Response
+from ...types import UNSET, Response, Unset
 
 
 def _get_kwargs(
     decision_id: UUID,
+    *,
+    all_: bool | Unset = UNSET,
 ) -> dict[str, Any]:
+
+    params: dict[str, Any] = {}
+
+    params["all"] = all_
+
+    params = {k: v for k, v in params.items() if v is not UNSET and v is not None}
 
     _kwargs: dict[str, Any] = {
         "method": "get",
         "url": "/v1/decisions/{decision_id}/graph.svg".format(
             decision_id=quote(str(decision_id), safe=""),
         ),
+        "params": params,
     }
 
     return _kwargs
@@ -54,6 +63,11 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
         response_414 = Problem.from_dict(response.json())
 
         return response_414
+
+    if response.status_code == 422:
+        response_422 = Problem.from_dict(response.json())
+
+        return response_422
 
     if response.status_code == 431:
         response_431 = Problem.from_dict(response.json())
@@ -94,6 +108,7 @@ def sync_detailed(
     decision_id: UUID,
     *,
     client: AuthenticatedClient,
+    all_: bool | Unset = UNSET,
 ) -> Response[Problem | str]:
     """The picture of a past decision: the state of its version rebuilt from the event log (as
     `GET /v1/decisions/{decision_id}?explain=true` rebuilds it) and drawn as `graph.svg` draws
@@ -103,6 +118,7 @@ def sync_detailed(
 
     Args:
         decision_id (UUID):
+        all_ (bool | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -114,6 +130,7 @@ def sync_detailed(
 
     kwargs = _get_kwargs(
         decision_id=decision_id,
+        all_=all_,
     )
 
     response = client.get_httpx_client().request(
@@ -127,6 +144,7 @@ def sync(
     decision_id: UUID,
     *,
     client: AuthenticatedClient,
+    all_: bool | Unset = UNSET,
 ) -> Problem | str | None:
     """The picture of a past decision: the state of its version rebuilt from the event log (as
     `GET /v1/decisions/{decision_id}?explain=true` rebuilds it) and drawn as `graph.svg` draws
@@ -136,6 +154,7 @@ def sync(
 
     Args:
         decision_id (UUID):
+        all_ (bool | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -148,6 +167,7 @@ def sync(
     return sync_detailed(
         decision_id=decision_id,
         client=client,
+        all_=all_,
     ).parsed
 
 
@@ -155,6 +175,7 @@ async def asyncio_detailed(
     decision_id: UUID,
     *,
     client: AuthenticatedClient,
+    all_: bool | Unset = UNSET,
 ) -> Response[Problem | str]:
     """The picture of a past decision: the state of its version rebuilt from the event log (as
     `GET /v1/decisions/{decision_id}?explain=true` rebuilds it) and drawn as `graph.svg` draws
@@ -164,6 +185,7 @@ async def asyncio_detailed(
 
     Args:
         decision_id (UUID):
+        all_ (bool | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -175,6 +197,7 @@ async def asyncio_detailed(
 
     kwargs = _get_kwargs(
         decision_id=decision_id,
+        all_=all_,
     )
 
     response = await client.get_async_httpx_client().request(**kwargs)
@@ -186,6 +209,7 @@ async def asyncio(
     decision_id: UUID,
     *,
     client: AuthenticatedClient,
+    all_: bool | Unset = UNSET,
 ) -> Problem | str | None:
     """The picture of a past decision: the state of its version rebuilt from the event log (as
     `GET /v1/decisions/{decision_id}?explain=true` rebuilds it) and drawn as `graph.svg` draws
@@ -195,6 +219,7 @@ async def asyncio(
 
     Args:
         decision_id (UUID):
+        all_ (bool | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -208,5 +233,6 @@ async def asyncio(
         await asyncio_detailed(
             decision_id=decision_id,
             client=client,
+            all_=all_,
         )
     ).parsed

@@ -14,17 +14,25 @@ from ...types import UNSET, Response, Unset
 def _get_kwargs(
     id: UUID,
     *,
+    all_: bool | Unset = UNSET,
     if_none_match: str | Unset = UNSET,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
     if not isinstance(if_none_match, Unset):
         headers["If-None-Match"] = if_none_match
 
+    params: dict[str, Any] = {}
+
+    params["all"] = all_
+
+    params = {k: v for k, v in params.items() if v is not UNSET and v is not None}
+
     _kwargs: dict[str, Any] = {
         "method": "get",
         "url": "/v1/sessions/{id}/graph.dot".format(
             id=quote(str(id), safe=""),
         ),
+        "params": params,
     }
 
     _kwargs["headers"] = headers
@@ -65,6 +73,11 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 
         return response_414
 
+    if response.status_code == 422:
+        response_422 = Problem.from_dict(response.json())
+
+        return response_422
+
     if response.status_code == 431:
         response_431 = Problem.from_dict(response.json())
 
@@ -104,6 +117,7 @@ def sync_detailed(
     id: UUID,
     *,
     client: AuthenticatedClient,
+    all_: bool | Unset = UNSET,
     if_none_match: str | Unset = UNSET,
 ) -> Response[Any | Problem | str]:
     """The picture of `graph.svg` as a Graphviz DOT digraph (`dot -Tsvg` draws it), with the same
@@ -113,6 +127,7 @@ def sync_detailed(
 
     Args:
         id (UUID):
+        all_ (bool | Unset):
         if_none_match (str | Unset):
 
     Raises:
@@ -125,6 +140,7 @@ def sync_detailed(
 
     kwargs = _get_kwargs(
         id=id,
+        all_=all_,
         if_none_match=if_none_match,
     )
 
@@ -139,6 +155,7 @@ def sync(
     id: UUID,
     *,
     client: AuthenticatedClient,
+    all_: bool | Unset = UNSET,
     if_none_match: str | Unset = UNSET,
 ) -> Any | Problem | str | None:
     """The picture of `graph.svg` as a Graphviz DOT digraph (`dot -Tsvg` draws it), with the same
@@ -148,6 +165,7 @@ def sync(
 
     Args:
         id (UUID):
+        all_ (bool | Unset):
         if_none_match (str | Unset):
 
     Raises:
@@ -161,6 +179,7 @@ def sync(
     return sync_detailed(
         id=id,
         client=client,
+        all_=all_,
         if_none_match=if_none_match,
     ).parsed
 
@@ -169,6 +188,7 @@ async def asyncio_detailed(
     id: UUID,
     *,
     client: AuthenticatedClient,
+    all_: bool | Unset = UNSET,
     if_none_match: str | Unset = UNSET,
 ) -> Response[Any | Problem | str]:
     """The picture of `graph.svg` as a Graphviz DOT digraph (`dot -Tsvg` draws it), with the same
@@ -178,6 +198,7 @@ async def asyncio_detailed(
 
     Args:
         id (UUID):
+        all_ (bool | Unset):
         if_none_match (str | Unset):
 
     Raises:
@@ -190,6 +211,7 @@ async def asyncio_detailed(
 
     kwargs = _get_kwargs(
         id=id,
+        all_=all_,
         if_none_match=if_none_match,
     )
 
@@ -202,6 +224,7 @@ async def asyncio(
     id: UUID,
     *,
     client: AuthenticatedClient,
+    all_: bool | Unset = UNSET,
     if_none_match: str | Unset = UNSET,
 ) -> Any | Problem | str | None:
     """The picture of `graph.svg` as a Graphviz DOT digraph (`dot -Tsvg` draws it), with the same
@@ -211,6 +234,7 @@ async def asyncio(
 
     Args:
         id (UUID):
+        all_ (bool | Unset):
         if_none_match (str | Unset):
 
     Raises:
@@ -225,6 +249,7 @@ async def asyncio(
         await asyncio_detailed(
             id=id,
             client=client,
+            all_=all_,
             if_none_match=if_none_match,
         )
     ).parsed

@@ -14,17 +14,25 @@ from ...types import UNSET, Response, Unset
 def _get_kwargs(
     id: UUID,
     *,
+    all_: bool | Unset = UNSET,
     if_none_match: str | Unset = UNSET,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
     if not isinstance(if_none_match, Unset):
         headers["If-None-Match"] = if_none_match
 
+    params: dict[str, Any] = {}
+
+    params["all"] = all_
+
+    params = {k: v for k, v in params.items() if v is not UNSET and v is not None}
+
     _kwargs: dict[str, Any] = {
         "method": "get",
         "url": "/v1/sessions/{id}/graph.svg".format(
             id=quote(str(id), safe=""),
         ),
+        "params": params,
     }
 
     _kwargs["headers"] = headers
@@ -65,6 +73,11 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 
         return response_414
 
+    if response.status_code == 422:
+        response_422 = Problem.from_dict(response.json())
+
+        return response_422
+
     if response.status_code == 431:
         response_431 = Problem.from_dict(response.json())
 
@@ -104,6 +117,7 @@ def sync_detailed(
     id: UUID,
     *,
     client: AuthenticatedClient,
+    all_: bool | Unset = UNSET,
     if_none_match: str | Unset = UNSET,
 ) -> Response[Any | Problem | str]:
     """The framework of a session as an SVG picture: options at the bottom, their attackers and
@@ -117,6 +131,7 @@ def sync_detailed(
 
     Args:
         id (UUID):
+        all_ (bool | Unset):
         if_none_match (str | Unset):
 
     Raises:
@@ -129,6 +144,7 @@ def sync_detailed(
 
     kwargs = _get_kwargs(
         id=id,
+        all_=all_,
         if_none_match=if_none_match,
     )
 
@@ -143,6 +159,7 @@ def sync(
     id: UUID,
     *,
     client: AuthenticatedClient,
+    all_: bool | Unset = UNSET,
     if_none_match: str | Unset = UNSET,
 ) -> Any | Problem | str | None:
     """The framework of a session as an SVG picture: options at the bottom, their attackers and
@@ -156,6 +173,7 @@ def sync(
 
     Args:
         id (UUID):
+        all_ (bool | Unset):
         if_none_match (str | Unset):
 
     Raises:
@@ -169,6 +187,7 @@ def sync(
     return sync_detailed(
         id=id,
         client=client,
+        all_=all_,
         if_none_match=if_none_match,
     ).parsed
 
@@ -177,6 +196,7 @@ async def asyncio_detailed(
     id: UUID,
     *,
     client: AuthenticatedClient,
+    all_: bool | Unset = UNSET,
     if_none_match: str | Unset = UNSET,
 ) -> Response[Any | Problem | str]:
     """The framework of a session as an SVG picture: options at the bottom, their attackers and
@@ -190,6 +210,7 @@ async def asyncio_detailed(
 
     Args:
         id (UUID):
+        all_ (bool | Unset):
         if_none_match (str | Unset):
 
     Raises:
@@ -202,6 +223,7 @@ async def asyncio_detailed(
 
     kwargs = _get_kwargs(
         id=id,
+        all_=all_,
         if_none_match=if_none_match,
     )
 
@@ -214,6 +236,7 @@ async def asyncio(
     id: UUID,
     *,
     client: AuthenticatedClient,
+    all_: bool | Unset = UNSET,
     if_none_match: str | Unset = UNSET,
 ) -> Any | Problem | str | None:
     """The framework of a session as an SVG picture: options at the bottom, their attackers and
@@ -227,6 +250,7 @@ async def asyncio(
 
     Args:
         id (UUID):
+        all_ (bool | Unset):
         if_none_match (str | Unset):
 
     Raises:
@@ -241,6 +265,7 @@ async def asyncio(
         await asyncio_detailed(
             id=id,
             client=client,
+            all_=all_,
             if_none_match=if_none_match,
         )
     ).parsed
