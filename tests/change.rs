@@ -8,7 +8,7 @@
 use std::collections::BTreeSet;
 
 use mupqbaf::api::change::{
-    ChangeExplanationView, ChangeRequest, evaluate_change, explain_sessions,
+    ChangeExplanationView, ChangeRequest, evaluate_change, explain_sessions, explain_what_if,
 };
 use mupqbaf::api::framework::FrameworkSpec;
 use mupqbaf::api::session::{ChangeSet, resolve_patch};
@@ -316,12 +316,12 @@ impl Case {
                 // The event explanation rebuilds version v by applying the logged change.
                 let replayed = before.apply(&resolved.change).expect("replay");
                 (
-                    explain_sessions(&before, &resolved.next),
+                    explain_what_if(&before, &resolved.next),
                     explain_sessions(&before, &replayed),
                 )
             }
             None => (
-                explain_sessions(&before, &before),
+                explain_what_if(&before, &before),
                 explain_sessions(&before, &before),
             ),
         };
@@ -385,10 +385,14 @@ fn a_withdrawn_argument_is_explained_alike_on_every_path() {
             Some(ids(&[&["a", "n"]])),
             "{path}: necessary"
         );
-        // The words say what a's part was: its support of n went with n.
+        // The words say what a's part was: its support of n went with n; what-if only tried it.
+        let part = if path == "what-if" {
+            "\"argument a\" were no longer to support \"argument n\""
+        } else {
+            "\"argument a\" no longer supports \"argument n\""
+        };
         assert!(
-            v.counterfactual_sentences[0]
-                .contains("\"argument a\" no longer supports \"argument n\""),
+            v.counterfactual_sentences[0].contains(part),
             "{path}: {}",
             v.counterfactual_sentences[0]
         );

@@ -151,6 +151,20 @@ async fn a_change_is_explained_alike_by_evaluate_what_if_and_the_event() {
             "event {version}: {}",
             event.text
         );
+        // What-if tried the change that the event records: the same sets, in the conditional.
+        let (tried, happened) = (
+            what_if.body["change"]["sentence"].as_str().unwrap_or(""),
+            event.body["sentence"].as_str().unwrap_or(""),
+        );
+        assert!(tried.starts_with("The robot would "), "what-if: {tried}");
+        assert!(!happened.contains(" would change"), "event: {happened}");
+        assert!(
+            what_if.body["explanation"]["summary"]
+                .as_str()
+                .is_some_and(|s| s.starts_with("The robot would choose ")),
+            "{}",
+            what_if.text
+        );
     }
     // The withdrawal's counterfactual needs both: n and a's support of it.
     let event = s

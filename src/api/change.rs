@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::app::session::Session;
 use crate::explain::change::{
-    self, Cmp, Decided, MupChange, explain_change_within, selects, semantics_strengths,
+    self, Cmp, Decided, Mood, MupChange, explain_change_within, selects, semantics_strengths,
 };
 
 use super::evaluate::EvaluateRequest;
@@ -126,11 +126,32 @@ fn decided<'a>(session: &'a Session, evaluation: &'a crate::mup::Evaluation) -> 
     }
 }
 
+/// [`explain_sessions`] for a change only tried (what-if): the sentences in the conditional.
+pub fn explain_what_if(before: &Session, after: &Session) -> ChangeExplanationView {
+    let (b, a) = (before.evaluate(), after.evaluate());
+    explain_in(
+        decided(before, &b),
+        decided(after, &a),
+        change::DEFAULT_BUDGET,
+        Mood::Hypothetical,
+    )
+}
+
 /// [`explain`] with the search's time budget given.
 pub fn explain_within(
     before: Decided<'_>,
     after: Decided<'_>,
     budget: Duration,
+) -> ChangeExplanationView {
+    explain_in(before, after, budget, Mood::Indicative)
+}
+
+/// [`explain_within`] with the sentences in `mood`.
+fn explain_in(
+    before: Decided<'_>,
+    after: Decided<'_>,
+    budget: Duration,
+    mood: Mood,
 ) -> ChangeExplanationView {
     let change = MupChange::new(before, after);
     let strengths = semantics_strengths(after.state.semantics);
@@ -152,7 +173,7 @@ pub fn explain_within(
         .map(|s| selects(after.state, &option_ids, s))
         .collect();
     let (sentence, counterfactual_sentences) =
-        change::sentences(&change, &e, chosen(before), chosen(after), &undone);
+        change::sentences(&change, &e, chosen(before), chosen(after), &undone, mood);
     let pairs = |order: &[Cmp]| {
         let mut out = Vec::with_capacity(order.len());
         let mut it = order.iter();
@@ -290,9 +311,10 @@ pub struct WhatIfView {
     pub version: i64,
     /// The decision the change set would lead to.
     pub decision: Decision,
-    /// Its explanation.
+    /// Its explanation; the summary in the conditional ("The robot would choose ...").
     pub explanation: super::wire::Explanation,
-    /// Why it would differ from the current decision.
+    /// Why it would differ from the current decision, in the conditional ("The robot would
+    /// change its mind and choose ... if ... were observed").
     pub change: ChangeExplanationView,
 }
 
@@ -308,10 +330,12 @@ pub fn what_if_view(current: &Session, next: &Session, version: i64) -> WhatIfVi
         f.options(),
         &crate::explain::ExplainOptions::default(),
     );
+    let mut explanation = super::wire::Explanation::from(&explanation);
+    explanation.summary = crate::explain::text::hypothetical_summary(&explanation.summary);
     WhatIfView {
         version,
         decision: super::wire::Decision::from(&evaluation.decision),
-        explanation: super::wire::Explanation::from(&explanation),
-        change: explain_sessions(current, next),
+        explanation,
+        change: explain_what_if(current, next),
     }
 }

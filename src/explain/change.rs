@@ -41,6 +41,7 @@
 
 use std::time::{Duration, Instant};
 
+pub use super::text::Mood;
 use crate::mup::select::TIE_TOLERANCE;
 use crate::mup::{DecisionStatus, Evaluation, MupFramework, State, mupcr};
 use crate::qbaf::interrupt::interrupted;
@@ -691,11 +692,18 @@ impl MupChange {
 
     /// How argument `u` changed, for people: `the robot observed "Lost balance"`.
     pub fn what_changed(&self, u: usize) -> String {
+        self.what_changed_in(u, Mood::Indicative)
+    }
+
+    /// [`Self::what_changed`] in `mood`: hypothetically a clause to follow "if" (`"Lost
+    /// balance" were observed`), since what-if tries a change that did not happen.
+    pub fn what_changed_in(&self, u: usize, mood: Mood) -> String {
         let (g, h) = (&self.problem.before, &self.problem.after);
         let owner = self.owners[u].as_deref();
         let label = format!("\"{}\"", self.labels[u]);
-        let who = super::text::raised_by(owner);
+        let who = || super::text::raised_by(owner).unwrap_or_else(|| "someone".into());
         let observed = owner == Some("task");
+        let would = mood == Mood::Hypothetical;
         if !self.followed[u].is_empty() {
             let by = super::text::join(
                 &self.followed[u]
@@ -703,30 +711,35 @@ impl MupChange {
                     .map(|&b| format!("\"{}\"", self.labels[b]))
                     .collect::<Vec<_>>(),
             );
-            return if h.present[u] {
-                format!("the robot observed {by}, a sign of {label}")
-            } else {
-                format!("the robot no longer observed {by}, so no longer {label}")
+            return match (h.present[u], would) {
+                (true, false) => format!("the robot observed {by}, a sign of {label}"),
+                (false, false) => {
+                    format!("the robot no longer observed {by}, so no longer {label}")
+                }
+                (true, true) => format!("{by} were observed, a sign of {label}"),
+                (false, true) => format!("{by} were no longer observed, so no longer {label}"),
             };
         }
         match (g.present[u], h.present[u]) {
+            (false, true) if observed && would => format!("{label} were observed"),
             (false, true) if observed => format!("the robot observed {label}"),
-            (false, true) => format!("{} raised {label}", who.unwrap_or_else(|| "someone".into())),
+            (false, true) if would => format!("{} were to raise {label}", who()),
+            (false, true) => format!("{} raised {label}", who()),
+            (true, false) if observed && would => format!("{label} were no longer observed"),
             (true, false) if observed => format!("the robot no longer observed {label}"),
-            (true, false) => format!(
-                "{} withdrew {label}",
-                who.unwrap_or_else(|| "someone".into())
-            ),
+            (true, false) if would => format!("{} were to withdraw {label}", who()),
+            (true, false) => format!("{} withdrew {label}", who()),
             _ if g.base[u] != h.base[u] => format!(
-                "the weight of {} went from {:.2} to {:.2}",
+                "the weight of {} {} from {:.2} to {:.2}",
                 super::text::owned(owner, &self.labels[u]),
+                if would { "were to go" } else { "went" },
                 g.base[u],
                 h.base[u]
             ),
             _ => format!(
                 "{} {}",
                 super::text::owned(owner, &self.labels[u]),
-                self.relations_changed(u)
+                self.relations_changed(u, mood)
             ),
         }
     }
@@ -734,26 +747,40 @@ impl MupChange {
 
 impl MupChange {
     /// How argument `u`'s relations (present on both sides, the same base score) differ, for
-    /// people: `no longer supports "n"`, `now attacks "x" and no longer attacks "y"`.
-    fn relations_changed(&self, u: usize) -> String {
+    /// people: `no longer supports "n"`, `now attacks "x" and no longer attacks "y"`;
+    /// hypothetically `were to support "n"`, `were no longer to attack "y"`.
+    fn relations_changed(&self, u: usize, mood: Mood) -> String {
         let (g, h) = (&self.problem.before, &self.problem.after);
         let (og, oh) = (&g.outgoing()[u], &h.outgoing()[u]);
-        let verb = |k: RelationKind| match k {
-            RelationKind::Attack => "attacks",
-            RelationKind::Support => "supports",
+        let would = mood == Mood::Hypothetical;
+        let verb = |k: RelationKind| match (k, would) {
+            (RelationKind::Attack, false) => "attacks",
+            (RelationKind::Support, false) => "supports",
+            (RelationKind::Attack, true) => "attack",
+            (RelationKind::Support, true) => "support",
+        };
+        let (now, no_longer) = if would {
+            ("were to", "were no longer to")
+        } else {
+            ("now", "no longer")
         };
         let mut parts: Vec<String> = oh
             .iter()
             .filter(|r| !og.contains(r))
-            .map(|&(t, k)| format!("now {} \"{}\"", verb(k), self.labels[t]))
+            .map(|&(t, k)| format!("{now} {} \"{}\"", verb(k), self.labels[t]))
             .collect();
         parts.extend(
             og.iter()
                 .filter(|r| !oh.contains(r))
-                .map(|&(t, k)| format!("no longer {} \"{}\"", verb(k), self.labels[t])),
+                .map(|&(t, k)| format!("{no_longer} {} \"{}\"", verb(k), self.labels[t])),
         );
         if parts.is_empty() {
-            return "relates differently to the others".to_string();
+            return if would {
+                "were to relate differently to the others"
+            } else {
+                "relates differently to the others"
+            }
+            .to_string();
         }
         super::text::join(&parts)
     }
@@ -768,13 +795,16 @@ pub fn selects(after: &State, option_ids: &[&str], s: &[f64]) -> Option<usize> {
 
 /// Sentences for a change: one for the change as a whole and one per counterfactual set.
 /// `chosen_before`/`chosen_after` are the selected option positions (None for a reported tie),
-/// `undone[k]` what MUPCR would select with counterfactual set k undone.
+/// `undone[k]` what MUPCR would select with counterfactual set k undone. `mood` is
+/// [`Mood::Hypothetical`] for a change only tried (what-if): "The robot would change its mind if
+/// … were observed"; a change that happened (an event, two states compared) is indicative.
 pub fn sentences(
     change: &MupChange,
     explanation: &ChangeExplanation,
     chosen_before: Option<usize>,
     chosen_after: Option<usize>,
     undone: &[Option<usize>],
+    mood: Mood,
 ) -> (String, Vec<String>) {
     let option = |k: Option<usize>| match k {
         Some(k) => format!("choose \"{}\"", change.option_labels[k]),
@@ -790,53 +820,76 @@ pub fn sentences(
         super::text::join(
             &set.iter()
                 .filter(|&&u| !(named.contains(&u) && change.followed[u].is_empty()))
-                .map(|&u| change.what_changed(u))
+                .map(|&u| change.what_changed_in(u, mood))
                 .collect::<Vec<_>>(),
         )
     };
+    // Said in `mood`: what happened, or what would happen were the tried change made (then
+    // "current" is the state it was tried on).
+    let would = mood == Mood::Hypothetical;
     let per: Vec<String> = explanation
         .counterfactual
         .iter()
         .zip(undone)
-        .map(|(set, &k)| {
-            if set.is_empty() {
-                return "Nothing needs undoing: the order did not change.".to_string();
-            }
-            format!(
+        .map(|(set, &k)| match (set.is_empty(), would) {
+            (true, false) => "Nothing needs undoing: the order did not change.".to_string(),
+            (true, true) => "Nothing would need leaving out: the order would not change.".to_string(),
+            (false, false) => format!(
                 "Without this change ({}), the options would keep their earlier order and the robot would {}.",
                 reasons(set),
                 option(k)
-            )
+            ),
+            (false, true) => format!(
+                "Without this part of the change (if {}), the options would keep their current order and the robot would {}.",
+                reasons(set),
+                option(k)
+            ),
         })
         .collect();
     let decided_same = chosen_before == chosen_after;
     let main = match (explanation.changed, decided_same) {
+        (false, true) if would => "Nothing in this change would alter the order of the options or the decision.".to_string(),
         (false, true) => "Nothing that changed altered the order of the options or the decision.".to_string(),
-        (false, false) => format!(
-            "The decision changed (from {} to {}) although the options kept their order: the preferences or the tie policy changed.",
-            option(chosen_before).replacen("choose ", "", 1),
-            option(chosen_after).replacen("choose ", "", 1)
-        ),
+        (false, false) => {
+            let (from, to) = (
+                option(chosen_before).replacen("choose ", "", 1),
+                option(chosen_after).replacen("choose ", "", 1),
+            );
+            if would {
+                format!("The decision would change (from {from} to {to}) although the options would keep their order: the preferences or the tie policy would change.")
+            } else {
+                format!("The decision changed (from {from} to {to}) although the options kept their order: the preferences or the tie policy changed.")
+            }
+        }
         (true, same) => match explanation.counterfactual.first().zip(undone.first()) {
             Some((set, &k)) if !set.is_empty() => {
                 let that = if set.len() == 1 { "that" } else { "those changes" };
                 let still = if k == chosen_before { "still " } else { "" };
-                if same {
-                    format!(
-                        "The robot still decides to {}, but the options' order changed because {}; without {that} the earlier order would return.",
-                        option(chosen_after).replacen("choose ", "take ", 1),
-                        reasons(set)
-                    )
-                } else {
-                    // The robot is the sentence's subject: "because it observed …".
-                    let why = reasons(set);
-                    let why = why.strip_prefix("the robot ").map_or(why.clone(), |w| format!("it {w}"));
-                    format!(
-                        "The robot changed its mind because {why}; without {that} it would {still}{}.",
+                let why = reasons(set);
+                let take = option(chosen_after).replacen("choose ", "take ", 1);
+                match (same, would) {
+                    (true, false) => format!(
+                        "The robot still decides to {take}, but the options' order changed because {why}; without {that} the earlier order would return."
+                    ),
+                    (true, true) => format!(
+                        "The robot would still decide to {take}, but the options' order would change if {why}; without {that} the current order would stay."
+                    ),
+                    (false, false) => {
+                        // The robot is the sentence's subject: "because it observed …".
+                        let why = why.strip_prefix("the robot ").map_or(why.clone(), |w| format!("it {w}"));
+                        format!(
+                            "The robot changed its mind because {why}; without {that} it would {still}{}.",
+                            option(k)
+                        )
+                    }
+                    (false, true) => format!(
+                        "The robot would change its mind and {} if {why}; without {that} it would {still}{}.",
+                        option(chosen_after),
                         option(k)
-                    )
+                    ),
                 }
             }
+            _ if would => "The options' order would change; the search found no single set of changes that explains it.".to_string(),
             _ => "The options' order changed; the search found no single set of changes that explains it.".to_string(),
         },
     };
@@ -1119,5 +1172,130 @@ mod tests {
         }
         assert_eq!(seen.len(), 6);
         assert_eq!(seen.last(), Some(&vec![2, 3]));
+    }
+
+    /// Example 1 in small: options r and not_r, the caregiver's CG5 (for r, against not_r) and
+    /// the robot's observation T3 (τ 0.9, against r, for not_r); the caregiver wants either.
+    /// Before, CG5 alone (r chosen); after, T3 observed too (not_r chosen) and, with `weight`,
+    /// CG5 at τ 0.2.
+    fn lost_balance(weight: bool) -> (MupChange, ChangeExplanation, Vec<Option<usize>>) {
+        use crate::mup::{ArgumentInfo, Profile, Sign, TiePolicy};
+        let q = crate::qbaf::Qbaf::of(
+            &["r", "not_r", "CG5", "T3"],
+            &[
+                (Support, "CG5", "r"),
+                (Attack, "CG5", "not_r"),
+                (Attack, "T3", "r"),
+                (Support, "T3", "not_r"),
+            ],
+        );
+        let info = |label: &str, owner: &str| ArgumentInfo {
+            label: Some(label.to_string()),
+            owner: Some(owner.to_string()),
+            ..ArgumentInfo::default()
+        };
+        let f = MupFramework::new(
+            q,
+            vec![0, 1],
+            vec![
+                info("Repeat the test", "option"),
+                info("Do not repeat the test", "option"),
+                info("Allow retaking tests", "caregiver"),
+                info("Lost balance", "task"),
+            ],
+            vec!["caregiver".to_string()],
+        )
+        .unwrap();
+        let mut profile = Profile::new(vec!["caregiver".to_string()], 2);
+        profile.set(0, 0, Sign::Plus);
+        profile.set(0, 1, Sign::Plus);
+        let before = State {
+            explicit: vec![false, false, true, false],
+            base: vec![0.5, 0.5, 0.5, 0.9],
+            profile,
+            semantics: SemanticsKind::QuadraticEnergy,
+            tie_policy: TiePolicy::Report,
+        };
+        let mut after = before.clone();
+        after.explicit[3] = true;
+        if weight {
+            after.base[2] = 0.2;
+        }
+        let (eb, ea) = (f.evaluate(&before), f.evaluate(&after));
+        let d = |state, evaluation| Decided {
+            framework: &f,
+            state,
+            evaluation,
+        };
+        let change = MupChange::new(d(&before, &eb), d(&after, &ea));
+        let e = explain_change(
+            &change.problem,
+            semantics_strengths(SemanticsKind::QuadraticEnergy),
+        );
+        let undone = e
+            .undone
+            .iter()
+            .map(|s| selects(&after, &["r", "not_r"], s))
+            .collect();
+        (change, e, undone)
+    }
+
+    #[test]
+    fn a_change_that_happened_is_told_in_the_indicative() {
+        let (change, e, undone) = lost_balance(false);
+        assert_eq!(e.counterfactual, vec![vec![3]]);
+        let (main, per) = sentences(&change, &e, Some(0), Some(1), &undone, Mood::Indicative);
+        assert_eq!(
+            main,
+            "The robot changed its mind because it observed \"Lost balance\"; without that it would still choose \"Repeat the test\"."
+        );
+        assert_eq!(
+            per,
+            vec![
+                "Without this change (the robot observed \"Lost balance\"), the options would keep their earlier order and the robot would choose \"Repeat the test\"."
+            ]
+        );
+        let (change, _, _) = lost_balance(true);
+        assert_eq!(
+            change.what_changed(2),
+            "the weight of the caregiver's \"Allow retaking tests\" went from 0.50 to 0.20"
+        );
+    }
+
+    #[test]
+    fn a_change_only_tried_is_told_in_the_conditional() {
+        let (change, e, undone) = lost_balance(false);
+        let (main, per) = sentences(&change, &e, Some(0), Some(1), &undone, Mood::Hypothetical);
+        assert_eq!(
+            main,
+            "The robot would change its mind and choose \"Do not repeat the test\" if \"Lost balance\" were observed; without that it would still choose \"Repeat the test\"."
+        );
+        assert_eq!(
+            per,
+            vec![
+                "Without this part of the change (if \"Lost balance\" were observed), the options would keep their current order and the robot would choose \"Repeat the test\"."
+            ]
+        );
+        let (change, _, _) = lost_balance(true);
+        assert_eq!(
+            change.what_changed_in(2, Mood::Hypothetical),
+            "the weight of the caregiver's \"Allow retaking tests\" were to go from 0.50 to 0.20"
+        );
+        // Nothing that changed the order: no past tense either.
+        let (main, _) = sentences(
+            &change,
+            &ChangeExplanation {
+                changed: false,
+                ..e.clone()
+            },
+            Some(0),
+            Some(0),
+            &[],
+            Mood::Hypothetical,
+        );
+        assert_eq!(
+            main,
+            "Nothing in this change would alter the order of the options or the decision."
+        );
     }
 }

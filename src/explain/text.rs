@@ -11,6 +11,14 @@ const NOTABLE: f64 = 0.005;
 /// How many relations the summary names.
 const MENTION: usize = 3;
 
+/// The grammatical mood of a sentence: what happened (a decision made, an event's change) or what
+/// would happen (a change only tried, with what-if).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mood {
+    Indicative,
+    Hypothetical,
+}
+
 fn quoted(s: String) -> String {
     format!("\"{s}\"")
 }
@@ -147,6 +155,23 @@ pub fn decision_summary(
         Some(r) => format!("{first} {r}"),
         None => first,
     }
+}
+
+/// A [`decision_summary`] of a state a change set would lead to (what-if), in the conditional:
+/// "The robot would choose …", "… would be tied …; the tie policy would pick …". Only the
+/// first sentence is [`decision_summary`]'s own; "What weighed most" reads in either mood.
+pub fn hypothetical_summary(summary: &str) -> String {
+    let (first, rest) = match summary.find(" What weighed most: ") {
+        Some(i) => summary.split_at(i),
+        None => (summary, ""),
+    };
+    let first = match first.strip_prefix("The robot chose ") {
+        Some(tail) => format!("The robot would choose {tail}"),
+        None => first
+            .replacen(" are tied at strength ", " would be tied at strength ", 1)
+            .replacen("; the tie policy picks ", "; the tie policy would pick ", 1),
+    };
+    format!("{first}{rest}")
 }
 
 /// Summary of the strengths of a general QBAF's topics.
@@ -336,6 +361,20 @@ mod tests {
         assert_eq!(
             s,
             "\"a\" and \"b\" are tied; please give me more arguments."
+        );
+    }
+
+    #[test]
+    fn a_tried_change_summarises_in_the_conditional() {
+        let chose = "The robot chose \"Do not repeat\" (strength 0.505 against 0.495 for \"Repeat\"). What weighed most: \"Lost balance\", which speaks for \"Do not repeat\" (+0.30 towards this choice).";
+        assert_eq!(
+            hypothetical_summary(chose),
+            "The robot would choose \"Do not repeat\" (strength 0.505 against 0.495 for \"Repeat\"). What weighed most: \"Lost balance\", which speaks for \"Do not repeat\" (+0.30 towards this choice)."
+        );
+        let tie = "\"a\" and \"b\" are tied at strength 0.50; the tie policy picks \"a\", but the robot should ask the users for more arguments to settle it.";
+        assert_eq!(
+            hypothetical_summary(tie),
+            "\"a\" and \"b\" would be tied at strength 0.50; the tie policy would pick \"a\", but the robot should ask the users for more arguments to settle it."
         );
     }
 
