@@ -310,6 +310,7 @@ impl Reply {
         let (client, req) = req.build_split();
         let req = req.expect("the request builds");
         let method = req.method().clone();
+        let sent = record::enabled().then(|| record::Sent::of(&req));
         let path = match req.url().query() {
             Some(q) => format!("{}?{q}", req.url().path()),
             None => req.url().path().to_string(),
@@ -329,6 +330,9 @@ impl Reply {
         } else {
             r.text().await.expect("the body reads")
         };
+        if let Some(sent) = sent {
+            record::exchange(sent, status, &headers, &text);
+        }
         let conformance = openapi::conformance(
             method.as_str(),
             &path,
@@ -528,5 +532,95 @@ impl Drop for Process {
     fn drop(&mut self) {
         let _ = self.child.kill();
         let _ = self.child.wait();
+    }
+}
+
+/// With `MUPQBAF_HTTP_RECORD=<file>` set, every exchange [`Reply::read`] makes is appended to that
+/// file as one JSON line (request method, URL, headers and body; response status, headers and
+/// body), so that a second, independent validator checks them against the document too, headers
+/// included (`.ci/openapi-core.sh`, with openapi-core). Several test processes may append to one
+/// file: each line is written whole in one call on a file opened for appending.
+mod record {
+    use std::fs::{File, OpenOptions};
+    use std::io::Write as _;
+    use std::sync::{Mutex, OnceLock};
+
+    use reqwest::header::HeaderMap;
+    use reqwest::{Request, StatusCode};
+    use serde_json::{Value, json};
+
+    /// The variable naming the file.
+    const VAR: &str = "MUPQBAF_HTTP_RECORD";
+
+    fn file() -> &'static Option<Mutex<File>> {
+        static FILE: OnceLock<Option<Mutex<File>>> = OnceLock::new();
+        FILE.get_or_init(|| {
+            let path = std::env::var_os(VAR)?;
+            let f = OpenOptions::new()
+                .create(true)
+                .append(true)
+                .open(&path)
+                .unwrap_or_else(|e| {
+                    panic!(
+                        "{VAR}={} does not open: {e}",
+                        std::path::Path::new(&path).display()
+                    )
+                });
+            Some(Mutex::new(f))
+        })
+    }
+
+    pub fn enabled() -> bool {
+        file().is_some()
+    }
+
+    /// What was sent, taken before the request is consumed.
+    pub struct Sent(Value);
+
+    impl Sent {
+        pub fn of(req: &Request) -> Self {
+            let body = req
+                .body()
+                .and_then(|b| b.as_bytes())
+                .map(|b| String::from_utf8_lossy(b).into_owned());
+            Sent(json!({
+                "method": req.method().as_str(),
+                "url": req.url().as_str(),
+                "request_headers": pairs(req.headers()),
+                "request_body": body,
+            }))
+        }
+    }
+
+    fn pairs(headers: &HeaderMap) -> Vec<(String, String)> {
+        headers
+            .iter()
+            .map(|(k, v)| {
+                (
+                    k.as_str().to_string(),
+                    String::from_utf8_lossy(v.as_bytes()).into_owned(),
+                )
+            })
+            .collect()
+    }
+
+    /// Appends one exchange. A live stream's body is not read (it never ends): `stream` says so,
+    /// and its body is the SSE comment line that stands for it in [`super::Reply`].
+    pub fn exchange(sent: Sent, status: StatusCode, headers: &HeaderMap, text: &str) {
+        let Some(file) = file() else { return };
+        let mut line = sent.0;
+        let stream = headers
+            .get("content-type")
+            .and_then(|v| v.to_str().ok())
+            .is_some_and(|c| c.starts_with("text/event-stream"));
+        line["status"] = json!(status.as_u16());
+        line["headers"] = json!(pairs(headers));
+        line["body"] = json!(text);
+        line["stream"] = json!(stream);
+        let mut bytes = line.to_string().into_bytes();
+        bytes.push(b'\n');
+        let mut f = file.lock().unwrap_or_else(|p| p.into_inner());
+        f.write_all(&bytes)
+            .unwrap_or_else(|e| panic!("{VAR}: an exchange does not write: {e}"));
     }
 }
