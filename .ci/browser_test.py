@@ -256,6 +256,35 @@ def contrast(driver, where):
     check(not low, f"{where}: text below WCAG AA contrast: {low[:10]}")
 
 
+def font_sizes(driver, where, picture=True):
+    """Every text on screen is rendered at 11 CSS px or more: page text at its computed size, the
+    picture's SVG text at its computed size times the scale the picture is drawn at (fitted)."""
+    small = js(
+        driver,
+        """
+        const out = [];
+        for (const e of document.querySelectorAll('body *')) {
+          if (e.closest('svg') || !e.getClientRects().length) continue;
+          if (![...e.childNodes].some((n) => n.nodeType === 3 && n.textContent.trim())) continue;
+          if (e.closest('[hidden]') || e.closest('.visually-hidden') || getComputedStyle(e).visibility === 'hidden') continue;
+          if (e.classList.contains('skip') && e !== document.activeElement) continue;
+          const size = parseFloat(getComputedStyle(e).fontSize);
+          if (size < 11) out.push(e.tagName + (e.id ? '#' + e.id : '') + ' ' + size.toFixed(1) + ' px: ' + e.textContent.trim().slice(0, 40));
+        }
+        if (arguments[0]) {
+          for (const t of document.querySelectorAll('#picture svg text')) {
+            if (!t.textContent.trim() || !t.getClientRects().length) continue;
+            const m = t.getScreenCTM();
+            const size = parseFloat(getComputedStyle(t).fontSize) * Math.hypot(m.a, m.b);
+            if (size < 11) out.push('svg text ' + size.toFixed(1) + ' px: ' + t.textContent.trim().slice(0, 40));
+          }
+        }
+        return out;""",
+        picture,
+    )
+    check(not small, f"{where}: {len(small)} texts rendered below 11 px: {small[:8]}")
+
+
 def tab_through(driver, where, want, presses=60):
     """Presses Tab from the top of the page; every selector in `want` must receive focus, with a
     visible focus indicator (an outline of at least 2 px)."""
@@ -432,6 +461,8 @@ def check_session(
     check(js(driver, "return document.querySelectorAll('#timeline li').length") >= 1, f"{where}: empty timeline")
     check(js(driver, "return document.querySelector('[aria-live=polite]') !== null"), f"{where}: no live region")
     check_picture(driver, where, expect_picture)
+    # Fitted (check_picture leaves it so), on the tablet every label reads.
+    font_sizes(driver, where, picture=expect_picture)
     check_sse_parser(driver, where)
     no_horizontal_overflow(driver, where)
     no_stray_values(driver, where)
@@ -498,6 +529,70 @@ def check_large_rae(driver, base):
     wait_for(driver, f"{where}: every relation", lambda d: js(d, count) == total)
     check(js(driver, "return document.activeElement.id") == "rae-more", f"{where}: focus lost after the toggle")
     rae_sorted(driver, where)
+    no_horizontal_overflow(driver, where)
+
+
+def check_find(driver, base):
+    """A 200-argument session: the search box finds an argument by label and shows it in the
+    picture (outlined, scrolled into its box); the page's text stays at 11 px or more."""
+    where = "200 arguments"
+    n = 200
+    arguments = [{"id": f"a{i}", "label": f"Reason number {i}", "base_score": 0.5} for i in range(n)]
+    # Half speak for o1 or o2 directly, the rest through one of the first half: all reach an option.
+    relations = [
+        {"type": "support" if i % 3 else "attack", "from": f"a{i}", "to": f"o{1 + i % 2}" if i < n // 2 else f"a{i - n // 2}"}
+        for i in range(n)
+    ]
+    body = {
+        "id": "browser-200",
+        "name": "Two hundred reasons",
+        "options": [
+            {"id": "o1", "label": "Go left", "owner": "option", "base_score": 0.5},
+            {"id": "o2", "label": "Go right", "owner": "option", "base_score": 0.5},
+        ],
+        "users": [{"id": "u"}],
+        "arguments": arguments,
+        "relations": relations,
+    }
+    status, _ = call(base, "POST", "/v1/frameworks", body)
+    check(status == 201, f"{where}: framework not created: {status}")
+    s = create_session(base, framework="browser-200", active=[a["id"] for a in arguments], preferences={"u": {"o1": "+", "o2": "+"}})
+    open_session(driver, base, s["id"], PORTRAIT)
+    check(js(driver, "return !document.getElementById('find').hidden"), f"{where}: no search box")
+    check(
+        js(driver, "return document.querySelectorAll('#find-list option').length") == n,
+        f"{where}: the suggestions are not every argument",
+    )
+    font_sizes(driver, where, picture=False)
+    box = driver.find_element(By.ID, "find-input")
+    box.send_keys("Reason number 173")
+    box.send_keys(Keys.ENTER)
+    wait_for(driver, f"{where}: the search's answer", lambda d: (text(d, "#find-result") or "") != "")
+    answer = text(driver, "#find-result") or ""
+    if answer.startswith("Shown in the picture"):
+        inside = js(
+            driver,
+            """
+            const g = document.querySelector('#picture g.found');
+            if (!g || g.dataset.id !== 'a173') return false;
+            const b = g.getBoundingClientRect(), r = document.getElementById('picture').getBoundingClientRect();
+            return b.left >= r.left - 1 && b.right <= r.right + 1 && b.top >= r.top - 1 && b.bottom <= r.bottom + 1;""",
+        )
+        check(inside, f"{where}: the argument found is not outlined in view")
+    else:
+        # Not drawn in the focused picture: one tap draws everything and shows it.
+        check("is not in this picture" in answer, f"{where}: the search answered {answer!r}")
+        driver.find_element(By.CSS_SELECTOR, "#find-result button").click()
+        wait_for(
+            driver,
+            f"{where}: the argument in the whole picture",
+            lambda d: js(d, "const g = document.querySelector('#picture g.found'); return !!g && g.dataset.id === 'a173'"),
+        )
+    box.clear()
+    box.send_keys("no such reason")
+    box.send_keys(Keys.ENTER)
+    wait_for(driver, f"{where}: no match", lambda d: (text(d, "#find-result") or "").startswith("No argument is called"))
+    axe(driver, where)
     no_horizontal_overflow(driver, where)
 
 
@@ -807,6 +902,7 @@ def run_tests(args):
                 for name, *case in session_cases
             ],
             ("large RAE table", lambda: check_large_rae(driver, args.open)),
+            ("search in a 200-argument session", lambda: check_find(driver, args.open)),
             ("tie and history", lambda: check_tie_and_history(driver, args.open)),
             ("erasure", lambda: check_erasure(driver, args.open)),
             ("API keys", lambda: check_keys(driver, args.keyed, args.key, args.robot_key)),

@@ -6,6 +6,9 @@ const base = "/v1/sessions/" + encodeURIComponent(sessionId);
 const TIMELINE_PAGE = 20;
 const RAE_ROWS = 25;
 const SIGNS = { "+": "for", "-": "against", "0": "neutral" };
+// From this many arguments on, the picture gets a search box (a 200-argument session is too
+// large to find an argument in by eye).
+const FIND_FROM = 40;
 
 const view = {
   names: new Map(), // argument, option and user id -> label
@@ -16,6 +19,8 @@ const view = {
   zoom: null,
   erased: false,
   allRelations: false,
+  all: false, // draw every argument (graph.svg?all=true) rather than the focused picture
+  arguments: [], // argument ids in framework order, then those the session added
 };
 
 function name(id) {
@@ -72,13 +77,18 @@ function learnNames(framework) {
     if (a.label) view.names.set(a.id, a.label);
   }
   for (const u of framework.users || []) if (u.label) view.names.set(u.id, u.label);
+  view.arguments = (framework.arguments || []).map((a) => a.id);
   view.options = (framework.options || []).map((o) => o.id);
   view.users = (framework.users || []).map((u) => u.id);
   view.frameworkName = framework.name || "";
 }
 
 function renderSession(s) {
-  for (const a of s.added_arguments || []) if (a.label) view.names.set(a.id, a.label);
+  for (const a of s.added_arguments || []) {
+    if (a.label) view.names.set(a.id, a.label);
+    if (!view.arguments.includes(a.id)) view.arguments.push(a.id);
+  }
+  renderFindList();
   const labels = Object.entries(s.labels || {});
   const title = labels.length ? labels.map(([k, v]) => k + " " + v).join(", ") : "Unlabelled session";
   document.getElementById("title").textContent = title;
@@ -277,7 +287,7 @@ async function loadPicture() {
   const box = document.getElementById("picture");
   let res;
   try {
-    res = await api(base + "/graph.svg", { headers: { Accept: "image/svg+xml" } });
+    res = await api(base + "/graph.svg" + (view.all ? "?all=true" : ""), { headers: { Accept: "image/svg+xml" } });
   } catch (err) {
     box.replaceChildren(el("p", { class: "unavailable", text: failure("Picture unavailable", err) }));
     return;
@@ -306,7 +316,75 @@ async function loadPicture() {
   }
   const node = document.importNode(svg, true);
   box.replaceChildren(node);
+  // A focused picture says what it leaves out (its note): then everything can be drawn on request.
+  const drawAll = document.getElementById("draw-all");
+  drawAll.hidden = !view.all && !node.querySelector("text.note");
+  drawAll.textContent = view.all ? "Draw the focused picture" : "Draw everything";
   applyZoom();
+}
+
+/** The search box's suggestions: every argument by label (the id when it has none). */
+function renderFindList() {
+  const form = document.getElementById("find");
+  form.hidden = view.arguments.length < FIND_FROM;
+  if (form.hidden) return;
+  const list = document.getElementById("find-list");
+  if (list.childElementCount === view.arguments.length) return;
+  list.replaceChildren(...view.arguments.map((id) => el("option", { value: name(id) })));
+}
+
+/** The argument the words name: a label or id equal to them, else the first that contains them. */
+function findArgument(words) {
+  const q = words.trim().toLowerCase();
+  if (!q) return null;
+  const exact = view.arguments.find((id) => id.toLowerCase() === q || name(id).toLowerCase() === q);
+  return exact || view.arguments.find((id) => name(id).toLowerCase().includes(q) || id.toLowerCase().includes(q)) || null;
+}
+
+/** Shows argument `id` in the picture: at least actual size, scrolled to it, outlined. */
+function showArgument(id) {
+  const box = document.getElementById("picture");
+  const result = document.getElementById("find-result");
+  for (const g of box.querySelectorAll("g.found")) g.classList.remove("found");
+  const node = box.querySelector('g[data-id="' + CSS.escape(id) + '"]');
+  if (!node) {
+    result.replaceChildren("\u201c" + name(id) + "\u201d is not in this picture (it is inactive or has no path to an option). ");
+    if (!view.all) {
+      const more = el("button", { type: "button", class: "secondary", text: "Draw everything" });
+      more.addEventListener("click", async () => {
+        view.all = true;
+        await loadPicture();
+        showArgument(id);
+      });
+      result.append(more);
+    }
+    return;
+  }
+  node.classList.add("found");
+  const svg = box.querySelector("svg");
+  if (view.zoom === null || view.zoom < 1) {
+    view.zoom = Math.max(1, fitScale(svg));
+    applyZoom();
+  }
+  const b = node.getBoundingClientRect();
+  const r = box.getBoundingClientRect();
+  box.scrollLeft += b.left + b.width / 2 - (r.left + r.width / 2);
+  box.scrollTop += b.top + b.height / 2 - (r.top + r.height / 2);
+  result.textContent = "Shown in the picture: \u201c" + name(id) + "\u201d.";
+}
+
+function setUpFind() {
+  document.getElementById("find").addEventListener("submit", (e) => {
+    e.preventDefault();
+    const words = document.getElementById("find-input").value;
+    const id = findArgument(words);
+    if (id) showArgument(id);
+    else document.getElementById("find-result").textContent = "No argument is called \u201c" + words.trim() + "\u201d.";
+  });
+  document.getElementById("draw-all").addEventListener("click", () => {
+    view.all = !view.all;
+    loadPicture();
+  });
 }
 
 function naturalWidth(svg) {
@@ -437,6 +515,7 @@ function follow(version) {
 
 async function start() {
   setUpZoom();
+  setUpFind();
   const problems = document.getElementById("problems");
   let s;
   try {
