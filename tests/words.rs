@@ -1,8 +1,9 @@
 //! Every sentence template a person reads, rendered for the paper's examples (issue 23): the
 //! decision summary, the because/despite summary and the spoken short form (`explain::text`), for
 //! Example 1 before and after the robot observes the lost balance (T3), Example 2 (CG1 against
-//! CR2), and a three-way tie (the robot-speed framework with nobody's preference). The event lines
-//! (`app::describe`) have their own tests beside them and in tests/history.rs.
+//! CR2), a three-way tie (the robot-speed framework with nobody's preference), and Example 1's
+//! lost balance tried with what-if (the conditional). The event lines (`app::describe`) have their
+//! own tests beside them and in tests/history.rs.
 
 use mupqbaf::api::framework::builtin_frameworks;
 use mupqbaf::explain::{ExplainOptions, Explanation, explain_decision};
@@ -248,5 +249,52 @@ fn a_three_way_tie_is_a_list_not_a_chain_of_ands() {
     assert_eq!(
         e.summary_short,
         format!("{list} are tied; please give me more arguments.")
+    );
+}
+
+/// What-if of Example 1's lost balance on the session before it: the same change the event log
+/// records as "The robot changed its mind because it observed …" (tests/history.rs), said in the
+/// conditional because nothing happened.
+#[test]
+fn example_1_what_if_is_in_the_conditional() {
+    use mupqbaf::api::change::what_if_view;
+    use mupqbaf::api::session::{ChangeSet, resolve_patch};
+    use mupqbaf::app::session::Session;
+
+    let spec = builtin_frameworks()
+        .into_iter()
+        .find(|s| s.id == "frailty-repeat")
+        .unwrap();
+    let fresh = Session::new(&spec.template().unwrap());
+    let set = |v: serde_json::Value| -> ChangeSet { serde_json::from_value(v).unwrap() };
+    let before = resolve_patch(
+        &fresh,
+        &set(serde_json::json!({
+            "activate": ["CG4", "CG5", "CR3"],
+            "preferences": {"caregiver": {"r": "+", "not_r": "-"}, "care_recipient": {"r": "-", "not_r": "+"}},
+        })),
+    )
+    .unwrap()
+    .next;
+    let after = resolve_patch(&before, &set(serde_json::json!({"activate": ["T3"]})))
+        .unwrap()
+        .next;
+    let v = what_if_view(&before, &after, 2);
+    assert_eq!(
+        v.change.sentence,
+        "The robot would change its mind and choose \"Do not repeat the test\" if \"Lost balance in the SPPB standing-balance test\" were observed, a sign of \"Risk of falling detected\"; without that it would still choose \"Repeat the test\"."
+    );
+    assert_eq!(
+        v.change.counterfactual_sentences,
+        vec![
+            "Without this part of the change (if \"Lost balance in the SPPB standing-balance test\" were observed, a sign of \"Risk of falling detected\"), the options would keep their current order and the robot would choose \"Repeat the test\"."
+        ]
+    );
+    assert!(
+        v.explanation.summary.starts_with(
+            "The robot would choose \"Do not repeat the test\" (strength 0.505 against 0.495"
+        ),
+        "{}",
+        v.explanation.summary
     );
 }
