@@ -297,4 +297,11 @@ fn example_1_what_if_is_in_the_conditional() {
         "{}",
         v.explanation.summary
     );
+    assert!(
+        v.explanation
+            .summary_short
+            .starts_with("Do not repeat the test, because I would observe \""),
+        "{}",
+        v.explanation.summary_short
+    );
 }

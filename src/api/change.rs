@@ -311,7 +311,7 @@ pub struct WhatIfView {
     pub version: i64,
     /// The decision the change set would lead to.
     pub decision: Decision,
-    /// Its explanation; the summary in the conditional ("The robot would choose ...").
+    /// Its explanation; the summaries in the conditional ("The robot would choose ...").
     pub explanation: super::wire::Explanation,
     /// Why it would differ from the current decision, in the conditional ("The robot would
     /// change its mind and choose ... if ... were observed").
@@ -332,6 +332,8 @@ pub fn what_if_view(current: &Session, next: &Session, version: i64) -> WhatIfVi
     );
     let mut explanation = super::wire::Explanation::from(&explanation);
     explanation.summary = crate::explain::text::hypothetical_summary(&explanation.summary);
+    explanation.summary_short =
+        crate::explain::text::hypothetical_short(&explanation.summary_short);
     WhatIfView {
         version,
         decision: super::wire::Decision::from(&evaluation.decision),

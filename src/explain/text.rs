@@ -158,20 +158,54 @@ pub fn decision_summary(
 }
 
 /// A [`decision_summary`] of a state a change set would lead to (what-if), in the conditional:
-/// "The robot would choose …", "… would be tied …; the tie policy would pick …". Only the
-/// first sentence is [`decision_summary`]'s own; "What weighed most" reads in either mood.
+/// "The robot would choose …", "… would be tied …; the tie policy would pick …" ("What weighed
+/// most" reads in either mood).
 pub fn hypothetical_summary(summary: &str) -> String {
-    let (first, rest) = match summary.find(" What weighed most: ") {
-        Some(i) => summary.split_at(i),
-        None => (summary, ""),
-    };
-    let first = match first.strip_prefix("The robot chose ") {
-        Some(tail) => format!("The robot would choose {tail}"),
-        None => first
-            .replacen(" are tied at strength ", " would be tied at strength ", 1)
-            .replacen("; the tie policy picks ", "; the tie policy would pick ", 1),
-    };
-    format!("{first}{rest}")
+    outside_quotes(
+        summary,
+        &[
+            ("The robot chose ", "The robot would choose "),
+            (" are tied at strength ", " would be tied at strength "),
+            ("; the tie policy picks ", "; the tie policy would pick "),
+        ],
+    )
+}
+
+/// A [`short`] form of a state a change set would lead to (what-if), in the conditional: `Do not
+/// repeat the test, because I would observe "Lost balance", even though the caregiver would say
+/// "Allow retaking tests".`, cut to [`SHORT_WORDS`] words.
+pub fn hypothetical_short(short: &str) -> String {
+    cut(&outside_quotes(
+        short,
+        &[
+            ("because I observed ", "because I would observe "),
+            ("though I observed ", "though I would observe "),
+            (" said ", " would say "),
+            (" are tied; ", " would be tied; "),
+        ],
+    ))
+}
+
+/// `s` with the first occurrence of each `(from, to)` replaced, outside the quoted labels only (a
+/// label is a name and is never rewritten).
+fn outside_quotes(s: &str, replacements: &[(&str, &str)]) -> String {
+    let mut done = vec![false; replacements.len()];
+    s.split('"')
+        .enumerate()
+        .map(|(i, part)| {
+            let mut part = part.to_string();
+            if i % 2 == 0 {
+                for (k, (from, to)) in replacements.iter().enumerate() {
+                    if !done[k] && part.contains(from) {
+                        part = part.replacen(from, to, 1);
+                        done[k] = true;
+                    }
+                }
+            }
+            part
+        })
+        .collect::<Vec<_>>()
+        .join("\"")
 }
 
 /// Summary of the strengths of a general QBAF's topics.
@@ -375,6 +409,26 @@ mod tests {
         assert_eq!(
             hypothetical_summary(tie),
             "\"a\" and \"b\" would be tied at strength 0.50; the tie policy would pick \"a\", but the robot should ask the users for more arguments to settle it."
+        );
+    }
+
+    #[test]
+    fn a_tried_change_speaks_in_the_conditional_and_leaves_labels_alone() {
+        let said = "Do not repeat, because I observed \"Lost balance\", even though the caregiver said \"Nurse said repeat\".";
+        assert_eq!(
+            hypothetical_short(said),
+            "Do not repeat, because I would observe \"Lost balance\", even though the caregiver would say \"Nurse said repeat\"."
+        );
+        assert_eq!(
+            hypothetical_short("\"a\" and \"b\" are tied; please give me more arguments."),
+            "\"a\" and \"b\" would be tied; please give me more arguments."
+        );
+        // A label that reads like the template is a name, not a sentence.
+        assert_eq!(
+            hypothetical_summary(
+                "The robot chose \"The robot chose \" (strength 0.60 against 0.40 for \"b\")."
+            ),
+            "The robot would choose \"The robot chose \" (strength 0.60 against 0.40 for \"b\")."
         );
     }
 
