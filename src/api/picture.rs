@@ -40,12 +40,13 @@ impl Format {
         }
     }
 
-    /// The drawing of `picture`: what a reader needs ([`Picture::focused`]) when it has more
-    /// than [`FOCUS_NODES`] arguments, everything with `all`; an SVG larger than
+    /// The drawing of `picture`: what a reader needs by default ([`Picture::focused`]: the
+    /// options and the active arguments with a path to one, at most [`FOCUS_NODES`] of them, and
+    /// a note saying what was left out), everything with `all`; an SVG larger than
     /// [`MAX_SVG_BYTES`] is refused (the writer stops at the cap), naming `all` and the limit.
     pub fn draw(self, picture: &Picture, all: bool) -> Result<String, Rejection> {
         let focused;
-        let drawn = if all || picture.nodes.len() <= FOCUS_NODES {
+        let drawn = if all {
             picture
         } else {
             focused = picture.focused(FOCUS_NODES);
@@ -75,11 +76,13 @@ impl Format {
 /// framework once and draws at most [`FOCUS_NODES`] arguments with the relations among them.
 pub fn drawing_cost(arguments: usize, relations: usize, all: bool) -> units::Cost {
     let whole = || units::pass(arguments, relations);
-    if all || arguments <= FOCUS_NODES {
+    if all {
         whole().plus(units::picture(arguments, relations))
     } else {
         let edges = relations.min(FOCUS_NODES * FOCUS_NODES);
-        whole().times(4).plus(units::picture(FOCUS_NODES, edges))
+        whole()
+            .times(4)
+            .plus(units::picture(arguments.min(FOCUS_NODES), edges))
     }
 }
 

@@ -19,7 +19,7 @@ use std::time::{Duration, Instant};
 
 use tokio::sync::{Semaphore, oneshot};
 
-use crate::qbaf::interrupt::Interrupt;
+use crate::qbaf::interrupt::{Interrupt, Interrupted};
 
 /// How expensive a computation may be, as estimated from its input's size.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -73,10 +73,16 @@ pub enum WorkError {
     Failed,
 }
 
-/// The heavy-work pool, its admission queue, and the server-wide stop for shutdown.
+/// The heavy-work pool, its admission queue, the light-work pool, and the server-wide stop for
+/// shutdown.
 pub struct Workers {
     limits: WorkLimits,
     pool: Option<rayon::ThreadPool>,
+    /// Light work: one thread per core, first in first out, a little below the request threads
+    /// (nice +5): a flood of light requests queues here instead of outnumbering the threads that
+    /// serve everything else (a blocking thread per request would: 500 runnable threads leave
+    /// a PATCH a 1/250 share of a core).
+    light: Option<rayon::ThreadPool>,
     running: Arc<Semaphore>,
     /// Heavy computations admitted (waiting or running).
     admitted: Arc<AtomicUsize>,
@@ -117,13 +123,22 @@ impl Workers {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(workers)
             .thread_name(|i| format!("mupqbaf-heavy-{i}"))
-            .start_handler(|_| lower_priority())
+            .start_handler(|_| lower_priority(HEAVY_NICE))
             .build()
             .map_err(|e| tracing::warn!(error = %e, "no heavy-work pool; heavy work runs on the blocking pool"))
+            .ok();
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let light = rayon::ThreadPoolBuilder::new()
+            .num_threads(cores)
+            .thread_name(|i| format!("mupqbaf-light-{i}"))
+            .start_handler(|_| lower_priority(LIGHT_NICE))
+            .build()
+            .map_err(|e| tracing::warn!(error = %e, "no light-work pool; light work runs on the blocking pool"))
             .ok();
         Self {
             limits: WorkLimits { workers, ..limits },
             pool,
+            light,
             running: Arc::new(Semaphore::new(workers)),
             admitted: Arc::new(AtomicUsize::new(0)),
             mean_us: Arc::new(AtomicU64::new(0)),
@@ -163,17 +178,9 @@ impl Workers {
             stats: &self.stats,
             done: false,
         };
-        let deadline = self.limits.deadline;
         let span = tracing::Span::current();
         let result = match cost {
-            Cost::Light => {
-                let job = tokio::task::spawn_blocking(move || span.in_scope(|| token.run(f)));
-                match tokio::time::timeout(deadline, job).await {
-                    Ok(Ok(r)) => r.map_err(|_| WorkError::TimedOut(deadline)),
-                    Ok(Err(_)) => Err(WorkError::Failed),
-                    Err(_) => Err(WorkError::TimedOut(deadline)),
-                }
-            }
+            Cost::Light => self.light(token, span, f).await,
             Cost::Heavy => {
                 let result = self.heavy(token, span, f).await;
                 if result.is_ok() {
@@ -189,6 +196,43 @@ impl Workers {
         // Refused work never started, and finished work is done: neither counts as stopped.
         guard.done = matches!(result, Ok(_) | Err(WorkError::Busy { .. }));
         result
+    }
+
+    async fn light<T: Send + 'static>(
+        &self,
+        token: Interrupt,
+        span: tracing::Span,
+        f: impl FnOnce() -> T + Send + 'static,
+    ) -> Result<T, WorkError> {
+        let deadline = self.limits.deadline;
+        let Some(pool) = &self.light else {
+            let job = tokio::task::spawn_blocking(move || span.in_scope(|| token.run(f)));
+            return match tokio::time::timeout(deadline, job).await {
+                Ok(Ok(r)) => r.map_err(|_| WorkError::TimedOut(deadline)),
+                Ok(Err(_)) => Err(WorkError::Failed),
+                Err(_) => Err(WorkError::TimedOut(deadline)),
+            };
+        };
+        let (tx, rx) = oneshot::channel();
+        pool.spawn_fifo(move || {
+            // Its request gave up (deadline, client gone, shutdown) while it queued: skip it.
+            let out = if token.is_stopped() {
+                Ok(Err(Interrupted))
+            } else {
+                // A panic (a bug) must not take the pool down: the request answers 500.
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    span.in_scope(|| token.run(f))
+                }))
+            };
+            if let Ok(out) = out {
+                let _ = tx.send(out);
+            }
+        });
+        match tokio::time::timeout(deadline, rx).await {
+            Ok(Ok(r)) => r.map_err(|_| WorkError::TimedOut(deadline)),
+            Ok(Err(_)) => Err(WorkError::Failed),
+            Err(_) => Err(WorkError::TimedOut(deadline)),
+        }
     }
 
     async fn heavy<T: Send + 'static>(
@@ -274,17 +318,24 @@ fn record(mean_us: &AtomicU64, took: Duration) {
     });
 }
 
-/// Heavy threads yield to the request-serving threads (nice +10), so light requests keep their
-/// latency while heavy ones use the idle cores.
-fn lower_priority() {
+/// Heavy threads yield to the request-serving threads and to light work, so light requests keep
+/// their latency while heavy ones use the idle cores.
+const HEAVY_NICE: i32 = 10;
+/// Light threads yield a little to the request-serving threads (see `Workers`' light pool).
+const LIGHT_NICE: i32 = 5;
+
+/// Lowers the calling thread's scheduling priority to `nice`.
+fn lower_priority(nice: i32) {
     #[cfg(target_os = "linux")]
     // SAFETY: setpriority on the calling thread's own id has no memory effects.
     unsafe {
         let tid = libc::gettid();
-        if libc::setpriority(libc::PRIO_PROCESS, tid as libc::id_t, 10) != 0 {
-            tracing::debug!("cannot lower the heavy-work thread's priority");
+        if libc::setpriority(libc::PRIO_PROCESS, tid as libc::id_t, nice) != 0 {
+            tracing::debug!(nice, "cannot lower a work thread's priority");
         }
     }
+    #[cfg(not(target_os = "linux"))]
+    let _ = nice;
 }
 
 #[cfg(test)]

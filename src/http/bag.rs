@@ -26,8 +26,7 @@ pub struct EvaluateQuery {
     /// A JSON body names it in its `semantics` field instead.
     pub semantics: Option<SemanticsKind>,
     /// With an image `Accept` only: draw every argument (`true`) instead of the focused picture
-    /// (the active arguments with paths to the options) that frameworks of more than 60
-    /// arguments get by default.
+    /// (the options and the active arguments with paths to them, at most 60) drawn by default.
     #[param(value_type = Option<bool>)]
     pub all: Option<String>,
 }

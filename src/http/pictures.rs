@@ -78,9 +78,9 @@ impl Reach for Whole {
 #[serde(deny_unknown_fields)]
 #[into_params(parameter_in = Query)]
 pub struct PictureQuery {
-    /// Draw every argument; by default a framework of more than 60 arguments is drawn focused
-    /// (the active arguments with paths to the options, and beyond 60 of them the most
-    /// influential relations), with a note saying what was left out. A whole SVG beyond the
+    /// Draw every argument; by default the picture is focused (the options and the active
+    /// arguments with paths to them, and beyond 60 of them the most influential relations), with
+    /// a note saying what was left out. A whole SVG beyond the
     /// server's size limit (20 MB) is refused (422 `limit-exceeded`, field `all`).
     #[param(value_type = Option<bool>)]
     pub all: Option<String>,
