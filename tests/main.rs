@@ -32,6 +32,7 @@ mod replicas;
 mod retries;
 mod rules;
 mod search;
+mod session_unknowns;
 mod stream;
 mod ui;
 mod unknowns;

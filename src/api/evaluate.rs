@@ -5,16 +5,17 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::analysis::unknown::{self, Check, Outcome, OutcomeCount, UnknownError};
 use crate::app::compute::LIGHT_EXPLAIN_RELATIONS;
 use crate::app::work::Cost;
-use crate::explain::robustness::{self, Margin};
 use crate::explain::{ExplainOptions, explain_decision, explain_qbaf, rae};
-use crate::mup::extraction::{Extraction, PreferenceOrder};
 use crate::mup::{ArgumentInfo, MupFramework, Profile, State, TiePolicy};
-use crate::qbaf::{BaseScore, Qbaf, SemanticsKind, SolverOptions, Topology};
+use crate::qbaf::{Qbaf, SemanticsKind, SolverOptions, Topology};
 
 use super::dto::{ArgumentDto, Preferences, RelationDto, parse_preferences};
+pub use super::unknowns::{
+    MarginView, NextView, OutcomeView, UnknownsView, order_scores, unknown_problem, unknowns_view,
+};
+use super::unknowns::{check_unknowns, extras, needs_unknown, order_base_scores, unknown_indices};
 use super::wire::{Decision, Explanation};
 use crate::app::rejection::{RejectKind, Rejection};
 
@@ -277,217 +278,6 @@ pub struct EvaluateResponse {
     pub margin: Option<MarginView>,
 }
 
-/// One possible outcome of the completions of the unknowns.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct OutcomeView {
-    /// `resolved` (one option chosen) or `tie`.
-    pub status: crate::mup::DecisionStatus,
-    /// The option chosen; null for a tie.
-    #[schema(required = true)]
-    pub selected: Option<String>,
-    /// The tied options (empty when resolved).
-    pub tied: Vec<String>,
-    /// Completions leading to it.
-    pub completions: u64,
-    /// Its probability under `p_active`; absent without priors.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(nullable = false)]
-    pub probability: Option<f64>,
-}
-
-/// An unknown worth observing, with what observing it settles.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct NextView {
-    pub argument: String,
-    /// The probability that the decision is determined once it is observed.
-    pub p_determined: f64,
-    /// The expected number of outcomes still possible once it is observed.
-    pub expected_outcomes: f64,
-    /// For the robot to say.
-    pub sentence: String,
-}
-
-/// The margin ε of a decision: no change of at most `lower` in each active non-option argument's
-/// base score changes the outcome; the `perturbation` (at most `upper` each) does.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct MarginView {
-    /// Sound lower bound.
-    pub lower: f64,
-    /// The largest change of a perturbation found to change the outcome; null when none was found.
-    #[schema(required = true)]
-    pub upper: Option<f64>,
-    /// That perturbation: argument id → new base score.
-    pub perturbation: BTreeMap<String, f64>,
-    /// For people.
-    pub sentence: String,
-}
-
-impl OutcomeView {
-    /// The wire form of a domain outcome.
-    pub fn new(framework: &MupFramework, o: &OutcomeCount) -> Self {
-        let ids = framework.option_ids();
-        let (status, selected, tied) = match &o.outcome {
-            Outcome::Selected(k) => (
-                crate::mup::DecisionStatus::Resolved,
-                Some(ids[*k].to_string()),
-                Vec::new(),
-            ),
-            Outcome::Tie(t) => (
-                crate::mup::DecisionStatus::Tie,
-                None,
-                t.iter().map(|&k| ids[k].to_string()).collect(),
-            ),
-        };
-        Self {
-            status,
-            selected,
-            tied,
-            completions: o.completions,
-            probability: o.probability,
-        }
-    }
-}
-
-impl NextView {
-    pub fn new(framework: &MupFramework, c: &Check) -> Self {
-        Self {
-            argument: framework.qbaf().id(c.argument).to_string(),
-            p_determined: c.p_determined,
-            expected_outcomes: c.expected_outcomes,
-            sentence: c.sentence.clone(),
-        }
-    }
-}
-
-impl MarginView {
-    pub fn new(framework: &MupFramework, m: &Margin) -> Self {
-        Self {
-            lower: m.lower,
-            upper: m.upper,
-            perturbation: m
-                .perturbation
-                .iter()
-                .map(|&(a, v)| (framework.qbaf().id(a).to_string(), v))
-                .collect(),
-            sentence: m.sentence.clone(),
-        }
-    }
-}
-
-/// The unknown-observation answer of a framework and state (the fields `determined`, `outcomes`,
-/// `relevant` and, when asked, `next`), with errors naming `unknown[i]` / `p_active[i]`. `unknown`
-/// and `p_active` are as the request gave them (ids resolved to indices by the caller).
-pub fn unknowns_view(
-    framework: &MupFramework,
-    state: &State,
-    unknown: &[usize],
-    p_active: Option<&[f64]>,
-    with_next: bool,
-) -> Result<UnknownsView, Rejection> {
-    let c = unknown::completions(framework, state, unknown, p_active, unknown::MAX_ENUMERATED)
-        .map_err(|e| unknown_problem(framework, unknown, &e))?;
-    let q = framework.qbaf();
-    Ok(UnknownsView {
-        determined: c.determined,
-        outcomes: c
-            .outcomes
-            .iter()
-            .map(|o| OutcomeView::new(framework, o))
-            .collect(),
-        relevant: c.relevant.iter().map(|&a| q.id(a).to_string()).collect(),
-        next: with_next.then(|| {
-            unknown::next(framework, &c)
-                .iter()
-                .map(|k| NextView::new(framework, k))
-                .collect()
-        }),
-    })
-}
-
-/// The unknown-observation fields of a decision, in wire form.
-#[derive(Clone, Debug, PartialEq)]
-pub struct UnknownsView {
-    pub determined: bool,
-    pub outcomes: Vec<OutcomeView>,
-    pub relevant: Vec<String>,
-    pub next: Option<Vec<NextView>>,
-}
-
-/// The problem document of an unknown-observation error, naming the field and argument.
-pub fn unknown_problem(framework: &MupFramework, unknown: &[usize], e: &UnknownError) -> Rejection {
-    let id = |i: usize| framework.qbaf().id(unknown[i]).to_string();
-    let detail = e.to_string();
-    match *e {
-        UnknownError::Option { index }
-        | UnknownError::Derived { index }
-        | UnknownError::Active { index }
-        | UnknownError::Duplicate { index } => {
-            Rejection::invalid(format!("unknown[{index}]"), detail).with_argument(id(index))
-        }
-        UnknownError::Prior { index, .. } => {
-            Rejection::invalid(format!("p_active[{index}]"), detail).with_argument(id(index))
-        }
-        UnknownError::PriorCount { .. } => Rejection::invalid("p_active", detail),
-        UnknownError::TooMany { limit, .. } => {
-            Rejection::invalid("unknown", detail).with_limit("unknown", limit as u64)
-        }
-        UnknownError::TooManyUnknowns { .. } => Rejection::invalid("unknown", detail)
-            .with_limit("unknown", unknown::MAX_UNKNOWNS as u64),
-        UnknownError::TooManyOptions => Rejection::invalid("unknown", detail),
-    }
-}
-
-/// Base scores from preference orders (issue 25): user → order over the user's own arguments,
-/// under the extraction function named (default `from_rank_edged`). Errors name `orders.<user>`
-/// with the position in the order, or `extraction`. `scored(a)` says whether argument a was given
-/// a base score explicitly (then it may not be ordered too). Returns (argument index, score).
-pub fn order_scores(
-    qbaf: &Qbaf,
-    info: &[ArgumentInfo],
-    orders: &BTreeMap<String, String>,
-    extraction: Option<&str>,
-    scored: impl Fn(usize) -> bool,
-) -> Result<Vec<(usize, f64)>, Rejection> {
-    let f: Extraction = match extraction {
-        Some(name) => name
-            .parse()
-            .map_err(|e: String| Rejection::invalid("extraction", e))?,
-        None => Extraction::default(),
-    };
-    let mut out = Vec::new();
-    for (user, text) in orders {
-        let field = format!("orders.{user}");
-        let order = PreferenceOrder::parse(text)
-            .map_err(|e| Rejection::invalid(&field, format!("{text:?} {e}")))?;
-        for (item, (_, score)) in order.items.iter().zip(order.base_scores(f)) {
-            let at = |what: String| {
-                Rejection::invalid(
-                    &field,
-                    format!("{text:?} at position {}: {what}", item.position),
-                )
-                .with_argument(&item.id)
-            };
-            let a = qbaf
-                .index_of(&item.id)
-                .ok_or_else(|| at(format!("{} is not an argument", item.id)))?;
-            if info.get(a).and_then(|i| i.owner.as_deref()) != Some(user.as_str()) {
-                return Err(at(format!(
-                    "{} is not an argument of {user}; an order ranks its user's own arguments",
-                    item.id
-                )));
-            }
-            if scored(a) {
-                return Err(at(format!(
-                    "{} also gives a base_score; give an argument either a score or a place in an order",
-                    item.id
-                )));
-            }
-            out.push((a, score));
-        }
-    }
-    Ok(out)
-}
-
 /// A validated evaluation request: the QBAF and, when options were given, the MUP-QBAF with its state.
 pub struct Parsed {
     pub qbaf: Qbaf,
@@ -526,24 +316,17 @@ impl EvaluateRequest {
             qbaf.push_relation(r.kind, &r.from, &r.to, i)
                 .map_err(|e| Rejection::from_qbaf(&e, "arguments", "relations"))?;
         }
-        match &self.orders {
-            Some(orders) => {
-                let scores = order_scores(&qbaf, &info, orders, self.extraction.as_deref(), |a| {
-                    self.arguments[a].base_score.is_some()
-                })?;
-                for (a, score) in scores {
-                    let score = BaseScore::new(score)
-                        .map_err(|e| Rejection::invalid("extraction", e.to_string()))?;
-                    qbaf.set_base_score(a, score);
-                }
-            }
-            None if self.extraction.is_some() => {
-                return Err(Rejection::invalid(
-                    "extraction",
-                    "an extraction function needs `orders`",
-                ));
-            }
-            None => {}
+        let owns =
+            |a: usize, user: &str| info.get(a).and_then(|i| i.owner.as_deref()) == Some(user);
+        let scores = order_base_scores(
+            &qbaf,
+            owns,
+            self.orders.as_ref(),
+            self.extraction.as_deref(),
+            |a| self.arguments[a].base_score.is_some(),
+        )?;
+        for (a, score) in scores {
+            qbaf.set_base_score(a, score);
         }
         let semantics = self.semantics.unwrap_or_default();
         let explain = self.explain.unwrap_or(false);
@@ -552,13 +335,10 @@ impl EvaluateRequest {
         let robustness = self.robustness.unwrap_or(false);
         if self.unknown.is_none() {
             if self.p_active.is_some() {
-                return Err(Rejection::invalid("p_active", "p_active needs `unknown`"));
+                return Err(needs_unknown("p_active"));
             }
             if next {
-                return Err(Rejection::invalid(
-                    "next",
-                    "what to check next needs `unknown`",
-                ));
+                return Err(needs_unknown("next"));
             }
         }
         if self.options.is_none() {
@@ -687,22 +467,9 @@ impl EvaluateRequest {
                     tie_policy,
                 };
                 if let Some(ids) = &self.unknown {
-                    let u = ids
-                        .iter()
-                        .enumerate()
-                        .map(|(i, id)| {
-                            qbaf.index_of(id).ok_or_else(|| {
-                                Rejection::invalid(
-                                    format!("unknown[{i}]"),
-                                    format!("unknown {id:?} is not an argument"),
-                                )
-                                .with_argument(id)
-                            })
-                        })
-                        .collect::<Result<Vec<_>, _>>()?;
+                    let u = unknown_indices(&qbaf, ids)?;
                     unobserved(&framework, &mut state.explicit, &u);
-                    unknown::check(&framework, &state, &u, self.p_active.as_deref())
-                        .map_err(|e| unknown_problem(&framework, &u, &e))?;
+                    check_unknowns(&framework, &state, &u, self.p_active.as_deref())?;
                     unknowns = Some((u, self.p_active.clone()));
                 }
                 Some((framework, state))
@@ -764,7 +531,7 @@ pub fn evaluate(req: &EvaluateRequest) -> Result<EvaluateResponse, Rejection> {
     let parsed = req.parse()?;
     let mut notes = Vec::new();
     let mut explanation = None;
-    let mut extra = Extra::default();
+    let mut extra = super::unknowns::Extras::default();
     let (strengths, converged, iterations, decision) = match &parsed.mup {
         Some((framework, state)) => {
             let e = framework.evaluate(state);
@@ -773,17 +540,15 @@ pub fn evaluate(req: &EvaluateRequest) -> Result<EvaluateResponse, Rejection> {
                 let ex = explain_decision(framework, state, &e, topics, &parsed.explain);
                 explanation = Some(Explanation::from(&ex));
             }
-            if let Some((u, p)) = &parsed.unknown {
-                let v = unknowns_view(framework, state, u, p.as_deref(), parsed.next)?;
-                extra.determined = Some(v.determined);
-                extra.outcomes = Some(v.outcomes);
-                extra.relevant = Some(v.relevant);
-                extra.next = v.next;
-            }
-            if parsed.robustness {
-                let m = robustness::margin(framework, state, &e, None);
-                extra.margin = Some(MarginView::new(framework, &m));
-            }
+            let unknown = parsed.unknown.as_ref().map(|(u, p)| (&u[..], p.as_deref()));
+            extra = extras(
+                framework,
+                state,
+                &e,
+                unknown,
+                parsed.next,
+                parsed.robustness,
+            )?;
             (e.strengths, true, 1, Some(Decision::from(&e.decision)))
         }
         None => {
@@ -832,16 +597,6 @@ pub fn evaluate(req: &EvaluateRequest) -> Result<EvaluateResponse, Rejection> {
         next: extra.next,
         margin: extra.margin,
     })
-}
-
-/// The issue-25 parts of a response, filled as they are computed.
-#[derive(Default)]
-struct Extra {
-    determined: Option<bool>,
-    outcomes: Option<Vec<OutcomeView>>,
-    relevant: Option<Vec<String>>,
-    next: Option<Vec<NextView>>,
-    margin: Option<MarginView>,
 }
 
 /// Marks the unknowns unobserved in a stateless request, where every listed argument is otherwise

@@ -17,8 +17,13 @@ use crate::mup::{TiePolicy, activation};
 use crate::qbaf::{BaseScore, SemanticsKind};
 
 use super::dto::{ArgumentDto, Preferences, RelationDto, parse_preferences, present};
+use super::unknowns::{check_unknowns, needs_unknown, order_base_scores, unknown_indices};
 use super::wire::Decision;
 use crate::app::rejection::{RejectKind, Rejection};
+
+/// Most unknown observations a session holds: every decision read enumerates their completions
+/// (2^20 at most), whatever the state they are then read in.
+pub const MAX_SESSION_UNKNOWNS: usize = crate::analysis::unknown::MAX_ENUMERATED;
 
 /// Longest accepted `actor`.
 pub const MAX_ACTOR_LEN: usize = 128;
@@ -91,6 +96,47 @@ pub struct CreateSession {
     #[schema(nullable = false)]
     #[schema(example = json!({"subject": "p-0042", "room": "3B", "robot": "tiago-2"}))]
     pub labels: Option<BTreeMap<String, String>>,
+    /// Arguments whose activation the robot does not know (issue 25), replacing the session's
+    /// earlier unknowns (`[]` clears them): read as `POST /v1/evaluate` reads `unknown` (never
+    /// active, not options, not derived). Activating or deactivating an unknown later observes it
+    /// and takes it out of the set. The decision read then reports `determined`, `outcomes` and
+    /// `relevant`; at most 20 unknowns per session.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    #[schema(nullable = false)]
+    #[schema(example = json!(["T2", "T4"]))]
+    pub unknown: Option<Vec<String>>,
+    /// Prior probability that each of `unknown` is active, in its order (needs `unknown`).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    #[schema(nullable = false)]
+    pub p_active: Option<Vec<f64>>,
+    /// Preference orders instead of base scores: user → order over the user's own arguments
+    /// (`"CG1 > CG4 = CG5 >> CG3"`), turned into base scores by `extraction` and recorded in the
+    /// event with the scores they gave. An ordered argument must not also be in `base_scores`.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    #[schema(nullable = false)]
+    #[schema(example = json!({"caregiver": "CG4 > CG5"}))]
+    pub orders: Option<BTreeMap<String, String>>,
+    /// The base score extraction function for `orders` (default `from_rank_edged`), named as in
+    /// `POST /v1/evaluate`.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    #[schema(nullable = false)]
+    pub extraction: Option<String>,
     /// Who created the session (recorded in the creation event).
     #[serde(
         default,
@@ -188,6 +234,47 @@ pub struct ChangeSet {
     #[schema(nullable = false)]
     #[schema(example = json!({"room": "4A", "robot": null}))]
     pub labels: Option<BTreeMap<String, Option<String>>>,
+    /// Arguments whose activation the robot does not know (issue 25), replacing the session's
+    /// earlier unknowns (`[]` clears them): read as `POST /v1/evaluate` reads `unknown` (never
+    /// active, not options, not derived). Activating or deactivating an unknown later observes it
+    /// and takes it out of the set. The decision read then reports `determined`, `outcomes` and
+    /// `relevant`; at most 20 unknowns per session.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    #[schema(nullable = false)]
+    #[schema(example = json!(["T2", "T4"]))]
+    pub unknown: Option<Vec<String>>,
+    /// Prior probability that each of `unknown` is active, in its order (needs `unknown`).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    #[schema(nullable = false)]
+    pub p_active: Option<Vec<f64>>,
+    /// Preference orders instead of base scores: user → order over the user's own arguments
+    /// (`"CG1 > CG4 = CG5 >> CG3"`), turned into base scores by `extraction` and recorded in the
+    /// event with the scores they gave. An ordered argument must not also be in `base_scores`.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    #[schema(nullable = false)]
+    #[schema(example = json!({"caregiver": "CG4 > CG5"}))]
+    pub orders: Option<BTreeMap<String, String>>,
+    /// The base score extraction function for `orders` (default `from_rank_edged`), named as in
+    /// `POST /v1/evaluate`.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    #[schema(nullable = false)]
+    pub extraction: Option<String>,
     /// Who made the change (robot, app, clinician), recorded in the event.
     #[serde(
         default,
@@ -251,6 +338,13 @@ pub struct SessionView {
     pub added_relations: Vec<RelationDto>,
     /// The session's labels.
     pub labels: BTreeMap<String, String>,
+    /// The unknown observations (issue 25), in their order; absent when there are none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub unknown: Vec<String>,
+    /// P(active) of each of `unknown`, when priors were given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub p_active: Option<Vec<f64>>,
     /// The decision of the current state.
     pub decision: SessionDecision,
 }
@@ -320,6 +414,8 @@ impl SessionView {
                 .map(RelationDto::from)
                 .collect(),
             labels: session.labels().clone(),
+            unknown: session.unknown().ids.clone(),
+            p_active: session.unknown().p_active.clone(),
             decision: decision.into(),
         }
     }
@@ -372,6 +468,10 @@ impl ChangeSet {
             semantics: c.semantics,
             tie_policy: c.tie_policy.clone(),
             labels: c.labels.clone(),
+            unknown: c.unknown.clone(),
+            p_active: c.p_active.clone(),
+            orders: c.orders.clone(),
+            extraction: c.extraction.clone(),
             actor,
         }
     }
@@ -391,6 +491,10 @@ impl CreateSession {
                     .map(|(k, v)| (k.clone(), Some(v.clone())))
                     .collect()
             }),
+            unknown: self.unknown.clone(),
+            p_active: self.p_active.clone(),
+            orders: self.orders.clone(),
+            extraction: self.extraction.clone(),
             actor: self.actor.clone(),
             ..ChangeSet::default()
         }
@@ -424,6 +528,10 @@ impl ChangeSet {
             && self.semantics.is_none()
             && self.tie_policy.is_none()
             && self.labels.as_ref().is_none_or(BTreeMap::is_empty)
+            && self.unknown.is_none()
+            && self.p_active.is_none()
+            && self.orders.as_ref().is_none_or(BTreeMap::is_empty)
+            && self.extraction.is_none()
     }
 }
 
@@ -434,8 +542,8 @@ pub fn resolve_patch(session: &Session, change: &ChangeSet) -> Result<Resolved, 
         Rejection::new(
             RejectKind::EmptyChange,
             "the change set changes nothing: give at least one of activate, deactivate, \
-             base_scores, preferences, add_arguments, add_relations, semantics, tie_policy \
-             or labels (that change a label)",
+             base_scores, preferences, add_arguments, add_relations, semantics, tie_policy, \
+             labels (that change a label), unknown (that changes the unknowns) or orders",
         )
     };
     if change.is_empty() {
@@ -449,6 +557,16 @@ pub fn resolve_patch(session: &Session, change: &ChangeSet) -> Result<Resolved, 
     }
     .is_empty();
     if only_labels && resolved.change.labels.is_none() {
+        return Err(empty());
+    }
+    // Unknowns set to the ones the session has change nothing either.
+    let only_unknowns = ChangeSet {
+        unknown: None,
+        p_active: None,
+        ..change.clone()
+    }
+    .is_empty();
+    if only_unknowns && change.unknown.is_some() && resolved.next.unknown() == session.unknown() {
         return Err(empty());
     }
     Ok(resolved)
@@ -467,6 +585,10 @@ impl DirectChange for ChangeSet {
         }
         for id in self.base_scores.iter().flat_map(BTreeMap::keys) {
             named.push((format!("base_scores.{id}"), id.as_str()));
+        }
+        // An unknown shared observation is not known in any feature: only the interaction says so.
+        for (i, id) in self.unknown.iter().flatten().enumerate() {
+            named.push((format!("unknown[{i}]"), id.as_str()));
         }
         for (i, a) in self.add_arguments.iter().flatten().enumerate() {
             named.push((format!("add_arguments[{i}].id"), a.id.as_str()));
@@ -680,6 +802,43 @@ pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Reject
             .map_err(|e| Rejection::invalid("tie_policy", e.to_string()))?;
     }
 
+    // Orders become base scores beside the explicit ones (an argument has one or the other).
+    let explicit_scores = change.base_scores.as_ref();
+    let ordered = order_base_scores(
+        q,
+        |a, user| f.info(a).owner.as_deref() == Some(user),
+        change.orders.as_ref(),
+        change.extraction.as_deref(),
+        |a| explicit_scores.is_some_and(|s| s.contains_key(q.id(a).as_str())),
+    )?;
+    let base_scores = if ordered.is_empty() {
+        base_scores
+    } else {
+        let mut all = base_scores.unwrap_or_default();
+        all.extend(ordered.iter().map(|&(a, s)| (q.id(a).to_string(), s.get())));
+        Some(all)
+    };
+    let unknown = change
+        .unknown
+        .as_ref()
+        .map(|ids| {
+            if ids.len() > MAX_SESSION_UNKNOWNS {
+                return Err(Rejection::invalid(
+                    "unknown",
+                    format!(
+                        "a session has at most {MAX_SESSION_UNKNOWNS} unknowns, not {}",
+                        ids.len()
+                    ),
+                )
+                .with_limit("unknown", MAX_SESSION_UNKNOWNS as u64));
+            }
+            unknown_indices(q, ids)
+        })
+        .transpose()?;
+    if unknown.is_none() && change.p_active.is_some() {
+        return Err(needs_unknown("p_active"));
+    }
+
     let resolved = Change {
         add_arguments,
         add_relations,
@@ -690,6 +849,10 @@ pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Reject
         semantics: change.semantics,
         tie_policy: change.tie_policy.clone(),
         labels,
+        unknown: change.unknown.clone(),
+        p_active: change.p_active.clone(),
+        orders: change.orders.clone().filter(|o| !o.is_empty()),
+        extraction: change.extraction.clone(),
     };
     // The additions are in `extended` already; the rest only sets values.
     let next = extended
@@ -720,6 +883,16 @@ pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Reject
                 .with_argument(q.id(a).as_str()));
             }
         }
+    }
+    // The unknowns are checked against the state the change leaves (an unknown activated by the
+    // same change set is refused, as in `POST /v1/evaluate`).
+    if let Some(u) = &unknown {
+        check_unknowns(
+            next.framework(),
+            next.state(),
+            u,
+            change.p_active.as_deref(),
+        )?;
     }
     Ok(Resolved {
         change: resolved,

@@ -127,6 +127,16 @@ pub struct Change {
     pub tie_policy: Option<TiePolicy>,
     /// Labels set (`Some`) or removed (`None`); only labels that actually change.
     pub labels: Option<LabelChange>,
+    /// The session's unknown observations from now on (issue 25), replacing the earlier ones.
+    /// Activating or deactivating an unknown observes it: it leaves the set without this field.
+    pub unknown: Option<Vec<String>>,
+    /// P(active) of each of `unknown`, in its order.
+    pub p_active: Option<Vec<f64>>,
+    /// The preference orders the change gave (user → order), recorded as given; the base scores
+    /// they led to are in `base_scores`, so replaying the change needs neither.
+    pub orders: Option<BTreeMap<String, String>>,
+    /// The extraction function that turned `orders` into base scores, as named.
+    pub extraction: Option<String>,
 }
 
 impl Change {
@@ -145,7 +155,8 @@ impl Change {
                 .preferences
                 .as_ref()
                 .map_or(0, |rows| rows.values().map(BTreeMap::len).sum())
-            + self.labels.as_ref().map_or(0, BTreeMap::len);
+            + self.labels.as_ref().map_or(0, BTreeMap::len)
+            + len(&self.unknown);
         items.max(1) as u64
     }
 }
@@ -161,6 +172,38 @@ pub struct Snapshot {
     pub semantics: SemanticsKind,
     pub tie_policy: TiePolicy,
     pub labels: Labels,
+    /// The unknown observations and their priors.
+    pub unknown: Unknowns,
+}
+
+/// A session's unknown observations (issue 25): argument ids whose activation is not known, and
+/// optionally P(active) of each, in the same order. Never active, never options or derived
+/// (`analysis::unknown::check`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Unknowns {
+    pub ids: Vec<String>,
+    pub p_active: Option<Vec<f64>>,
+}
+
+impl Unknowns {
+    pub fn is_empty(&self) -> bool {
+        self.ids.is_empty()
+    }
+
+    /// Without the observed `ids` (and their priors).
+    fn without<'a>(&self, observed: impl IntoIterator<Item = &'a String>) -> Self {
+        let observed: Vec<&String> = observed.into_iter().collect();
+        let kept: Vec<usize> = (0..self.ids.len())
+            .filter(|&i| !observed.contains(&&self.ids[i]))
+            .collect();
+        Unknowns {
+            ids: kept.iter().map(|&i| self.ids[i].clone()).collect(),
+            p_active: self
+                .p_active
+                .as_ref()
+                .map(|p| kept.iter().filter_map(|&i| p.get(i).copied()).collect()),
+        }
+    }
 }
 
 impl Snapshot {
@@ -180,6 +223,10 @@ impl Snapshot {
                     .map(|(k, v)| (k.clone(), Some(v.clone())))
                     .collect(),
             ),
+            unknown: Some(self.unknown.ids.clone()),
+            p_active: self.unknown.p_active.clone(),
+            orders: None,
+            extraction: None,
         }
     }
 }
@@ -245,6 +292,7 @@ pub struct Session {
     added_arguments: Arc<Vec<ArgumentDef>>,
     added_relations: Arc<Vec<RelationDef>>,
     labels: Arc<Labels>,
+    unknown: Arc<Unknowns>,
 }
 
 impl Session {
@@ -264,6 +312,7 @@ impl Session {
             added_arguments: Arc::default(),
             added_relations: Arc::default(),
             labels: Arc::default(),
+            unknown: Arc::default(),
         }
     }
 
@@ -290,6 +339,22 @@ impl Session {
 
     pub fn labels(&self) -> &Labels {
         &self.labels
+    }
+
+    /// The unknown observations.
+    pub fn unknown(&self) -> &Unknowns {
+        &self.unknown
+    }
+
+    /// The unknown observations as argument indices, in their order (every id is an argument:
+    /// they were resolved when they were set).
+    pub fn unknown_indices(&self) -> Vec<usize> {
+        let q = self.framework.qbaf();
+        self.unknown
+            .ids
+            .iter()
+            .filter_map(|id| q.index_of(id))
+            .collect()
     }
 
     /// Estimated heap bytes this session holds beyond what it shares with its template: its state
@@ -376,6 +441,20 @@ impl Session {
             // Options are always active; a stored flag on one would be meaningless.
             next.state.explicit[a] = !f.is_option(a);
         }
+        // An observation settles an unknown, whichever way it went.
+        let observed = change.activate.iter().chain(&change.deactivate).flatten();
+        if !next.unknown.is_empty() && observed.clone().next().is_some() {
+            next.unknown = Arc::new(next.unknown.without(observed));
+        }
+        if let Some(ids) = &change.unknown {
+            for id in ids {
+                index("unknown", id)?;
+            }
+            next.unknown = Arc::new(Unknowns {
+                ids: ids.clone(),
+                p_active: change.p_active.clone(),
+            });
+        }
         for (id, &score) in change.base_scores.iter().flatten() {
             next.state.base[index("base_scores", id)?] = score;
         }
@@ -438,6 +517,7 @@ impl Session {
             semantics: self.state.semantics,
             tie_policy: self.state.tie_policy.clone(),
             labels: self.labels.as_ref().clone(),
+            unknown: self.unknown.as_ref().clone(),
         }
     }
 

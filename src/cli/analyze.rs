@@ -280,8 +280,7 @@ fn load(c: &CommonArgs) -> Result<(MupFramework, State), Rejection> {
         base_scores: Some(base_scores),
         semantics: c.semantics,
         tie_policy: c.tie_policy.clone(),
-        labels: None,
-        actor: None,
+        ..CreateSession::default()
     };
     let session = create.resolve(&template).map_err(|mut p| {
         // Name the flag rather than the session field it fills.

@@ -22,17 +22,23 @@ use super::error::{
     JsonBodyErrors, NotFoundError, PreconditionError, QueryErrors, ServerErrors,
 };
 use super::extract::{
-    ApiJsonBytes, ApiQuery, decode_cursor, encode_cursor, filter_fingerprint, foreign_cursor,
+    ApiJsonBytes, ApiQuery, decode_cursor, encode_cursor, filter_fingerprint, flag, foreign_cursor,
     limit, not_modified, page, version_bound,
 };
 use super::idempotency::{self, IdempotencyKeyHeader, start, write};
 use crate::api::Problem;
+use crate::api::evaluate::{LIGHT_COUNTERFACTUAL_SIZE, LIGHT_UNKNOWNS};
 use crate::api::session::{ChangeSet, CreateSession, EventView, SessionView, validate_actor};
+use crate::api::unknowns::extras;
 use crate::api::wire::Explanation;
+use crate::app::Rejection;
+use crate::app::session::Session;
 use crate::app::sessions::Precondition;
 use crate::app::store::{EventWindow, ListCursor, ListOrder, SessionFilter};
+use crate::app::work::Cost;
 use crate::app::{Committing, DecisionResult, Entry, Explain, Outcome};
 use crate::mup::DecisionStatus;
+use std::sync::Arc;
 
 /// The header repeating the decision's `decision_id`.
 pub const X_DECISION_ID: HeaderName = HeaderName::from_static("x-decision-id");
@@ -227,6 +233,28 @@ pub struct DecisionQuery {
     /// Include counterfactuals (implies `explain`).
     #[param(value_type = Option<bool>)]
     pub counterfactuals: Option<String>,
+}
+
+/// `GET /v1/sessions/{id}/decision`'s query: the explanation's, plus what to check next and the
+/// margin.
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct SessionDecisionQuery {
+    /// Include Relation Attribution Explanations for the options.
+    #[param(value_type = Option<bool>)]
+    pub explain: Option<String>,
+    /// Include counterfactuals (implies `explain`).
+    #[param(value_type = Option<bool>)]
+    pub counterfactuals: Option<String>,
+    /// Add `next`: the session's relevant unknowns ranked by how much observing each settles the
+    /// decision (with `determined`, `outcomes` and `relevant`, also for a session without
+    /// unknowns, which is determined).
+    #[param(value_type = Option<bool>)]
+    pub next: Option<String>,
+    /// Add the decision's `margin`.
+    #[param(value_type = Option<bool>)]
+    pub robustness: Option<String>,
 }
 
 fn view(entry: &Entry) -> SessionView {
@@ -512,7 +540,7 @@ pub struct DeleteQuery {
 
 /// The decision of the current state with every active argument's strength.
 #[utoipa::path(get, operation_id = "getDecision", path = "/v1/sessions/{id}/decision", tag = "sessions",
-    params(("id" = uuid::Uuid, Path, description = "Session id (UUID v7)"), DecisionQuery,
+    params(("id" = uuid::Uuid, Path, description = "Session id (UUID v7)"), SessionDecisionQuery,
         ("If-None-Match" = Option<String>, Header, description = "An ETag held by the client: 304 when still current")),
     responses(
         (status = 200, description = "The current decision.", body = DecisionView,
@@ -525,9 +553,14 @@ pub async fn decision(
     State(state): State<AppState>,
     Path(id): Path<String>,
     request_headers: HeaderMap,
-    ApiQuery(q): ApiQuery<DecisionQuery>,
+    ApiQuery(q): ApiQuery<SessionDecisionQuery>,
 ) -> Result<Response, ApiError> {
-    let explain = explain_level(&q)?;
+    let explain = explain_level(&DecisionQuery {
+        explain: q.explain.clone(),
+        counterfactuals: q.counterfactuals.clone(),
+    })?;
+    let next = flag(q.next.as_deref(), "next")?;
+    let robustness = flag(q.robustness.as_deref(), "robustness")?;
     let app = state.app();
     let entry = app.get(&id).await?;
     let mut headers = session_headers(entry.meta.version, &entry.decision.decision_id, None);
@@ -538,22 +571,94 @@ pub async fn decision(
         header::CONTENT_TYPE,
         HeaderValue::from_static("application/json"),
     );
-    let body = app.decision(&entry, explain, render_decision).await?;
-    Ok((headers, Bytes::clone(&body.0)).into_response())
+    if !(next || robustness || !entry.session.unknown().is_empty()) {
+        let body = app.decision(&entry, explain, render_decision).await?;
+        return Ok((headers, Bytes::clone(&body.0)).into_response());
+    }
+    let cost = extras_cost(&entry.session, robustness);
+    // Each combination of the flags is its own body type, so each is memoised on its own.
+    let body = match (next, robustness) {
+        (false, false) => extended::<false, false>(app, &entry, explain, cost).await?,
+        (true, false) => extended::<true, false>(app, &entry, explain, cost).await?,
+        (false, true) => extended::<false, true>(app, &entry, explain, cost).await?,
+        (true, true) => extended::<true, true>(app, &entry, explain, cost).await?,
+    };
+    Ok((headers, body).into_response())
+}
+
+/// The cost of the unknowns' completions and the margin of a session, as `POST /v1/evaluate`
+/// classes them.
+fn extras_cost(session: &Session, robustness: bool) -> Cost {
+    let q = session.framework().qbaf();
+    let size = q.len() + q.relations().len();
+    if session.unknown().ids.len() > LIGHT_UNKNOWNS
+        || (robustness && size > LIGHT_COUNTERFACTUAL_SIZE)
+    {
+        Cost::Heavy
+    } else {
+        Cost::Light
+    }
+}
+
+/// A serialised decision body with the issue-25 parts, memoised per version and flags.
+struct ExtendedBody<const NEXT: bool, const MARGIN: bool>(Result<Bytes, Rejection>);
+
+async fn extended<const NEXT: bool, const MARGIN: bool>(
+    app: &crate::app::Service,
+    entry: &Arc<Entry>,
+    explain: Explain,
+    cost: Cost,
+) -> Result<Bytes, ApiError> {
+    let body = app
+        .decision_costing(entry, explain, cost, |session, result| {
+            ExtendedBody::<NEXT, MARGIN>(render_extended(session, result, NEXT, MARGIN))
+        })
+        .await?;
+    match &body.0 {
+        Ok(bytes) => Ok(bytes.clone()),
+        Err(rejection) => Err(rejection.clone().into()),
+    }
+}
+
+/// The decision view of `result` with the unknowns' answer (when the session has unknowns or
+/// `next` is asked), `next` and the margin, through the same function as `POST /v1/evaluate`.
+fn render_extended(
+    session: &Session,
+    result: &DecisionResult,
+    next: bool,
+    margin: bool,
+) -> Result<Bytes, Rejection> {
+    let f = session.framework();
+    let evaluation = session.evaluate();
+    let u = session.unknown_indices();
+    let unknown = (next || !u.is_empty()).then(|| (&u[..], session.unknown().p_active.as_deref()));
+    let e = extras(f, session.state(), &evaluation, unknown, next, margin)?;
+    let view = decision_view(result).with_extras(e);
+    Ok(Bytes::from(serde_json::to_vec(&view).unwrap_or_default()))
 }
 
 /// A serialised decision body (memoised by the session service per version).
 struct DecisionBody(Bytes);
 
 fn render_decision(result: &DecisionResult) -> DecisionBody {
-    let view = DecisionView {
+    // A view of plain strings, numbers and maps always serialises.
+    DecisionBody(Bytes::from(
+        serde_json::to_vec(&decision_view(result)).unwrap_or_default(),
+    ))
+}
+
+fn decision_view(result: &DecisionResult) -> DecisionView {
+    DecisionView {
         version: result.version,
         decision: (&result.decision).into(),
         strengths: result.strengths.clone(),
         explanation: result.explanation.as_ref().map(Explanation::from),
-    };
-    // A view of plain strings, numbers and maps always serialises.
-    DecisionBody(Bytes::from(serde_json::to_vec(&view).unwrap_or_default()))
+        determined: None,
+        outcomes: None,
+        relevant: None,
+        next: None,
+        margin: None,
+    }
 }
 
 /// The change log, oldest first (`order=desc`: newest first), optionally only the versions

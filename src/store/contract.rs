@@ -459,6 +459,7 @@ fn snapshot(tag: &str) -> Snapshot {
         semantics: SemanticsKind::QuadraticEnergy,
         tie_policy: TiePolicy::Report,
         labels: BTreeMap::from([("room".to_string(), format!("r-{tag}"))]),
+        unknown: Default::default(),
     }
 }
 

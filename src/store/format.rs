@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::app::session::{
     ArgumentDef, Change, Event, FrameworkDef, Labels, PreferenceRows, RelationDef, SessionDecision,
-    Snapshot, UserDef,
+    Snapshot, Unknowns, UserDef,
 };
 use crate::app::store::{InteractionEvent, StoreError};
 use crate::mup::{Activation, Case, Decision, DecisionStatus, Sign, TiePolicy, Warning};
@@ -96,6 +96,12 @@ pub struct StoredSnapshotV1 {
     /// Added with labels (migration 0005): absent in older documents, which have none.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub labels: BTreeMap<String, String>,
+    /// Added with unknown observations (issue 25): absent in older documents, which have none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub unknown: Vec<String>,
+    /// P(active) of each of `unknown`, when priors were given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub p_active: Option<Vec<f64>>,
 }
 
 /// `events.change`: the accepted change, resolved (the actor is a column of its own).
@@ -126,6 +132,18 @@ pub struct StoredChangeV1 {
     /// its 0.1.0 columns.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub on_behalf_of: Option<String>,
+    /// The unknown observations set by the change (issue 25; absent in older documents).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unknown: Option<Vec<String>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub p_active: Option<Vec<f64>>,
+    /// The preference orders the change gave, as given (user → order); the base scores they led
+    /// to are in `base_scores`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orders: Option<BTreeMap<String, String>>,
+    /// The extraction function of `orders`, as named.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extraction: Option<String>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -345,6 +363,8 @@ impl Document for StoredSnapshotV1 {
             semantics: s.semantics,
             tie_policy: s.tie_policy.clone(),
             labels: s.labels.clone(),
+            unknown: s.unknown.ids.clone(),
+            p_active: s.unknown.p_active.clone(),
         }
     }
     fn into_domain(self) -> Snapshot {
@@ -357,6 +377,10 @@ impl Document for StoredSnapshotV1 {
             semantics: self.semantics,
             tie_policy: self.tie_policy,
             labels: self.labels,
+            unknown: Unknowns {
+                ids: self.unknown,
+                p_active: self.p_active,
+            },
         }
     }
 }
@@ -380,6 +404,10 @@ impl Document for StoredChangeV1 {
             tie_policy: c.tie_policy.clone(),
             labels: c.labels.clone(),
             on_behalf_of: None,
+            unknown: c.unknown.clone(),
+            p_active: c.p_active.clone(),
+            orders: c.orders.clone(),
+            extraction: c.extraction.clone(),
         }
     }
     fn into_domain(self) -> Change {
@@ -393,6 +421,10 @@ impl Document for StoredChangeV1 {
             semantics: self.semantics,
             tie_policy: self.tie_policy,
             labels: self.labels,
+            unknown: self.unknown,
+            p_active: self.p_active,
+            orders: self.orders,
+            extraction: self.extraction,
         }
     }
 }

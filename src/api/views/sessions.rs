@@ -2,6 +2,7 @@
 
 use crate::api::dto::Preferences;
 use crate::api::session::{EventView, SessionDecision};
+use crate::api::unknowns::{Extras, MarginView, NextView, OutcomeView};
 use crate::api::wire::Explanation;
 use crate::app::store::SessionSummaryRecord;
 use serde::{Deserialize, Serialize};
@@ -63,6 +64,42 @@ pub struct DecisionView {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(nullable = false)]
     pub explanation: Option<Explanation>,
+    /// With unknown observations (or `next=true`): whether every completion of the session's
+    /// unknowns gives the same outcome, as `POST /v1/evaluate` reports it. The `decision` is the
+    /// one with every unknown inactive.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub determined: Option<bool>,
+    /// With unknown observations: the possible outcomes, the likeliest first (with `p_active`),
+    /// then most completions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub outcomes: Option<Vec<OutcomeView>>,
+    /// With unknown observations: the unknowns two completions differing only in which decide
+    /// differently.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub relevant: Option<Vec<String>>,
+    /// With `next=true`: what to check next, best first (empty when the decision is determined).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub next: Option<Vec<NextView>>,
+    /// With `robustness=true`: the margin of the decision.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub margin: Option<MarginView>,
+}
+
+impl DecisionView {
+    /// With the issue-25 parts of the decision.
+    pub fn with_extras(mut self, e: Extras) -> Self {
+        self.determined = e.determined;
+        self.outcomes = e.outcomes;
+        self.relevant = e.relevant;
+        self.next = e.next;
+        self.margin = e.margin;
+        self
+    }
 }
 
 impl From<&SessionSummaryRecord> for SessionSummary {

@@ -532,11 +532,24 @@ impl Service {
         explain: Explain,
         render: impl FnOnce(&Session, &DecisionResult) -> R + Send + 'static,
     ) -> Result<Arc<R>, AppError> {
+        self.decision_costing(entry, explain, Cost::Light, render)
+            .await
+    }
+
+    /// [`Service::decision_drawn`] for a render whose own work costs `render_cost` (the
+    /// completions of a session's unknowns, a margin): the work runs as the costlier of the two.
+    pub async fn decision_costing<R: Send + Sync + 'static>(
+        &self,
+        entry: &Arc<Entry>,
+        explain: Explain,
+        render_cost: Cost,
+        render: impl FnOnce(&Session, &DecisionResult) -> R + Send + 'static,
+    ) -> Result<Arc<R>, AppError> {
         if let Some(done) = entry.memo::<R>(explain) {
             return Ok(done);
         }
         let relations = entry.session.framework().qbaf().relations().len();
-        let cost = explain_cost(explain, relations);
+        let cost = super::compute::combined([explain_cost(explain, relations), render_cost]);
         let job = entry.clone();
         let rendered = self
             .work
