@@ -157,6 +157,73 @@ async fn patch_what_if_and_interactions_refuse_the_same_bodies_alike() {
             true,
             "invalid-value",
         ),
+        // Unknown observations (issue 25): read as POST /v1/evaluate reads them, on every path.
+        (
+            "an option unknown",
+            json!({"unknown": ["r"]}),
+            true,
+            "invalid-value",
+        ),
+        (
+            "an active argument unknown",
+            json!({"unknown": ["CG4"]}),
+            true,
+            "invalid-value",
+        ),
+        (
+            "an unknown that is no argument",
+            json!({"unknown": ["NOPE"]}),
+            true,
+            "invalid-value",
+        ),
+        (
+            "an unknown named twice",
+            json!({"unknown": ["CG1", "CG1"]}),
+            true,
+            "invalid-value",
+        ),
+        (
+            "an unknown activated by the same change",
+            json!({"unknown": ["CG1"], "activate": ["CG1"]}),
+            true,
+            "invalid-value",
+        ),
+        (
+            "a prior out of range",
+            json!({"unknown": ["CG1"], "p_active": [1.5]}),
+            true,
+            "invalid-value",
+        ),
+        (
+            "priors of another count",
+            json!({"unknown": ["CG1"], "p_active": [0.5, 0.5]}),
+            true,
+            "invalid-value",
+        ),
+        (
+            "priors without unknowns",
+            json!({"p_active": [0.5]}),
+            true,
+            "invalid-value",
+        ),
+        (
+            "more unknowns than a session holds",
+            json!({"unknown": (0..21).map(|i| format!("U{i}")).collect::<Vec<_>>()}),
+            false,
+            "invalid-value",
+        ),
+        (
+            "an order over another user's argument",
+            json!({"orders": {"caregiver": "CG4 > CR3"}}),
+            false,
+            "invalid-value",
+        ),
+        (
+            "an extraction without orders",
+            json!({"extraction": "linear"}),
+            false,
+            "invalid-value",
+        ),
     ];
     for (what, body, on_interaction, kind) in &rows {
         let patch = send(&s, Method::PATCH, &format!("/v1/sessions/{plain}"), body).await;
@@ -202,6 +269,11 @@ async fn patch_what_if_and_interactions_refuse_the_same_bodies_alike() {
             json!({"labels": {"interaction": null}}),
             "labels.interaction",
             "interaction-label",
+        ),
+        (
+            json!({"unknown": ["T2", "T3"]}),
+            "unknown[0]",
+            "shared-observation",
         ),
     ] {
         let patch = send(&s, Method::PATCH, &format!("/v1/sessions/{feature}"), &body).await;

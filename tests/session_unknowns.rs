@@ -333,3 +333,64 @@ async fn what_if_takes_the_same_unknowns() {
     assert_eq!(r.status, StatusCode::UNPROCESSABLE_ENTITY, "{}", r.text);
     assert_eq!(r.body["field"], "unknown[0]");
 }
+
+#[tokio::test]
+async fn an_interaction_sets_each_features_unknowns() {
+    let s = Server::start().await;
+    let r = s
+        .post(
+            "/v1/interactions",
+            json!({
+                "features": {
+                    "repeat": {"framework": "frailty-repeat", "preferences":
+                        {"caregiver": {"r": "+", "not_r": "-"}, "care_recipient": {"r": "-", "not_r": "+"}}},
+                    "speed": {"framework": "robot-speed"}
+                },
+                "active": ["CG4", "CG5", "CR3"]
+            }),
+        )
+        .await;
+    assert_eq!(r.status, StatusCode::CREATED, "{}", r.text);
+    let ix = r.body["id"].as_str().unwrap().to_string();
+    let session = |f: &str| {
+        r.body["features"][f]["session"]
+            .as_str()
+            .unwrap()
+            .to_string()
+    };
+    let (repeat, speed) = (session("repeat"), session("speed"));
+    // T2 and T3 are shared; T6 only the repeat framework has.
+    let c = s
+        .patch(
+            &format!("/v1/interactions/{ix}"),
+            json!({"unknown": ["T2", "T6", "T3"], "p_active": [0.1, 0.2, 0.3]}),
+        )
+        .await;
+    assert_eq!(c.status, StatusCode::OK, "{}", c.text);
+    let v = s.get(&format!("/v1/sessions/{repeat}")).await;
+    assert_eq!(v.body["unknown"], json!(["T2", "T6", "T3"]));
+    let v = s.get(&format!("/v1/sessions/{speed}")).await;
+    assert_eq!(
+        (&v.body["unknown"], &v.body["p_active"]),
+        (&json!(["T2", "T3"]), &json!([0.1, 0.3]))
+    );
+    let d = s.get(&format!("/v1/sessions/{speed}/decision")).await;
+    assert!(d.body["determined"].is_boolean(), "{}", d.text);
+    // The same unknowns again change nothing.
+    let c = s
+        .patch(
+            &format!("/v1/interactions/{ix}"),
+            json!({"unknown": ["T2", "T6", "T3"], "p_active": [0.1, 0.2, 0.3]}),
+        )
+        .await;
+    assert_eq!(c.status, StatusCode::UNPROCESSABLE_ENTITY, "{}", c.text);
+    // A bad prior names the interaction's own field, whichever feature refused it.
+    let c = s
+        .patch(
+            &format!("/v1/interactions/{ix}"),
+            json!({"unknown": ["T6", "T3"], "p_active": [0.5, 2.0]}),
+        )
+        .await;
+    assert_eq!(c.status, StatusCode::UNPROCESSABLE_ENTITY, "{}", c.text);
+    assert_eq!(c.body["field"], "p_active[1]", "{}", c.text);
+}

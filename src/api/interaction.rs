@@ -17,6 +17,7 @@ use crate::qbaf::SemanticsKind;
 
 use super::dto::{Preferences, present};
 use super::session::{ChangeSet, resolve, resolve_labels, resolve_patch, validate_actor};
+use super::unknowns::{check_prior_count, needs_unknown, not_an_argument};
 use crate::app::rejection::{RejectKind, Rejection};
 
 /// Most features of one interaction.
@@ -134,6 +135,24 @@ pub struct InteractionChange {
     )]
     #[schema(nullable = false)]
     pub base_scores: Option<BTreeMap<String, f64>>,
+    /// The unknown observations from now on (issue 25), as in a session's change set: each
+    /// feature's unknowns become the ones its framework has (`[]` clears them all).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    #[schema(nullable = false)]
+    #[schema(example = json!(["T2", "T4"]))]
+    pub unknown: Option<Vec<String>>,
+    /// Prior probability that each of `unknown` is active, in its order (needs `unknown`).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    #[schema(nullable = false)]
+    pub p_active: Option<Vec<f64>>,
     /// Who made the change, recorded in the interaction's event and every session's.
     #[serde(
         default,
@@ -151,6 +170,8 @@ impl InteractionChange {
             activate: c.activate.clone(),
             deactivate: c.deactivate.clone(),
             base_scores: c.base_scores.clone(),
+            unknown: c.unknown.clone(),
+            p_active: c.p_active.clone(),
             actor,
         }
     }
@@ -160,6 +181,8 @@ impl InteractionChange {
             activate: self.activate.clone(),
             deactivate: self.deactivate.clone(),
             base_scores: self.base_scores.clone(),
+            unknown: self.unknown.clone(),
+            p_active: self.p_active.clone(),
             ..Change::default()
         }
     }
@@ -171,6 +194,7 @@ struct Part {
     set: ChangeSet,
     activate: Vec<usize>,
     deactivate: Vec<usize>,
+    unknown: Vec<usize>,
 }
 
 /// Splits `change` over the features' sessions: each id goes to every feature whose framework
@@ -203,6 +227,12 @@ fn split(
             return Err(unknown(format!("base_scores.{id}"), id));
         }
     }
+    // Unknowns are read as everywhere else: an id no feature has is not an argument.
+    for (i, id) in change.unknown.iter().flatten().enumerate() {
+        if !sessions.values().any(|s| knows(s, id)) {
+            return Err(not_an_argument(i, id));
+        }
+    }
     let mut parts = BTreeMap::new();
     for (feature, session) in sessions {
         let pick = |list: &Option<Vec<String>>| -> (Vec<String>, Vec<usize>) {
@@ -222,13 +252,29 @@ fn split(
             .filter(|(id, _)| knows(session, id))
             .map(|(id, &v)| (id.clone(), v))
             .collect();
-        if activate.is_empty() && deactivate.is_empty() && base_scores.is_empty() {
+        let (unknown, unknown_at) = pick(&change.unknown);
+        let p_active: Option<Vec<f64>> = change.p_active.as_ref().map(|p| {
+            unknown_at
+                .iter()
+                .filter_map(|&i| p.get(i).copied())
+                .collect()
+        });
+        // A feature whose unknowns stay as they are is not changed by them.
+        let same = session.unknown().ids == unknown && session.unknown().p_active == p_active;
+        let unknown = (change.unknown.is_some() && !same).then_some(unknown);
+        if activate.is_empty()
+            && deactivate.is_empty()
+            && base_scores.is_empty()
+            && unknown.is_none()
+        {
             continue;
         }
         let set = ChangeSet {
             activate: (!activate.is_empty()).then_some(activate),
             deactivate: (!deactivate.is_empty()).then_some(deactivate),
             base_scores: (!base_scores.is_empty()).then_some(base_scores),
+            p_active: p_active.filter(|_| unknown.is_some()),
+            unknown,
             actor: change.actor.clone(),
             ..ChangeSet::default()
         };
@@ -236,6 +282,7 @@ fn split(
             set,
             activate: activate_at,
             deactivate: deactivate_at,
+            unknown: unknown_at,
         };
         parts.insert(feature.clone(), part);
     }
@@ -249,6 +296,8 @@ fn in_feature(mut p: Rejection, feature: &str, part: &Part) -> Rejection {
         for (name, at) in [
             ("activate", &part.activate),
             ("deactivate", &part.deactivate),
+            ("unknown", &part.unknown),
+            ("p_active", &part.unknown),
         ] {
             let index = field
                 .strip_prefix(name)
@@ -274,15 +323,28 @@ pub fn resolve_interaction_change(
     }
     let empty = change.activate.as_ref().is_none_or(Vec::is_empty)
         && change.deactivate.as_ref().is_none_or(Vec::is_empty)
-        && change.base_scores.as_ref().is_none_or(BTreeMap::is_empty);
-    if empty {
-        return Err(Rejection::new(
+        && change.base_scores.as_ref().is_none_or(BTreeMap::is_empty)
+        && change.unknown.is_none()
+        && change.p_active.is_none();
+    let nothing = || {
+        Rejection::new(
             RejectKind::EmptyChange,
-            "the change set changes nothing: give at least one of activate, deactivate or \
-             base_scores",
-        ));
+            "the change set changes nothing: give at least one of activate, deactivate, \
+             base_scores or unknown (that changes the unknowns)",
+        )
+    };
+    if empty {
+        return Err(nothing());
+    }
+    match &change.unknown {
+        Some(u) => check_prior_count(u, change.p_active.as_deref())?,
+        None if change.p_active.is_some() => return Err(needs_unknown("p_active")),
+        None => {}
     }
     let parts = split(sessions, change)?;
+    if parts.is_empty() {
+        return Err(nothing());
+    }
     let mut features = BTreeMap::new();
     for (feature, part) in &parts {
         let resolved = resolve_patch(sessions[feature], &part.set)
@@ -299,6 +361,8 @@ pub fn resolve_interaction_change(
         "activate"
     } else if change.deactivate.as_ref().is_some_and(|l| !l.is_empty()) {
         "deactivate"
+    } else if change.base_scores.is_none() {
+        "unknown"
     } else {
         "base_scores"
     };

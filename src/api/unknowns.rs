@@ -230,16 +230,33 @@ pub fn order_scores(
 pub fn unknown_indices(qbaf: &Qbaf, ids: &[String]) -> Result<Vec<usize>, Rejection> {
     ids.iter()
         .enumerate()
-        .map(|(i, id)| {
-            qbaf.index_of(id).ok_or_else(|| {
-                Rejection::invalid(
-                    format!("unknown[{i}]"),
-                    format!("unknown {id:?} is not an argument"),
-                )
-                .with_argument(id)
-            })
-        })
+        .map(|(i, id)| qbaf.index_of(id).ok_or_else(|| not_an_argument(i, id)))
         .collect()
+}
+
+/// `unknown[i]` names no argument.
+pub fn not_an_argument(i: usize, id: &str) -> Rejection {
+    Rejection::invalid(
+        format!("unknown[{i}]"),
+        format!("unknown {id:?} is not an argument"),
+    )
+    .with_argument(id)
+}
+
+/// `p_active` of another length than `unknown`, refused before the unknowns are split or
+/// resolved (as `analysis::unknown::check` words it).
+pub fn check_prior_count(unknown: &[String], p_active: Option<&[f64]>) -> Result<(), Rejection> {
+    match p_active {
+        Some(p) if p.len() != unknown.len() => Err(Rejection::invalid(
+            "p_active",
+            UnknownError::PriorCount {
+                given: p.len(),
+                unknowns: unknown.len(),
+            }
+            .to_string(),
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// Checks resolved unknowns and their priors against the state they apply to (not options, not
