@@ -17,6 +17,7 @@ from .change_search import ChangeSearch
 from .change_set import ChangeSet
 from .change_set_base_scores import ChangeSetBaseScores
 from .change_set_labels import ChangeSetLabels
+from .change_set_orders import ChangeSetOrders
 from .combinations_request import CombinationsRequest
 from .combinations_response import CombinationsResponse
 from .combinations_response_conditions import CombinationsResponseConditions
@@ -32,6 +33,7 @@ from .create_interaction_labels import CreateInteractionLabels
 from .create_session import CreateSession
 from .create_session_base_scores import CreateSessionBaseScores
 from .create_session_labels import CreateSessionLabels
+from .create_session_orders import CreateSessionOrders
 from .deactivate_counterfactual import DeactivateCounterfactual
 from .deactivate_counterfactual_kind import DeactivateCounterfactualKind
 from .decision import Decision
@@ -126,6 +128,7 @@ __all__ = (
     "ChangeSet",
     "ChangeSetBaseScores",
     "ChangeSetLabels",
+    "ChangeSetOrders",
     "CombinationsRequest",
     "CombinationsResponse",
     "CombinationsResponseConditions",
@@ -141,6 +144,7 @@ __all__ = (
     "CreateSession",
     "CreateSessionBaseScores",
     "CreateSessionLabels",
+    "CreateSessionOrders",
     "DeactivateCounterfactual",
     "DeactivateCounterfactualKind",
     "Decision",

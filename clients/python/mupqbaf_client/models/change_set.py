@@ -12,6 +12,7 @@ if TYPE_CHECKING:
     from ..models.argument_dto import ArgumentDto
     from ..models.change_set_base_scores import ChangeSetBaseScores
     from ..models.change_set_labels import ChangeSetLabels
+    from ..models.change_set_orders import ChangeSetOrders
     from ..models.preferences import Preferences
     from ..models.relation_dto import RelationDto
 
@@ -43,11 +44,21 @@ class ChangeSet:
             deactivate (list[str] | Unset): Arguments to deactivate. Options cannot be deactivated, nor an `any_supporter`
                 argument while
                 one of its supporters stays active (422 naming them).
+            extraction (str | Unset): The base score extraction function for `orders` (default `from_rank_edged`), named as
+                in
+                `POST /v1/evaluate`.
             labels (ChangeSetLabels | Unset): Labels to set (a string) or remove (`null`); labels not named keep their
                 values
                 (`{"room": "4A", "robot": null}`). The same rules as at creation hold for the labels the
                 session has afterwards. In the event log, only the labels that changed are listed. Example: {'robot': None,
                 'room': '4A'}.
+            orders (ChangeSetOrders | Unset): Preference orders instead of base scores: user → order over the user's own
+                arguments
+                (`"CG1 > CG4 = CG5 >> CG3"`), turned into base scores by `extraction` and recorded in the
+                event with the scores they gave. An ordered argument must not also be in `base_scores`. Example: {'caregiver':
+                'CG4 > CG5'}.
+            p_active (list[float] | Unset): Prior probability that each of `unknown` is active, in its order (needs
+                `unknown`).
             preferences (Preferences | Unset): user id → option id → sign: every user's preferences (p̂ in the paper, Sec.
                 4.2.1). In a
                 request, options missing from a user's row mean `"0"`; a session shows every option. Example: {'care_recipient':
@@ -55,6 +66,12 @@ class ChangeSet:
             semantics (SemanticsKind | Unset): The semantics a request can name.
             tie_policy (str | Unset): What to do when options tie: `report` (status tie, selected null), `first` (first tied
                 option in framework order), `prefer:<option_id>` (that option when tied, else first).
+            unknown (list[str] | Unset): Arguments whose activation the robot does not know (issue 25), replacing the
+                session's
+                earlier unknowns (`[]` clears them): read as `POST /v1/evaluate` reads `unknown` (never
+                active, not options, not derived). Activating or deactivating an unknown later observes it
+                and takes it out of the set. The decision read then reports `determined`, `outcomes` and
+                `relevant`; at most 20 unknowns per session. Example: ['T2', 'T4'].
     """
 
     activate: list[str] | Unset = UNSET
@@ -63,10 +80,14 @@ class ChangeSet:
     add_relations: list[RelationDto] | Unset = UNSET
     base_scores: ChangeSetBaseScores | Unset = UNSET
     deactivate: list[str] | Unset = UNSET
+    extraction: str | Unset = UNSET
     labels: ChangeSetLabels | Unset = UNSET
+    orders: ChangeSetOrders | Unset = UNSET
+    p_active: list[float] | Unset = UNSET
     preferences: Preferences | Unset = UNSET
     semantics: SemanticsKind | Unset = UNSET
     tie_policy: str | Unset = UNSET
+    unknown: list[str] | Unset = UNSET
 
     def to_dict(self) -> dict[str, Any]:
         activate: list[str] | Unset = UNSET
@@ -97,9 +118,19 @@ class ChangeSet:
         if not isinstance(self.deactivate, Unset):
             deactivate = self.deactivate
 
+        extraction = self.extraction
+
         labels: dict[str, Any] | Unset = UNSET
         if not isinstance(self.labels, Unset):
             labels = self.labels.to_dict()
+
+        orders: dict[str, Any] | Unset = UNSET
+        if not isinstance(self.orders, Unset):
+            orders = self.orders.to_dict()
+
+        p_active: list[float] | Unset = UNSET
+        if not isinstance(self.p_active, Unset):
+            p_active = self.p_active
 
         preferences: dict[str, Any] | Unset = UNSET
         if not isinstance(self.preferences, Unset):
@@ -110,6 +141,10 @@ class ChangeSet:
             semantics = self.semantics.value
 
         tie_policy = self.tie_policy
+
+        unknown: list[str] | Unset = UNSET
+        if not isinstance(self.unknown, Unset):
+            unknown = self.unknown
 
         field_dict: dict[str, Any] = {}
 
@@ -126,14 +161,22 @@ class ChangeSet:
             field_dict["base_scores"] = base_scores
         if deactivate is not UNSET:
             field_dict["deactivate"] = deactivate
+        if extraction is not UNSET:
+            field_dict["extraction"] = extraction
         if labels is not UNSET:
             field_dict["labels"] = labels
+        if orders is not UNSET:
+            field_dict["orders"] = orders
+        if p_active is not UNSET:
+            field_dict["p_active"] = p_active
         if preferences is not UNSET:
             field_dict["preferences"] = preferences
         if semantics is not UNSET:
             field_dict["semantics"] = semantics
         if tie_policy is not UNSET:
             field_dict["tie_policy"] = tie_policy
+        if unknown is not UNSET:
+            field_dict["unknown"] = unknown
 
         return field_dict
 
@@ -142,6 +185,7 @@ class ChangeSet:
         from ..models.argument_dto import ArgumentDto  # noqa: PLC0415
         from ..models.change_set_base_scores import ChangeSetBaseScores  # noqa: PLC0415
         from ..models.change_set_labels import ChangeSetLabels  # noqa: PLC0415
+        from ..models.change_set_orders import ChangeSetOrders  # noqa: PLC0415
         from ..models.preferences import Preferences  # noqa: PLC0415
         from ..models.relation_dto import RelationDto  # noqa: PLC0415
 
@@ -177,12 +221,23 @@ class ChangeSet:
 
         deactivate = cast(list[str], d.pop("deactivate", UNSET))
 
+        extraction = d.pop("extraction", UNSET)
+
         _labels = d.pop("labels", UNSET)
         labels: ChangeSetLabels | Unset
         if isinstance(_labels, Unset):
             labels = UNSET
         else:
             labels = ChangeSetLabels.from_dict(_labels)
+
+        _orders = d.pop("orders", UNSET)
+        orders: ChangeSetOrders | Unset
+        if isinstance(_orders, Unset):
+            orders = UNSET
+        else:
+            orders = ChangeSetOrders.from_dict(_orders)
+
+        p_active = cast(list[float], d.pop("p_active", UNSET))
 
         _preferences = d.pop("preferences", UNSET)
         preferences: Preferences | Unset
@@ -200,6 +255,8 @@ class ChangeSet:
 
         tie_policy = d.pop("tie_policy", UNSET)
 
+        unknown = cast(list[str], d.pop("unknown", UNSET))
+
         change_set = cls(
             activate=activate,
             actor=actor,
@@ -207,10 +264,14 @@ class ChangeSet:
             add_relations=add_relations,
             base_scores=base_scores,
             deactivate=deactivate,
+            extraction=extraction,
             labels=labels,
+            orders=orders,
+            p_active=p_active,
             preferences=preferences,
             semantics=semantics,
             tie_policy=tie_policy,
+            unknown=unknown,
         )
 
         return change_set

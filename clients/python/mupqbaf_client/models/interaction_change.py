@@ -27,12 +27,18 @@ class InteractionChange:
             actor (str | Unset): Who made the change, recorded in the interaction's event and every session's.
             base_scores (InteractionChangeBaseScores | Unset): New base scores τ, by argument id (finite, in [0, 1]).
             deactivate (list[str] | Unset): Arguments to deactivate.
+            p_active (list[float] | Unset): Prior probability that each of `unknown` is active, in its order (needs
+                `unknown`).
+            unknown (list[str] | Unset): The unknown observations from now on (issue 25), as in a session's change set: each
+                feature's unknowns become the ones its framework has (`[]` clears them all). Example: ['T2', 'T4'].
     """
 
     activate: list[str] | Unset = UNSET
     actor: str | Unset = UNSET
     base_scores: InteractionChangeBaseScores | Unset = UNSET
     deactivate: list[str] | Unset = UNSET
+    p_active: list[float] | Unset = UNSET
+    unknown: list[str] | Unset = UNSET
 
     def to_dict(self) -> dict[str, Any]:
         activate: list[str] | Unset = UNSET
@@ -49,6 +55,14 @@ class InteractionChange:
         if not isinstance(self.deactivate, Unset):
             deactivate = self.deactivate
 
+        p_active: list[float] | Unset = UNSET
+        if not isinstance(self.p_active, Unset):
+            p_active = self.p_active
+
+        unknown: list[str] | Unset = UNSET
+        if not isinstance(self.unknown, Unset):
+            unknown = self.unknown
+
         field_dict: dict[str, Any] = {}
 
         field_dict.update({})
@@ -60,6 +74,10 @@ class InteractionChange:
             field_dict["base_scores"] = base_scores
         if deactivate is not UNSET:
             field_dict["deactivate"] = deactivate
+        if p_active is not UNSET:
+            field_dict["p_active"] = p_active
+        if unknown is not UNSET:
+            field_dict["unknown"] = unknown
 
         return field_dict
 
@@ -81,11 +99,17 @@ class InteractionChange:
 
         deactivate = cast(list[str], d.pop("deactivate", UNSET))
 
+        p_active = cast(list[float], d.pop("p_active", UNSET))
+
+        unknown = cast(list[str], d.pop("unknown", UNSET))
+
         interaction_change = cls(
             activate=activate,
             actor=actor,
             base_scores=base_scores,
             deactivate=deactivate,
+            p_active=p_active,
+            unknown=unknown,
         )
 
         return interaction_change

@@ -9,6 +9,7 @@ from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
 from ..models.semantics_kind import SemanticsKind
+from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
     from ..models.argument_dto import ArgumentDto
@@ -50,6 +51,8 @@ class SessionView:
             in framework order), `prefer:<option_id>` (that option when tied, else first).
         updated_at (datetime.datetime): RFC 3339, UTC: time of the latest change set.
         version (int): Accepted change sets so far (1 = just created); the `ETag` repeats it.
+        p_active (list[float] | Unset): P(active) of each of `unknown`, when priors were given.
+        unknown (list[str] | Unset): The unknown observations (issue 25), in their order; absent when there are none.
     """
 
     active: list[str]
@@ -67,6 +70,8 @@ class SessionView:
     tie_policy: str
     updated_at: datetime.datetime
     version: int
+    p_active: list[float] | Unset = UNSET
+    unknown: list[str] | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -106,6 +111,14 @@ class SessionView:
 
         version = self.version
 
+        p_active: list[float] | Unset = UNSET
+        if not isinstance(self.p_active, Unset):
+            p_active = self.p_active
+
+        unknown: list[str] | Unset = UNSET
+        if not isinstance(self.unknown, Unset):
+            unknown = self.unknown
+
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
         field_dict.update(
@@ -127,6 +140,10 @@ class SessionView:
                 "version": version,
             }
         )
+        if p_active is not UNSET:
+            field_dict["p_active"] = p_active
+        if unknown is not UNSET:
+            field_dict["unknown"] = unknown
 
         return field_dict
 
@@ -180,6 +197,10 @@ class SessionView:
 
         version = d.pop("version")
 
+        p_active = cast(list[float], d.pop("p_active", UNSET))
+
+        unknown = cast(list[str], d.pop("unknown", UNSET))
+
         session_view = cls(
             active=active,
             added_arguments=added_arguments,
@@ -196,6 +217,8 @@ class SessionView:
             tie_policy=tie_policy,
             updated_at=updated_at,
             version=version,
+            p_active=p_active,
+            unknown=unknown,
         )
 
         session_view.additional_properties = d

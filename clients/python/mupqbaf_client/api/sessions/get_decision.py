@@ -17,6 +17,8 @@ def _get_kwargs(
     *,
     explain: bool | Unset = UNSET,
     counterfactuals: bool | Unset = UNSET,
+    next_: bool | Unset = UNSET,
+    robustness: bool | Unset = UNSET,
     if_none_match: str | Unset = UNSET,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
@@ -28,6 +30,10 @@ def _get_kwargs(
     params["explain"] = explain
 
     params["counterfactuals"] = counterfactuals
+
+    params["next"] = next_
+
+    params["robustness"] = robustness
 
     params = {k: v for k, v in params.items() if v is not UNSET and v is not None}
 
@@ -128,6 +134,8 @@ def sync_detailed(
     client: AuthenticatedClient,
     explain: bool | Unset = UNSET,
     counterfactuals: bool | Unset = UNSET,
+    next_: bool | Unset = UNSET,
+    robustness: bool | Unset = UNSET,
     if_none_match: str | Unset = UNSET,
 ) -> Response[Any | DecisionView | Problem]:
     """The decision of the current state with every active argument's strength.
@@ -138,6 +146,8 @@ def sync_detailed(
         id (UUID):
         explain (bool | Unset):
         counterfactuals (bool | Unset):
+        next_ (bool | Unset):
+        robustness (bool | Unset):
         if_none_match (str | Unset):
 
     Raises:
@@ -152,6 +162,8 @@ def sync_detailed(
         id=id,
         explain=explain,
         counterfactuals=counterfactuals,
+        next_=next_,
+        robustness=robustness,
         if_none_match=if_none_match,
     )
 
@@ -168,6 +180,8 @@ def sync(
     client: AuthenticatedClient,
     explain: bool | Unset = UNSET,
     counterfactuals: bool | Unset = UNSET,
+    next_: bool | Unset = UNSET,
+    robustness: bool | Unset = UNSET,
     if_none_match: str | Unset = UNSET,
 ) -> Any | DecisionView | Problem | None:
     """The decision of the current state with every active argument's strength.
@@ -178,6 +192,8 @@ def sync(
         id (UUID):
         explain (bool | Unset):
         counterfactuals (bool | Unset):
+        next_ (bool | Unset):
+        robustness (bool | Unset):
         if_none_match (str | Unset):
 
     Raises:
@@ -193,6 +209,8 @@ def sync(
         client=client,
         explain=explain,
         counterfactuals=counterfactuals,
+        next_=next_,
+        robustness=robustness,
         if_none_match=if_none_match,
     ).parsed
 
@@ -203,6 +221,8 @@ async def asyncio_detailed(
     client: AuthenticatedClient,
     explain: bool | Unset = UNSET,
     counterfactuals: bool | Unset = UNSET,
+    next_: bool | Unset = UNSET,
+    robustness: bool | Unset = UNSET,
     if_none_match: str | Unset = UNSET,
 ) -> Response[Any | DecisionView | Problem]:
     """The decision of the current state with every active argument's strength.
@@ -213,6 +233,8 @@ async def asyncio_detailed(
         id (UUID):
         explain (bool | Unset):
         counterfactuals (bool | Unset):
+        next_ (bool | Unset):
+        robustness (bool | Unset):
         if_none_match (str | Unset):
 
     Raises:
@@ -227,6 +249,8 @@ async def asyncio_detailed(
         id=id,
         explain=explain,
         counterfactuals=counterfactuals,
+        next_=next_,
+        robustness=robustness,
         if_none_match=if_none_match,
     )
 
@@ -241,6 +265,8 @@ async def asyncio(
     client: AuthenticatedClient,
     explain: bool | Unset = UNSET,
     counterfactuals: bool | Unset = UNSET,
+    next_: bool | Unset = UNSET,
+    robustness: bool | Unset = UNSET,
     if_none_match: str | Unset = UNSET,
 ) -> Any | DecisionView | Problem | None:
     """The decision of the current state with every active argument's strength.
@@ -251,6 +277,8 @@ async def asyncio(
         id (UUID):
         explain (bool | Unset):
         counterfactuals (bool | Unset):
+        next_ (bool | Unset):
+        robustness (bool | Unset):
         if_none_match (str | Unset):
 
     Raises:
@@ -267,6 +295,8 @@ async def asyncio(
             client=client,
             explain=explain,
             counterfactuals=counterfactuals,
+            next_=next_,
+            robustness=robustness,
             if_none_match=if_none_match,
         )
     ).parsed
