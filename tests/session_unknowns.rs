@@ -180,6 +180,16 @@ async fn a_session_decides_with_unknowns_as_evaluate_does() {
     );
     assert_eq!(items[0]["change"]["p_active"], json!([0.1, 0.3, 0.2, 0.1]));
     assert_eq!(items[2]["change"]["unknown"], json!([]));
+    // And says it in words.
+    let line = items[0]["description"].as_str().unwrap();
+    assert!(line.contains("not known: "), "{line}");
+    assert!(line.contains("Lost balance"), "{line}");
+    assert!(
+        items[2]["description"]
+            .as_str()
+            .unwrap()
+            .contains("every observation known")
+    );
 }
 
 #[tokio::test]
@@ -289,6 +299,8 @@ async fn orders_become_base_scores_recorded_in_the_log_and_survive_a_restart() {
     );
     assert_eq!(logged(&items[0]).1, "from_rank");
     assert_eq!(logged(&items[1]).2, json!({"CG4": 0.0, "CG5": 1.0}));
+    let line = items[1]["description"].as_str().unwrap();
+    assert!(line.contains("Caregiver orders CG5 > CG4"), "{line}");
     let decision = s
         .get(&format!("/v1/sessions/{id}/decision?next=true"))
         .await;

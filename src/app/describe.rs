@@ -226,6 +226,22 @@ fn clauses(change: &Change, names: &Names, before: &Scores) -> Vec<String> {
             join(&removed)
         ));
     }
+    // Issue 25: "not known: Lost balance …, …"; an order as the user gave it.
+    match change.unknown.as_deref() {
+        Some([]) => out.push("every observation known".to_string()),
+        Some(ids) => {
+            let labels: Vec<String> = ids.iter().map(|id| names.argument(id)).collect();
+            out.push(format!("not known: {}", join(&labels)));
+        }
+        None => {}
+    }
+    for (user, order) in change.orders.iter().flatten() {
+        let by = change
+            .extraction
+            .as_deref()
+            .map_or(String::new(), |f| format!(" (scored by {f})"));
+        out.push(format!("{} orders {order}{by}", names.user(user)));
+    }
     out
 }
 
