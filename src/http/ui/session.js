@@ -360,8 +360,25 @@ function setUpZoom() {
 }
 
 async function loadDecision() {
-  const dv = await getJson(base + "/decision?explain=true&counterfactuals=true");
+  const dv = await getJson(base + "/decision?explain=true&counterfactuals=true&next=true");
   renderDecision(dv);
+  document.getElementById("decision").append(...unknownWords(dv));
+}
+
+/** The unknown observations in words (issue 25): whether the decision is settled whatever they
+ * turn out to be, the other outcomes they allow, and what to check first. Nothing for a session
+ * without unknowns (its one completion). */
+function unknownWords(dv) {
+  const outcomes = dv.outcomes || [];
+  const total = outcomes.reduce((n, o) => n + o.completions, 0);
+  if (total <= 1) return [];
+  const what = (o) => o.selected ? name(o.selected) : "a tie of " + o.tied.map(name).join(" and ");
+  const lines = [dv.determined
+    ? "Settled: the decision is the same whatever the observations not yet known turn out to be."
+    : "Not settled by what is known: it would be " +
+      outcomes.map((o) => what(o) + " in " + o.completions + " of " + total + " cases").join(", ") + "."];
+  if (dv.next && dv.next.length) lines.push("Check first: " + dv.next[0].sentence);
+  return lines.map((t) => el("p", { class: "muted", id: "unknowns-" + lines.indexOf(t), text: t }));
 }
 
 let refreshing = null;
