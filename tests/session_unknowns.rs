@@ -336,6 +336,20 @@ async fn what_if_takes_the_same_unknowns() {
         .await;
     assert_eq!(r.status, StatusCode::OK, "{}", r.text);
     assert_eq!(r.body["decision"]["selected"], "not_r");
+    // With T3 observed and only T2 unknown, T1 is active either way: settled.
+    assert_eq!(r.body["determined"], true, "{}", r.text);
+    assert_eq!(r.body["outcomes"][0]["completions"], 2);
+    assert_eq!(r.body["next"], json!([]));
+    // Without a change of the unknowns, what-if reports the session's own.
+    let r = s
+        .post(
+            &format!("/v1/sessions/{id}/what-if"),
+            json!({"base_scores": {"CG4": 0.6}}),
+        )
+        .await;
+    assert_eq!(r.status, StatusCode::OK, "{}", r.text);
+    assert_eq!(r.body["relevant"], json!(["T2", "T3", "T4", "T5"]));
+    assert_eq!(r.body["next"][0]["argument"], "T3");
     let r = s
         .post(
             &format!("/v1/sessions/{id}/what-if"),

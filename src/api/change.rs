@@ -294,6 +294,23 @@ pub struct WhatIfView {
     pub explanation: super::wire::Explanation,
     /// Why it would differ from the current decision.
     pub change: ChangeExplanationView,
+    /// When the session would have unknown observations (issue 25): whether the decision would be
+    /// settled whatever they are, as the decision read reports it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub determined: Option<bool>,
+    /// With unknowns: the possible outcomes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub outcomes: Option<Vec<super::unknowns::OutcomeView>>,
+    /// With unknowns: the relevant ones.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub relevant: Option<Vec<String>>,
+    /// With unknowns: what to check next, best first.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub next: Option<Vec<super::unknowns::NextView>>,
 }
 
 /// What a change from `current` to `next` (the session at `version`) would lead to: the decision,
@@ -308,10 +325,20 @@ pub fn what_if_view(current: &Session, next: &Session, version: i64) -> WhatIfVi
         f.options(),
         &crate::explain::ExplainOptions::default(),
     );
+    let u = next.unknown_indices();
+    let unknown = (!u.is_empty()).then(|| (&u[..], next.unknown().p_active.as_deref()));
+    // The rule chain checked these unknowns and bounded their number, so the analysis does not
+    // refuse them; an answer without the unknowns' part is what a refusal would leave.
+    let extras = super::unknowns::extras(f, next.state(), &evaluation, unknown, true, false)
+        .unwrap_or_default();
     WhatIfView {
         version,
         decision: super::wire::Decision::from(&evaluation.decision),
         explanation: super::wire::Explanation::from(&explanation),
         change: explain_sessions(current, next),
+        determined: extras.determined,
+        outcomes: extras.outcomes,
+        relevant: extras.relevant,
+        next: extras.next,
     }
 }
