@@ -391,6 +391,23 @@ pub struct WhatIfView {
     /// Why it would differ from the current decision, in the conditional ("The robot would
     /// change its mind and choose ... if ... were observed").
     pub change: ChangeExplanationView,
+    /// When the session would have unknown observations (issue 25): whether the decision would be
+    /// settled whatever they are, as the decision read reports it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub determined: Option<bool>,
+    /// With unknowns: the possible outcomes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub outcomes: Option<Vec<super::unknowns::OutcomeView>>,
+    /// With unknowns: the relevant ones.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub relevant: Option<Vec<String>>,
+    /// With unknowns: what to check next, best first.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub next: Option<Vec<super::unknowns::NextView>>,
 }
 
 /// What a change from `current` to `next` (the session at `version`) would lead to: the decision,
@@ -405,6 +422,12 @@ pub fn what_if_view(current: &Session, next: &Session, version: i64) -> WhatIfVi
         f.options(),
         &crate::explain::ExplainOptions::default(),
     );
+    let u = next.unknown_indices();
+    let unknown = (!u.is_empty()).then(|| (&u[..], next.unknown().p_active.as_deref()));
+    // The rule chain checked these unknowns and bounded their number, so the analysis does not
+    // refuse them; an answer without the unknowns' part is what a refusal would leave.
+    let extras = super::unknowns::extras(f, next.state(), &evaluation, unknown, true, false)
+        .unwrap_or_default();
     let mut explanation = super::wire::Explanation::from(&explanation);
     explanation.summary = crate::explain::text::hypothetical_summary(&explanation.summary);
     explanation.summary_short =
@@ -414,5 +437,9 @@ pub fn what_if_view(current: &Session, next: &Session, version: i64) -> WhatIfVi
         decision: super::wire::Decision::from(&evaluation.decision),
         explanation,
         change: explain_what_if(current, next),
+        determined: extras.determined,
+        outcomes: extras.outcomes,
+        relevant: extras.relevant,
+        next: extras.next,
     }
 }
