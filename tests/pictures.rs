@@ -155,7 +155,8 @@ async fn a_session_picture_shows_every_active_argument_and_relation_with_its_num
     let created = s.post("/v1/sessions", &example1_session()).await;
     assert_eq!(created.status, StatusCode::CREATED, "{}", created.text);
     let id = created.body["id"].as_str().unwrap().to_string();
-    let path = format!("/v1/sessions/{id}/graph.svg");
+    // The whole picture; the default (focused) one is checked at the end.
+    let path = format!("/v1/sessions/{id}/graph.svg?all=true");
 
     let first = s.get(&path).await;
     let svg = first.ok_text("image/svg+xml").to_string();
@@ -228,7 +229,7 @@ async fn a_session_picture_shows_every_active_argument_and_relation_with_its_num
     assert_eq!(cached.header("etag"), "\"1\"");
 
     // DOT: the same graph for Graphviz, with its own 304.
-    let dot_path = format!("/v1/sessions/{id}/graph.dot");
+    let dot_path = format!("/v1/sessions/{id}/graph.dot?all=true");
     let dot = s.get(&dot_path).await;
     let text = dot.ok_text("text/vnd.graphviz");
     assert!(text.starts_with("digraph"));
@@ -241,6 +242,15 @@ async fn a_session_picture_shows_every_active_argument_and_relation_with_its_num
         .send_with(Method::GET, &dot_path, None, &[("if-none-match", "\"1\"")])
         .await;
     assert_eq!(cached.status, StatusCode::NOT_MODIFIED);
+
+    // By default the picture is focused: the options and the active arguments reaching them,
+    // with a note on what was left out.
+    let focused = s.get(&format!("/v1/sessions/{id}/graph.svg")).await;
+    let focused_svg = focused.ok_text("image/svg+xml");
+    let drawn = parse_svg(focused_svg);
+    assert_eq!(drawn.nodes.len(), 5, "{:?}", drawn.nodes.keys());
+    assert!(drawn.nodes.values().all(|n| n.active));
+    assert!(focused_svg.contains("class=\"note\""), "the note is drawn");
 
     // An unknown session is a 404 problem.
     let missing = s
@@ -258,7 +268,7 @@ async fn a_past_decision_is_drawn_as_it_was() {
     let created = s.post("/v1/sessions", &example1_session()).await;
     let id = created.body["id"].as_str().unwrap().to_string();
     let first = created.header("x-decision-id").to_string();
-    let past_path = format!("/v1/decisions/{first}/graph.svg");
+    let past_path = format!("/v1/decisions/{first}/graph.svg?all=true");
     let before = s.get(&past_path).await;
     let past_svg = before.ok_text("image/svg+xml").to_string();
     assert_eq!(before.header("x-session-id"), id);
@@ -271,7 +281,7 @@ async fn a_past_decision_is_drawn_as_it_was() {
     assert_eq!(changed.body["decision"]["selected"], "not_r");
 
     let current = parse_svg(
-        s.get(&format!("/v1/sessions/{id}/graph.svg"))
+        s.get(&format!("/v1/sessions/{id}/graph.svg?all=true"))
             .await
             .ok_text("image/svg+xml"),
     );
@@ -290,7 +300,9 @@ async fn a_past_decision_is_drawn_as_it_was() {
     assert_eq!(past.nodes["r"].strength.as_deref(), Some("0.600"));
     assert_eq!(current.nodes["r"].strength.as_deref(), Some("0.495"));
 
-    let dot = s.get(&format!("/v1/decisions/{first}/graph.dot")).await;
+    let dot = s
+        .get(&format!("/v1/decisions/{first}/graph.dot?all=true"))
+        .await;
     assert!(
         dot.ok_text("text/vnd.graphviz")
             .contains("\"T3\" [label=\"T3")

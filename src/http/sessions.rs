@@ -35,8 +35,8 @@ use crate::app::Rejection;
 use crate::app::session::Session;
 use crate::app::sessions::Precondition;
 use crate::app::store::{EventWindow, ListCursor, ListOrder, SessionFilter};
-use crate::explain::cost as units;
 use crate::app::{Committing, DecisionResult, Entry, Explain, Outcome};
+use crate::explain::cost as units;
 use crate::mup::DecisionStatus;
 use std::sync::Arc;
 
@@ -620,9 +620,14 @@ async fn extended<const NEXT: bool, const MARGIN: bool>(
     cost: units::Cost,
 ) -> Result<Bytes, ApiError> {
     let body = app
-        .decision_drawn(entry, explain, move |_| cost, |session, result| {
-            ExtendedBody::<NEXT, MARGIN>(render_extended(session, result, NEXT, MARGIN))
-        })
+        .decision_drawn(
+            entry,
+            explain,
+            move |_| cost,
+            |session, result| {
+                ExtendedBody::<NEXT, MARGIN>(render_extended(session, result, NEXT, MARGIN))
+            },
+        )
         .await?;
     match &body.0 {
         Ok(bytes) => Ok(bytes.clone()),
