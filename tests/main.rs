@@ -28,6 +28,7 @@ mod picture_size;
 mod pictures;
 mod properties;
 mod reference;
+mod replay;
 mod replicas;
 mod retries;
 mod rules;

@@ -1,17 +1,24 @@
 //! Bytes a PATCH writes, for BENCHMARKS.md (a measurement, not a check: `#[ignore]`d). Drives the
 //! session service over a real SQLite file and reads the process's `wchar` from `/proc/self/io`
 //! (every byte SQLite hands to `write(2)`: WAL frames and the checkpoints that copy them into the
-//! database file) around 2048 small change sets (two checkpoint periods), on a session of the template alone and one with
-//! 10,000 and one with 50,000 added arguments. Run alone so nothing else writes meanwhile:
+//! database file) around 2048 small change sets (two checkpoint periods), on a session of the
+//! template alone and one with 10,000 and one with 50,000 added arguments; each without an
+//! idempotency key, with one whose record keeps the whole answer (as before issue 22, item 3),
+//! and with one whose record keeps the version to rebuild it from (the service's way now). Run
+//! alone so nothing else writes meanwhile:
 //!
 //! `cargo test --release --test integration write_size:: -- --ignored --nocapture`
 
 use std::sync::Arc;
 
+use axum::http::{HeaderMap, HeaderValue, StatusCode};
 use mupqbaf::api::framework::builtin_frameworks;
-use mupqbaf::api::session::{ChangeSet, CreateSession, resolve};
-use mupqbaf::app::Service;
+use mupqbaf::api::session::{ChangeSet, CreateSession, SessionView, resolve};
+use mupqbaf::app::store::{IdempotencyKey, StoredResponse};
+use mupqbaf::app::{Entry, Idempotent, Service, Write};
+use mupqbaf::http::idempotency::{stored, stored_from_log};
 use mupqbaf::store::SqliteStore;
+use sha2::{Digest, Sha256};
 
 /// Two full checkpoint periods, so the figure is the amortised one.
 const PATCHES: usize = 2 * mupqbaf::app::sessions::MAX_REPLAY as usize;
@@ -28,7 +35,44 @@ fn change(json: &str) -> ChangeSet {
     serde_json::from_str(json).unwrap()
 }
 
-async fn bytes_per_patch(added: usize) -> (f64, u64) {
+/// How the measured change sets are made.
+#[derive(Clone, Copy, Debug)]
+enum Keyed {
+    /// Without an idempotency key.
+    No,
+    /// With a key whose record stores the whole answer.
+    Body,
+    /// With a key whose record names the version the answer is the view of.
+    Version,
+}
+
+/// A key as random as a UUID v4, 36 characters.
+fn random_key(i: usize) -> String {
+    let digest = Sha256::digest(i.to_le_bytes());
+    let hex: String = digest.iter().map(|b| format!("{b:02x}")).collect();
+    hex[..36].to_string()
+}
+
+/// The headers the PATCH handler answers with.
+fn headers(e: &Entry) -> HeaderMap {
+    let mut h = HeaderMap::new();
+    let etag = format!("\"{}\"", e.meta.version);
+    h.insert("etag", HeaderValue::from_str(&etag).unwrap());
+    let decision = HeaderValue::from_str(&e.decision.decision_id).unwrap();
+    h.insert("x-decision-id", decision);
+    h
+}
+
+fn with_body(e: &Entry) -> StoredResponse {
+    let view = SessionView::new(&e.meta, &e.session, &e.decision);
+    stored(StatusCode::OK, &headers(e), &view)
+}
+
+fn with_version(e: &Entry) -> StoredResponse {
+    stored_from_log(StatusCode::OK, &headers(e), e)
+}
+
+async fn bytes_per_patch(added: usize, keyed: Keyed) -> (f64, u64) {
     let dir = tempfile::tempdir().unwrap();
     let db = dir.path().join("size.db");
     let store = SqliteStore::open(&db, 4).await.unwrap();
@@ -74,7 +118,30 @@ async fn bytes_per_patch(added: usize) -> (f64, u64) {
     for i in 0..PATCHES {
         // A 40-byte change set.
         let c = change(&format!(r#"{{"base_scores":{{"CG1":0.{:03}}}}}"#, i % 1000));
-        app.apply(&id, None, |s| resolve(s, &c)).await.unwrap();
+        let respond: &(dyn Fn(&Entry) -> StoredResponse + Send + Sync) = match keyed {
+            Keyed::Body => &with_body,
+            _ => &with_version,
+        };
+        let idempotent = match keyed {
+            Keyed::No => None,
+            // Keys as clients make them (random UUIDs), scoped by the session like a PATCH's.
+            Keyed::Body | Keyed::Version => Some(Idempotent {
+                key: IdempotencyKey {
+                    scope: id.clone(),
+                    principal: String::new(),
+                    key: random_key(i),
+                },
+                fingerprint: format!("{:064x}", i),
+                respond,
+            }),
+        };
+        let write = Write {
+            idempotent,
+            committing: None,
+        };
+        app.apply_with(&id, None, |s| resolve(s, &c), write)
+            .await
+            .unwrap();
     }
     let written = wchar() - before;
     (written as f64 / PATCHES as f64, written)
@@ -84,10 +151,12 @@ async fn bytes_per_patch(added: usize) -> (f64, u64) {
 #[ignore = "a measurement for BENCHMARKS.md; run alone with --ignored --nocapture"]
 async fn bytes_written_per_patch() {
     for added in [0, 10_000, 50_000] {
-        let (per_patch, total) = bytes_per_patch(added).await;
-        println!(
-            "session with {added} added arguments: {PATCHES} PATCHes wrote {total} bytes, {:.0} bytes per PATCH",
-            per_patch
-        );
+        for keyed in [Keyed::No, Keyed::Body, Keyed::Version] {
+            let (per_patch, total) = bytes_per_patch(added, keyed).await;
+            println!(
+                "session with {added} added arguments, key {keyed:?}: {PATCHES} PATCHes wrote \
+                 {total} bytes, {per_patch:.0} bytes per PATCH"
+            );
+        }
     }
 }

@@ -252,6 +252,7 @@ mod tests {
             status: 201,
             headers: vec![],
             body: r.def.id.clone().into_bytes(),
+            body_from: None,
         };
         let claim = match idempotency.begin(&key, "fp").await.unwrap() {
             Begin::Claimed(c) => c,

@@ -1,13 +1,15 @@
 //! The audit trail of sessions: events (plain and described), the ward's global log, erasure
 //! records, session lists, past decisions and change explanations rebuilt from the log.
 
+use std::sync::Arc;
+
 use super::cache::Entry;
 use super::cache::Explain;
 use super::compute::explain_cost;
 use super::describe::{Names, Scores, describe};
 use super::error::AppError;
 use super::service::Service;
-use super::session::{Event, Session};
+use super::session::{Event, Session, SessionMeta};
 use super::sessions::{DecisionResult, decision_result, entry_version, not_found, rebuild};
 use super::store::{
     ErasureRecord, EventWindow, ListCursor, LogEntry, LogFilter, PastDecision, SessionFilter,
@@ -313,4 +315,62 @@ impl Service {
             })
             .await?
     }
+
+    /// The session `id` at `version` as it was answered then: the cached entry when the session
+    /// is still at that version, else rebuilt from the log as for a past decision, with the meta of that
+    /// version (its event's time). What a replayed idempotent answer shows (its body is not
+    /// stored). 404 when the session has no event at `version`.
+    pub async fn entry_at(&self, id: &str, version: i64) -> Result<Arc<Entry>, AppError> {
+        let current = self.get(id).await?;
+        if current.meta.version == version {
+            return Ok(current);
+        }
+        let missing = || AppError::NotFound {
+            what: "session version",
+            id: format!("{id}/events/{version}"),
+        };
+        let window = EventWindow {
+            after: version.saturating_sub(1),
+            before: Some(version.saturating_add(1)),
+            descending: false,
+        };
+        let event = self
+            .events_in(id, window, 1)
+            .await?
+            .into_iter()
+            .find(|e| e.version == version)
+            .ok_or_else(missing)?;
+        let past = self
+            .store
+            .past_decision(&event.decision.decision_id)
+            .await?
+            .ok_or_else(missing)?;
+        let template = self
+            .frameworks
+            .template(&past.framework)
+            .await?
+            .ok_or_else(|| AppError::MissingFramework(past.framework.clone()))?;
+        let relations = template.framework.qbaf().relations().len();
+        let job = past.clone();
+        let session = self
+            .work
+            .run(explain_cost(Explain::None, relations), move || {
+                rebuild(&template, &job)
+            })
+            .await??;
+        let meta = SessionMeta {
+            version,
+            updated_ms: rfc3339_ms(&past.time).unwrap_or(current.meta.updated_ms),
+            updated_at: past.time,
+            ..current.meta.clone()
+        };
+        Ok(Arc::new(Entry::new(meta, Arc::new(session), past.decision)))
+    }
+}
+
+/// Milliseconds since the epoch of an RFC 3339 time (events keep only the text).
+fn rfc3339_ms(text: &str) -> Option<i64> {
+    let t =
+        time::OffsetDateTime::parse(text, &time::format_description::well_known::Rfc3339).ok()?;
+    i64::try_from(t.unix_timestamp_nanos() / 1_000_000).ok()
 }

@@ -132,7 +132,19 @@ pub struct IdempotencyKey {
 pub struct StoredResponse {
     pub status: u16,
     pub headers: Vec<(String, String)>,
+    /// The body, unless `body_from` says where it is rebuilt from (then empty).
     pub body: Vec<u8>,
+    /// The body is the front end's view of this session version, rebuilt from the log when
+    /// replayed, so a record is sized by the request and not by the session. `None` for
+    /// records whose body is stored (those of earlier releases, frameworks, interactions).
+    pub body_from: Option<SessionAt>,
+}
+
+/// One version of one session.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SessionAt {
+    pub session: String,
+    pub version: i64,
 }
 
 /// A response remembered under a key, with the fingerprint of the request that produced it.

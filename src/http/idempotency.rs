@@ -16,8 +16,8 @@ use super::auth::Principal;
 use super::error::ApiError;
 use crate::api::Problem;
 use crate::app::sessions::Claim;
-use crate::app::store::{IdempotencyKey, Remembered, StoredResponse};
-use crate::app::{Begin, Committing, Idempotent, Service, Write};
+use crate::app::store::{IdempotencyKey, Remembered, SessionAt, StoredResponse};
+use crate::app::{Begin, Committing, Entry, Idempotent, Service, Write};
 
 /// The request header.
 pub const IDEMPOTENCY_KEY: HeaderName = HeaderName::from_static("idempotency-key");
@@ -134,8 +134,8 @@ fn parse_key(raw: &[u8]) -> Result<String, Problem> {
     Ok(key)
 }
 
-/// A successful response as it is remembered: status, the headers a retry must see again, body.
-pub fn stored(status: StatusCode, headers: &HeaderMap, body: &impl Serialize) -> StoredResponse {
+/// The headers a retry must see again, as they are remembered (with the JSON content type).
+fn kept(headers: &HeaderMap) -> Vec<(String, String)> {
     let mut kept: Vec<(String, String)> = headers
         .iter()
         .filter_map(|(n, v)| Some((n.as_str().to_string(), v.to_str().ok()?.to_string())))
@@ -144,12 +144,49 @@ pub fn stored(status: StatusCode, headers: &HeaderMap, body: &impl Serialize) ->
         header::CONTENT_TYPE.as_str().to_string(),
         "application/json".to_string(),
     ));
+    kept
+}
+
+/// A successful response as it is remembered: status, the headers a retry must see again, body.
+pub fn stored(status: StatusCode, headers: &HeaderMap, body: &impl Serialize) -> StoredResponse {
     StoredResponse {
         status: status.as_u16(),
-        headers: kept,
+        headers: kept(headers),
         // Views of plain strings, numbers and maps always serialise.
         body: serde_json::to_vec(body).unwrap_or_default(),
+        body_from: None,
     }
+}
+
+/// A successful response about a session, remembered without its body: status and headers,
+/// and the version whose view the body is, which [`replay_session`] rebuilds from the log (a
+/// session's view grows with the session; the record then stays the size of the request).
+pub fn stored_from_log(status: StatusCode, headers: &HeaderMap, at: &Entry) -> StoredResponse {
+    StoredResponse {
+        status: status.as_u16(),
+        headers: kept(headers),
+        body: Vec::new(),
+        body_from: Some(SessionAt {
+            session: at.meta.id.clone(),
+            version: at.meta.version,
+        }),
+    }
+}
+
+/// The remembered response about a session, marked as a replay: its body rebuilt from the log
+/// through `view` (the view the first answer serialised, so the bytes are the same) when it was
+/// not stored, or as stored by an earlier release.
+pub async fn replay_session<V: Serialize>(
+    app: &Service,
+    mut record: Remembered,
+    view: impl Fn(&Entry) -> V,
+) -> Result<Response, ApiError> {
+    if let Some(at) = record.response.body_from.take() {
+        let entry = app.entry_at(&at.session, at.version).await?;
+        // Views of plain strings, numbers and maps always serialise.
+        record.response.body = serde_json::to_vec(&view(&entry)).unwrap_or_default();
+    }
+    Ok(replay(record))
 }
 
 /// The remembered response, marked as a replay.
@@ -193,10 +230,34 @@ pub async fn start<'a>(
     app: &'a Service,
     keyed: &Option<Keyed>,
 ) -> Result<Result<Option<Claim<'a>>, Response>, ApiError> {
+    Ok(match begin(app, keyed).await? {
+        Ok(claim) => Ok(claim),
+        Err(record) => Err(replay(record)),
+    })
+}
+
+/// [`start`] for a write answering a session's view: a replay rebuilds its body through `view`
+/// ([`replay_session`]).
+pub async fn start_session<'a, V: Serialize>(
+    app: &'a Service,
+    keyed: &Option<Keyed>,
+    view: impl Fn(&Entry) -> V,
+) -> Result<Result<Option<Claim<'a>>, Response>, ApiError> {
+    Ok(match begin(app, keyed).await? {
+        Ok(claim) => Ok(claim),
+        Err(record) => Err(replay_session(app, record, view).await?),
+    })
+}
+
+/// The claim on a request's key, or the record it replays.
+async fn begin<'a>(
+    app: &'a Service,
+    keyed: &Option<Keyed>,
+) -> Result<Result<Option<Claim<'a>>, Remembered>, ApiError> {
     let Some(k) = keyed else { return Ok(Ok(None)) };
     Ok(
         match app.idempotency().begin(&k.key, &k.fingerprint).await? {
-            Begin::Replay(record) => Err(replay(record)),
+            Begin::Replay(record) => Err(record),
             Begin::Claimed(claim) => Ok(Some(claim)),
         },
     )

@@ -25,7 +25,7 @@ use super::extract::{
     ApiJsonBytes, ApiQuery, decode_cursor, encode_cursor, filter_fingerprint, foreign_cursor,
     limit, not_modified, page, version_bound,
 };
-use super::idempotency::{self, IdempotencyKeyHeader, start, write};
+use super::idempotency::{self, IdempotencyKeyHeader, start_session, write};
 use crate::api::Problem;
 use crate::api::session::{ChangeSet, CreateSession, EventView, SessionView, validate_actor};
 use crate::api::wire::Explanation;
@@ -269,7 +269,7 @@ pub async fn create(
     let who = principal.as_ref().map(|Extension(p)| p);
     // Creates have no session yet: their keys are scoped by the collection (and the caller).
     let keyed = idempotency::keyed(&headers, "/v1/sessions", who, "POST /v1/sessions", &body)?;
-    let _claim = match start(app, &keyed).await? {
+    let _claim = match start_session(app, &keyed, view).await? {
         Ok(claim) => claim,
         Err(replay) => return Ok(replay),
     };
@@ -285,13 +285,13 @@ pub async fn create(
         })?;
     let resolved = req.resolve(&template)?.by(name(&principal));
     let respond =
-        |e: &Entry| idempotency::stored(StatusCode::CREATED, &created_headers(e), &view(e));
+        |e: &Entry| idempotency::stored_from_log(StatusCode::CREATED, &created_headers(e), e);
     let entry = match app
         .create_with(&template, resolved, write(keyed, &respond, committing))
         .await?
     {
         Outcome::Done(entry) => entry,
-        Outcome::Replayed(record) => return Ok(idempotency::replay(record)),
+        Outcome::Replayed(record) => return idempotency::replay_session(app, record, view).await,
     };
     state
         .metrics()
@@ -431,13 +431,13 @@ pub async fn patch(
     let who = principal.as_ref().map(|Extension(p)| p);
     let keyed = idempotency::keyed(&headers, &id, who, "PATCH /v1/sessions/{id}", &body)?;
     let precondition = if_match(&state, &id, &headers).await?;
-    let _claim = match start(app, &keyed).await? {
+    let _claim = match start_session(app, &keyed, view).await? {
         Ok(claim) => claim,
         Err(replay) => return Ok(replay),
     };
     let respond = |e: &Entry| {
         let headers = session_headers(e.meta.version, &e.decision.decision_id, None);
-        idempotency::stored(StatusCode::OK, &headers, &view(e))
+        idempotency::stored_from_log(StatusCode::OK, &headers, e)
     };
     let outcome = app
         .change(
@@ -450,7 +450,7 @@ pub async fn patch(
         .await?;
     let entry = match outcome {
         Outcome::Done(entry) => entry,
-        Outcome::Replayed(record) => return Ok(idempotency::replay(record)),
+        Outcome::Replayed(record) => return idempotency::replay_session(app, record, view).await,
     };
     state
         .metrics()

@@ -17,8 +17,8 @@ use crate::app::session::{Change, Event, SessionDecision, SessionMeta, Snapshot}
 use crate::app::store::{
     Append, Commit, Delete, Erasing, EventWindow, IdempotencyKey, InteractionAppend,
     InteractionEvent, InteractionRecord, ListOrder, LogEntry, LogFilter, Remember, Remembered,
-    SessionAppend, SessionFilter, SessionRecord, SessionStore, SessionSummaryRecord, StoreError,
-    StoredResponse,
+    SessionAppend, SessionAt, SessionFilter, SessionRecord, SessionStore, SessionSummaryRecord,
+    StoreError, StoredResponse,
 };
 use crate::mup::{Case, Decision, DecisionStatus, TiePolicy};
 use crate::qbaf::SemanticsKind;
@@ -642,6 +642,7 @@ fn remember(key: &str, fingerprint: &str, created_ms: i64, expired_before_ms: i6
                 status: 200,
                 headers: vec![("etag".into(), "\"2\"".into())],
                 body: b"{}".to_vec(),
+                body_from: None,
             },
             created_ms,
         },
@@ -669,12 +670,16 @@ async fn a_key_is_stored_with_its_change_and_refuses_a_second_one_until_it_expir
     // Once expired, the key is free again and the old record is replaced.
     assert!(s.recall(&key, 1001).await.unwrap().is_none());
     let mut later = commit(2, "z");
-    later.remember = Some(remember("k", "f2", 5000, 1001));
+    let mut sized = remember("k", "f2", 5000, 1001);
+    // A record whose body is rebuilt from the log keeps only where from.
+    sized.record.response.body = Vec::new();
+    sized.record.response.body_from = Some(SessionAt {
+        session: "a".into(),
+        version: 3,
+    });
+    later.remember = Some(sized.clone());
     assert_eq!(s.append("a", 2, later).await.unwrap(), Append::Done);
-    assert_eq!(
-        s.recall(&key, 1001).await.unwrap().unwrap().fingerprint,
-        "f2"
-    );
+    assert_eq!(s.recall(&key, 1001).await.unwrap(), Some(sized.record));
     // Keys go with their session.
     assert_eq!(s.delete("a", None, &erasing()).await.unwrap(), Delete::Done);
     assert!(s.recall(&key, 0).await.unwrap().is_none());

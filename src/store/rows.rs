@@ -9,7 +9,7 @@ use super::format;
 use crate::app::session::{Event, SessionMeta};
 use crate::app::store::{
     Erasing, ErasureRecord, FrameworkRecord, IdempotencyKey, InteractionEvent, InteractionRecord,
-    LogEntry, Remembered, StoreError, StoredResponse,
+    LogEntry, Remembered, SessionAt, StoreError, StoredResponse,
 };
 
 /// A column, by name or by position (a `UNION`'s columns are read by position).
@@ -135,6 +135,10 @@ pub(super) fn remembered(key: &IdempotencyKey, r: &impl Columns) -> Result<Remem
             status: u16::try_from(r.int("status")?).unwrap_or(500),
             headers,
             body: r.bytes("body")?,
+            body_from: match (r.maybe_text("session_id")?, r.maybe_int("body_version")?) {
+                (Some(session), Some(version)) => Some(SessionAt { session, version }),
+                _ => None,
+            },
         },
         created_ms: r.int("created_ms")?,
     })

@@ -323,7 +323,8 @@ impl SessionStore for PgStore {
         expired_before_ms: i64,
     ) -> Result<Option<Remembered>, StoreError> {
         let row = sqlx::query(
-            "SELECT fingerprint, status, headers, body, created_ms FROM idempotency \
+            "SELECT fingerprint, status, headers, body, created_ms, session_id, body_version \
+             FROM idempotency \
              WHERE scope = $1 AND principal = $2 AND key = $3 AND created_ms >= $4",
         )
         .bind(&key.scope)
@@ -1028,12 +1029,13 @@ async fn claim_key(tx: &mut Transaction<'_, Postgres>, r: &Remember) -> Result<b
     let rec = &r.record;
     let headers = serde_json::to_string(&rec.response.headers).unwrap_or_else(|_| "[]".into());
     let claimed = sqlx::query(
-        "INSERT INTO idempotency \
-         (scope, principal, key, fingerprint, status, headers, body, created_ms, session_id) \
-         VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9) \
+        "INSERT INTO idempotency (scope, principal, key, fingerprint, status, headers, body, \
+         created_ms, session_id, body_version) \
+         VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $11) \
          ON CONFLICT (scope, principal, key) DO UPDATE SET fingerprint = EXCLUDED.fingerprint, \
          status = EXCLUDED.status, headers = EXCLUDED.headers, body = EXCLUDED.body, \
-         created_ms = EXCLUDED.created_ms, session_id = EXCLUDED.session_id \
+         created_ms = EXCLUDED.created_ms, session_id = EXCLUDED.session_id, \
+         body_version = EXCLUDED.body_version \
          WHERE idempotency.created_ms < $10",
     )
     .bind(&rec.key.scope)
@@ -1046,6 +1048,7 @@ async fn claim_key(tx: &mut Transaction<'_, Postgres>, r: &Remember) -> Result<b
     .bind(rec.created_ms)
     .bind(&r.session)
     .bind(r.expired_before_ms)
+    .bind(rec.response.body_from.as_ref().map(|at| at.version))
     .execute(&mut **tx)
     .await?;
     Ok(claimed.rows_affected() == 1)

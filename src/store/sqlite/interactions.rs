@@ -7,7 +7,10 @@ use async_trait::async_trait;
 use sqlx::sqlite::SqlitePool;
 use sqlx::{Acquire, Row, Sqlite, Transaction};
 
-use super::{append_in, erase_in, holds_live, insert_session, room_for, store_remembered};
+use super::{
+    append_in, erase_in, forget_answers_about, holds_live, insert_session, room_for,
+    store_remembered,
+};
 use crate::app::session::Event;
 use crate::app::store::{
     Append, Delete, Erasing, InteractionAppend, InteractionEvent, InteractionRecord, ListCursor,
@@ -279,10 +282,7 @@ pub(super) async fn delete(
         .execute(&mut *tx)
         .await?;
     // Remembered answers about the interaction go with it.
-    sqlx::query("DELETE FROM idempotency WHERE session_id = ?")
-        .bind(id)
-        .execute(&mut *tx)
-        .await?;
+    forget_answers_about(&mut tx, id).await?;
     tx.commit().await?;
     Ok(Delete::Done)
 }

@@ -46,9 +46,15 @@ mod tests;
 /// The embedded migrations (`migrations/`), run at every start.
 pub static MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("./migrations");
 
-/// Most expired idempotency records one write purges: bounded work per write, and still faster
-/// than keys can be made (one per keyed write).
-const PURGE_BATCH: i64 = 64;
+/// Expired idempotency records are purged by one in this many batches that store a key, up to
+/// [`PURGE_BATCH`] of them: the purge scans the table (an index by age would add a page to every
+/// keyed write, issue 22 item 3), so it runs rarely, and still removes keys faster than they can be
+/// made (a batch stores at most one key per job).
+const PURGE_EVERY: u64 = 64;
+/// Most expired idempotency records one purge deletes: bounded work for the batch that runs it.
+const PURGE_BATCH: i64 = 64 * PURGE_EVERY as i64;
+/// Keyed batches written by this process, to pick those that purge.
+static KEYED_BATCHES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 /// The sessions' group commit: appends, each checked against its expected version.
 #[async_trait]
@@ -327,7 +333,8 @@ impl SessionStore for SqliteStore {
         expired_before_ms: i64,
     ) -> Result<Option<Remembered>, StoreError> {
         let row = sqlx::query(
-            "SELECT fingerprint, status, headers, body, created_ms FROM idempotency \
+            "SELECT fingerprint, status, headers, body, created_ms, session_id, body_version \
+             FROM idempotency \
              WHERE scope = ? AND principal = ? AND key = ? AND created_ms >= ?",
         )
         .bind(&key.scope)
@@ -782,7 +789,9 @@ async fn commit_batch(pool: &SqlitePool, jobs: &[SessionJob]) -> Result<Vec<Appe
         }
         outcomes.push(outcome);
     }
-    if let Some(before) = purge_before {
+    if let Some(before) = purge_before
+        && KEYED_BATCHES.fetch_add(1, std::sync::atomic::Ordering::Relaxed) % PURGE_EVERY == 0
+    {
         sqlx::query(
             "DELETE FROM idempotency WHERE (scope, principal, key) IN \
              (SELECT scope, principal, key FROM idempotency WHERE created_ms < ? LIMIT ?)",
@@ -890,11 +899,7 @@ async fn erase_in(
         .bind(id)
         .execute(&mut **tx)
         .await?;
-    // Remembered answers about the session go with it.
-    sqlx::query("DELETE FROM idempotency WHERE session_id = ?")
-        .bind(id)
-        .execute(&mut **tx)
-        .await?;
+    forget_answers_about(tx, id).await?;
     let seq = next_seq(tx).await?;
     sqlx::query(
         "INSERT INTO erasures (session_id, framework, label_keys, events, actor, \
@@ -912,6 +917,24 @@ async fn erase_in(
     .execute(&mut **tx)
     .await?;
     Ok(true)
+}
+
+/// Deletes the remembered answers about session (or interaction) `id`: those scoped by it
+/// (its changes' keys, found by the primary key) and the others naming it (its creation's, by the
+/// partial index of migration 0010, which holds only those).
+pub(super) async fn forget_answers_about(
+    tx: &mut Transaction<'_, Sqlite>,
+    id: &str,
+) -> Result<(), StoreError> {
+    sqlx::query("DELETE FROM idempotency WHERE scope = ?")
+        .bind(id)
+        .execute(&mut **tx)
+        .await?;
+    sqlx::query("DELETE FROM idempotency WHERE session_id = ? AND session_id <> scope")
+        .bind(id)
+        .execute(&mut **tx)
+        .await?;
+    Ok(())
 }
 
 /// Whether the key of `r` holds a response that has not expired.
@@ -937,9 +960,9 @@ async fn store_remembered(
     let rec = &r.record;
     let headers = serde_json::to_string(&rec.response.headers).unwrap_or_else(|_| "[]".into());
     sqlx::query(
-        "INSERT OR REPLACE INTO idempotency \
-         (scope, principal, key, fingerprint, status, headers, body, created_ms, session_id) \
-         VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+        "INSERT OR REPLACE INTO idempotency (scope, principal, key, fingerprint, status, \
+         headers, body, created_ms, session_id, body_version) \
+         VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
     )
     .bind(&rec.key.scope)
     .bind(&rec.key.principal)
@@ -950,6 +973,7 @@ async fn store_remembered(
     .bind(&rec.response.body)
     .bind(rec.created_ms)
     .bind(&r.session)
+    .bind(rec.response.body_from.as_ref().map(|at| at.version))
     .execute(&mut **tx)
     .await?;
     Ok(())
