@@ -271,8 +271,8 @@ fn record(mean_us: &AtomicU64, took: Duration) {
 }
 
 /// Heavy threads yield to the request-serving threads (nice +10), so light requests keep their
-/// latency while heavy ones use the idle cores.
-fn lower_priority() {
+/// latency while heavy ones use the idle cores. (The threads serving live streams too.)
+pub fn lower_priority() {
     #[cfg(target_os = "linux")]
     // SAFETY: setpriority on the calling thread's own id has no memory effects.
     unsafe {

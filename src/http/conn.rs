@@ -257,6 +257,22 @@ pub async fn run(
             },
         };
         tokio::spawn(async move {
+            let stream = match conn.opens_a_stream(&stream).await.then(streams_runtime) {
+                Some(Some(streams)) => match stream.into_std() {
+                    Ok(stream) => {
+                        streams.spawn(async move {
+                            match TcpStream::from_std(stream) {
+                                Ok(stream) => conn.serve(stream).await,
+                                Err(_) => conn.closed(),
+                            }
+                            drop(permit);
+                        });
+                        return;
+                    }
+                    Err(_) => return conn.closed(),
+                },
+                _ => stream,
+            };
             conn.serve(stream).await;
             drop(permit);
         });
@@ -265,6 +281,58 @@ pub async fn run(
     let _ = stop_tx.send(true);
     drain(&open, TASK_PERMITS).await;
     Ok(())
+}
+
+/// Bytes of a connection's first request looked at to tell a stream: the request line of the
+/// longest stream path (`GET /v1/interactions/<uuid>/stream?after_version=… HTTP/1.1`) fits.
+const STREAM_HEAD: usize = 128;
+
+/// Whether `head` starts a request for a live stream: `GET /v1/stream`,
+/// `GET /v1/sessions/{id}/stream` or `GET /v1/interactions/{id}/stream`, the path ended (by a
+/// query or the version) within `head`.
+fn is_stream_request(head: &[u8]) -> bool {
+    let Some(target) = head.strip_prefix(b"GET ") else {
+        return false;
+    };
+    let Some(end) = target.iter().position(|&b| b == b' ' || b == b'?') else {
+        return false;
+    };
+    let path = &target[..end];
+    if path == b"/v1/stream" {
+        return true;
+    }
+    [&b"/v1/sessions/"[..], b"/v1/interactions/"]
+        .iter()
+        .any(|room| {
+            path.strip_prefix(*room)
+                .and_then(|rest| rest.strip_suffix(b"/stream"))
+                .is_some_and(|id| !id.is_empty() && !id.contains(&b'/'))
+        })
+}
+
+/// The runtime live streams are served on: threads of their own at a lower priority (nice +10,
+/// as the heavy-work pool), so a change's fan-out to every stream's socket (a task wake-up and a
+/// write per stream, after each change) never queues ahead of the writes and reads served on the
+/// main runtime. Its connections keep their slots, limits and shutdown; a keep-alive connection
+/// that starts with an ordinary request stays where it is. `None` if it cannot be built (then
+/// streams are served with the rest).
+fn streams_runtime() -> Option<&'static tokio::runtime::Handle> {
+    static STREAMS: std::sync::OnceLock<Option<tokio::runtime::Runtime>> =
+        std::sync::OnceLock::new();
+    STREAMS
+        .get_or_init(|| {
+            let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
+            tokio::runtime::Builder::new_multi_thread()
+                .worker_threads(threads)
+                .thread_name("mupqbaf-streams")
+                .on_thread_start(crate::app::work::lower_priority)
+                .enable_all()
+                .build()
+                .map_err(|e| tracing::warn!(error = %e, "no runtime for streams; they share the main one"))
+                .ok()
+        })
+        .as_ref()
+        .map(tokio::runtime::Runtime::handle)
 }
 
 /// Answers a refused connection with the 503 and closes it, in a task of its own; beyond
@@ -973,8 +1041,45 @@ struct Connection {
 impl Connection {
     async fn serve(mut self, stream: TcpStream) {
         self.serve_registered(stream).await;
+        self.closed();
+    }
+
+    /// Gives the connection's slot back.
+    fn closed(self) {
         self.ticket.registry.close(&self.ticket.slot);
         self.metrics.observe_connection(ConnEvent::Closed);
+    }
+
+    /// Whether the connection's first request opens a live stream (see [`streams_runtime`]): a
+    /// look at its first bytes without taking them, waiting no longer than the first request may
+    /// take, and not past the connection's eviction or the shutdown (either: false, and the
+    /// serving that follows closes it).
+    async fn opens_a_stream(&self, stream: &TcpStream) -> bool {
+        let activity = &self.ticket.slot.activity;
+        let limit = self
+            .limits
+            .first_request_timeout
+            .min(self.limits.header_read_timeout);
+        let mut head = [0u8; STREAM_HEAD];
+        let mut stop = self.stop.clone();
+        // Before it is served only an eviction notifies the connection (its phase changes with
+        // what the served socket reads); the serving loop looks at the flag itself.
+        let evicted = async {
+            let mut changed = pin!(activity.changed.notified());
+            changed.as_mut().enable();
+            if !activity.evicted.load(Ordering::Relaxed) {
+                changed.await;
+            }
+        };
+        tokio::select! {
+            peeked = stream.peek(&mut head) => match peeked {
+                Ok(n) => is_stream_request(&head[..n]),
+                Err(_) => false,
+            },
+            () = tokio::time::sleep(limit) => false,
+            () = evicted => false,
+            _ = stop.wait_for(|stop| *stop) => false,
+        }
     }
 
     async fn serve_registered(&mut self, stream: TcpStream) {
@@ -1080,6 +1185,37 @@ impl Connection {
                     }
                 }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::is_stream_request;
+
+    #[test]
+    fn stream_requests_are_told_by_their_request_line() {
+        let id = "0193a5b2-7c1d-7e4f-9a8b-0c1d2e3f4a5b";
+        for yes in [
+            "GET /v1/stream HTTP/1.1\r\n".to_string(),
+            "GET /v1/stream?label=room%3D3B HTTP/1.1\r\n".to_string(),
+            format!("GET /v1/sessions/{id}/stream HTTP/1.1\r\nHost: x\r\n"),
+            format!("GET /v1/interactions/{id}/stream?after_version=3 HTTP/1.1\r\n"),
+        ] {
+            assert!(is_stream_request(yes.as_bytes()), "{yes}");
+        }
+        for no in [
+            format!("PATCH /v1/sessions/{id} HTTP/1.1\r\n"),
+            format!("GET /v1/sessions/{id} HTTP/1.1\r\n"),
+            format!("POST /v1/sessions/{id}/stream HTTP/1.1\r\n"),
+            "GET /v1/sessions//stream HTTP/1.1\r\n".to_string(),
+            format!("GET /v1/sessions/{id}/events/stream HTTP/1.1\r\n"),
+            // The path is cut off: not known to be a stream.
+            format!("GET /v1/sessions/{id}/str"),
+            "GET /v1/streams HTTP/1.1\r\n".to_string(),
+            String::new(),
+        ] {
+            assert!(!is_stream_request(no.as_bytes()), "{no}");
         }
     }
 }
