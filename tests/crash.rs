@@ -1,5 +1,5 @@
 //! Crash safety of the real binary (issue 10, item 8): `mupqbaf serve` on a loopback port with a
-//! temporary SQLite file takes change sets from 8 concurrent clients, is killed with SIGKILL in the
+//! temporary SQLite file (and, through `on_postgres`, a fresh PostgreSQL database) takes change sets from 8 concurrent clients, is killed with SIGKILL in the
 //! middle of the traffic, and is restarted on the same file. After every restart:
 //!
 //! - every change acknowledged with 200 (and every creation acknowledged with 201) is in the event
@@ -38,7 +38,15 @@ use reqwest::header::HeaderMap;
 use reqwest::{Client, StatusCode};
 use serde_json::{Map, Value, json};
 
+use crate::support::database::{self, TestDb};
 use crate::support::server::Process;
+
+/// The same kill -9 cycles with the server on PostgreSQL (the database survives the kill; the
+/// server's acknowledgements must still follow its commits).
+#[test]
+fn on_postgres() {
+    database::rerun_on_postgres(module_path!());
+}
 
 const CLIENTS: usize = 8;
 const SESSIONS: usize = 4;
@@ -632,11 +640,11 @@ async fn acknowledged_changes_survive_kill_9_under_load() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(DEFAULT_SEED);
     let mut rng = Pcg64::seed_from_u64(seed);
-    let dir = tempfile::tempdir().unwrap();
-    let db = dir.path().join("crash.db");
+    let test_db = TestDb::new();
+    let (dir, db) = (test_db.dir(), test_db.path());
     let http = Client::builder().timeout(REQUEST_TIMEOUT).build().unwrap();
 
-    let mut server = Process::start(dir.path(), &db, &[]).await;
+    let mut server = Process::start(dir, db, &[]).await;
     let mut acks: Vec<Ack> = Vec::new();
     let mut sessions = Vec::new();
     for i in 0..SESSIONS {
@@ -724,7 +732,7 @@ async fn acknowledged_changes_survive_kill_9_under_load() {
         );
 
         drop(server);
-        server = Process::start(dir.path(), &db, &[]).await;
+        server = Process::start(dir, db, &[]).await;
         let retried = retry(&http, &server, &pending).await;
         let retried_acks = retried.acks.len();
         acks.extend(retried.acks);

@@ -715,3 +715,88 @@ async fn under_a_low_open_file_limit_clients_are_told_503_not_reset() {
     let _ = child.kill();
     let _ = child.wait();
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_key_holds_its_share_of_connections_from_any_address() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("keys.json");
+    keys_file(&path, &KEYS);
+    let config = Config {
+        api_keys: Some(path),
+        connections: ConnLimits {
+            max_connections_per_client: 3,
+            ..ConnLimits::default()
+        },
+        ..Config::default()
+    };
+    let server = Server::start_with(config, dir).await;
+    let addr = server.addr;
+    let id = create_session(&server.base, Some("admin-key"), json!({})).await;
+    // A change whose body never comes: the key layer has counted the connection, the handler
+    // waits for the body, the connection is busy.
+    let waiting = format!(
+        "PATCH /v1/sessions/{id} HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer robot-key\r\n\
+         Content-Type: application/json\r\nContent-Length: 100\r\n\r\n"
+    );
+    let read_as = |key: &str| {
+        format!("GET /v1/sessions/{id} HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer {key}\r\n\r\n")
+    };
+    // Three such requests of one key, each from another address (each peer far below its own
+    // share): the key's share is full and busy.
+    let mut busy = Vec::new();
+    for i in 0..3 {
+        let mut s = connect_from([127, 0, 0, 40 + i], addr).await.unwrap();
+        s.write_all(waiting.as_bytes()).await.unwrap();
+        busy.push(s);
+    }
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    // A fourth connection of the key, from a fresh address, is refused with a problem ...
+    let mut fourth = connect_from([127, 0, 0, 50], addr).await.unwrap();
+    let (status, head, body) = raw(&mut fourth, read_as("robot-key").as_bytes()).await;
+    assert_eq!(status, 503, "{head}");
+    let p: Value = serde_json::from_str(&body).unwrap();
+    assert_eq!(
+        p["type"],
+        "https://mupqbaf.org/problems/too-many-connections"
+    );
+    assert!(p["detail"].as_str().unwrap().contains("API key"), "{p}");
+    // ... while another key is served from that same address.
+    let mut other = connect_from([127, 0, 0, 50], addr).await.unwrap();
+    assert_eq!(
+        raw(&mut other, read_as("nurse-key").as_bytes()).await.0,
+        200
+    );
+    let refusals = metric(
+        &server.base,
+        "mupqbaf_http_connections_refused_total{reason=\"max_connections_per_client\"} ",
+        Some("admin-key"),
+    )
+    .await;
+    assert_eq!(refusals, 1);
+    drop(busy);
+    tokio::time::sleep(Duration::from_millis(300)).await;
+
+    // Three idle keep-alive connections of the key: a fourth is served, closing one of them.
+    let mut idle = Vec::new();
+    for i in 0..3 {
+        let mut s = connect_from([127, 0, 0, 60 + i], addr).await.unwrap();
+        assert_eq!(raw(&mut s, read_as("robot-key").as_bytes()).await.0, 200);
+        idle.push(s);
+    }
+    let mut served = connect_from([127, 0, 0, 70], addr).await.unwrap();
+    assert_eq!(
+        raw(&mut served, read_as("robot-key").as_bytes()).await.0,
+        200
+    );
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    let mut closed = 0;
+    for s in &mut idle {
+        let mut b = [0u8; 16];
+        let read = tokio::time::timeout(Duration::from_millis(500), s.read(&mut b)).await;
+        if matches!(read, Ok(Ok(0)) | Ok(Err(_))) {
+            closed += 1;
+        }
+    }
+    assert_eq!(closed, 1);
+    server.stop().await;
+}

@@ -3,9 +3,9 @@
 //! (every byte SQLite hands to `write(2)`: WAL frames and the checkpoints that copy them into the
 //! database file) around 2048 small change sets (two checkpoint periods), on a session of the
 //! template alone and one with 10,000 and one with 50,000 added arguments; each without an
-//! idempotency key, with one whose record keeps the whole answer (as before issue 22, item 3),
-//! and with one whose record keeps the version to rebuild it from (the service's way now). Run
-//! alone so nothing else writes meanwhile:
+//! idempotency key and with one (whose record keeps the version the answer is the view of, as
+//! the PATCH handler stores it since issue 22, item 3). Run alone so nothing else writes
+//! meanwhile:
 //!
 //! `cargo test --release --test integration write_size:: -- --ignored --nocapture`
 
@@ -13,10 +13,10 @@ use std::sync::Arc;
 
 use axum::http::{HeaderMap, HeaderValue, StatusCode};
 use mupqbaf::api::framework::builtin_frameworks;
-use mupqbaf::api::session::{ChangeSet, CreateSession, SessionView, resolve};
+use mupqbaf::api::session::{ChangeSet, CreateSession, resolve};
 use mupqbaf::app::store::{IdempotencyKey, StoredResponse};
 use mupqbaf::app::{Entry, Idempotent, Service, Write};
-use mupqbaf::http::idempotency::{stored, stored_from_log};
+use mupqbaf::http::idempotency::stored_from_log;
 use mupqbaf::store::SqliteStore;
 use sha2::{Digest, Sha256};
 
@@ -40,8 +40,6 @@ fn change(json: &str) -> ChangeSet {
 enum Keyed {
     /// Without an idempotency key.
     No,
-    /// With a key whose record stores the whole answer.
-    Body,
     /// With a key whose record names the version the answer is the view of.
     Version,
 }
@@ -61,11 +59,6 @@ fn headers(e: &Entry) -> HeaderMap {
     let decision = HeaderValue::from_str(&e.decision.decision_id).unwrap();
     h.insert("x-decision-id", decision);
     h
-}
-
-fn with_body(e: &Entry) -> StoredResponse {
-    let view = SessionView::new(&e.meta, &e.session, &e.decision);
-    stored(StatusCode::OK, &headers(e), &view)
 }
 
 fn with_version(e: &Entry) -> StoredResponse {
@@ -118,21 +111,17 @@ async fn bytes_per_patch(added: usize, keyed: Keyed) -> (f64, u64) {
     for i in 0..PATCHES {
         // A 40-byte change set.
         let c = change(&format!(r#"{{"base_scores":{{"CG1":0.{:03}}}}}"#, i % 1000));
-        let respond: &(dyn Fn(&Entry) -> StoredResponse + Send + Sync) = match keyed {
-            Keyed::Body => &with_body,
-            _ => &with_version,
-        };
         let idempotent = match keyed {
             Keyed::No => None,
             // Keys as clients make them (random UUIDs), scoped by the session like a PATCH's.
-            Keyed::Body | Keyed::Version => Some(Idempotent {
+            Keyed::Version => Some(Idempotent {
                 key: IdempotencyKey {
                     scope: id.clone(),
                     principal: String::new(),
                     key: random_key(i),
                 },
                 fingerprint: format!("{:064x}", i),
-                respond,
+                respond: &with_version,
             }),
         };
         let write = Write {
@@ -151,7 +140,7 @@ async fn bytes_per_patch(added: usize, keyed: Keyed) -> (f64, u64) {
 #[ignore = "a measurement for BENCHMARKS.md; run alone with --ignored --nocapture"]
 async fn bytes_written_per_patch() {
     for added in [0, 10_000, 50_000] {
-        for keyed in [Keyed::No, Keyed::Body, Keyed::Version] {
+        for keyed in [Keyed::No, Keyed::Version] {
             let (per_patch, total) = bytes_per_patch(added, keyed).await;
             println!(
                 "session with {added} added arguments, key {keyed:?}: {PATCHES} PATCHes wrote \
