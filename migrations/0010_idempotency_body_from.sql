@@ -2,6 +2,8 @@
 -- stored with its key. `body_version` names the session version (of `session_id`) whose view
 -- is the body; a replay rebuilds it from the log. Rows written before keep their body and a NULL
 -- `body_version`, and replay as stored.
+-- New rows keep the first 32 hex characters of the fingerprint, and a NULL `session_id` when
+-- the session is the key's scope (a change's answer).
 ALTER TABLE idempotency ADD COLUMN body_version INTEGER;
 
 -- A keyed write then adds one row to one B-tree: the two indexes of 0004 each added a page to

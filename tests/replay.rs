@@ -135,8 +135,15 @@ async fn a_record_with_its_body_stored_replays_as_stored() {
     } else {
         format!("X'{hex}'")
     };
-    let sql =
-        format!("UPDATE idempotency SET body = {blob}, body_version = NULL WHERE key = 'old'");
+    let headers = json!([
+        ["etag", first.header("etag")],
+        ["x-decision-id", first.header("x-decision-id")],
+        ["content-type", "application/json"]
+    ]);
+    let sql = format!(
+        "UPDATE idempotency SET body = {blob}, headers = '{headers}', body_version = NULL \
+         WHERE key = 'old'"
+    );
     // `execute` takes the statement for the test's whole life.
     s.db().execute(Box::leak(sql.into_boxed_str())).await;
     let again = keyed(&s, Method::PATCH, &path, &change, "old").await;

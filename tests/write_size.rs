@@ -11,7 +11,7 @@
 
 use std::sync::Arc;
 
-use axum::http::{HeaderMap, HeaderValue, StatusCode};
+use axum::http::StatusCode;
 use mupqbaf::api::framework::builtin_frameworks;
 use mupqbaf::api::session::{ChangeSet, CreateSession, resolve};
 use mupqbaf::app::store::{IdempotencyKey, StoredResponse};
@@ -51,18 +51,8 @@ fn random_key(i: usize) -> String {
     hex[..36].to_string()
 }
 
-/// The headers the PATCH handler answers with.
-fn headers(e: &Entry) -> HeaderMap {
-    let mut h = HeaderMap::new();
-    let etag = format!("\"{}\"", e.meta.version);
-    h.insert("etag", HeaderValue::from_str(&etag).unwrap());
-    let decision = HeaderValue::from_str(&e.decision.decision_id).unwrap();
-    h.insert("x-decision-id", decision);
-    h
-}
-
 fn with_version(e: &Entry) -> StoredResponse {
-    stored_from_log(StatusCode::OK, &headers(e), e)
+    stored_from_log(StatusCode::OK, e)
 }
 
 async fn bytes_per_patch(added: usize, keyed: Keyed) -> (f64, u64) {
@@ -139,7 +129,12 @@ async fn bytes_per_patch(added: usize, keyed: Keyed) -> (f64, u64) {
 #[tokio::test]
 #[ignore = "a measurement for BENCHMARKS.md; run alone with --ignored --nocapture"]
 async fn bytes_written_per_patch() {
-    for added in [0, 10_000, 50_000] {
+    // `MUPQBAF_WRITE_SIZE_ADDED=10000` measures one size.
+    let sizes: Vec<usize> = std::env::var("MUPQBAF_WRITE_SIZE_ADDED")
+        .ok()
+        .map(|v| v.split(',').filter_map(|n| n.trim().parse().ok()).collect())
+        .unwrap_or_else(|| vec![0, 10_000, 50_000]);
+    for added in sizes {
         for keyed in [Keyed::No, Keyed::Version] {
             let (per_patch, total) = bytes_per_patch(added, keyed).await;
             println!(

@@ -15,6 +15,21 @@ use super::store::{IdempotencyKey, Remember, Remembered, SessionStore, StoredRes
 /// How long a response stays remembered under its idempotency key, by default.
 pub const DEFAULT_IDEMPOTENCY_TTL: Duration = Duration::from_secs(24 * 60 * 60);
 
+/// Characters of a request's fingerprint kept in its record: 128 bits of its SHA-256 tell a
+/// client's retry from another request of its own as surely, and every byte of a record is
+/// written with each keyed change (issue 22, item 3).
+const KEPT_FINGERPRINT: usize = 32;
+
+/// The part of `fingerprint` a record keeps.
+fn kept(fingerprint: &str) -> &str {
+    fingerprint.get(..KEPT_FINGERPRINT).unwrap_or(fingerprint)
+}
+
+/// Whether a record's fingerprint is that of a request's (earlier releases kept all of it).
+fn same_request(stored: &str, fingerprint: &str) -> bool {
+    stored == kept(fingerprint) || stored == fingerprint
+}
+
 /// Set once a request's change has been handed to the store: from then on the change may be
 /// committed whatever happens to the request, so the front end must wait for its real outcome
 /// instead of abandoning it (a timeout answered then would be a lie).
@@ -152,7 +167,7 @@ impl Idempotency {
     ) -> Result<Option<Remembered>, AppError> {
         let before = self.expired_before_ms(self.clock.now().ms);
         match self.store.recall(key, before).await? {
-            Some(r) if r.fingerprint != fingerprint => Err(AppError::KeyReused),
+            Some(r) if !same_request(&r.fingerprint, fingerprint) => Err(AppError::KeyReused),
             other => Ok(other),
         }
     }
@@ -186,7 +201,7 @@ impl Idempotency {
         Remember {
             record: Remembered {
                 key: idempotent.key.clone(),
-                fingerprint: idempotent.fingerprint.clone(),
+                fingerprint: kept(&idempotent.fingerprint).to_string(),
                 response: (idempotent.respond)(entry),
                 created_ms: now_ms,
             },
@@ -208,5 +223,25 @@ impl Idempotency {
             // It expired in between: the key is free, but this request was not applied.
             None => Err(AppError::KeyInFlight),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_record_keeps_128_bits_of_the_fingerprint_and_old_ones_all_of_it() {
+        let a = "0123456789abcdef".repeat(4);
+        let b = format!("{}{}", &a[..32], "f".repeat(32));
+        assert_eq!(kept(&a).len(), 32);
+        assert!(same_request(kept(&a), &a));
+        // A record of an earlier release.
+        assert!(same_request(&a, &a));
+        assert!(!same_request(&a, &b));
+        assert!(!same_request(kept(&a), &"f".repeat(64)));
+        // Short fingerprints (tests) are kept whole.
+        assert!(same_request(kept("fp"), "fp"));
+        assert!(!same_request(kept("fp"), "fq"));
     }
 }

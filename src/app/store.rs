@@ -151,7 +151,8 @@ pub struct SessionAt {
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Remembered {
     pub key: IdempotencyKey,
-    /// Hex SHA-256 of the request; a retry must match it.
+    /// Hex SHA-256 of the request (its first 32 characters since issue 22; the whole of it in
+    /// records of earlier releases); a retry must match it.
     pub fingerprint: String,
     pub response: StoredResponse,
     pub created_ms: i64,

@@ -158,13 +158,13 @@ pub fn stored(status: StatusCode, headers: &HeaderMap, body: &impl Serialize) ->
     }
 }
 
-/// A successful response about a session, remembered without its body: status and headers,
-/// and the version whose view the body is, which [`replay_session`] rebuilds from the log (a
-/// session's view grows with the session; the record then stays the size of the request).
-pub fn stored_from_log(status: StatusCode, headers: &HeaderMap, at: &Entry) -> StoredResponse {
+/// A successful response about a session, remembered without its body and headers: its status
+/// and the version it is about, from which [`replay_session`] rebuilds both (a session's view
+/// grows with the session; the record then stays the size of the request).
+pub fn stored_from_log(status: StatusCode, at: &Entry) -> StoredResponse {
     StoredResponse {
         status: status.as_u16(),
-        headers: kept(headers),
+        headers: Vec::new(),
         body: Vec::new(),
         body_from: Some(SessionAt {
             session: at.meta.id.clone(),
@@ -173,18 +173,18 @@ pub fn stored_from_log(status: StatusCode, headers: &HeaderMap, at: &Entry) -> S
     }
 }
 
-/// The remembered response about a session, marked as a replay: its body rebuilt from the log
-/// through `view` (the view the first answer serialised, so the bytes are the same) when it was
-/// not stored, or as stored by an earlier release.
-pub async fn replay_session<V: Serialize>(
+/// The remembered response about a session, marked as a replay: rebuilt from the log through
+/// `answer` (what the first answer was made of: status, headers and view of the session at that
+/// version, so the bytes are the same) when it was not stored, or as stored by an earlier
+/// release.
+pub async fn replay_session(
     app: &Service,
     mut record: Remembered,
-    view: impl Fn(&Entry) -> V,
+    answer: impl Fn(&Entry) -> StoredResponse,
 ) -> Result<Response, ApiError> {
     if let Some(at) = record.response.body_from.take() {
         let entry = app.entry_at(&at.session, at.version).await?;
-        // Views of plain strings, numbers and maps always serialise.
-        record.response.body = serde_json::to_vec(&view(&entry)).unwrap_or_default();
+        record.response = answer(&entry);
     }
     Ok(replay(record))
 }
@@ -236,16 +236,16 @@ pub async fn start<'a>(
     })
 }
 
-/// [`start`] for a write answering a session's view: a replay rebuilds its body through `view`
-/// ([`replay_session`]).
-pub async fn start_session<'a, V: Serialize>(
+/// [`start`] for a write answering about a session: a replay rebuilds its answer through
+/// `answer` ([`replay_session`]).
+pub async fn start_session<'a>(
     app: &'a Service,
     keyed: &Option<Keyed>,
-    view: impl Fn(&Entry) -> V,
+    answer: impl Fn(&Entry) -> StoredResponse,
 ) -> Result<Result<Option<Claim<'a>>, Response>, ApiError> {
     Ok(match begin(app, keyed).await? {
         Ok(claim) => Ok(claim),
-        Err(record) => Err(replay_session(app, record, view).await?),
+        Err(record) => Err(replay_session(app, record, answer).await?),
     })
 }
 

@@ -269,7 +269,9 @@ pub async fn create(
     let who = principal.as_ref().map(|Extension(p)| p);
     // Creates have no session yet: their keys are scoped by the collection (and the caller).
     let keyed = idempotency::keyed(&headers, "/v1/sessions", who, "POST /v1/sessions", &body)?;
-    let _claim = match start_session(app, &keyed, view).await? {
+    let answer =
+        |e: &Entry| idempotency::stored(StatusCode::CREATED, &created_headers(e), &view(e));
+    let _claim = match start_session(app, &keyed, answer).await? {
         Ok(claim) => claim,
         Err(replay) => return Ok(replay),
     };
@@ -284,14 +286,13 @@ pub async fn create(
             )
         })?;
     let resolved = req.resolve(&template)?.by(name(&principal));
-    let respond =
-        |e: &Entry| idempotency::stored_from_log(StatusCode::CREATED, &created_headers(e), e);
+    let respond = |e: &Entry| idempotency::stored_from_log(StatusCode::CREATED, e);
     let entry = match app
         .create_with(&template, resolved, write(keyed, &respond, committing))
         .await?
     {
         Outcome::Done(entry) => entry,
-        Outcome::Replayed(record) => return idempotency::replay_session(app, record, view).await,
+        Outcome::Replayed(record) => return idempotency::replay_session(app, record, answer).await,
     };
     state
         .metrics()
@@ -431,14 +432,16 @@ pub async fn patch(
     let who = principal.as_ref().map(|Extension(p)| p);
     let keyed = idempotency::keyed(&headers, &id, who, "PATCH /v1/sessions/{id}", &body)?;
     let precondition = if_match(&state, &id, &headers).await?;
-    let _claim = match start_session(app, &keyed, view).await? {
+    // What the answer is made of: stored as its version, rebuilt from it for a replay.
+    let answer = |e: &Entry| {
+        let headers = session_headers(e.meta.version, &e.decision.decision_id, None);
+        idempotency::stored(StatusCode::OK, &headers, &view(e))
+    };
+    let _claim = match start_session(app, &keyed, answer).await? {
         Ok(claim) => claim,
         Err(replay) => return Ok(replay),
     };
-    let respond = |e: &Entry| {
-        let headers = session_headers(e.meta.version, &e.decision.decision_id, None);
-        idempotency::stored_from_log(StatusCode::OK, &headers, e)
-    };
+    let respond = |e: &Entry| idempotency::stored_from_log(StatusCode::OK, e);
     let outcome = app
         .change(
             &id,
@@ -450,7 +453,7 @@ pub async fn patch(
         .await?;
     let entry = match outcome {
         Outcome::Done(entry) => entry,
-        Outcome::Replayed(record) => return idempotency::replay_session(app, record, view).await,
+        Outcome::Replayed(record) => return idempotency::replay_session(app, record, answer).await,
     };
     state
         .metrics()

@@ -135,9 +135,15 @@ pub(super) fn remembered(key: &IdempotencyKey, r: &impl Columns) -> Result<Remem
             status: u16::try_from(r.int("status")?).unwrap_or(500),
             headers,
             body: r.bytes("body")?,
-            body_from: match (r.maybe_text("session_id")?, r.maybe_int("body_version")?) {
-                (Some(session), Some(version)) => Some(SessionAt { session, version }),
-                _ => None,
+            // No session_id: the answer is about the session that scopes the key.
+            body_from: match r.maybe_int("body_version")? {
+                Some(version) => Some(SessionAt {
+                    session: r
+                        .maybe_text("session_id")?
+                        .unwrap_or_else(|| key.scope.clone()),
+                    version,
+                }),
+                None => None,
             },
         },
         created_ms: r.int("created_ms")?,

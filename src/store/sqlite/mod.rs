@@ -972,7 +972,8 @@ async fn store_remembered(
     .bind(headers)
     .bind(&rec.response.body)
     .bind(rec.created_ms)
-    .bind(&r.session)
+    // A change's answer is about the session it is scoped by: NULL says so in fewer bytes.
+    .bind(r.session.as_deref().filter(|s| *s != rec.key.scope))
     .bind(rec.response.body_from.as_ref().map(|at| at.version))
     .execute(&mut **tx)
     .await?;
