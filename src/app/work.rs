@@ -319,13 +319,13 @@ fn record(mean_us: &AtomicU64, took: Duration) {
 }
 
 /// Heavy threads yield to the request-serving threads and to light work, so light requests keep
-/// their latency while heavy ones use the idle cores.
-const HEAVY_NICE: i32 = 10;
+/// their latency while heavy ones use the idle cores; the threads serving live streams too.
+pub const HEAVY_NICE: i32 = 10;
 /// Light threads yield a little to the request-serving threads (see `Workers`' light pool).
 const LIGHT_NICE: i32 = 5;
 
 /// Lowers the calling thread's scheduling priority to `nice`.
-fn lower_priority(nice: i32) {
+pub fn lower_priority(nice: i32) {
     #[cfg(target_os = "linux")]
     // SAFETY: setpriority on the calling thread's own id has no memory effects.
     unsafe {

@@ -9,7 +9,7 @@ use super::format;
 use crate::app::session::{Event, SessionMeta};
 use crate::app::store::{
     Erasing, ErasureRecord, FrameworkRecord, IdempotencyKey, InteractionEvent, InteractionRecord,
-    LogEntry, Remembered, StoreError, StoredResponse,
+    LogEntry, Remembered, SessionAt, StoreError, StoredResponse,
 };
 
 /// A column, by name or by position (a `UNION`'s columns are read by position).
@@ -135,6 +135,16 @@ pub(super) fn remembered(key: &IdempotencyKey, r: &impl Columns) -> Result<Remem
             status: u16::try_from(r.int("status")?).unwrap_or(500),
             headers,
             body: r.bytes("body")?,
+            // No session_id: the answer is about the session that scopes the key.
+            body_from: match r.maybe_int("body_version")? {
+                Some(version) => Some(SessionAt {
+                    session: r
+                        .maybe_text("session_id")?
+                        .unwrap_or_else(|| key.scope.clone()),
+                    version,
+                }),
+                None => None,
+            },
         },
         created_ms: r.int("created_ms")?,
     })
