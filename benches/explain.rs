@@ -137,48 +137,75 @@ fn random_mup(n: usize, per: usize, seed: u64) -> (MupFramework, State) {
 
 /// Explanations at size (issue 21): a decision's whole explanation (sampled RAE of both options
 /// and the argument attributions) on random MUP-QBAFs of 100, 1,000 and 10,000 arguments with 5
-/// relations each; the permutations drawn and the largest standard errors are printed.
+/// relations each; the permutations drawn and the largest standard errors are printed when a case
+/// is first run (not in its setup, so a filter that leaves the case out does not pay for it).
+/// Flat sampling at 10 samples. One explanation of 10,000 arguments takes about a minute (a
+/// single permutation of 50,000 relations can move most of the graph at every step), too long
+/// for criterion's ten samples: `MUPQBAF_EXPLAIN_10000=1` times it once instead.
 fn at_size(c: &mut Criterion) {
     let mut g = c.benchmark_group("explain_at_size");
     g.sample_size(10)
-        .warm_up_time(Duration::from_millis(500))
+        .sampling_mode(criterion::SamplingMode::Flat)
+        .warm_up_time(Duration::from_millis(100))
         .measurement_time(Duration::from_secs(5));
     let opts = ExplainOptions::default();
-    for n in [100usize, 1_000, 10_000] {
+    if std::env::var_os("MUPQBAF_EXPLAIN_10000").is_some() {
+        let (f, state) = random_mup(10_000, 5, 10_000);
+        let e = f.evaluate(&state);
+        print_precision(&f, &state, &e, &opts);
+    }
+    for n in [100usize, 1_000] {
         let (f, state) = random_mup(n, 5, n as u64);
         let e = f.evaluate(&state);
-        let ex = explain_decision(&f, &state, &e, f.options(), &opts);
-        let worst_rae = ex
-            .relations
-            .iter()
-            .filter_map(|r| r.std_error.as_ref())
-            .flat_map(|m| m.values().copied())
-            .fold(0.0, f64::max);
-        let args = ex
-            .arguments
-            .as_ref()
-            .expect("a decision has argument attributions");
-        let worst_args = args
-            .items
-            .iter()
-            .filter_map(|i| i.std_error.as_ref())
-            .flatten()
-            .copied()
-            .fold(0.0, f64::max);
-        eprintln!(
-            "{n} arguments, {} relations: RAE {:?} {} permutations, largest standard error {worst_rae:.2e}; \
-             arguments {:?} {} permutations, largest standard error {worst_args:.2e}",
-            f.qbaf().relations().len(),
-            ex.method,
-            ex.samples,
-            args.method,
-            args.samples,
-        );
+        let mut printed = false;
         g.bench_with_input(BenchmarkId::new("decision_sampled", n), &n, |b, _| {
+            if !printed {
+                printed = true;
+                print_precision(&f, &state, &e, &opts);
+            }
             b.iter(|| explain_decision(&f, &state, &e, f.options(), &opts))
         });
     }
     g.finish();
+}
+
+/// The permutations and the largest standard errors of one explanation at size, and its time.
+fn print_precision(
+    f: &MupFramework,
+    state: &State,
+    e: &mupqbaf::mup::Evaluation,
+    opts: &ExplainOptions,
+) {
+    let start = std::time::Instant::now();
+    let ex = explain_decision(f, state, e, f.options(), opts);
+    let took = start.elapsed();
+    let worst_rae = ex
+        .relations
+        .iter()
+        .filter_map(|r| r.std_error.as_ref())
+        .flat_map(|m| m.values().copied())
+        .fold(0.0, f64::max);
+    let args = ex
+        .arguments
+        .as_ref()
+        .expect("a decision has argument attributions");
+    let worst_args = args
+        .items
+        .iter()
+        .filter_map(|i| i.std_error.as_ref())
+        .flatten()
+        .copied()
+        .fold(0.0, f64::max);
+    eprintln!(
+        "{} arguments, {} relations: RAE {:?} {} permutations, largest standard error {worst_rae:.2e}; \
+         arguments {:?} {} permutations, largest standard error {worst_args:.2e}; one run {took:?}",
+        f.qbaf().len(),
+        f.qbaf().relations().len(),
+        ex.method,
+        ex.samples,
+        args.method,
+        args.samples,
+    );
 }
 
 /// Change explanations (issue 15) on the 21-argument frailty framework: scenario 2 before and

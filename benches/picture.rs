@@ -8,7 +8,7 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, criterion_group};
 use mupqbaf::api::picture::{Format, framework_picture};
 use mupqbaf::explain::{ExplainOptions, explain_decision};
 use mupqbaf::picture::layout::Params;
@@ -210,5 +210,46 @@ fn chains(c: &mut Criterion) {
     g.finish();
 }
 
+/// `MUPQBAF_PEAK_CHAIN=N`: draws the chain of N arguments once, whole and focused, prints the
+/// sizes and this process's peak memory, and exits: one case per process, so each peak is that
+/// case's alone (run under `/usr/bin/time -v`; N=0 gives the process's floor).
+fn peak_of_one_chain() -> bool {
+    let Some(n) = std::env::var("MUPQBAF_PEAK_CHAIN")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+    else {
+        return false;
+    };
+    let floor = peak_mb();
+    if n == 0 {
+        println!("floor: peak {floor:.1} MB");
+        return true;
+    }
+    let p = chain(n);
+    let start = std::time::Instant::now();
+    let svg = Format::Svg.render(&p);
+    let whole = start.elapsed();
+    let bytes = svg.len();
+    drop(svg);
+    let after_whole = peak_mb();
+    let start = std::time::Instant::now();
+    let focused = Format::Svg.render(&p.focused(mupqbaf::picture::FOCUS_NODES));
+    println!(
+        "chain {n}: whole svg {bytes} bytes in {whole:?}, focused svg {} bytes in {:?}; \
+         peak {floor:.1} MB before drawing, {after_whole:.1} MB after the whole svg, {:.1} MB at the end",
+        focused.len(),
+        start.elapsed(),
+        peak_mb()
+    );
+    true
+}
+
 criterion_group!(benches, pictures, chains);
-criterion_main!(benches);
+
+fn main() {
+    if peak_of_one_chain() {
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}
