@@ -34,11 +34,9 @@ const BATCH_PAIRS: u64 = 16;
 /// The adaptive sampler stops at this many permutations even if the target is not reached.
 pub const MAX_SAMPLES: u64 = 200_000;
 /// The most work one sampled topic may take (in [`super::cost`]'s units: strengths recomputed
-/// plus relations read), about 0.4 s of one core on the reference machine, 0.2 s on both
-/// (BENCHMARKS.md "Explanations and pictures at size"): a decision's two topics and its argument
-/// attributions on 1,000 arguments / 5,000 relations then fit in a second. The sampler stops
-/// there, fewer permutations than asked, and says so in `samples` and the standard errors.
-pub const MAX_SAMPLE_WORK: u64 = 20_000_000;
+/// plus relations read), about 0.2 s on the reference machine (BENCHMARKS.md "Explanations at
+/// size"); the sampler stops there, fewer permutations than asked, and says so in `samples`.
+pub const MAX_SAMPLE_WORK: u64 = 40_000_000;
 /// Cyclic subgraphs solve every coalition with RK4 (~10-100 µs each instead of one pass), so they are
 /// exact only up to this many reaching relations (2^16 solves, about a second per topic); above it
 /// they are sampled, with at most [`MAX_SAMPLES_CYCLIC`] permutations, so a request never ties up a
@@ -580,7 +578,6 @@ impl Exact {
             sup: vec![0.0; size],
             val: vec![0.0; size],
         };
-        let mut memo = Memo::new(size >= MEMO_MIN_INNER);
         let tau = self.c.base[self.topic];
         let mut h = g_lo ^ (g_lo >> 1);
         let mut sigma = vec![0.0; m];
@@ -622,37 +619,17 @@ impl Exact {
             for (xj, &(src, _)) in xs.iter_mut().zip(&self.inner_edges) {
                 *xj = sigma[src as usize];
             }
-            // Outer coalitions that leave the topic's inputs as they are (interchangeable
-            // arguments, equal base scores) give the same 2^d_in values: counted, not recomputed.
-            let key = memo.on().then(|| memo_key(kh, a0, s0, &xs[..d_in]));
-            let t = match key.as_ref().and_then(|k| memo.hit(k)) {
-                Some(t) => t,
-                None => {
-                    self.inner_values::<S, F>((a0, s0), &xs[..d_in], (tau, v0), &mut w);
-                    let t = accumulate(
-                        &w.val,
-                        &rows[kh * size..(kh + 1) * size],
-                        &mut by_size[kh * size..(kh + 1) * size],
-                    );
-                    if let Some(k) = key {
-                        memo.insert(k, t);
-                    }
-                    t
-                }
-            };
+            self.inner_values::<S, F>((a0, s0), &xs[..d_in], (tau, v0), &mut w);
+            let t = accumulate(
+                &w.val,
+                &rows[kh * size..(kh + 1) * size],
+                &mut by_size[kh * size..(kh + 1) * size],
+            );
             let mut rest = h;
             while rest != 0 {
                 let j = rest.trailing_zeros() as usize;
                 outer[j] += t;
                 rest &= rest - 1;
-            }
-        }
-        for (key, repeats) in memo.repeated() {
-            let (kh, a0, s0, xs) = memo_unkey(&key, d_in);
-            self.inner_values::<S, F>((a0, s0), &xs[..d_in], (tau, v0), &mut w);
-            let r = repeats as f64;
-            for (a, v) in by_size[kh * size..(kh + 1) * size].iter_mut().zip(&w.val) {
-                *a += r * v;
             }
         }
         let mut inner = vec![0.0; size];
@@ -703,95 +680,6 @@ fn accumulate(val: &[f64], row: &[f64], acc: &mut [f64]) -> f64 {
         t += r * v;
     }
     t
-}
-
-/// The memo is worth its hashing only from this many inner masks per outer mask.
-const MEMO_MIN_INNER: usize = 16;
-/// At most this many distinct outer situations remembered per chunk (about 2 MB).
-const MEMO_CAP: usize = 1 << 14;
-/// After this many lookups the memo turns itself off unless at least an eighth of them hit.
-const MEMO_PROBE: u64 = 512;
-
-/// What the inner values depend on: the outer coalition's size and the topic's inputs it fixes
-/// (a0, s0 and the inner sources' strengths), as bits.
-type MemoKey = [u64; INNER_MAX + 3];
-
-fn memo_key(kh: usize, a0: f64, s0: f64, xs: &[f64]) -> MemoKey {
-    let mut k = [0u64; INNER_MAX + 3];
-    k[0] = kh as u64;
-    k[1] = a0.to_bits();
-    k[2] = s0.to_bits();
-    for (slot, x) in k[3..].iter_mut().zip(xs) {
-        *slot = x.to_bits();
-    }
-    k
-}
-
-fn memo_unkey(k: &MemoKey, d_in: usize) -> (usize, f64, f64, [f64; INNER_MAX]) {
-    let mut xs = [0.0; INNER_MAX];
-    for (x, &b) in xs.iter_mut().zip(&k[3..3 + d_in]) {
-        *x = f64::from_bits(b);
-    }
-    (
-        k[0] as usize,
-        f64::from_bits(k[1]),
-        f64::from_bits(k[2]),
-        xs,
-    )
-}
-
-/// Outer masks whose inner values were computed already: their Σ row·val (the same for the same
-/// key) and how many times each came back, to be added to `by_size` once at the end.
-struct Memo {
-    on: bool,
-    seen: std::collections::HashMap<MemoKey, usize>,
-    /// Per entry: (key, t, repeats).
-    entries: Vec<(MemoKey, f64, u64)>,
-    lookups: u64,
-    hits: u64,
-}
-
-impl Memo {
-    fn new(on: bool) -> Self {
-        Self {
-            on,
-            seen: std::collections::HashMap::new(),
-            entries: Vec::new(),
-            lookups: 0,
-            hits: 0,
-        }
-    }
-
-    fn on(&self) -> bool {
-        self.on
-    }
-
-    fn hit(&mut self, k: &MemoKey) -> Option<f64> {
-        self.lookups += 1;
-        let found = self.seen.get(k).map(|&i| {
-            self.entries[i].2 += 1;
-            self.entries[i].1
-        });
-        if found.is_some() {
-            self.hits += 1;
-        } else if self.lookups == MEMO_PROBE && self.hits * 8 < self.lookups {
-            // Few repeats: stop paying for the hashing (what was counted is still folded in).
-            self.on = false;
-        }
-        found
-    }
-
-    fn insert(&mut self, k: MemoKey, t: f64) {
-        if self.on && self.entries.len() < MEMO_CAP {
-            self.seen.insert(k, self.entries.len());
-            self.entries.push((k, t, 0));
-        }
-    }
-
-    /// The keys that came back, with how many times.
-    fn repeated(&self) -> impl Iterator<Item = (MemoKey, u64)> + '_ {
-        self.entries.iter().filter(|e| e.2 > 0).map(|e| (e.0, e.2))
-    }
 }
 
 /// σ(topic) of the subgraph with only the edges `on` selects, by the general solver (RK4 when the
@@ -1199,11 +1087,10 @@ mod tests {
     }
 
     #[test]
-    fn interchangeable_arguments_counted_once_give_the_definition() {
-        // Equal base scores and twin upstream arguments (b1, b2 under a1; b3, b4 under a2), five
-        // direct relations (32 inner masks, so the memo is on): outer coalitions {b1} and {b2}
-        // give the same inputs to the topic and are counted, not recomputed. The values must
-        // still be the definition's (1e-12: sums of 2^10 terms of size ≤ 1, regrouped).
+    fn inner_arrays_and_outer_masks_give_the_definition() {
+        // Five direct relations (32 inner masks laid out as arrays) and five outer ones, with
+        // equal base scores and twin upstream arguments (b1, b2 under a1; b3, b4 under a2). The
+        // values must be the definition's (1e-12: sums of 2^10 terms of size ≤ 1, regrouped).
         use RelationKind::{Attack, Support};
         let r = [
             rel(Attack, 1, 0),
