@@ -508,6 +508,8 @@ def check_session(
         f"{where}: the summary of the new decision",
         lambda d: (text(d, "#summary") or "").startswith(f'For "{expect_after}"'),
     )
+    # The margin in words beside the decision (issue 25).
+    wait_for(driver, f"{where}: the decision's margin in words", lambda d: bool(text(d, "#margin")))
     no_raw_ids(driver, where + " after the change")
     check_picture(driver, where, expect_picture)
     no_horizontal_overflow(driver, where + " after the change")

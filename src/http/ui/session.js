@@ -437,10 +437,38 @@ function setUpZoom() {
   document.getElementById("older").addEventListener("click", loadEvents);
 }
 
+/** What the decision panel asks for, most first: a session too large to explain so within the
+ * server's deadline is refused at once (422 naming request_timeout), and is then asked for less. */
+const DECISION_ASKS = [
+  "explain=true&counterfactuals=true&next=true&robustness=true",
+  "explain=true&next=true",
+  "next=true",
+];
+
+function tooCostly(err) {
+  return err instanceof ApiError && err.status === 422 &&
+    !!err.problem && !!err.problem.limit && err.problem.limit.name === "request_timeout";
+}
+
 async function loadDecision() {
-  const dv = await getJson(base + "/decision?explain=true&counterfactuals=true&next=true");
+  let dv = null;
+  for (const [i, ask] of DECISION_ASKS.entries()) {
+    try {
+      dv = await getJson(base + "/decision?" + ask);
+      break;
+    } catch (err) {
+      if (!tooCostly(err) || i === DECISION_ASKS.length - 1) throw err;
+    }
+  }
   renderDecision(dv);
-  document.getElementById("decision").append(...unknownWords(dv));
+  document.getElementById("decision").append(...unknownWords(dv), ...marginWords(dv));
+}
+
+/** The decision's margin in words (issue 25): how much the reasons' weights may change before
+ * the decision does. */
+function marginWords(dv) {
+  if (!dv.margin || !dv.margin.sentence) return [];
+  return [el("p", { class: "muted", id: "margin", text: dv.margin.sentence })];
 }
 
 /** The unknown observations in words (issue 25): whether the decision is settled whatever they
