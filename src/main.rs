@@ -45,6 +45,9 @@ enum Command {
     Convert(cli::convert::ConvertArgs),
     /// Sensitivity analysis: every activation pattern of the free arguments, or a base-score sweep.
     Analyze(cli::analyze::AnalyzeArgs),
+    /// Run framework test suites (`mupqbaf-suite/1` files): exit 0 when every case passes, 1 on a
+    /// failure, 2 when a suite cannot be read.
+    Test(cli::test::TestArgs),
     /// Run the REST service (embedded SQLite; see `--help` for the flags and their env vars).
     Serve(mupqbaf::http::cli::ServeArgs),
     /// Print the OpenAPI document (the committed `openapi/openapi.json` is its output).
@@ -74,6 +77,7 @@ fn main() -> ExitCode {
         } => run_evaluate(file.as_deref(), format, semantics, &unknowns),
         Command::Convert(args) => cli::convert::run(&args),
         Command::Analyze(args) => cli::analyze::run(args),
+        Command::Test(args) => cli::test::run(&args),
         Command::Serve(args) => mupqbaf::http::cli::serve(&args),
         Command::Openapi => {
             print!("{}", mupqbaf::http::openapi_json());

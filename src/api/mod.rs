@@ -13,6 +13,7 @@ pub mod picture;
 pub mod problem;
 pub mod session;
 pub mod strict;
+pub mod suite;
 pub mod unknowns;
 pub mod views;
 pub mod wire;

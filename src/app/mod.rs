@@ -16,6 +16,7 @@ pub mod service;
 pub mod session;
 pub mod sessions;
 pub mod store;
+pub mod suite;
 pub mod work;
 
 pub use cache::{Entry, Explain};

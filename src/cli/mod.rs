@@ -7,6 +7,7 @@ use mupqbaf::app::Rejection;
 
 pub mod analyze;
 pub mod convert;
+pub mod test;
 pub mod unknowns;
 
 /// Whether a JSON body is an interaction (it has `features`), read without building the document:

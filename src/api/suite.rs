@@ -1,0 +1,333 @@
+//! The test suite format `mupqbaf-suite/1` (issue 24; docs/GUIDE.md "Test suites"): a framework
+//! and cases, each a `POST /v1/sessions` body's state (preferences, active arguments, base scores)
+//! with the outcome it must lead to. Parsed strictly ([`parse_body`]: unknown fields, repeated
+//! keys and wrong types refused, the error naming the field and the case), each case resolved
+//! into a session exactly as `POST /v1/sessions` resolves its body ([`CreateSession::resolve`]),
+//! then run by [`crate::app::suite::run`].
+
+use std::collections::BTreeMap;
+
+use serde::Deserialize;
+
+use super::dto::present;
+use super::framework::{FrameworkSpec, builtin_frameworks};
+use super::session::CreateSession;
+use super::strict::parse_body;
+use super::wire::Preferences;
+use crate::app::Rejection;
+use crate::app::session::Template;
+use crate::app::suite::{self, Case, Expected, RelationRef, SuiteReport};
+use crate::mup::{DecisionStatus, TiePolicy};
+use crate::qbaf::SemanticsKind;
+
+/// The `format` this version reads. A later, incompatible format gets a new number; this one
+/// keeps reading `/1` files.
+pub const FORMAT: &str = "mupqbaf-suite/1";
+
+/// A suite file.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SuiteFile {
+    /// Always [`FORMAT`].
+    pub format: String,
+    #[serde(default, deserialize_with = "present")]
+    pub name: Option<String>,
+    #[serde(default, deserialize_with = "present")]
+    pub description: Option<String>,
+    /// A built-in framework id (`"frailty-repeat"`), a path to a framework file ending in
+    /// `.json` (relative to the suite file), or a framework body as `POST /v1/frameworks` takes
+    /// it. Read as a value first and parsed as a framework when it is an object, so its errors
+    /// name `framework.…`.
+    pub framework: serde_json::Value,
+    pub cases: Vec<CaseFile>,
+}
+
+/// One case: the state of a new session of the framework and what its decision must be.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseFile {
+    pub name: String,
+    #[serde(default, deserialize_with = "present")]
+    pub description: Option<String>,
+    /// As in `POST /v1/sessions`.
+    #[serde(default, deserialize_with = "present")]
+    pub preferences: Option<Preferences>,
+    #[serde(default, deserialize_with = "present")]
+    pub active: Option<Vec<String>>,
+    #[serde(default, deserialize_with = "present")]
+    pub base_scores: Option<BTreeMap<String, f64>>,
+    #[serde(default, deserialize_with = "present")]
+    pub semantics: Option<SemanticsKind>,
+    #[serde(default, deserialize_with = "present")]
+    pub tie_policy: Option<TiePolicy>,
+    pub expect: ExpectFile,
+}
+
+/// What a case expects; at least one field.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExpectFile {
+    #[serde(default, deserialize_with = "present")]
+    pub status: Option<DecisionStatus>,
+    /// The selected option; `null` for none (a tie reported).
+    #[serde(default, deserialize_with = "present")]
+    pub selected: Option<Option<String>>,
+    #[serde(default, deserialize_with = "present")]
+    pub tied: Option<Vec<String>>,
+    #[serde(default, deserialize_with = "present")]
+    pub most_influential: Option<InfluentialFile>,
+    #[serde(default, deserialize_with = "present")]
+    pub summary_contains: Option<String>,
+}
+
+/// The most influential relation and/or argument.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InfluentialFile {
+    #[serde(default, deserialize_with = "present")]
+    pub relation: Option<RelationFile>,
+    #[serde(default, deserialize_with = "present")]
+    pub argument: Option<String>,
+}
+
+/// A relation by its ends.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RelationFile {
+    pub from: String,
+    pub to: String,
+}
+
+/// A parsed suite: its framework compiled and every case resolved.
+#[derive(Clone, Debug)]
+pub struct Suite {
+    pub name: Option<String>,
+    pub template: Template,
+    pub cases: Vec<Case>,
+}
+
+impl Suite {
+    /// Runs every case ([`suite::run`]).
+    pub fn run(&self) -> SuiteReport {
+        suite::run(&self.template, &self.cases)
+    }
+}
+
+/// Parses a suite file. `load` reads a framework file the suite names by path (the caller knows
+/// where the suite lives; this module does no I/O).
+pub fn parse(
+    bytes: &[u8],
+    load: impl Fn(&str) -> Result<Vec<u8>, Rejection>,
+) -> Result<Suite, Rejection> {
+    let file: SuiteFile = parse_body(bytes).map_err(|e| name_case(e, bytes))?;
+    if file.format != FORMAT {
+        return Err(Rejection::invalid(
+            "format",
+            format!(
+                "format {:?} is not one this version reads; it reads {FORMAT:?}",
+                file.format
+            ),
+        ));
+    }
+    let template = framework(&file.framework, &load)?;
+    if file.cases.is_empty() {
+        return Err(Rejection::invalid("cases", "a suite has at least one case"));
+    }
+    let mut cases = Vec::with_capacity(file.cases.len());
+    for (i, c) in file.cases.iter().enumerate() {
+        let at = |e: Rejection| in_case(e, i, &c.name);
+        if let Some(j) = file.cases[..i].iter().position(|d| d.name == c.name) {
+            return Err(at(Rejection::invalid(
+                "name",
+                format!("case {j} has the same name; names identify cases in reports"),
+            )));
+        }
+        cases.push(case(&template, c).map_err(at)?);
+    }
+    Ok(Suite {
+        name: file.name,
+        template,
+        cases,
+    })
+}
+
+/// The suite's framework: a built-in id, a `.json` path, or a body.
+fn framework(
+    value: &serde_json::Value,
+    load: &impl Fn(&str) -> Result<Vec<u8>, Rejection>,
+) -> Result<Template, Rejection> {
+    let under = |e: Rejection, prefix: &str| {
+        let field = match e.field.as_deref() {
+            Some(f) if !f.is_empty() => format!("{prefix}.{f}"),
+            _ => prefix.to_string(),
+        };
+        e.with_field(field)
+    };
+    match value {
+        serde_json::Value::String(s) => {
+            if let Some(spec) = builtin_frameworks().into_iter().find(|f| f.id == *s) {
+                return spec.template().map_err(|e| under(e, "framework"));
+            }
+            if !s.ends_with(".json") {
+                return Err(Rejection::invalid(
+                    "framework",
+                    format!(
+                        "{s:?} is no built-in framework ({}) and no path ending in .json",
+                        builtin_frameworks()
+                            .iter()
+                            .map(|f| f.id.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                ));
+            }
+            let bytes = load(s).map_err(|e| under(e, "framework"))?;
+            let spec: FrameworkSpec = parse_body(&bytes).map_err(|e| {
+                let detail = format!("in {s}: {}", e.detail);
+                let e = Rejection { detail, ..e };
+                under(e, "framework")
+            })?;
+            spec.template().map_err(|e| under(e, "framework"))
+        }
+        serde_json::Value::Object(_) => {
+            let bytes = serde_json::to_vec(value).map_err(|e| {
+                Rejection::invalid("framework", format!("cannot be read back: {e}"))
+            })?;
+            let spec: FrameworkSpec = parse_body(&bytes).map_err(|e| under(e, "framework"))?;
+            spec.template().map_err(|e| under(e, "framework"))
+        }
+        _ => Err(Rejection::invalid(
+            "framework",
+            "a built-in framework id, a path ending in .json, or a framework object",
+        )),
+    }
+}
+
+/// One case resolved as `POST /v1/sessions` resolves its body; errors name the case's fields.
+fn case(template: &Template, c: &CaseFile) -> Result<Case, Rejection> {
+    let body = CreateSession {
+        framework: template.id().to_string(),
+        preferences: c.preferences.clone(),
+        active: c.active.clone(),
+        base_scores: c.base_scores.clone(),
+        semantics: c.semantics,
+        tie_policy: c.tie_policy.clone(),
+        ..CreateSession::default()
+    };
+    let session = body.resolve(template)?.next;
+    Ok(Case {
+        name: c.name.clone(),
+        session,
+        expected: expected(template, &c.expect)?,
+    })
+}
+
+/// The expectations, their option and argument ids checked against the framework.
+fn expected(template: &Template, e: &ExpectFile) -> Result<Expected, Rejection> {
+    let f = &template.framework;
+    let q = f.qbaf();
+    let options = f.option_ids();
+    let option = |field: &str, id: &str| {
+        if options.contains(&id) {
+            Ok(())
+        } else {
+            Err(Rejection::invalid(
+                field,
+                format!(
+                    "{id:?} is not an option of {} ({})",
+                    template.id(),
+                    options.join(", ")
+                ),
+            ))
+        }
+    };
+    if let Some(Some(s)) = &e.selected {
+        option("expect.selected", s)?;
+    }
+    if let Some(tied) = &e.tied {
+        for (k, t) in tied.iter().enumerate() {
+            option(&format!("expect.tied[{k}]"), t)?;
+        }
+    }
+    let influential = e.most_influential.as_ref();
+    let relation = influential.and_then(|m| m.relation.as_ref());
+    if let Some(r) = relation {
+        let exists = q
+            .relations()
+            .iter()
+            .any(|x| q.id(x.from).as_str() == r.from && q.id(x.to).as_str() == r.to);
+        if !exists {
+            return Err(Rejection::invalid(
+                "expect.most_influential.relation",
+                format!(
+                    "{} has no relation from {:?} to {:?}",
+                    template.id(),
+                    r.from,
+                    r.to
+                ),
+            ));
+        }
+    }
+    let argument = influential.and_then(|m| m.argument.as_ref());
+    if let Some(a) = argument
+        && q.index_of(a).is_none_or(|i| f.is_option(i))
+    {
+        return Err(Rejection::invalid(
+            "expect.most_influential.argument",
+            format!("{a:?} is not a non-option argument of {}", template.id()),
+        )
+        .with_argument(a.as_str()));
+    }
+    let expected = Expected {
+        status: e.status,
+        selected: e.selected.clone(),
+        tied: e.tied.clone(),
+        most_influential_relation: relation.map(|r| RelationRef {
+            from: r.from.clone(),
+            to: r.to.clone(),
+        }),
+        most_influential_argument: argument.cloned(),
+        summary_contains: e.summary_contains.clone(),
+    };
+    if expected == Expected::default() {
+        return Err(Rejection::invalid(
+            "expect",
+            "a case expects something: status, selected, tied, most_influential or \
+             summary_contains",
+        ));
+    }
+    Ok(expected)
+}
+
+/// `e` inside case `i`: its field under `cases[i]`, its detail naming the case.
+fn in_case(e: Rejection, i: usize, name: &str) -> Rejection {
+    let field = match e.field.as_deref() {
+        Some(f) if !f.is_empty() => format!("cases[{i}].{f}"),
+        _ => format!("cases[{i}]"),
+    };
+    let detail = format!("case {name:?}: {}", e.detail);
+    Rejection { detail, ..e }.with_field(field)
+}
+
+/// A parse error inside `cases[i]` with the case's name in its detail, when the name can be read.
+fn name_case(e: Rejection, bytes: &[u8]) -> Rejection {
+    let Some(i) = e
+        .field
+        .as_deref()
+        .and_then(|f| f.strip_prefix("cases["))
+        .and_then(|f| f.split(']').next())
+        .and_then(|n| n.parse::<usize>().ok())
+    else {
+        return e;
+    };
+    let name = serde_json::from_slice::<serde_json::Value>(bytes)
+        .ok()
+        .and_then(|v| v["cases"][i]["name"].as_str().map(str::to_string));
+    match name {
+        Some(name) => {
+            let detail = format!("case {name:?}: {}", e.detail);
+            Rejection { detail, ..e }
+        }
+        None => e,
+    }
+}
