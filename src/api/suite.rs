@@ -331,3 +331,240 @@ fn name_case(e: Rejection, bytes: &[u8]) -> Rejection {
         None => e,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::{Value, json};
+
+    const FRAILTY_SUITE: &str = include_str!("../../examples/suites/frailty-repeat.json");
+
+    fn no_files(name: &str) -> Result<Vec<u8>, Rejection> {
+        panic!("no framework file expected, asked for {name}")
+    }
+
+    fn caregiver_repeats() -> Value {
+        json!({"caregiver": {"r": "+", "not_r": "-"}, "care_recipient": {"r": "-", "not_r": "+"}})
+    }
+
+    fn suite(cases: Value) -> Vec<u8> {
+        json!({"format": FORMAT, "framework": "frailty-repeat", "cases": cases})
+            .to_string()
+            .into_bytes()
+    }
+
+    fn refused(body: &[u8]) -> Rejection {
+        parse(body, no_files).expect_err("the suite is refused")
+    }
+
+    #[test]
+    fn the_frailty_suite_passes_and_covers_the_whole_framework() {
+        let report = parse(FRAILTY_SUITE.as_bytes(), no_files).unwrap().run();
+        let failed: Vec<_> = report.cases.iter().filter(|c| !c.passed).collect();
+        assert!(failed.is_empty(), "{failed:#?}");
+        assert_eq!((report.passed, report.failed), (15, 0));
+        // 21 non-option arguments and 30 relations in templates/frailty-repeat.json.
+        let c = &report.coverage;
+        assert_eq!((c.arguments, c.relations), (21, 30));
+        assert_eq!((c.arguments_exercised, c.relations_exercised), (21, 30));
+        assert_eq!(c.percent, 100.0);
+    }
+
+    #[test]
+    fn coverage_counts_what_reached_an_option_in_some_case() {
+        // Example 1 before and after: CG4, CG5, CR3 with their six relations to the options,
+        // then T3 → T1 and T1's two relations; nothing else is active.
+        let body = suite(json!([
+            {"name": "before", "preferences": caregiver_repeats(),
+             "active": ["CG4", "CG5", "CR3"], "expect": {"selected": "r"}},
+            {"name": "after", "preferences": caregiver_repeats(),
+             "active": ["CG4", "CG5", "CR3", "T3"], "expect": {"selected": "not_r"}}
+        ]));
+        let report = parse(&body, no_files).unwrap().run();
+        assert!(report.all_passed(), "{:#?}", report.cases);
+        let c = &report.coverage;
+        assert_eq!((c.arguments_exercised, c.relations_exercised), (5, 9));
+        assert!((c.percent - 100.0 * 14.0 / 51.0).abs() < 1e-12);
+        assert!(c.unexercised_arguments.contains(&"CG1".to_string()));
+        assert!(!c.unexercised_arguments.contains(&"T1".to_string()));
+        let t3 = RelationRef {
+            from: "T3".into(),
+            to: "T1".into(),
+        };
+        assert!(!c.unexercised_relations.contains(&t3));
+        assert_eq!(c.unexercised_relations.len(), 30 - 9);
+        assert_eq!(c.unexercised_arguments.len(), 21 - 5);
+    }
+
+    #[test]
+    fn a_wrong_case_fails_with_each_unmet_expectation_named() {
+        let body = suite(json!([
+            {"name": "right", "preferences": caregiver_repeats(),
+             "active": ["CG4", "CG5", "CR3"], "expect": {"selected": "r"}},
+            {"name": "wrong", "preferences": caregiver_repeats(),
+             "active": ["CG4", "CG5", "CR3", "T3"],
+             "expect": {"status": "tie", "selected": "r", "tied": ["r", "not_r"],
+                        "most_influential": {"argument": "CG4"},
+                        "summary_contains": "nothing like this"}}
+        ]));
+        let report = parse(&body, no_files).unwrap().run();
+        assert_eq!((report.passed, report.failed), (1, 1));
+        let wrong = &report.cases[1];
+        assert_eq!(wrong.name, "wrong");
+        assert!(!wrong.passed);
+        assert_eq!(
+            wrong.failures[..4],
+            [
+                "status: expected tie, got resolved",
+                "selected: expected r, got not_r",
+                "tied: expected [r, not_r], got []",
+                "most_influential.argument: expected CG4, got T1",
+            ]
+        );
+        assert!(wrong.failures[4].starts_with("summary_contains: \"nothing like this\""));
+        assert_eq!(wrong.failures.len(), 5);
+    }
+
+    #[test]
+    fn selected_null_expects_a_reported_tie() {
+        let body = suite(json!([
+            {"name": "resolved", "preferences": caregiver_repeats(),
+             "active": ["CG4"], "expect": {"selected": null}}
+        ]));
+        let report = parse(&body, no_files).unwrap().run();
+        assert_eq!(report.cases[0].failures, ["selected: expected none, got r"]);
+    }
+
+    #[test]
+    fn unknown_fields_are_refused_naming_the_case_and_field() {
+        let body = suite(json!([
+            {"name": "fine", "active": [], "expect": {"status": "tie"}},
+            {"name": "typo", "active": [], "expect": {"selectd": "r"}}
+        ]));
+        let e = refused(&body);
+        assert_eq!(e.field.as_deref(), Some("cases[1].expect.selectd"));
+        assert!(e.detail.starts_with("case \"typo\": "), "{}", e.detail);
+        assert!(e.detail.contains("selectd"), "{}", e.detail);
+    }
+
+    #[test]
+    fn repeated_keys_are_refused() {
+        let body = format!(
+            r#"{{"format": "{FORMAT}", "framework": "frailty-repeat", "cases": [{{"name": "a", "expect": {{"status": "tie", "status": "resolved"}}}}]}}"#
+        );
+        let e = refused(body.as_bytes());
+        assert_eq!(e.field.as_deref(), Some("cases[0].expect.status"));
+    }
+
+    #[test]
+    fn the_format_is_versioned() {
+        let body = json!({"format": "mupqbaf-suite/2", "framework": "frailty-repeat",
+                          "cases": [{"name": "a", "expect": {"status": "tie"}}]});
+        let e = refused(body.to_string().as_bytes());
+        assert_eq!(e.field.as_deref(), Some("format"));
+        assert!(e.detail.contains("mupqbaf-suite/1"), "{}", e.detail);
+    }
+
+    #[test]
+    fn case_errors_are_those_of_post_sessions_under_the_case() {
+        let body = suite(json!([
+            {"name": "ok", "expect": {"status": "tie"}},
+            {"name": "bad id", "active": ["CG4", "NOPE"], "expect": {"status": "tie"}}
+        ]));
+        let e = refused(&body);
+        assert_eq!(e.field.as_deref(), Some("cases[1].active[1]"));
+        assert_eq!(e.argument.as_deref(), Some("NOPE"));
+        assert!(e.detail.starts_with("case \"bad id\": "), "{}", e.detail);
+
+        let body = suite(json!([
+            {"name": "score", "base_scores": {"CG1": 1.5}, "expect": {"status": "tie"}}
+        ]));
+        assert_eq!(
+            refused(&body).field.as_deref(),
+            Some("cases[0].base_scores.CG1")
+        );
+    }
+
+    #[test]
+    fn expectations_must_name_the_frameworks_options_and_relations() {
+        for (expect, field) in [
+            (json!({"selected": "maybe"}), "cases[0].expect.selected"),
+            (json!({"tied": ["r", "later"]}), "cases[0].expect.tied[1]"),
+            (
+                json!({"most_influential": {"relation": {"from": "CG1", "to": "T1"}}}),
+                "cases[0].expect.most_influential.relation",
+            ),
+            (
+                json!({"most_influential": {"argument": "r"}}),
+                "cases[0].expect.most_influential.argument",
+            ),
+            (json!({}), "cases[0].expect"),
+        ] {
+            let body = suite(json!([{"name": "c", "expect": expect}]));
+            assert_eq!(refused(&body).field.as_deref(), Some(field), "{expect}");
+        }
+    }
+
+    #[test]
+    fn case_names_are_unique_and_a_suite_has_cases() {
+        let body = suite(json!([
+            {"name": "same", "expect": {"status": "tie"}},
+            {"name": "same", "expect": {"status": "tie"}}
+        ]));
+        assert_eq!(refused(&body).field.as_deref(), Some("cases[1].name"));
+        assert_eq!(refused(&suite(json!([]))).field.as_deref(), Some("cases"));
+    }
+
+    /// A two-option framework body: one argument for each option.
+    fn speed_framework() -> Value {
+        json!({
+            "id": "corridor", "name": "Corridor speed",
+            "options": [{"id": "fast"}, {"id": "slow"}],
+            "users": [{"id": "nurse"}],
+            "arguments": [{"id": "N1", "owner": "nurse", "base_score": 0.6},
+                          {"id": "O1", "owner": "task", "base_score": 0.8}],
+            "relations": [{"type": "support", "from": "N1", "to": "fast"},
+                          {"type": "attack", "from": "O1", "to": "fast"}]
+        })
+    }
+
+    #[test]
+    fn a_framework_body_or_file_instead_of_a_built_in() {
+        let cases = json!([{"name": "obstacle", "active": ["N1", "O1"],
+                            "expect": {"selected": "slow",
+                                       "most_influential": {"argument": "O1"}}}]);
+        let inline = json!({"format": FORMAT, "framework": speed_framework(), "cases": cases});
+        let report = parse(inline.to_string().as_bytes(), no_files)
+            .unwrap()
+            .run();
+        assert!(report.all_passed(), "{:#?}", report.cases);
+        assert_eq!(report.framework, "corridor");
+
+        let by_path = json!({"format": FORMAT, "framework": "corridor.json", "cases": cases});
+        let asked = std::cell::RefCell::new(Vec::new());
+        let load = |name: &str| {
+            asked.borrow_mut().push(name.to_string());
+            Ok(speed_framework().to_string().into_bytes())
+        };
+        let report = parse(by_path.to_string().as_bytes(), load).unwrap().run();
+        assert!(report.all_passed(), "{:#?}", report.cases);
+        assert_eq!(*asked.borrow(), ["corridor.json"]);
+
+        let mut bad = speed_framework();
+        bad["relations"][0]["to"] = json!("nowhere");
+        let body = json!({"format": FORMAT, "framework": bad, "cases": cases});
+        let e = refused(body.to_string().as_bytes());
+        assert!(
+            e.field
+                .as_deref()
+                .is_some_and(|f| f.starts_with("framework.relations[0]")),
+            "{e:?}"
+        );
+
+        let body = json!({"format": FORMAT, "framework": "no-such-framework", "cases": cases});
+        assert_eq!(
+            refused(body.to_string().as_bytes()).field.as_deref(),
+            Some("framework")
+        );
+    }
+}
