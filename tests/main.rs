@@ -35,6 +35,7 @@ mod rules;
 mod search;
 mod session_unknowns;
 mod stream;
+mod suites;
 mod ui;
 mod unknowns;
 mod upgrade;
