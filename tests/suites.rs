@@ -172,43 +172,37 @@ fn an_unreadable_suite_exits_2_with_its_problem() {
 #[test]
 fn a_framework_file_beside_the_suite_with_partial_coverage() {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(
-        dir.path().join("corridor.json"),
-        json!({
-            "id": "corridor", "name": "Corridor speed",
-            "options": [{"id": "fast"}, {"id": "slow"}],
-            "users": [{"id": "nurse"}],
-            "arguments": [{"id": "N1", "owner": "nurse", "base_score": 0.6},
-                          {"id": "O1", "owner": "task", "base_score": 0.8}],
-            "relations": [{"type": "support", "from": "N1", "to": "fast"},
-                          {"type": "attack", "from": "O1", "to": "fast"}]
-        })
-        .to_string(),
+    std::fs::copy(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/templates/robot-speed.json"),
+        dir.path().join("speed.json"),
     )
     .unwrap();
-    let suite = dir.path().join("corridor-suite.json");
+    let suite = dir.path().join("speed-suite.json");
+    // CGS1 supports fast and attacks very_slow; nobody states a preference (NC.1 over all).
     std::fs::write(
         &suite,
-        json!({"format": "mupqbaf-suite/1", "framework": "corridor.json",
-               "cases": [{"name": "late round", "active": ["N1"],
-                          "expect": {"selected": "fast"}}]})
+        json!({"format": "mupqbaf-suite/1", "framework": "speed.json",
+               "cases": [{"name": "caregiver in a hurry", "active": ["CGS1"],
+                          "expect": {"selected": "fast",
+                                     "most_influential": {"argument": "CGS1"}}}]})
         .to_string(),
     )
     .unwrap();
     let out = mupqbaf_test(&[suite.to_str().unwrap()]);
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{stdout}{}", text(&out.stderr));
-    // N1 and its relation of the 2 arguments and 2 relations.
+    // CGS1 and its two relations, of robot-speed's 10 arguments and 14 relations: 3 of 24.
     assert!(
-        stdout.contains("coverage 50.0% (1 of 2 arguments, 1 of 2 relations)"),
+        stdout.contains("coverage 12.5% (1 of 10 arguments, 2 of 14 relations)"),
         "{stdout}"
     );
     assert!(
-        stdout.contains("never exercised arguments: O1\n"),
+        stdout.contains("never exercised arguments: T1, T2, T3, T4, T5, T9, CGS2, CRS1, CRS2\n"),
         "{stdout}"
     );
     assert!(
-        stdout.contains("never exercised relations: O1 -> fast\n"),
+        stdout.contains("never exercised relations: T1 -> fast, T1 -> very_slow, "),
         "{stdout}"
     );
+    assert!(!stdout.contains("CGS1 -> "), "{stdout}");
 }
