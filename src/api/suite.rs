@@ -7,7 +7,7 @@
 
 use std::collections::BTreeMap;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use super::dto::present;
 use super::framework::{FrameworkSpec, builtin_frameworks};
@@ -30,9 +30,17 @@ pub const FORMAT: &str = "mupqbaf-suite/1";
 pub struct SuiteFile {
     /// Always [`FORMAT`].
     pub format: String,
-    #[serde(default, deserialize_with = "present")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub name: Option<String>,
-    #[serde(default, deserialize_with = "present")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub description: Option<String>,
     /// A built-in framework id (`"frailty-repeat"`), a path to a framework file ending in
     /// `.json` (relative to the suite file), or a framework body as `POST /v1/frameworks` takes
@@ -43,55 +51,107 @@ pub struct SuiteFile {
 }
 
 /// One case: the state of a new session of the framework and what its decision must be.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CaseFile {
     pub name: String,
-    #[serde(default, deserialize_with = "present")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub description: Option<String>,
     /// As in `POST /v1/sessions`.
-    #[serde(default, deserialize_with = "present")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub preferences: Option<Preferences>,
-    #[serde(default, deserialize_with = "present")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub active: Option<Vec<String>>,
-    #[serde(default, deserialize_with = "present")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub base_scores: Option<BTreeMap<String, f64>>,
-    #[serde(default, deserialize_with = "present")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub semantics: Option<SemanticsKind>,
-    #[serde(default, deserialize_with = "present")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub tie_policy: Option<TiePolicy>,
     pub expect: ExpectFile,
 }
 
 /// What a case expects; at least one field.
-#[derive(Clone, Debug, Default, Deserialize)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExpectFile {
-    #[serde(default, deserialize_with = "present")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub status: Option<DecisionStatus>,
     /// The selected option; `null` for none (a tie reported).
-    #[serde(default, deserialize_with = "present")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub selected: Option<Option<String>>,
-    #[serde(default, deserialize_with = "present")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub tied: Option<Vec<String>>,
-    #[serde(default, deserialize_with = "present")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub most_influential: Option<InfluentialFile>,
-    #[serde(default, deserialize_with = "present")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub summary_contains: Option<String>,
 }
 
 /// The most influential relation and/or argument.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InfluentialFile {
-    #[serde(default, deserialize_with = "present")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub relation: Option<RelationFile>,
-    #[serde(default, deserialize_with = "present")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
     pub argument: Option<String>,
 }
 
 /// A relation by its ends.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RelationFile {
     pub from: String,
@@ -130,25 +190,33 @@ pub fn parse(
         ));
     }
     let template = framework(&file.framework, &load)?;
-    if file.cases.is_empty() {
-        return Err(Rejection::invalid("cases", "a suite has at least one case"));
-    }
-    let mut cases = Vec::with_capacity(file.cases.len());
-    for (i, c) in file.cases.iter().enumerate() {
-        let at = |e: Rejection| in_case(e, i, &c.name);
-        if let Some(j) = file.cases[..i].iter().position(|d| d.name == c.name) {
-            return Err(at(Rejection::invalid(
-                "name",
-                format!("case {j} has the same name; names identify cases in reports"),
-            )));
-        }
-        cases.push(case(&template, c).map_err(at)?);
-    }
+    let cases = resolve_cases(&template, &file.cases)?;
     Ok(Suite {
         name: file.name,
         template,
         cases,
     })
+}
+
+/// Cases resolved against `template` as `POST /v1/sessions` resolves its body (at least one, names
+/// unique); errors name `cases[i].…` and start with the case's name. The server's suite of a stored
+/// framework resolves its cases here too.
+pub fn resolve_cases(template: &Template, cases: &[CaseFile]) -> Result<Vec<Case>, Rejection> {
+    if cases.is_empty() {
+        return Err(Rejection::invalid("cases", "a suite has at least one case"));
+    }
+    let mut resolved = Vec::with_capacity(cases.len());
+    for (i, c) in cases.iter().enumerate() {
+        let at = |e: Rejection| in_case(e, i, &c.name);
+        if let Some(j) = cases[..i].iter().position(|d| d.name == c.name) {
+            return Err(at(Rejection::invalid(
+                "name",
+                format!("case {j} has the same name; names identify cases in reports"),
+            )));
+        }
+        resolved.push(case(template, c).map_err(at)?);
+    }
+    Ok(resolved)
 }
 
 /// The suite's framework: a built-in id, a `.json` path, or a body.
@@ -368,6 +436,26 @@ mod tests {
         assert_eq!((c.arguments, c.relations), (21, 30));
         assert_eq!((c.arguments_exercised, c.relations_exercised), (21, 30));
         assert_eq!(c.percent, 100.0);
+    }
+
+    #[test]
+    fn cases_written_back_read_the_same() {
+        // A framework carrying its cases stores them as written here.
+        let file: SuiteFile = parse_body(FRAILTY_SUITE.as_bytes()).unwrap();
+        let written = serde_json::to_vec(&file.cases).unwrap();
+        let read: Vec<CaseFile> = serde_json::from_slice(&written).unwrap();
+        let suite = parse(FRAILTY_SUITE.as_bytes(), no_files).unwrap();
+        let again = suite::run(
+            &suite.template,
+            &resolve_cases(&suite.template, &read).unwrap(),
+        );
+        assert_eq!(again, suite.run());
+        // `"selected": null` stays null, an absent field stays absent.
+        let tie = serde_json::to_value(&read[4].expect).unwrap();
+        assert_eq!(
+            tie,
+            json!({"status": "tie", "selected": null, "tied": ["r", "not_r"]})
+        );
     }
 
     #[test]
