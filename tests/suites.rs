@@ -66,9 +66,16 @@ fn the_frailty_suite_passes_and_reports_its_coverage() {
     assert_eq!(suite["coverage"]["unexercised_relations"], json!([]));
     let example_1 = &suite["cases"][1]["observed"];
     assert_eq!(example_1["selected"], "not_r");
-    assert_eq!(
-        example_1["most_influential_relation"],
-        json!({"from": "T1", "to": "not_r"})
+    // T1 attacks r and supports not_r with effects equal up to rounding: either is the most
+    // influential (the suite's expectation names one and holds for both).
+    let strongest = &example_1["most_influential_relation"];
+    assert!(
+        [
+            json!({"from": "T1", "to": "not_r"}),
+            json!({"from": "T1", "to": "r"})
+        ]
+        .contains(strongest),
+        "{strongest}"
     );
 }
 

@@ -66,7 +66,17 @@ pub struct Observed {
     pub most_influential_relation: Option<RelationRef>,
     pub most_influential_argument: Option<String>,
     pub summary: String,
+    /// Every relation (argument) whose effect equals the largest one within [`TIE`]: an
+    /// expectation naming any of them holds (symmetric relations, such as one argument attacking
+    /// one option and supporting the other, have equal effects up to rounding).
+    #[serde(skip)]
+    pub strongest_relations: Vec<RelationRef>,
+    #[serde(skip)]
+    pub strongest_arguments: Vec<String>,
 }
+
+/// Effects closer than this to the largest count as equally large.
+const TIE: f64 = 1e-9;
 
 /// One case's outcome: passed when `failures` is empty.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -194,6 +204,14 @@ fn run_case(case: &Case) -> (CaseReport, Option<Explanation>) {
         most_influential_argument: explanation
             .as_ref()
             .and_then(|e| most_influential_argument(d, e)),
+        strongest_relations: explanation
+            .as_ref()
+            .map(|e| strongest_relations(d, e))
+            .unwrap_or_default(),
+        strongest_arguments: explanation
+            .as_ref()
+            .map(|e| strongest_arguments(d, e))
+            .unwrap_or_default(),
         summary: explanation
             .as_ref()
             .map_or_else(String::new, |e| e.summary.clone()),
@@ -242,7 +260,7 @@ fn compare(expected: &Expected, observed: &Observed) -> Vec<String> {
         }
     }
     if let Some(r) = &expected.most_influential_relation
-        && Some(r) != observed.most_influential_relation.as_ref()
+        && !observed.strongest_relations.contains(r)
     {
         failures.push(format!(
             "most_influential.relation: expected {r}, got {}",
@@ -253,7 +271,7 @@ fn compare(expected: &Expected, observed: &Observed) -> Vec<String> {
         ));
     }
     if let Some(a) = &expected.most_influential_argument
-        && Some(a) != observed.most_influential_argument.as_ref()
+        && !observed.strongest_arguments.contains(a)
     {
         failures.push(format!(
             "most_influential.argument: expected {a}, got {}",
@@ -315,20 +333,59 @@ pub fn most_influential_relation(
     d: &crate::mup::Decision,
     explanation: &Explanation,
 ) -> Option<RelationRef> {
-    let on = measured(d)?;
-    explanation
-        .relations
-        .iter()
-        .filter_map(|r| {
-            let e = effect(&on, |o| r.contributions.get(o).copied())?;
-            Some((r, e))
-        })
-        .filter(|(_, e)| e.abs() > ZERO)
-        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
-        .map(|(r, _)| RelationRef {
-            from: r.from.clone(),
-            to: r.to.clone(),
-        })
+    strongest_relations(d, explanation).into_iter().next()
+}
+
+/// The items whose effect is within [`TIE`] of the largest (none when nothing has an effect).
+fn strongest<T>(items: Vec<(T, f64)>) -> Vec<T> {
+    let top = items.iter().map(|(_, e)| e.abs()).fold(0.0, f64::max);
+    if top <= ZERO {
+        return Vec::new();
+    }
+    items
+        .into_iter()
+        .filter(|(_, e)| e.abs() >= top - TIE)
+        .map(|(t, _)| t)
+        .collect()
+}
+
+/// Every relation whose effect is the largest, within [`TIE`], in the explanation's order.
+fn strongest_relations(d: &crate::mup::Decision, explanation: &Explanation) -> Vec<RelationRef> {
+    let Some(on) = measured(d) else {
+        return Vec::new();
+    };
+    strongest(
+        explanation
+            .relations
+            .iter()
+            .filter_map(|r| {
+                let e = effect(&on, |o| r.contributions.get(o).copied())?;
+                let at = RelationRef {
+                    from: r.from.clone(),
+                    to: r.to.clone(),
+                };
+                Some((at, e))
+            })
+            .collect(),
+    )
+}
+
+/// Every argument whose effect is the largest, within [`TIE`], in the explanation's order.
+fn strongest_arguments(d: &crate::mup::Decision, explanation: &Explanation) -> Vec<String> {
+    let (Some(on), Some(arguments)) = (measured(d), explanation.arguments.as_ref()) else {
+        return Vec::new();
+    };
+    let at = |o: &str| arguments.options.iter().position(|x| x == o);
+    strongest(
+        arguments
+            .items
+            .iter()
+            .filter_map(|a| {
+                let e = effect(&on, |o| at(o).and_then(|k| a.shapley.get(k).copied()))?;
+                Some((a.id.clone(), e))
+            })
+            .collect(),
+    )
 }
 
 /// The argument with the largest absolute effect on the decision, measured as for relations on
@@ -337,19 +394,7 @@ pub fn most_influential_argument(
     d: &crate::mup::Decision,
     explanation: &Explanation,
 ) -> Option<String> {
-    let on = measured(d)?;
-    let arguments = explanation.arguments.as_ref()?;
-    let at = |o: &str| arguments.options.iter().position(|x| x == o);
-    arguments
-        .items
-        .iter()
-        .filter_map(|a| {
-            let e = effect(&on, |o| at(o).and_then(|k| a.shapley.get(k).copied()))?;
-            Some((a, e))
-        })
-        .filter(|(_, e)| e.abs() > ZERO)
-        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
-        .map(|(a, _)| a.id.clone())
+    strongest_arguments(d, explanation).into_iter().next()
 }
 
 /// Adds what `explanation` shows reaching an option: relations with a non-zero contribution to
