@@ -12,7 +12,9 @@ use super::common::explain_level;
 use super::error::{ApiError, NotFoundError, QueryErrors, ServerErrors};
 use super::extract::ApiQuery;
 use super::sessions::DecisionQuery;
+use crate::api::unknowns::extras;
 use crate::api::wire::Explanation;
+use crate::explain::cost as units;
 
 /// A decision by its `decision_id` (the one `X-Decision-Id` and the event log carry): its
 /// session, version and time. `explain=true` rebuilds the state of that version from the event
@@ -31,7 +33,31 @@ pub async fn get(
     ApiQuery(q): ApiQuery<DecisionQuery>,
 ) -> Result<Json<PastDecisionView>, ApiError> {
     let explain = explain_level(&q)?;
-    let (past, result) = state.app().past_decision(&decision_id, explain).await?;
+    // The unknowns' answer at that version, through the function the decision read uses.
+    let (past, (result, extras)) = state
+        .app()
+        .past_decision_with(
+            &decision_id,
+            move |session| {
+                let q = session.framework().qbaf();
+                let unknowns = session.unknown().ids.len();
+                (
+                    explain,
+                    units::unknowns(q.len(), q.relations().len(), unknowns, false),
+                )
+            },
+            |session, result| {
+                let u = session.unknown_indices();
+                let unknown =
+                    (!u.is_empty()).then(|| (&u[..], session.unknown().p_active.as_deref()));
+                let evaluation = session.evaluate();
+                let f = session.framework();
+                let extras = extras(f, session.state(), &evaluation, unknown, false, false);
+                (result, extras)
+            },
+        )
+        .await?;
+    let extras = extras?;
     Ok(Json(PastDecisionView {
         session_id: past.session_id,
         version: past.version,
@@ -39,5 +65,8 @@ pub async fn get(
         decision: (&result.decision).into(),
         strengths: result.strengths,
         explanation: result.explanation.as_ref().map(Explanation::from),
+        determined: extras.determined,
+        outcomes: extras.outcomes,
+        relevant: extras.relevant,
     }))
 }

@@ -24,4 +24,17 @@ pub struct PastDecisionView {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(nullable = false)]
     pub explanation: Option<Explanation>,
+    /// When the session had unknown observations at that version (issue 25): whether the
+    /// decision was settled whatever they were, as the decision read reported it then.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub determined: Option<bool>,
+    /// With unknowns: the possible outcomes and how many completions led to each.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub outcomes: Option<Vec<crate::api::unknowns::OutcomeView>>,
+    /// With unknowns: the relevant ones.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub relevant: Option<Vec<String>>,
 }
