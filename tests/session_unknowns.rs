@@ -320,7 +320,12 @@ async fn orders_become_base_scores_recorded_in_the_log_and_survive_a_restart() {
     assert_eq!(past.status, StatusCode::OK, "{}", past.text);
     // The past decision reports the unknowns' answer the decision read gave at that version
     // (here: not settled, T3 relevant).
-    assert_eq!(past.body["relevant"], serde_json::json!(["T3"]), "{}", past.text);
+    assert_eq!(
+        past.body["relevant"],
+        serde_json::json!(["T3"]),
+        "{}",
+        past.text
+    );
     for field in ["determined", "outcomes", "relevant"] {
         assert_eq!(
             past.body[field], decision.body[field],
