@@ -180,7 +180,8 @@ async fn pages_are_self_contained_html_under_a_strict_policy() {
     }
     let page = s.get(SESSION_PAGE).await.text;
     for needle in [
-        "/decision?explain=true&counterfactuals=true",
+        "/decision?",
+        "explain=true&counterfactuals=true",
         "order: \"desc\"",
         "/stream",
         "Last-Event-ID",

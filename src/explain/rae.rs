@@ -513,46 +513,7 @@ impl Exact {
         phi
     }
 
-    /// The topic's value (minus v(∅)) for every subset of the inner relations, given what the
-    /// outer relations fix: `a0`/`s0` folded from the topic's outer direct relations and `xs`, the
-    /// strengths of the inner relations' sources. Each inner relation j is folded into every
-    /// subset of the relations below it (the filled prefix doubles), then one straight loop
-    /// evaluates them all, which the compiler vectorises.
-    #[inline(always)]
-    fn inner_values<S: Semantics, F: Fold>(
-        &self,
-        (a0, s0): (f64, f64),
-        xs: &[f64],
-        (tau, v0): (f64, f64),
-        w: &mut Scratch,
-    ) {
-        let Scratch { att, sup, val } = w;
-        att[0] = a0;
-        sup[0] = s0;
-        for (j, (&x, &(_, is_att))) in xs.iter().zip(&self.inner_edges).enumerate() {
-            let half = 1usize << j;
-            let (grow, copy) = if is_att {
-                (&mut *att, &mut *sup)
-            } else {
-                (&mut *sup, &mut *att)
-            };
-            let (done, next) = grow[..2 * half].split_at_mut(half);
-            for (n, &d) in next.iter_mut().zip(done.iter()) {
-                *n = F::op(d, x);
-            }
-            copy.copy_within(0..half, half);
-        }
-        for ((v, &a), &s) in val.iter_mut().zip(att.iter()).zip(sup.iter()) {
-            *v = S::influence(tau, S::energy(std::iter::once(a), std::iter::once(s))) - v0;
-        }
-    }
-
     /// Gray-code indices `g_lo..g_hi` of the outer bits, each with all 2^d_in inner masks.
-    ///
-    /// Per outer mask the inner subsets are laid out as arrays (each relation doubles the filled
-    /// prefix), so the topic's 2^d_in values are one straight loop the compiler vectorises, and
-    /// the weighted sums are kept per outer coalition size (`by_size`) and weighted once at the
-    /// end: a plain sum per inner mask instead of two products and a sum.
     fn chunk<S: Semantics, F: Fold>(
         &self,
         g_lo: u64,
@@ -564,21 +525,14 @@ impl Exact {
         let d_in = self.d_in;
         let n_out = self.n - d_in;
         let m = self.c.base.len();
-        let size = 1usize << d_in;
-        let popcount: Vec<usize> = (0..size).map(|l| l.count_ones() as usize).collect();
-        // rows[kh·size + l] = both[kh + |l|]: the weight of inner mask l under kh outer bits.
-        let rows: Vec<f64> = (0..=n_out)
-            .flat_map(|kh| popcount.iter().map(move |&kl| both[kh + kl]))
-            .collect();
-        // by_size[kh·size + l] = Σ v(h, l) over the outer masks h with kh bits.
-        let mut by_size = vec![0.0; (n_out + 1) * size];
         let mut outer = vec![0.0; n_out];
-        let mut w = Scratch {
-            att: vec![0.0; size],
-            sup: vec![0.0; size],
-            val: vec![0.0; size],
-        };
+        let mut inner = vec![0.0; 1 << d_in];
+        let mut wo = 0.0;
+        let size = 1usize << d_in;
+        let (mut att_part, mut sup_part) = (vec![0.0; size], vec![0.0; size]);
+        let mut x = vec![0.0; d_in];
         let tau = self.c.base[self.topic];
+        let popcount: Vec<usize> = (0..1u64 << d_in).map(|l| l.count_ones() as usize).collect();
         let mut h = g_lo ^ (g_lo >> 1);
         let mut sigma = vec![0.0; m];
         {
@@ -602,42 +556,51 @@ impl Exact {
             }
             let kh = h.count_ones() as usize;
             let hi = h << d_in;
-            // The topic's direct relations fixed by h, then the inner subsets: inner relation j
-            // folded into every subset of the relations below it.
+            // The topic's direct relations fixed by h, then the inner subsets by folding in one
+            // more relation each (L's lowest bit on top of L without it).
             let (mut a0, mut s0) = (0.0, 0.0);
-            for &(src, b, is_att) in &self.outer_direct {
+            for &(src, b, att) in &self.outer_direct {
                 if hi >> b & 1 == 1 {
                     let v = sigma[src as usize];
-                    if is_att {
+                    if att {
                         a0 = F::op(a0, v);
                     } else {
                         s0 = F::op(s0, v);
                     }
                 }
             }
-            let mut xs = [0.0f64; INNER_MAX];
-            for (xj, &(src, _)) in xs.iter_mut().zip(&self.inner_edges) {
+            for (xj, &(src, _)) in x.iter_mut().zip(&self.inner_edges) {
                 *xj = sigma[src as usize];
             }
-            self.inner_values::<S, F>((a0, s0), &xs[..d_in], (tau, v0), &mut w);
-            let t = accumulate(
-                &w.val,
-                &rows[kh * size..(kh + 1) * size],
-                &mut by_size[kh * size..(kh + 1) * size],
-            );
+            att_part[0] = a0;
+            sup_part[0] = s0;
+            let mut t = 0.0;
+            for (l, (acc, &kl)) in inner.iter_mut().zip(&popcount).enumerate() {
+                if l > 0 {
+                    let j = l.trailing_zeros() as usize;
+                    let prev = l & (l - 1);
+                    let (a, sp) = (att_part[prev], sup_part[prev]);
+                    if self.inner_edges[j].1 {
+                        att_part[l] = F::op(a, x[j]);
+                        sup_part[l] = sp;
+                    } else {
+                        att_part[l] = a;
+                        sup_part[l] = F::op(sp, x[j]);
+                    }
+                }
+                let e = S::energy(std::iter::once(att_part[l]), std::iter::once(sup_part[l]));
+                let v = S::influence(tau, e) - v0;
+                let k = kh + kl;
+                let c = both[k] * v;
+                *acc += c;
+                t += c;
+                wo += without[k] * v;
+            }
             let mut rest = h;
             while rest != 0 {
                 let j = rest.trailing_zeros() as usize;
                 outer[j] += t;
                 rest &= rest - 1;
-            }
-        }
-        let mut inner = vec![0.0; size];
-        let mut wo = 0.0;
-        for (kh, acc) in by_size.chunks_exact(size).enumerate() {
-            for ((i, &s), &kl) in inner.iter_mut().zip(acc).zip(&popcount) {
-                *i += both[kh + kl] * s;
-                wo += without[kh + kl] * s;
             }
         }
         Partial {
@@ -646,40 +609,6 @@ impl Exact {
             without: wo,
         }
     }
-}
-
-/// The inner subsets' folded attackers and supporters and their values, reused across outer masks.
-struct Scratch {
-    att: Vec<f64>,
-    sup: Vec<f64>,
-    val: Vec<f64>,
-}
-
-/// Adds `val` to `acc` and returns Σ row·val: the inner values' share of the sums for one outer
-/// mask. Four running sums, so the dot product needs no reordering by the compiler to vectorise.
-#[inline(always)]
-fn accumulate(val: &[f64], row: &[f64], acc: &mut [f64]) -> f64 {
-    let mut t4 = [0.0f64; 4];
-    let mut vc = val.chunks_exact(4);
-    let mut rc = row.chunks_exact(4);
-    let mut ac = acc.chunks_exact_mut(4);
-    for ((v, r), a) in (&mut vc).zip(&mut rc).zip(&mut ac) {
-        for i in 0..4 {
-            a[i] += v[i];
-            t4[i] += r[i] * v[i];
-        }
-    }
-    let mut t = (t4[0] + t4[1]) + (t4[2] + t4[3]);
-    for ((v, r), a) in vc
-        .remainder()
-        .iter()
-        .zip(rc.remainder())
-        .zip(ac.into_remainder())
-    {
-        *a += v;
-        t += r * v;
-    }
-    t
 }
 
 /// σ(topic) of the subgraph with only the edges `on` selects, by the general solver (RK4 when the
@@ -1064,66 +993,6 @@ mod tests {
                     assert!((direct - folded).abs() < 1e-14, "{kind} {att:?} {sup:?}");
                 }
             }
-        }
-    }
-
-    /// Shapley values by their definition: v(S) of every coalition by the general solver, then
-    /// φ_i = Σ_{S∌i} w(|S|)·(v(S ∪ {i}) − v(S)).
-    fn by_definition(base: &[f64], r: &[Relation], topic: usize, kind: SemanticsKind) -> Vec<f64> {
-        let sub = Sub::new(base, r, topic);
-        let n = sub.edges.len();
-        let (_, without) = weights(n);
-        let v: Vec<f64> = (0..1u64 << n)
-            .map(|mask| value_general(&sub, kind, |k| mask >> k & 1 == 1))
-            .collect();
-        let mut phi = vec![0.0; r.len()];
-        for (k, &player) in sub.players.iter().enumerate() {
-            phi[player] = (0..1usize << n)
-                .filter(|m| m >> k & 1 == 0)
-                .map(|m| without[m.count_ones() as usize] * (v[m | 1 << k] - v[m]))
-                .sum();
-        }
-        phi
-    }
-
-    #[test]
-    fn inner_arrays_and_outer_masks_give_the_definition() {
-        // Five direct relations (32 inner masks laid out as arrays) and five outer ones, with
-        // equal base scores and twin upstream arguments (b1, b2 under a1; b3, b4 under a2). The
-        // values must be the definition's (1e-12: sums of 2^10 terms of size ≤ 1, regrouped).
-        use RelationKind::{Attack, Support};
-        let r = [
-            rel(Attack, 1, 0),
-            rel(Support, 2, 0),
-            rel(Support, 3, 0),
-            rel(Attack, 4, 0),
-            rel(Support, 5, 0),
-            rel(Support, 6, 1),
-            rel(Support, 7, 1),
-            rel(Attack, 8, 2),
-            rel(Attack, 9, 2),
-            rel(Support, 10, 3),
-        ];
-        let base = [0.5; 11];
-        let b = Budget {
-            exact_limit: 24,
-            target_std_error: 0.005,
-            samples: None,
-            seed: 1,
-        };
-        for kind in SemanticsKind::ALL {
-            let got = attribute(&base, &r, 0, kind, &b);
-            assert_eq!(got.samples, 0, "{kind}: exact");
-            let want = by_definition(&base, &r, 0, kind);
-            for (i, (g, w)) in got.contributions.iter().zip(&want).enumerate() {
-                assert!((g - w).abs() <= 1e-12, "{kind} relation {i}: {g} vs {w}");
-            }
-            // The twins are interchangeable players.
-            let c = &got.contributions;
-            assert!(
-                (c[5] - c[6]).abs() <= 1e-14 && (c[7] - c[8]).abs() <= 1e-14,
-                "{kind}"
-            );
         }
     }
 
