@@ -417,6 +417,23 @@ async fn an_interaction_sets_each_features_unknowns() {
     );
     let d = s.get(&format!("/v1/sessions/{speed}/decision")).await;
     assert!(d.body["determined"].is_boolean(), "{}", d.text);
+    // The interaction reports each feature's unknowns' answer as its decision read does.
+    let ixv = s.get(&format!("/v1/interactions/{ix}")).await;
+    for (feature, id) in [("repeat", &repeat), ("speed", &speed)] {
+        let read = s.get(&format!("/v1/sessions/{id}/decision")).await;
+        for field in ["determined", "outcomes", "relevant"] {
+            assert_eq!(
+                ixv.body["features"][feature][field], read.body[field],
+                "{feature}.{field}: {}",
+                ixv.text
+            );
+        }
+    }
+    assert!(
+        ixv.body["features"]["repeat"]["determined"].is_boolean(),
+        "{}",
+        ixv.text
+    );
     // The same unknowns again change nothing.
     let c = s
         .patch(

@@ -36,10 +36,13 @@ use super::stream::{Item, Waiter, Wake, respond, resume_after, too_many_streams}
 use crate::api::Problem;
 use crate::api::interaction::{CreateInteraction, InteractionChange, resolve_interaction_change};
 use crate::api::session::validate_actor;
+use crate::api::unknowns::extras;
 use crate::api::wire::Explanation;
+use crate::app::Rejection;
 use crate::app::sessions::{InteractionState, NewFeature, Precondition};
 use crate::app::store::{InteractionEvent, InteractionRecord};
 use crate::app::{AppError, Committing, Explain, Outcome, Service};
+use crate::explain::cost as units;
 
 /// `GET /v1/interactions/{id}`: the interaction with every feature's decision.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
@@ -137,6 +140,9 @@ fn plain_view(st: &InteractionState) -> InteractionView {
                 explanation: None,
                 summary: None,
                 erased: false,
+                determined: None,
+                outcomes: None,
+                relevant: None,
             },
             None => FeatureView {
                 session: session.clone(),
@@ -146,6 +152,9 @@ fn plain_view(st: &InteractionState) -> InteractionView {
                 explanation: None,
                 summary: None,
                 erased: true,
+                determined: None,
+                outcomes: None,
+                relevant: None,
             },
         };
         let selected = view
@@ -174,6 +183,7 @@ async fn view(
     explain: Explain,
 ) -> Result<InteractionView, ApiError> {
     let mut view = plain_view(st);
+    unknowns(state, st, &mut view).await?;
     if explain == Explain::None {
         return Ok(view);
     }
@@ -191,6 +201,50 @@ async fn view(
         f.explanation = explained.0.clone();
     }
     Ok(view)
+}
+
+/// The unknowns' answer of a feature's decision, memoised with its session's cached entry.
+struct Unknowns(Result<crate::api::unknowns::Extras, Rejection>);
+
+/// Each feature with unknown observations reports what its decision read reports for them,
+/// through the same function, admitted by the same estimate.
+async fn unknowns(
+    state: &AppState,
+    st: &InteractionState,
+    view: &mut InteractionView,
+) -> Result<(), ApiError> {
+    for (feature, entry) in &st.features {
+        let (Some(entry), Some(f)) = (entry, view.features.get_mut(feature)) else {
+            continue;
+        };
+        if entry.session.unknown().ids.is_empty() {
+            continue;
+        }
+        let answer = state
+            .app()
+            .decision_drawn(
+                entry,
+                Explain::None,
+                |session| {
+                    let q = session.framework().qbaf();
+                    let k = session.unknown().ids.len();
+                    units::unknowns(q.len(), q.relations().len(), k, false)
+                },
+                |session, _| {
+                    let u = session.unknown_indices();
+                    let p = session.unknown().p_active.as_deref();
+                    let evaluation = session.evaluate();
+                    let (fw, at) = (session.framework(), session.state());
+                    Unknowns(extras(fw, at, &evaluation, Some((&u[..], p)), false, false))
+                },
+            )
+            .await?;
+        let extras = answer.0.clone()?;
+        f.determined = extras.determined;
+        f.outcomes = extras.outcomes;
+        f.relevant = extras.relevant;
+    }
+    Ok(())
 }
 
 /// Every task argument of the features, once per distinct fact (id, activation, base score):

@@ -37,6 +37,19 @@ pub struct FeatureView {
     /// that lost one rather than failing the whole interaction.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub erased: bool,
+    /// When the feature's session has unknown observations (issue 25): whether its decision is
+    /// settled whatever they are, as its decision read says.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub determined: Option<bool>,
+    /// With unknowns: the possible outcomes and how many completions lead to each.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub outcomes: Option<Vec<crate::api::unknowns::OutcomeView>>,
+    /// With unknowns: the relevant ones.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub relevant: Option<Vec<String>>,
 }
 
 /// One observation (task argument) of an interaction, listed once with the features it

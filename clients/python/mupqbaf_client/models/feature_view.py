@@ -1,7 +1,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar, cast
 from uuid import UUID
 
 from attrs import define as _attrs_define
@@ -11,6 +11,7 @@ from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
     from ..models.explanation import Explanation
+    from ..models.outcome_view import OutcomeView
     from ..models.session_decision import SessionDecision
 
 
@@ -25,6 +26,9 @@ class FeatureView:
         session (UUID): The feature's session (a full session: `GET /v1/sessions/{id}`).
         decision (SessionDecision | Unset): A session decision: the MUPCR decision plus the id the event log and
             `X-Decision-Id` repeat.
+        determined (bool | Unset): When the feature's session has unknown observations (issue 25): whether its decision
+            is
+            settled whatever they are, as its decision read says.
         erased (bool | Unset): True when the feature's session is missing from the store. A feature's session is not
             erased on its own (`DELETE /v1/sessions/{id}` refuses it with 409); this reports a store
             that lost one rather than failing the whole interaction.
@@ -32,15 +36,21 @@ class FeatureView:
             request,
             counterfactuals (API.md "Explanation").
         framework (str | Unset): The session's framework; absent when the session is missing (see `erased`).
+        outcomes (list[OutcomeView] | Unset): With unknowns: the possible outcomes and how many completions lead to
+            each.
+        relevant (list[str] | Unset): With unknowns: the relevant ones.
         summary (str | Unset): With `explain=true`: the decision in a sentence for people.
         version (int | Unset): The session's version; absent when the session is missing (see `erased`).
     """
 
     session: UUID
     decision: SessionDecision | Unset = UNSET
+    determined: bool | Unset = UNSET
     erased: bool | Unset = UNSET
     explanation: Explanation | Unset = UNSET
     framework: str | Unset = UNSET
+    outcomes: list[OutcomeView] | Unset = UNSET
+    relevant: list[str] | Unset = UNSET
     summary: str | Unset = UNSET
     version: int | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
@@ -52,6 +62,8 @@ class FeatureView:
         if not isinstance(self.decision, Unset):
             decision = self.decision.to_dict()
 
+        determined = self.determined
+
         erased = self.erased
 
         explanation: dict[str, Any] | Unset = UNSET
@@ -59,6 +71,17 @@ class FeatureView:
             explanation = self.explanation.to_dict()
 
         framework = self.framework
+
+        outcomes: list[dict[str, Any]] | Unset = UNSET
+        if not isinstance(self.outcomes, Unset):
+            outcomes = []
+            for outcomes_item_data in self.outcomes:
+                outcomes_item = outcomes_item_data.to_dict()
+                outcomes.append(outcomes_item)
+
+        relevant: list[str] | Unset = UNSET
+        if not isinstance(self.relevant, Unset):
+            relevant = self.relevant
 
         summary = self.summary
 
@@ -73,12 +96,18 @@ class FeatureView:
         )
         if decision is not UNSET:
             field_dict["decision"] = decision
+        if determined is not UNSET:
+            field_dict["determined"] = determined
         if erased is not UNSET:
             field_dict["erased"] = erased
         if explanation is not UNSET:
             field_dict["explanation"] = explanation
         if framework is not UNSET:
             field_dict["framework"] = framework
+        if outcomes is not UNSET:
+            field_dict["outcomes"] = outcomes
+        if relevant is not UNSET:
+            field_dict["relevant"] = relevant
         if summary is not UNSET:
             field_dict["summary"] = summary
         if version is not UNSET:
@@ -89,6 +118,7 @@ class FeatureView:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         from ..models.explanation import Explanation  # noqa: PLC0415
+        from ..models.outcome_view import OutcomeView  # noqa: PLC0415
         from ..models.session_decision import SessionDecision  # noqa: PLC0415
 
         d = dict(src_dict)
@@ -101,6 +131,8 @@ class FeatureView:
         else:
             decision = SessionDecision.from_dict(_decision)
 
+        determined = d.pop("determined", UNSET)
+
         erased = d.pop("erased", UNSET)
 
         _explanation = d.pop("explanation", UNSET)
@@ -112,6 +144,17 @@ class FeatureView:
 
         framework = d.pop("framework", UNSET)
 
+        _outcomes = d.pop("outcomes", UNSET)
+        outcomes: list[OutcomeView] | Unset = UNSET
+        if _outcomes is not UNSET:
+            outcomes = []
+            for outcomes_item_data in _outcomes:
+                outcomes_item = OutcomeView.from_dict(outcomes_item_data)
+
+                outcomes.append(outcomes_item)
+
+        relevant = cast(list[str], d.pop("relevant", UNSET))
+
         summary = d.pop("summary", UNSET)
 
         version = d.pop("version", UNSET)
@@ -119,9 +162,12 @@ class FeatureView:
         feature_view = cls(
             session=session,
             decision=decision,
+            determined=determined,
             erased=erased,
             explanation=explanation,
             framework=framework,
+            outcomes=outcomes,
+            relevant=relevant,
             summary=summary,
             version=version,
         )
