@@ -14,9 +14,8 @@ use crate::explain::change::{
 
 use super::evaluate::EvaluateRequest;
 use super::wire::Decision;
-use crate::app::compute::Estimate;
+use crate::app::compute::{Estimate, change_estimate_of};
 use crate::app::rejection::Rejection;
-use crate::explain::cost as units;
 use crate::mup::{MupFramework, State};
 
 /// Body of `POST /v1/evaluate/change`: two `POST /v1/evaluate` bodies with the same options and
@@ -332,50 +331,11 @@ impl ChangeSides {
         )
     }
 
-    /// What [`ChangeSides::explain`] costs: both evaluations and the search over what differs,
-    /// cut by its time budget. The candidates are bounded by the arguments that differ
-    /// (presence, base score, activation) and the relations that differ or touch one.
+    /// What [`ChangeSides::explain`] costs (`app::compute::change_estimate_of`, as for
+    /// sessions).
     pub fn estimate(&self) -> Estimate {
-        use std::collections::{HashMap, HashSet};
-        type Side = (MupFramework, State);
-        let arguments = |(f, state): &Side| -> HashMap<String, (f64, bool)> {
-            let q = f.qbaf();
-            (0..q.len())
-                .map(|a| (q.id(a).to_string(), (state.base[a], state.explicit[a])))
-                .collect()
-        };
-        let relations = |(f, _): &Side| -> HashSet<(String, String, bool)> {
-            let q = f.qbaf();
-            q.relations()
-                .iter()
-                .map(|r| {
-                    let attack = r.kind == crate::qbaf::RelationKind::Attack;
-                    (q.id(r.from).to_string(), q.id(r.to).to_string(), attack)
-                })
-                .collect()
-        };
-        let (g, h) = (arguments(&self.before), arguments(&self.after));
-        let differs: HashSet<&String> = g
-            .iter()
-            .filter(|(id, v)| h.get(*id) != Some(v))
-            .chain(h.iter().filter(|(id, v)| g.get(*id) != Some(v)))
-            .map(|(id, _)| id)
-            .collect();
-        let (rg, rh) = (relations(&self.before), relations(&self.after));
-        let touched = rg
-            .symmetric_difference(&rh)
-            .chain(
-                rh.iter()
-                    .filter(|r| differs.contains(&r.0) || differs.contains(&r.1)),
-            )
-            .count();
-        let (n, m) = (g.len().max(h.len()), rg.len().max(rh.len()));
-        let evaluations = units::pass(g.len(), rg.len()).plus(units::pass(h.len(), rh.len()));
-        Estimate::new(
-            evaluations.plus(units::change(n, m, differs.len() + touched)),
-            "after",
-            "explain a smaller change",
-        )
+        let ((bf, bs), (af, as_)) = (&self.before, &self.after);
+        change_estimate_of((bf, bs), (af, as_), "after", "explain a smaller change")
     }
 }
 

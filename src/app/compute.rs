@@ -13,6 +13,8 @@ use super::sessions::Service;
 use super::work::{Cost, WorkError, WorkLimits, Workers};
 use crate::explain::ExplainOptions;
 use crate::explain::cost::{self as units, ExplainSize};
+use crate::mup::{MupFramework, State};
+use crate::qbaf::RelationKind;
 
 /// A computation's cost estimated from its inputs before it runs (`explain::cost`), and what
 /// the client can change when it is too much for the server's deadline.
@@ -91,41 +93,68 @@ pub fn explain_estimate(session: &Session, explain: Explain) -> Estimate {
     Estimate::new(units, "explain", EXPLAIN_REMEDY)
 }
 
-/// What explaining the change from `before` to `after` costs: its search runs over the
-/// arguments that differ (in presence, base score or relations), cut by its time budget.
+/// What explaining the change from `before` to `after` costs (sessions: what-if, an event's
+/// explanation); [`change_estimate_of`] is the rule.
 pub fn change_estimate(before: &Session, after: &Session) -> Estimate {
-    let (g, h) = (before.framework().qbaf(), after.framework().qbaf());
-    let (eg, eh) = (before.evaluate(), after.evaluate());
-    let n = h.len().max(g.len());
-    // A superset of the search's candidates: arguments new, or differing in activity or base
-    // score, and one per relation new or touching such an argument.
-    let differs = |a: usize| {
-        a >= g.len()
-            || a >= h.len()
-            || eg.active[a] != eh.active[a]
-            || before.state().base[a] != after.state().base[a]
-    };
-    let arguments = (0..n).filter(|&a| differs(a)).count();
-    let relations = h
-        .relations()
-        .iter()
-        .enumerate()
-        .filter(|&(i, r)| i >= g.relations().len() || differs(r.from) || differs(r.to))
-        .count();
-    Estimate::new(
-        units::change(n, h.relations().len(), arguments + relations),
+    change_estimate_of(
+        (before.framework(), before.state()),
+        (after.framework(), after.state()),
         "explain",
         "explain a smaller change, or ask with explain=false",
     )
 }
 
-/// Heavy when any part is.
-pub fn combined(costs: impl IntoIterator<Item = Cost>) -> Cost {
-    if costs.into_iter().any(|c| c == Cost::Heavy) {
-        Cost::Heavy
-    } else {
-        Cost::Light
-    }
+/// What explaining the change between two frameworks in their states costs, for every path
+/// (sessions, `POST /v1/evaluate/change`): both evaluations, and the search over what differs,
+/// cut by its time budget. Its candidates are bounded by the arguments (by id) that are new, gone
+/// or differ in activity or base score, and one per relation that is new, gone or touches one.
+pub fn change_estimate_of(
+    before: (&MupFramework, &State),
+    after: (&MupFramework, &State),
+    field: &'static str,
+    remedy: &'static str,
+) -> Estimate {
+    use std::collections::{HashMap, HashSet};
+    type Side<'a> = (&'a MupFramework, &'a State);
+    let arguments = |(f, state): Side<'_>| -> HashMap<String, (f64, bool)> {
+        let q = f.qbaf();
+        let active = f.evaluate(state).active;
+        (0..q.len())
+            .map(|a| (q.id(a).to_string(), (state.base[a], active[a])))
+            .collect()
+    };
+    let relations = |(f, _): Side<'_>| -> HashSet<(String, String, bool)> {
+        let q = f.qbaf();
+        q.relations()
+            .iter()
+            .map(|r| {
+                let attack = r.kind == RelationKind::Attack;
+                (q.id(r.from).to_string(), q.id(r.to).to_string(), attack)
+            })
+            .collect()
+    };
+    let (g, h) = (arguments(before), arguments(after));
+    let differs: HashSet<&String> = g
+        .iter()
+        .filter(|(id, v)| h.get(*id) != Some(v))
+        .chain(h.iter().filter(|(id, v)| g.get(*id) != Some(v)))
+        .map(|(id, _)| id)
+        .collect();
+    let (rg, rh) = (relations(before), relations(after));
+    let touched = rg
+        .symmetric_difference(&rh)
+        .chain(
+            rh.iter()
+                .filter(|r| differs.contains(&r.0) || differs.contains(&r.1)),
+        )
+        .count();
+    let (n, m) = (g.len().max(h.len()), rg.len().max(rh.len()));
+    let evaluations = units::pass(g.len(), rg.len()).plus(units::pass(h.len(), rh.len()));
+    Estimate::new(
+        evaluations.plus(units::change(n, m, differs.len() + touched)),
+        field,
+        remedy,
+    )
 }
 
 /// Whether a computation failed in a way its fallback can stand in for: refused (the heavy-work
@@ -285,8 +314,6 @@ mod tests {
             ..limits
         };
         assert_eq!(admit(&at(most + 1), &fast), Ok(Cost::Heavy));
-        assert_eq!(combined([Cost::Light, Cost::Light]), Cost::Light);
-        assert_eq!(combined([Cost::Light, Cost::Heavy]), Cost::Heavy);
     }
 
     #[tokio::test]
