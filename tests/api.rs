@@ -283,13 +283,23 @@ async fn every_error_class_is_a_problem_document() {
     r.problem(405);
     assert!(r.header("allow").contains("PATCH"), "{:?}", r.headers);
     s.send(Method::GET, "/v1/evaluate", None).await.problem(405);
-    // 409: existing framework id.
+    // 412: a revision conditional on a revision the framework is not at.
     let spec = s.get("/v1/frameworks/frailty-repeat").await.body;
     let mut spec: serde_json::Map<String, Value> = spec.as_object().unwrap().clone();
-    spec.remove("builtin");
-    spec.remove("created_at");
-    let p = s.post("/v1/frameworks", Value::Object(spec)).await;
-    assert_eq!(p.problem(409)["field"], "id");
+    for view_only in ["builtin", "created_at", "revision"] {
+        spec.remove(view_only);
+    }
+    spec.insert("name".into(), json!("Renamed"));
+    let p = s
+        .send_with(
+            Method::POST,
+            "/v1/frameworks",
+            Some(Value::Object(spec)),
+            &[("if-match", "\"7\"")],
+        )
+        .await;
+    p.problem(412);
+    assert_eq!(p.header("etag"), "\"1\"");
 
     // 422 with the field (and ids) at fault; none of them changes the session.
     let cases = [

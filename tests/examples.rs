@@ -149,7 +149,7 @@ fn plan(doc: &Value) -> Plan {
                 } else {
                     Needs::Session
                 })
-            } else if template == "/v1/frameworks/{id}" {
+            } else if template.starts_with("/v1/frameworks/{id}") {
                 if !has_framework_example {
                     blocked.push(
                         "{id} needs a framework, made from the POST /v1/frameworks example, which \

@@ -32,6 +32,7 @@ mod reference;
 mod replay;
 mod replicas;
 mod retries;
+mod revisions;
 mod rules;
 mod search;
 mod session_unknowns;

@@ -318,6 +318,21 @@ impl SessionStore for SlowCommit {
     async fn framework(&self, id: &str) -> Result<Option<FrameworkRecord>, StoreError> {
         self.inner.framework(id).await
     }
+    async fn framework_at(
+        &self,
+        id: &str,
+        revision: i64,
+    ) -> Result<Option<FrameworkRecord>, StoreError> {
+        self.inner.framework_at(id, revision).await
+    }
+    async fn framework_revisions(
+        &self,
+        id: &str,
+        after: i64,
+        limit: u32,
+    ) -> Result<Vec<FrameworkRecord>, StoreError> {
+        self.inner.framework_revisions(id, after, limit).await
+    }
     async fn frameworks(
         &self,
         after: Option<&str>,
@@ -539,14 +554,11 @@ async fn a_framework_created_with_a_key_answers_its_retry_not_409() {
     let again = send(&s, create("fw-1")).await;
     assert!(again.replayed());
     assert_eq!(outcome(&again), outcome(&first));
-    // Without the key (or with another), the framework exists: 409.
+    // Without the key (or with another), the same body is the latest revision already: 200,
+    // nothing written.
     let other = send(&s, create("fw-2")).await;
-    assert_eq!(other.status, StatusCode::CONFLICT);
-    assert!(
-        other.body["type"]
-            .as_str()
-            .unwrap()
-            .ends_with("/framework-exists")
-    );
+    assert_eq!(other.status, StatusCode::OK, "{}", other.text);
+    assert_eq!(other.body["revision"], 1);
+    assert!(!other.replayed());
     s.stop().await;
 }

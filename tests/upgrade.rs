@@ -152,6 +152,8 @@ fn added_since_0_1_0(key: &str, value: &Value) -> bool {
         "summary_short" | "for_and_despite" | "arguments" | "explanation" => true,
         // A decision counterfactual in words (issue 15, "each counterfactual has a sentence").
         "sentence" => value.is_string(),
+        // Framework revisions (issue 24): everything stored before them is revision 1.
+        "revision" | "framework_revision" => value == &json!(1),
         _ => false,
     }
 }

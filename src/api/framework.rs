@@ -7,7 +7,8 @@ use crate::app::session::{FrameworkDef, Template, UserDef};
 use crate::mup::{MupFramework, TiePolicy};
 use crate::qbaf::{Qbaf, QbafError, SemanticsKind};
 
-use super::dto::{ArgumentDto, RelationDto};
+use super::dto::{ArgumentDto, RelationDto, present};
+use super::suite::CaseFile;
 use crate::app::rejection::{RejectKind, Rejection};
 
 /// A user of a framework.
@@ -24,7 +25,7 @@ pub struct UserDto {
 /// A MUP-QBAF template: the options, users, every argument that may occur and the relations.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
-#[schema(example = json!({"id": "corridor-speed", "name": "Move fast or slow", "tie_policy": "prefer:slow", "options": [{"id": "fast", "label": "Move fast"}, {"id": "slow", "label": "Move slowly"}], "users": [{"id": "nurse", "label": "Nurse"}, {"id": "patient", "label": "Patient"}], "arguments": [{"id": "N1", "label": "The ward round is running late", "owner": "nurse", "base_score": 0.6}, {"id": "P1", "label": "Fast motion frightens me", "owner": "patient", "base_score": 0.7}, {"id": "O1", "label": "An obstacle is in the corridor", "owner": "task", "base_score": 0.8}], "relations": [{"type": "support", "from": "N1", "to": "fast"}, {"type": "attack", "from": "P1", "to": "fast"}, {"type": "support", "from": "P1", "to": "slow"}, {"type": "attack", "from": "O1", "to": "fast"}]}))]
+#[schema(example = json!({"id": "corridor-speed", "name": "Move fast or slow", "tie_policy": "prefer:slow", "options": [{"id": "fast", "label": "Move fast"}, {"id": "slow", "label": "Move slowly"}], "users": [{"id": "nurse", "label": "Nurse"}, {"id": "patient", "label": "Patient"}], "arguments": [{"id": "N1", "label": "The ward round is running late", "owner": "nurse", "base_score": 0.6}, {"id": "P1", "label": "Fast motion frightens me", "owner": "patient", "base_score": 0.7}, {"id": "O1", "label": "An obstacle is in the corridor", "owner": "task", "base_score": 0.8}], "relations": [{"type": "support", "from": "N1", "to": "fast"}, {"type": "attack", "from": "P1", "to": "fast"}, {"type": "support", "from": "P1", "to": "slow"}, {"type": "attack", "from": "O1", "to": "fast"}], "tests": [{"name": "late round, clear corridor", "active": ["N1"], "preferences": {"nurse": {"fast": "+", "slow": "-"}}, "expect": {"selected": "fast"}}, {"name": "a frightened patient and an obstacle: slow", "active": ["P1", "O1"], "preferences": {"patient": {"fast": "-", "slow": "+"}}, "expect": {"selected": "slow", "most_influential": {"argument": "P1"}}}], "note": "First version, agreed with the ward team"}))]
 pub struct FrameworkSpec {
     #[schema(pattern = "^[A-Za-z0-9_.:-]{1,64}$", example = "frailty-repeat")]
     pub id: String,
@@ -50,6 +51,24 @@ pub struct FrameworkSpec {
     /// At most `--max-framework-relations` (default 50000).
     #[serde(default)]
     pub relations: Vec<RelationDto>,
+    /// Test cases the framework carries: the `cases` of a `mupqbaf-suite/1` file (docs/GUIDE.md
+    /// "Test suites"). Every revision that carries them is refused (422 naming the failing case)
+    /// unless all of them pass; `POST /v1/frameworks/{id}/tests` runs them.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    pub tests: Option<Vec<CaseFile>>,
+    /// A one-line note on why this revision was made (shown in the revision list; not part of
+    /// the framework: a body that differs only in its note makes no new revision).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "present"
+    )]
+    #[schema(max_length = 256)]
+    pub note: Option<String>,
 }
 
 /// The built-in templates present on every fresh database: the paper's frailty case study and
@@ -108,11 +127,20 @@ impl From<&FrameworkDef> for FrameworkSpec {
                 .collect(),
             arguments: d.arguments.iter().map(Into::into).collect(),
             relations: d.relations.iter().map(Into::into).collect(),
+            tests: None,
+            note: None,
         }
     }
 }
 
 impl FrameworkSpec {
+    /// The test cases as the store keeps them (JSON text), if any.
+    pub fn tests_text(&self) -> Option<String> {
+        self.tests
+            .as_ref()
+            .map(|t| serde_json::to_string(t).unwrap_or_default())
+    }
+
     /// Validates the spec (every error names its field) and compiles it into a template.
     pub fn template(&self) -> Result<Template, Rejection> {
         self.compile()?;
@@ -141,6 +169,14 @@ impl FrameworkSpec {
             self.description.as_deref(),
             MAX_DESCRIPTION_CHARS,
         )?;
+        check_length("note", self.note.as_deref(), MAX_NAME_CHARS)?;
+        if self
+            .note
+            .as_deref()
+            .is_some_and(|n| n.contains(['\n', '\r']))
+        {
+            return Err(Rejection::invalid("note", "a note is one line"));
+        }
         for (i, u) in self.users.iter().enumerate() {
             check_length(
                 &format!("users[{i}].label"),

@@ -173,6 +173,7 @@ pub fn kind_table(kind: RejectKind) -> (u16, &'static str, &'static str) {
         InteractionFeature => (409, "interaction-feature", "Feature of an interaction"),
         LimitExceeded => (422, "limit-exceeded", "Limit exceeded"),
         TooManyPatterns => (422, "too-many-patterns", "Too many patterns"),
+        TestFailed => (422, "test-failed", "A test case of the framework fails"),
         MalformedJson => (400, "malformed-json", "Malformed JSON"),
         MalformedBag => (400, "malformed-bag", "Malformed bag"),
         UnreadableInput => (400, "unreadable-input", "Cannot read input"),

@@ -313,6 +313,9 @@ pub struct SessionView {
     pub id: String,
     /// The framework (template) id.
     pub framework: String,
+    /// The revision of `framework` the session runs on (it keeps it until migrated).
+    #[schema(minimum = 1)]
+    pub framework_revision: i64,
     /// Accepted change sets so far (1 = just created); the `ETag` repeats it.
     pub version: i64,
     /// RFC 3339, UTC.
@@ -394,6 +397,7 @@ impl SessionView {
         SessionView {
             id: meta.id.clone(),
             framework: meta.framework.clone(),
+            framework_revision: session.revision(),
             version: meta.version,
             created_at: meta.created_at.clone(),
             updated_at: meta.updated_at.clone(),
@@ -853,6 +857,7 @@ pub fn resolve(session: &Session, change: &ChangeSet) -> Result<Resolved, Reject
         p_active: change.p_active.clone(),
         orders: change.orders.clone().filter(|o| !o.is_empty()),
         extraction: change.extraction.clone(),
+        revision: None,
     };
     // The additions are in `extended` already; the rest only sets values.
     let next = extended
@@ -920,6 +925,7 @@ fn apply_problem(e: ApplyError) -> Rejection {
         ApplyError::Unknown { field, id } => {
             Rejection::invalid(field, format!("unknown argument {id:?}")).with_argument(id)
         }
+        e @ ApplyError::Revision { .. } => Rejection::invalid("revision", e.to_string()),
     }
 }
 
@@ -1007,6 +1013,7 @@ mod tests {
         let meta = SessionMeta {
             id: "s".into(),
             framework: "frailty-repeat".into(),
+            framework_revision: 1,
             version: 2,
             created_at: "t".into(),
             created_ms: 0,

@@ -53,6 +53,7 @@ pub struct SuiteFile {
 /// One case: the state of a new session of the framework and what its decision must be.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
+#[derive(PartialEq, utoipa::ToSchema)]
 pub struct CaseFile {
     pub name: String,
     #[serde(
@@ -98,6 +99,7 @@ pub struct CaseFile {
 /// What a case expects; at least one field.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
+#[derive(PartialEq, utoipa::ToSchema)]
 pub struct ExpectFile {
     #[serde(
         default,
@@ -135,6 +137,7 @@ pub struct ExpectFile {
 /// The most influential relation and/or argument.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
+#[derive(PartialEq, utoipa::ToSchema)]
 pub struct InfluentialFile {
     #[serde(
         default,
@@ -153,6 +156,7 @@ pub struct InfluentialFile {
 /// A relation by its ends.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
+#[derive(PartialEq, utoipa::ToSchema)]
 pub struct RelationFile {
     pub from: String,
     pub to: String,
@@ -217,6 +221,26 @@ pub fn resolve_cases(template: &Template, cases: &[CaseFile]) -> Result<Vec<Case
         resolved.push(case(template, c).map_err(at)?);
     }
     Ok(resolved)
+}
+
+/// The test cases a framework carries (its body's `tests`), resolved against its template; errors
+/// name `tests[i].…`.
+pub fn framework_tests(template: &Template, tests: &[CaseFile]) -> Result<Vec<Case>, Rejection> {
+    resolve_cases(template, tests).map_err(|e| {
+        let field = e.field.as_deref().map(|f| {
+            f.strip_prefix("cases")
+                .map_or(f.to_string(), |rest| format!("tests{rest}"))
+        });
+        match field {
+            Some(f) => e.with_field(f),
+            None => e,
+        }
+    })
+}
+
+/// The test cases a stored revision carries, as [`FrameworkSpec::tests_text`] wrote them.
+pub fn stored_tests(text: &str) -> Result<Vec<CaseFile>, serde_json::Error> {
+    serde_json::from_str(text)
 }
 
 /// The suite's framework: a built-in id, a `.json` path, or a body.

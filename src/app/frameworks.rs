@@ -1,5 +1,6 @@
-//! The framework catalogue: stored framework definitions and their compiled templates (frameworks
-//! never change once created, so a compiled one is kept for the process's life).
+//! The framework catalogue: stored framework revisions and their compiled templates. A revision
+//! never changes once stored, so a compiled one is kept for the process's life; a framework
+//! changes by a new revision ([`Frameworks::publish`]).
 
 use std::collections::HashMap;
 use std::sync::{Arc, RwLock};
@@ -9,6 +10,7 @@ use tracing::Instrument;
 use super::clock::Clock;
 use super::error::AppError;
 use super::idempotency::{Idempotency, Outcome, Write};
+use super::rejection::Rejection;
 use super::session::{FrameworkDef, Template};
 use super::store::{FrameworkRecord, Insert, SessionStore};
 
@@ -17,9 +19,34 @@ pub struct Frameworks {
     store: Arc<dyn SessionStore>,
     clock: Arc<dyn Clock>,
     idempotency: Arc<Idempotency>,
-    /// Compiled templates by id.
-    templates: RwLock<HashMap<String, Arc<Template>>>,
+    /// Compiled templates by id and revision.
+    templates: RwLock<HashMap<(String, i64), Arc<Template>>>,
 }
+
+/// A framework body to publish: a new framework (its revision 1) or a new revision of one.
+pub struct Candidate {
+    pub template: Template,
+    /// The test cases it carries (JSON as given), already run and passed by the caller.
+    pub tests: Option<String>,
+    pub actor: Option<String>,
+    pub note: Option<String>,
+}
+
+/// What [`Frameworks::publish`] did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Published {
+    pub record: FrameworkRecord,
+    /// False when the body was the latest revision's already: nothing was written.
+    pub created: bool,
+}
+
+/// Whether a precondition (`If-Match`) allows revising a framework at its latest revision
+/// (`None`: there is none).
+pub type Precondition<'a> = &'a (dyn Fn(Option<i64>) -> bool + Send + Sync);
+
+/// How many times a revision without a precondition is made again after another revision of
+/// the same framework won the race for its number.
+const REVISION_RETRIES: usize = 8;
 
 impl Frameworks {
     pub fn new(
@@ -44,6 +71,10 @@ impl Frameworks {
                 def,
                 builtin: true,
                 created_at: created_at.clone(),
+                revision: 1,
+                tests: None,
+                actor: None,
+                note: None,
             })
             .collect();
         self.store.ensure_frameworks(&records).await?;
@@ -64,47 +95,83 @@ impl Frameworks {
         Ok(())
     }
 
-    /// Stores a validated template; [`AppError::Exists`] when the id is taken.
-    pub async fn create(&self, template: Template) -> Result<FrameworkRecord, AppError> {
-        match self.create_with(template, Write::default()).await? {
-            Outcome::Done(record) => Ok(record),
-            // Only a write with an idempotency key can be a replay.
-            Outcome::Replayed(_) => Err(AppError::KeyReused),
-        }
-    }
-
-    /// [`Frameworks::create`], made as `write` says.
-    pub async fn create_with(
+    /// Publishes `candidate`: the first revision of a new framework, or the next revision of
+    /// an existing one; nothing when its body (framework and tests) is the latest revision's.
+    /// `precondition` (If-Match) is asked about the latest revision: [`AppError::Stale`] when it
+    /// refuses. Without one, a revision that loses the race for its number to another is
+    /// numbered again.
+    pub async fn publish(
         &self,
-        template: Template,
-        write: Write<'_, FrameworkRecord>,
-    ) -> Result<Outcome<FrameworkRecord>, AppError> {
-        let now = self.clock.now();
-        let record = FrameworkRecord {
-            def: template.def.clone(),
-            builtin: false,
-            created_at: now.text,
-        };
-        let remember = self.idempotency.hand_over(&write, &record, None, now.ms);
-        let (store, stored) = (self.store.clone(), record.clone());
-        let outcome = tokio::spawn(
-            async move { store.insert_framework(&stored, remember.as_ref()).await }
-                .instrument(tracing::Span::current()),
-        )
-        .await
-        .map_err(AppError::Task)??;
-        match (outcome, &write.idempotent) {
-            (Insert::Done, _) => {
-                self.write_templates()
-                    .insert(template.def.id.clone(), Arc::new(template));
-                Ok(Outcome::Done(record))
+        candidate: Candidate,
+        precondition: Option<Precondition<'_>>,
+        write: Write<'_, Published>,
+    ) -> Result<Outcome<Published>, AppError> {
+        let id = candidate.template.def.id.clone();
+        for _ in 0..REVISION_RETRIES {
+            let latest = self.store.framework(&id).await?;
+            let at = latest.as_ref().map(|l| l.revision);
+            if let Some(allows) = precondition
+                && !allows(at)
+            {
+                return Err(AppError::Stale {
+                    current: at.unwrap_or(0),
+                });
             }
-            (Insert::Duplicate, Some(i)) => self.idempotency.replayed(i).await,
-            (Insert::Exists | Insert::Duplicate, _) => Err(AppError::Exists(record.def.id)),
+            if let Some(latest) = latest.as_ref()
+                && latest.def == candidate.template.def
+                && latest.tests == candidate.tests
+            {
+                return Ok(Outcome::Done(Published {
+                    record: latest.clone(),
+                    created: false,
+                }));
+            }
+            let now = self.clock.now();
+            let revision = at.map_or(1, |r| r + 1);
+            let record = FrameworkRecord {
+                def: candidate.template.def.clone(),
+                builtin: latest.as_ref().is_some_and(|l| l.builtin),
+                created_at: now.text,
+                revision,
+                tests: candidate.tests.clone(),
+                actor: candidate.actor.clone(),
+                note: candidate.note.clone(),
+            };
+            let published = Published {
+                record: record.clone(),
+                created: true,
+            };
+            let remember = self.idempotency.hand_over(&write, &published, None, now.ms);
+            let store = self.store.clone();
+            let outcome = tokio::spawn(
+                async move { store.insert_framework(&record, remember.as_ref()).await }
+                    .instrument(tracing::Span::current()),
+            )
+            .await
+            .map_err(AppError::Task)??;
+            match (outcome, &write.idempotent) {
+                (Insert::Done, _) => {
+                    let template = candidate.template.clone().at_revision(revision);
+                    self.write_templates()
+                        .insert((id.clone(), revision), Arc::new(template));
+                    return Ok(Outcome::Done(published));
+                }
+                (Insert::Duplicate, Some(i)) => return self.idempotency.replayed(i).await,
+                (Insert::Exists | Insert::Duplicate, _) => return Err(AppError::Exists(id)),
+                (Insert::Stale { current }, _) if precondition.is_some() => {
+                    return Err(AppError::Stale { current });
+                }
+                // Another revision took the number: number this one again.
+                (Insert::Stale { .. }, _) => continue,
+            }
         }
+        Err(AppError::Contended {
+            what: "framework",
+            id,
+        })
     }
 
-    /// The stored framework `id`.
+    /// The latest revision of framework `id`.
     pub async fn get(&self, id: &str) -> Result<FrameworkRecord, AppError> {
         self.store
             .framework(id)
@@ -113,6 +180,39 @@ impl Frameworks {
                 what: "framework",
                 id: id.to_string(),
             })
+    }
+
+    /// Revision `revision` of framework `id`; not found names the revision.
+    pub async fn get_at(&self, id: &str, revision: i64) -> Result<FrameworkRecord, AppError> {
+        match self.store.framework_at(id, revision).await? {
+            Some(record) => Ok(record),
+            None => {
+                // Which of the two is missing: the framework, or only that revision.
+                let latest = self.get(id).await?;
+                Err(AppError::Rejected(Rejection::invalid(
+                    "revision",
+                    format!(
+                        "framework {id:?} has revisions 1 to {}, not {revision}",
+                        latest.revision
+                    ),
+                )))
+            }
+        }
+    }
+
+    /// Framework `id`'s revisions after `after`, in order (not found when there is none).
+    pub async fn revisions(
+        &self,
+        id: &str,
+        after: i64,
+        limit: u32,
+    ) -> Result<Vec<FrameworkRecord>, AppError> {
+        let records = self.store.framework_revisions(id, after, limit).await?;
+        if records.is_empty() {
+            // An empty page past the end, or no such framework.
+            self.get(id).await?;
+        }
+        Ok(records)
     }
 
     /// Frameworks by id after `after`.
@@ -124,31 +224,56 @@ impl Frameworks {
         Ok(self.store.frameworks(after, limit).await?)
     }
 
-    /// The compiled framework `id`, or `None` when there is none.
+    /// The compiled latest revision of framework `id`, or `None` when there is none. The
+    /// latest is asked of the store each time (another process may have revised it); its
+    /// compiled template is kept.
     pub async fn template(&self, id: &str) -> Result<Option<Arc<Template>>, AppError> {
-        if let Some(t) = self.read_templates().get(id) {
-            return Ok(Some(t.clone()));
-        }
         let Some(record) = self.store.framework(id).await? else {
             return Ok(None);
         };
-        let template =
-            Arc::new(
-                Template::compile(record.def).map_err(|source| AppError::Compile {
-                    id: id.to_string(),
-                    source,
-                })?,
-            );
-        self.write_templates()
-            .insert(id.to_string(), template.clone());
-        Ok(Some(template))
+        self.compiled(record).map(Some)
     }
 
-    fn read_templates(&self) -> std::sync::RwLockReadGuard<'_, HashMap<String, Arc<Template>>> {
+    /// The compiled revision `revision` of framework `id`, which a stored session names.
+    pub async fn template_at(&self, id: &str, revision: i64) -> Result<Arc<Template>, AppError> {
+        let key = (id.to_string(), revision);
+        if let Some(t) = self.read_templates().get(&key) {
+            return Ok(t.clone());
+        }
+        let record = self
+            .store
+            .framework_at(id, revision)
+            .await?
+            .ok_or_else(|| AppError::MissingFramework(format!("{id} revision {revision}")))?;
+        self.compiled(record)
+    }
+
+    /// `record`'s compiled template, compiled once.
+    fn compiled(&self, record: FrameworkRecord) -> Result<Arc<Template>, AppError> {
+        let key = (record.def.id.clone(), record.revision);
+        if let Some(t) = self.read_templates().get(&key) {
+            return Ok(t.clone());
+        }
+        let template = Template::compile(record.def)
+            .map_err(|source| AppError::Compile {
+                id: key.0.clone(),
+                source,
+            })?
+            .at_revision(key.1);
+        let template = Arc::new(template);
+        self.write_templates().insert(key, template.clone());
+        Ok(template)
+    }
+
+    fn read_templates(
+        &self,
+    ) -> std::sync::RwLockReadGuard<'_, HashMap<(String, i64), Arc<Template>>> {
         self.templates.read().unwrap_or_else(|e| e.into_inner())
     }
 
-    fn write_templates(&self) -> std::sync::RwLockWriteGuard<'_, HashMap<String, Arc<Template>>> {
+    fn write_templates(
+        &self,
+    ) -> std::sync::RwLockWriteGuard<'_, HashMap<(String, i64), Arc<Template>>> {
         self.templates.write().unwrap_or_else(|e| e.into_inner())
     }
 }
@@ -189,6 +314,29 @@ mod tests {
         }
     }
 
+    fn candidate(def: FrameworkDef) -> Candidate {
+        Candidate {
+            template: Template::compile(def).unwrap(),
+            tests: None,
+            actor: Some("ann".into()),
+            note: None,
+        }
+    }
+
+    async fn publish(
+        frameworks: &Frameworks,
+        def: FrameworkDef,
+        precondition: Option<Precondition<'_>>,
+    ) -> Result<Published, AppError> {
+        match frameworks
+            .publish(candidate(def), precondition, Write::default())
+            .await?
+        {
+            Outcome::Done(p) => Ok(p),
+            Outcome::Replayed(_) => panic!("no key, no replay"),
+        }
+    }
+
     async fn rooms() -> (Arc<Idempotency>, Frameworks) {
         let store: Arc<dyn SessionStore> = Arc::new(
             crate::store::sqlite::SqliteStore::open_url("sqlite::memory:")
@@ -208,13 +356,15 @@ mod tests {
     #[tokio::test]
     async fn a_framework_is_stored_once_and_compiled_once() {
         let (_, frameworks) = rooms().await;
-        let template = Template::compile(def("f")).unwrap();
-        let record = frameworks.create(template.clone()).await.unwrap();
-        assert!(!record.builtin);
+        let new = |latest: Option<i64>| latest.is_none();
+        let published = publish(&frameworks, def("f"), Some(&new)).await.unwrap();
+        assert!(published.created && !published.record.builtin);
+        assert_eq!(published.record.revision, 1);
         assert_eq!(frameworks.get("f").await.unwrap().def, def("f"));
+        // "Only a new one" finds one.
         assert!(matches!(
-            frameworks.create(template).await,
-            Err(AppError::Exists(id)) if id == "f"
+            publish(&frameworks, def("f"), Some(&new)).await,
+            Err(AppError::Stale { current: 1 })
         ));
         let first = frameworks.template("f").await.unwrap().unwrap();
         let again = frameworks.template("f").await.unwrap().unwrap();
@@ -248,10 +398,10 @@ mod tests {
             principal: String::new(),
             key: "k1".into(),
         };
-        let respond = |r: &FrameworkRecord| StoredResponse {
+        let respond = |p: &Published| StoredResponse {
             status: 201,
             headers: vec![],
-            body: r.def.id.clone().into_bytes(),
+            body: p.record.def.id.clone().into_bytes(),
             body_from: None,
         };
         let claim = match idempotency.begin(&key, "fp").await.unwrap() {
@@ -272,7 +422,7 @@ mod tests {
             committing: None,
         };
         let done = frameworks
-            .create_with(Template::compile(def("f")).unwrap(), write)
+            .publish(candidate(def("f")), None, write)
             .await
             .unwrap();
         assert!(matches!(done, Outcome::Done(_)));
@@ -285,5 +435,48 @@ mod tests {
             idempotency.begin(&key, "another body").await,
             Err(AppError::KeyReused)
         ));
+    }
+
+    #[tokio::test]
+    async fn revisions_are_numbered_kept_and_made_only_by_a_new_body() {
+        let (_, frameworks) = rooms().await;
+        publish(&frameworks, def("f"), None).await.unwrap();
+        // The same body again is no revision.
+        let same = publish(&frameworks, def("f"), None).await.unwrap();
+        assert!(!same.created);
+        assert_eq!(same.record.revision, 1);
+        let mut second = def("f");
+        second.arguments[0].base_score = Some(0.9);
+        // A precondition on an old revision refuses, and writes nothing.
+        let at = |n: i64| move |latest: Option<i64>| latest == Some(n);
+        assert!(matches!(
+            publish(&frameworks, second.clone(), Some(&at(2))).await,
+            Err(AppError::Stale { current: 1 })
+        ));
+        let made = publish(&frameworks, second.clone(), Some(&at(1)))
+            .await
+            .unwrap();
+        assert!(made.created);
+        assert_eq!(made.record.revision, 2);
+        assert_eq!(made.record.actor.as_deref(), Some("ann"));
+        assert_eq!(frameworks.get("f").await.unwrap().def, second);
+        assert_eq!(frameworks.get_at("f", 1).await.unwrap().def, def("f"));
+        assert!(matches!(
+            frameworks.get_at("f", 3).await,
+            Err(AppError::Rejected(r)) if r.field.as_deref() == Some("revision")
+        ));
+        let numbers: Vec<i64> = frameworks
+            .revisions("f", 0, 10)
+            .await
+            .unwrap()
+            .iter()
+            .map(|r| r.revision)
+            .collect();
+        assert_eq!(numbers, [1, 2]);
+        // Each revision compiles to its own template.
+        let one = frameworks.template_at("f", 1).await.unwrap();
+        let two = frameworks.template("f").await.unwrap().unwrap();
+        assert_eq!((one.revision, two.revision), (1, 2));
+        assert_eq!(one.def, def("f"));
     }
 }

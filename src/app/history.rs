@@ -88,9 +88,8 @@ impl Service {
         let id = entry.meta.id.as_str();
         let template = self
             .frameworks
-            .template(&entry.meta.framework)
-            .await?
-            .ok_or_else(|| AppError::MissingFramework(entry.meta.framework.clone()))?;
+            .template_at(&entry.meta.framework, entry.meta.framework_revision)
+            .await?;
         let names = Names::new(&template.def, entry.session.added_arguments());
         let mut scores = Scores::new(&names);
         let first = events.iter().map(|e| e.version).min().unwrap_or(0);
@@ -238,16 +237,12 @@ impl Service {
                 what: "decision",
                 id: decision_id.to_string(),
             })?;
-        let template = self
-            .frameworks
-            .template(&past.framework)
-            .await?
-            .ok_or_else(|| AppError::MissingFramework(past.framework.clone()))?;
+        let revisions = self.revisions_for(&past).await?;
         let job = past.clone();
         let result = self
             .compute_estimated(
                 move || {
-                    let session = rebuild(&template, &job)?;
+                    let session = rebuild(&revisions, &job)?;
                     let (explain, drawing) = plan(&session);
                     let estimate = explain_estimate(&session, explain).plus(drawing);
                     Ok(((session, job, explain), estimate))
@@ -299,18 +294,15 @@ impl Service {
                 .ok_or_else(missing)?;
             pasts.push(past);
         }
-        let framework = pasts[0].framework.clone();
-        let template = self
-            .frameworks
-            .template(&framework)
-            .await?
-            .ok_or(AppError::MissingFramework(framework))?;
+        let before_revisions = self.revisions_for(&pasts[0]).await?;
+        let after_revisions = self.revisions_for(&pasts[pasts.len() - 1]).await?;
         self.compute_estimated(
             move || {
-                let after = rebuild(&template, &pasts[pasts.len() - 1])?;
+                let after = rebuild(&after_revisions, &pasts[pasts.len() - 1])?;
                 let before = match pasts.len() {
-                    1 => Session::new(&template),
-                    _ => rebuild(&template, &pasts[0])?,
+                    // Before the creation: the initial state of the revision it was made on.
+                    1 => Session::new(after_revisions.first()),
+                    _ => rebuild(&before_revisions, &pasts[0])?,
                 };
                 let estimate = change_estimate(&before, &after);
                 Ok(((before, after), estimate))
@@ -349,16 +341,12 @@ impl Service {
             .past_decision(&event.decision.decision_id)
             .await?
             .ok_or_else(missing)?;
-        let template = self
-            .frameworks
-            .template(&past.framework)
-            .await?
-            .ok_or_else(|| AppError::MissingFramework(past.framework.clone()))?;
+        let revisions = self.revisions_for(&past).await?;
         let job = past.clone();
         // Rebuilding is the replay since a checkpoint: bounded, light work.
         let session = self
             .work
-            .run(super::work::Cost::Light, move || rebuild(&template, &job))
+            .run(super::work::Cost::Light, move || rebuild(&revisions, &job))
             .await??;
         let meta = SessionMeta {
             version,

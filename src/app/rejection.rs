@@ -34,6 +34,8 @@ pub enum RejectKind {
     LimitExceeded,
     /// An analysis above the server's limit.
     TooManyPatterns,
+    /// A framework revision whose own test cases do not all pass (`field` names the case).
+    TestFailed,
     /// A body that is not JSON, or has data after the document.
     MalformedJson,
     /// A `.bag` body that is not the format (`line`/`column` say where).

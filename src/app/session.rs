@@ -97,16 +97,25 @@ impl FrameworkDef {
     }
 }
 
-/// A framework definition with its compiled framework. Frameworks never change once created.
+/// One revision of a framework definition with its compiled framework. A revision never changes
+/// once stored; a framework changes by new revisions.
 #[derive(Clone, Debug)]
 pub struct Template {
     pub def: FrameworkDef,
     pub framework: Arc<MupFramework>,
+    /// The revision of `def.id` this is (1 until revised).
+    pub revision: i64,
 }
 
 impl Template {
     pub fn id(&self) -> &str {
         &self.def.id
+    }
+
+    /// The same template as revision `revision`.
+    pub fn at_revision(mut self, revision: i64) -> Self {
+        self.revision = revision;
+        self
     }
 }
 
@@ -137,6 +146,19 @@ pub struct Change {
     pub orders: Option<BTreeMap<String, String>>,
     /// The extraction function that turned `orders` into base scores, as named.
     pub extraction: Option<String>,
+    /// The framework revision the session runs on from this event on: the creation's (absent
+    /// when it is 1) and a migration's.
+    pub revision: Option<RevisionSwitch>,
+}
+
+/// A session's move onto another revision of its framework (issue 24): at its creation (`from`
+/// absent) or by a migration.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct RevisionSwitch {
+    pub from: Option<i64>,
+    pub to: i64,
+    /// What the new revision no longer declares, so the migration deactivated it.
+    pub deactivated: Vec<String>,
 }
 
 impl Change {
@@ -174,6 +196,8 @@ pub struct Snapshot {
     pub labels: Labels,
     /// The unknown observations and their priors.
     pub unknown: Unknowns,
+    /// The framework revision the state is of (1 in documents written before revisions).
+    pub framework_revision: i64,
 }
 
 /// A session's unknown observations (issue 25): argument ids whose activation is not known, and
@@ -227,6 +251,8 @@ impl Snapshot {
             p_active: self.unknown.p_active.clone(),
             orders: None,
             extraction: None,
+            // The template restored onto is of the snapshot's revision.
+            revision: None,
         }
     }
 }
@@ -244,6 +270,9 @@ pub struct SessionDecision {
 pub struct SessionMeta {
     pub id: String,
     pub framework: String,
+    /// The revision of `framework` the session runs on (1 for every session stored before
+    /// revisions).
+    pub framework_revision: i64,
     /// Accepted change sets so far (1 = just created).
     pub version: i64,
     /// RFC 3339, UTC.
@@ -280,6 +309,8 @@ pub enum ApplyError {
     InvalidArgument(String),
     #[error("{field} names {id:?}, which is not in the session's framework")]
     Unknown { field: &'static str, id: String },
+    #[error("the change moves the session onto revision {to}, but it is applied on revision {on}")]
+    Revision { to: i64, on: i64 },
 }
 
 /// A session's live state: its (possibly extended) framework and the evaluation state.
@@ -293,6 +324,8 @@ pub struct Session {
     added_relations: Arc<Vec<RelationDef>>,
     labels: Arc<Labels>,
     unknown: Arc<Unknowns>,
+    /// The revision of its framework the session's template is.
+    revision: i64,
 }
 
 impl Session {
@@ -313,12 +346,24 @@ impl Session {
             added_relations: Arc::default(),
             labels: Arc::default(),
             unknown: Arc::default(),
+            revision: template.revision,
         }
     }
 
-    /// Rebuilds a stored session from its template.
+    /// Rebuilds a stored session from its template (of the snapshot's revision).
     pub fn restore(template: &Template, snapshot: &Snapshot) -> Result<Self, ApplyError> {
+        if template.revision != snapshot.framework_revision {
+            return Err(ApplyError::Revision {
+                to: snapshot.framework_revision,
+                on: template.revision,
+            });
+        }
         Self::new(template).apply(&snapshot.as_change())
+    }
+
+    /// The revision of its framework the session runs on.
+    pub fn revision(&self) -> i64 {
+        self.revision
     }
 
     pub fn framework(&self) -> &MupFramework {
@@ -421,6 +466,16 @@ impl Session {
     /// Carries out a resolved change on a copy: additions first, then deactivations, activations,
     /// base scores, preference rows, semantics and tie policy.
     pub fn apply(&self, change: &Change) -> Result<Self, ApplyError> {
+        // A move onto another revision needs that revision's template: the replay carries the
+        // session there first (`app::revise`), so here it can only confirm.
+        if let Some(switch) = &change.revision
+            && switch.to != self.revision
+        {
+            return Err(ApplyError::Revision {
+                to: switch.to,
+                on: self.revision,
+            });
+        }
         let mut next = self.extend(
             change.add_arguments.as_deref().unwrap_or(&[]),
             change.add_relations.as_deref().unwrap_or(&[]),
@@ -518,6 +573,7 @@ impl Session {
             tie_policy: self.state.tie_policy.clone(),
             labels: self.labels.as_ref().clone(),
             unknown: self.unknown.as_ref().clone(),
+            framework_revision: self.revision,
         }
     }
 
@@ -615,6 +671,7 @@ impl Template {
         Ok(Self {
             def,
             framework: Arc::new(framework),
+            revision: 1,
         })
     }
 }

@@ -72,7 +72,17 @@ pub struct FrameworkRecord {
     pub def: FrameworkDef,
     /// Shipped with the server.
     pub builtin: bool,
+    /// When this revision was made, RFC 3339.
     pub created_at: String,
+    /// 1, 2, …: revisions are numbered from 1 and never change once written.
+    pub revision: i64,
+    /// The test cases this revision carries (a JSON array as its body gave them), if any: the
+    /// application keeps them as text; the wire layer reads them.
+    pub tests: Option<String>,
+    /// Who made the revision (the API key's name, or the actor the request named).
+    pub actor: Option<String>,
+    /// A one-line note on the revision.
+    pub note: Option<String>,
 }
 
 /// A session as stored: its last checkpoint and the changes made since.
@@ -187,8 +197,12 @@ pub enum Append {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Insert {
     Done,
-    /// A framework with this id exists already.
+    /// A framework with this id exists already (a first revision was asked).
     Exists,
+    /// The framework's latest revision is no longer the one before the revision asked.
+    Stale {
+        current: i64,
+    },
     /// The idempotency key holds a live response already.
     Duplicate,
 }
@@ -399,15 +413,31 @@ pub trait SessionStore: Send + Sync + 'static {
 
     /// Inserts the frameworks that do not exist yet (the built-ins on every start).
     async fn ensure_frameworks(&self, frameworks: &[FrameworkRecord]) -> Result<(), StoreError>;
-    /// Inserts a framework (and the remembered response) atomically: `Done`, `Exists` when its
-    /// id is taken, `Duplicate` when the key holds a live response; the last two write nothing.
+    /// Inserts a framework's revision (and the remembered response) atomically: `Done`;
+    /// `Exists` when revision 1 was asked and the id is taken; `Stale` when revision n > 1 was
+    /// asked and the latest is not n − 1 (or there is none: `current` 0); `Duplicate` when the
+    /// key holds a live response. All but `Done` write nothing.
     async fn insert_framework(
         &self,
         framework: &FrameworkRecord,
         remember: Option<&Remember>,
     ) -> Result<Insert, StoreError>;
+    /// The latest revision of framework `id`.
     async fn framework(&self, id: &str) -> Result<Option<FrameworkRecord>, StoreError>;
-    /// Frameworks in id order, strictly after `after`, at most `limit`.
+    /// Revision `revision` of framework `id`.
+    async fn framework_at(
+        &self,
+        id: &str,
+        revision: i64,
+    ) -> Result<Option<FrameworkRecord>, StoreError>;
+    /// Framework `id`'s revisions in order, strictly after `after`, at most `limit`.
+    async fn framework_revisions(
+        &self,
+        id: &str,
+        after: i64,
+        limit: u32,
+    ) -> Result<Vec<FrameworkRecord>, StoreError>;
+    /// Frameworks (their latest revisions) in id order, strictly after `after`, at most `limit`.
     async fn frameworks(
         &self,
         after: Option<&str>,

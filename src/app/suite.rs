@@ -2,17 +2,23 @@
 //! explained as a session's decision read is (`decision_result`), compared with what the case
 //! expects, and the suite's coverage of the framework's arguments and relations.
 //!
-//! The suite format and its parsing are `api::suite`; the `mupqbaf test` command and, later, the
-//! server's `POST /v1/frameworks/{id}/tests` both call [`run`].
+//! The suite format and its parsing are `api::suite`; the `mupqbaf test` command calls [`run`],
+//! and the server (`POST /v1/frameworks/{id}/tests`, and every new revision that carries tests)
+//! calls [`Service::run_suite`], which admits the same run by its estimate.
 
 use std::collections::BTreeSet;
+use std::sync::Arc;
 
 use serde::Serialize;
 
 use super::cache::Explain;
+use super::compute::{EXPLAIN_REMEDY, Estimate, explain_estimate};
+use super::error::AppError;
+use super::rejection::{RejectKind, Rejection};
 use super::session::{Session, SessionDecision, Template};
-use super::sessions::decision_result;
+use super::sessions::{Service, decision_result};
 use crate::explain::Explanation;
+use crate::explain::cost::Cost as Units;
 use crate::mup::DecisionStatus;
 
 /// Attributions at most this far from zero count as zero: exact Shapley values of a relation
@@ -118,6 +124,28 @@ impl SuiteReport {
     pub fn all_passed(&self) -> bool {
         self.failed == 0
     }
+
+    /// The refusal of a framework revision whose own cases (its body's `tests`) do not all
+    /// pass: names the first failing case, `tests[i]`, and every expectation it missed.
+    pub fn refusal(&self) -> Option<Rejection> {
+        let (i, case) = self.cases.iter().enumerate().find(|(_, c)| !c.passed)?;
+        let more = match self.failed {
+            1 => String::new(),
+            n => format!(" ({} more cases fail)", n - 1),
+        };
+        Some(
+            Rejection::new(
+                RejectKind::TestFailed,
+                format!(
+                    "test case {:?} of the framework fails: {}{more}; a revision is stored \
+                     only when all of its test cases pass",
+                    case.name,
+                    case.failures.join("; ")
+                ),
+            )
+            .with_field(format!("tests[{i}]")),
+        )
+    }
 }
 
 /// Decides and explains every case on `template`, compares each with what it expects, and
@@ -130,6 +158,8 @@ pub fn run(template: &Template, cases: &[Case]) -> SuiteReport {
     let mut exercised_relations: BTreeSet<RelationRef> = BTreeSet::new();
     let reports: Vec<CaseReport> = cases
         .iter()
+        // A stopped request's answer is discarded: the cases after the stop are not run.
+        .take_while(|_| !crate::qbaf::interrupt::interrupted())
         .map(|case| {
             let (report, explanation) = run_case(case);
             if let Some(e) = &explanation {
@@ -178,6 +208,33 @@ pub fn run(template: &Template, cases: &[Case]) -> SuiteReport {
         failed,
         cases: reports,
         coverage,
+    }
+}
+
+/// What running `cases` costs: one decision read with relation attributions per case.
+pub fn suite_estimate(cases: &[Case]) -> Estimate {
+    let units = cases.iter().fold(Units(0), |total, case| {
+        total.plus(explain_estimate(&case.session, Explain::Relations).units)
+    });
+    Estimate::new(units, "tests", EXPLAIN_REMEDY)
+}
+
+impl Service {
+    /// [`run`] as admitted work: light when small, through the heavy queue when the deadline
+    /// allows it, refused at once beyond.
+    pub async fn run_suite(
+        &self,
+        template: Arc<Template>,
+        cases: Vec<Case>,
+    ) -> Result<SuiteReport, AppError> {
+        self.compute_estimated(
+            move || {
+                let estimate = suite_estimate(&cases);
+                Ok(((template, cases), estimate))
+            },
+            |(template, cases)| Ok(run(&template, &cases)),
+        )
+        .await
     }
 }
 

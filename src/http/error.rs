@@ -515,6 +515,28 @@ impl utoipa::IntoResponses for PreconditionError {
     }
 }
 
+/// The refusals of a framework revision beyond its body's: `If-Match` on the latest revision,
+/// an existing id when a revision is conditional, and failing test cases.
+pub struct RevisionPreconditionErrors;
+
+impl utoipa::IntoResponses for RevisionPreconditionErrors {
+    fn responses() -> BTreeMap<String, RefOr<Doc>> {
+        responses(&[
+            (
+                "412",
+                "`If-Match` does not name the framework's latest revision (`stale-version`; the \
+                 response's `ETag` is the latest), or names one of an id with no framework.",
+            ),
+            (
+                "409",
+                "A request with this Idempotency-Key is still in flight \
+                 (`idempotency-key-in-flight`), or other revisions kept taking the next number \
+                 (`contended`).",
+            ),
+        ])
+    }
+}
+
 /// [`PreconditionError`] of an endpoint that also reads a JSON body (listed after
 /// [`JsonBodyErrors`], whose 400 it extends).
 pub struct ConditionalBodyErrors;

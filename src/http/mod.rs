@@ -296,6 +296,8 @@ fn routes() -> OpenApiRouter<AppState> {
         .routes(routes!(change::what_if))
         .routes(routes!(frameworks::create, frameworks::list))
         .routes(routes!(frameworks::get))
+        .routes(routes!(frameworks::revisions))
+        .routes(routes!(frameworks::tests))
         .routes(routes!(sessions::create, sessions::list))
         .routes(routes!(sessions::get, sessions::patch, sessions::delete))
         .routes(routes!(sessions::decision))

@@ -248,6 +248,7 @@ pub(super) fn record(id: &str, ms: i64) -> SessionRecord {
         meta: SessionMeta {
             id: id.into(),
             framework: "f".into(),
+            framework_revision: 1,
             version: 1,
             created_at: "t".into(),
             created_ms: ms,
@@ -460,6 +461,7 @@ fn snapshot(tag: &str) -> Snapshot {
         tie_policy: TiePolicy::Report,
         labels: BTreeMap::from([("room".to_string(), format!("r-{tag}"))]),
         unknown: Default::default(),
+        framework_revision: 1,
     }
 }
 
@@ -857,6 +859,7 @@ async fn the_log_sequence_numbers_every_entry_once_and_never_again(backend: Back
         meta: SessionMeta {
             id: "c".into(),
             framework: "f".into(),
+            framework_revision: 1,
             version: 1,
             created_at: "t".into(),
             created_ms: 3,

@@ -12,8 +12,8 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::app::session::{
-    ArgumentDef, Change, Event, FrameworkDef, Labels, PreferenceRows, RelationDef, SessionDecision,
-    Snapshot, Unknowns, UserDef,
+    ArgumentDef, Change, Event, FrameworkDef, Labels, PreferenceRows, RelationDef, RevisionSwitch,
+    SessionDecision, Snapshot, Unknowns, UserDef,
 };
 use crate::app::store::{InteractionEvent, StoreError};
 use crate::mup::{Activation, Case, Decision, DecisionStatus, Sign, TiePolicy, Warning};
@@ -102,6 +102,28 @@ pub struct StoredSnapshotV1 {
     /// P(active) of each of `unknown`, when priors were given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub p_active: Option<Vec<f64>>,
+    /// Added with framework revisions (migration 0011): absent when 1, as in every older
+    /// document.
+    #[serde(default = "first_revision", skip_serializing_if = "is_first_revision")]
+    pub framework_revision: i64,
+}
+
+fn first_revision() -> i64 {
+    1
+}
+
+fn is_first_revision(r: &i64) -> bool {
+    *r == 1
+}
+
+/// `events.change.revision`: a session's move onto a framework revision.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StoredRevisionSwitchV1 {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub from: Option<i64>,
+    pub to: i64,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub deactivated: Vec<String>,
 }
 
 /// `events.change`: the accepted change, resolved (the actor is a column of its own).
@@ -144,6 +166,10 @@ pub struct StoredChangeV1 {
     /// The extraction function of `orders`, as named.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub extraction: Option<String>,
+    /// Added with framework revisions (migration 0011): a creation on a revision other than 1,
+    /// or a migration.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub revision: Option<StoredRevisionSwitchV1>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -365,6 +391,7 @@ impl Document for StoredSnapshotV1 {
             labels: s.labels.clone(),
             unknown: s.unknown.ids.clone(),
             p_active: s.unknown.p_active.clone(),
+            framework_revision: s.framework_revision,
         }
     }
     fn into_domain(self) -> Snapshot {
@@ -381,6 +408,7 @@ impl Document for StoredSnapshotV1 {
                 ids: self.unknown,
                 p_active: self.p_active,
             },
+            framework_revision: self.framework_revision,
         }
     }
 }
@@ -408,6 +436,11 @@ impl Document for StoredChangeV1 {
             p_active: c.p_active.clone(),
             orders: c.orders.clone(),
             extraction: c.extraction.clone(),
+            revision: c.revision.as_ref().map(|r| StoredRevisionSwitchV1 {
+                from: r.from,
+                to: r.to,
+                deactivated: r.deactivated.clone(),
+            }),
         }
     }
     fn into_domain(self) -> Change {
@@ -425,6 +458,11 @@ impl Document for StoredChangeV1 {
             p_active: self.p_active,
             orders: self.orders,
             extraction: self.extraction,
+            revision: self.revision.map(|r| RevisionSwitch {
+                from: r.from,
+                to: r.to,
+                deactivated: r.deactivated,
+            }),
         }
     }
 }

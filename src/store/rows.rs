@@ -62,12 +62,21 @@ columns!(sqlx::sqlite::SqliteRow);
 columns!(sqlx::postgres::PgRow);
 
 /// A `frameworks` row.
+/// The columns [`framework_record`] reads: `f` a `frameworks` row, `r` one of its
+/// `framework_revisions`.
+pub(super) const FRAMEWORK_COLUMNS: &str =
+    "f.id, r.spec, f.builtin, r.created_at, r.revision, r.tests, r.actor, r.note";
+
 pub(super) fn framework_record(r: &impl Columns) -> Result<FrameworkRecord, StoreError> {
     let id = r.text("id")?;
     Ok(FrameworkRecord {
         def: format::decode_framework(&id, &r.text("spec")?)?,
         builtin: r.flag("builtin")?,
         created_at: r.text("created_at")?,
+        revision: r.int("revision")?,
+        tests: r.maybe_text("tests")?,
+        actor: r.maybe_text("actor")?,
+        note: r.maybe_text("note")?,
     })
 }
 
@@ -76,6 +85,7 @@ pub(super) fn session_meta(r: &impl Columns) -> Result<SessionMeta, StoreError> 
     Ok(SessionMeta {
         id: r.text("id")?,
         framework: r.text("framework")?,
+        framework_revision: r.int("framework_revision")?,
         version: r.int("version")?,
         created_at: r.text("created_at")?,
         created_ms: r.int("created_ms")?,

@@ -15,6 +15,9 @@ pub struct SessionSummary {
     #[schema(format = Uuid)]
     pub id: String,
     pub framework: String,
+    /// The revision of `framework` the session runs on.
+    #[schema(minimum = 1)]
+    pub framework_revision: i64,
     pub version: i64,
     #[schema(format = DateTime)]
     pub created_at: String,
@@ -107,6 +110,7 @@ impl From<&SessionSummaryRecord> for SessionSummary {
         SessionSummary {
             id: r.meta.id.clone(),
             framework: r.meta.framework.clone(),
+            framework_revision: r.meta.framework_revision,
             version: r.meta.version,
             created_at: r.meta.created_at.clone(),
             updated_at: r.meta.updated_at.clone(),

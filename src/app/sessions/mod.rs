@@ -13,7 +13,9 @@ use super::compute::explain_estimate;
 use super::error::AppError;
 use super::live::Notice;
 use super::rejection::Rejection;
-use super::session::{Change, Event, Session, SessionDecision, SessionMeta, Template};
+use super::session::{
+    Change, Event, RevisionSwitch, Session, SessionDecision, SessionMeta, Template,
+};
 use super::store::{Append, Commit, Delete, Erasing, LogEntry, PastDecision, SessionRecord};
 use super::work::Cost;
 use crate::explain::cost as units;
@@ -234,6 +236,7 @@ impl Service {
         let meta = SessionMeta {
             id: uuid::Uuid::now_v7().to_string(),
             framework: template.id().to_string(),
+            framework_revision: template.revision,
             version: 1,
             created_at: now.text.clone(),
             created_ms: now.ms,
@@ -246,12 +249,21 @@ impl Service {
             since: Vec::new(),
             decision: decision.clone(),
         };
+        let mut change = resolved.change;
+        // A replay from the creation starts on the revision it names (1 when absent).
+        if template.revision != 1 {
+            change.revision = Some(RevisionSwitch {
+                from: None,
+                to: template.revision,
+                deactivated: Vec::new(),
+            });
+        }
         let event = Event {
             version: 1,
             time: now.text.clone(),
             actor: resolved.actor,
             on_behalf_of: resolved.on_behalf_of,
-            change: resolved.change,
+            change,
             decision: decision.clone(),
         };
         let entry = Arc::new(Entry::new(meta, Arc::new(resolved.next), decision));
@@ -270,9 +282,8 @@ impl Service {
         let record = self.store.load(id).await?.ok_or_else(|| not_found(id))?;
         let template = self
             .frameworks
-            .template(&record.meta.framework)
-            .await?
-            .ok_or_else(|| AppError::MissingFramework(record.meta.framework.clone()))?;
+            .template_at(&record.meta.framework, record.meta.framework_revision)
+            .await?;
         // The last checkpoint, then the events after it: the same pure `apply` that made them.
         // Up to a thousand replayed events of a large session take milliseconds: off the async
         // workers, under the request's deadline.
@@ -558,16 +569,67 @@ impl Service {
     }
 }
 
+/// The templates, by revision, that a replay of a base and the changes after it needs: the
+/// base's revision (a checkpoint's, or the creation's) and every revision a change moves the
+/// session onto.
+#[derive(Clone, Debug)]
+pub(crate) struct Revisions {
+    /// The revision the replay starts on.
+    pub start: i64,
+    pub templates: std::collections::BTreeMap<i64, Arc<Template>>,
+}
+
+impl Revisions {
+    /// The template the replay starts on.
+    pub fn first(&self) -> &Template {
+        // `for_replay` always fetches the start revision.
+        &self.templates[&self.start]
+    }
+}
+
+impl Service {
+    /// The [`Revisions`] replaying `past` needs, read from the catalogue.
+    pub(crate) async fn revisions_for(&self, past: &PastDecision) -> Result<Revisions, AppError> {
+        let start = match &past.base {
+            Some(snapshot) => snapshot.framework_revision,
+            // From the creation: the revision it names (1 when absent).
+            None => past
+                .changes
+                .first()
+                .and_then(|c| c.revision.as_ref())
+                .map_or(1, |r| r.to),
+        };
+        let wanted = std::iter::once(start).chain(
+            past.changes
+                .iter()
+                .filter_map(|c| c.revision.as_ref().map(|r| r.to)),
+        );
+        let mut templates = std::collections::BTreeMap::new();
+        for revision in wanted {
+            if let std::collections::btree_map::Entry::Vacant(slot) = templates.entry(revision) {
+                slot.insert(
+                    self.frameworks
+                        .template_at(&past.framework, revision)
+                        .await?,
+                );
+            }
+        }
+        Ok(Revisions { start, templates })
+    }
+}
+
 /// The session of a past decision's version: its base (checkpoint or the template's initial
-/// state) and the changes after it, through the same [`Session::apply`] that made them.
-pub(crate) fn rebuild(template: &Template, past: &PastDecision) -> Result<Session, AppError> {
+/// state) and the changes after it, through the same [`Session::apply`] that made them; a
+/// change that moves the session onto another revision carries it there first
+/// ([`super::revise::carry`], the reading migration made).
+pub(crate) fn rebuild(revisions: &Revisions, past: &PastDecision) -> Result<Session, AppError> {
     let restore = |source| AppError::Restore {
         id: past.session_id.clone(),
         source,
     };
     let mut session = match &past.base {
-        Some(snapshot) => Session::restore(template, snapshot).map_err(restore)?,
-        None => Session::new(template),
+        Some(snapshot) => Session::restore(revisions.first(), snapshot).map_err(restore)?,
+        None => Session::new(revisions.first()),
     };
     for change in &past.changes {
         session = session.apply(change).map_err(restore)?;

@@ -41,6 +41,7 @@ use sqlx::{Postgres, Row, Transaction};
 use super::commit::{
     CommitBatch, Encoded, EncodedEvent, Fullness, InteractionJob, Queue, Searched, SessionJob,
 };
+use super::rows::FRAMEWORK_COLUMNS;
 use super::{format, rows};
 use crate::app::session::{Event, Labels};
 use crate::app::store::{
@@ -229,16 +230,9 @@ impl SessionStore for PgStore {
         // winner's commit and then does nothing.
         let mut tx = self.pool.begin().await?;
         for f in frameworks {
-            sqlx::query(
-                "INSERT INTO frameworks (id, spec, builtin, created_at) VALUES ($1, $2, $3, $4) \
-                 ON CONFLICT (id) DO NOTHING",
-            )
-            .bind(&f.def.id)
-            .bind(format::encode_framework(&f.def))
-            .bind(f.builtin)
-            .bind(&f.created_at)
-            .execute(&mut *tx)
-            .await?;
+            if insert_first(&mut tx, f).await? {
+                insert_revision(&mut tx, f).await?;
+            }
         }
         tx.commit().await?;
         Ok(())
@@ -255,30 +249,81 @@ impl SessionStore for PgStore {
         {
             return Ok(Insert::Duplicate);
         }
-        let done = sqlx::query(
-            "INSERT INTO frameworks (id, spec, builtin, created_at) VALUES ($1, $2, $3, $4) \
-             ON CONFLICT (id) DO NOTHING",
-        )
-        .bind(&f.def.id)
-        .bind(format::encode_framework(&f.def))
-        .bind(f.builtin)
-        .bind(&f.created_at)
-        .execute(&mut *tx)
-        .await?;
-        if done.rows_affected() == 0 {
-            // Rolled back with the claim.
-            return Ok(Insert::Exists);
+        // Returns from here on without a commit roll back with the claim.
+        if f.revision == 1 {
+            if !insert_first(&mut tx, f).await? {
+                return Ok(Insert::Exists);
+            }
+        } else {
+            // The row lock orders concurrent revisions: the second re-reads `revision` after
+            // the first commits and finds it moved.
+            let done =
+                sqlx::query("UPDATE frameworks SET revision = $2 WHERE id = $1 AND revision = $3")
+                    .bind(&f.def.id)
+                    .bind(f.revision)
+                    .bind(f.revision - 1)
+                    .execute(&mut *tx)
+                    .await?;
+            if done.rows_affected() == 0 {
+                let current: Option<i64> =
+                    sqlx::query_scalar("SELECT revision FROM frameworks WHERE id = $1")
+                        .bind(&f.def.id)
+                        .fetch_optional(&mut *tx)
+                        .await?;
+                return Ok(Insert::Stale {
+                    current: current.unwrap_or(0),
+                });
+            }
         }
+        insert_revision(&mut tx, f).await?;
         tx.commit().await?;
         Ok(Insert::Done)
     }
 
     async fn framework(&self, id: &str) -> Result<Option<FrameworkRecord>, StoreError> {
-        let row = sqlx::query("SELECT id, spec, builtin, created_at FROM frameworks WHERE id = $1")
-            .bind(id)
-            .fetch_optional(&self.pool)
-            .await?;
+        let row = sqlx::query(sqlx::AssertSqlSafe(format!(
+            "SELECT {FRAMEWORK_COLUMNS} FROM frameworks f JOIN framework_revisions r \
+             ON r.framework = f.id AND r.revision = f.revision WHERE f.id = $1"
+        )))
+        .bind(id)
+        .fetch_optional(&self.pool)
+        .await?;
         row.map(|r| rows::framework_record(&r)).transpose()
+    }
+
+    async fn framework_at(
+        &self,
+        id: &str,
+        revision: i64,
+    ) -> Result<Option<FrameworkRecord>, StoreError> {
+        let row = sqlx::query(sqlx::AssertSqlSafe(format!(
+            "SELECT {FRAMEWORK_COLUMNS} FROM frameworks f JOIN framework_revisions r \
+             ON r.framework = f.id WHERE f.id = $1 AND r.revision = $2"
+        )))
+        .bind(id)
+        .bind(revision)
+        .fetch_optional(&self.pool)
+        .await?;
+        row.map(|r| rows::framework_record(&r)).transpose()
+    }
+
+    async fn framework_revisions(
+        &self,
+        id: &str,
+        after: i64,
+        limit: u32,
+    ) -> Result<Vec<FrameworkRecord>, StoreError> {
+        let rows = sqlx::query(sqlx::AssertSqlSafe(format!(
+            "SELECT {FRAMEWORK_COLUMNS} FROM frameworks f JOIN framework_revisions r \
+             ON r.framework = f.id WHERE f.id = $1 AND r.revision > $2 \
+             ORDER BY r.revision LIMIT $3"
+        )))
+        .bind(id)
+        .bind(after)
+        .bind(i64::from(limit))
+        .fetch_all(&self.pool)
+        .await?;
+        rows.iter().map(rows::framework_record).collect()
     }
 
     async fn frameworks(
@@ -286,10 +331,11 @@ impl SessionStore for PgStore {
         after: Option<&str>,
         limit: u32,
     ) -> Result<Vec<FrameworkRecord>, StoreError> {
-        let rows = sqlx::query(
-            "SELECT id, spec, builtin, created_at FROM frameworks \
-             WHERE ($1::text IS NULL OR id > $1) ORDER BY id LIMIT $2",
-        )
+        let rows = sqlx::query(sqlx::AssertSqlSafe(format!(
+            "SELECT {FRAMEWORK_COLUMNS} FROM frameworks f JOIN framework_revisions r \
+             ON r.framework = f.id AND r.revision = f.revision \
+             WHERE ($1::text IS NULL OR f.id > $1) ORDER BY f.id LIMIT $2"
+        )))
         .bind(after)
         .bind(i64::from(limit))
         .fetch_all(&self.pool)
@@ -339,7 +385,8 @@ impl SessionStore for PgStore {
     async fn load(&self, id: &str) -> Result<Option<SessionRecord>, StoreError> {
         let mut tx = self.pool.begin_with(READ_SNAPSHOT).await?;
         let row = sqlx::query(
-            "SELECT s.id, s.framework, s.version, s.decision, s.created_at, s.created_ms, \
+            "SELECT s.id, s.framework, s.framework_revision, s.version, s.decision, s.created_at, \
+             s.created_ms, \
              s.updated_at, s.updated_ms, c.version AS checkpoint, c.snapshot \
              FROM sessions s JOIN checkpoints c ON c.session_id = s.id WHERE s.id = $1",
         )
@@ -439,7 +486,8 @@ impl SessionStore for PgStore {
             ListOrder::Updated => "s.updated_ms",
         };
         let mut q = sqlx::QueryBuilder::<Postgres>::new(
-            "SELECT s.id, s.framework, s.version, s.decision, s.created_at, s.created_ms, \
+            "SELECT s.id, s.framework, s.framework_revision, s.version, s.decision, s.created_at, \
+             s.created_ms, \
              s.updated_at, s.updated_ms, s.preferences, \
              (SELECT json_object_agg(l.key, l.value)::text FROM session_labels l \
               WHERE l.session_id = s.id) AS labels \
@@ -785,6 +833,46 @@ pub(super) async fn lock_versions(
     Ok(versions)
 }
 
+/// Inserts framework `f` (its `frameworks` row) in `tx` unless its id is taken: true when it was
+/// inserted.
+async fn insert_first(
+    tx: &mut Transaction<'_, Postgres>,
+    f: &FrameworkRecord,
+) -> Result<bool, StoreError> {
+    let done = sqlx::query(
+        "INSERT INTO frameworks (id, spec, builtin, created_at) VALUES ($1, $2, $3, $4) \
+         ON CONFLICT (id) DO NOTHING",
+    )
+    .bind(&f.def.id)
+    .bind(format::encode_framework(&f.def))
+    .bind(f.builtin)
+    .bind(&f.created_at)
+    .execute(&mut **tx)
+    .await?;
+    Ok(done.rows_affected() == 1)
+}
+
+/// Writes revision `f.revision` of framework `f` in `tx`.
+async fn insert_revision(
+    tx: &mut Transaction<'_, Postgres>,
+    f: &FrameworkRecord,
+) -> Result<(), StoreError> {
+    sqlx::query(
+        "INSERT INTO framework_revisions (framework, revision, spec, tests, actor, note, \
+         created_at) VALUES ($1, $2, $3, $4, $5, $6, $7)",
+    )
+    .bind(&f.def.id)
+    .bind(f.revision)
+    .bind(format::encode_framework(&f.def))
+    .bind(&f.tests)
+    .bind(&f.actor)
+    .bind(&f.note)
+    .bind(&f.created_at)
+    .execute(&mut **tx)
+    .await?;
+    Ok(())
+}
+
 /// Writes a new session's rows (not its event) in `tx`.
 async fn insert_session(
     tx: &mut Transaction<'_, Postgres>,
@@ -796,8 +884,8 @@ async fn insert_session(
     let searched = Searched::new(&session.decision);
     sqlx::query(
         "INSERT INTO sessions (id, framework, version, decision, created_at, created_ms, \
-         updated_at, updated_ms, status, selected, preferences) \
-         VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11)",
+         updated_at, updated_ms, status, selected, preferences, framework_revision) \
+         VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12)",
     )
     .bind(&m.id)
     .bind(&m.framework)
@@ -810,6 +898,7 @@ async fn insert_session(
     .bind(searched.status)
     .bind(searched.selected)
     .bind(format::encode_preferences(&session.snapshot.preferences))
+    .bind(m.framework_revision)
     .execute(&mut **tx)
     .await?;
     insert_labels(tx, &m.id, &session.snapshot.labels).await?;

@@ -30,6 +30,7 @@ use sqlx::{Row, Sqlite, Transaction};
 use super::commit::{
     CommitBatch, Encoded, EncodedEvent, Fullness, InteractionJob, Queue, Searched, SessionJob,
 };
+use super::rows::FRAMEWORK_COLUMNS;
 use super::{format, rows};
 use crate::app::session::{Event, Labels};
 use crate::app::store::{
@@ -185,6 +186,46 @@ async fn room_for(
     Ok(())
 }
 
+/// Inserts framework `f` (its `frameworks` row) in `tx` unless its id is taken: true when it was
+/// inserted.
+async fn insert_first(
+    tx: &mut Transaction<'_, Sqlite>,
+    f: &FrameworkRecord,
+) -> Result<bool, StoreError> {
+    let done = sqlx::query(
+        "INSERT INTO frameworks (id, spec, builtin, created_at) VALUES (?, ?, ?, ?) \
+         ON CONFLICT (id) DO NOTHING",
+    )
+    .bind(&f.def.id)
+    .bind(format::encode_framework(&f.def))
+    .bind(f.builtin)
+    .bind(&f.created_at)
+    .execute(&mut **tx)
+    .await?;
+    Ok(done.rows_affected() == 1)
+}
+
+/// Writes revision `f.revision` of framework `f` in `tx`.
+async fn insert_revision(
+    tx: &mut Transaction<'_, Sqlite>,
+    f: &FrameworkRecord,
+) -> Result<(), StoreError> {
+    sqlx::query(
+        "INSERT INTO framework_revisions (framework, revision, spec, tests, actor, note, \
+         created_at) VALUES (?, ?, ?, ?, ?, ?, ?)",
+    )
+    .bind(&f.def.id)
+    .bind(f.revision)
+    .bind(format::encode_framework(&f.def))
+    .bind(&f.tests)
+    .bind(&f.actor)
+    .bind(&f.note)
+    .bind(&f.created_at)
+    .execute(&mut **tx)
+    .await?;
+    Ok(())
+}
+
 /// Writes a new session's rows and its creation event in `tx` (a creation, or one feature of an
 /// interaction's).
 async fn insert_session(
@@ -200,8 +241,8 @@ async fn insert_session(
     let searched = Searched::new(&session.decision);
     sqlx::query(
         "INSERT INTO sessions (id, framework, version, snapshot, decision, created_at, \
-         created_ms, updated_at, status, selected, updated_ms, preferences) \
-         VALUES (?, ?, ?, '', ?, ?, ?, ?, ?, ?, ?, ?)",
+         created_ms, updated_at, status, selected, updated_ms, preferences, framework_revision) \
+         VALUES (?, ?, ?, '', ?, ?, ?, ?, ?, ?, ?, ?, ?)",
     )
     .bind(&m.id)
     .bind(&m.framework)
@@ -214,6 +255,7 @@ async fn insert_session(
     .bind(searched.selected)
     .bind(m.updated_ms)
     .bind(format::encode_preferences(&session.snapshot.preferences))
+    .bind(m.framework_revision)
     .execute(&mut **tx)
     .await?;
     insert_labels(tx, &m.id, &session.snapshot.labels).await?;
@@ -247,15 +289,9 @@ impl SessionStore for SqliteStore {
     async fn ensure_frameworks(&self, frameworks: &[FrameworkRecord]) -> Result<(), StoreError> {
         let mut tx = self.pool.begin().await?;
         for f in frameworks {
-            sqlx::query(
-                "INSERT OR IGNORE INTO frameworks (id, spec, builtin, created_at) VALUES (?, ?, ?, ?)",
-            )
-            .bind(&f.def.id)
-            .bind(format::encode_framework(&f.def))
-            .bind(f.builtin)
-            .bind(&f.created_at)
-            .execute(&mut *tx)
-            .await?;
+            if insert_first(&mut tx, f).await? {
+                insert_revision(&mut tx, f).await?;
+            }
         }
         tx.commit().await?;
         Ok(())
@@ -266,26 +302,36 @@ impl SessionStore for SqliteStore {
         f: &FrameworkRecord,
         remember: Option<&Remember>,
     ) -> Result<Insert, StoreError> {
-        let spec = format::encode_framework(&f.def);
         let mut tx = self.pool.begin_with("BEGIN IMMEDIATE").await?;
         if let Some(r) = remember
             && holds_live(&mut tx, r).await?
         {
             return Ok(Insert::Duplicate);
         }
-        let done = sqlx::query(
-            "INSERT INTO frameworks (id, spec, builtin, created_at) VALUES (?, ?, ?, ?) \
-             ON CONFLICT (id) DO NOTHING",
-        )
-        .bind(&f.def.id)
-        .bind(spec)
-        .bind(f.builtin)
-        .bind(&f.created_at)
-        .execute(&mut *tx)
-        .await?;
-        if done.rows_affected() == 0 {
-            return Ok(Insert::Exists);
+        if f.revision == 1 {
+            if !insert_first(&mut tx, f).await? {
+                return Ok(Insert::Exists);
+            }
+        } else {
+            let done =
+                sqlx::query("UPDATE frameworks SET revision = ? WHERE id = ? AND revision = ?")
+                    .bind(f.revision)
+                    .bind(&f.def.id)
+                    .bind(f.revision - 1)
+                    .execute(&mut *tx)
+                    .await?;
+            if done.rows_affected() == 0 {
+                let current: Option<i64> =
+                    sqlx::query_scalar("SELECT revision FROM frameworks WHERE id = ?")
+                        .bind(&f.def.id)
+                        .fetch_optional(&mut *tx)
+                        .await?;
+                return Ok(Insert::Stale {
+                    current: current.unwrap_or(0),
+                });
+            }
         }
+        insert_revision(&mut tx, f).await?;
         if let Some(r) = remember {
             store_remembered(&mut tx, r).await?;
         }
@@ -294,11 +340,49 @@ impl SessionStore for SqliteStore {
     }
 
     async fn framework(&self, id: &str) -> Result<Option<FrameworkRecord>, StoreError> {
-        let row = sqlx::query("SELECT id, spec, builtin, created_at FROM frameworks WHERE id = ?")
-            .bind(id)
-            .fetch_optional(&self.pool)
-            .await?;
+        let row = sqlx::query(sqlx::AssertSqlSafe(format!(
+            "SELECT {FRAMEWORK_COLUMNS} FROM frameworks f JOIN framework_revisions r \
+             ON r.framework = f.id AND r.revision = f.revision WHERE f.id = ?"
+        )))
+        .bind(id)
+        .fetch_optional(&self.pool)
+        .await?;
         row.map(|r| rows::framework_record(&r)).transpose()
+    }
+
+    async fn framework_at(
+        &self,
+        id: &str,
+        revision: i64,
+    ) -> Result<Option<FrameworkRecord>, StoreError> {
+        let row = sqlx::query(sqlx::AssertSqlSafe(format!(
+            "SELECT {FRAMEWORK_COLUMNS} FROM frameworks f JOIN framework_revisions r \
+             ON r.framework = f.id WHERE f.id = ? AND r.revision = ?"
+        )))
+        .bind(id)
+        .bind(revision)
+        .fetch_optional(&self.pool)
+        .await?;
+        row.map(|r| rows::framework_record(&r)).transpose()
+    }
+
+    async fn framework_revisions(
+        &self,
+        id: &str,
+        after: i64,
+        limit: u32,
+    ) -> Result<Vec<FrameworkRecord>, StoreError> {
+        let rows = sqlx::query(sqlx::AssertSqlSafe(format!(
+            "SELECT {FRAMEWORK_COLUMNS} FROM frameworks f JOIN framework_revisions r \
+             ON r.framework = f.id WHERE f.id = ? AND r.revision > ? \
+             ORDER BY r.revision LIMIT ?"
+        )))
+        .bind(id)
+        .bind(after)
+        .bind(limit)
+        .fetch_all(&self.pool)
+        .await?;
+        rows.iter().map(rows::framework_record).collect()
     }
 
     async fn frameworks(
@@ -306,10 +390,11 @@ impl SessionStore for SqliteStore {
         after: Option<&str>,
         limit: u32,
     ) -> Result<Vec<FrameworkRecord>, StoreError> {
-        let rows = sqlx::query(
-            "SELECT id, spec, builtin, created_at FROM frameworks \
-             WHERE (?1 IS NULL OR id > ?1) ORDER BY id LIMIT ?2",
-        )
+        let rows = sqlx::query(sqlx::AssertSqlSafe(format!(
+            "SELECT {FRAMEWORK_COLUMNS} FROM frameworks f JOIN framework_revisions r \
+             ON r.framework = f.id AND r.revision = f.revision \
+             WHERE (?1 IS NULL OR f.id > ?1) ORDER BY f.id LIMIT ?2"
+        )))
         .bind(after)
         .bind(limit)
         .fetch_all(&self.pool)
@@ -350,7 +435,8 @@ impl SessionStore for SqliteStore {
         // One read transaction: the checkpoint and the events after it belong together.
         let mut tx = self.pool.begin().await?;
         let row = sqlx::query(
-            "SELECT s.id, s.framework, s.version, s.decision, s.created_at, s.created_ms, \
+            "SELECT s.id, s.framework, s.framework_revision, s.version, s.decision, s.created_at, \
+             s.created_ms, \
              s.updated_at, s.updated_ms, c.version AS checkpoint, c.snapshot \
              FROM sessions s JOIN checkpoints c ON c.session_id = s.id WHERE s.id = ?",
         )
@@ -471,7 +557,8 @@ impl SessionStore for SqliteStore {
             ListOrder::Updated => "s.updated_ms",
         };
         let mut q = sqlx::QueryBuilder::<Sqlite>::new(
-            "SELECT s.id, s.framework, s.version, s.decision, s.created_at, s.created_ms, \
+            "SELECT s.id, s.framework, s.framework_revision, s.version, s.decision, s.created_at, \
+             s.created_ms, \
              s.updated_at, s.updated_ms, s.preferences, \
              (SELECT json_group_object(l.key, l.value) FROM session_labels l \
               WHERE l.session_id = s.id) AS labels \
