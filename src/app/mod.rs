@@ -12,6 +12,7 @@ pub mod history;
 pub mod idempotency;
 pub mod live;
 pub mod rejection;
+pub mod revise;
 pub mod service;
 pub mod session;
 pub mod sessions;
