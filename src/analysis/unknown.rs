@@ -271,6 +271,19 @@ pub fn completions(
     })
 }
 
+impl Completions {
+    /// The distinct outcomes, in the order [`Completions::outcome_index`] numbers them.
+    pub fn distinct(&self) -> &[Outcome] {
+        &self.distinct
+    }
+
+    /// The index into [`Completions::distinct`] of completion `completion`'s outcome (bit k =
+    /// `enumerated[k]` active); `None` beyond the completions.
+    pub fn outcome_index(&self, completion: usize) -> Option<usize> {
+        self.table.get(completion).map(|&i| usize::from(i))
+    }
+}
+
 /// The probability of each completion under independent priors `p`: built one unknown at a time,
 /// each step doubling the table.
 fn weights(p: &[f64]) -> Vec<f64> {

@@ -10,6 +10,7 @@ pub mod error;
 pub mod frameworks;
 pub mod history;
 pub mod idempotency;
+pub mod impact;
 pub mod live;
 pub mod rejection;
 pub mod revise;
