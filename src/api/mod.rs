@@ -7,6 +7,7 @@ pub mod change;
 pub mod dto;
 pub mod evaluate;
 pub mod framework;
+pub mod impact;
 pub mod interaction;
 pub mod limits;
 pub mod picture;

@@ -12,6 +12,7 @@
 //! analysis' Gray-code plan, recording each pattern's outcome), walked once per revision; the
 //! two tables are then compared pattern by pattern on the union of both revisions' observations.
 
+use super::cache::Entry;
 use super::compute::Estimate;
 use super::error::AppError;
 use super::rejection::{RejectKind, Rejection};
@@ -403,11 +404,11 @@ impl Service {
     /// work; the explanations of the changed decisions and the patterns are estimated from it
     /// and admitted like every heavy computation ([`super::compute::admit`]).
     /// `session_filter` picks, among the listed sessions, those the impact is about (e.g. those
-    /// on revision `from`).
+    /// on revision `from`); the others are left out of the page.
     pub async fn impact<E: Send + 'static>(
         &self,
         query: ImpactQuery,
-        session_filter: impl Fn(&Session) -> bool + Send + 'static,
+        session_filter: impl Fn(&Entry) -> bool + Send + 'static,
         explain: fn(&Session, &Session) -> E,
     ) -> Result<Impact<E>, AppError> {
         let mut filter = query.filter.clone();
@@ -447,7 +448,7 @@ impl Service {
                         if interrupted() {
                             break;
                         }
-                        if !session_filter(&entry.session) {
+                        if !session_filter(entry) {
                             continue;
                         }
                         let p =

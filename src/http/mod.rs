@@ -18,6 +18,7 @@ pub mod extract;
 pub mod frameworks;
 pub mod head;
 pub mod idempotency;
+pub mod impact;
 pub mod interactions;
 pub mod metrics;
 pub mod ops;
@@ -296,6 +297,7 @@ fn routes() -> OpenApiRouter<AppState> {
         .routes(routes!(change::what_if))
         .routes(routes!(frameworks::create, frameworks::list))
         .routes(routes!(frameworks::get))
+        .routes(routes!(impact::impact))
         .routes(routes!(sessions::create, sessions::list))
         .routes(routes!(sessions::get, sessions::patch, sessions::delete))
         .routes(routes!(sessions::decision))
