@@ -20,6 +20,7 @@ mod examples;
 mod explain;
 mod history;
 mod hostile;
+mod impact;
 mod interactions;
 mod interchange;
 mod layering;

@@ -185,7 +185,7 @@ impl From<SessionImpact<ChangeExplanationView>> for SessionImpactView {
 
 /// A pattern's outcome: the option selected alone, or the tied options.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-pub struct OutcomeView {
+pub struct PatternOutcomeView {
     /// The option chosen alone; null for a tie.
     #[schema(required = true)]
     pub selected: Option<String>,
@@ -193,14 +193,14 @@ pub struct OutcomeView {
     pub tied: Vec<String>,
 }
 
-impl From<&PatternOutcome> for OutcomeView {
+impl From<&PatternOutcome> for PatternOutcomeView {
     fn from(o: &PatternOutcome) -> Self {
         match o {
-            PatternOutcome::Selected(id) => OutcomeView {
+            PatternOutcome::Selected(id) => PatternOutcomeView {
                 selected: Some(id.clone()),
                 tied: Vec::new(),
             },
-            PatternOutcome::Tie(tied) => OutcomeView {
+            PatternOutcome::Tie(tied) => PatternOutcomeView {
                 selected: None,
                 tied: tied.clone(),
             },
@@ -211,8 +211,8 @@ impl From<&PatternOutcome> for OutcomeView {
 /// Patterns going from one outcome to another.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct TransitionView {
-    pub before: OutcomeView,
-    pub after: OutcomeView,
+    pub before: PatternOutcomeView,
+    pub after: PatternOutcomeView,
     pub patterns: u64,
 }
 
@@ -220,8 +220,8 @@ pub struct TransitionView {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct PatternChangeView {
     pub active: Vec<String>,
-    pub before: OutcomeView,
-    pub after: OutcomeView,
+    pub before: PatternOutcomeView,
+    pub after: PatternOutcomeView,
 }
 
 /// The impact over every activation pattern of the observations, on each revision's initial
