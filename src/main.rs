@@ -48,6 +48,9 @@ enum Command {
     /// Run framework test suites (`mupqbaf-suite/1` files): exit 0 when every case passes, 1 on a
     /// failure, 2 when a suite cannot be read.
     Test(cli::test::TestArgs),
+    /// What a framework revision would change: every pattern of the observations and, with
+    /// `--database`, the stored sessions whose decision would change (exit 2 on a problem).
+    Impact(cli::impact::ImpactArgs),
     /// Run the REST service (embedded SQLite; see `--help` for the flags and their env vars).
     Serve(mupqbaf::http::cli::ServeArgs),
     /// Print the OpenAPI document (the committed `openapi/openapi.json` is its output).
@@ -78,6 +81,7 @@ fn main() -> ExitCode {
         Command::Convert(args) => cli::convert::run(&args),
         Command::Analyze(args) => cli::analyze::run(args),
         Command::Test(args) => cli::test::run(&args),
+        Command::Impact(args) => run_impact(&args),
         Command::Serve(args) => mupqbaf::http::cli::serve(&args),
         Command::Openapi => {
             print!("{}", mupqbaf::http::openapi_json());
@@ -85,6 +89,44 @@ fn main() -> ExitCode {
         }
         Command::Healthcheck { listen } => mupqbaf::http::cli::healthcheck(&listen),
     }
+}
+
+/// `impact`: offline over two files, or over a database's sessions (opened here: the CLI
+/// modules do not reach the store).
+fn run_impact(args: &cli::impact::ImpactArgs) -> ExitCode {
+    let Some(database) = &args.database else {
+        return cli::finish(cli::impact::offline(args));
+    };
+    let runtime = match tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+    {
+        Ok(r) => r,
+        Err(e) => {
+            return cli::finish(Err(Rejection::new(
+                mupqbaf::app::RejectKind::UnreadableInput,
+                format!("cannot start the runtime: {e}"),
+            )));
+        }
+    };
+    let result = runtime.block_on(async {
+        let settings = mupqbaf::store::PgSettings {
+            pool_size: 2,
+            ..Default::default()
+        };
+        let store = mupqbaf::store::open(database, &settings)
+            .await
+            .map_err(|e| {
+                Rejection::new(
+                    mupqbaf::app::RejectKind::UnreadableInput,
+                    format!("cannot open {}: {e}", database.display()),
+                )
+                .with_field("--database")
+            })?;
+        let app = mupqbaf::app::Service::new(store, 0);
+        cli::impact::with_database(args, &app).await
+    });
+    cli::finish(result)
 }
 
 /// A stateless interaction answer: every feature's decision from its built-in framework.

@@ -357,3 +357,102 @@ async fn bad_bodies_are_refused_naming_the_field() {
         .await;
     assert_eq!(r.problem(422)["field"], "label");
 }
+
+/// `mupqbaf impact` with its arguments: (exit code, stdout, stderr).
+fn mupqbaf_impact(args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mupqbaf"))
+        .arg("impact")
+        .args(args)
+        .output()
+        .expect("the binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[tokio::test]
+async fn the_command_line_reports_what_the_endpoint_reports() {
+    // The test keeps the database: the command reads it after the server stops.
+    let db = database::TestDb::new();
+    let s = Server::builder().at(db.path()).start().await;
+    seed(&s).await;
+    let report = impact(&s, "", json!({"candidate": candidate("frailty-repeat")})).await;
+    let dir = tempfile::tempdir().unwrap();
+    let (old_file, new_file) = (dir.path().join("old.json"), dir.path().join("new.json"));
+    std::fs::write(&old_file, frailty().to_string()).unwrap();
+    std::fs::write(&new_file, candidate("frailty-repeat").to_string()).unwrap();
+    let (old_file, new_file) = (old_file.to_str().unwrap(), new_file.to_str().unwrap());
+    let database = db.path().to_str().unwrap().to_string();
+    // The embedded database has one process at a time.
+    s.stop().await;
+
+    // Offline, two files: the pattern table, the same counts.
+    let (code, out, err) = mupqbaf_impact(&[old_file, new_file]);
+    assert_eq!(code, 0, "{err}");
+    let p = &report["patterns"];
+    assert!(
+        out.starts_with(&format!("{} of {} patterns", p["changed"], p["patterns"])),
+        "{out}"
+    );
+    let (code, out, _) = mupqbaf_impact(&[old_file, new_file, "--json"]);
+    assert_eq!(code, 0);
+    let offline: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(&offline["patterns"], p);
+
+    // With the database: the same sessions change, each printed with its sentence.
+    let (code, out, err) = mupqbaf_impact(&[
+        "frailty-repeat@1",
+        new_file,
+        "--database",
+        &database,
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let stored: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(stored["changed"], report["changed"]);
+    assert_eq!(stored["not_carried"], report["not_carried"]);
+    let (code, out, err) = mupqbaf_impact(&["frailty-repeat@1", new_file, "--database", &database]);
+    assert_eq!(code, 0, "{err}");
+    for id in report["changed"].as_array().unwrap() {
+        let line = out
+            .lines()
+            .find(|l| l.contains(id.as_str().unwrap()))
+            .unwrap_or_else(|| panic!("{id} in {out}"));
+        assert!(line.contains("would"), "{line}");
+    }
+    let changed_lines = out
+        .lines()
+        .filter(|l| l.contains(" -> ") && l.contains('['))
+        .count();
+    assert_eq!(
+        changed_lines,
+        report["changed"].as_array().unwrap().len(),
+        "{out}"
+    );
+    // A label filter, as the endpoint's.
+    let (code, out, _) = mupqbaf_impact(&[
+        "frailty-repeat@1",
+        new_file,
+        "--database",
+        &database,
+        "--label",
+        "room=C",
+        "--json",
+    ]);
+    assert_eq!(code, 0);
+    let only_c: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(only_c["sessions"].as_array().unwrap().len(), 1);
+    assert_eq!(only_c["not_carried"], report["not_carried"]);
+    // A revision that does not exist: the problem names the argument, exit 2.
+    let (code, _, err) = mupqbaf_impact(&[
+        "frailty-repeat@1",
+        "frailty-repeat@9",
+        "--database",
+        &database,
+    ]);
+    assert_eq!(code, 2);
+    let problem: Value = serde_json::from_str(&err).unwrap();
+    assert_eq!(problem["field"], "NEW");
+}

@@ -7,6 +7,7 @@ use mupqbaf::app::Rejection;
 
 pub mod analyze;
 pub mod convert;
+pub mod impact;
 pub mod test;
 pub mod unknowns;
 
