@@ -153,7 +153,10 @@ async fn main() {
         .collect();
     let t = Instant::now();
     // Sixteen writers at once, so the group commit batches them.
-    let chunks: Vec<Vec<CreateSession>> = bodies.chunks(sessions.div_ceil(16)).map(<[_]>::to_vec).collect();
+    let chunks: Vec<Vec<CreateSession>> = bodies
+        .chunks(sessions.div_ceil(16))
+        .map(<[_]>::to_vec)
+        .collect();
     let mut tasks = Vec::new();
     for chunk in chunks {
         let (app, from) = (app.clone(), from.clone());
