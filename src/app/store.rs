@@ -282,6 +282,8 @@ pub enum ListOrder {
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct SessionFilter {
     pub framework: Option<String>,
+    /// Sessions running on this revision of `framework`.
+    pub framework_revision: Option<i64>,
     /// Labels the session must carry with exactly these values.
     pub labels: Vec<(String, String)>,
     pub status: Option<DecisionStatus>,

@@ -18,6 +18,7 @@ pub mod extract;
 pub mod frameworks;
 pub mod head;
 pub mod idempotency;
+pub mod impact;
 pub mod interactions;
 pub mod metrics;
 pub mod ops;
@@ -298,6 +299,7 @@ fn routes() -> OpenApiRouter<AppState> {
         .routes(routes!(frameworks::get))
         .routes(routes!(frameworks::revisions))
         .routes(routes!(frameworks::tests))
+        .routes(routes!(impact::impact))
         .routes(routes!(sessions::create, sessions::list))
         .routes(routes!(sessions::get, sessions::patch, sessions::delete))
         .routes(routes!(sessions::decision))

@@ -68,6 +68,10 @@ pub enum SessionInclude {
 pub struct SessionQuery {
     /// Only sessions of this framework.
     pub framework: Option<String>,
+    /// With `framework`: only sessions running on this revision of it (e.g. those not yet
+    /// migrated).
+    #[param(value_type = Option<u64>, minimum = 1)]
+    pub framework_revision: Option<String>,
     /// `key=value`: only sessions carrying this label with this value. Repeat the parameter for
     /// several (`label=room=3B&label=robot=tiago-2`): all must match; at most 16.
     #[serde(default)]
@@ -115,8 +119,24 @@ impl SessionQuery {
                 ));
             }
         };
+        let framework_revision = match self.framework_revision.as_deref() {
+            None => None,
+            Some(_) if self.framework.is_none() => {
+                return Err(Problem::invalid(
+                    "framework_revision",
+                    "framework_revision needs framework: revisions are numbered per framework",
+                ));
+            }
+            Some(raw) => Some(raw.parse::<i64>().ok().filter(|&n| n >= 1).ok_or_else(|| {
+                Problem::invalid(
+                    "framework_revision",
+                    format!("framework_revision is a whole number from 1, not {raw:?}"),
+                )
+            })?),
+        };
         Ok(SessionFilter {
             framework: self.framework.clone(),
+            framework_revision,
             labels,
             status,
             selected: self.selected.clone(),
@@ -165,7 +185,7 @@ fn cursor_scope(filter: &SessionFilter) -> Option<String> {
     if *filter == legacy {
         return None;
     }
-    let canonical = serde_json::json!([
+    let mut canonical = serde_json::json!([
         filter.framework,
         filter.labels,
         // As the store names them, so cursors made before keep their scope.
@@ -177,6 +197,10 @@ fn cursor_scope(filter: &SessionFilter) -> Option<String> {
         filter.updated_after_ms,
         filter.updated_before_ms,
     ]);
+    // Appended only when given, so cursors made before it keep their scope.
+    if let (Some(r), Some(list)) = (filter.framework_revision, canonical.as_array_mut()) {
+        list.push(serde_json::json!({ "framework_revision": r }));
+    }
     let order = match filter.order {
         ListOrder::Created => 'c',
         ListOrder::Updated => 'u',

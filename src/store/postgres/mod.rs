@@ -496,6 +496,9 @@ impl SessionStore for PgStore {
         if let Some(f) = &filter.framework {
             q.push(" AND s.framework = ").push_bind(f.clone());
         }
+        if let Some(r) = filter.framework_revision {
+            q.push(" AND s.framework_revision = ").push_bind(r);
+        }
         if let Some(status) = filter.status {
             q.push(" AND s.status = ")
                 .push_bind(format::status_text(status));
