@@ -25,6 +25,7 @@ mod interactions;
 mod interchange;
 mod layering;
 mod limits;
+mod migration;
 mod paper;
 mod picture_size;
 mod pictures;

@@ -352,6 +352,18 @@ pub struct SessionView {
     pub decision: SessionDecision,
 }
 
+/// A session's move onto a framework revision, as its event records it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct MigrationEventView {
+    /// The revision it ran on (absent for a creation).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub from: Option<i64>,
+    pub to: i64,
+    /// Arguments the new revision no longer has, which the migration deactivated.
+    pub deactivated: Vec<String>,
+}
+
 /// One entry of `GET /v1/sessions/{id}/events`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct EventView {
@@ -367,11 +379,16 @@ pub struct EventView {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(nullable = false)]
     pub on_behalf_of: Option<String>,
-    /// `created` (version 1) or `changed`.
+    /// `created` (version 1), `changed`, or `migrated` (moved onto another framework revision:
+    /// `migration` says from which to which).
     #[schema(example = "changed")]
     pub kind: String,
     /// The accepted change set (the creation body as a change set for version 1).
     pub change: ChangeSet,
+    /// A `migrated` event's move, and a creation's revision when it is not 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(nullable = false)]
+    pub migration: Option<MigrationEventView>,
     /// The decision it led to.
     pub decision: SessionDecision,
     /// The change in words, one line, with argument labels and user names (computed when served).
@@ -433,8 +450,18 @@ impl EventView {
             time: e.time.clone(),
             actor: e.actor.clone(),
             on_behalf_of: e.on_behalf_of.clone(),
-            kind: if e.version == 1 { "created" } else { "changed" }.into(),
+            kind: match (&e.change.revision, e.version) {
+                (_, 1) => "created",
+                (Some(r), _) if r.from.is_some() => "migrated",
+                _ => "changed",
+            }
+            .into(),
             change: ChangeSet::from_change(&e.change, e.actor.clone()),
+            migration: e.change.revision.as_ref().map(|r| MigrationEventView {
+                from: r.from,
+                to: r.to,
+                deactivated: r.deactivated.clone(),
+            }),
             decision: (&e.decision).into(),
             description,
             explanation: None,
@@ -925,7 +952,9 @@ fn apply_problem(e: ApplyError) -> Rejection {
         ApplyError::Unknown { field, id } => {
             Rejection::invalid(field, format!("unknown argument {id:?}")).with_argument(id)
         }
-        e @ ApplyError::Revision { .. } => Rejection::invalid("revision", e.to_string()),
+        e @ (ApplyError::Revision { .. } | ApplyError::Carry { .. }) => {
+            Rejection::invalid("revision", e.to_string())
+        }
     }
 }
 

@@ -39,6 +39,17 @@ impl Names {
         names
     }
 
+    /// Also the words of another revision's arguments the names do not have (those a migration
+    /// deactivated are named by the revision that had them).
+    pub fn also(&mut self, def: &FrameworkDef) {
+        for a in def.options.iter().chain(&def.arguments) {
+            if !self.arguments.contains_key(&a.id) {
+                self.arguments
+                    .insert(a.id.clone(), (a.label.clone(), a.owner.clone()));
+            }
+        }
+    }
+
     fn learn(&mut self, a: &ArgumentDef) {
         self.arguments
             .insert(a.id.clone(), (a.label.clone(), a.owner.clone()));
@@ -134,6 +145,24 @@ fn number(x: f64) -> String {
 /// The clauses saying what `change` does; `before` holds τ before it.
 fn clauses(change: &Change, names: &Names, before: &Scores) -> Vec<String> {
     let mut out = Vec::new();
+    // Issue 24: "framework revised r1 → r2; no longer in the framework: …".
+    if let Some(switch) = &change.revision {
+        match switch.from {
+            Some(from) => out.push(format!("framework revised r{from} → r{}", switch.to)),
+            None => out.push(format!("on framework revision r{}", switch.to)),
+        }
+        if !switch.deactivated.is_empty() {
+            let labels: Vec<String> = switch
+                .deactivated
+                .iter()
+                .map(|id| names.argument(id))
+                .collect();
+            out.push(format!(
+                "no longer in the framework, so deactivated: {}",
+                join(&labels)
+            ));
+        }
+    }
     if let Some(args) = change.add_arguments.as_ref().filter(|a| !a.is_empty()) {
         let labels: Vec<String> = args.iter().map(|a| names.argument(&a.id)).collect();
         out.push(format!(

@@ -90,7 +90,19 @@ impl Service {
             .frameworks
             .template_at(&entry.meta.framework, entry.meta.framework_revision)
             .await?;
-        let names = Names::new(&template.def, entry.session.added_arguments());
+        let mut names = Names::new(&template.def, entry.session.added_arguments());
+        let earlier: std::collections::BTreeSet<i64> = events
+            .iter()
+            .filter_map(|e| e.change.revision.as_ref().and_then(|r| r.from))
+            .filter(|&r| r != template.revision)
+            .collect();
+        for revision in earlier {
+            let other = self
+                .frameworks
+                .template_at(&entry.meta.framework, revision)
+                .await?;
+            names.also(&other.def);
+        }
         let mut scores = Scores::new(&names);
         let first = events.iter().map(|e| e.version).min().unwrap_or(0);
         let scored = events.iter().any(|e| e.change.base_scores.is_some());

@@ -311,6 +311,9 @@ pub enum ApplyError {
     Unknown { field: &'static str, id: String },
     #[error("the change moves the session onto revision {to}, but it is applied on revision {on}")]
     Revision { to: i64, on: i64 },
+    /// A recorded migration whose state no longer carries onto its revision.
+    #[error("the session cannot be carried onto revision {to}: {why}")]
+    Carry { to: i64, why: String },
 }
 
 /// A session's live state: its (possibly extended) framework and the evaluation state.

@@ -21,6 +21,7 @@ pub mod idempotency;
 pub mod impact;
 pub mod interactions;
 pub mod metrics;
+pub mod migrate;
 pub mod ops;
 pub mod pictures;
 pub mod request_id;
@@ -299,6 +300,8 @@ fn routes() -> OpenApiRouter<AppState> {
         .routes(routes!(frameworks::get))
         .routes(routes!(frameworks::revisions))
         .routes(routes!(frameworks::tests))
+        .routes(routes!(migrate::migrate_framework))
+        .routes(routes!(migrate::migrate_session))
         .routes(routes!(impact::impact))
         .routes(routes!(sessions::create, sessions::list))
         .routes(routes!(sessions::get, sessions::patch, sessions::delete))

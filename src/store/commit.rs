@@ -295,6 +295,8 @@ pub(super) struct Encoded {
     pub(super) labels_json: Option<String>,
     /// All preference rows after the change (JSON), when it changed them.
     pub(super) preferences: Option<String>,
+    /// The framework revision the change moves the session onto (a migration).
+    pub(super) framework_revision: Option<i64>,
     pub(super) event: EncodedEvent,
     pub(super) remember: Option<Remember>,
 }
@@ -311,6 +313,7 @@ impl Encoded {
             labels: c.labels.clone(),
             labels_json: c.labels.as_ref().map(format::encode_labels),
             preferences: c.preferences.as_ref().map(format::encode_preferences),
+            framework_revision: c.event.change.revision.as_ref().map(|r| r.to),
             event,
             remember: c.remember.clone(),
         }

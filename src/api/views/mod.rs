@@ -6,5 +6,6 @@ pub mod decisions;
 pub mod erasures;
 pub mod frameworks;
 pub mod interactions;
+pub mod migrations;
 pub mod sessions;
 pub mod stream;

@@ -14,7 +14,7 @@ use super::error::AppError;
 use super::live::Notice;
 use super::rejection::Rejection;
 use super::session::{
-    Change, Event, RevisionSwitch, Session, SessionDecision, SessionMeta, Template,
+    ApplyError, Change, Event, RevisionSwitch, Session, SessionDecision, SessionMeta, Template,
 };
 use super::store::{Append, Commit, Delete, Erasing, LogEntry, PastDecision, SessionRecord};
 use super::work::Cost;
@@ -24,6 +24,7 @@ use crate::explain::{ExplainOptions, Explanation, explain_decision};
 mod change;
 mod interactions;
 pub mod membership;
+pub mod migrate;
 pub mod rules;
 
 pub use crate::app::idempotency::{Begin, Claim, Committing, Idempotent, Outcome, Write};
@@ -138,6 +139,11 @@ fn replay_weight(change: &Change, next: &Session) -> u64 {
 /// per change stay within the change's own size, amortised), or when [`MAX_REPLAY`] events would
 /// otherwise follow it.
 fn after(since: SinceCheckpoint, change: &Change, next: &Session) -> Option<SinceCheckpoint> {
+    // A migration writes a checkpoint on its new revision, so a session's load never replays
+    // across revisions (only a past decision's rebuild does, through `rebuild`).
+    if change.revision.is_some() {
+        return None;
+    }
     let next_since = SinceCheckpoint {
         events: since.events + 1,
         weight: since.weight + replay_weight(change, next),
@@ -419,6 +425,7 @@ impl Service {
         let since = since.unwrap_or_default();
         let meta = SessionMeta {
             version: version + 1,
+            framework_revision: resolved.next.revision(),
             updated_at: now.text.clone(),
             updated_ms: now.ms,
             ..current.meta.clone()
@@ -632,6 +639,21 @@ pub(crate) fn rebuild(revisions: &Revisions, past: &PastDecision) -> Result<Sess
         None => Session::new(revisions.first()),
     };
     for change in &past.changes {
+        if let Some(switch) = &change.revision
+            && switch.to != session.revision()
+        {
+            let to = revisions.templates.get(&switch.to).ok_or_else(|| {
+                AppError::MissingFramework(format!("{} revision {}", past.framework, switch.to))
+            })?;
+            session = super::revise::carry(&session, to)
+                .map_err(|r| {
+                    restore(ApplyError::Carry {
+                        to: switch.to,
+                        why: r.detail,
+                    })
+                })?
+                .session;
+        }
         session = session.apply(change).map_err(restore)?;
     }
     Ok(session)

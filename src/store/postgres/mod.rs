@@ -936,7 +936,8 @@ async fn update_locked(
 ) -> Result<(), StoreError> {
     sqlx::query(
         "UPDATE sessions SET version = $1, decision = $2, updated_at = $3, status = $4, \
-         selected = $5, updated_ms = $6, preferences = COALESCE($7, preferences) \
+         selected = $5, updated_ms = $6, preferences = COALESCE($7, preferences), \
+         framework_revision = COALESCE($9, framework_revision) \
          WHERE id = $8",
     )
     .bind(version)
@@ -947,6 +948,7 @@ async fn update_locked(
     .bind(c.updated_ms)
     .bind(&c.preferences)
     .bind(id)
+    .bind(c.framework_revision)
     .execute(&mut **tx)
     .await?;
     if let Some(snapshot) = &c.checkpoint {

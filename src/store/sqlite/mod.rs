@@ -906,7 +906,8 @@ async fn append_in(
     let version = expected_version + 1;
     let updated = sqlx::query(
         "UPDATE sessions SET version = ?, decision = ?, updated_at = ?, status = ?, \
-         selected = ?, updated_ms = ?, preferences = COALESCE(?, preferences) \
+         selected = ?, updated_ms = ?, preferences = COALESCE(?, preferences), \
+         framework_revision = COALESCE(?, framework_revision) \
          WHERE id = ? AND version = ?",
     )
     .bind(version)
@@ -916,6 +917,7 @@ async fn append_in(
     .bind(&c.searched.selected)
     .bind(c.updated_ms)
     .bind(&c.preferences)
+    .bind(c.framework_revision)
     .bind(id)
     .bind(expected_version)
     .execute(&mut **tx)
