@@ -89,6 +89,22 @@ pub(crate) fn session_headers(
     h
 }
 
+/// Who acts and for whom: with API keys on, the key's name is the actor and the `actor` the
+/// request named is whom it acted for (as for changes); without, the named actor. The named one
+/// is checked (422 naming `actor`).
+pub(crate) fn acting(
+    principal: &Option<Extension<Principal>>,
+    actor: Option<String>,
+) -> Result<(Option<String>, Option<String>), ApiError> {
+    if let Some(a) = &actor {
+        crate::api::session::validate_actor(a)?;
+    }
+    Ok(match name(principal) {
+        Some(key) => (Some(key.to_string()), actor),
+        None => (actor, None),
+    })
+}
+
 /// The authenticated caller's name (API keys on).
 pub(crate) fn name(principal: &Option<Extension<Principal>>) -> Option<&str> {
     principal.as_ref().map(|Extension(p)| p.name.as_str())

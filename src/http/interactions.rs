@@ -21,7 +21,7 @@ use tokio::sync::OwnedSemaphorePermit;
 
 use super::AppState;
 use super::auth::Principal;
-use super::common::{explain_level, label_selectors, name};
+use super::common::{acting, explain_level, label_selectors, name};
 use super::error::{
     ApiError, ConditionalBodyErrors, IdempotencyErrors, InteractionChangeErrors, JsonBodyErrors,
     NotFoundError, PreconditionError, QueryErrors, ServerErrors,
@@ -35,7 +35,6 @@ use super::sessions::{DecisionQuery, DeleteQuery};
 use super::stream::{Item, Waiter, Wake, respond, resume_after, too_many_streams};
 use crate::api::Problem;
 use crate::api::interaction::{CreateInteraction, InteractionChange, resolve_interaction_change};
-use crate::api::session::validate_actor;
 use crate::api::unknowns::extras;
 use crate::api::wire::Explanation;
 use crate::app::Rejection;
@@ -579,13 +578,7 @@ pub async fn delete(
     ApiQuery(q): ApiQuery<DeleteQuery>,
 ) -> Result<StatusCode, ApiError> {
     let precondition = if_match(&state, &id, &request_headers).await?;
-    if let Some(a) = &q.actor {
-        validate_actor(a)?;
-    }
-    let (actor, on_behalf_of) = match name(&principal) {
-        Some(key) => (Some(key.to_string()), q.actor),
-        None => (q.actor, None),
-    };
+    let (actor, on_behalf_of) = acting(&principal, q.actor)?;
     state
         .app()
         .delete_interaction(

@@ -9,11 +9,11 @@ use axum::{Extension, Json};
 
 use super::AppState;
 use super::auth::Principal;
-use super::common::{if_match, label_selectors, name, session_headers};
+use super::common::{acting, if_match, label_selectors, session_headers};
 use super::error::{ApiError, ConditionalBodyErrors, JsonBodyErrors, NotFoundError, ServerErrors};
 use super::extract::{ApiJson, decode_cursor, encode_cursor};
 use crate::api::Problem;
-use crate::api::session::{SessionView, validate_actor};
+use crate::api::session::SessionView;
 use crate::api::views::migrations::{
     MigrateBatchRequest, MigrateRequest, MigratedSession, MigrationBatchView, MigrationView,
     RefusedMigration,
@@ -22,23 +22,15 @@ use crate::app::impact::decision_changed;
 use crate::app::sessions::Precondition;
 use crate::app::sessions::migrate::{BatchQuery, Migration, Migrator};
 
-/// Who asks: with API keys on, the key's name is the actor and the named one whom it acted for.
+/// Who asks ([`acting`]).
 fn migrator(
     principal: &Option<Extension<Principal>>,
     actor: Option<String>,
 ) -> Result<Migrator, ApiError> {
-    if let Some(a) = &actor {
-        validate_actor(a)?;
-    }
-    Ok(match name(principal) {
-        Some(key) => Migrator {
-            actor: Some(key.to_string()),
-            on_behalf_of: actor,
-        },
-        None => Migrator {
-            actor,
-            on_behalf_of: None,
-        },
+    let (actor, on_behalf_of) = acting(principal, actor)?;
+    Ok(Migrator {
+        actor,
+        on_behalf_of,
     })
 }
 

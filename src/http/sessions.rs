@@ -3,7 +3,7 @@
 //! service (`app::sessions`) and maps the result to a status, headers and a body.
 
 use super::common::{
-    explain_level, if_match, label_selectors, name, outcome, session_headers, status_filter,
+    acting, explain_level, if_match, label_selectors, name, outcome, session_headers, status_filter,
 };
 use crate::api::views::sessions::{DecisionView, EventList, SessionList, SessionSummary};
 use std::collections::BTreeMap;
@@ -28,7 +28,7 @@ use super::extract::{
 use super::idempotency::{self, IdempotencyKeyHeader, start_session, write};
 use crate::api::Problem;
 use crate::api::picture::plain_summary;
-use crate::api::session::{ChangeSet, CreateSession, EventView, SessionView, validate_actor};
+use crate::api::session::{ChangeSet, CreateSession, EventView, SessionView};
 use crate::api::unknowns::extras;
 use crate::api::wire::Explanation;
 use crate::app::Rejection;
@@ -543,15 +543,7 @@ pub async fn delete(
     ApiQuery(q): ApiQuery<DeleteQuery>,
 ) -> Result<StatusCode, ApiError> {
     let precondition = if_match(&state, &id, &headers).await?;
-    if let Some(a) = &q.actor {
-        validate_actor(a)?;
-    }
-    let actor = q.actor;
-    // As for changes: with API keys on the key's name is the actor, the named one whom it acted for.
-    let (actor, on_behalf_of) = match name(&principal) {
-        Some(key) => (Some(key.to_string()), actor),
-        None => (actor, None),
-    };
+    let (actor, on_behalf_of) = acting(&principal, q.actor)?;
     state
         .app()
         .delete_by(
