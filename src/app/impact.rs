@@ -243,18 +243,15 @@ pub fn patterns_estimate(from: &Template, to: &Template) -> Result<Estimate, Rej
         .with_field("patterns")
         .with_limit("patterns", 1u64 << unknown::MAX_ENUMERATED_LIMIT));
     }
-    let walk = |f: &MupFramework, side: &[Option<usize>]| {
+    let size = |f: &MupFramework, side: &[Option<usize>]| {
         let q = f.qbaf();
-        units::unknowns(
-            q.len(),
-            q.relations().len(),
-            side.iter().flatten().count(),
-            false,
-        )
+        (q.len(), q.relations().len(), side.iter().flatten().count())
     };
-    let units = walk(&from.framework, &obs.sides[0])
-        .plus(walk(&to.framework, &obs.sides[1]))
-        .plus(Cost(1u64 << bits));
+    let units = units::impact_patterns(
+        size(&from.framework, &obs.sides[0]),
+        size(&to.framework, &obs.sides[1]),
+        bits,
+    );
     Ok(Estimate::new(units, "patterns", IMPACT_REMEDY))
 }
 

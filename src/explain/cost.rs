@@ -312,6 +312,24 @@ pub fn unknowns(arguments: usize, relations: usize, unknowns: usize, next: bool)
     if next { walk.times(3) } else { walk }
 }
 
+/// The pattern impact of a framework revision (issue 24): each revision's completions walked
+/// once (`(arguments, relations, observations)` of each, as [`unknowns`]), then one step per
+/// pattern of the union of their observations (`union` bits) comparing the two tables.
+pub fn impact_patterns(
+    old: (usize, usize, usize),
+    new: (usize, usize, usize),
+    union: usize,
+) -> Cost {
+    let compare = if union < 63 {
+        Cost(1u64 << union)
+    } else {
+        Cost(u64::MAX)
+    };
+    unknowns(old.0, old.1, old.2, false)
+        .plus(unknowns(new.0, new.1, new.2, false))
+        .plus(compare)
+}
+
 /// A decision's margin ([`robustness::margin`](super::robustness::margin)): the interval pass
 /// under bisection, per competing option a direction (two probes per argument) and a ray, and
 /// when that finds nothing a ray per `candidates` argument and direction. A ray is a scan and a
@@ -405,5 +423,15 @@ mod tests {
         assert!(picture(23, 30).is_light());
         assert!(!picture(3_000, 3_000).is_light());
         assert_eq!(picture(2_000, 4_000).0, 2 * picture(1_000, 2_000).0);
+    }
+
+    #[test]
+    fn the_pattern_impact_is_two_walks_and_a_comparison() {
+        // The frailty framework (23 arguments, 30 relations, 20 observations) against a revision
+        // without one observation and its relation, 21 observations in all.
+        let p = impact_patterns((23, 30, 20), (22, 29, 19), 21);
+        assert_eq!(p.0, 53 * (1 << 20) + 51 * (1 << 19) + (1 << 21));
+        assert!(!p.is_light());
+        assert_eq!(impact_patterns((3, 2, 1), (3, 2, 1), 63).0, u64::MAX);
     }
 }
