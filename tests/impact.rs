@@ -248,6 +248,40 @@ async fn impact_names_exactly_the_sessions_whose_decision_changes() {
     let same = impact(&s, "", json!({"from": 1, "to": 1})).await;
     assert_eq!(same["changed"], json!([]));
     assert_eq!(same["patterns"]["changed"], 0);
+
+    // Published as revision 2, the candidate's impact is revision 1 → 2's: the same sessions.
+    let r = s.post("/v1/frameworks", candidate("frailty-repeat")).await;
+    assert!(r.status.is_success(), "{}", r.text);
+    let revised = impact(&s, "", json!({"from": 1, "to": 2})).await;
+    assert_eq!(
+        (revised["from"].clone(), revised["to"].clone()),
+        (json!(1), json!(2))
+    );
+    assert_eq!(revised["candidate"], false);
+    // (The sessions made for the pattern checks above are on revision 1 too; left aside.)
+    let earlier: Vec<&Value> = sessions.iter().map(|i| &i["id"]).collect();
+    let changed_earlier: Vec<&Value> = revised["changed"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|id| earlier.contains(id))
+        .collect();
+    let changed_then: Vec<&Value> = report["changed"].as_array().unwrap().iter().collect();
+    assert_eq!(changed_earlier, changed_then);
+    assert_eq!(revised["not_carried"], report["not_carried"]);
+    assert_eq!(revised["patterns"], report["patterns"]);
+    // Sessions keep revision 1 until migrated: a candidate against the latest (2) has none.
+    let against_latest = impact(&s, "", json!({"candidate": candidate("frailty-repeat")})).await;
+    assert_eq!(against_latest["from"], 2);
+    assert_eq!(against_latest["sessions"], json!([]));
+    assert_eq!(against_latest["patterns"]["changed"], 0);
+    let r = s
+        .post(
+            "/v1/frameworks/frailty-repeat/impact",
+            json!({"from": 1, "to": 3}),
+        )
+        .await;
+    assert_eq!(r.problem(422)["field"], "to");
 }
 
 #[tokio::test]

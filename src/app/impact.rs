@@ -12,7 +12,6 @@
 //! analysis' Gray-code plan, recording each pattern's outcome), walked once per revision; the
 //! two tables are then compared pattern by pattern on the union of both revisions' observations.
 
-use super::cache::Entry;
 use super::compute::Estimate;
 use super::error::AppError;
 use super::rejection::{RejectKind, Rejection};
@@ -400,12 +399,12 @@ impl Service {
     /// when asked, every pattern. Carrying and evaluating every session of the page is linear
     /// work; the explanations of the changed decisions and the patterns are estimated from it
     /// and admitted like every heavy computation ([`super::compute::admit`]).
-    /// `session_filter` picks, among the listed sessions, those the impact is about (e.g. those
-    /// on revision `from`); the others are left out of the page.
+    /// The sessions are those of `query.from`'s framework running on its revision (a session
+    /// keeps its revision until migrated); a page lists at most `limit` sessions of the
+    /// framework, those on another revision left out of it.
     pub async fn impact<E: Send + 'static>(
         &self,
         query: ImpactQuery,
-        session_filter: impl Fn(&Entry) -> bool + Send + 'static,
         explain: fn(&Session, &Session) -> E,
     ) -> Result<Impact<E>, AppError> {
         let mut filter = query.filter.clone();
@@ -426,6 +425,8 @@ impl Service {
         } else {
             None
         };
+        let revision = query.from.revision;
+        records.retain(|r| r.meta.framework_revision == revision);
         let mut entries = Vec::with_capacity(records.len());
         for r in &records {
             match self.get(&r.meta.id).await {
@@ -445,7 +446,8 @@ impl Service {
                         if interrupted() {
                             break;
                         }
-                        if !session_filter(entry) {
+                        // Migrated since the list was read.
+                        if entry.session.revision() != revision {
                             continue;
                         }
                         let p =

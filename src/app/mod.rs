@@ -14,6 +14,7 @@ pub mod impact;
 pub mod live;
 pub mod rejection;
 pub mod revise;
+pub mod revisions;
 pub mod service;
 pub mod session;
 pub mod sessions;

@@ -157,6 +157,7 @@ pub fn carry(session: &Session, to: &Template) -> Result<Carried, Rejection> {
         semantics: state.semantics,
         tie_policy: state.tie_policy.clone(),
         labels: session.labels().clone(),
+        framework_revision: to.revision,
         unknown: Unknowns {
             p_active: unknown.p_active.as_ref().map(|_| p_active),
             ids,

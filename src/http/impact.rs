@@ -80,10 +80,15 @@ pub async fn impact(
             id: id.clone(),
         })?;
     let (from, to, revisions) = match compare {
-        Compare::Candidate(t) => (latest, Arc::new(*t), (LATEST, None)),
+        // A candidate is what the next revision would be.
+        Compare::Candidate(t) => {
+            let next = t.at_revision(latest.revision + 1);
+            let from = wire_revision(latest.revision);
+            (latest, Arc::new(next), (from, None))
+        }
         Compare::Revisions { from, to: to_n } => (
-            revision(&latest, from, "from")?,
-            revision(&latest, to_n, "to")?,
+            revision(app, &id, from, "from").await?,
+            revision(app, &id, to_n, "to").await?,
             (from, Some(to_n)),
         ),
     };
@@ -105,7 +110,7 @@ pub async fn impact(
         limit: n,
         patterns: req.patterns() && first_page,
     };
-    let impact = app.impact(query, |_| true, explain_what_if).await?;
+    let impact = app.impact(query, explain_what_if).await?;
     let next = impact
         .next
         .map(|(key, sid)| encode_cursor('i', &format!("{scope}.{key}.{sid}")));
@@ -118,21 +123,25 @@ pub async fn impact(
     )))
 }
 
-/// The revision frameworks have before revisions exist: each is its first.
-const LATEST: u64 = 1;
+/// A stored revision number as the wire writes it (revisions count from 1).
+fn wire_revision(n: i64) -> u64 {
+    u64::try_from(n).unwrap_or(0)
+}
 
-/// Revision `n` of `latest`'s framework; 422 naming `field` when there is none.
-fn revision(latest: &Arc<Template>, n: u64, field: &str) -> Result<Arc<Template>, Problem> {
-    if n == LATEST {
-        return Ok(latest.clone());
+/// Revision `n` of framework `id`; 422 naming `field` when the framework has no such revision.
+async fn revision(
+    app: &crate::app::Service,
+    id: &str,
+    n: u64,
+    field: &str,
+) -> Result<Arc<Template>, ApiError> {
+    let missing = || Problem::invalid(field, format!("framework {id:?} has no revision {n}"));
+    let n_stored = i64::try_from(n).map_err(|_| missing())?;
+    match app.frameworks().template_at(id, n_stored).await {
+        Ok(t) => Ok(t),
+        Err(AppError::MissingFramework(_) | AppError::NotFound { .. }) => Err(missing().into()),
+        Err(e) => Err(e.into()),
     }
-    Err(Problem::invalid(
-        field,
-        format!(
-            "framework {:?} has no revision {n}: its revisions are 1 to {LATEST}",
-            latest.id()
-        ),
-    ))
 }
 
 /// The `(key, id)` after which a page starts, from a cursor this request's scope made.
