@@ -20,7 +20,9 @@ use crate::app::session::Template;
 /// or `candidate` (a framework body as `POST /v1/frameworks` takes, against the latest revision).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
-#[schema(example = json!({"from": 1, "to": 2}))]
+// The example runs on a fresh server (tests/examples.rs), where every framework has revision 1
+// alone: `{"from": 1, "to": 2}` once a revision 2 is published.
+#[schema(example = json!({"from": 1, "to": 1}))]
 pub struct ImpactRequest {
     /// The revision the sessions run on.
     #[serde(default, skip_serializing_if = "Option::is_none")]
