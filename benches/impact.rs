@@ -71,10 +71,7 @@ async fn whole(
             limit: 1000,
             patterns: with_patterns && pattern_changes.is_none(),
         };
-        let page = app
-            .impact(query, |_| true, explain_what_if)
-            .await
-            .expect("admitted");
+        let page = app.impact(query, explain_what_if).await.expect("admitted");
         if let Some(p) = &page.patterns {
             pattern_changes = Some(p.changed);
         }

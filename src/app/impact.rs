@@ -12,7 +12,6 @@
 //! analysis' Gray-code plan, recording each pattern's outcome), walked once per revision; the
 //! two tables are then compared pattern by pattern on the union of both revisions' observations.
 
-use super::cache::Entry;
 use super::compute::Estimate;
 use super::error::AppError;
 use super::rejection::{RejectKind, Rejection};
@@ -243,18 +242,15 @@ pub fn patterns_estimate(from: &Template, to: &Template) -> Result<Estimate, Rej
         .with_field("patterns")
         .with_limit("patterns", 1u64 << unknown::MAX_ENUMERATED_LIMIT));
     }
-    let walk = |f: &MupFramework, side: &[Option<usize>]| {
+    let size = |f: &MupFramework, side: &[Option<usize>]| {
         let q = f.qbaf();
-        units::unknowns(
-            q.len(),
-            q.relations().len(),
-            side.iter().flatten().count(),
-            false,
-        )
+        (q.len(), q.relations().len(), side.iter().flatten().count())
     };
-    let units = walk(&from.framework, &obs.sides[0])
-        .plus(walk(&to.framework, &obs.sides[1]))
-        .plus(Cost(1u64 << bits));
+    let units = units::impact_patterns(
+        size(&from.framework, &obs.sides[0]),
+        size(&to.framework, &obs.sides[1]),
+        bits,
+    );
     Ok(Estimate::new(units, "patterns", IMPACT_REMEDY))
 }
 
@@ -404,12 +400,12 @@ impl Service {
     /// when asked, every pattern. Carrying and evaluating every session of the page is linear
     /// work; the explanations of the changed decisions and the patterns are estimated from it
     /// and admitted like every heavy computation ([`super::compute::admit`]).
-    /// `session_filter` picks, among the listed sessions, those the impact is about (e.g. those
-    /// on revision `from`); the others are left out of the page.
+    /// The sessions are those of `query.from`'s framework running on its revision (a session
+    /// keeps its revision until migrated); a page lists at most `limit` sessions of the
+    /// framework running on revision `from` (the store filters by it, so pages are full).
     pub async fn impact<E: Send + 'static>(
         &self,
         query: ImpactQuery,
-        session_filter: impl Fn(&Entry) -> bool + Send + 'static,
         explain: fn(&Session, &Session) -> E,
     ) -> Result<Impact<E>, AppError> {
         let mut filter = query.filter.clone();
@@ -431,6 +427,7 @@ impl Service {
         } else {
             None
         };
+        let revision = query.from.revision;
         let mut entries = Vec::with_capacity(records.len());
         for r in &records {
             match self.get(&r.meta.id).await {
@@ -450,7 +447,8 @@ impl Service {
                         if interrupted() {
                             break;
                         }
-                        if !session_filter(entry) {
+                        // Migrated since the list was read.
+                        if entry.session.revision() != revision {
                             continue;
                         }
                         let p =

@@ -88,20 +88,37 @@ fn parse_ref(text: &str, side: &str) -> Result<(String, u64), Rejection> {
 
 /// Revision `rev` of the stored framework `id`; a problem naming `side` when there is none.
 async fn stored(app: &Service, id: &str, rev: u64, side: &str) -> Result<Arc<Template>, Rejection> {
-    let template = app
+    let latest = app
         .frameworks()
         .template(id)
         .await
         .map_err(app_problem)?
         .ok_or_else(|| Rejection::invalid(side, format!("no framework {id:?} in the database")))?;
-    // Until revisions exist every framework is its first revision.
-    if rev != 1 {
-        return Err(Rejection::invalid(
+    let missing = || {
+        Rejection::invalid(
             side,
-            format!("framework {id:?} has no revision {rev}: its revisions are 1 to 1"),
-        ));
+            format!(
+                "framework {id:?} has no revision {rev}: its revisions are 1 to {}",
+                latest.revision
+            ),
+        )
+    };
+    let n = i64::try_from(rev).map_err(|_| missing())?;
+    if n == latest.revision {
+        return Ok(latest);
     }
-    Ok(template)
+    match app.frameworks().template_at(id, n).await {
+        Ok(t) => Ok(t),
+        Err(AppError::MissingFramework(_) | AppError::NotFound { .. }) => Err(missing()),
+        Err(e) => Err(app_problem(e)),
+    }
+}
+
+/// The latest revision of `id`.
+async fn stored_latest(app: &Service, id: &str) -> Result<i64, Rejection> {
+    let t = app.frameworks().template(id).await.map_err(app_problem)?;
+    t.map(|t| t.revision)
+        .ok_or_else(|| Rejection::invalid("OLD", format!("no framework {id:?} in the database")))
 }
 
 fn app_problem(e: AppError) -> Rejection {
@@ -134,7 +151,9 @@ pub async fn with_database(args: &ImpactArgs, app: &Service) -> Result<String, R
                 format!("the candidate's id is {:?}, not {id:?}", t.id()),
             ));
         }
-        (Arc::new(t), None)
+        // The candidate is what the next revision would be.
+        let latest = stored_latest(app, &id).await?;
+        (Arc::new(t.at_revision(latest + 1)), None)
     } else {
         let (new_id, rev) = parse_ref(&args.new, "NEW")?;
         if new_id != id {
@@ -161,7 +180,7 @@ pub async fn with_database(args: &ImpactArgs, app: &Service) -> Result<String, R
             patterns: pattern_impact.is_none(),
         };
         let page = app
-            .impact(query, |_| true, explain_what_if)
+            .impact(query, explain_what_if)
             .await
             .map_err(app_problem)?;
         if page.patterns.is_some() {

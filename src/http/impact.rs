@@ -80,9 +80,11 @@ pub async fn impact(
             id: id.clone(),
         })?;
     let (from, to, revisions) = match compare {
+        // A candidate is what the next revision would be.
         Compare::Candidate(t) => {
-            let at = latest.revision.unsigned_abs();
-            (latest, Arc::new(*t), (at, None))
+            let next = t.at_revision(latest.revision + 1);
+            let from = wire_revision(latest.revision);
+            (latest, Arc::new(next), (from, None))
         }
         Compare::Revisions { from, to: to_n } => (
             revision(app, &id, from, "from").await?,
@@ -108,7 +110,7 @@ pub async fn impact(
         limit: n,
         patterns: req.patterns() && first_page,
     };
-    let impact = app.impact(query, |_| true, explain_what_if).await?;
+    let impact = app.impact(query, explain_what_if).await?;
     let next = impact
         .next
         .map(|(key, sid)| encode_cursor('i', &format!("{scope}.{key}.{sid}")));
@@ -121,20 +123,23 @@ pub async fn impact(
     )))
 }
 
-/// Revision `n` of framework `id`, compiled; 422 naming `field` when there is none.
+/// A stored revision number as the wire writes it (revisions count from 1).
+fn wire_revision(n: i64) -> u64 {
+    u64::try_from(n).unwrap_or(0)
+}
+
+/// Revision `n` of framework `id`; 422 naming `field` when the framework has no such revision.
 async fn revision(
     app: &crate::app::Service,
     id: &str,
     n: u64,
     field: &str,
 ) -> Result<Arc<Template>, ApiError> {
-    let frameworks = app.frameworks();
-    let n = i64::try_from(n).unwrap_or(i64::MAX);
-    match frameworks.get_at(id, n).await {
-        Ok(_) => Ok(frameworks.template_at(id, n).await?),
-        Err(AppError::Rejected(r)) if r.field.as_deref() == Some("revision") => {
-            Err(Problem::invalid(field, r.detail).into())
-        }
+    let missing = || Problem::invalid(field, format!("framework {id:?} has no revision {n}"));
+    let n_stored = i64::try_from(n).map_err(|_| missing())?;
+    match app.frameworks().template_at(id, n_stored).await {
+        Ok(t) => Ok(t),
+        Err(AppError::MissingFramework(_) | AppError::NotFound { .. }) => Err(missing().into()),
         Err(e) => Err(e.into()),
     }
 }
