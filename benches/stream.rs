@@ -6,13 +6,15 @@
 //! for each count in `MUPQBAF_STREAM_SUBSCRIBERS` (default `0,256,1000`):
 //! - `session`: that many streams on one frailty session (`GET /v1/sessions/{id}/stream`);
 //! - `ward`: as many ward streams `GET /v1/stream?label=room=3B` while a session in room 3B and
-//!   one in room 4A change in turn (the ward's streams must skip the other room's changes).
+//!   one in room 4A change in turn (the ward's streams must skip the other room's changes);
+//! - `interaction`: that many streams on one interaction of two features
+//!   (`GET /v1/interactions/{id}/stream`), the change sets sent to the interaction.
 //!
 //! Each sends `MUPQBAF_STREAM_CHANGES` (default 200) change sets to the measured session one after
 //! another, 20 ms apart, and records each PATCH's latency (request sent to answer read: p50, p99)
 //! and, for every change and subscriber, the time from the moment the PATCH's 200 arrived (the
 //! change is acknowledged) to the moment that subscriber had read the event with that version:
-//! p50, p99, max. `MUPQBAF_STREAM_KIND=session|ward` runs one.
+//! p50, p99, max. `MUPQBAF_STREAM_KIND=session|ward|interaction` runs one.
 //!
 //! ```sh
 //! cargo bench --bench stream
@@ -86,29 +88,63 @@ async fn main() {
         .pool_max_idle_per_host(4096)
         .build()
         .expect("client");
-    for ward in [false, true] {
-        let name = if ward { "ward" } else { "session" };
-        if kind.is_empty() || kind == name {
+    for which in [Kind::Session, Kind::Ward, Kind::Interaction] {
+        if kind.is_empty() || kind == which.name() {
             for &subscribers in &counts {
-                run(&http, &server.base, ward, subscribers, changes).await;
+                run(&http, &server.base, which, subscribers, changes).await;
             }
         }
     }
 }
 
-async fn create(http: &Client, base: &str, room: &str) -> String {
-    let body = json!({"framework": "frailty-repeat", "labels": {"room": room}, "preferences": {
-        "caregiver": {"r": "+", "not_r": "-"}, "care_recipient": {"r": "-", "not_r": "+"}}});
+/// What the streams of a run follow.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Session,
+    Ward,
+    Interaction,
+}
+
+impl Kind {
+    fn name(self) -> &'static str {
+        match self {
+            Kind::Session => "session",
+            Kind::Ward => "ward",
+            Kind::Interaction => "interaction",
+        }
+    }
+}
+
+/// An interaction of the frailty and speed features; its path.
+async fn create_interaction(http: &Client, base: &str) -> String {
+    let body = json!({"features": {
+        "repeat": {"framework": "frailty-repeat", "preferences": {
+            "caregiver": {"r": "+", "not_r": "-"}, "care_recipient": {"r": "-", "not_r": "+"}}},
+        "speed": {"framework": "robot-speed", "preferences": {
+            "caregiver": {"fast": "+", "very_slow": "-"}, "care_recipient": {"fast": "-", "very_slow": "+"}}}},
+        "active": ["CG4", "CG5", "CR3", "CGS1", "CGS2", "CRS2"], "labels": {"room": "3B"}});
+    let id = created_id(http, &format!("{base}/v1/interactions"), &body).await;
+    format!("/v1/interactions/{id}")
+}
+
+/// POSTs `body` to `url` and returns the created resource's id.
+async fn created_id(http: &Client, url: &str, body: &Value) -> String {
     let created: Value = http
-        .post(format!("{base}/v1/sessions"))
-        .json(&body)
+        .post(url)
+        .json(body)
         .send()
         .await
         .expect("create")
         .json()
         .await
-        .expect("session");
+        .expect("created");
     created["id"].as_str().expect("id").to_string()
+}
+
+async fn create(http: &Client, base: &str, room: &str) -> String {
+    let body = json!({"framework": "frailty-repeat", "labels": {"room": room}, "preferences": {
+        "caregiver": {"r": "+", "not_r": "-"}, "care_recipient": {"r": "-", "not_r": "+"}}});
+    created_id(http, &format!("{base}/v1/sessions"), &body).await
 }
 
 /// The `n`-th change of the run: T3 and T4 on and off in turn.
@@ -121,13 +157,25 @@ fn nth_change(n: i64) -> Value {
     }
 }
 
-async fn run(http: &Client, base: &str, ward: bool, subscribers: usize, changes: i64) {
-    let id = create(http, base, "3B").await;
+async fn run(http: &Client, base: &str, kind: Kind, subscribers: usize, changes: i64) {
+    let ward = kind == Kind::Ward;
     let other = create(http, base, "4A").await;
-    let url = if ward {
-        format!("{base}/v1/stream?label=room=3B")
-    } else {
-        format!("{base}/v1/sessions/{id}/stream")
+    // The path the measured change sets go to, and the streams' URL.
+    let (target, url) = match kind {
+        Kind::Session | Kind::Ward => {
+            let id = create(http, base, "3B").await;
+            let url = if ward {
+                format!("{base}/v1/stream?label=room=3B")
+            } else {
+                format!("{base}/v1/sessions/{id}/stream")
+            };
+            (format!("/v1/sessions/{id}"), url)
+        }
+        Kind::Interaction => {
+            let path = create_interaction(http, base).await;
+            let url = format!("{base}{path}/stream");
+            (path, url)
+        }
     };
     let seen = Arc::new(Mutex::new(HashMap::<i64, Vec<Instant>>::new()));
     let mut tasks = Vec::new();
@@ -152,7 +200,7 @@ async fn run(http: &Client, base: &str, ward: bool, subscribers: usize, changes:
         }
         let sent = Instant::now();
         let res = http
-            .patch(format!("{base}/v1/sessions/{id}"))
+            .patch(format!("{base}{target}"))
             .json(&nth_change(n))
             .send()
             .await
@@ -179,10 +227,10 @@ async fn run(http: &Client, base: &str, ward: bool, subscribers: usize, changes:
     delays.sort();
     patches.sort();
     let ms = |d: Duration| d.as_secs_f64() * 1000.0;
-    let name = if ward {
-        "ward streams (GET /v1/stream?label=room=3B, another room changing in turn)"
-    } else {
-        "session streams (GET /v1/sessions/{id}/stream)"
+    let name = match kind {
+        Kind::Ward => "ward streams (GET /v1/stream?label=room=3B, another room changing in turn)",
+        Kind::Session => "session streams (GET /v1/sessions/{id}/stream)",
+        Kind::Interaction => "interaction streams (GET /v1/interactions/{id}/stream)",
     };
     println!(
         "{name}: {subscribers} subscribers, {changes} changes: PATCH p50 {:.2} ms, p99 {:.2} ms; \

@@ -414,9 +414,13 @@ async fn with_keys(keys: &[(&str, &str, &str)]) -> (Server, std::path::PathBuf) 
 
 /// A frailty-repeat session with `labels`, created with `key`; its id.
 async fn create_session(base: &str, key: Option<&str>, labels: Value) -> String {
-    let mut req = reqwest::Client::new()
-        .post(format!("{base}/v1/sessions"))
-        .json(&json!({"framework": "frailty-repeat", "labels": labels}));
+    let body = json!({"framework": "frailty-repeat", "labels": labels});
+    create(&format!("{base}/v1/sessions"), key, body).await
+}
+
+/// POSTs `body` to the collection `url` with `key`; the created resource's id.
+async fn create(url: &str, key: Option<&str>, body: Value) -> String {
+    let mut req = reqwest::Client::new().post(url).json(&body);
     if let Some(k) = key {
         req = req.bearer_auth(k);
     }
@@ -581,6 +585,19 @@ async fn versions(res: &mut reqwest::Response, n: usize) -> Vec<i64> {
     seen
 }
 
+/// `n` changes to `url` (a session or an interaction), T3 on and off in turn, each accepted.
+async fn toggle_t3(url: &str, key: Option<&str>, n: usize) {
+    let c = reqwest::Client::new();
+    for i in 0..n {
+        let verb = if i % 2 == 0 { "activate" } else { "deactivate" };
+        let mut req = c.patch(url).json(&json!({verb: ["T3"]}));
+        if let Some(k) = key {
+            req = req.bearer_auth(k);
+        }
+        assert_eq!(req.send().await.unwrap().status(), 200);
+    }
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn streams_of_one_session_or_filter_share_one_log_reader() {
     let server = Server::start(ConnLimits::default()).await;
@@ -611,20 +628,7 @@ async fn streams_of_one_session_or_filter_share_one_log_reader() {
     }
     assert!(streams.iter().all(|s| s.status() == 200));
     assert_eq!(server.state.hub().readers(), 2);
-    for n in 0..6 {
-        let change = if n % 2 == 0 {
-            json!({"activate": ["T3"]})
-        } else {
-            json!({"deactivate": ["T3"]})
-        };
-        let r = c
-            .patch(format!("{}/v1/sessions/{id}", server.base))
-            .json(&change)
-            .send()
-            .await
-            .unwrap();
-        assert_eq!(r.status(), 200);
-    }
+    toggle_t3(&format!("{}/v1/sessions/{id}", server.base), None, 6).await;
     // Every stream got every change once, in order.
     for s in &mut streams {
         assert_eq!(versions(s, 6).await, vec![2, 3, 4, 5, 6, 7]);
@@ -644,6 +648,115 @@ async fn streams_of_one_session_or_filter_share_one_log_reader() {
         .unwrap();
     assert_eq!(versions(&mut late, 1).await, vec![8]);
     assert_eq!(server.state.hub().readers(), 2);
+    server.stop().await;
+}
+
+/// Reads a stream to its end (or for 5 s); the text.
+async fn rest_of(res: &mut reqwest::Response) -> String {
+    let mut text = String::new();
+    let _ = tokio::time::timeout(Duration::from_secs(5), async {
+        while let Ok(Some(chunk)) = res.chunk().await {
+            text.push_str(&String::from_utf8_lossy(&chunk));
+        }
+    })
+    .await;
+    text
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn streams_of_one_interaction_share_one_log_reader_and_end_as_before() {
+    let (server, path) = with_keys(&KEYS).await;
+    let c = reqwest::Client::new();
+    let body = json!({"features": {
+        "repeat": {"framework": "frailty-repeat"}, "speed": {"framework": "robot-speed"}},
+        "active": ["CG4", "CGS1"]});
+    let id = create(
+        &format!("{}/v1/interactions", server.base),
+        Some("robot-key"),
+        body,
+    )
+    .await;
+    let url = format!("{}/v1/interactions/{id}/stream", server.base);
+    // 60 followers from now on (a clinician's) and 20 from the creation on (an admin's).
+    let mut nurses = Vec::new();
+    for _ in 0..60 {
+        nurses.push(c.get(&url).bearer_auth("nurse-key").send().await.unwrap());
+    }
+    let mut admins = Vec::new();
+    for _ in 0..20 {
+        let r = c
+            .get(format!("{url}?after_version=0"))
+            .bearer_auth("admin-key");
+        admins.push(r.send().await.unwrap());
+    }
+    assert!(nurses.iter().chain(&admins).all(|s| s.status() == 200));
+    assert_eq!(server.state.hub().readers(), 1);
+    let at = format!("{}/v1/interactions/{id}", server.base);
+    toggle_t3(&at, Some("robot-key"), 6).await;
+    // Every follower got every change once, in order, the resumed ones the creation too.
+    for s in &mut nurses {
+        assert_eq!(versions(s, 6).await, vec![2, 3, 4, 5, 6, 7]);
+    }
+    for s in &mut admins {
+        assert_eq!(versions(s, 7).await, vec![1, 2, 3, 4, 5, 6, 7]);
+    }
+    // A latecomer resuming from the middle gets the rest from its own read.
+    let mut late = c
+        .get(&url)
+        .bearer_auth("admin-key")
+        .header("last-event-id", "4")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(versions(&mut late, 3).await, vec![5, 6, 7]);
+    assert_eq!(server.state.hub().readers(), 1);
+    // The clinician's key is removed: their streams end with `revoked` within a second.
+    keys_file(&path, &[KEYS[0], KEYS[2]]);
+    let ring = server.state.keys().unwrap().clone();
+    assert_eq!(ring.reload().unwrap(), 2);
+    let ended = tokio::time::timeout(Duration::from_secs(1), async {
+        let mut texts = Vec::new();
+        for s in &mut nurses {
+            let mut text = String::new();
+            while let Ok(Some(chunk)) = s.chunk().await {
+                text.push_str(&String::from_utf8_lossy(&chunk));
+            }
+            texts.push(text);
+        }
+        texts
+    })
+    .await
+    .expect("the revoked key's streams end within a second");
+    assert!(
+        ended.iter().all(|t| t.contains("event: revoked")),
+        "{ended:?}"
+    );
+    // Erasing the interaction ends the others with `deleted` and where to resume; the reader
+    // goes with them.
+    let r = c
+        .delete(format!("{}/v1/interactions/{id}", server.base))
+        .bearer_auth("admin-key")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 204);
+    admins.push(late);
+    for s in &mut admins {
+        let text = rest_of(s).await;
+        let last = text.trim_end().rsplit("\n\n").next().unwrap_or_default();
+        let data = last.strip_prefix("event: deleted\ndata: ");
+        let data: Value = serde_json::from_str(data.unwrap_or_else(|| panic!("{text:?}"))).unwrap();
+        assert_eq!(
+            data,
+            json!({"reason": "deleted", "last_version": 7}),
+            "{text:?}"
+        );
+    }
+    let deadline = Instant::now() + Duration::from_secs(5);
+    while server.state.hub().readers() > 0 && Instant::now() < deadline {
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    assert_eq!(server.state.hub().readers(), 0);
     server.stop().await;
 }
 

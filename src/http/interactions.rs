@@ -6,18 +6,16 @@
 //! `app::Service` and map the result.
 
 use crate::api::views::interactions::{
-    FeatureView, InteractionEventList, InteractionEventView, InteractionList,
-    InteractionStreamEvent, InteractionSummary, ObservationView,
+    FeatureView, InteractionEventList, InteractionEventView, InteractionList, InteractionSummary,
+    ObservationView,
 };
-use std::collections::{BTreeMap, VecDeque};
+use std::collections::BTreeMap;
 
 use axum::extract::{Path, State};
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
-use axum::response::sse::Event as Sse;
 use axum::response::{IntoResponse, Response};
 use axum::{Extension, Json};
 use serde::{Deserialize, Serialize};
-use tokio::sync::OwnedSemaphorePermit;
 
 use super::AppState;
 use super::auth::Principal;
@@ -32,7 +30,7 @@ use super::extract::{
 };
 use super::idempotency::{self, IdempotencyKeyHeader, start, write};
 use super::sessions::{DecisionQuery, DeleteQuery};
-use super::stream::{Item, Waiter, Wake, respond, resume_after, too_many_streams};
+use super::stream::resume_after;
 use crate::api::Problem;
 use crate::api::interaction::{CreateInteraction, InteractionChange, resolve_interaction_change};
 use crate::api::session::validate_actor;
@@ -41,7 +39,7 @@ use crate::api::wire::Explanation;
 use crate::app::Rejection;
 use crate::app::sessions::{InteractionState, NewFeature, Precondition};
 use crate::app::store::{InteractionEvent, InteractionRecord};
-use crate::app::{AppError, Committing, Explain, Outcome, Service};
+use crate::app::{Committing, Explain, Outcome, Service};
 use crate::explain::cost as units;
 
 /// `GET /v1/interactions/{id}`: the interaction with every feature's decision.
@@ -284,7 +282,7 @@ fn observations(st: &InteractionState) -> Vec<ObservationView> {
     out
 }
 
-fn event_view(e: &InteractionEvent) -> InteractionEventView {
+pub(super) fn event_view(e: &InteractionEvent) -> InteractionEventView {
     InteractionEventView {
         version: e.version,
         time: e.time.clone(),
@@ -651,88 +649,5 @@ pub async fn stream(
         q.after_version.as_deref(),
         "after_version",
     )?;
-    let Ok(permit) = state.streams().clone().try_acquire_owned() else {
-        return Ok(too_many_streams(state.config().max_streams));
-    };
-    // Subscribe before reading anything, so no change slips between the read and the wait.
-    let wait = Waiter::subscribe(&state);
-    let current = state.app().interaction_record(&id).await?.version;
-    let tail = Tail {
-        last: resume.point(current, "the interaction")?,
-        state: state.clone(),
-        id,
-        wait,
-        pending: VecDeque::new(),
-        done: false,
-        _permit: permit,
-    };
-    Ok(respond(futures_util::stream::unfold(tail, Tail::next)))
-}
-
-/// A stream's position: the last version sent, and events read but not sent yet.
-struct Tail {
-    state: AppState,
-    id: String,
-    last: i64,
-    wait: Waiter,
-    pending: VecDeque<InteractionEvent>,
-    done: bool,
-    _permit: OwnedSemaphorePermit,
-}
-
-impl Tail {
-    async fn next(mut self) -> Option<(Item, Self)> {
-        loop {
-            if self.done {
-                return None;
-            }
-            if let Some(event) = self.pending.pop_front() {
-                self.last = event.version;
-                let data = InteractionStreamEvent {
-                    interaction_id: self.id.clone(),
-                    event: event_view(&event),
-                };
-                let sse = Sse::default()
-                    .id(event.version.to_string())
-                    .event("change")
-                    .json_data(&data)
-                    .unwrap_or_else(|_| Sse::default().event("error").data("{}"));
-                return Some((Ok(sse), self));
-            }
-            match self
-                .state
-                .app()
-                .interaction_events(&self.id, self.last, 100)
-                .await
-            {
-                Ok(events) if !events.is_empty() => {
-                    self.pending.extend(events);
-                    continue;
-                }
-                Ok(_) => {}
-                Err(AppError::NotFound { .. }) => return Some(self.end("deleted")),
-                Err(e) => {
-                    tracing::error!(error = %super::error::error_chain(&e), "stream read failed");
-                    return Some(self.end("error"));
-                }
-            }
-            let (id, last) = (self.id.clone(), self.last);
-            match self
-                .wait
-                .until(|n| *n.session_id == *id && n.version > last)
-                .await
-            {
-                Wake::Read => {}
-                Wake::End(why) => return Some(self.end(why)),
-                Wake::Closed => return None,
-            }
-        }
-    }
-
-    /// The last event of a stream, saying why it ends and where to resume.
-    fn end(mut self, why: &str) -> (Item, Self) {
-        self.done = true;
-        let data = serde_json::json!({"reason": why, "last_version": self.last}).to_string();
-        (Ok(Sse::default().event(why).data(data)), self)
-    }
+    super::stream::interaction_stream(&state, id, resume).await
 }

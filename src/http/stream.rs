@@ -1,10 +1,12 @@
 //! Accepted changes as Server-Sent Events: `GET /v1/sessions/{id}/stream` for one session (SSE
 //! `id` = its version), `GET /v1/stream` for every session matching the list's filters (a ward's
-//! tablet; SSE `id` = the whole log's sequence number).
+//! tablet; SSE `id` = the whole log's sequence number), `GET /v1/interactions/{id}/stream` for
+//! one interaction's own log (SSE `id` = the interaction's version).
 //!
-//! Streams that want the same events share one reader ([`Hub`]): one task per session followed,
-//! and one per ward filter, subscribes to the live feed (`app::live`), reads the log once per
-//! notice after the last entry it read and broadcasts the rendered frames to its followers. A
+//! Streams that want the same events share one reader ([`Hub`]): one task per session or
+//! interaction followed, and one per ward filter, subscribes to the live feed (`app::live`), reads
+//! the log once per notice after the last entry it read and broadcasts the rendered frames to its
+//! followers. The frames carry whatever the log holds, each rendered as its listing renders it. A
 //! write publishes one notice whatever the number of streams; the reads and the rendering happen
 //! once per change, off the write path, and a follower only copies bytes to its socket.
 //!
@@ -12,10 +14,11 @@
 //! joined), then reads its own backlog from where it resumes (`Last-Event-ID`, the query, or now)
 //! to the end of the log, then takes the reader's frames, skipping those it already sent. Every
 //! frame broadcast before it joined was read from the log before its own read, so its read covers
-//! them; every later one reaches it. Streams are bounded (`--max-streams`, both kinds together),
+//! them; every later one reaches it. Streams are bounded (`--max-streams`, every kind together),
 //! end when the server starts shutting down, and end (with a `lagged` event) when their client
 //! falls [`FANOUT_CAPACITY`] frames behind.
 
+use crate::api::views::interactions::InteractionStreamEvent;
 use crate::api::views::stream::{StreamEvent, WardErasure, WardEvent};
 use std::collections::{HashMap, VecDeque};
 use std::convert::Infallible;
@@ -25,7 +28,6 @@ use std::time::Duration;
 use axum::body::{Body, Bytes};
 use axum::extract::{Path, State};
 use axum::http::{HeaderMap, HeaderValue, header};
-use axum::response::sse::{Event as Sse, KeepAlive};
 use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
 use tokio::sync::broadcast::error::RecvError;
@@ -35,13 +37,14 @@ use super::AppState;
 use super::common::{label_selectors, outcome, status_filter};
 use super::error::{ApiError, NotFoundError, ServerErrors, problem_response};
 use super::extract::{ApiQuery, version_bound};
+use super::interactions::event_view;
 use super::sessions::Chose;
 use crate::api::Problem;
 use crate::api::session::EventView;
 use crate::app::AppError;
 use crate::app::live::Notice;
 use crate::app::session::Event;
-use crate::app::store::{EventWindow, LogEntry, LogFilter};
+use crate::app::store::{EventWindow, InteractionEvent, LogEntry, LogFilter};
 
 /// Events read from the log per store round trip.
 const BATCH: u32 = 100;
@@ -88,23 +91,44 @@ pub async fn session_stream(
     ApiQuery(q): ApiQuery<StreamQuery>,
 ) -> Result<Response, ApiError> {
     let resume = resume_after(&headers, q.after_version.as_deref(), "after_version")?;
+    open(&state, Follows::Session { id, previous: None }, resume).await
+}
+
+/// `GET /v1/interactions/{id}/stream` (documented with its handler in `super::interactions`):
+/// the interaction's changes from after `resume`, through its shared reader.
+pub(super) async fn interaction_stream(
+    state: &AppState,
+    id: String,
+    resume: Resume<'_>,
+) -> Result<Response, ApiError> {
+    open(state, Follows::Interaction { id }, resume).await
+}
+
+/// Opens a stream of `follows`: a `--max-streams` slot, its topic's reader joined, then the
+/// position to resume after (read after joining, so no change slips between the two).
+async fn open(
+    state: &AppState,
+    follows: Follows,
+    resume: Resume<'_>,
+) -> Result<Response, ApiError> {
     let Ok(permit) = state.streams().clone().try_acquire_owned() else {
         return Ok(too_many_streams(state.config().max_streams));
     };
-    // Join the reader before reading anything, so no change slips between the read and the wait.
-    let frames = state
-        .hub()
-        .join(&state, Topic::Session(id.clone()), None)
-        .await?;
-    let current = state.app().get(&id).await?.meta.version;
-    let follower = Follower::new(
-        &state,
-        Follows::Session { id, previous: None },
-        resume.point(current, "the session")?,
-        frames,
-        permit,
-    );
-    Ok(follower.respond())
+    let app = state.app();
+    let (topic, filter) = match &follows {
+        Follows::Session { id, .. } => (Topic::Session(id.clone()), None),
+        Follows::Ward { filter } => (Topic::ward(filter), Some(filter.clone())),
+        Follows::Interaction { id } => (Topic::Interaction(id.clone()), None),
+    };
+    let frames = state.hub().join(state, topic, filter).await?;
+    let last = match &follows {
+        Follows::Session { id, .. } => resume.point(app.get(id).await?.meta.version, "the session"),
+        Follows::Ward { .. } => resume.point(app.last_seq().await?, "the log"),
+        Follows::Interaction { id } => {
+            resume.point(app.interaction_record(id).await?.version, "the interaction")
+        }
+    }?;
+    Ok(Follower::new(state, follows, last, frames, permit).respond())
 }
 
 /// Where a client asked a stream to resume: after `Last-Event-ID` if sent, else after the
@@ -150,13 +174,6 @@ impl Resume<'_> {
     }
 }
 
-/// The SSE answer, with heartbeats.
-pub(super) fn respond(events: impl futures_util::Stream<Item = Item> + Send + 'static) -> Response {
-    axum::response::sse::Sse::new(events)
-        .keep_alive(KeepAlive::new().interval(HEARTBEAT))
-        .into_response()
-}
-
 pub(super) fn too_many_streams(max: usize) -> Response {
     let mut res = problem_response(
         &Problem::new(
@@ -172,58 +189,6 @@ pub(super) fn too_many_streams(max: usize) -> Response {
     res.headers_mut()
         .insert(header::RETRY_AFTER, HeaderValue::from_static("5"));
     res
-}
-
-pub(super) type Item = Result<Sse, Infallible>;
-
-/// Why a stream's wait ended.
-pub(super) enum Wake {
-    /// Something it follows moved: read the log.
-    Read,
-    /// End the stream with this event (`lagged`, `shutdown`).
-    End(&'static str),
-    /// The feed is gone (the service is being dropped).
-    Closed,
-}
-
-/// A stream's wait for the live feed or the shutdown.
-pub(super) struct Waiter {
-    notices: broadcast::Receiver<Notice>,
-    stopping: watch::Receiver<bool>,
-}
-
-impl Waiter {
-    /// Notices from now on, and the shutdown.
-    pub(super) fn subscribe(state: &AppState) -> Self {
-        Waiter {
-            notices: state.app().live().subscribe(),
-            stopping: state.stopping(),
-        }
-    }
-
-    /// Waits for a notice that `moves` the stream, then takes the notices already queued as well
-    /// (one read answers them all), or for the shutdown. Falling [`crate::app::live::CAPACITY`]
-    /// notices behind means the client does not read: the stream ends rather than buffer.
-    pub(super) async fn until(&mut self, moves: impl Fn(&Notice) -> bool) -> Wake {
-        loop {
-            tokio::select! {
-                notice = self.notices.recv() => match notice {
-                    Ok(n) if moves(&n) => break,
-                    Ok(_) => {}
-                    Err(RecvError::Lagged(_)) => return Wake::End("lagged"),
-                    Err(RecvError::Closed) => return Wake::Closed,
-                },
-                _ = self.stopping.wait_for(|stop| *stop) => return Wake::End("shutdown"),
-            }
-        }
-        loop {
-            match self.notices.try_recv() {
-                Ok(_) => {}
-                Err(broadcast::error::TryRecvError::Lagged(_)) => return Wake::End("lagged"),
-                Err(_) => return Wake::Read,
-            }
-        }
-    }
 }
 
 /// The filters of `GET /v1/stream` (those of `GET /v1/sessions` that a change can be matched on)
@@ -281,16 +246,7 @@ pub async fn ward_stream(
         selected: q.selected.clone(),
     };
     let resume = resume_after(&headers, q.after_seq.as_deref(), "after_seq")?;
-    let Ok(permit) = state.streams().clone().try_acquire_owned() else {
-        return Ok(too_many_streams(state.config().max_streams));
-    };
-    let frames = state
-        .hub()
-        .join(&state, Topic::ward(&filter), Some(filter.clone()))
-        .await?;
-    let last = resume.point(state.app().last_seq().await?, "the log")?;
-    let follower = Follower::new(&state, Follows::Ward { filter }, last, frames, permit);
-    Ok(follower.respond())
+    open(&state, Follows::Ward { filter }, resume).await
 }
 
 /// One SSE event as sent: `id` (when it has one), `event`, one `data` line (JSON has no newline).
@@ -324,6 +280,15 @@ fn session_change(id: &str, event: &Event, line: String, linked: bool) -> Bytes 
     let data = StreamEvent {
         session_id: id.to_string(),
         event: if linked { view.linked(id) } else { view },
+    };
+    json_frame("change", Some(event.version), &data)
+}
+
+/// An interaction stream's `change` event: its own log's entry as `GET .../events` lists it.
+fn interaction_change(id: &str, event: &InteractionEvent) -> Bytes {
+    let data = InteractionStreamEvent {
+        interaction_id: id.to_string(),
+        event: event_view(event),
     };
     json_frame("change", Some(event.version), &data)
 }
@@ -369,6 +334,8 @@ fn ward_event(entry: LogEntry, line: Option<String>) -> Bytes {
 pub(super) enum Topic {
     /// One session's changes.
     Session(String),
+    /// One interaction's own log.
+    Interaction(String),
     /// The whole log through one filter (its canonical form: streams with the same filters in
     /// another order share the reader).
     Ward(String),
@@ -440,6 +407,7 @@ impl Hub {
         let notices = state.app().live().subscribe();
         let start = match &topic {
             Topic::Session(id) => state.app().get(id).await?.meta.version,
+            Topic::Interaction(id) => state.app().interaction_record(id).await?.version,
             Topic::Ward(_) => state.app().last_seq().await?,
         };
         let mut topics = self.topics();
@@ -537,68 +505,81 @@ impl Reader {
     /// Reads and broadcasts every entry after `last`; `Some(why)` when the stream must end.
     async fn read(&mut self) -> Option<&'static str> {
         loop {
-            let app = self.state.app();
-            match &self.topic {
-                Topic::Session(id) => {
-                    let window = EventWindow {
-                        after: self.last,
-                        before: None,
-                        descending: false,
-                    };
-                    match app.described_events(id, window, BATCH).await {
-                        Ok(events) => {
-                            let full = events.len() >= BATCH as usize;
-                            for (event, line) in events {
-                                self.last = event.version;
-                                let frame = Frame {
-                                    number: event.version,
-                                    linked: session_change(id, &event, line.clone(), true),
-                                    unlinked: Some((
-                                        session_change(id, &event, line, false),
-                                        outcome(&event.decision),
-                                    )),
-                                };
-                                let _ = self.tx.send(Msg::Frame(Arc::new(frame)));
-                            }
-                            if !full {
-                                return None;
-                            }
-                        }
-                        Err(AppError::NotFound { .. }) => return Some("deleted"),
-                        Err(e) => {
-                            tracing::error!(error = %super::error::error_chain(&e), "stream read failed");
-                            return Some("error");
-                        }
+            match self.batch().await {
+                Ok((frames, more)) => {
+                    for frame in frames {
+                        let _ = self.tx.send(Msg::Frame(Arc::new(frame)));
+                    }
+                    if !more {
+                        return None;
                     }
                 }
-                Topic::Ward(_) => match app.described_log(self.last, &self.filter, BATCH).await {
-                    Ok((entries, read)) if read > self.last => {
-                        self.last = read;
-                        for (entry, line) in entries {
-                            let number = entry.seq();
-                            let frame = Frame {
-                                number,
-                                linked: ward_event(entry, line),
-                                unlinked: None,
-                            };
-                            let _ = self.tx.send(Msg::Frame(Arc::new(frame)));
-                        }
-                    }
-                    Ok(_) => return None,
-                    Err(e) => {
-                        tracing::error!(error = %super::error::error_chain(&e), "stream read failed");
-                        return Some("error");
-                    }
-                },
+                // A session or interaction gone; a ward's log has no such end.
+                Err(AppError::NotFound { .. }) if !matches!(self.topic, Topic::Ward(_)) => {
+                    return Some("deleted");
+                }
+                Err(e) => {
+                    tracing::error!(error = %super::error::error_chain(&e), "stream read failed");
+                    return Some("error");
+                }
             }
         }
+    }
+
+    /// The entries after `last` (one store round trip), rendered, with `last` moved past them,
+    /// and whether more may follow.
+    async fn batch(&mut self) -> Result<(Vec<Frame>, bool), AppError> {
+        let app = self.state.app();
+        let frames: Vec<Frame> = match &self.topic {
+            Topic::Session(id) => {
+                let window = EventWindow {
+                    after: self.last,
+                    before: None,
+                    descending: false,
+                };
+                let events = app.described_events(id, window, BATCH).await?;
+                let frames = events.into_iter().map(|(event, line)| Frame {
+                    number: event.version,
+                    linked: session_change(id, &event, line.clone(), true),
+                    unlinked: Some((
+                        session_change(id, &event, line, false),
+                        outcome(&event.decision),
+                    )),
+                });
+                frames.collect()
+            }
+            Topic::Interaction(id) => {
+                let events = app.interaction_events(id, self.last, BATCH).await?;
+                let frames = events.iter().map(|event| Frame {
+                    number: event.version,
+                    linked: interaction_change(id, event),
+                    unlinked: None,
+                });
+                frames.collect()
+            }
+            Topic::Ward(_) => {
+                // `last` moves to where the read ended, past entries the filter left out.
+                let (entries, read) = app.described_log(self.last, &self.filter, BATCH).await?;
+                let more = read > self.last;
+                self.last = read;
+                let frames = entries.into_iter().map(|(entry, line)| Frame {
+                    number: entry.seq(),
+                    linked: ward_event(entry, line),
+                    unlinked: None,
+                });
+                return Ok((frames.collect(), more));
+            }
+        };
+        let more = frames.len() >= BATCH as usize;
+        self.last = frames.last().map_or(self.last, |f| f.number);
+        Ok((frames, more))
     }
 }
 
 /// Whether a notice may move a reader of `topic` that read up to `last`.
 fn moves(topic: &Topic, last: i64, n: &Notice) -> bool {
     match topic {
-        Topic::Session(id) => *n.session_id == **id && n.version > last,
+        Topic::Session(id) | Topic::Interaction(id) => *n.session_id == **id && n.version > last,
         Topic::Ward(_) => true,
     }
 }
@@ -612,6 +593,9 @@ enum Follows {
     },
     Ward {
         filter: LogFilter,
+    },
+    Interaction {
+        id: String,
     },
 }
 
@@ -780,6 +764,21 @@ impl Follower {
                     }
                 }
             }
+            Follows::Interaction { id } => match app.interaction_events(id, self.last, BATCH).await
+            {
+                Ok(events) if events.is_empty() => self.catching_up = false,
+                Ok(events) => {
+                    for event in events {
+                        self.last = event.version;
+                        self.pending.push_back(interaction_change(id, &event));
+                    }
+                }
+                Err(AppError::NotFound { .. }) => self.end("deleted"),
+                Err(e) => {
+                    tracing::error!(error = %super::error::error_chain(&e), "stream read failed");
+                    self.end("error");
+                }
+            },
             Follows::Ward { filter } => match app.described_log(self.last, filter, BATCH).await {
                 Ok((entries, read)) if read > self.last => {
                     // `last` moves on at the read, since the entries go next (an entry of a
@@ -801,7 +800,7 @@ impl Follower {
     fn end(&mut self, why: &str) {
         self.done = true;
         let data = match self.follows {
-            Follows::Session { .. } => {
+            Follows::Session { .. } | Follows::Interaction { .. } => {
                 serde_json::json!({"reason": why, "last_version": self.last})
             }
             Follows::Ward { .. } => serde_json::json!({"reason": why, "last_seq": self.last}),
