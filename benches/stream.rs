@@ -20,13 +20,12 @@
 //! cargo bench --bench stream
 //! ```
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use reqwest::Client;
 use serde_json::{Value, json};
-use tokio::sync::Mutex;
 
 #[path = "support/server.rs"]
 mod server;
@@ -40,30 +39,162 @@ fn env(name: &str, default: usize) -> usize {
         .unwrap_or(default)
 }
 
-/// Reads a stream, noting when each version's `change` event had arrived (the version from the
-/// data: on a ward stream the SSE `id` is the log's sequence number).
-async fn subscriber(mut res: reqwest::Response, seen: Arc<Mutex<HashMap<i64, Vec<Instant>>>>) {
-    let mut buf = String::new();
-    while let Ok(Some(chunk)) = res.chunk().await {
-        let now = Instant::now();
-        buf.push_str(&String::from_utf8_lossy(&chunk));
-        while let Some(end) = buf.find("\n\n") {
-            let block: String = buf.drain(..end + 2).collect();
-            // The version by a search rather than a JSON parse: with 1,000 streams in this
-            // process, parsing every event would take the cores the server is measured on.
-            let version = block
-                .lines()
-                .find_map(|l| l.strip_prefix("data:"))
-                .and_then(|d| d.split("\"version\":").nth(1))
-                .and_then(|rest| {
-                    let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
-                    digits.parse::<i64>().ok()
-                });
-            if let Some(version) = version {
-                seen.lock().await.entry(version).or_default().push(now);
-            }
+/// When each version's `change` event reached one subscriber.
+type Arrivals = Arc<std::sync::Mutex<Vec<(i64, Instant)>>>;
+
+/// Opens `path` on `addr` as a tablet would, with a request written by hand on a socket of its
+/// own, and tells `opened` once the answer's head has come (a 200). Then reads the stream, noting
+/// when each `change` event had arrived: its version is the first `"version":` after its
+/// `event: change` line (on a ward stream the SSE `id` is the log's sequence number). A search
+/// in the raw bytes (the chunked encoding's size lines fall between frames, never inside one)
+/// rather than an HTTP client and a JSON parse: with 1,000 streams in this process, those took
+/// more of the two cores than the server's own fan-out did.
+async fn subscriber(
+    addr: String,
+    path: String,
+    opened: tokio::sync::oneshot::Sender<()>,
+    seen: Arrivals,
+) {
+    use tokio::io::{AsyncReadExt, AsyncWriteExt};
+    let mut socket = tokio::net::TcpStream::connect(&addr)
+        .await
+        .expect("connect");
+    let request =
+        format!("GET {path} HTTP/1.1\r\nHost: {addr}\r\nAccept: text/event-stream\r\n\r\n");
+    socket.write_all(request.as_bytes()).await.expect("request");
+    let mut buf = Vec::with_capacity(64 * 1024);
+    let mut chunk = vec![0u8; 64 * 1024];
+    let mut opened = Some(opened);
+    loop {
+        let Ok(n) = socket.read(&mut chunk).await else {
+            return;
+        };
+        if n == 0 {
+            return;
         }
+        let now = Instant::now();
+        buf.extend_from_slice(&chunk[..n]);
+        if let Some(tx) = opened.take_if(|_| find(&buf, b"\r\n\r\n").is_some()) {
+            assert!(
+                buf.starts_with(b"HTTP/1.1 200"),
+                "{}",
+                String::from_utf8_lossy(&buf)
+            );
+            let _ = tx.send(());
+        }
+        let mut done = 0;
+        loop {
+            let Some(at) = find(&buf[done..], b"event: change").map(|i| done + i) else {
+                // Keep what may be the start of the next event's line.
+                done = buf.len().saturating_sub(16).max(done);
+                break;
+            };
+            let Some(digits) = find(&buf[at..], b"\"version\":").map(|i| at + i + 10) else {
+                done = at;
+                break;
+            };
+            let len = buf[digits..]
+                .iter()
+                .take_while(|b| b.is_ascii_digit())
+                .count();
+            if digits + len == buf.len() {
+                // The number may go on in the next read.
+                done = at;
+                break;
+            }
+            let version = std::str::from_utf8(&buf[digits..digits + len])
+                .ok()
+                .and_then(|v| v.parse::<i64>().ok());
+            if let Some(version) = version {
+                seen.lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .push((version, now));
+            }
+            done = digits + len;
+        }
+        buf.drain(..done);
     }
+}
+
+/// Where `needle` first occurs in `hay`: the C library's `memmem`, which is optimised even in
+/// this unoptimised (dev-profile) build, where a scan in Rust cost the bench more CPU than the
+/// server spent on the streams.
+fn find(hay: &[u8], needle: &[u8]) -> Option<usize> {
+    // SAFETY: both pointers and lengths come from live slices, and memmem only reads them; the
+    // result is null or a pointer into `hay`.
+    let at = unsafe {
+        libc::memmem(
+            hay.as_ptr().cast(),
+            hay.len(),
+            needle.as_ptr().cast(),
+            needle.len(),
+        )
+    };
+    (!at.is_null()).then(|| at as usize - hay.as_ptr() as usize)
+}
+
+/// CPU time (user + system) of a process's threads so far, summed by thread name with the
+/// numbering dropped (`mupqbaf-light-0` and `-1` are one group), from `/proc` (Linux; empty
+/// elsewhere).
+fn cpu_by_thread(pid: &str) -> BTreeMap<String, Duration> {
+    let mut out = BTreeMap::new();
+    let Ok(tasks) = std::fs::read_dir(format!("/proc/{pid}/task")) else {
+        return out;
+    };
+    for task in tasks.flatten() {
+        let Ok(stat) = std::fs::read_to_string(task.path().join("stat")) else {
+            continue;
+        };
+        // `pid (comm) state ...`: the name may hold spaces, the fields after it do not.
+        let (Some(open), Some(close)) = (stat.find('('), stat.rfind(')')) else {
+            continue;
+        };
+        let name = stat[open + 1..close].trim_end_matches(|c: char| c.is_ascii_digit() || c == '-');
+        let fields: Vec<&str> = stat[close + 1..].split_whitespace().collect();
+        // utime and stime are fields 14 and 15 of stat(5), 12 and 13 after the name.
+        let ticks: u64 = [11, 12]
+            .iter()
+            .filter_map(|&i| fields.get(i).and_then(|f| f.parse::<u64>().ok()))
+            .sum();
+        // USER_HZ is 100 on every Linux this runs on.
+        *out.entry(name.to_string()).or_default() += Duration::from_millis(ticks * 10);
+    }
+    out
+}
+
+/// The server's own count and total time of `PATCH` on `route` (its request-duration metric).
+async fn patch_time(http: &Client, base: &str, route: &str) -> (f64, f64) {
+    let text = http
+        .get(format!("{base}/metrics"))
+        .send()
+        .await
+        .expect("metrics")
+        .text()
+        .await
+        .expect("metrics text");
+    let series = format!("{{method=\"PATCH\",route=\"{route}\"}} ");
+    let value = |name: &str| {
+        text.lines()
+            .find_map(|l| l.strip_prefix(name)?.strip_prefix(&series))
+            .and_then(|v| v.trim().parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    (
+        value("mupqbaf_http_request_duration_seconds_count"),
+        value("mupqbaf_http_request_duration_seconds_sum"),
+    )
+}
+
+/// What each thread group of `after` used since `before`, as `name 1.23 s` pairs.
+fn cpu_used(before: &BTreeMap<String, Duration>, after: &BTreeMap<String, Duration>) -> String {
+    let used: Vec<String> = after
+        .iter()
+        .map(|(name, t)| {
+            let since = t.saturating_sub(before.get(name).copied().unwrap_or_default());
+            format!("{name} {:.2} s", since.as_secs_f64())
+        })
+        .collect();
+    used.join(", ")
 }
 
 #[tokio::main]
@@ -88,13 +219,27 @@ async fn main() {
         .pool_max_idle_per_host(4096)
         .build()
         .expect("client");
+    let tablets = tablets();
     for which in [Kind::Session, Kind::Ward, Kind::Interaction] {
         if kind.is_empty() || kind == which.name() {
             for &subscribers in &counts {
-                run(&http, &server.base, which, subscribers, changes).await;
+                run(&http, &tablets, &server, which, subscribers, changes).await;
             }
         }
     }
+    // A runtime may not be dropped (blocking) inside another.
+    tablets.shutdown_background();
+}
+
+/// The subscribers stand for tablets on other machines: they run on a runtime of their own, so
+/// the writer's requests do not queue behind their reads in this process.
+fn tablets() -> tokio::runtime::Runtime {
+    tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .thread_name("tablets")
+        .enable_all()
+        .build()
+        .expect("the subscribers' runtime")
 }
 
 /// What the streams of a run follow.
@@ -157,7 +302,16 @@ fn nth_change(n: i64) -> Value {
     }
 }
 
-async fn run(http: &Client, base: &str, kind: Kind, subscribers: usize, changes: i64) {
+async fn run(
+    http: &Client,
+    tablets: &tokio::runtime::Runtime,
+    server: &server::Server,
+    kind: Kind,
+    subscribers: usize,
+    changes: i64,
+) {
+    let base = server.base.as_str();
+    let pid = server.pid().to_string();
     let ward = kind == Kind::Ward;
     let other = create(http, base, "4A").await;
     // The path the measured change sets go to, and the streams' URL.
@@ -177,14 +331,27 @@ async fn run(http: &Client, base: &str, kind: Kind, subscribers: usize, changes:
             (path, url)
         }
     };
-    let seen = Arc::new(Mutex::new(HashMap::<i64, Vec<Instant>>::new()));
+    let mut arrivals: Vec<Arrivals> = Vec::new();
     let mut tasks = Vec::new();
+    let (addr, path) = (
+        base.trim_start_matches("http://").to_string(),
+        url[base.len()..].to_string(),
+    );
     for _ in 0..subscribers {
-        let res = http.get(&url).send().await.expect("stream");
-        assert!(res.status().is_success(), "{}", res.status());
-        tasks.push(tokio::spawn(subscriber(res, seen.clone())));
+        let seen = Arrivals::default();
+        arrivals.push(seen.clone());
+        let (open_tx, opened) = tokio::sync::oneshot::channel();
+        // Opened on the subscribers' runtime, one after another, each answered before the next.
+        tasks.push(tablets.spawn(subscriber(addr.clone(), path.clone(), open_tx, seen)));
+        opened.await.expect("the stream opens");
     }
     tokio::time::sleep(Duration::from_millis(300)).await;
+    let route = match kind {
+        Kind::Interaction => "/v1/interactions/{id}",
+        Kind::Session | Kind::Ward => "/v1/sessions/{id}",
+    };
+    let served_before = patch_time(http, base, route).await;
+    let (server_before, bench_before) = (cpu_by_thread(&pid), cpu_by_thread("self"));
     let mut acked = HashMap::new();
     let mut patches = Vec::new();
     for n in 0..changes {
@@ -213,7 +380,15 @@ async fn run(http: &Client, base: &str, kind: Kind, subscribers: usize, changes:
         tokio::time::sleep(Duration::from_millis(20)).await;
     }
     tokio::time::sleep(Duration::from_millis(500)).await;
-    let seen = seen.lock().await;
+    let (server_after, bench_after) = (cpu_by_thread(&pid), cpu_by_thread("self"));
+    let served_after = patch_time(http, base, route).await;
+    let served = (served_after.1 - served_before.1) / (served_after.0 - served_before.0).max(1.0);
+    let mut seen = HashMap::<i64, Vec<Instant>>::new();
+    for one in &arrivals {
+        for &(version, at) in one.lock().unwrap_or_else(|e| e.into_inner()).iter() {
+            seen.entry(version).or_default().push(at);
+        }
+    }
     let mut delays = Vec::new();
     let mut missing = 0usize;
     let mut extra = 0usize;
@@ -242,6 +417,14 @@ async fn run(http: &Client, base: &str, kind: Kind, subscribers: usize, changes:
         ms(pct(&delays, 0.50)),
         ms(pct(&delays, 0.99)),
         ms(pct(&delays, 1.0)),
+    );
+    // The server's own view of its PATCHes (the ward case's count has the other room's too), and
+    // where the CPU went from the first change to 500 ms after the last.
+    println!(
+        "  PATCH mean inside the server {:.2} ms; CPU: server {}; bench {}",
+        served * 1000.0,
+        cpu_used(&server_before, &server_after),
+        cpu_used(&bench_before, &bench_after)
     );
     for t in tasks {
         t.abort();

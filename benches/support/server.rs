@@ -18,6 +18,14 @@ impl Drop for Server {
     }
 }
 
+impl Server {
+    /// The server process's id (for reading its threads' CPU time).
+    #[allow(dead_code)]
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+}
+
 /// Starts the server and waits until it listens (its port file is written once it is bound).
 #[allow(dead_code)]
 pub async fn start() -> Server {
