@@ -760,6 +760,115 @@ async fn streams_of_one_interaction_share_one_log_reader_and_end_as_before() {
     server.stop().await;
 }
 
+/// Opens a session stream on a socket of its own and reads the answer's head (a 200).
+async fn open_stream(addr: SocketAddr, id: &str) -> TcpStream {
+    let mut s = TcpStream::connect(addr).await.unwrap();
+    let request = format!("GET /v1/sessions/{id}/stream HTTP/1.1\r\nHost: x\r\n\r\n");
+    s.write_all(request.as_bytes()).await.unwrap();
+    let mut head = Vec::new();
+    let mut b = [0u8; 1024];
+    while !String::from_utf8_lossy(&head).contains("\r\n\r\n") {
+        let read = tokio::time::timeout(Duration::from_secs(10), s.read(&mut b)).await;
+        match read {
+            Ok(Ok(n)) if n > 0 => head.extend_from_slice(&b[..n]),
+            other => panic!(
+                "no stream: {other:?} after {:?}",
+                String::from_utf8_lossy(&head)
+            ),
+        }
+    }
+    assert!(
+        head.starts_with(b"HTTP/1.1 200"),
+        "{}",
+        String::from_utf8_lossy(&head)
+    );
+    s
+}
+
+/// Whether the server has closed `s` (it reads the end, or an error, within 300 ms).
+async fn closed(s: &mut TcpStream) -> bool {
+    let mut b = [0u8; 16];
+    let read = tokio::time::timeout(Duration::from_millis(300), s.read(&mut b)).await;
+    matches!(read, Ok(Ok(0)) | Ok(Err(_)))
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_live_stream_is_busy_so_a_full_server_closes_idle_connections_or_says_503() {
+    let server = Server::start(ConnLimits {
+        max_connections: 8,
+        ..ConnLimits::default()
+    })
+    .await;
+    let addr = server.addr;
+    let id = create_session(&server.base, None, json!({})).await;
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    // Six streams, then two keep-alive connections between requests: the server is full.
+    let mut streams = Vec::new();
+    for _ in 0..6 {
+        streams.push(open_stream(addr, &id).await);
+    }
+    let mut idle = Vec::new();
+    for _ in 0..2 {
+        let mut s = TcpStream::connect(addr).await.unwrap();
+        assert_eq!(raw(&mut s, HEALTHZ).await.0, 200);
+        idle.push(s);
+    }
+    // Newcomers are served by closing the idle connections, not the streams, which are older.
+    for _ in 0..2 {
+        let mut s = TcpStream::connect(addr).await.unwrap();
+        assert_eq!(raw(&mut s, HEALTHZ).await.0, 200);
+        idle.push(s);
+    }
+    assert!(closed(&mut idle[0]).await && closed(&mut idle[1]).await);
+    // Two more streams take the newcomers' places: every connection is a live stream now.
+    for _ in 0..2 {
+        streams.push(open_stream(addr, &id).await);
+    }
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let mut late = TcpStream::connect(addr).await.unwrap();
+    let (status, head, body) = raw(&mut late, HEALTHZ).await;
+    assert_eq!(status, 503, "{head}");
+    let p: Value = serde_json::from_str(&body).unwrap_or_else(|_| panic!("{head}\n{body}"));
+    assert_eq!(
+        p["type"],
+        "https://mupqbaf.org/problems/too-many-connections"
+    );
+    // One stream's client goes; its place serves a change, which every other stream receives.
+    drop(streams.pop());
+    let c = reqwest::Client::builder()
+        .pool_max_idle_per_host(0)
+        .build()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(5);
+    loop {
+        let r = c
+            .patch(format!("{}/v1/sessions/{id}", server.base))
+            .json(&json!({"activate": ["T3"]}))
+            .send()
+            .await;
+        match r.map(|r| r.status().as_u16()) {
+            Ok(200) => break,
+            other => assert!(Instant::now() < deadline, "{other:?}"),
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    for s in &mut streams {
+        let mut text = String::new();
+        let mut b = [0u8; 4096];
+        let got = tokio::time::timeout(Duration::from_secs(5), async {
+            while !text.contains("event: change") {
+                match s.read(&mut b).await {
+                    Ok(n) if n > 0 => text.push_str(&String::from_utf8_lossy(&b[..n])),
+                    _ => break,
+                }
+            }
+        })
+        .await;
+        assert!(got.is_ok() && text.contains("event: change"), "{text:?}");
+    }
+    server.stop().await;
+}
+
 /// Under `ulimit -n 256` (128 connections after the descriptor reserve): with every connection
 /// busy, new clients are told 503 in a problem document, not reset; with idle ones, served.
 #[cfg(target_os = "linux")]

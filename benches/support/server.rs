@@ -42,7 +42,10 @@ pub async fn start_with(database: Option<&std::path::Path>, flags: &[&str]) -> S
     let dir = tempfile::tempdir().expect("tempdir");
     let port_file = dir.path().join("port");
     let file = dir.path().join("bench.db");
-    let child = Command::new(env!("CARGO_BIN_EXE_mupqbaf"))
+    // `MUPQBAF_BENCH_SERVER` runs another build of the server (a before/after comparison).
+    let binary = std::env::var_os("MUPQBAF_BENCH_SERVER")
+        .unwrap_or_else(|| env!("CARGO_BIN_EXE_mupqbaf").into());
+    let child = Command::new(binary)
         .args(["serve", "--listen", "127.0.0.1:0", "--port-file"])
         .arg(&port_file)
         .arg("--database")

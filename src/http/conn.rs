@@ -8,10 +8,13 @@
 //! timeout could never be longer. Here:
 //! - **head**: from the connection's opening, or from the first byte of a later request, until its
 //!   header section is complete: at most `header_read_timeout`, then the connection is dropped;
-//! - **busy**: a request is being handled; no connection timeout (the request timeout applies);
-//! - **idle**: from the end of a response (or the last byte written) until the next request's
-//!   first byte: after `idle_timeout` the connection is shut down gracefully (hyper closes it at
-//!   once when no response is pending), and dropped if it has still not closed one timeout later.
+//! - **busy**: a request is being handled or its response is being sent, to the body's last
+//!   byte: no connection timeout (the request timeout applies). A live stream's connection is
+//!   busy for as long as the stream is open;
+//! - **idle**: from the end of a response (its body sent whole, or the last byte written) until
+//!   the next request's first byte: after `idle_timeout` the connection is shut down gracefully
+//!   (hyper closes it at once when no response is pending), and dropped if it has still not
+//!   closed one timeout later.
 //!
 //! In any phase, a connection with bytes sent but not acknowledged, whose client acknowledges
 //! nothing more for `write_timeout`, is dropped: the client stopped reading (a live stream on a
@@ -27,7 +30,8 @@
 //! has seen it ([`ConnTicket::claim_key`]). When the server is full (`max_connections`), a new
 //! connection is served by closing an idle one: a keep-alive connection between requests, or one
 //! that has sent nothing yet, taken from the peer holding the most connections, the longest idle
-//! first. Busy connections and those mid-request are never closed for another. A peer (or key) at
+//! first. Busy connections (a response in flight, a live stream among them) and those mid-request
+//! are never closed for another. A peer (or key) at
 //! its share closes its own idle connections first the same way. Only when nothing is idle is a new
 //! connection answered with a 503 problem document (`Connection: close`) and closed: the client
 //! learns why at once instead of waiting in the listen backlog, and the refusal is counted.
@@ -751,8 +755,8 @@ impl Activity {
     }
 }
 
-/// A request in flight; dropping it (the response is ready, or the request was abandoned) may make
-/// the connection idle.
+/// A request in flight; dropping it (its response sent, or the request abandoned) may make the
+/// connection idle.
 struct InFlight(Arc<Activity>);
 
 impl Drop for InFlight {
@@ -1003,7 +1007,8 @@ fn unacknowledged(_: i32) -> Option<u64> {
     None
 }
 
-/// The router as a hyper service that marks the connection busy while a request is handled.
+/// The router as a hyper service that marks the connection busy while a request is handled and
+/// its response sent.
 #[derive(Clone)]
 struct Handler {
     router: Router,
@@ -1012,7 +1017,7 @@ struct Handler {
 }
 
 impl hyper::service::Service<hyper::Request<Incoming>> for Handler {
-    type Response = axum::response::Response;
+    type Response = hyper::Response<Sending>;
     type Error = std::convert::Infallible;
     type Future = Pin<Box<dyn Future<Output = Result<Self::Response, Self::Error>> + Send>>;
 
@@ -1022,9 +1027,46 @@ impl hyper::service::Service<hyper::Request<Incoming>> for Handler {
         req.extensions_mut().insert(self.ticket.clone());
         Box::pin(async move {
             let res = router.oneshot(req.map(Body::new)).await;
-            drop(in_flight);
-            res
+            // The request stays in flight until its body is sent: a stream's response has only
+            // begun when the router returns it.
+            res.map(|res| {
+                res.map(|body| Sending {
+                    body,
+                    in_flight: Some(in_flight),
+                })
+            })
         })
+    }
+}
+
+/// A response body being sent; its request counts as in flight (the connection busy) until the
+/// body has ended or is dropped (sent whole, failed, or the connection gone).
+struct Sending {
+    body: Body,
+    in_flight: Option<InFlight>,
+}
+
+impl hyper::body::Body for Sending {
+    type Data = axum::body::Bytes;
+    type Error = axum::Error;
+
+    fn poll_frame(
+        mut self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+    ) -> Poll<Option<Result<hyper::body::Frame<Self::Data>, Self::Error>>> {
+        let polled = Pin::new(&mut self.body).poll_frame(cx);
+        if matches!(polled, Poll::Ready(None | Some(Err(_)))) {
+            self.in_flight = None;
+        }
+        polled
+    }
+
+    fn is_end_stream(&self) -> bool {
+        self.body.is_end_stream()
+    }
+
+    fn size_hint(&self) -> hyper::body::SizeHint {
+        self.body.size_hint()
     }
 }
 
