@@ -1,12 +1,13 @@
 //! Live notices of accepted changes and erasures, for streams (`GET /v1/sessions/{id}/stream`,
-//! `GET /v1/stream`).
+//! `GET /v1/stream`, `GET /v1/interactions/{id}/stream`).
 //!
-//! A notice only says "session S reached version V"; a stream then reads the event log from the
-//! last version it sent. The log stays the one source of truth, so a stream can neither miss nor
-//! repeat an event, and resuming after a disconnect (`Last-Event-ID`) is the same read. The channel
-//! is bounded: a subscriber that falls more than [`CAPACITY`] notices behind is told so
-//! ([`tokio::sync::broadcast::error::RecvError::Lagged`]) and its stream ends, rather than anything
-//! buffering for it without limit.
+//! A notice only says "session (or interaction) S reached version V"; the streams' shared reader
+//! (`http::stream::Hub`) then reads the log from the last entry it read. The log stays the one
+//! source of truth, so a stream can neither miss nor repeat an event, and resuming after a
+//! disconnect (`Last-Event-ID`) is the same read. The channel is bounded: a subscriber that falls
+//! more than [`CAPACITY`] notices behind is told so
+//! ([`tokio::sync::broadcast::error::RecvError::Lagged`]) and reads the log again, rather than
+//! anything buffering for it without limit.
 
 use std::sync::Arc;
 
