@@ -13,14 +13,12 @@
 //! one toggle recomputes only the arguments downstream of that relation. Above the exact limit,
 //! antithetic permutation sampling with a fixed seed and a standard error per contribution.
 
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
-
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_pcg::Pcg64;
 use rayon::prelude::*;
 
+use crate::qbaf::incremental::TopoQueue;
 use crate::qbaf::interrupt::{self, interrupted};
 use crate::qbaf::semantics::{Semantics, SemanticsKind};
 use crate::qbaf::{Relation, RelationKind, SolverOptions, Topology};
@@ -476,15 +474,27 @@ impl Exact {
         let v0 = self.c.node::<S>(self.topic, &[], |_| false);
         let bounds = |i: u64| i * outer_masks / chunks;
         let token = interrupt::current();
-        let run = |i: u64| {
+        let walk = |i: u64| Walk::new(self, bounds(i), bounds(i + 1));
+        let run = |group: u64| {
             interrupt::carry(&token, || {
-                self.chunk::<S, F>(bounds(i), bounds(i + 1), v0, &both, &without)
+                let lo = group * LANES as u64;
+                let hi = (lo + LANES as u64).min(chunks);
+                if hi - lo == LANES as u64 {
+                    let lanes: [Walk; LANES] = std::array::from_fn(|k| walk(lo + k as u64));
+                    self.walk_lanes::<S, F, LANES>(lanes, v0, &both, &without)
+                } else {
+                    (lo..hi)
+                        .flat_map(|i| self.walk_lanes::<S, F, 1>([walk(i)], v0, &both, &without))
+                        .collect()
+                }
             })
         };
-        let parts: Vec<Partial> = if chunks == 1 {
-            vec![run(0)]
+        let groups = chunks.div_ceil(LANES as u64);
+        let parts: Vec<Partial> = if groups == 1 {
+            run(0)
         } else {
-            (0..chunks).into_par_iter().map(run).collect()
+            let groups: Vec<Vec<Partial>> = (0..groups).into_par_iter().map(run).collect();
+            groups.into_iter().flatten().collect()
         };
         // Merge in chunk order so results do not depend on scheduling.
         let mut outer = vec![0.0; n_out];
@@ -513,102 +523,213 @@ impl Exact {
         phi
     }
 
-    /// Gray-code indices `g_lo..g_hi` of the outer bits, each with all 2^d_in inner masks.
-    fn chunk<S: Semantics, F: Fold>(
+    /// Walks `K` chunks side by side, one outer mask of each per step, and returns their
+    /// partial sums in chunk order.
+    ///
+    /// Every floating-point operation on the sums happens in the order of 0.1.0's loop (per
+    /// chunk: outer masks in Gray-code order, inner masks ascending), so the Shapley values are
+    /// bit-identical with it (`tests/upgrade.rs`). Two things make it faster: the work around
+    /// the sums is laid out in straight passes per outer mask (the folds, the topic's values,
+    /// their weighted terms), and the two running sums, whose additions each wait for the one
+    /// before, are interleaved over `K` chunks, whose sums are independent of each other.
+    fn walk_lanes<S: Semantics, F: Fold, const K: usize>(
         &self,
-        g_lo: u64,
-        g_hi: u64,
+        mut lanes: [Walk; K],
         v0: f64,
         both: &[f64],
         without: &[f64],
-    ) -> Partial {
-        let d_in = self.d_in;
-        let n_out = self.n - d_in;
-        let m = self.c.base.len();
-        let mut outer = vec![0.0; n_out];
-        let mut inner = vec![0.0; 1 << d_in];
-        let mut wo = 0.0;
-        let size = 1usize << d_in;
-        let (mut att_part, mut sup_part) = (vec![0.0; size], vec![0.0; size]);
-        let mut x = vec![0.0; d_in];
-        let tau = self.c.base[self.topic];
-        let popcount: Vec<usize> = (0..1u64 << d_in).map(|l| l.count_ones() as usize).collect();
-        let mut h = g_lo ^ (g_lo >> 1);
-        let mut sigma = vec![0.0; m];
-        {
-            let mask = h << d_in;
-            for p in 0..m - 1 {
-                sigma[p] = self.c.node::<S>(p, &sigma, |b| mask >> b & 1 == 1);
-            }
-        }
-        for g in g_lo..g_hi {
+    ) -> Vec<Partial> {
+        let steps = lanes.iter().map(|w| w.g_hi - w.g_lo).max().unwrap_or(0);
+        let popcount: Vec<usize> = (0..1usize << self.d_in)
+            .map(|l| l.count_ones() as usize)
+            .collect();
+        for s in 0..steps {
             if interrupted() {
                 break;
             }
-            if g > g_lo {
-                let j = g.trailing_zeros() as usize;
-                h ^= 1 << j;
-                let mask = h << d_in;
-                for &p in &self.re[self.re_off[j]..self.re_off[j + 1]] {
-                    let p = p as usize;
-                    sigma[p] = self.c.node::<S>(p, &sigma, |b| mask >> b & 1 == 1);
+            let mut live = [true; K];
+            for (w, live) in lanes.iter_mut().zip(&mut live) {
+                *live = w.g_lo + s < w.g_hi;
+                if *live {
+                    w.terms::<S, F>(self, w.g_lo + s, v0, both, without, &popcount);
                 }
             }
-            let kh = h.count_ones() as usize;
-            let hi = h << d_in;
-            // The topic's direct relations fixed by h, then the inner subsets by folding in one
-            // more relation each (L's lowest bit on top of L without it).
-            let (mut a0, mut s0) = (0.0, 0.0);
-            for &(src, b, att) in &self.outer_direct {
-                if hi >> b & 1 == 1 {
-                    let v = sigma[src as usize];
-                    if att {
-                        a0 = F::op(a0, v);
-                    } else {
-                        s0 = F::op(s0, v);
+            let t = if live.iter().all(|&l| l) {
+                sums(&mut lanes)
+            } else {
+                let mut t = [0.0; K];
+                for (k, w) in lanes.iter_mut().enumerate() {
+                    if live[k] {
+                        t[k] = sums(std::array::from_mut(w))[0];
                     }
                 }
-            }
-            for (xj, &(src, _)) in x.iter_mut().zip(&self.inner_edges) {
-                *xj = sigma[src as usize];
-            }
-            att_part[0] = a0;
-            sup_part[0] = s0;
-            let mut t = 0.0;
-            for (l, (acc, &kl)) in inner.iter_mut().zip(&popcount).enumerate() {
-                if l > 0 {
-                    let j = l.trailing_zeros() as usize;
-                    let prev = l & (l - 1);
-                    let (a, sp) = (att_part[prev], sup_part[prev]);
-                    if self.inner_edges[j].1 {
-                        att_part[l] = F::op(a, x[j]);
-                        sup_part[l] = sp;
-                    } else {
-                        att_part[l] = a;
-                        sup_part[l] = F::op(sp, x[j]);
+                t
+            };
+            for ((w, &t), &live) in lanes.iter_mut().zip(&t).zip(&live) {
+                if live {
+                    let mut rest = w.h;
+                    while rest != 0 {
+                        let j = rest.trailing_zeros() as usize;
+                        w.part.outer[j] += t;
+                        rest &= rest - 1;
                     }
                 }
-                let e = S::energy(std::iter::once(att_part[l]), std::iter::once(sup_part[l]));
-                let v = S::influence(tau, e) - v0;
-                let k = kh + kl;
-                let c = both[k] * v;
-                *acc += c;
-                t += c;
-                wo += without[k] * v;
-            }
-            let mut rest = h;
-            while rest != 0 {
-                let j = rest.trailing_zeros() as usize;
-                outer[j] += t;
-                rest &= rest - 1;
             }
         }
-        Partial {
-            outer,
-            inner,
-            without: wo,
+        lanes.into_iter().map(|w| w.part).collect()
+    }
+}
+
+/// Walks per group of chunks: four running sums per chunk pair are enough to keep the adder
+/// busy (each addition waits about four cycles for the one before in its own sum).
+const LANES: usize = 4;
+
+/// One chunk of outer masks (Gray-code indices `g_lo..g_hi`) being walked: the strengths of the
+/// topic's ancestors under the current outer mask `h`, and that mask's terms over all 2^d_in
+/// inner masks.
+struct Walk {
+    g_lo: u64,
+    g_hi: u64,
+    h: u64,
+    sigma: Vec<f64>,
+    att_part: Vec<f64>,
+    sup_part: Vec<f64>,
+    x: Vec<f64>,
+    /// The current outer mask's terms per inner mask l: both(k)·v and without(k)·v.
+    both_terms: Vec<f64>,
+    without_terms: Vec<f64>,
+    part: Partial,
+}
+
+impl Walk {
+    fn new(ex: &Exact, g_lo: u64, g_hi: u64) -> Self {
+        let size = 1usize << ex.d_in;
+        Self {
+            g_lo,
+            g_hi,
+            h: 0,
+            sigma: vec![0.0; ex.c.base.len()],
+            att_part: vec![0.0; size],
+            sup_part: vec![0.0; size],
+            x: vec![0.0; ex.d_in],
+            both_terms: vec![0.0; size],
+            without_terms: vec![0.0; size],
+            part: Partial {
+                outer: vec![0.0; ex.n - ex.d_in],
+                inner: vec![0.0; size],
+                without: 0.0,
+            },
         }
     }
+
+    /// Moves to Gray-code index `g` (the first, or one step after the last) and computes its
+    /// terms; the inner sums take them at once (each inner mask has a sum of its own).
+    fn terms<S: Semantics, F: Fold>(
+        &mut self,
+        ex: &Exact,
+        g: u64,
+        v0: f64,
+        both: &[f64],
+        without: &[f64],
+        popcount: &[usize],
+    ) {
+        let d_in = ex.d_in;
+        let m = self.sigma.len();
+        if g == self.g_lo {
+            self.h = g ^ (g >> 1);
+            let mask = self.h << d_in;
+            for p in 0..m - 1 {
+                self.sigma[p] = ex.c.node::<S>(p, &self.sigma, |b| mask >> b & 1 == 1);
+            }
+        } else {
+            let j = g.trailing_zeros() as usize;
+            self.h ^= 1 << j;
+            let mask = self.h << d_in;
+            for &p in &ex.re[ex.re_off[j]..ex.re_off[j + 1]] {
+                let p = p as usize;
+                self.sigma[p] = ex.c.node::<S>(p, &self.sigma, |b| mask >> b & 1 == 1);
+            }
+        }
+        let h = self.h;
+        let kh = h.count_ones() as usize;
+        let hi = h << d_in;
+        // The topic's direct relations fixed by h.
+        let (mut a0, mut s0) = (0.0, 0.0);
+        for &(src, b, att) in &ex.outer_direct {
+            if hi >> b & 1 == 1 {
+                let v = self.sigma[src as usize];
+                if att {
+                    a0 = F::op(a0, v);
+                } else {
+                    s0 = F::op(s0, v);
+                }
+            }
+        }
+        for (xj, &(src, _)) in self.x.iter_mut().zip(&ex.inner_edges) {
+            *xj = self.sigma[src as usize];
+        }
+        let size = self.att_part.len();
+        self.att_part[0] = a0;
+        self.sup_part[0] = s0;
+        // Inner subset L folds its lowest relation j onto L without it; those have their lowest
+        // bit above j, so going down from the highest bit fills every L from a filled one, one
+        // side per bit and no branch inside.
+        for j in (0..d_in).rev() {
+            let step = 1usize << j;
+            let xj = self.x[j];
+            let (grow, keep) = if ex.inner_edges[j].1 {
+                (&mut self.att_part, &mut self.sup_part)
+            } else {
+                (&mut self.sup_part, &mut self.att_part)
+            };
+            for l in (step..size).step_by(2 * step) {
+                grow[l] = F::op(grow[l - step], xj);
+                keep[l] = keep[l - step];
+            }
+        }
+        let tau = ex.c.base[ex.topic];
+        for ((v, &a), &s) in self
+            .without_terms
+            .iter_mut()
+            .zip(&self.att_part)
+            .zip(&self.sup_part)
+        {
+            *v = S::influence(tau, S::energy(std::iter::once(a), std::iter::once(s))) - v0;
+        }
+        let (bk, wk) = (&both[kh..=kh + d_in], &without[kh..=kh + d_in]);
+        for (((c, v), acc), &kl) in self
+            .both_terms
+            .iter_mut()
+            .zip(self.without_terms.iter_mut())
+            .zip(self.part.inner.iter_mut())
+            .zip(popcount)
+        {
+            *c = bk[kl] * *v;
+            *acc += *c;
+            *v *= wk[kl];
+        }
+    }
+}
+
+/// Per lane, the outer mask's sum of its both-terms (from 0.0, inner masks ascending), and its
+/// without-terms added to the chunk's running sum in the same order.
+#[inline(never)]
+fn sums<const K: usize>(lanes: &mut [Walk; K]) -> [f64; K] {
+    let size = lanes[0].both_terms.len();
+    let c: [&[f64]; K] = std::array::from_fn(|k| &lanes[k].both_terms[..size]);
+    let d: [&[f64]; K] = std::array::from_fn(|k| &lanes[k].without_terms[..size]);
+    let mut t = [0.0; K];
+    let mut wo: [f64; K] = std::array::from_fn(|k| lanes[k].part.without);
+    for l in 0..size {
+        for k in 0..K {
+            t[k] += c[k][l];
+            wo[k] += d[k][l];
+        }
+    }
+    for (w, wo) in lanes.iter_mut().zip(wo) {
+        w.part.without = wo;
+    }
+    t
 }
 
 /// σ(topic) of the subgraph with only the edges `on` selects, by the general solver (RK4 when the
@@ -729,8 +850,7 @@ impl<S: Semantics> Marginals for AcyclicMarginals<S> {
         let mut work = 0u64;
         let mut on = vec![false; perm.len()];
         let mut sigma = self.sigma0.clone();
-        let mut queued = vec![false; sigma.len()];
-        let mut heap: BinaryHeap<Reverse<u32>> = BinaryHeap::new();
+        let mut queue = TopoQueue::new(sigma.len());
         let mut prev = sigma[self.topic];
         for &k in perm {
             // Every step: late in a permutation one step may move most of a large graph.
@@ -738,13 +858,9 @@ impl<S: Semantics> Marginals for AcyclicMarginals<S> {
                 return work;
             }
             on[k] = true;
-            let t = self.targets[k];
-            queued[t as usize] = true;
-            heap.push(Reverse(t));
+            queue.push(self.targets[k] as usize);
             // Local nodes are numbered topologically: the smallest queued one has final inputs.
-            while let Some(Reverse(p)) = heap.pop() {
-                let p = p as usize;
-                queued[p] = false;
+            while let Some(p) = queue.pop() {
                 work += self.c.cost(p);
                 let new = self.c.node::<S>(p, &sigma, |b| on[b as usize]);
                 if new.to_bits() == sigma[p].to_bits() {
@@ -752,9 +868,8 @@ impl<S: Semantics> Marginals for AcyclicMarginals<S> {
                 }
                 sigma[p] = new;
                 for &(e, c) in &self.out[self.out_off[p] as usize..self.out_off[p + 1] as usize] {
-                    if on[e as usize] && !queued[c as usize] {
-                        queued[c as usize] = true;
-                        heap.push(Reverse(c));
+                    if on[e as usize] {
+                        queue.push(c as usize);
                     }
                 }
             }

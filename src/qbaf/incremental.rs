@@ -8,9 +8,6 @@
 //! argument Shapley values (one argument added per step), removal contributions (one argument
 //! removed, then restored) and counterfactual probes (one base score moved).
 
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
-
 use super::semantics::Semantics;
 use super::solve::Topology;
 
@@ -23,8 +20,7 @@ pub struct Propagator<'t, S> {
     pub base: Vec<f64>,
     pub active: Vec<bool>,
     pub sigma: Vec<f64>,
-    heap: BinaryHeap<Reverse<u32>>,
-    queued: Vec<bool>,
+    queue: TopoQueue,
     /// (position, previous σ) of every strength changed since the last [`Propagator::mark`], when
     /// recording.
     undo: Vec<(u32, f64)>,
@@ -65,8 +61,7 @@ impl<'t, S: Semantics> Propagator<'t, S> {
             base,
             active,
             sigma,
-            heap: BinaryHeap::new(),
-            queued: vec![false; n],
+            queue: TopoQueue::new(n),
             undo: Vec::new(),
             recording: false,
             work: 0,
@@ -117,17 +112,12 @@ impl<'t, S: Semantics> Propagator<'t, S> {
     }
 
     fn push(&mut self, p: usize) {
-        if !self.queued[p] {
-            self.queued[p] = true;
-            self.heap.push(Reverse(p as u32));
-        }
+        self.queue.push(p);
     }
 
     fn propagate(&mut self) {
         // Positions are a topological order: the smallest queued one has all its inputs final.
-        while let Some(Reverse(p)) = self.heap.pop() {
-            let p = p as usize;
-            self.queued[p] = false;
+        while let Some(p) = self.queue.pop() {
             self.work += 1 + (self.t.attackers(p).len() + self.t.supporters(p).len()) as u64;
             let new = if self.active[p] {
                 self.t.strength_at::<S>(p, self.base[p], &self.sigma)
@@ -151,12 +141,66 @@ impl<'t, S: Semantics> Propagator<'t, S> {
     }
 }
 
+/// The positions waiting to be recomputed, smallest first, as a bit set: a recomputed position
+/// only queues its children, which come later in a topological order, so the scan for the next
+/// one moves forward through the words (a binary heap paid a logarithm per position instead).
+pub struct TopoQueue {
+    words: Vec<u64>,
+    /// Every queued position is at or above `64 * cursor`.
+    cursor: usize,
+}
+
+impl TopoQueue {
+    pub fn new(n: usize) -> Self {
+        Self {
+            words: vec![0; n.div_ceil(64)],
+            cursor: n.div_ceil(64),
+        }
+    }
+
+    /// Queues `p` (once, however often it is pushed before it is popped).
+    #[inline]
+    pub fn push(&mut self, p: usize) {
+        let w = p / 64;
+        self.words[w] |= 1 << (p % 64);
+        self.cursor = self.cursor.min(w);
+    }
+
+    /// The smallest queued position, taken out of the queue.
+    #[inline]
+    pub fn pop(&mut self) -> Option<usize> {
+        while let Some(&word) = self.words.get(self.cursor) {
+            if word != 0 {
+                let b = word.trailing_zeros() as usize;
+                self.words[self.cursor] = word & (word - 1);
+                return Some(self.cursor * 64 + b);
+            }
+            self.cursor += 1;
+        }
+        None
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::qbaf::semantics::SemanticsKind;
     use crate::with_semantics;
     use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn the_queue_pops_each_position_once_smallest_first() {
+        let mut q = TopoQueue::new(200);
+        for p in [130, 5, 64, 5, 199, 63] {
+            q.push(p);
+        }
+        assert_eq!(q.pop(), Some(5));
+        // A push below what was popped is still found first.
+        q.push(0);
+        let rest: Vec<usize> = std::iter::from_fn(|| q.pop()).collect();
+        assert_eq!(rest, [0, 63, 64, 130, 199]);
+        assert_eq!(q.pop(), None);
+    }
 
     #[test]
     fn every_change_gives_the_full_pass_to_the_bit() {
