@@ -540,9 +540,7 @@ impl Exact {
         without: &[f64],
     ) -> Vec<Partial> {
         let steps = lanes.iter().map(|w| w.g_hi - w.g_lo).max().unwrap_or(0);
-        let popcount: Vec<usize> = (0..1usize << self.d_in)
-            .map(|l| l.count_ones() as usize)
-            .collect();
+        let coef = Coefficients::new(self, both, without);
         for s in 0..steps {
             if interrupted() {
                 break;
@@ -551,7 +549,7 @@ impl Exact {
             for (w, live) in lanes.iter_mut().zip(&mut live) {
                 *live = w.g_lo + s < w.g_hi;
                 if *live {
-                    w.terms::<S, F>(self, w.g_lo + s, v0, both, without, &popcount);
+                    w.terms::<S, F>(self, w.g_lo + s, v0, &coef);
                 }
             }
             let t = if live.iter().all(|&l| l) {
@@ -583,6 +581,29 @@ impl Exact {
 /// Walks per group of chunks: four running sums per chunk pair are enough to keep the adder
 /// busy (each addition waits about four cycles for the one before in its own sum).
 const LANES: usize = 4;
+
+/// The Shapley weights of every coalition, by the outer mask's size kh and the inner mask l:
+/// `both[kh·2^d_in + l]` = both(kh + |l|), likewise `without`, so the terms of one outer mask
+/// are a straight (vectorised) pass instead of a lookup by |l| per term.
+struct Coefficients {
+    both: Vec<f64>,
+    without: Vec<f64>,
+}
+
+impl Coefficients {
+    fn new(ex: &Exact, both: &[f64], without: &[f64]) -> Self {
+        let size = 1usize << ex.d_in;
+        let table = |w: &[f64]| -> Vec<f64> {
+            (0..=ex.n - ex.d_in)
+                .flat_map(|kh| (0..size).map(move |l| w[kh + l.count_ones() as usize]))
+                .collect()
+        };
+        Self {
+            both: table(both),
+            without: table(without),
+        }
+    }
+}
 
 /// One chunk of outer masks (Gray-code indices `g_lo..g_hi`) being walked: the strengths of the
 /// topic's ancestors under the current outer mask `h`, and that mask's terms over all 2^d_in
@@ -624,15 +645,7 @@ impl Walk {
 
     /// Moves to Gray-code index `g` (the first, or one step after the last) and computes its
     /// terms; the inner sums take them at once (each inner mask has a sum of its own).
-    fn terms<S: Semantics, F: Fold>(
-        &mut self,
-        ex: &Exact,
-        g: u64,
-        v0: f64,
-        both: &[f64],
-        without: &[f64],
-        popcount: &[usize],
-    ) {
+    fn terms<S: Semantics, F: Fold>(&mut self, ex: &Exact, g: u64, v0: f64, coef: &Coefficients) {
         let d_in = ex.d_in;
         let m = self.sigma.len();
         if g == self.g_lo {
@@ -674,13 +687,14 @@ impl Walk {
         // Inner subset L folds its lowest relation j onto L without it; those have their lowest
         // bit above j, so going down from the highest bit fills every L from a filled one, one
         // side per bit and no branch inside.
+        let (att, sup) = (&mut self.att_part[..], &mut self.sup_part[..]);
         for j in (0..d_in).rev() {
             let step = 1usize << j;
             let xj = self.x[j];
             let (grow, keep) = if ex.inner_edges[j].1 {
-                (&mut self.att_part, &mut self.sup_part)
+                (&mut *att, &mut *sup)
             } else {
-                (&mut self.sup_part, &mut self.att_part)
+                (&mut *sup, &mut *att)
             };
             for l in (step..size).step_by(2 * step) {
                 grow[l] = F::op(grow[l - step], xj);
@@ -696,17 +710,21 @@ impl Walk {
         {
             *v = S::influence(tau, S::energy(std::iter::once(a), std::iter::once(s))) - v0;
         }
-        let (bk, wk) = (&both[kh..=kh + d_in], &without[kh..=kh + d_in]);
-        for (((c, v), acc), &kl) in self
+        let (bk, wk) = (
+            &coef.both[kh * size..][..size],
+            &coef.without[kh * size..][..size],
+        );
+        for ((((c, v), acc), &b), &w) in self
             .both_terms
             .iter_mut()
             .zip(self.without_terms.iter_mut())
             .zip(self.part.inner.iter_mut())
-            .zip(popcount)
+            .zip(bk)
+            .zip(wk)
         {
-            *c = bk[kl] * *v;
+            *c = b * *v;
             *acc += *c;
-            *v *= wk[kl];
+            *v *= w;
         }
     }
 }
