@@ -51,6 +51,9 @@ enum Command {
     /// What a framework revision would change: every pattern of the observations and, with
     /// `--database`, the stored sessions whose decision would change (exit 2 on a problem).
     Impact(cli::impact::ImpactArgs),
+    /// Move a framework's stored sessions from one revision onto another, in batches, each as an
+    /// audited event (exit 1 when some could not be carried, 2 on a problem).
+    Migrate(cli::migrate::MigrateArgs),
     /// Run the REST service (embedded SQLite; see `--help` for the flags and their env vars).
     Serve(mupqbaf::http::cli::ServeArgs),
     /// Print the OpenAPI document (the committed `openapi/openapi.json` is its output).
@@ -82,6 +85,7 @@ fn main() -> ExitCode {
         Command::Analyze(args) => cli::analyze::run(args),
         Command::Test(args) => cli::test::run(&args),
         Command::Impact(args) => run_impact(&args),
+        Command::Migrate(args) => run_migrate(&args),
         Command::Serve(args) => mupqbaf::http::cli::serve(&args),
         Command::Openapi => {
             print!("{}", mupqbaf::http::openapi_json());
@@ -91,25 +95,53 @@ fn main() -> ExitCode {
     }
 }
 
-/// `impact`: offline over two files, or over a database's sessions (opened here: the CLI
-/// modules do not reach the store).
+/// `impact`: offline over two files, or over a database's sessions.
 fn run_impact(args: &cli::impact::ImpactArgs) -> ExitCode {
     let Some(database) = &args.database else {
         return cli::finish(cli::impact::offline(args));
     };
-    let runtime = match tokio::runtime::Builder::new_multi_thread()
+    cli::finish(with_store(database, |app| async move {
+        cli::impact::with_database(args, &app).await
+    }))
+}
+
+/// `migrate`: batches over a database's sessions; exit 1 when some could not move.
+fn run_migrate(args: &cli::migrate::MigrateArgs) -> ExitCode {
+    let result = with_store(&args.database, |app| async move {
+        cli::migrate::run(args, &app).await
+    });
+    match result {
+        Ok((report, all)) => {
+            print!("{report}");
+            if all {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            }
+        }
+        Err(r) => cli::finish(Err(r)),
+    }
+}
+
+/// Runs `job` on the service over the database at `database` (opened here: the CLI modules do
+/// not reach the store).
+fn with_store<T, F>(
+    database: &std::path::Path,
+    job: impl FnOnce(mupqbaf::app::Service) -> F,
+) -> Result<T, Rejection>
+where
+    F: std::future::Future<Output = Result<T, Rejection>>,
+{
+    let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
-    {
-        Ok(r) => r,
-        Err(e) => {
-            return cli::finish(Err(Rejection::new(
+        .map_err(|e| {
+            Rejection::new(
                 mupqbaf::app::RejectKind::UnreadableInput,
                 format!("cannot start the runtime: {e}"),
-            )));
-        }
-    };
-    let result = runtime.block_on(async {
+            )
+        })?;
+    runtime.block_on(async {
         let settings = mupqbaf::store::PgSettings {
             pool_size: 2,
             ..Default::default()
@@ -123,10 +155,8 @@ fn run_impact(args: &cli::impact::ImpactArgs) -> ExitCode {
                 )
                 .with_field("--database")
             })?;
-        let app = mupqbaf::app::Service::new(store, 0);
-        cli::impact::with_database(args, &app).await
-    });
-    cli::finish(result)
+        job(mupqbaf::app::Service::new(store, 0)).await
+    })
 }
 
 /// A stateless interaction answer: every feature's decision from its built-in framework.

@@ -328,3 +328,72 @@ async fn concurrent_migrations_and_changes_lose_nothing() {
     assert_eq!(view["version"], 14);
     s.stop().await;
 }
+
+#[tokio::test]
+async fn the_command_line_migrates_in_batches_and_reports_the_refused() {
+    // The test keeps the database: the command reads it after the server stops.
+    let db = database::TestDb::new();
+    let s = Server::builder().at(db.path()).start().await;
+    s.post("/v1/frameworks", corridor(0.8, true)).await;
+    let mut ids = Vec::new();
+    for i in 0..5 {
+        ids.push(
+            session(
+                &s,
+                json!(["N1", "O1"]),
+                json!({"ward": "a", "bed": i.to_string()}),
+            )
+            .await,
+        );
+    }
+    // One the next revision cannot take: a preference of the nurse, whom it drops.
+    let stuck = session(&s, json!(["N1"]), json!({"ward": "a"})).await;
+    s.patch(
+        &format!("/v1/sessions/{stuck}"),
+        json!({"preferences": {"nurse": {"fast": "+", "slow": "-"}}}),
+    )
+    .await;
+    let mut no_nurse = corridor(0.05, true);
+    no_nurse["users"] = json!([{"id": "patient"}]);
+    no_nurse["arguments"][0]["owner"] = json!("task");
+    s.post("/v1/frameworks", no_nurse).await;
+    let database = db.path().to_str().unwrap().to_string();
+    // The embedded database has one process at a time.
+    s.stop().await;
+
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mupqbaf"))
+        .args([
+            "migrate", "corridor", "--from", "1", "--to", "2", "--batch", "2",
+        ])
+        .args([
+            "--label",
+            "ward=a",
+            "--actor",
+            "ward-lead",
+            "--database",
+            &database,
+        ])
+        .output()
+        .expect("the binary runs");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "one was refused: {stdout}");
+    assert!(
+        stdout.starts_with("5 session(s) of corridor moved from revision 1 to 2; 1 refused"),
+        "{stdout}"
+    );
+    assert!(stdout.contains(&stuck), "{stdout}");
+
+    let s = Server::builder().at(db.path()).start().await;
+    for id in &ids {
+        let log = events(&s, id).await;
+        assert_eq!(log.len(), 2);
+        assert_eq!(log[1]["kind"], "migrated");
+        assert_eq!(log[1]["actor"], "ward-lead");
+    }
+    assert_eq!(
+        events(&s, &stuck).await.len(),
+        2,
+        "created and patched, not migrated"
+    );
+    s.stop().await;
+}

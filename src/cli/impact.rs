@@ -128,11 +128,10 @@ fn app_problem(e: AppError) -> Rejection {
     }
 }
 
-/// With a database: every stored session of OLD (with the labels) carried onto NEW, a page at a
-/// time, then the pattern table.
-pub async fn with_database(args: &ImpactArgs, app: &Service) -> Result<String, Rejection> {
+/// `--label KEY=VALUE` selectors, each checked as a label is (problems name `--label`).
+pub fn label_args(selectors: &[String]) -> Result<Vec<(String, String)>, Rejection> {
     let mut labels = Vec::new();
-    for selector in &args.labels {
+    for selector in selectors {
         let (key, value) = selector.split_once('=').ok_or_else(|| {
             Rejection::invalid("--label", format!("a label is KEY=VALUE, not {selector:?}"))
         })?;
@@ -141,6 +140,13 @@ pub async fn with_database(args: &ImpactArgs, app: &Service) -> Result<String, R
             .map_err(|p| Rejection::invalid("--label", p.detail))?;
         labels.push((key.to_string(), value.to_string()));
     }
+    Ok(labels)
+}
+
+/// With a database: every stored session of OLD (with the labels) carried onto NEW, a page at a
+/// time, then the pattern table.
+pub async fn with_database(args: &ImpactArgs, app: &Service) -> Result<String, Rejection> {
+    let labels = label_args(&args.labels)?;
     let (id, from_rev) = parse_ref(&args.old, "OLD")?;
     let from = stored(app, &id, from_rev, "OLD").await?;
     let (to, to_rev) = if std::path::Path::new(&args.new).is_file() {

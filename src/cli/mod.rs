@@ -8,6 +8,7 @@ use mupqbaf::app::Rejection;
 pub mod analyze;
 pub mod convert;
 pub mod impact;
+pub mod migrate;
 pub mod test;
 pub mod unknowns;
 

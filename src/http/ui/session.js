@@ -98,8 +98,11 @@ function renderSession(s) {
     (view.frameworkName || "A decision").replace(/[.?!]?$/, (p) => p || ".") + " Started ", timeEl(s.created_at),
     changes === 0 ? "; not changed since." : "; " + changes + (changes === 1 ? " change" : " changes") + " since, the last ",
     ...(changes === 0 ? [] : [timeEl(s.updated_at), "."]),
-    " " + tiePolicyWords(s.tie_policy) + ".");
+    " " + tiePolicyWords(s.tie_policy) + ".",
+    // A session decides on the framework revision it runs on until it is migrated.
+    " Framework revision " + (s.framework_revision || 1) + ".");
   document.body.dataset.version = String(s.version);
+  document.body.dataset.revision = String(s.framework_revision || 1);
   renderUsers(s);
 }
 
@@ -233,7 +236,7 @@ function timelineItem(e, fresh) {
   const d = e.decision;
   const item = el("li", { class: fresh ? "fresh" : "", "data-version": e.version },
     el("div", { class: "when" }, "Version " + e.version + " · ", timeEl(e.time), who),
-    el("p", { class: "what", text: e.description || e.kind }),
+    el("p", { class: e.kind === "migrated" ? "what migrated" : "what", text: e.description || e.kind }),
     el("div", { class: "muted", text: "Decision: " + verdictText(d) + (d.selected && d.strengths ? " (" + num(d.strengths[d.selected]) + ")" : "") }));
   // A change of decision links its change explanation: fetched on a tap, shown as its sentence.
   if (e.explanation) {
@@ -575,7 +578,8 @@ async function start() {
     return;
   }
   try {
-    learnNames(await getJson("/v1/frameworks/" + encodeURIComponent(s.framework)));
+    learnNames(await getJson("/v1/frameworks/" + encodeURIComponent(s.framework) +
+      "?revision=" + (s.framework_revision || 1)));
   } catch (_) {
     // Without the framework, arguments and users are shown by id.
   }

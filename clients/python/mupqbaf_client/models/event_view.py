@@ -11,6 +11,7 @@ from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
     from ..models.change_set import ChangeSet
+    from ..models.migration_event_view import MigrationEventView
     from ..models.session_decision import SessionDecision
 
 
@@ -32,7 +33,8 @@ class EventView:
             repeat.
         description (str): The change in words, one line, with argument labels and user names (computed when served).
             Example: observed: Lost balance in the SPPB standing-balance test; Caregiver now prefers Repeat the test.
-        kind (str): `created` (version 1) or `changed`. Example: changed.
+        kind (str): `created` (version 1), `changed`, or `migrated` (moved onto another framework revision:
+            `migration` says from which to which). Example: changed.
         time (datetime.datetime): RFC 3339, UTC.
         version (int): The session version this change set produced (1 = creation).
         explanation (str | Unset): The change explanation of this event
@@ -40,6 +42,7 @@ class EventView:
             on changes whose decision differs from the previous event's (on a session stream, also on
             the first change it sends; on the ward stream, on every change). Example:
             /v1/sessions/0193a5b2-7c1d-7e4f-9a8b-0c1d2e3f4a5b/events/2/explanation.
+        migration (MigrationEventView | Unset): A session's move onto a framework revision, as its event records it.
         on_behalf_of (str | Unset): With API keys on, `actor` is the key's name and this is the actor the request named.
     """
 
@@ -51,6 +54,7 @@ class EventView:
     time: datetime.datetime
     version: int
     explanation: str | Unset = UNSET
+    migration: MigrationEventView | Unset = UNSET
     on_behalf_of: str | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
@@ -72,6 +76,10 @@ class EventView:
 
         explanation = self.explanation
 
+        migration: dict[str, Any] | Unset = UNSET
+        if not isinstance(self.migration, Unset):
+            migration = self.migration.to_dict()
+
         on_behalf_of = self.on_behalf_of
 
         field_dict: dict[str, Any] = {}
@@ -89,6 +97,8 @@ class EventView:
         )
         if explanation is not UNSET:
             field_dict["explanation"] = explanation
+        if migration is not UNSET:
+            field_dict["migration"] = migration
         if on_behalf_of is not UNSET:
             field_dict["on_behalf_of"] = on_behalf_of
 
@@ -97,6 +107,7 @@ class EventView:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         from ..models.change_set import ChangeSet  # noqa: PLC0415
+        from ..models.migration_event_view import MigrationEventView  # noqa: PLC0415
         from ..models.session_decision import SessionDecision  # noqa: PLC0415
 
         d = dict(src_dict)
@@ -122,6 +133,13 @@ class EventView:
 
         explanation = d.pop("explanation", UNSET)
 
+        _migration = d.pop("migration", UNSET)
+        migration: MigrationEventView | Unset
+        if isinstance(_migration, Unset):
+            migration = UNSET
+        else:
+            migration = MigrationEventView.from_dict(_migration)
+
         on_behalf_of = d.pop("on_behalf_of", UNSET)
 
         event_view = cls(
@@ -133,6 +151,7 @@ class EventView:
             time=time,
             version=version,
             explanation=explanation,
+            migration=migration,
             on_behalf_of=on_behalf_of,
         )
 

@@ -10,6 +10,7 @@ from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
     from ..models.argument_dto import ArgumentDto
+    from ..models.case_file import CaseFile
     from ..models.relation_dto import RelationDto
     from ..models.user_dto import UserDto
 
@@ -25,10 +26,14 @@ class FrameworkSpec:
         {'arguments': [{'base_score': 0.6, 'id': 'N1', 'label': 'The ward round is running late', 'owner': 'nurse'},
             {'base_score': 0.7, 'id': 'P1', 'label': 'Fast motion frightens me', 'owner': 'patient'}, {'base_score': 0.8,
             'id': 'O1', 'label': 'An obstacle is in the corridor', 'owner': 'task'}], 'id': 'corridor-speed', 'name': 'Move
-            fast or slow', 'options': [{'id': 'fast', 'label': 'Move fast'}, {'id': 'slow', 'label': 'Move slowly'}],
-            'relations': [{'from': 'N1', 'to': 'fast', 'type': 'support'}, {'from': 'P1', 'to': 'fast', 'type': 'attack'},
-            {'from': 'P1', 'to': 'slow', 'type': 'support'}, {'from': 'O1', 'to': 'fast', 'type': 'attack'}], 'tie_policy':
-            'prefer:slow', 'users': [{'id': 'nurse', 'label': 'Nurse'}, {'id': 'patient', 'label': 'Patient'}]}
+            fast or slow', 'note': 'First version, agreed with the ward team', 'options': [{'id': 'fast', 'label': 'Move
+            fast'}, {'id': 'slow', 'label': 'Move slowly'}], 'relations': [{'from': 'N1', 'to': 'fast', 'type': 'support'},
+            {'from': 'P1', 'to': 'fast', 'type': 'attack'}, {'from': 'P1', 'to': 'slow', 'type': 'support'}, {'from': 'O1',
+            'to': 'fast', 'type': 'attack'}], 'tests': [{'active': ['N1'], 'expect': {'selected': 'fast'}, 'name': 'late
+            round, clear corridor', 'preferences': {'nurse': {'fast': '+', 'slow': '-'}}}, {'active': ['P1', 'O1'],
+            'expect': {'most_influential': {'argument': 'P1'}, 'selected': 'slow'}, 'name': 'a frightened patient and an
+            obstacle: slow', 'preferences': {'patient': {'fast': '-', 'slow': '+'}}}], 'tie_policy': 'prefer:slow', 'users':
+            [{'id': 'nurse', 'label': 'Nurse'}, {'id': 'patient', 'label': 'Patient'}]}
 
     Attributes:
         id (str):  Example: frailty-repeat.
@@ -38,8 +43,15 @@ class FrameworkSpec:
             together: at most `--max-framework-arguments` (default 10000).
         arguments (list[ArgumentDto] | Unset): Every non-option argument that may occur in a session.
         description (None | str | Unset):
+        note (None | str | Unset): A one-line note on why this revision was made (shown in the revision list; not part
+            of
+            the framework: a body that differs only in its note makes no new revision).
         relations (list[RelationDto] | Unset): At most `--max-framework-relations` (default 50000).
         semantics (None | SemanticsKind | Unset):
+        tests (list[CaseFile] | None | Unset): Test cases the framework carries: the `cases` of a `mupqbaf-suite/1` file
+            (docs/GUIDE.md
+            "Test suites"). Every revision that carries them is refused (422 naming the failing case)
+            unless all of them pass; `POST /v1/frameworks/{id}/tests` runs them.
         tie_policy (None | str | Unset):
         users (list[UserDto] | Unset):
     """
@@ -49,8 +61,10 @@ class FrameworkSpec:
     options: list[ArgumentDto]
     arguments: list[ArgumentDto] | Unset = UNSET
     description: None | str | Unset = UNSET
+    note: None | str | Unset = UNSET
     relations: list[RelationDto] | Unset = UNSET
     semantics: None | SemanticsKind | Unset = UNSET
+    tests: list[CaseFile] | None | Unset = UNSET
     tie_policy: None | str | Unset = UNSET
     users: list[UserDto] | Unset = UNSET
 
@@ -77,6 +91,12 @@ class FrameworkSpec:
         else:
             description = self.description
 
+        note: None | str | Unset
+        if isinstance(self.note, Unset):
+            note = UNSET
+        else:
+            note = self.note
+
         relations: list[dict[str, Any]] | Unset = UNSET
         if not isinstance(self.relations, Unset):
             relations = []
@@ -91,6 +111,18 @@ class FrameworkSpec:
             semantics = self.semantics.value
         else:
             semantics = self.semantics
+
+        tests: list[dict[str, Any]] | None | Unset
+        if isinstance(self.tests, Unset):
+            tests = UNSET
+        elif isinstance(self.tests, list):
+            tests = []
+            for tests_type_0_item_data in self.tests:
+                tests_type_0_item = tests_type_0_item_data.to_dict()
+                tests.append(tests_type_0_item)
+
+        else:
+            tests = self.tests
 
         tie_policy: None | str | Unset
         if isinstance(self.tie_policy, Unset):
@@ -118,10 +150,14 @@ class FrameworkSpec:
             field_dict["arguments"] = arguments
         if description is not UNSET:
             field_dict["description"] = description
+        if note is not UNSET:
+            field_dict["note"] = note
         if relations is not UNSET:
             field_dict["relations"] = relations
         if semantics is not UNSET:
             field_dict["semantics"] = semantics
+        if tests is not UNSET:
+            field_dict["tests"] = tests
         if tie_policy is not UNSET:
             field_dict["tie_policy"] = tie_policy
         if users is not UNSET:
@@ -132,6 +168,7 @@ class FrameworkSpec:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         from ..models.argument_dto import ArgumentDto  # noqa: PLC0415
+        from ..models.case_file import CaseFile  # noqa: PLC0415
         from ..models.relation_dto import RelationDto  # noqa: PLC0415
         from ..models.user_dto import UserDto  # noqa: PLC0415
 
@@ -165,6 +202,15 @@ class FrameworkSpec:
 
         description = _parse_description(d.pop("description", UNSET))
 
+        def _parse_note(data: object) -> None | str | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(None | str | Unset, data)
+
+        note = _parse_note(d.pop("note", UNSET))
+
         _relations = d.pop("relations", UNSET)
         relations: list[RelationDto] | Unset = UNSET
         if _relations is not UNSET:
@@ -191,6 +237,28 @@ class FrameworkSpec:
 
         semantics = _parse_semantics(d.pop("semantics", UNSET))
 
+        def _parse_tests(data: object) -> list[CaseFile] | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, list):
+                    raise TypeError()
+                tests_type_0 = []
+                _tests_type_0 = data
+                for tests_type_0_item_data in _tests_type_0:
+                    tests_type_0_item = CaseFile.from_dict(tests_type_0_item_data)
+
+                    tests_type_0.append(tests_type_0_item)
+
+                return tests_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(list[CaseFile] | None | Unset, data)
+
+        tests = _parse_tests(d.pop("tests", UNSET))
+
         def _parse_tie_policy(data: object) -> None | str | Unset:
             if data is None:
                 return data
@@ -215,8 +283,10 @@ class FrameworkSpec:
             options=options,
             arguments=arguments,
             description=description,
+            note=note,
             relations=relations,
             semantics=semantics,
+            tests=tests,
             tie_policy=tie_policy,
             users=users,
         )

@@ -12,6 +12,7 @@ from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
     from ..models.argument_dto import ArgumentDto
+    from ..models.case_file import CaseFile
     from ..models.relation_dto import RelationDto
     from ..models.user_dto import UserDto
 
@@ -27,14 +28,18 @@ class FrameworkView:
         Attributes:
             arguments (list[ArgumentDto]): Every non-option argument that may occur in a session.
             builtin (bool): Shipped with the server (e.g. `frailty-repeat`).
-            created_at (datetime.datetime): RFC 3339, UTC.
+            created_at (datetime.datetime): When this revision was made, RFC 3339, UTC.
             id (str):  Example: frailty-repeat.
             name (str):
             options (list[ArgumentDto]): Option arguments, in option order.
             relations (list[RelationDto]):
+            revision (int): This revision's number (1, 2, …); also the `ETag` of `GET /v1/frameworks/{id}`. Example: 1.
             users (list[UserDto]):
+            actor (str | Unset): Who made this revision (the API key's name), when known.
             description (str | Unset):
+            note (str | Unset): The one-line note given with this revision.
             semantics (SemanticsKind | Unset): The semantics a request can name.
+            tests (list[CaseFile] | Unset): Test cases the framework carries (run on every revision that carries them).
             tie_policy (str | Unset): What to do when options tie: `report` (status tie, selected null), `first` (first tied
                 option in framework order), `prefer:<option_id>` (that option when tied, else first).
     """
@@ -46,9 +51,13 @@ class FrameworkView:
     name: str
     options: list[ArgumentDto]
     relations: list[RelationDto]
+    revision: int
     users: list[UserDto]
+    actor: str | Unset = UNSET
     description: str | Unset = UNSET
+    note: str | Unset = UNSET
     semantics: SemanticsKind | Unset = UNSET
+    tests: list[CaseFile] | Unset = UNSET
     tie_policy: str | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
@@ -76,16 +85,29 @@ class FrameworkView:
             relations_item = relations_item_data.to_dict()
             relations.append(relations_item)
 
+        revision = self.revision
+
         users = []
         for users_item_data in self.users:
             users_item = users_item_data.to_dict()
             users.append(users_item)
 
+        actor = self.actor
+
         description = self.description
+
+        note = self.note
 
         semantics: str | Unset = UNSET
         if not isinstance(self.semantics, Unset):
             semantics = self.semantics.value
+
+        tests: list[dict[str, Any]] | Unset = UNSET
+        if not isinstance(self.tests, Unset):
+            tests = []
+            for tests_item_data in self.tests:
+                tests_item = tests_item_data.to_dict()
+                tests.append(tests_item)
 
         tie_policy = self.tie_policy
 
@@ -100,13 +122,20 @@ class FrameworkView:
                 "name": name,
                 "options": options,
                 "relations": relations,
+                "revision": revision,
                 "users": users,
             }
         )
+        if actor is not UNSET:
+            field_dict["actor"] = actor
         if description is not UNSET:
             field_dict["description"] = description
+        if note is not UNSET:
+            field_dict["note"] = note
         if semantics is not UNSET:
             field_dict["semantics"] = semantics
+        if tests is not UNSET:
+            field_dict["tests"] = tests
         if tie_policy is not UNSET:
             field_dict["tie_policy"] = tie_policy
 
@@ -115,6 +144,7 @@ class FrameworkView:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         from ..models.argument_dto import ArgumentDto  # noqa: PLC0415
+        from ..models.case_file import CaseFile  # noqa: PLC0415
         from ..models.relation_dto import RelationDto  # noqa: PLC0415
         from ..models.user_dto import UserDto  # noqa: PLC0415
 
@@ -148,6 +178,8 @@ class FrameworkView:
 
             relations.append(relations_item)
 
+        revision = d.pop("revision")
+
         users = []
         _users = d.pop("users")
         for users_item_data in _users:
@@ -155,7 +187,11 @@ class FrameworkView:
 
             users.append(users_item)
 
+        actor = d.pop("actor", UNSET)
+
         description = d.pop("description", UNSET)
+
+        note = d.pop("note", UNSET)
 
         _semantics = d.pop("semantics", UNSET)
         semantics: SemanticsKind | Unset
@@ -163,6 +199,15 @@ class FrameworkView:
             semantics = UNSET
         else:
             semantics = SemanticsKind(_semantics)
+
+        _tests = d.pop("tests", UNSET)
+        tests: list[CaseFile] | Unset = UNSET
+        if _tests is not UNSET:
+            tests = []
+            for tests_item_data in _tests:
+                tests_item = CaseFile.from_dict(tests_item_data)
+
+                tests.append(tests_item)
 
         tie_policy = d.pop("tie_policy", UNSET)
 
@@ -174,9 +219,13 @@ class FrameworkView:
             name=name,
             options=options,
             relations=relations,
+            revision=revision,
             users=users,
+            actor=actor,
             description=description,
+            note=note,
             semantics=semantics,
+            tests=tests,
             tie_policy=tie_policy,
         )
 

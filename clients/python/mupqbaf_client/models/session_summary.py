@@ -29,6 +29,7 @@ class SessionSummary:
             decision (SessionDecision): A session decision: the MUPCR decision plus the id the event log and `X-Decision-Id`
                 repeat.
             framework (str):
+            framework_revision (int): The revision of `framework` the session runs on.
             id (UUID):
             labels (SessionSummaryLabels): The session's labels.
             preferences (Preferences): user id → option id → sign: every user's preferences (p̂ in the paper, Sec. 4.2.1).
@@ -44,6 +45,7 @@ class SessionSummary:
     created_at: datetime.datetime
     decision: SessionDecision
     framework: str
+    framework_revision: int
     id: UUID
     labels: SessionSummaryLabels
     preferences: Preferences
@@ -58,6 +60,8 @@ class SessionSummary:
         decision = self.decision.to_dict()
 
         framework = self.framework
+
+        framework_revision = self.framework_revision
 
         id = str(self.id)
 
@@ -78,6 +82,7 @@ class SessionSummary:
                 "created_at": created_at,
                 "decision": decision,
                 "framework": framework,
+                "framework_revision": framework_revision,
                 "id": id,
                 "labels": labels,
                 "preferences": preferences,
@@ -103,6 +108,8 @@ class SessionSummary:
 
         framework = d.pop("framework")
 
+        framework_revision = d.pop("framework_revision")
+
         id = UUID(d.pop("id"))
 
         labels = SessionSummaryLabels.from_dict(d.pop("labels"))
@@ -119,6 +126,7 @@ class SessionSummary:
             created_at=created_at,
             decision=decision,
             framework=framework,
+            framework_revision=framework_revision,
             id=id,
             labels=labels,
             preferences=preferences,

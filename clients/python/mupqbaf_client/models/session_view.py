@@ -40,6 +40,7 @@ class SessionView:
             repeat.
         explicit (list[str]): The explicitly activated non-option arguments, in framework order.
         framework (str): The framework (template) id.
+        framework_revision (int): The revision of `framework` the session runs on (it keeps it until migrated).
         id (UUID): UUID v7.
         labels (SessionViewLabels): The session's labels.
         preferences (Preferences): user id → option id → sign: every user's preferences (p̂ in the paper, Sec. 4.2.1).
@@ -63,6 +64,7 @@ class SessionView:
     decision: SessionDecision
     explicit: list[str]
     framework: str
+    framework_revision: int
     id: UUID
     labels: SessionViewLabels
     preferences: Preferences
@@ -96,6 +98,8 @@ class SessionView:
         explicit = self.explicit
 
         framework = self.framework
+
+        framework_revision = self.framework_revision
 
         id = str(self.id)
 
@@ -131,6 +135,7 @@ class SessionView:
                 "decision": decision,
                 "explicit": explicit,
                 "framework": framework,
+                "framework_revision": framework_revision,
                 "id": id,
                 "labels": labels,
                 "preferences": preferences,
@@ -183,6 +188,8 @@ class SessionView:
 
         framework = d.pop("framework")
 
+        framework_revision = d.pop("framework_revision")
+
         id = UUID(d.pop("id"))
 
         labels = SessionViewLabels.from_dict(d.pop("labels"))
@@ -210,6 +217,7 @@ class SessionView:
             decision=decision,
             explicit=explicit,
             framework=framework,
+            framework_revision=framework_revision,
             id=id,
             labels=labels,
             preferences=preferences,

@@ -11,6 +11,7 @@ from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
     from ..models.change_set import ChangeSet
+    from ..models.migration_event_view import MigrationEventView
     from ..models.session_decision import SessionDecision
 
 
@@ -33,7 +34,8 @@ class WardEvent:
                 repeat.
             description (str): The change in words, one line, with argument labels and user names (computed when served).
                 Example: observed: Lost balance in the SPPB standing-balance test; Caregiver now prefers Repeat the test.
-            kind (str): `created` (version 1) or `changed`. Example: changed.
+            kind (str): `created` (version 1), `changed`, or `migrated` (moved onto another framework revision:
+                `migration` says from which to which). Example: changed.
             time (datetime.datetime): RFC 3339, UTC.
             version (int): The session version this change set produced (1 = creation).
             framework (str):
@@ -44,6 +46,7 @@ class WardEvent:
                 on changes whose decision differs from the previous event's (on a session stream, also on
                 the first change it sends; on the ward stream, on every change). Example:
                 /v1/sessions/0193a5b2-7c1d-7e4f-9a8b-0c1d2e3f4a5b/events/2/explanation.
+            migration (MigrationEventView | Unset): A session's move onto a framework revision, as its event records it.
             on_behalf_of (str | Unset): With API keys on, `actor` is the key's name and this is the actor the request named.
     """
 
@@ -58,6 +61,7 @@ class WardEvent:
     seq: int
     session_id: str
     explanation: str | Unset = UNSET
+    migration: MigrationEventView | Unset = UNSET
     on_behalf_of: str | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
@@ -85,6 +89,10 @@ class WardEvent:
 
         explanation = self.explanation
 
+        migration: dict[str, Any] | Unset = UNSET
+        if not isinstance(self.migration, Unset):
+            migration = self.migration.to_dict()
+
         on_behalf_of = self.on_behalf_of
 
         field_dict: dict[str, Any] = {}
@@ -105,6 +113,8 @@ class WardEvent:
         )
         if explanation is not UNSET:
             field_dict["explanation"] = explanation
+        if migration is not UNSET:
+            field_dict["migration"] = migration
         if on_behalf_of is not UNSET:
             field_dict["on_behalf_of"] = on_behalf_of
 
@@ -113,6 +123,7 @@ class WardEvent:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         from ..models.change_set import ChangeSet  # noqa: PLC0415
+        from ..models.migration_event_view import MigrationEventView  # noqa: PLC0415
         from ..models.session_decision import SessionDecision  # noqa: PLC0415
 
         d = dict(src_dict)
@@ -144,6 +155,13 @@ class WardEvent:
 
         explanation = d.pop("explanation", UNSET)
 
+        _migration = d.pop("migration", UNSET)
+        migration: MigrationEventView | Unset
+        if isinstance(_migration, Unset):
+            migration = UNSET
+        else:
+            migration = MigrationEventView.from_dict(_migration)
+
         on_behalf_of = d.pop("on_behalf_of", UNSET)
 
         ward_event = cls(
@@ -158,6 +176,7 @@ class WardEvent:
             seq=seq,
             session_id=session_id,
             explanation=explanation,
+            migration=migration,
             on_behalf_of=on_behalf_of,
         )
 

@@ -8,18 +8,27 @@ from ... import errors
 from ...client import AuthenticatedClient, Client
 from ...models.framework_view import FrameworkView
 from ...models.problem import Problem
-from ...types import Response
+from ...types import UNSET, Response, Unset
 
 
 def _get_kwargs(
     id: str,
+    *,
+    revision: int | Unset = UNSET,
 ) -> dict[str, Any]:
+
+    params: dict[str, Any] = {}
+
+    params["revision"] = revision
+
+    params = {k: v for k, v in params.items() if v is not UNSET and v is not None}
 
     _kwargs: dict[str, Any] = {
         "method": "get",
         "url": "/v1/frameworks/{id}".format(
             id=quote(str(id), safe=""),
         ),
+        "params": params,
     }
 
     return _kwargs
@@ -57,6 +66,11 @@ def _parse_response(
         response_414 = Problem.from_dict(response.json())
 
         return response_414
+
+    if response.status_code == 422:
+        response_422 = Problem.from_dict(response.json())
+
+        return response_422
 
     if response.status_code == 431:
         response_431 = Problem.from_dict(response.json())
@@ -99,13 +113,15 @@ def sync_detailed(
     id: str,
     *,
     client: AuthenticatedClient,
+    revision: int | Unset = UNSET,
 ) -> Response[FrameworkView | Problem]:
-    """One framework.
+    """One framework: its latest revision, or `?revision=n`. The `ETag` is the revision.
 
      With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (str):
+        revision (int | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -117,6 +133,7 @@ def sync_detailed(
 
     kwargs = _get_kwargs(
         id=id,
+        revision=revision,
     )
 
     response = client.get_httpx_client().request(
@@ -130,13 +147,15 @@ def sync(
     id: str,
     *,
     client: AuthenticatedClient,
+    revision: int | Unset = UNSET,
 ) -> FrameworkView | Problem | None:
-    """One framework.
+    """One framework: its latest revision, or `?revision=n`. The `ETag` is the revision.
 
      With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (str):
+        revision (int | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -149,6 +168,7 @@ def sync(
     return sync_detailed(
         id=id,
         client=client,
+        revision=revision,
     ).parsed
 
 
@@ -156,13 +176,15 @@ async def asyncio_detailed(
     id: str,
     *,
     client: AuthenticatedClient,
+    revision: int | Unset = UNSET,
 ) -> Response[FrameworkView | Problem]:
-    """One framework.
+    """One framework: its latest revision, or `?revision=n`. The `ETag` is the revision.
 
      With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (str):
+        revision (int | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -174,6 +196,7 @@ async def asyncio_detailed(
 
     kwargs = _get_kwargs(
         id=id,
+        revision=revision,
     )
 
     response = await client.get_async_httpx_client().request(**kwargs)
@@ -185,13 +208,15 @@ async def asyncio(
     id: str,
     *,
     client: AuthenticatedClient,
+    revision: int | Unset = UNSET,
 ) -> FrameworkView | Problem | None:
-    """One framework.
+    """One framework: its latest revision, or `?revision=n`. The `ETag` is the revision.
 
      With API keys on, needs a key of role `robot` or above.
 
     Args:
         id (str):
+        revision (int | Unset):
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -205,5 +230,6 @@ async def asyncio(
         await asyncio_detailed(
             id=id,
             client=client,
+            revision=revision,
         )
     ).parsed

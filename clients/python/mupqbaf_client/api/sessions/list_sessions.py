@@ -17,6 +17,7 @@ from ...types import UNSET, Response, Unset
 def _get_kwargs(
     *,
     framework: str | Unset = UNSET,
+    framework_revision: int | Unset = UNSET,
     label: list[str] | Unset = UNSET,
     status: DecisionStatus | Unset = UNSET,
     selected: str | Unset = UNSET,
@@ -31,6 +32,8 @@ def _get_kwargs(
     params: dict[str, Any] = {}
 
     params["framework"] = framework
+
+    params["framework_revision"] = framework_revision
 
     json_label: list[str] | Unset = UNSET
     if not isinstance(label, Unset):
@@ -155,6 +158,7 @@ def sync_detailed(
     *,
     client: AuthenticatedClient,
     framework: str | Unset = UNSET,
+    framework_revision: int | Unset = UNSET,
     label: list[str] | Unset = UNSET,
     status: DecisionStatus | Unset = UNSET,
     selected: str | Unset = UNSET,
@@ -175,6 +179,7 @@ def sync_detailed(
 
     Args:
         framework (str | Unset):
+        framework_revision (int | Unset):
         label (list[str] | Unset):
         status (DecisionStatus | Unset): Whether MUPCR found a unique maximum.
         selected (str | Unset):
@@ -195,6 +200,7 @@ def sync_detailed(
 
     kwargs = _get_kwargs(
         framework=framework,
+        framework_revision=framework_revision,
         label=label,
         status=status,
         selected=selected,
@@ -217,6 +223,7 @@ def sync(
     *,
     client: AuthenticatedClient,
     framework: str | Unset = UNSET,
+    framework_revision: int | Unset = UNSET,
     label: list[str] | Unset = UNSET,
     status: DecisionStatus | Unset = UNSET,
     selected: str | Unset = UNSET,
@@ -237,6 +244,7 @@ def sync(
 
     Args:
         framework (str | Unset):
+        framework_revision (int | Unset):
         label (list[str] | Unset):
         status (DecisionStatus | Unset): Whether MUPCR found a unique maximum.
         selected (str | Unset):
@@ -258,6 +266,7 @@ def sync(
     return sync_detailed(
         client=client,
         framework=framework,
+        framework_revision=framework_revision,
         label=label,
         status=status,
         selected=selected,
@@ -274,6 +283,7 @@ async def asyncio_detailed(
     *,
     client: AuthenticatedClient,
     framework: str | Unset = UNSET,
+    framework_revision: int | Unset = UNSET,
     label: list[str] | Unset = UNSET,
     status: DecisionStatus | Unset = UNSET,
     selected: str | Unset = UNSET,
@@ -294,6 +304,7 @@ async def asyncio_detailed(
 
     Args:
         framework (str | Unset):
+        framework_revision (int | Unset):
         label (list[str] | Unset):
         status (DecisionStatus | Unset): Whether MUPCR found a unique maximum.
         selected (str | Unset):
@@ -314,6 +325,7 @@ async def asyncio_detailed(
 
     kwargs = _get_kwargs(
         framework=framework,
+        framework_revision=framework_revision,
         label=label,
         status=status,
         selected=selected,
@@ -334,6 +346,7 @@ async def asyncio(
     *,
     client: AuthenticatedClient,
     framework: str | Unset = UNSET,
+    framework_revision: int | Unset = UNSET,
     label: list[str] | Unset = UNSET,
     status: DecisionStatus | Unset = UNSET,
     selected: str | Unset = UNSET,
@@ -354,6 +367,7 @@ async def asyncio(
 
     Args:
         framework (str | Unset):
+        framework_revision (int | Unset):
         label (list[str] | Unset):
         status (DecisionStatus | Unset): Whether MUPCR found a unique maximum.
         selected (str | Unset):
@@ -376,6 +390,7 @@ async def asyncio(
         await asyncio_detailed(
             client=client,
             framework=framework,
+            framework_revision=framework_revision,
             label=label,
             status=status,
             selected=selected,
