@@ -397,3 +397,80 @@ async fn the_command_line_migrates_in_batches_and_reports_the_refused() {
     );
     s.stop().await;
 }
+
+#[tokio::test]
+async fn an_interaction_migrates_its_features_in_one_transaction() {
+    let s = Server::start().await;
+    let created = s
+        .post(
+            "/v1/interactions",
+            json!({"features": {"repeat": {"framework": "frailty-repeat"},
+                                "speed": {"framework": "robot-speed"}},
+                   "active": ["T3"]}),
+        )
+        .await;
+    assert_eq!(created.status, StatusCode::CREATED, "{}", created.text);
+    let id = created.body["id"].as_str().unwrap().to_string();
+    let session = |f: &str| {
+        created.body["features"][f]["session"]
+            .as_str()
+            .unwrap()
+            .to_string()
+    };
+    let (repeat, speed) = (session("repeat"), session("speed"));
+
+    // Revision 2 of the speed framework: the risk of falling counts for more.
+    let mut spec = s.get("/v1/frameworks/robot-speed").await.body;
+    for view_only in ["builtin", "created_at", "revision"] {
+        spec.as_object_mut().unwrap().remove(view_only);
+    }
+    spec["name"] = json!("How fast should the robot move? (ward 3)");
+    assert_eq!(s.post("/v1/frameworks", spec).await.body["revision"], 2);
+
+    // A feature alone cannot move.
+    migrate(&s, &speed, 2).await.problem(409);
+    let path = format!("/v1/interactions/{id}/migrate");
+    s.post(&path, json!({"revisions": {"ghost": 2}}))
+        .await
+        .problem_at(422, "revisions.ghost");
+    s.post(&path, json!({"revisions": {"speed": 7}}))
+        .await
+        .problem_at(422, "revisions.speed");
+
+    let moved = s
+        .post(
+            &path,
+            json!({"revisions": {"speed": 2}, "actor": "ward-lead"}),
+        )
+        .await;
+    assert_eq!(moved.status, StatusCode::OK, "{}", moved.text);
+    assert_eq!(moved.body["migrated"], true);
+    assert_eq!(moved.header("etag"), "\"2\"");
+    let speed_view = s.get(&format!("/v1/sessions/{speed}")).await.body;
+    assert_eq!(speed_view["framework_revision"], 2);
+    assert_eq!(
+        speed_view["active"],
+        json!(["T1", "T3"]),
+        "the shared observation stays"
+    );
+    let log = events(&s, &speed).await;
+    assert_eq!(log.last().unwrap()["kind"], "migrated");
+    assert_eq!(
+        events(&s, &repeat).await.len(),
+        1,
+        "the other feature is untouched"
+    );
+    // Again: nothing to move.
+    let again = s.post(&path, json!({"revisions": {"speed": 2}})).await;
+    assert_eq!(again.body["migrated"], false);
+    assert_eq!(again.header("etag"), "\"2\"");
+    // A shared observation still moves both features.
+    let r = s
+        .patch(
+            &format!("/v1/interactions/{id}"),
+            json!({"activate": ["T4"]}),
+        )
+        .await;
+    assert_eq!(r.status, StatusCode::OK, "{}", r.text);
+    s.stop().await;
+}

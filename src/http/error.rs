@@ -483,6 +483,20 @@ impl utoipa::IntoResponses for FeatureDeleteConflict {
     }
 }
 
+/// The refusals of a session's migration beyond its body's.
+pub struct MigrationConflict;
+
+impl utoipa::IntoResponses for MigrationConflict {
+    fn responses() -> BTreeMap<String, RefOr<Doc>> {
+        responses(&[(
+            "409",
+            "The session is a feature of an interaction (`interaction-feature`): migrate the \
+             interaction (`POST /v1/interactions/{id}/migrate`), which moves its features \
+             together; or other changes kept winning the race for the session (`contended`).",
+        )])
+    }
+}
+
 /// The refusals of `PATCH /v1/interactions/{id}` beyond its body's (listed after
 /// [`IdempotencyErrors`], whose 409 it extends).
 pub struct InteractionChangeErrors;

@@ -108,7 +108,7 @@ pub struct InteractionStreamQuery {
     pub after_version: Option<String>,
 }
 
-fn headers(version: i64, location: Option<&str>) -> HeaderMap {
+pub(crate) fn headers(version: i64, location: Option<&str>) -> HeaderMap {
     let mut h = HeaderMap::new();
     if let Ok(v) = HeaderValue::from_str(&etag(version)) {
         h.insert(header::ETAG, v);
@@ -124,7 +124,7 @@ struct Explained(Option<Explanation>);
 
 /// The view of `st` without explanations (what a change answers, rendered before its commit
 /// when the request has an idempotency key).
-fn plain_view(st: &InteractionState) -> InteractionView {
+pub(crate) fn plain_view(st: &InteractionState) -> InteractionView {
     let mut decisions = BTreeMap::new();
     let mut features = BTreeMap::new();
     for (feature, session) in &st.record.features {

@@ -10,13 +10,17 @@ use axum::{Extension, Json};
 use super::AppState;
 use super::auth::Principal;
 use super::common::{acting, if_match, label_selectors, session_headers};
-use super::error::{ApiError, ConditionalBodyErrors, JsonBodyErrors, NotFoundError, ServerErrors};
+use super::error::{
+    ApiError, ConditionalBodyErrors, InteractionChangeErrors, JsonBodyErrors, MigrationConflict,
+    NotFoundError, ServerErrors,
+};
 use super::extract::{ApiJson, decode_cursor, encode_cursor};
+use super::interactions;
 use crate::api::Problem;
 use crate::api::session::SessionView;
 use crate::api::views::migrations::{
-    MigrateBatchRequest, MigrateRequest, MigratedSession, MigrationBatchView, MigrationView,
-    RefusedMigration,
+    MigrateBatchRequest, MigrateInteractionRequest, MigrateRequest, MigratedSession,
+    MigrationBatchView, MigrationView, RefusedMigration,
 };
 use crate::app::impact::decision_changed;
 use crate::app::sessions::Precondition;
@@ -58,7 +62,7 @@ fn revision_number(n: u64, field: &str) -> Result<i64, ApiError> {
     responses(
         (status = 200, description = "The session on its new revision, with the decision before and after.", body = MigrationView,
             headers(("ETag" = String, description = "The session's version, quoted"))),
-        NotFoundError, JsonBodyErrors, ConditionalBodyErrors, ServerErrors
+        NotFoundError, JsonBodyErrors, ConditionalBodyErrors, MigrationConflict, ServerErrors
     ))]
 pub async fn migrate_session(
     State(state): State<AppState>,
@@ -178,4 +182,71 @@ pub async fn migrate_framework(
             .next
             .map(|(ms, sid)| encode_cursor('m', &format!("{ms}.{sid}"))),
     }))
+}
+
+/// An interaction after `POST /v1/interactions/{id}/migrate`.
+#[derive(Clone, Debug, serde::Serialize, utoipa::ToSchema)]
+pub struct InteractionMigrationView {
+    /// False when every named feature ran on its revision already (nothing was written).
+    pub migrated: bool,
+    pub interaction: interactions::InteractionView,
+}
+
+/// Moves features of an interaction onto revisions of their frameworks in one transaction: each
+/// named feature's session gets its migration event (as `POST /v1/sessions/{id}/migrate`), and
+/// the interaction one event naming the sessions' new versions; when one feature cannot be
+/// carried, nothing moves (422 naming `revisions.<feature>` and why). Naming only features that
+/// already run on their revisions writes nothing (`migrated: false`). With `If-Match` on the
+/// interaction's version.
+#[utoipa::path(post, operation_id = "migrateInteraction", path = "/v1/interactions/{id}/migrate", tag = "interactions",
+    params(
+        ("id" = uuid::Uuid, Path, description = "Interaction id (UUID v7)"),
+        ("If-Match" = Option<String>, Header, nullable = false,
+            description = "The interaction ETag the migration is based on, quoted as sent: \"3\"")
+    ),
+    request_body = MigrateInteractionRequest,
+    responses(
+        (status = 200, description = "The interaction with its features on their revisions.", body = InteractionMigrationView,
+            headers(("ETag" = String, description = "The interaction's version, quoted"))),
+        NotFoundError, JsonBodyErrors, ConditionalBodyErrors, InteractionChangeErrors, ServerErrors
+    ))]
+pub async fn migrate_interaction(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    headers: HeaderMap,
+    principal: Option<Extension<Principal>>,
+    ApiJson(req): ApiJson<MigrateInteractionRequest>,
+) -> Result<Response, ApiError> {
+    let mut revisions = std::collections::BTreeMap::new();
+    for (feature, &n) in &req.revisions {
+        revisions.insert(
+            feature.clone(),
+            revision_number(n, &format!("revisions.{feature}"))?,
+        );
+    }
+    if revisions.is_empty() {
+        return Err(
+            Problem::invalid("revisions", "name at least one feature and its revision").into(),
+        );
+    }
+    let who = migrator(&principal, req.actor)?;
+    let precondition = if_match(&state, &id, &headers).await?;
+    let app = state.app();
+    let moved = app
+        .migrate_interaction(
+            &id,
+            &revisions,
+            &who,
+            precondition.as_ref().map(|p| p as Precondition<'_>),
+        )
+        .await?;
+    let (st, migrated) = match moved {
+        Some(st) => (st, true),
+        None => (app.interaction(&id).await?, false),
+    };
+    let view = InteractionMigrationView {
+        migrated,
+        interaction: interactions::plain_view(&st),
+    };
+    Ok((interactions::headers(st.record.version, None), Json(view)).into_response())
 }

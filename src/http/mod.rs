@@ -302,6 +302,7 @@ fn routes() -> OpenApiRouter<AppState> {
         .routes(routes!(frameworks::tests))
         .routes(routes!(migrate::migrate_framework))
         .routes(routes!(migrate::migrate_session))
+        .routes(routes!(migrate::migrate_interaction))
         .routes(routes!(impact::impact))
         .routes(routes!(sessions::create, sessions::list))
         .routes(routes!(sessions::get, sessions::patch, sessions::delete))

@@ -117,3 +117,20 @@ pub struct MigrationBatchView {
     #[schema(required = true)]
     pub next: Option<String>,
 }
+
+/// Body of `POST /v1/interactions/{id}/migrate`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"revisions": {"repeat": 1, "speed": 1}}))]
+pub struct MigrateInteractionRequest {
+    /// Feature → the revision of its framework to move its session onto (features not named
+    /// stay).
+    pub revisions: std::collections::BTreeMap<String, u64>,
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::api::dto::present"
+    )]
+    #[schema(nullable = false)]
+    pub actor: Option<String>,
+}

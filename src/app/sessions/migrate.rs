@@ -7,6 +7,9 @@
 
 use std::sync::Arc;
 
+use std::collections::BTreeMap;
+
+use super::interactions::{InteractionState, ResolvedInteraction};
 use super::{Outcome, Precondition, Resolved, Service, Write};
 use crate::app::cache::Entry;
 use crate::app::error::AppError;
@@ -188,5 +191,118 @@ impl Service {
             batch.next = Some((last.meta.created_ms, last.meta.id.clone()));
         }
         Ok(batch)
+    }
+
+    /// Moves features of interaction `id` onto revisions of their frameworks (`revisions`:
+    /// feature → revision), all in one transaction with the interaction's event, each feature
+    /// as a migration event of its own session; nothing when every named feature runs on its
+    /// revision already (`None`). A feature that cannot be carried refuses the whole move,
+    /// naming `revisions.<feature>` and why.
+    pub async fn migrate_interaction(
+        &self,
+        id: &str,
+        revisions: &BTreeMap<String, i64>,
+        who: &Migrator,
+        precondition: Option<Precondition<'_>>,
+    ) -> Result<Option<InteractionState>, AppError> {
+        let state = self.interaction(id).await?;
+        let mut templates = BTreeMap::new();
+        for (feature, &revision) in revisions {
+            let field = format!("revisions.{feature}");
+            let Some(Some(entry)) = state.features.get(feature) else {
+                return Err(Rejection::invalid(
+                    field,
+                    format!("interaction {id} has no feature {feature:?} with a session"),
+                )
+                .into());
+            };
+            let framework = entry.meta.framework.clone();
+            match self.frameworks().get_at(&framework, revision).await {
+                Err(AppError::Rejected(r)) => return Err(r.with_field(field).into()),
+                other => other?,
+            };
+            templates.insert(
+                feature.clone(),
+                self.frameworks().template_at(&framework, revision).await?,
+            );
+        }
+        let moves = |st: &InteractionState| {
+            templates
+                .iter()
+                .filter(|(f, t)| {
+                    st.features
+                        .get(*f)
+                        .and_then(Option::as_ref)
+                        .is_some_and(|e| e.session.revision() != t.revision)
+                })
+                .count()
+        };
+        if moves(&state) == 0 {
+            return Ok(None);
+        }
+        let resolve = |st: &InteractionState| {
+            let mut features = BTreeMap::new();
+            for (feature, template) in &templates {
+                let Some(Some(entry)) = st.features.get(feature) else {
+                    continue;
+                };
+                let session = &entry.session;
+                if session.revision() == template.revision {
+                    continue;
+                }
+                let carried = carry(session, template).map_err(|r| {
+                    let field = match r.field.as_deref() {
+                        Some(f) => format!("revisions.{feature}.{f}"),
+                        None => format!("revisions.{feature}"),
+                    };
+                    Rejection {
+                        detail: format!("feature {feature:?}: {}", r.detail),
+                        ..r
+                    }
+                    .with_field(field)
+                })?;
+                features.insert(
+                    feature.clone(),
+                    Resolved {
+                        change: Change {
+                            revision: Some(RevisionSwitch {
+                                from: Some(session.revision()),
+                                to: template.revision,
+                                deactivated: carried.deactivated,
+                            }),
+                            ..Change::default()
+                        },
+                        actor: who.actor.clone(),
+                        on_behalf_of: who.on_behalf_of.clone(),
+                        next: carried.session,
+                    },
+                );
+            }
+            if features.is_empty() {
+                return Err(Rejection::new(
+                    RejectKind::EmptyChange,
+                    "every named feature runs on its revision already",
+                )
+                .with_field("revisions"));
+            }
+            Ok(ResolvedInteraction {
+                // The interaction's own log records no shared observation: the features' events
+                // record their moves.
+                change: Change::default(),
+                actor: who.actor.clone(),
+                on_behalf_of: who.on_behalf_of.clone(),
+                features,
+            })
+        };
+        match self
+            .apply_interaction(id, precondition, resolve, Write::default())
+            .await
+        {
+            Ok(Outcome::Done(state)) => Ok(Some(state)),
+            Ok(Outcome::Replayed(_)) => Err(AppError::KeyReused),
+            // Another request moved them while this one waited its turn.
+            Err(AppError::Rejected(r)) if r.kind == RejectKind::EmptyChange => Ok(None),
+            Err(e) => Err(e),
+        }
     }
 }

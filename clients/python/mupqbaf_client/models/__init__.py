@@ -72,6 +72,7 @@ from .interaction_event_list import InteractionEventList
 from .interaction_event_view import InteractionEventView
 from .interaction_event_view_sessions import InteractionEventViewSessions
 from .interaction_list import InteractionList
+from .interaction_migration_view import InteractionMigrationView
 from .interaction_stream_event import InteractionStreamEvent
 from .interaction_summary import InteractionSummary
 from .interaction_summary_features import InteractionSummaryFeatures
@@ -86,6 +87,8 @@ from .margin_view import MarginView
 from .margin_view_perturbation import MarginViewPerturbation
 from .method import Method
 from .migrate_batch_request import MigrateBatchRequest
+from .migrate_interaction_request import MigrateInteractionRequest
+from .migrate_interaction_request_revisions import MigrateInteractionRequestRevisions
 from .migrate_request import MigrateRequest
 from .migrated_session import MigratedSession
 from .migration_batch_view import MigrationBatchView
@@ -214,6 +217,7 @@ __all__ = (
     "InteractionEventView",
     "InteractionEventViewSessions",
     "InteractionList",
+    "InteractionMigrationView",
     "InteractionStreamEvent",
     "InteractionSummary",
     "InteractionSummaryFeatures",
@@ -229,6 +233,8 @@ __all__ = (
     "Method",
     "MigrateBatchRequest",
     "MigratedSession",
+    "MigrateInteractionRequest",
+    "MigrateInteractionRequestRevisions",
     "MigrateRequest",
     "MigrationBatchView",
     "MigrationEventView",
