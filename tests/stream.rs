@@ -459,3 +459,38 @@ async fn the_ward_stream_resumes_across_a_restart_without_a_gap_or_a_repeat() {
     assert!(seqs.windows(2).all(|w| w[0] < w[1]), "{seqs:?}");
     s.stop().await;
 }
+
+#[tokio::test]
+async fn session_and_ward_streams_carry_a_migration_in_words() {
+    let s = start(8).await;
+    let id = session_with(&s, json!({"room": "7C"})).await;
+    let mut one = Reader::new(subscribe(&s, &id, None).await);
+    let mut ward = Reader::new(ward_stream(&s, "label=room%3D7C", None).await);
+    // Revision 2 of the built-in: another name, the same arguments.
+    let mut spec = s.get("/v1/frameworks/frailty-repeat").await.body;
+    for view_only in ["builtin", "created_at", "revision"] {
+        spec.as_object_mut().unwrap().remove(view_only);
+    }
+    spec["name"] = json!("Repeat a test? (ward 7)");
+    assert_eq!(s.post("/v1/frameworks", spec).await.body["revision"], 2);
+    let m = s
+        .post(
+            &format!("/v1/sessions/{id}/migrate"),
+            json!({"revision": 2}),
+        )
+        .await;
+    assert_eq!(m.status, StatusCode::OK, "{}", m.text);
+    for reader in [&mut one, &mut ward] {
+        let e = reader.next().await.unwrap();
+        assert_eq!(e.data["session_id"], id.as_str());
+        assert_eq!(e.data["version"], 2);
+        assert_eq!(e.data["kind"], "migrated", "{}", e.data);
+        assert_eq!(
+            e.data["migration"],
+            json!({"from": 1, "to": 2, "deactivated": []})
+        );
+        let words = e.data["description"].as_str().unwrap();
+        assert!(words.contains("framework revised r1 → r2"), "{words}");
+    }
+    s.stop().await;
+}
