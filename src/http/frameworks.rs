@@ -69,7 +69,9 @@ fn revision_headers(record: &FrameworkRecord) -> HeaderMap {
 /// `Idempotency-Key`, a retry answers the first outcome.
 #[utoipa::path(post, operation_id = "createFramework", path = "/v1/frameworks", tag = "frameworks",
     params(IdempotencyKeyHeader,
-        ("If-Match" = Option<String>, Header, description = "The revision the framework must be at, quoted (`\"2\"`): the `ETag` of `GET /v1/frameworks/{id}`")),
+        ("If-Match" = Option<String>, Header, nullable = false, pattern = r#"^\s*(\*|(W/)?"[^"]*"(\s*,\s*(W/)?"[^"]*")*)\s*$"#,
+            example = json!("\"1\""),
+            description = "The revision the framework must be at, quoted (`\"2\"`): the `ETag` of `GET /v1/frameworks/{id}`")),
     request_body = FrameworkSpec,
     responses(
         (status = 201, description = "A new framework (revision 1) or a new revision.", body = FrameworkView,

@@ -55,7 +55,8 @@ fn revision_number(n: u64, field: &str) -> Result<i64, ApiError> {
 #[utoipa::path(post, operation_id = "migrateSession", path = "/v1/sessions/{id}/migrate", tag = "sessions",
     params(
         ("id" = uuid::Uuid, Path, description = "Session id (UUID v7)"),
-        ("If-Match" = Option<String>, Header, nullable = false,
+        ("If-Match" = Option<String>, Header, nullable = false, pattern = r#"^\s*(\*|(W/)?"[^"]*"(\s*,\s*(W/)?"[^"]*")*)\s*$"#,
+            example = json!("\"1\""),
             description = "The ETag the migration is based on, quoted as sent: \"3\"")
     ),
     request_body = MigrateRequest,
@@ -201,7 +202,8 @@ pub struct InteractionMigrationView {
 #[utoipa::path(post, operation_id = "migrateInteraction", path = "/v1/interactions/{id}/migrate", tag = "interactions",
     params(
         ("id" = uuid::Uuid, Path, description = "Interaction id (UUID v7)"),
-        ("If-Match" = Option<String>, Header, nullable = false,
+        ("If-Match" = Option<String>, Header, nullable = false, pattern = r#"^\s*(\*|(W/)?"[^"]*"(\s*,\s*(W/)?"[^"]*")*)\s*$"#,
+            example = json!("\"1\""),
             description = "The interaction ETag the migration is based on, quoted as sent: \"3\"")
     ),
     request_body = MigrateInteractionRequest,
