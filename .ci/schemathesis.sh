@@ -129,7 +129,7 @@ expected-statuses = ["2xx", "3xx", "401", "403", "404", "409", "412", "422", "42
 # positive_data_acceptance (the tool's bug class, schemathesis#4592). Only there, 400 is accepted;
 # the fuzzing and stateful phases, and negative_data_rejection everywhere, stay strict.
 [[operations]]
-include-operation-id = ["changeSession", "deleteSession", "changeInteraction", "deleteInteraction", "whatIf"]
+include-operation-id = ["changeSession", "deleteSession", "changeInteraction", "deleteInteraction", "whatIf", "createFramework", "migrateSession", "migrateInteraction"]
 phases.coverage.checks.positive_data_acceptance.expected-statuses = ["2xx", "3xx", "400", "401", "403", "404", "409", "412", "422", "429", "5xx"]
 EOF
 fi
