@@ -25,6 +25,7 @@ use super::extract::{
 };
 use super::idempotency::{self, IdempotencyKeyHeader, start, write};
 use crate::api::framework::FrameworkSpec;
+use crate::app::compute::Estimate;
 use crate::app::frameworks::{Candidate, Precondition, Published};
 use crate::app::store::FrameworkRecord;
 use crate::app::{Committing, Outcome, RejectKind, Rejection};
@@ -266,12 +267,45 @@ pub async fn revisions(
         None
     };
     // The first item's changes are of the revision before it.
-    let mut previous = match records.first() {
+    let mut previous: Option<FrameworkRecord> = match records.first() {
         Some(first) if first.revision > 1 => {
             Some(frameworks.get_at(&id, first.revision - 1).await?)
         }
         _ => None,
     };
+    // Each diff is linear in its two revisions: off the async workers, admitted by that size
+    // like every computation that grows with its input.
+    let items = state
+        .app()
+        .compute_estimated(
+            move || {
+                let size = records.iter().chain(&previous).fold(
+                    crate::explain::cost::Cost(0),
+                    |total, r| {
+                        let d = &r.def;
+                        let arguments = d.options.len() + d.arguments.len() + d.users.len();
+                        total.plus(crate::explain::cost::pass(arguments, d.relations.len()))
+                    },
+                );
+                let estimate = Estimate::new(
+                    size.plus(size),
+                    "limit",
+                    "ask for fewer revisions per page (limit)",
+                );
+                Ok(((previous.take(), records), estimate))
+            },
+            |(mut previous, records)| Ok(revision_views(&mut previous, records)),
+        )
+        .await?;
+    Ok(Json(RevisionList { items, next }))
+}
+
+/// The views of `records` (in order), each with what changed of the one before it (`previous`
+/// for the first).
+fn revision_views(
+    previous: &mut Option<FrameworkRecord>,
+    records: Vec<FrameworkRecord>,
+) -> Vec<RevisionView> {
     let mut items = Vec::with_capacity(records.len());
     for record in records {
         let changes = previous.as_ref().map(|p| {
@@ -293,9 +327,9 @@ pub async fn revisions(
             changes: changes.map(|(_, c)| c),
             summary,
         });
-        previous = Some(record);
+        *previous = Some(record);
     }
-    Ok(Json(RevisionList { items, next }))
+    items
 }
 
 /// Runs the test cases a framework carries (its latest revision's, or `?revision=n`'s) on the
