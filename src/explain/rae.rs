@@ -390,6 +390,8 @@ struct Exact {
     inner_edges: Vec<(u32, bool)>,
     /// The topic's direct relations on outer bits: (source node, mask bit, is an attack).
     outer_direct: Vec<(u32, u32, bool)>,
+    /// Inner mask l → its position in the per-mask arrays: l with its d_in bits reversed.
+    rev: Vec<u32>,
 }
 
 /// One chunk's share of the sums.
@@ -447,6 +449,9 @@ impl Exact {
                 outer_direct.push((f as u32, b as u32, att));
             }
         }
+        let rev = (0..1u32 << d_in)
+            .map(|l| l.reverse_bits().checked_shr(32 - d_in as u32).unwrap_or(0))
+            .collect();
         Self {
             c,
             n,
@@ -457,6 +462,7 @@ impl Exact {
             topic: sub.topic,
             inner_edges,
             outer_direct,
+            rev,
         }
     }
 
@@ -510,6 +516,8 @@ impl Exact {
             wo += p.without;
         }
         let mut phi = vec![0.0; self.n];
+        // The partial sums are kept at the bit-reversed positions (see `Walk::terms`).
+        let inner: Vec<f64> = self.rev.iter().map(|&r| inner[r as usize]).collect();
         for j in 0..self.d_in {
             let s: f64 = (0..inner.len())
                 .filter(|l| l >> j & 1 == 1)
@@ -534,6 +542,37 @@ impl Exact {
     /// before, are interleaved over `K` chunks, whose sums are independent of each other.
     fn walk_lanes<S: Semantics, F: Fold, const K: usize>(
         &self,
+        lanes: [Walk; K],
+        v0: f64,
+        both: &[f64],
+        without: &[f64],
+    ) -> Vec<Partial> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { self.walk_lanes_avx2::<S, F, K>(lanes, v0, both, without) };
+        }
+        self.walk_lanes_body::<S, F, K>(lanes, v0, both, without)
+    }
+
+    /// The same loop compiled for AVX2: the straight passes run four values wide instead of
+    /// two. Every operation is the same IEEE operation on the same operands (no fused
+    /// multiply-add: Rust never contracts), so the results are the same to the bit.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn walk_lanes_avx2<S: Semantics, F: Fold, const K: usize>(
+        &self,
+        lanes: [Walk; K],
+        v0: f64,
+        both: &[f64],
+        without: &[f64],
+    ) -> Vec<Partial> {
+        self.walk_lanes_body::<S, F, K>(lanes, v0, both, without)
+    }
+
+    #[inline(always)]
+    fn walk_lanes_body<S: Semantics, F: Fold, const K: usize>(
+        &self,
         mut lanes: [Walk; K],
         v0: f64,
         both: &[f64],
@@ -553,12 +592,12 @@ impl Exact {
                 }
             }
             let t = if live.iter().all(|&l| l) {
-                sums(&mut lanes)
+                sums(&mut lanes, &self.rev)
             } else {
                 let mut t = [0.0; K];
                 for (k, w) in lanes.iter_mut().enumerate() {
                     if live[k] {
-                        t[k] = sums(std::array::from_mut(w))[0];
+                        t[k] = sums(std::array::from_mut(w), &self.rev)[0];
                     }
                 }
                 t
@@ -584,7 +623,8 @@ const LANES: usize = 4;
 
 /// The Shapley weights of every coalition, by the outer mask's size kh and the inner mask l:
 /// `both[kh·2^d_in + l]` = both(kh + |l|), likewise `without`, so the terms of one outer mask
-/// are a straight (vectorised) pass instead of a lookup by |l| per term.
+/// are a straight (vectorised) pass instead of a lookup by |l| per term. The same table serves
+/// the bit-reversed positions `Walk` keeps its masks at: reversing l keeps |l|.
 struct Coefficients {
     both: Vec<f64>,
     without: Vec<f64>,
@@ -616,7 +656,8 @@ struct Walk {
     att_part: Vec<f64>,
     sup_part: Vec<f64>,
     x: Vec<f64>,
-    /// The current outer mask's terms per inner mask l: both(k)·v and without(k)·v.
+    /// The current outer mask's terms per inner mask l (at position rev(l)): both(k)·v and
+    /// without(k)·v.
     both_terms: Vec<f64>,
     without_terms: Vec<f64>,
     part: Partial,
@@ -645,6 +686,7 @@ impl Walk {
 
     /// Moves to Gray-code index `g` (the first, or one step after the last) and computes its
     /// terms; the inner sums take them at once (each inner mask has a sum of its own).
+    #[inline(always)]
     fn terms<S: Semantics, F: Fold>(&mut self, ex: &Exact, g: u64, v0: f64, coef: &Coefficients) {
         let d_in = ex.d_in;
         let m = self.sigma.len();
@@ -684,64 +726,67 @@ impl Walk {
         let size = self.att_part.len();
         self.att_part[0] = a0;
         self.sup_part[0] = s0;
-        // Inner subset L folds its lowest relation j onto L without it; those have their lowest
-        // bit above j, so going down from the highest bit fills every L from a filled one, one
-        // side per bit and no branch inside.
+        // Inner subset l folds its lowest relation j onto l without it (0.1.0's order of
+        // operations). The arrays hold mask l at position rev(l), where l's lowest bit is the
+        // highest: so bit p = d_in−1−j fills positions 2^p..2^(p+1) from 0..2^p, a contiguous
+        // (vectorised) pass per bit, one side folding and the other copied.
         let (att, sup) = (&mut self.att_part[..], &mut self.sup_part[..]);
-        for j in (0..d_in).rev() {
-            let step = 1usize << j;
+        for p in 0..d_in {
+            let j = d_in - 1 - p;
+            let half = 1usize << p;
             let xj = self.x[j];
             let (grow, keep) = if ex.inner_edges[j].1 {
                 (&mut *att, &mut *sup)
             } else {
                 (&mut *sup, &mut *att)
             };
-            for l in (step..size).step_by(2 * step) {
-                grow[l] = F::op(grow[l - step], xj);
-                keep[l] = keep[l - step];
+            let (from, to) = grow[..2 * half].split_at_mut(half);
+            for (t, &f) in to.iter_mut().zip(from.iter()) {
+                *t = F::op(f, xj);
             }
+            keep.copy_within(0..half, half);
         }
         let tau = ex.c.base[ex.topic];
-        for ((v, &a), &s) in self
-            .without_terms
-            .iter_mut()
-            .zip(&self.att_part)
-            .zip(&self.sup_part)
-        {
-            *v = S::influence(tau, S::energy(std::iter::once(a), std::iter::once(s))) - v0;
-        }
+        // The topic's value and both terms of every inner mask in one pass (each value is read
+        // once, from registers).
+        let (att, sup) = (&self.att_part[..size], &self.sup_part[..size]);
         let (bk, wk) = (
             &coef.both[kh * size..][..size],
             &coef.without[kh * size..][..size],
         );
-        for ((((c, v), acc), &b), &w) in self
-            .both_terms
-            .iter_mut()
-            .zip(self.without_terms.iter_mut())
-            .zip(self.part.inner.iter_mut())
-            .zip(bk)
-            .zip(wk)
-        {
-            *c = b * *v;
-            *acc += *c;
-            *v *= w;
+        let (cs, ws) = (
+            &mut self.both_terms[..size],
+            &mut self.without_terms[..size],
+        );
+        let inner = &mut self.part.inner[..size];
+        for i in 0..size {
+            let v = S::influence(
+                tau,
+                S::energy(std::iter::once(att[i]), std::iter::once(sup[i])),
+            ) - v0;
+            let c = bk[i] * v;
+            cs[i] = c;
+            inner[i] += c;
+            ws[i] = v * wk[i];
         }
     }
 }
 
 /// Per lane, the outer mask's sum of its both-terms (from 0.0, inner masks ascending), and its
-/// without-terms added to the chunk's running sum in the same order.
-#[inline(never)]
-fn sums<const K: usize>(lanes: &mut [Walk; K]) -> [f64; K] {
+/// without-terms added to the chunk's running sum in the same order; mask l's terms are at
+/// position `rev[l]`.
+#[inline(always)]
+fn sums<const K: usize>(lanes: &mut [Walk; K], rev: &[u32]) -> [f64; K] {
     let size = lanes[0].both_terms.len();
     let c: [&[f64]; K] = std::array::from_fn(|k| &lanes[k].both_terms[..size]);
     let d: [&[f64]; K] = std::array::from_fn(|k| &lanes[k].without_terms[..size]);
     let mut t = [0.0; K];
     let mut wo: [f64; K] = std::array::from_fn(|k| lanes[k].part.without);
-    for l in 0..size {
+    for &r in &rev[..size] {
+        let r = r as usize;
         for k in 0..K {
-            t[k] += c[k][l];
-            wo[k] += d[k][l];
+            t[k] += c[k][r];
+            wo[k] += d[k][r];
         }
     }
     for (w, wo) in lanes.iter_mut().zip(wo) {
@@ -1091,6 +1136,78 @@ mod tests {
 
     fn rel(kind: RelationKind, from: usize, to: usize) -> Relation {
         Relation { kind, from, to }
+    }
+
+    /// The AVX2 build of the exact loop must give the portable build's sums to the bit, for every
+    /// semantics (the results are stored and served again after upgrades).
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx2_loop_is_the_portable_loop_to_the_bit() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 on this CPU: only the portable loop runs here");
+            return;
+        }
+        // Topic 0 with five direct relations (inner bits) and nine further relations upstream.
+        let kinds = [RelationKind::Attack, RelationKind::Support];
+        let mut relations = Vec::new();
+        for a in 1..=5 {
+            relations.push(rel(kinds[a % 2], a, 0));
+        }
+        for (k, (from, to)) in [
+            (6, 1),
+            (7, 1),
+            (8, 2),
+            (9, 3),
+            (6, 3),
+            (10, 4),
+            (11, 6),
+            (12, 7),
+            (13, 9),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            relations.push(rel(kinds[k % 2], from, to));
+        }
+        let base: Vec<f64> = (0..14)
+            .map(|i| 0.05 + 0.9 * (i as f64 * 0.37).fract())
+            .collect();
+        let sub = Sub::new(&base, &relations, 0);
+        let ex = Exact::new(&sub);
+        assert_eq!((ex.n, ex.d_in), (14, 5));
+        let (both, without) = weights(ex.n);
+        let outer = 1u64 << (ex.n - ex.d_in);
+        let lanes = || -> [Walk; LANES] {
+            std::array::from_fn(|k| {
+                let k = k as u64;
+                Walk::new(
+                    &ex,
+                    k * outer / LANES as u64,
+                    (k + 1) * outer / LANES as u64,
+                )
+            })
+        };
+        for kind in SemanticsKind::ALL {
+            let (portable, avx2) = with_semantics!(kind, S => with_fold!(kind, F => {
+                let v0 = ex.c.node::<S>(ex.topic, &[], |_| false);
+                let portable = ex.walk_lanes_body::<S, F, LANES>(lanes(), v0, &both, &without);
+                // SAFETY: AVX2 was detected above.
+                let avx2 = unsafe { ex.walk_lanes_avx2::<S, F, LANES>(lanes(), v0, &both, &without) };
+                (portable, avx2)
+            }));
+            let bits = |parts: &[Partial]| -> Vec<u64> {
+                parts
+                    .iter()
+                    .flat_map(|p| p.outer.iter().chain(&p.inner).chain([&p.without]))
+                    .map(|x| x.to_bits())
+                    .collect()
+            };
+            assert_eq!(bits(&portable), bits(&avx2), "{kind}");
+            assert!(
+                bits(&portable).iter().any(|&b| b != 0),
+                "{kind}: the sums are not all zero"
+            );
+        }
     }
 
     #[test]
