@@ -4,7 +4,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use mupqbaf::api::evaluate::evaluate;
+use mupqbaf::api::evaluate::{evaluate, evaluate_owned};
+use mupqbaf::api::evaluate_body::parse_fast;
 use mupqbaf::app::Rejection;
 
 mod cli;
@@ -213,6 +214,24 @@ fn run_evaluate(
     unknowns: &cli::unknowns::UnknownArgs,
 ) -> ExitCode {
     let input = cli::convert::read_input(file, format);
+    // The one-pass read of a JSON body; anything it does not accept is read again below, the
+    // usual way, which names the problem (an interaction body among them: it has `features`).
+    let fast = match (&input, format, semantics) {
+        (Ok(body), cli::convert::Format::Json, None) => parse_fast(body),
+        _ => None,
+    };
+    if let Some((framework, rest)) = fast {
+        // Nothing borrows the body any more: its memory goes before the evaluation's comes.
+        drop(input);
+        let result = unknowns
+            .apply(rest)
+            .and_then(|rest| rest.finish(framework))
+            .and_then(evaluate_owned);
+        return match result {
+            Ok(response) => print_json(&response),
+            Err(rejection) => cli::finish(Err(rejection)),
+        };
+    }
     if format == cli::convert::Format::Json
         && let Ok(body) = &input
         && cli::is_interaction(body)
@@ -225,6 +244,23 @@ fn run_evaluate(
         .and_then(|req| evaluate(&req))
         .map(|resp| pretty(&resp));
     cli::finish(result)
+}
+
+/// `value` as [`pretty`] prints it, written through a buffer instead of built as one string.
+fn print_json<T: serde::Serialize>(value: &T) -> ExitCode {
+    use std::io::Write;
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock());
+    let written = serde_json::to_writer_pretty(&mut out, value)
+        .map_err(std::io::Error::from)
+        .and_then(|()| out.write_all(b"\n"))
+        .and_then(|()| out.flush());
+    match written {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("cannot write the response: {e}");
+            ExitCode::from(1)
+        }
+    }
 }
 
 /// `evaluate --change BEFORE AFTER`: the change explanation (exit 0) or the problem document on

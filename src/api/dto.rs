@@ -38,33 +38,76 @@ pub struct ArgumentDto {
     pub activation: Option<Activation>,
 }
 
-impl ArgumentDto {
-    /// Validates the id and base score; `field` is this argument's path, e.g. `arguments[2]`.
-    pub fn parse(&self, field: &str) -> Result<(ArgumentId, BaseScore, ArgumentInfo), Rejection> {
+/// An argument's fields as read from a body, borrowed: what [`ArgumentFields::check`] validates,
+/// for the DTO ([`ArgumentDto::parse`]) and for the evaluate body read in one pass
+/// (`api::evaluate::parse_fast`) alike.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ArgumentFields<'a> {
+    pub id: &'a str,
+    pub base_score: Option<f64>,
+    pub label: Option<&'a str>,
+    pub owner: Option<&'a str>,
+    pub description: Option<&'a str>,
+    pub activation: Option<Activation>,
+}
+
+impl ArgumentFields<'_> {
+    /// Validates the lengths, the id and the base score; `field` gives this argument's path,
+    /// e.g. `arguments[2]` (made only for an error: a body may hold millions of arguments).
+    pub fn check(&self, field: &dyn Fn() -> String) -> Result<(ArgumentId, BaseScore), Rejection> {
         use super::limits::{MAX_DESCRIPTION_CHARS, MAX_NAME_CHARS, check_length};
-        let text = |name: &str, value: &Option<String>, max| {
-            check_length(&format!("{field}.{name}"), value.as_deref(), max)
-                .map_err(|p| p.with_argument(&self.id))
+        let text = |name: &str, value: Option<&str>, max| match value {
+            Some(v) if v.len() > max => check_length(&format!("{}.{name}", field()), Some(v), max)
+                .map_err(|p| p.with_argument(self.id)),
+            _ => Ok(()),
         };
-        text("label", &self.label, MAX_NAME_CHARS)?;
-        text("owner", &self.owner, MAX_NAME_CHARS)?;
-        text("description", &self.description, MAX_DESCRIPTION_CHARS)?;
-        let id = ArgumentId::parse(&self.id).map_err(|e| {
-            Rejection::invalid(format!("{field}.id"), e.to_string()).with_argument(&self.id)
+        text("label", self.label, MAX_NAME_CHARS)?;
+        text("owner", self.owner, MAX_NAME_CHARS)?;
+        text("description", self.description, MAX_DESCRIPTION_CHARS)?;
+        let id = ArgumentId::parse(self.id).map_err(|e| {
+            Rejection::invalid(format!("{}.id", field()), e.to_string()).with_argument(self.id)
         })?;
         let score = BaseScore::new(self.base_score.unwrap_or(0.5)).map_err(|e| {
             Rejection::invalid(
-                format!("{field}.base_score"),
+                format!("{}.base_score", field()),
                 format!("argument {}: {e}", self.id),
             )
-            .with_argument(&self.id)
+            .with_argument(self.id)
         })?;
-        let info = ArgumentInfo {
-            label: self.label.clone(),
-            owner: self.owner.clone(),
-            activation: self.activation.unwrap_or_default(),
-        };
-        Ok((id, score, info))
+        Ok((id, score))
+    }
+
+    /// What the decision layer keeps of the argument, or `None` when it is all default.
+    pub fn info(&self) -> Option<ArgumentInfo> {
+        let activation = self.activation.unwrap_or_default();
+        (self.label.is_some() || self.owner.is_some() || activation != Activation::default()).then(
+            || ArgumentInfo {
+                label: self.label.map(str::to_string),
+                owner: self.owner.map(str::to_string),
+                activation,
+            },
+        )
+    }
+}
+
+impl ArgumentDto {
+    /// The fields, borrowed, for [`ArgumentFields::check`].
+    pub fn fields(&self) -> ArgumentFields<'_> {
+        ArgumentFields {
+            id: &self.id,
+            base_score: self.base_score,
+            label: self.label.as_deref(),
+            owner: self.owner.as_deref(),
+            description: self.description.as_deref(),
+            activation: self.activation,
+        }
+    }
+
+    /// Validates the id and base score; `field` is this argument's path, e.g. `arguments[2]`.
+    pub fn parse(&self, field: &str) -> Result<(ArgumentId, BaseScore, ArgumentInfo), Rejection> {
+        let fields = self.fields();
+        let (id, score) = fields.check(&|| field.to_string())?;
+        Ok((id, score, fields.info().unwrap_or_default()))
     }
 }
 

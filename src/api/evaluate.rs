@@ -9,9 +9,9 @@ use crate::app::compute::{EXPLAIN_REMEDY, Estimate};
 use crate::explain::cost::{self as units, ExplainSize};
 use crate::explain::{ExplainOptions, explain_decision, explain_qbaf, rae};
 use crate::mup::{ArgumentInfo, MupFramework, Profile, State, TiePolicy};
-use crate::qbaf::{Qbaf, SemanticsKind, SolverOptions, Topology};
+use crate::qbaf::{ArgumentId, Qbaf, RelationKind, SemanticsKind, SolverOptions, Topology};
 
-use super::dto::{ArgumentDto, Preferences, RelationDto, parse_preferences};
+use super::dto::{ArgumentDto, ArgumentFields, Preferences, RelationDto, parse_preferences};
 pub use super::unknowns::{
     MarginView, NextView, OutcomeView, UnknownsView, order_scores, unknown_problem, unknowns_view,
 };
@@ -261,7 +261,8 @@ const SMALLER: &str = "send a smaller framework, or (cyclic graphs) a smaller so
 pub struct EvaluateResponse {
     pub semantics: SemanticsKind,
     /// σ of every argument.
-    pub strengths: BTreeMap<String, f64>,
+    #[schema(value_type = BTreeMap<String, f64>)]
+    pub strengths: Strengths,
     /// Whether the solver reached its tolerance (always true on acyclic graphs).
     pub converged: bool,
     /// Topological passes (1 on acyclic graphs) or RK4 steps (cyclic graphs).
@@ -301,10 +302,126 @@ pub struct EvaluateResponse {
     pub margin: Option<MarginView>,
 }
 
+/// σ by argument, written as a JSON object in id order (as a `BTreeMap<String, f64>` was) without
+/// a map: the ids are kept in argument order with a permutation sorting them, so a response of
+/// millions of arguments costs no copy of its ids and no tree.
+#[derive(Clone, Debug, Default)]
+pub struct Strengths {
+    ids: Vec<String>,
+    values: Vec<f64>,
+    /// Positions in `ids`, by id.
+    sorted: Vec<u32>,
+}
+
+impl Strengths {
+    /// The strengths `values[i]` of `ids[i]` (distinct ids).
+    pub fn new(ids: Vec<String>, values: Vec<f64>) -> Self {
+        debug_assert_eq!(ids.len(), values.len());
+        // A key of the first 8 bytes decides most comparisons without reading the ids again;
+        // equal keys fall back to the whole ids.
+        let key = |id: &str| {
+            let mut prefix = [0u8; 8];
+            let n = id.len().min(8);
+            prefix[..n].copy_from_slice(&id.as_bytes()[..n]);
+            u64::from_be_bytes(prefix)
+        };
+        let mut keyed: Vec<(u64, u32)> = ids
+            .iter()
+            .enumerate()
+            .map(|(i, id)| (key(id), i as u32))
+            .collect();
+        keyed.sort_unstable_by(|a, b| {
+            a.0.cmp(&b.0)
+                .then_with(|| ids[a.1 as usize].cmp(&ids[b.1 as usize]))
+        });
+        let sorted = keyed.into_iter().map(|(_, i)| i).collect();
+        Strengths {
+            ids,
+            values,
+            sorted,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.ids.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.ids.is_empty()
+    }
+
+    /// `(id, σ)` in id order.
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = (&str, f64)> + '_ {
+        self.sorted
+            .iter()
+            .map(|&i| (self.ids[i as usize].as_str(), self.values[i as usize]))
+    }
+
+    /// The ids in id order.
+    pub fn keys(&self) -> impl ExactSizeIterator<Item = &str> + '_ {
+        self.iter().map(|(id, _)| id)
+    }
+
+    /// σ of `id`.
+    pub fn get(&self, id: &str) -> Option<f64> {
+        self.sorted
+            .binary_search_by(|&i| self.ids[i as usize].as_str().cmp(id))
+            .ok()
+            .map(|k| self.values[self.sorted[k] as usize])
+    }
+
+    pub fn contains_key(&self, id: &str) -> bool {
+        self.get(id).is_some()
+    }
+}
+
+impl std::ops::Index<&str> for Strengths {
+    type Output = f64;
+
+    /// σ of `id`; panics when it is not an argument (as a map's index does).
+    fn index(&self, id: &str) -> &f64 {
+        match self
+            .sorted
+            .binary_search_by(|&i| self.ids[i as usize].as_str().cmp(id))
+        {
+            Ok(k) => &self.values[self.sorted[k] as usize],
+            Err(_) => panic!("no strength for {id:?}"),
+        }
+    }
+}
+
+impl PartialEq for Strengths {
+    /// The same ids with the same strengths, whatever their argument order.
+    fn eq(&self, other: &Self) -> bool {
+        self.len() == other.len() && self.iter().eq(other.iter())
+    }
+}
+
+impl Serialize for Strengths {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_map(self.iter())
+    }
+}
+
+impl<'de> Deserialize<'de> for Strengths {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let map = BTreeMap::<String, f64>::deserialize(d)?;
+        let (ids, values) = map.into_iter().unzip();
+        Ok(Strengths::new(ids, values))
+    }
+}
+
+impl From<BTreeMap<String, f64>> for Strengths {
+    fn from(map: BTreeMap<String, f64>) -> Self {
+        let (ids, values) = map.into_iter().unzip();
+        Strengths::new(ids, values)
+    }
+}
+
 /// A validated evaluation request: the QBAF and, when options were given, the MUP-QBAF with its state.
 pub struct Parsed {
     pub qbaf: Qbaf,
-    pub info: Vec<ArgumentInfo>,
+    pub info: SparseInfo,
     pub semantics: SemanticsKind,
     pub mup: Option<(MupFramework, State)>,
     /// Argument indices to explain, when `explain` is true.
@@ -322,31 +439,115 @@ pub struct Parsed {
     pub robustness: bool,
 }
 
+/// Argument metadata kept only for the arguments that have any: a million plain arguments need
+/// none, and a full vector of defaults would cost ~72 bytes each.
+#[derive(Clone, Debug, Default)]
+pub struct SparseInfo {
+    len: usize,
+    /// `(argument, info)` in argument order.
+    entries: Vec<(usize, ArgumentInfo)>,
+}
+
+/// The metadata of an argument that gave none.
+static NO_INFO: ArgumentInfo = ArgumentInfo {
+    label: None,
+    owner: None,
+    activation: crate::mup::Activation::Explicit,
+};
+
+impl SparseInfo {
+    /// Argument `a`'s metadata (the default when it gave none).
+    pub fn get(&self, a: usize) -> &ArgumentInfo {
+        self.entries
+            .binary_search_by_key(&a, |(i, _)| *i)
+            .map_or(&NO_INFO, |k| &self.entries[k].1)
+    }
+
+    /// Every argument's metadata, in argument order.
+    pub fn iter(&self) -> impl Iterator<Item = &ArgumentInfo> {
+        let mut entries = self.entries.iter().peekable();
+        (0..self.len).map(move |a| match entries.next_if(|(i, _)| *i == a) {
+            Some((_, info)) => info,
+            None => &NO_INFO,
+        })
+    }
+
+    /// The full vector, for the decision layer and the explanations.
+    pub fn to_vec(&self) -> Vec<ArgumentInfo> {
+        self.iter().cloned().collect()
+    }
+}
+
+/// The arguments and relations of an evaluate body, validated as they are added: the one home of
+/// their rules (ids, base scores, lengths, duplicates, unknown ids, attack-and-support), for a
+/// request read into its wire type ([`EvaluateRequest::parse`]) and for a body read in one pass
+/// ([`super::evaluate_body::parse_fast`]) alike.
+#[derive(Default)]
+pub struct FrameworkBuilder {
+    qbaf: Qbaf,
+    info: SparseInfo,
+    /// Whether each argument gave its own base score (an ordered one must not).
+    scored: Vec<bool>,
+}
+
+impl FrameworkBuilder {
+    /// Adds `arguments[i]`.
+    pub fn argument(&mut self, i: usize, a: &ArgumentFields<'_>) -> Result<(), Rejection> {
+        let field = || format!("arguments[{i}]");
+        let (id, score) = a.check(&field)?;
+        self.qbaf.push_argument(id, score).map_err(|e| {
+            Rejection::from_qbaf(&e, "arguments", "relations").with_field(format!("{}.id", field()))
+        })?;
+        if let Some(info) = a.info() {
+            self.info.entries.push((self.info.len, info));
+        }
+        self.info.len += 1;
+        self.scored.push(a.base_score.is_some());
+        Ok(())
+    }
+
+    /// Adds `relations[i]`; its ends must be arguments added before.
+    pub fn relation(
+        &mut self,
+        i: usize,
+        kind: RelationKind,
+        from: &str,
+        to: &str,
+    ) -> Result<(), Rejection> {
+        self.qbaf
+            .push_relation(kind, from, to, i)
+            .map_err(|e| Rejection::from_qbaf(&e, "arguments", "relations"))
+    }
+}
+
 impl EvaluateRequest {
     /// Validates the request into domain values; every error names the offending field.
     pub fn parse(&self) -> Result<Parsed, Rejection> {
-        let mut qbaf = Qbaf::default();
-        let mut info = Vec::with_capacity(self.arguments.len());
+        let mut framework = FrameworkBuilder::default();
         for (i, a) in self.arguments.iter().enumerate() {
-            let field = format!("arguments[{i}]");
-            let (id, score, meta) = a.parse(&field)?;
-            qbaf.push_argument(id, score).map_err(|e| {
-                Rejection::from_qbaf(&e, "arguments", "relations").with_field(format!("{field}.id"))
-            })?;
-            info.push(meta);
+            framework.argument(i, &a.fields())?;
         }
         for (i, r) in self.relations.iter().enumerate() {
-            qbaf.push_relation(r.kind, &r.from, &r.to, i)
-                .map_err(|e| Rejection::from_qbaf(&e, "arguments", "relations"))?;
+            framework.relation(i, r.kind, &r.from, &r.to)?;
         }
-        let owns =
-            |a: usize, user: &str| info.get(a).and_then(|i| i.owner.as_deref()) == Some(user);
+        self.finish(framework)
+    }
+
+    /// The checks of every field but `arguments` and `relations` (already in `framework`), and
+    /// the validated request: the one home of those rules, whichever way the body was read.
+    pub fn finish(&self, framework: FrameworkBuilder) -> Result<Parsed, Rejection> {
+        let FrameworkBuilder {
+            mut qbaf,
+            info,
+            scored,
+        } = framework;
+        let owns = |a: usize, user: &str| info.get(a).owner.as_deref() == Some(user);
         let scores = order_base_scores(
             &qbaf,
             owns,
             self.orders.as_ref(),
             self.extraction.as_deref(),
-            |a| self.arguments[a].base_score.is_some(),
+            |a| scored[a],
         )?;
         for (a, score) in scores {
             qbaf.set_base_score(a, score);
@@ -466,7 +667,7 @@ impl EvaluateRequest {
                     }
                     options.push(o);
                 }
-                let framework = MupFramework::new(qbaf.clone(), options, info.clone(), Vec::new())
+                let framework = MupFramework::new(qbaf.clone(), options, info.to_vec(), Vec::new())
                     .map_err(|e| Rejection::from_structure(&e, "options"))?;
                 let option_ids = framework.option_ids();
                 let profile = match &self.preferences {
@@ -556,6 +757,37 @@ pub fn evaluate(req: &EvaluateRequest) -> Result<EvaluateResponse, Rejection> {
 
 /// Evaluates a validated request ([`EvaluateRequest::estimated`] gives it with its cost).
 pub fn evaluate_parsed(parsed: &Parsed) -> Result<EvaluateResponse, Rejection> {
+    let (response, strengths) = evaluate_without_ids(parsed)?;
+    Ok(EvaluateResponse {
+        strengths: Strengths::new(
+            parsed
+                .qbaf
+                .ids()
+                .iter()
+                .map(|id| id.as_str().to_string())
+                .collect(),
+            strengths,
+        ),
+        ..response
+    })
+}
+
+/// Evaluates a validated request it consumes: the response keeps the QBAF's ids instead of
+/// copying them (a command-line body may hold millions).
+pub fn evaluate_owned(parsed: Parsed) -> Result<EvaluateResponse, Rejection> {
+    let (response, strengths) = evaluate_without_ids(&parsed)?;
+    let ids = parsed.qbaf.into_ids();
+    Ok(EvaluateResponse {
+        strengths: Strengths::new(
+            ids.into_iter().map(ArgumentId::into_string).collect(),
+            strengths,
+        ),
+        ..response
+    })
+}
+
+/// The response with its strengths still empty, and the strengths by argument index.
+fn evaluate_without_ids(parsed: &Parsed) -> Result<(EvaluateResponse, Vec<f64>), Rejection> {
     let mut notes = Vec::new();
     let mut explanation = None;
     let mut extra = super::unknowns::Extras::default();
@@ -594,7 +826,7 @@ pub fn evaluate_parsed(parsed: &Parsed) -> Result<EvaluateResponse, Rejection> {
             if let Some(topics) = &parsed.topics {
                 let ex = explain_qbaf(
                     &parsed.qbaf,
-                    &parsed.info,
+                    &parsed.info.to_vec(),
                     parsed.semantics,
                     topics,
                     &parsed.explain,
@@ -604,15 +836,9 @@ pub fn evaluate_parsed(parsed: &Parsed) -> Result<EvaluateResponse, Rejection> {
             (s.strengths, s.converged, s.iterations, None)
         }
     };
-    Ok(EvaluateResponse {
+    let response = EvaluateResponse {
         semantics: parsed.semantics,
-        strengths: parsed
-            .qbaf
-            .ids()
-            .iter()
-            .zip(strengths)
-            .map(|(id, s)| (id.to_string(), s))
-            .collect(),
+        strengths: Strengths::default(),
         converged,
         iterations,
         decision,
@@ -623,7 +849,8 @@ pub fn evaluate_parsed(parsed: &Parsed) -> Result<EvaluateResponse, Rejection> {
         relevant: extra.relevant,
         next: extra.next,
         margin: extra.margin,
-    })
+    };
+    Ok((response, strengths))
 }
 
 /// Marks the unknowns unobserved in a stateless request, where every listed argument is otherwise

@@ -6,6 +6,7 @@ pub mod bag;
 pub mod change;
 pub mod dto;
 pub mod evaluate;
+pub mod evaluate_body;
 pub mod framework;
 pub mod impact;
 pub mod interaction;

@@ -150,7 +150,7 @@ impl<'de, V: Visitor<'de>> Visitor<'de> for Wrap<V> {
 }
 
 /// A seed deserializing through [`Strict`].
-struct Seed<S>(S);
+pub(crate) struct Seed<S>(pub(crate) S);
 
 impl<'de, S: DeserializeSeed<'de>> DeserializeSeed<'de> for Seed<S> {
     type Value = S::Value;

@@ -1,7 +1,10 @@
 //! QBAF ⟨A, τ, R⁻, R⁺⟩ (paper Def. "QBAF"; SPEC §1) with validated ids and base scores.
 
-use std::collections::HashMap;
 use std::fmt;
+use std::hash::BuildHasher;
+
+use foldhash::fast::RandomState;
+use hashbrown::HashTable;
 
 use serde::{Deserialize, Serialize};
 
@@ -25,6 +28,11 @@ impl ArgumentId {
 
     pub fn as_str(&self) -> &str {
         &self.0
+    }
+
+    /// The id's text, without a copy.
+    pub fn into_string(self) -> String {
+        self.0
     }
 }
 
@@ -165,10 +173,15 @@ pub enum QbafError {
 #[derive(Clone, Debug, Default)]
 pub struct Qbaf {
     ids: Vec<ArgumentId>,
-    index: HashMap<ArgumentId, usize>,
+    /// Positions in `ids`, hashed by the id's text: the ids are not stored twice.
+    index: HashTable<usize>,
     base: Vec<f64>,
     relations: Vec<Relation>,
-    pairs: HashMap<(usize, usize), RelationKind>,
+    /// Positions in `relations`, hashed by `(from, to)`.
+    pairs: HashTable<usize>,
+    /// Randomly seeded: ids come from untrusted bodies, and a fixed hash would let a client
+    /// choose colliding ones.
+    hasher: RandomState,
 }
 
 impl Qbaf {
@@ -188,12 +201,20 @@ impl Qbaf {
         &self.ids
     }
 
+    /// The ids, giving the QBAF up (the response of a large evaluation keeps them, uncopied).
+    pub fn into_ids(self) -> Vec<ArgumentId> {
+        self.ids
+    }
+
     pub fn id(&self, i: usize) -> &ArgumentId {
         &self.ids[i]
     }
 
     pub fn index_of(&self, id: &str) -> Option<usize> {
-        self.index.get(id).copied()
+        let hash = self.hasher.hash_one(id);
+        self.index
+            .find(hash, |&i| self.ids[i].as_str() == id)
+            .copied()
     }
 
     /// Base scores τ, by argument index.
@@ -207,7 +228,13 @@ impl Qbaf {
 
     /// The kind of the relation from `from` to `to`, if any.
     pub fn relation_between(&self, from: usize, to: usize) -> Option<RelationKind> {
-        self.pairs.get(&(from, to)).copied()
+        let hash = self.hasher.hash_one((from, to));
+        let relations = &self.relations;
+        self.pairs
+            .find(hash, |&k| {
+                relations[k].from == from && relations[k].to == to
+            })
+            .map(|&k| relations[k].kind)
     }
 
     /// Replaces one base score (already validated by [`BaseScore`]).
@@ -217,15 +244,27 @@ impl Qbaf {
 
     /// Adds an argument after construction (dynamic changes, Sec. 4.2.4).
     pub fn push_argument(&mut self, id: ArgumentId, score: BaseScore) -> Result<usize, QbafError> {
-        if self.index.contains_key(&id) {
-            return Err(QbafError::DuplicateArgument {
-                id: id.to_string(),
-                index: self.ids.len(),
-            });
+        let Qbaf {
+            ids, index, hasher, ..
+        } = self;
+        let i = ids.len();
+        let hash = hasher.hash_one(id.as_str());
+        match index.entry(
+            hash,
+            |&k| ids[k] == id,
+            |&k| hasher.hash_one(ids[k].as_str()),
+        ) {
+            hashbrown::hash_table::Entry::Occupied(_) => {
+                return Err(QbafError::DuplicateArgument {
+                    id: id.to_string(),
+                    index: i,
+                });
+            }
+            hashbrown::hash_table::Entry::Vacant(slot) => {
+                slot.insert(i);
+            }
         }
-        let i = self.ids.len();
-        self.index.insert(id.clone(), i);
-        self.ids.push(id);
+        ids.push(id);
         self.base.push(score.get());
         Ok(i)
     }
@@ -247,28 +286,44 @@ impl Qbaf {
         };
         let f = self.index_of(from).ok_or_else(|| unknown(from))?;
         let t = self.index_of(to).ok_or_else(|| unknown(to))?;
-        match self.pairs.get(&(f, t)) {
-            Some(k) if *k == kind => Err(QbafError::DuplicateRelation {
-                index,
-                kind,
-                from: from.to_string(),
-                to: to.to_string(),
-            }),
-            Some(_) => Err(QbafError::AttackAndSupport {
-                index,
-                from: from.to_string(),
-                to: to.to_string(),
-            }),
-            None => {
-                self.pairs.insert((f, t), kind);
-                self.relations.push(Relation {
-                    kind,
-                    from: f,
-                    to: t,
+        let Qbaf {
+            relations,
+            pairs,
+            hasher,
+            ..
+        } = self;
+        let hash = hasher.hash_one((f, t));
+        let slot = match pairs.entry(
+            hash,
+            |&k| relations[k].from == f && relations[k].to == t,
+            |&k| hasher.hash_one((relations[k].from, relations[k].to)),
+        ) {
+            hashbrown::hash_table::Entry::Occupied(o) => {
+                let k = *o.get();
+                return Err(if relations[k].kind == kind {
+                    QbafError::DuplicateRelation {
+                        index,
+                        kind,
+                        from: from.to_string(),
+                        to: to.to_string(),
+                    }
+                } else {
+                    QbafError::AttackAndSupport {
+                        index,
+                        from: from.to_string(),
+                        to: to.to_string(),
+                    }
                 });
-                Ok(())
             }
-        }
+            hashbrown::hash_table::Entry::Vacant(slot) => slot,
+        };
+        slot.insert(relations.len());
+        relations.push(Relation {
+            kind,
+            from: f,
+            to: t,
+        });
+        Ok(())
     }
 
     /// The same arguments with only the relations whose positions `keep` selects (RAE coalitions).
@@ -280,13 +335,21 @@ impl Qbaf {
             .filter(|(i, _)| keep(*i))
             .map(|(_, r)| *r)
             .collect();
-        let pairs = relations.iter().map(|r| ((r.from, r.to), r.kind)).collect();
+        let mut pairs = HashTable::with_capacity(relations.len());
+        for (k, r) in relations.iter().enumerate() {
+            // The kept relations are distinct pairs already: no lookup before the insert.
+            pairs.insert_unique(self.hasher.hash_one((r.from, r.to)), k, |&j| {
+                let q: &Relation = &relations[j];
+                self.hasher.hash_one((q.from, q.to))
+            });
+        }
         Qbaf {
             ids: self.ids.clone(),
             index: self.index.clone(),
             base: self.base.clone(),
             relations,
             pairs,
+            hasher: self.hasher.clone(),
         }
     }
 }
