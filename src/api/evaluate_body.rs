@@ -12,6 +12,7 @@
 
 use std::borrow::Cow;
 use std::collections::HashSet;
+use std::sync::mpsc;
 
 use serde::Deserialize;
 use serde::de::{self, DeserializeSeed, Deserializer, IntoDeserializer, MapAccess, SeqAccess};
@@ -22,18 +23,120 @@ use super::strict::Seed as StrictSeed;
 use crate::mup::Activation;
 use crate::qbaf::RelationKind;
 
+/// Bodies from this size on are read on two threads: this one parses the JSON while another
+/// builds the QBAF, whose id lookups are cache misses at that size. Below it a thread costs more
+/// than it saves.
+const PIPELINED_BYTES: usize = 1 << 20;
+
+/// Items handed from the parse to the builder at a time: enough to amortise the hand-over, few
+/// enough that a batch stays a small allocation (about 64 KB).
+const BATCH: usize = 512;
+
 /// The body's arguments and relations in `FrameworkBuilder`, and its other fields (with
 /// `arguments` and `relations` empty); `None` when the body is not one this pass accepts.
 pub fn parse_fast(body: &[u8]) -> Option<(FrameworkBuilder, EvaluateRequest)> {
+    if body.len() < PIPELINED_BYTES {
+        let mut assembler = Assembler::default();
+        let mut emit = |item| assembler.take(item);
+        let rest = parse_with(body, &mut emit)?;
+        return Some((assembler.end()?, rest));
+    }
+    std::thread::scope(|scope| {
+        let (send, receive) = mpsc::sync_channel::<Vec<Item<'_>>>(8);
+        let builder = scope.spawn(move || {
+            let mut assembler = Assembler::default();
+            for batch in receive {
+                for item in batch {
+                    // Stopping drops the receiver: the parse then stops at its next batch.
+                    assembler.take(item)?;
+                }
+            }
+            assembler.end()
+        });
+        let mut batch = Vec::with_capacity(BATCH);
+        let mut emit = |item| {
+            batch.push(item);
+            if batch.len() == BATCH {
+                let full = std::mem::replace(&mut batch, Vec::with_capacity(BATCH));
+                return send.send(full).ok();
+            }
+            Some(())
+        };
+        let rest = parse_with(body, &mut emit);
+        // The last, partial batch; then the channel closes and the builder finishes.
+        let _ = send.send(batch);
+        drop(send);
+        let framework = builder.join().ok()??;
+        Some((framework, rest?))
+    })
+}
+
+/// Parses `body`, handing every argument and relation to `emit` in body order.
+fn parse_with<'de>(body: &'de [u8], emit: &mut Emit<'_, 'de>) -> Option<EvaluateRequest> {
     let mut de = serde_json::Deserializer::from_slice(body);
-    let mut framework = FrameworkBuilder::default();
-    let rest = de
-        .deserialize_map(Body {
-            framework: &mut framework,
-        })
-        .ok()?;
+    let rest = de.deserialize_map(Body { emit }).ok()?;
     de.end().ok()?;
-    Some((framework, rest))
+    Some(rest)
+}
+
+/// Where the parse hands what it reads; `None` stops it.
+type Emit<'e, 'de> = dyn FnMut(Item<'de>) -> Option<()> + 'e;
+
+/// What the parse reads, in body order.
+enum Item<'de> {
+    Argument(Argument<'de>),
+    /// The `arguments` array has ended: relations after it are added as they come.
+    ArgumentsEnd,
+    Relation(RelationText<'de>),
+}
+
+/// Adds the items to a builder, each argument and relation with its position in its list.
+#[derive(Default)]
+struct Assembler<'de> {
+    framework: FrameworkBuilder,
+    arguments: usize,
+    arguments_read: bool,
+    relations: usize,
+    /// Relations read before the arguments (JSON objects are unordered): added after them.
+    pending: Vec<RelationText<'de>>,
+}
+
+impl<'de> Assembler<'de> {
+    fn take(&mut self, item: Item<'de>) -> Option<()> {
+        match item {
+            Item::Argument(a) => {
+                let id = a.id?;
+                let fields = ArgumentFields {
+                    id: &id.0,
+                    base_score: a.base_score,
+                    label: a.label.as_ref().map(|t| &*t.0),
+                    owner: a.owner.as_ref().map(|t| &*t.0),
+                    description: a.description.as_ref().map(|t| &*t.0),
+                    activation: a.activation,
+                };
+                self.framework.argument(self.arguments, &fields).ok()?;
+                self.arguments += 1;
+            }
+            Item::ArgumentsEnd => self.arguments_read = true,
+            Item::Relation(r) if self.arguments_read => {
+                self.framework
+                    .relation(self.relations, r.kind, &r.from.0, &r.to.0)
+                    .ok()?;
+                self.relations += 1;
+            }
+            Item::Relation(r) => self.pending.push(r),
+        }
+        Some(())
+    }
+
+    fn end(mut self) -> Option<FrameworkBuilder> {
+        for (i, r) in self.pending.iter().enumerate() {
+            self.framework
+                .relation(i, r.kind, &r.from.0, &r.to.0)
+                .ok()?;
+        }
+        Some(self.framework)
+    }
 }
 
 /// A string from the body: borrowed, unless it holds escapes.
@@ -61,17 +164,18 @@ impl<'de> Deserialize<'de> for Text<'de> {
     }
 }
 
-/// Refused: the caller reads the body again, the usual way, for the problem's words.
-fn refused<E: de::Error>(_: crate::app::Rejection) -> E {
-    E::custom("refused")
+/// Stopped by the receiver of the items (an invalid argument or relation): the caller reads the
+/// body again, the usual way, for the problem's words.
+fn stopped<E: de::Error>() -> E {
+    E::custom("stopped")
 }
 
 /// The top-level object.
-struct Body<'f> {
-    framework: &'f mut FrameworkBuilder,
+struct Body<'e, 'de> {
+    emit: &'e mut Emit<'e, 'de>,
 }
 
-impl<'de> de::Visitor<'de> for Body<'_> {
+impl<'de> de::Visitor<'de> for Body<'_, 'de> {
     type Value = EvaluateRequest;
 
     fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -81,24 +185,11 @@ impl<'de> de::Visitor<'de> for Body<'_> {
     fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<EvaluateRequest, A::Error> {
         let mut entries = Entries {
             map,
-            framework: self.framework,
+            emit: self.emit,
             seen: HashSet::new(),
             next: Next::Other,
-            arguments_read: false,
-            pending: Vec::new(),
         };
-        let rest =
-            EvaluateRequest::deserialize(de::value::MapAccessDeserializer::new(&mut entries))?;
-        // JSON objects are unordered: relations read before the arguments are added after them.
-        let Entries {
-            framework, pending, ..
-        } = entries;
-        for (i, (kind, from, to)) in pending.iter().enumerate() {
-            framework
-                .relation(i, *kind, &from.0, &to.0)
-                .map_err(refused)?;
-        }
-        Ok(rest)
+        EvaluateRequest::deserialize(de::value::MapAccessDeserializer::new(&mut entries))
     }
 }
 
@@ -112,15 +203,12 @@ enum Next {
 /// The top-level entries as [`EvaluateRequest`]'s derived visitor sees them: `arguments` and
 /// `relations` are read here, into the builder, and handed on as empty lists; every other value
 /// is handed on through the strict wrapper, as `strict::parse_body` reads it.
-struct Entries<'f, 'de, A> {
+struct Entries<'e, 'de, A> {
     map: A,
-    framework: &'f mut FrameworkBuilder,
+    emit: &'e mut Emit<'e, 'de>,
     /// Top-level keys so far: a repeated one is refused (as the strict parse refuses it).
     seen: HashSet<String>,
     next: Next,
-    arguments_read: bool,
-    /// Relations read before the arguments.
-    pending: Vec<(RelationKind, Text<'de>, Text<'de>)>,
 }
 
 impl<'de, A: MapAccess<'de>> MapAccess<'de> for Entries<'_, 'de, A> {
@@ -149,16 +237,17 @@ impl<'de, A: MapAccess<'de>> MapAccess<'de> for Entries<'_, 'de, A> {
         let empty = || de::value::SeqDeserializer::<_, A::Error>::new(std::iter::empty::<()>());
         match self.next {
             Next::Arguments => {
-                self.map.next_value_seed(Arguments {
-                    framework: self.framework,
+                self.map.next_value_seed(Items {
+                    emit: &mut *self.emit,
+                    arguments: true,
                 })?;
-                self.arguments_read = true;
+                (self.emit)(Item::ArgumentsEnd).ok_or_else(stopped)?;
                 seed.deserialize(empty())
             }
             Next::Relations => {
-                self.map.next_value_seed(Relations {
-                    framework: self.arguments_read.then_some(&mut *self.framework),
-                    pending: &mut self.pending,
+                self.map.next_value_seed(Items {
+                    emit: &mut *self.emit,
+                    arguments: false,
                 })?;
                 seed.deserialize(empty())
             }
@@ -167,12 +256,13 @@ impl<'de, A: MapAccess<'de>> MapAccess<'de> for Entries<'_, 'de, A> {
     }
 }
 
-/// The `arguments` array, each pushed as it is read.
-struct Arguments<'f> {
-    framework: &'f mut FrameworkBuilder,
+/// The `arguments` or the `relations` array, each item handed on as it is read.
+struct Items<'a, 'e, 'de> {
+    emit: &'a mut Emit<'e, 'de>,
+    arguments: bool,
 }
 
-impl<'de> DeserializeSeed<'de> for Arguments<'_> {
+impl<'de> DeserializeSeed<'de> for Items<'_, '_, 'de> {
     type Value = ();
 
     fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
@@ -180,27 +270,22 @@ impl<'de> DeserializeSeed<'de> for Arguments<'_> {
     }
 }
 
-impl<'de> de::Visitor<'de> for Arguments<'_> {
+impl<'de> de::Visitor<'de> for Items<'_, '_, 'de> {
     type Value = ();
 
     fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("an array of arguments")
+        f.write_str("an array")
     }
 
     fn visit_seq<S: SeqAccess<'de>>(self, mut seq: S) -> Result<(), S::Error> {
-        let mut i = 0;
-        while let Some(a) = seq.next_element::<Argument<'de>>()? {
-            let id = a.id.ok_or_else(|| de::Error::missing_field("id"))?;
-            let fields = ArgumentFields {
-                id: &id.0,
-                base_score: a.base_score,
-                label: a.label.as_ref().map(|t| &*t.0),
-                owner: a.owner.as_ref().map(|t| &*t.0),
-                description: a.description.as_ref().map(|t| &*t.0),
-                activation: a.activation,
-            };
-            self.framework.argument(i, &fields).map_err(refused)?;
-            i += 1;
+        if self.arguments {
+            while let Some(a) = seq.next_element::<Argument<'de>>()? {
+                (self.emit)(Item::Argument(a)).ok_or_else(stopped)?;
+            }
+        } else {
+            while let Some(r) = seq.next_element::<RelationText<'de>>()? {
+                (self.emit)(Item::Relation(r)).ok_or_else(stopped)?;
+            }
         }
         Ok(())
     }
@@ -261,42 +346,6 @@ impl<'de> Deserialize<'de> for Argument<'de> {
         }
         // An object only: the strict parse refuses an argument written as an array.
         d.deserialize_map(V)
-    }
-}
-
-/// The `relations` array: pushed as read once the arguments are in, else kept for later.
-struct Relations<'f, 'de> {
-    framework: Option<&'f mut FrameworkBuilder>,
-    pending: &'f mut Vec<(RelationKind, Text<'de>, Text<'de>)>,
-}
-
-impl<'de> DeserializeSeed<'de> for Relations<'_, 'de> {
-    type Value = ();
-
-    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
-        d.deserialize_seq(self)
-    }
-}
-
-impl<'de> de::Visitor<'de> for Relations<'_, 'de> {
-    type Value = ();
-
-    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("an array of relations")
-    }
-
-    fn visit_seq<S: SeqAccess<'de>>(mut self, mut seq: S) -> Result<(), S::Error> {
-        let mut i = 0;
-        while let Some(r) = seq.next_element::<RelationText<'de>>()? {
-            match self.framework.as_deref_mut() {
-                Some(framework) => framework
-                    .relation(i, r.kind, &r.from.0, &r.to.0)
-                    .map_err(refused)?,
-                None => self.pending.push((r.kind, r.from, r.to)),
-            }
-            i += 1;
-        }
-        Ok(())
     }
 }
 

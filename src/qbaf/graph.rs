@@ -174,15 +174,63 @@ pub enum QbafError {
 pub struct Qbaf {
     ids: Vec<ArgumentId>,
     /// Positions in `ids`, hashed by the id's text: the ids are not stored twice.
-    index: HashTable<usize>,
+    index: HashTable<IdSlot>,
     base: Vec<f64>,
     relations: Vec<Relation>,
-    /// Positions in `relations`, hashed by `(from, to)`.
-    pairs: HashTable<usize>,
+    /// Every relation's ends and kind, hashed by `(from, to)`.
+    pairs: HashTable<PairSlot>,
     /// Randomly seeded: ids come from untrusted bodies, and a fixed hash would let a client
     /// choose colliding ones.
     hasher: RandomState,
 }
+
+/// An entry of the id index: the id's first 8 bytes and length beside its position, so a lookup
+/// of an id of at most 8 bytes (and a rehash of its entry) reads no other memory, and a longer
+/// one reads the id only when its first 8 bytes match. At 10^6 arguments the ids are cache
+/// misses; this halves them.
+#[derive(Clone, Copy, Debug)]
+struct IdSlot {
+    head: u64,
+    len: u32,
+    position: u32,
+}
+
+/// The first 8 bytes of an id, zero-padded (an id holds no zero byte).
+fn head(id: &[u8]) -> u64 {
+    let mut bytes = [0u8; 8];
+    let n = id.len().min(8);
+    bytes[..n].copy_from_slice(&id[..n]);
+    u64::from_le_bytes(bytes)
+}
+
+impl IdSlot {
+    fn matches(&self, id: &[u8], ids: &[ArgumentId]) -> bool {
+        self.len as usize == id.len()
+            && self.head == head(id)
+            && (id.len() <= 8 || ids[self.position as usize].as_str().as_bytes()[8..] == id[8..])
+    }
+
+    /// The id's hash again (on a rehash), from the slot alone when the id is short.
+    fn rehash(&self, ids: &[ArgumentId], hasher: &RandomState) -> u64 {
+        if self.len <= 8 {
+            hasher.hash_one(&self.head.to_le_bytes()[..self.len as usize])
+        } else {
+            hasher.hash_one(ids[self.position as usize].as_str().as_bytes())
+        }
+    }
+}
+
+/// An entry of the pair index: a relation's ends and kind, so neither a lookup nor a rehash
+/// reads the relation list.
+#[derive(Clone, Copy, Debug)]
+struct PairSlot {
+    from: u32,
+    to: u32,
+    kind: RelationKind,
+}
+
+/// Positions are kept in 32 bits: a QBAF of 2^32 arguments would take a body of over 40 GB.
+const MAX_ARGUMENTS: usize = u32::MAX as usize;
 
 impl Qbaf {
     pub fn builder() -> QbafBuilder {
@@ -211,10 +259,11 @@ impl Qbaf {
     }
 
     pub fn index_of(&self, id: &str) -> Option<usize> {
+        let id = id.as_bytes();
         let hash = self.hasher.hash_one(id);
         self.index
-            .find(hash, |&i| self.ids[i].as_str() == id)
-            .copied()
+            .find(hash, |slot| slot.matches(id, &self.ids))
+            .map(|slot| slot.position as usize)
     }
 
     /// Base scores τ, by argument index.
@@ -228,13 +277,12 @@ impl Qbaf {
 
     /// The kind of the relation from `from` to `to`, if any.
     pub fn relation_between(&self, from: usize, to: usize) -> Option<RelationKind> {
-        let hash = self.hasher.hash_one((from, to));
-        let relations = &self.relations;
+        let (Ok(f), Ok(t)) = (u32::try_from(from), u32::try_from(to)) else {
+            return None;
+        };
         self.pairs
-            .find(hash, |&k| {
-                relations[k].from == from && relations[k].to == to
-            })
-            .map(|&k| relations[k].kind)
+            .find(self.hasher.hash_one((f, t)), |p| p.from == f && p.to == t)
+            .map(|p| p.kind)
     }
 
     /// Replaces one base score (already validated by [`BaseScore`]).
@@ -248,11 +296,18 @@ impl Qbaf {
             ids, index, hasher, ..
         } = self;
         let i = ids.len();
-        let hash = hasher.hash_one(id.as_str());
+        if i >= MAX_ARGUMENTS {
+            return Err(QbafError::InvalidId {
+                id: id.to_string(),
+                reason: "cannot be added: a QBAF holds at most 4294967295 arguments",
+            });
+        }
+        let bytes = id.as_str().as_bytes();
+        let hash = hasher.hash_one(bytes);
         match index.entry(
             hash,
-            |&k| ids[k] == id,
-            |&k| hasher.hash_one(ids[k].as_str()),
+            |slot| slot.matches(bytes, ids),
+            |slot| slot.rehash(ids, hasher),
         ) {
             hashbrown::hash_table::Entry::Occupied(_) => {
                 return Err(QbafError::DuplicateArgument {
@@ -261,7 +316,12 @@ impl Qbaf {
                 });
             }
             hashbrown::hash_table::Entry::Vacant(slot) => {
-                slot.insert(i);
+                // Ids are at most 64 bytes and `i` is below MAX_ARGUMENTS: both fit.
+                slot.insert(IdSlot {
+                    head: head(bytes),
+                    len: bytes.len() as u32,
+                    position: i as u32,
+                });
             }
         }
         ids.push(id);
@@ -286,21 +346,16 @@ impl Qbaf {
         };
         let f = self.index_of(from).ok_or_else(|| unknown(from))?;
         let t = self.index_of(to).ok_or_else(|| unknown(to))?;
-        let Qbaf {
-            relations,
-            pairs,
-            hasher,
-            ..
-        } = self;
-        let hash = hasher.hash_one((f, t));
+        // Positions in the index are below MAX_ARGUMENTS.
+        let (fp, tp) = (f as u32, t as u32);
+        let Qbaf { pairs, hasher, .. } = self;
         let slot = match pairs.entry(
-            hash,
-            |&k| relations[k].from == f && relations[k].to == t,
-            |&k| hasher.hash_one((relations[k].from, relations[k].to)),
+            hasher.hash_one((fp, tp)),
+            |p| p.from == fp && p.to == tp,
+            |p| hasher.hash_one((p.from, p.to)),
         ) {
             hashbrown::hash_table::Entry::Occupied(o) => {
-                let k = *o.get();
-                return Err(if relations[k].kind == kind {
+                return Err(if o.get().kind == kind {
                     QbafError::DuplicateRelation {
                         index,
                         kind,
@@ -317,8 +372,12 @@ impl Qbaf {
             }
             hashbrown::hash_table::Entry::Vacant(slot) => slot,
         };
-        slot.insert(relations.len());
-        relations.push(Relation {
+        slot.insert(PairSlot {
+            from: fp,
+            to: tp,
+            kind,
+        });
+        self.relations.push(Relation {
             kind,
             from: f,
             to: t,
@@ -336,11 +395,15 @@ impl Qbaf {
             .map(|(_, r)| *r)
             .collect();
         let mut pairs = HashTable::with_capacity(relations.len());
-        for (k, r) in relations.iter().enumerate() {
+        for r in &relations {
             // The kept relations are distinct pairs already: no lookup before the insert.
-            pairs.insert_unique(self.hasher.hash_one((r.from, r.to)), k, |&j| {
-                let q: &Relation = &relations[j];
-                self.hasher.hash_one((q.from, q.to))
+            let slot = PairSlot {
+                from: r.from as u32,
+                to: r.to as u32,
+                kind: r.kind,
+            };
+            pairs.insert_unique(self.hasher.hash_one((slot.from, slot.to)), slot, |p| {
+                self.hasher.hash_one((p.from, p.to))
             });
         }
         Qbaf {
