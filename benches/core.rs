@@ -212,27 +212,42 @@ fn evaluate_body(n: usize) -> Vec<u8> {
     s.into_bytes()
 }
 
-/// `mupqbaf evaluate` at 10^5 and 10^6 arguments (issue 21), in parts: the JSON parse of the body
-/// (the floor), the evaluation of the parsed request, and the whole (parse, evaluate, print).
+/// `mupqbaf evaluate` at 10^5 and 10^6 arguments (issue 21), in parts, as the command runs them:
+/// the one-pass read of the body into the validated request (`parse`, the floor; `parse_dto` is
+/// the wire-type read HTTP uses, for comparison), the evaluation of the validated request, and the
+/// whole (read, evaluate, print through a buffer).
 fn evaluate_large(c: &mut Criterion) {
-    use mupqbaf::api::evaluate::{EvaluateRequest, evaluate, parse_json};
+    use mupqbaf::api::evaluate::{EvaluateRequest, evaluate_owned, evaluate_parsed};
+    use mupqbaf::api::evaluate_body::parse_fast;
+    use mupqbaf::api::strict::parse_body;
+    let read = |body: &[u8]| {
+        let (framework, rest) = parse_fast(body).expect("read in one pass");
+        rest.finish(framework).expect("valid")
+    };
     let mut g = c.benchmark_group("evaluate_body");
     g.sample_size(10);
     for n in [100_000usize, 1_000_000] {
         let body = evaluate_body(n);
         g.throughput(Throughput::Bytes(body.len() as u64));
         g.bench_with_input(BenchmarkId::new("parse", n), &body, |b, body| {
-            b.iter(|| parse_json::<EvaluateRequest>(black_box(body)).map(|r| r.arguments.len()))
+            b.iter(|| read(black_box(body)).qbaf.len())
         });
-        let req: EvaluateRequest = parse_json(&body).expect("a valid body");
-        g.bench_with_input(BenchmarkId::new("evaluate", n), &req, |b, req| {
-            b.iter(|| evaluate(black_box(req)).map(|r| r.strengths.len()))
+        g.bench_with_input(BenchmarkId::new("parse_dto", n), &body, |b, body| {
+            b.iter(|| {
+                parse_body::<EvaluateRequest>(black_box(body))
+                    .and_then(|r| r.parse())
+                    .map(|p| p.qbaf.len())
+            })
+        });
+        let parsed = read(&body);
+        g.bench_with_input(BenchmarkId::new("evaluate", n), &parsed, |b, parsed| {
+            b.iter(|| evaluate_parsed(black_box(parsed)).map(|r| r.strengths.len()))
         });
         g.bench_with_input(BenchmarkId::new("whole", n), &body, |b, body| {
             b.iter(|| {
-                let req: EvaluateRequest = parse_json(black_box(body)).expect("valid");
-                let resp = evaluate(&req).expect("evaluates");
-                serde_json::to_string_pretty(&resp).map(|s| s.len())
+                let response = evaluate_owned(read(black_box(body))).expect("evaluates");
+                let mut out = std::io::BufWriter::new(std::io::sink());
+                serde_json::to_writer_pretty(&mut out, &response).map(|()| response.strengths.len())
             })
         });
     }

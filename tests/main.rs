@@ -16,6 +16,7 @@ mod change_paths;
 mod cli;
 mod crash;
 mod curl;
+mod evaluate_paths;
 mod examples;
 mod explain;
 mod history;

@@ -9,7 +9,9 @@ use crate::app::compute::{EXPLAIN_REMEDY, Estimate};
 use crate::explain::cost::{self as units, ExplainSize};
 use crate::explain::{ExplainOptions, explain_decision, explain_qbaf, rae};
 use crate::mup::{ArgumentInfo, MupFramework, Profile, State, TiePolicy};
-use crate::qbaf::{ArgumentId, Qbaf, RelationKind, SemanticsKind, SolverOptions, Topology};
+use crate::qbaf::{
+    ArgumentId, BaseScore, Qbaf, RelationKind, SemanticsKind, SolverOptions, Topology,
+};
 
 use super::dto::{ArgumentDto, ArgumentFields, Preferences, RelationDto, parse_preferences};
 pub use super::unknowns::{
@@ -490,19 +492,44 @@ pub struct FrameworkBuilder {
     scored: Vec<bool>,
 }
 
+/// An argument whose own fields are valid ([`FrameworkBuilder::check`]), not yet added.
+pub struct CheckedArgument {
+    id: ArgumentId,
+    score: BaseScore,
+    info: Option<ArgumentInfo>,
+    scored: bool,
+}
+
 impl FrameworkBuilder {
     /// Adds `arguments[i]`.
     pub fn argument(&mut self, i: usize, a: &ArgumentFields<'_>) -> Result<(), Rejection> {
-        let field = || format!("arguments[{i}]");
-        let (id, score) = a.check(&field)?;
-        self.qbaf.push_argument(id, score).map_err(|e| {
-            Rejection::from_qbaf(&e, "arguments", "relations").with_field(format!("{}.id", field()))
+        let checked = Self::check(i, a)?;
+        self.add(i, checked)
+    }
+
+    /// The checks of `arguments[i]` that need no other argument (they can run on another
+    /// thread than the builder's).
+    pub fn check(i: usize, a: &ArgumentFields<'_>) -> Result<CheckedArgument, Rejection> {
+        let (id, score) = a.check(&|| format!("arguments[{i}]"))?;
+        Ok(CheckedArgument {
+            id,
+            score,
+            info: a.info(),
+            scored: a.base_score.is_some(),
+        })
+    }
+
+    /// Adds the checked `arguments[i]`: refused when its id is taken.
+    pub fn add(&mut self, i: usize, a: CheckedArgument) -> Result<(), Rejection> {
+        self.qbaf.push_argument(a.id, a.score).map_err(|e| {
+            Rejection::from_qbaf(&e, "arguments", "relations")
+                .with_field(format!("arguments[{i}].id"))
         })?;
-        if let Some(info) = a.info() {
+        if let Some(info) = a.info {
             self.info.entries.push((self.info.len, info));
         }
         self.info.len += 1;
-        self.scored.push(a.base_score.is_some());
+        self.scored.push(a.scored);
         Ok(())
     }
 
@@ -516,6 +543,27 @@ impl FrameworkBuilder {
     ) -> Result<(), Rejection> {
         self.qbaf
             .push_relation(kind, from, to, i)
+            .map_err(|e| Rejection::from_qbaf(&e, "arguments", "relations"))
+    }
+
+    /// The position of argument `id`, if it was added: a batch of relations can look up all its
+    /// ends first and add them after ([`FrameworkBuilder::relation_at`]), so the lookups, cache
+    /// misses at size, overlap.
+    pub fn position(&self, id: &str) -> Option<usize> {
+        self.qbaf.index_of(id)
+    }
+
+    /// Adds `relations[i]` from `from` (at `f`) to `to` (at `t`), as [`FrameworkBuilder::relation`]
+    /// does once it has looked them up.
+    pub fn relation_at(
+        &mut self,
+        i: usize,
+        kind: RelationKind,
+        (from, f): (&str, usize),
+        (to, t): (&str, usize),
+    ) -> Result<(), Rejection> {
+        self.qbaf
+            .push_relation_at(kind, (from, f), (to, t), i)
             .map_err(|e| Rejection::from_qbaf(&e, "arguments", "relations"))
     }
 }

@@ -18,7 +18,7 @@ use serde::Deserialize;
 use serde::de::{self, DeserializeSeed, Deserializer, IntoDeserializer, MapAccess, SeqAccess};
 
 use super::dto::ArgumentFields;
-use super::evaluate::{EvaluateRequest, FrameworkBuilder};
+use super::evaluate::{CheckedArgument, EvaluateRequest, FrameworkBuilder};
 use super::strict::Seed as StrictSeed;
 use crate::mup::Activation;
 use crate::qbaf::RelationKind;
@@ -45,11 +45,9 @@ pub fn parse_fast(body: &[u8]) -> Option<(FrameworkBuilder, EvaluateRequest)> {
         let (send, receive) = mpsc::sync_channel::<Vec<Item<'_>>>(8);
         let builder = scope.spawn(move || {
             let mut assembler = Assembler::default();
+            // Stopping drops the receiver: the parse then stops at its next batch.
             for batch in receive {
-                for item in batch {
-                    // Stopping drops the receiver: the parse then stops at its next batch.
-                    assembler.take(item)?;
-                }
+                assembler.take_batch(batch)?;
             }
             assembler.end()
         });
@@ -84,7 +82,8 @@ type Emit<'e, 'de> = dyn FnMut(Item<'de>) -> Option<()> + 'e;
 
 /// What the parse reads, in body order.
 enum Item<'de> {
-    Argument(Argument<'de>),
+    /// An argument, its own fields checked.
+    Argument(CheckedArgument),
     /// The `arguments` array has ended: relations after it are added as they come.
     ArgumentsEnd,
     Relation(RelationText<'de>),
@@ -99,22 +98,15 @@ struct Assembler<'de> {
     relations: usize,
     /// Relations read before the arguments (JSON objects are unordered): added after them.
     pending: Vec<RelationText<'de>>,
+    /// The looked-up ends of a batch of relations.
+    ends: Vec<Option<(usize, usize)>>,
 }
 
 impl<'de> Assembler<'de> {
     fn take(&mut self, item: Item<'de>) -> Option<()> {
         match item {
             Item::Argument(a) => {
-                let id = a.id?;
-                let fields = ArgumentFields {
-                    id: &id.0,
-                    base_score: a.base_score,
-                    label: a.label.as_ref().map(|t| &*t.0),
-                    owner: a.owner.as_ref().map(|t| &*t.0),
-                    description: a.description.as_ref().map(|t| &*t.0),
-                    activation: a.activation,
-                };
-                self.framework.argument(self.arguments, &fields).ok()?;
+                self.framework.add(self.arguments, a).ok()?;
                 self.arguments += 1;
             }
             Item::ArgumentsEnd => self.arguments_read = true,
@@ -125,6 +117,35 @@ impl<'de> Assembler<'de> {
                 self.relations += 1;
             }
             Item::Relation(r) => self.pending.push(r),
+        }
+        Some(())
+    }
+
+    /// A batch of items. Once the arguments are in, a batch holds only relations: their ends
+    /// are looked up first, in one tight loop whose cache misses overlap, then added.
+    fn take_batch(&mut self, batch: Vec<Item<'de>>) -> Option<()> {
+        if !self.arguments_read {
+            return batch.into_iter().try_for_each(|item| self.take(item));
+        }
+        self.ends.clear();
+        for item in &batch {
+            self.ends.push(match item {
+                Item::Relation(r) => self
+                    .framework
+                    .position(&r.from.0)
+                    .zip(self.framework.position(&r.to.0)),
+                _ => None,
+            });
+        }
+        for (item, ends) in batch.into_iter().zip(std::mem::take(&mut self.ends)) {
+            let (Item::Relation(r), Some((f, t))) = (item, ends) else {
+                // An unknown end, or a second `arguments`: refused.
+                return None;
+            };
+            self.framework
+                .relation_at(self.relations, r.kind, (&r.from.0, f), (&r.to.0, t))
+                .ok()?;
+            self.relations += 1;
         }
         Some(())
     }
@@ -279,8 +300,20 @@ impl<'de> de::Visitor<'de> for Items<'_, '_, 'de> {
 
     fn visit_seq<S: SeqAccess<'de>>(self, mut seq: S) -> Result<(), S::Error> {
         if self.arguments {
+            let mut i = 0;
             while let Some(a) = seq.next_element::<Argument<'de>>()? {
-                (self.emit)(Item::Argument(a)).ok_or_else(stopped)?;
+                let id = a.id.ok_or_else(|| de::Error::missing_field("id"))?;
+                let fields = ArgumentFields {
+                    id: &id.0,
+                    base_score: a.base_score,
+                    label: a.label.as_ref().map(|t| &*t.0),
+                    owner: a.owner.as_ref().map(|t| &*t.0),
+                    description: a.description.as_ref().map(|t| &*t.0),
+                    activation: a.activation,
+                };
+                let checked = FrameworkBuilder::check(i, &fields).map_err(|_| stopped())?;
+                (self.emit)(Item::Argument(checked)).ok_or_else(stopped)?;
+                i += 1;
             }
         } else {
             while let Some(r) = seq.next_element::<RelationText<'de>>()? {
@@ -397,5 +430,205 @@ impl<'de> Deserialize<'de> for RelationText<'de> {
             }
         }
         d.deserialize_map(V)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::api::evaluate::{Parsed, evaluate_parsed};
+    use crate::api::strict::parse_body;
+    use crate::app::Rejection;
+
+    /// The usual way: the wire type, strictly, then its validation.
+    fn dto(body: &str) -> Result<Parsed, Rejection> {
+        parse_body::<EvaluateRequest>(body.as_bytes())?.parse()
+    }
+
+    /// The one-pass way, or `None` where it hands the body back.
+    fn fast(body: &str) -> Option<Result<Parsed, Rejection>> {
+        parse_fast(body.as_bytes()).map(|(framework, rest)| rest.finish(framework))
+    }
+
+    /// Everything a validated request holds, compared field by field (`Parsed` holds the QBAF's
+    /// hash tables, which compare by seed).
+    fn same(a: &Parsed, b: &Parsed, body: &str) {
+        let q = |p: &Parsed| {
+            (
+                p.qbaf.ids().to_vec(),
+                p.qbaf.base_scores().to_vec(),
+                p.qbaf.relations().to_vec(),
+            )
+        };
+        assert_eq!(q(a), q(b), "{body}");
+        for r in a.qbaf.relations() {
+            assert_eq!(
+                a.qbaf.relation_between(r.from, r.to),
+                b.qbaf.relation_between(r.from, r.to)
+            );
+        }
+        assert_eq!(a.info.to_vec(), b.info.to_vec(), "{body}");
+        assert_eq!(a.semantics, b.semantics, "{body}");
+        assert_eq!(
+            a.mup
+                .as_ref()
+                .map(|(f, s)| (f.options().to_vec(), s.base.clone())),
+            b.mup
+                .as_ref()
+                .map(|(f, s)| (f.options().to_vec(), s.base.clone())),
+            "{body}"
+        );
+        assert_eq!(
+            (&a.topics, a.counterfactuals, &a.explain, &a.solver),
+            (&b.topics, b.counterfactuals, &b.explain, &b.solver),
+            "{body}"
+        );
+        assert_eq!(
+            (&a.unknown, a.next, a.robustness),
+            (&b.unknown, b.next, b.robustness),
+            "{body}"
+        );
+        assert_eq!(
+            evaluate_parsed(a).map(|r| serde_json::to_string(&r).unwrap_or_default()),
+            evaluate_parsed(b).map(|r| serde_json::to_string(&r).unwrap_or_default()),
+            "{body}"
+        );
+    }
+
+    /// Example 1 with labels, owners, an activation and preferences, in the given key order.
+    fn example(arguments_first: bool, extra: &str) -> String {
+        let arguments = r#""arguments": [
+            {"id": "r", "label": "Repeat the test"}, {"id": "not_r", "label": "Do not \"repeat\"\n"},
+            {"id": "CG4", "owner": "caregiver"},
+            {"owner": "caregiver", "id": "CG\u0035", "description": "retake after failures"},
+            {"id": "CR3", "owner": "care_recipient", "label": "No time \u00e9", "base_score": 0.7},
+            {"id": "T3", "owner": "task", "base_score": 1},
+            {"id": "T1", "owner": "task", "activation": "any_supporter", "label": null}]"#;
+        let relations = r#""relations": [
+            {"type": "support", "from": "CG4", "to": "r"}, {"from": "CG4", "to": "not_r", "type": "attack"},
+            {"type": "support", "from": "CG5", "to": "r"}, {"type": "attack", "from": "C\u0047\u0035", "to": "not_r"},
+            {"type": "attack", "from": "CR3", "to": "r"}, {"type": "support", "from": "CR3", "to": "not_r"},
+            {"type": "support", "from": "T3", "to": "T1"},
+            {"type": "attack", "from": "T1", "to": "r"}, {"type": "support", "from": "T1", "to": "not_r"}]"#;
+        let (first, second) = if arguments_first {
+            (arguments, relations)
+        } else {
+            (relations, arguments)
+        };
+        format!(
+            r#"{{{first}, "options": ["r", "not_r"],
+              "preferences": {{"caregiver": {{"r": "+", "not_r": "-"}}, "care_recipient": {{"r": "-", "not_r": "+"}}}},
+              {second}{extra}}}"#
+        )
+    }
+
+    /// A chain body of `n` arguments (over 1 MB from about 20,000: the two-thread path).
+    fn chain(n: usize, relations_first: bool) -> String {
+        let arguments: Vec<String> = (0..n)
+            .map(|i| format!(r#"{{"id":"arg_{i}","base_score":0.{}}}"#, i % 10))
+            .collect();
+        let relations: Vec<String> = (1..n)
+            .map(|i| {
+                let kind = if i % 3 == 0 { "support" } else { "attack" };
+                format!(
+                    r#"{{"type":"{kind}","from":"arg_{i}","to":"arg_{}"}}"#,
+                    i / 2
+                )
+            })
+            .collect();
+        let (a, r) = (arguments.join(","), relations.join(","));
+        if relations_first {
+            format!(r#"{{"relations":[{r}],"semantics":"df_quad","arguments":[{a}]}}"#)
+        } else {
+            format!(r#"{{"arguments":[{a}],"relations":[{r}]}}"#)
+        }
+    }
+
+    #[test]
+    fn the_one_pass_read_gives_what_the_wire_type_gives() {
+        let mut bodies = vec![
+            example(true, ""),
+            example(false, ""),
+            example(true, r#", "explain": true, "counterfactuals": true, "samples": 64, "seed": 7"#),
+            example(
+                false,
+                r#", "unknown": ["T3"], "p_active": [0.25], "next": true, "robustness": true"#,
+            ),
+            example(
+                true,
+                r#", "orders": {"caregiver": "CG5 > CG4"}, "extraction": "linear", "tie_policy": "report""#,
+            ),
+            r#"{"arguments":[{"id":"a"},{"id":"b","base_score":0.8}],
+               "relations":[{"type":"attack","from":"a","to":"b"},{"type":"attack","from":"b","to":"a"}],
+               "solver":{"max_steps":50,"epsilon":1e-6},"explain":true,"topics":["b"]}"#
+                .to_string(),
+            r#"{"arguments":[{"id":"only"}]}"#.to_string(),
+            r#"  {"relations":[],"arguments":[]}  "#.to_string(),
+            chain(300, false),
+            chain(300, true),
+            chain(30_000, false),
+            chain(30_000, true),
+        ];
+        bodies.push(
+            chain(25_000, false)
+                .replace(r#""relations""#, r#""semantics":"euler_based","relations""#),
+        );
+        for body in &bodies {
+            let want = dto(body).unwrap_or_else(|p| panic!("{p:?}: {body:.300}"));
+            let got = fast(body)
+                .unwrap_or_else(|| panic!("handed back: {body:.300}"))
+                .unwrap_or_else(|p| panic!("{p:?}: {body:.300}"));
+            same(&got, &want, &body[..body.len().min(300)]);
+        }
+        assert!(chain(30_000, true).len() > PIPELINED_BYTES);
+    }
+
+    #[test]
+    fn what_the_one_pass_read_refuses_the_wire_type_refuses_with_the_words() {
+        let big = chain(30_000, false);
+        let bodies = [
+            r#"{"arguments":[{"id":"a"},{"id":"a"}]}"#.to_string(),
+            r#"{"arguments":[{"id":"a","id":"b"}]}"#.to_string(),
+            r#"{"arguments":[{"id":"a","bogus":1}]}"#.to_string(),
+            r#"{"arguments":[["a"]]}"#.to_string(),
+            r#"{"arguments":[{"base_score":0.5}]}"#.to_string(),
+            r#"{"arguments":[{"id":"a","base_score":null}]}"#.to_string(),
+            r#"{"arguments":[{"id":"a","base_score":1.5}]}"#.to_string(),
+            r#"{"arguments":[{"id":"a b"}]}"#.to_string(),
+            format!(r#"{{"arguments":[{{"id":"a","label":"{}"}}]}}"#, "x".repeat(300)),
+            r#"{"arguments":[{"id":"a"}],"relations":[{"type":"attack","from":"a","to":"b"}]}"#
+                .to_string(),
+            r#"{"relations":[{"type":"attack","from":"b","to":"a"}],"arguments":[{"id":"a"}]}"#
+                .to_string(),
+            r#"{"arguments":[{"id":"a"},{"id":"b"}],"relations":[{"type":"attack","from":"a","to":"b"},{"type":"support","from":"a","to":"b"}]}"#.to_string(),
+            r#"{"arguments":[{"id":"a"},{"id":"b"}],"relations":[{"type":"attack","from":"a","to":"b"},{"type":"attack","from":"a","to":"b"}]}"#.to_string(),
+            r#"{"arguments":[{"id":"a"}],"relations":[{"type":"undercut","from":"a","to":"a"}]}"#
+                .to_string(),
+            r#"{"arguments":[{"id":"a"}],"relations":[{"type":"attack","from":"a","to":"a","type":"attack"}]}"#.to_string(),
+            r#"{"arguments":[{"id":"a"}],"arguments":[{"id":"b"}]}"#.to_string(),
+            r#"{"arguments":[{"id":"a"}],"preferences":{"u":{"a":"+","a":"-"}},"options":["a"]}"#
+                .to_string(),
+            r#"{"arguments":[{"id":"a"}],"solver":[0.1]}"#.to_string(),
+            r#"{"arguments":[{"id":"a"}],"features":[]}"#.to_string(),
+            r#"{"arguments":[{"id":"a"}],"options":["zz"]}"#.to_string(),
+            r#"{"arguments":[{"id":"a"}],"topics":["a"]}"#.to_string(),
+            r#"{"arguments":[{"id":"a"}],"relations":null}"#.to_string(),
+            r#"{"arguments":[{"id":"a"}]} []"#.to_string(),
+            r#"{"arguments":[{"id":"a"}]"#.to_string(),
+            r#"[{"arguments":[]}]"#.to_string(),
+            "{}".to_string(),
+            big.replace(r#""id":"arg_29999""#, r#""id":"arg 29999""#),
+            big.replace(r#""to":"arg_14999"}"#, r#""to":"nowhere"}"#),
+            big.replacen(r#""from":"arg_7""#, r#""from":"arg_6""#, 1),
+        ];
+        for body in &bodies {
+            let want = dto(body);
+            assert!(want.is_err(), "{body:.200}");
+            // Either handed back (the caller then reads it the usual way) or refused in the same
+            // words by the shared rules.
+            if let Some(got) = fast(body) {
+                assert_eq!(got.err(), want.err(), "{body:.200}");
+            }
+        }
     }
 }
