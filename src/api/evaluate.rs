@@ -501,6 +501,15 @@ pub struct CheckedArgument {
 }
 
 impl FrameworkBuilder {
+    /// A builder with room for about `arguments` and `relations` ([`Qbaf::with_capacity`]).
+    pub fn with_capacity(arguments: usize, relations: usize) -> Self {
+        FrameworkBuilder {
+            qbaf: Qbaf::with_capacity(arguments, relations),
+            info: SparseInfo::default(),
+            scored: Vec::with_capacity(arguments),
+        }
+    }
+
     /// Adds `arguments[i]`.
     pub fn argument(&mut self, i: usize, a: &ArgumentFields<'_>) -> Result<(), Rejection> {
         let checked = Self::check(i, a)?;

@@ -43,8 +43,15 @@ pub fn parse_fast(body: &[u8]) -> Option<(FrameworkBuilder, EvaluateRequest)> {
     }
     std::thread::scope(|scope| {
         let (send, receive) = mpsc::sync_channel::<Vec<Item<'_>>>(8);
+        // An argument with its relation takes about 90 bytes as generators write them: room for
+        // a few more than that, so the indices never rehash. Room a body of long labels leaves
+        // unused is address space, touched only by the tables' control bytes (one per slot).
+        let room = body.len() / 64;
         let builder = scope.spawn(move || {
-            let mut assembler = Assembler::default();
+            let mut assembler = Assembler {
+                framework: FrameworkBuilder::with_capacity(room, room),
+                ..Assembler::default()
+            };
             // Stopping drops the receiver: the parse then stops at its next batch.
             for batch in receive {
                 assembler.take_batch(batch)?;

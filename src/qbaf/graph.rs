@@ -237,6 +237,19 @@ impl Qbaf {
         QbafBuilder::default()
     }
 
+    /// An empty QBAF with room for `arguments` and `relations` (a large body's estimate: its
+    /// indices then never rehash; room never used costs address space, not memory).
+    pub fn with_capacity(arguments: usize, relations: usize) -> Qbaf {
+        Qbaf {
+            ids: Vec::with_capacity(arguments),
+            index: HashTable::with_capacity(arguments),
+            base: Vec::with_capacity(arguments),
+            relations: Vec::with_capacity(relations),
+            pairs: HashTable::with_capacity(relations),
+            hasher: RandomState::default(),
+        }
+    }
+
     pub fn len(&self) -> usize {
         self.ids.len()
     }
