@@ -318,25 +318,13 @@ pub struct Strengths {
 impl Strengths {
     /// The strengths `values[i]` of `ids[i]` (distinct ids).
     pub fn new(ids: Vec<String>, values: Vec<f64>) -> Self {
-        debug_assert_eq!(ids.len(), values.len());
-        // A key of the first 8 bytes decides most comparisons without reading the ids again;
-        // equal keys fall back to the whole ids.
-        let key = |id: &str| {
-            let mut prefix = [0u8; 8];
-            let n = id.len().min(8);
-            prefix[..n].copy_from_slice(&id.as_bytes()[..n]);
-            u64::from_be_bytes(prefix)
-        };
-        let mut keyed: Vec<(u64, u32)> = ids
-            .iter()
-            .enumerate()
-            .map(|(i, id)| (key(id), i as u32))
-            .collect();
-        keyed.sort_unstable_by(|a, b| {
-            a.0.cmp(&b.0)
-                .then_with(|| ids[a.1 as usize].cmp(&ids[b.1 as usize]))
-        });
-        let sorted = keyed.into_iter().map(|(_, i)| i).collect();
+        let sorted = id_order(&ids);
+        Self::in_order(ids, values, sorted)
+    }
+
+    /// [`Strengths::new`] with the ids' order already known ([`id_order`] of `ids`).
+    fn in_order(ids: Vec<String>, values: Vec<f64>, sorted: Vec<u32>) -> Self {
+        debug_assert_eq!((ids.len(), ids.len()), (values.len(), sorted.len()));
         Strengths {
             ids,
             values,
@@ -375,6 +363,28 @@ impl Strengths {
     pub fn contains_key(&self, id: &str) -> bool {
         self.get(id).is_some()
     }
+}
+
+/// The positions of `ids` (distinct) in id order, as a `BTreeMap<String, _>` orders them.
+fn id_order<T: AsRef<str>>(ids: &[T]) -> Vec<u32> {
+    // A key of the first 8 bytes decides most comparisons without reading the ids again; equal
+    // keys fall back to the whole ids.
+    let key = |id: &str| {
+        let mut prefix = [0u8; 8];
+        let n = id.len().min(8);
+        prefix[..n].copy_from_slice(&id.as_bytes()[..n]);
+        u64::from_be_bytes(prefix)
+    };
+    let mut keyed: Vec<(u64, u32)> = ids
+        .iter()
+        .enumerate()
+        .map(|(i, id)| (key(id.as_ref()), i as u32))
+        .collect();
+    keyed.sort_unstable_by(|a, b| {
+        a.0.cmp(&b.0)
+            .then_with(|| ids[a.1 as usize].as_ref().cmp(ids[b.1 as usize].as_ref()))
+    });
+    keyed.into_iter().map(|(_, i)| i).collect()
 }
 
 impl std::ops::Index<&str> for Strengths {
@@ -832,16 +842,33 @@ pub fn evaluate_parsed(parsed: &Parsed) -> Result<EvaluateResponse, Rejection> {
 /// Evaluates a validated request it consumes: the response keeps the QBAF's ids instead of
 /// copying them (a command-line body may hold millions).
 pub fn evaluate_owned(parsed: Parsed) -> Result<EvaluateResponse, Rejection> {
-    let (response, strengths) = evaluate_without_ids(&parsed)?;
-    let ids = parsed.qbaf.into_ids();
+    // The ids' order does not depend on the evaluation: at size it is sorted alongside it.
+    let (result, sorted) = if parsed.qbaf.len() >= SORT_ALONGSIDE {
+        std::thread::scope(|scope| {
+            let sorting = scope.spawn(|| id_order(parsed.qbaf.ids()));
+            let result = evaluate_without_ids(&parsed);
+            (result, sorting.join().ok())
+        })
+    } else {
+        (evaluate_without_ids(&parsed), None)
+    };
+    let (response, strengths) = result?;
+    let ids: Vec<String> = parsed
+        .qbaf
+        .into_ids()
+        .into_iter()
+        .map(ArgumentId::into_string)
+        .collect();
+    let sorted = sorted.unwrap_or_else(|| id_order(&ids));
     Ok(EvaluateResponse {
-        strengths: Strengths::new(
-            ids.into_iter().map(ArgumentId::into_string).collect(),
-            strengths,
-        ),
+        strengths: Strengths::in_order(ids, strengths, sorted),
         ..response
     })
 }
+
+/// From this many arguments the ids are sorted on a thread of their own (tens of milliseconds
+/// at 10^6; a thread costs tens of microseconds).
+const SORT_ALONGSIDE: usize = 50_000;
 
 /// The response with its strengths still empty, and the strengths by argument index.
 fn evaluate_without_ids(parsed: &Parsed) -> Result<(EvaluateResponse, Vec<f64>), Rejection> {
