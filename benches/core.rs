@@ -213,9 +213,10 @@ fn evaluate_body(n: usize) -> Vec<u8> {
 }
 
 /// `mupqbaf evaluate` at 10^5 and 10^6 arguments (issue 21), in parts, as the command runs them:
-/// the one-pass read of the body into the validated request (`parse`, the floor; `parse_dto` is
-/// the wire-type read HTTP uses, for comparison), the evaluation of the validated request, and the
-/// whole (read, evaluate, print through a buffer).
+/// the one-pass read of the body into the validated request (`parse`, the command's floor; `json`
+/// is serde_json's own floor, the body read and dropped; `parse_dto` the wire-type read HTTP
+/// uses, for comparison), the evaluation of the validated request, and the whole (read,
+/// evaluate, print through a buffer).
 fn evaluate_large(c: &mut Criterion) {
     use mupqbaf::api::evaluate::{EvaluateRequest, evaluate_owned, evaluate_parsed};
     use mupqbaf::api::evaluate_body::parse_fast;
@@ -231,6 +232,10 @@ fn evaluate_large(c: &mut Criterion) {
         g.throughput(Throughput::Bytes(body.len() as u64));
         g.bench_with_input(BenchmarkId::new("parse", n), &body, |b, body| {
             b.iter(|| read(black_box(body)).qbaf.len())
+        });
+        // The JSON alone, read and dropped: serde_json's floor on this body.
+        g.bench_with_input(BenchmarkId::new("json", n), &body, |b, body| {
+            b.iter(|| serde_json::from_slice::<serde::de::IgnoredAny>(black_box(body)).is_ok())
         });
         g.bench_with_input(BenchmarkId::new("parse_dto", n), &body, |b, body| {
             b.iter(|| {
