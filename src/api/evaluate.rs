@@ -566,24 +566,29 @@ impl FrameworkBuilder {
     }
 
     /// The position of argument `id`, if it was added: a batch of relations can look up all its
-    /// ends first and add them after ([`FrameworkBuilder::relation_at`]), so the lookups, cache
-    /// misses at size, overlap.
+    /// ends first and add them after ([`FrameworkBuilder::relation_unchecked`]), so the lookups,
+    /// cache misses at size, overlap.
     pub fn position(&self, id: &str) -> Option<usize> {
         self.qbaf.index_of(id)
     }
 
-    /// Adds `relations[i]` from `from` (at `f`) to `to` (at `t`), as [`FrameworkBuilder::relation`]
-    /// does once it has looked them up.
-    pub fn relation_at(
-        &mut self,
-        i: usize,
-        kind: RelationKind,
-        (from, f): (&str, usize),
-        (to, t): (&str, usize),
-    ) -> Result<(), Rejection> {
-        self.qbaf
-            .push_relation_at(kind, (from, f), (to, t), i)
-            .map_err(|e| Rejection::from_qbaf(&e, "arguments", "relations"))
+    /// Adds a relation between the arguments at `f` and `t` (from [`FrameworkBuilder::position`])
+    /// without checking it against the others; [`FrameworkBuilder::distinct_relations`] must then
+    /// say yes before the builder is used. For a large body read in one pass, which hands an
+    /// invalid body back whole: what the check would name is left to [`FrameworkBuilder::relation`].
+    /// `false` (nothing added) when `f` or `t` is no argument's position.
+    pub fn relation_unchecked(&mut self, kind: RelationKind, f: usize, t: usize) -> bool {
+        let known = f < self.qbaf.len() && t < self.qbaf.len();
+        if known {
+            self.qbaf.push_relation_unchecked(kind, f, t);
+        }
+        known
+    }
+
+    /// Whether no two relations have the same ends: the duplicate and attack-and-support rules
+    /// of [`FrameworkBuilder::relation`], for every relation at once.
+    pub fn distinct_relations(&self) -> bool {
+        self.qbaf.distinct_pairs()
     }
 }
 

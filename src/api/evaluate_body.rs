@@ -129,7 +129,8 @@ impl<'de> Assembler<'de> {
     }
 
     /// A batch of items. Once the arguments are in, a batch holds only relations: their ends
-    /// are looked up first, in one tight loop whose cache misses overlap, then added.
+    /// are looked up first, in one tight loop whose cache misses overlap, then added, to be
+    /// checked against each other at the end.
     fn take_batch(&mut self, batch: Vec<Item<'de>>) -> Option<()> {
         if !self.arguments_read {
             return batch.into_iter().try_for_each(|item| self.take(item));
@@ -149,9 +150,9 @@ impl<'de> Assembler<'de> {
                 // An unknown end, or a second `arguments`: refused.
                 return None;
             };
-            self.framework
-                .relation_at(self.relations, r.kind, (&r.from.0, f), (&r.to.0, t))
-                .ok()?;
+            if !self.framework.relation_unchecked(r.kind, f, t) {
+                return None;
+            }
             self.relations += 1;
         }
         Some(())
@@ -163,7 +164,10 @@ impl<'de> Assembler<'de> {
                 .relation(i, r.kind, &r.from.0, &r.to.0)
                 .ok()?;
         }
-        Some(self.framework)
+        // The batches' relations were added unchecked: a duplicate hands the body back.
+        self.framework
+            .distinct_relations()
+            .then_some(self.framework)
     }
 }
 

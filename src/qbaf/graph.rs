@@ -2,6 +2,7 @@
 
 use std::fmt;
 use std::hash::BuildHasher;
+use std::sync::OnceLock;
 
 use foldhash::fast::RandomState;
 use hashbrown::HashTable;
@@ -177,8 +178,9 @@ pub struct Qbaf {
     index: HashTable<IdSlot>,
     base: Vec<f64>,
     relations: Vec<Relation>,
-    /// Every relation's ends and kind, hashed by `(from, to)`.
-    pairs: HashTable<PairSlot>,
+    /// Every relation's ends and kind, hashed by `(from, to)`; built from `relations` when first
+    /// needed (the evaluation never asks, and a million random inserts are a tenth of a second).
+    pairs: OnceLock<HashTable<PairSlot>>,
     /// Randomly seeded: ids come from untrusted bodies, and a fixed hash would let a client
     /// choose colliding ones.
     hasher: RandomState,
@@ -229,6 +231,23 @@ struct PairSlot {
     kind: RelationKind,
 }
 
+/// The pair index of `relations`, which have distinct ends.
+fn pair_table(relations: &[Relation], hasher: &RandomState) -> HashTable<PairSlot> {
+    let mut pairs = HashTable::with_capacity(relations.len());
+    for r in relations {
+        // Positions are below MAX_ARGUMENTS.
+        let slot = PairSlot {
+            from: r.from as u32,
+            to: r.to as u32,
+            kind: r.kind,
+        };
+        pairs.insert_unique(hasher.hash_one((slot.from, slot.to)), slot, |p| {
+            hasher.hash_one((p.from, p.to))
+        });
+    }
+    pairs
+}
+
 /// Positions are kept in 32 bits: a QBAF of 2^32 arguments would take a body of over 40 GB.
 const MAX_ARGUMENTS: usize = u32::MAX as usize;
 
@@ -245,7 +264,7 @@ impl Qbaf {
             index: HashTable::with_capacity(arguments),
             base: Vec::with_capacity(arguments),
             relations: Vec::with_capacity(relations),
-            pairs: HashTable::with_capacity(relations),
+            pairs: OnceLock::new(),
             hasher: RandomState::default(),
         }
     }
@@ -293,9 +312,15 @@ impl Qbaf {
         let (Ok(f), Ok(t)) = (u32::try_from(from), u32::try_from(to)) else {
             return None;
         };
-        self.pairs
+        self.pairs()
             .find(self.hasher.hash_one((f, t)), |p| p.from == f && p.to == t)
             .map(|p| p.kind)
+    }
+
+    /// The pair index, built on first use.
+    fn pairs(&self) -> &HashTable<PairSlot> {
+        self.pairs
+            .get_or_init(|| pair_table(&self.relations, &self.hasher))
     }
 
     /// Replaces one base score (already validated by [`BaseScore`]).
@@ -364,7 +389,7 @@ impl Qbaf {
 
     /// [`Qbaf::push_relation`] once its ends are looked up: `from` is the argument at `f`, `to`
     /// the one at `t` (their ids name the relation in an error).
-    pub(crate) fn push_relation_at(
+    fn push_relation_at(
         &mut self,
         kind: RelationKind,
         (from, f): (&str, usize),
@@ -374,41 +399,73 @@ impl Qbaf {
         debug_assert!(f < self.len() && t < self.len());
         // Positions are below MAX_ARGUMENTS.
         let (fp, tp) = (f as u32, t as u32);
-        let Qbaf { pairs, hasher, .. } = self;
-        let slot = match pairs.entry(
+        let mut pairs = self
+            .pairs
+            .take()
+            .unwrap_or_else(|| pair_table(&self.relations, &self.hasher));
+        let hasher = &self.hasher;
+        let added = match pairs.entry(
             hasher.hash_one((fp, tp)),
             |p| p.from == fp && p.to == tp,
             |p| hasher.hash_one((p.from, p.to)),
         ) {
-            hashbrown::hash_table::Entry::Occupied(o) => {
-                return Err(if o.get().kind == kind {
-                    QbafError::DuplicateRelation {
-                        index,
-                        kind,
-                        from: from.to_string(),
-                        to: to.to_string(),
-                    }
-                } else {
-                    QbafError::AttackAndSupport {
-                        index,
-                        from: from.to_string(),
-                        to: to.to_string(),
-                    }
+            hashbrown::hash_table::Entry::Occupied(o) => Err(if o.get().kind == kind {
+                QbafError::DuplicateRelation {
+                    index,
+                    kind,
+                    from: from.to_string(),
+                    to: to.to_string(),
+                }
+            } else {
+                QbafError::AttackAndSupport {
+                    index,
+                    from: from.to_string(),
+                    to: to.to_string(),
+                }
+            }),
+            hashbrown::hash_table::Entry::Vacant(slot) => {
+                slot.insert(PairSlot {
+                    from: fp,
+                    to: tp,
+                    kind,
                 });
+                Ok(())
             }
-            hashbrown::hash_table::Entry::Vacant(slot) => slot,
         };
-        slot.insert(PairSlot {
-            from: fp,
-            to: tp,
-            kind,
-        });
+        self.pairs = OnceLock::from(pairs);
+        added?;
         self.relations.push(Relation {
             kind,
             from: f,
             to: t,
         });
         Ok(())
+    }
+
+    /// Adds a relation between the arguments at `f` and `t` without checking it against the
+    /// others: a large body's relations are checked all at once by [`Qbaf::distinct_pairs`],
+    /// which the caller must ask before the QBAF is used.
+    pub(crate) fn push_relation_unchecked(&mut self, kind: RelationKind, f: usize, t: usize) {
+        debug_assert!(f < self.len() && t < self.len());
+        // An index built before would no longer cover every relation.
+        self.pairs = OnceLock::new();
+        self.relations.push(Relation {
+            kind,
+            from: f,
+            to: t,
+        });
+    }
+
+    /// Whether no two relations have the same ends (no relation twice, R⁻ and R⁺ disjoint):
+    /// the rule [`Qbaf::push_relation`] checks one relation at a time, for all at once.
+    pub(crate) fn distinct_pairs(&self) -> bool {
+        let mut keys: Vec<u64> = self
+            .relations
+            .iter()
+            .map(|r| ((r.from as u64) << 32) | r.to as u64)
+            .collect();
+        keys.sort_unstable();
+        keys.windows(2).all(|w| w[0] != w[1])
     }
 
     /// The same arguments with only the relations whose positions `keep` selects (RAE coalitions).
@@ -420,24 +477,12 @@ impl Qbaf {
             .filter(|(i, _)| keep(*i))
             .map(|(_, r)| *r)
             .collect();
-        let mut pairs = HashTable::with_capacity(relations.len());
-        for r in &relations {
-            // The kept relations are distinct pairs already: no lookup before the insert.
-            let slot = PairSlot {
-                from: r.from as u32,
-                to: r.to as u32,
-                kind: r.kind,
-            };
-            pairs.insert_unique(self.hasher.hash_one((slot.from, slot.to)), slot, |p| {
-                self.hasher.hash_one((p.from, p.to))
-            });
-        }
         Qbaf {
             ids: self.ids.clone(),
             index: self.index.clone(),
             base: self.base.clone(),
             relations,
-            pairs,
+            pairs: OnceLock::new(),
             hasher: self.hasher.clone(),
         }
     }
