@@ -1,7 +1,11 @@
 //! QBAF ⟨A, τ, R⁻, R⁺⟩ (paper Def. "QBAF"; SPEC §1) with validated ids and base scores.
 
-use std::collections::HashMap;
 use std::fmt;
+use std::hash::BuildHasher;
+use std::sync::OnceLock;
+
+use foldhash::fast::RandomState;
+use hashbrown::HashTable;
 
 use serde::{Deserialize, Serialize};
 
@@ -25,6 +29,11 @@ impl ArgumentId {
 
     pub fn as_str(&self) -> &str {
         &self.0
+    }
+
+    /// The id's text, without a copy.
+    pub fn into_string(self) -> String {
+        self.0
     }
 }
 
@@ -165,15 +174,99 @@ pub enum QbafError {
 #[derive(Clone, Debug, Default)]
 pub struct Qbaf {
     ids: Vec<ArgumentId>,
-    index: HashMap<ArgumentId, usize>,
+    /// Positions in `ids`, hashed by the id's text: the ids are not stored twice.
+    index: HashTable<IdSlot>,
     base: Vec<f64>,
     relations: Vec<Relation>,
-    pairs: HashMap<(usize, usize), RelationKind>,
+    /// Every relation's ends and kind, hashed by `(from, to)`; built from `relations` when first
+    /// needed (the evaluation never asks, and a million random inserts are a tenth of a second).
+    pairs: OnceLock<HashTable<PairSlot>>,
+    /// Randomly seeded: ids come from untrusted bodies, and a fixed hash would let a client
+    /// choose colliding ones.
+    hasher: RandomState,
 }
+
+/// An entry of the id index: the id's first 8 bytes and length beside its position, so a lookup
+/// of an id of at most 8 bytes (and a rehash of its entry) reads no other memory, and a longer
+/// one reads the id only when its first 8 bytes match. At 10^6 arguments the ids are cache
+/// misses; this halves them.
+#[derive(Clone, Copy, Debug)]
+struct IdSlot {
+    head: u64,
+    len: u32,
+    position: u32,
+}
+
+/// The first 8 bytes of an id, zero-padded (an id holds no zero byte).
+fn head(id: &[u8]) -> u64 {
+    let mut bytes = [0u8; 8];
+    let n = id.len().min(8);
+    bytes[..n].copy_from_slice(&id[..n]);
+    u64::from_le_bytes(bytes)
+}
+
+impl IdSlot {
+    fn matches(&self, id: &[u8], ids: &[ArgumentId]) -> bool {
+        self.len as usize == id.len()
+            && self.head == head(id)
+            && (id.len() <= 8 || ids[self.position as usize].as_str().as_bytes()[8..] == id[8..])
+    }
+
+    /// The id's hash again (on a rehash), from the slot alone when the id is short.
+    fn rehash(&self, ids: &[ArgumentId], hasher: &RandomState) -> u64 {
+        if self.len <= 8 {
+            hasher.hash_one(&self.head.to_le_bytes()[..self.len as usize])
+        } else {
+            hasher.hash_one(ids[self.position as usize].as_str().as_bytes())
+        }
+    }
+}
+
+/// An entry of the pair index: a relation's ends and kind, so neither a lookup nor a rehash
+/// reads the relation list.
+#[derive(Clone, Copy, Debug)]
+struct PairSlot {
+    from: u32,
+    to: u32,
+    kind: RelationKind,
+}
+
+/// The pair index of `relations`, which have distinct ends.
+fn pair_table(relations: &[Relation], hasher: &RandomState) -> HashTable<PairSlot> {
+    let mut pairs = HashTable::with_capacity(relations.len());
+    for r in relations {
+        // Positions are below MAX_ARGUMENTS.
+        let slot = PairSlot {
+            from: r.from as u32,
+            to: r.to as u32,
+            kind: r.kind,
+        };
+        pairs.insert_unique(hasher.hash_one((slot.from, slot.to)), slot, |p| {
+            hasher.hash_one((p.from, p.to))
+        });
+    }
+    pairs
+}
+
+/// Positions are kept in 32 bits: a QBAF of 2^32 arguments would take a body of over 40 GB.
+const MAX_ARGUMENTS: usize = u32::MAX as usize;
 
 impl Qbaf {
     pub fn builder() -> QbafBuilder {
         QbafBuilder::default()
+    }
+
+    /// An empty QBAF with room for `arguments` and `relations` (a large body's estimate: its
+    /// indices then never rehash; room never used costs address space, not memory).
+    pub fn with_capacity(arguments: usize, relations: usize) -> Qbaf {
+        Qbaf {
+            ids: Vec::with_capacity(arguments),
+            index: HashTable::with_capacity(arguments),
+            base: Vec::with_capacity(arguments),
+            relations: Vec::with_capacity(relations),
+            pairs: OnceLock::new(),
+            hasher: RandomState::default(),
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -188,12 +281,21 @@ impl Qbaf {
         &self.ids
     }
 
+    /// The ids, giving the QBAF up (the response of a large evaluation keeps them, uncopied).
+    pub fn into_ids(self) -> Vec<ArgumentId> {
+        self.ids
+    }
+
     pub fn id(&self, i: usize) -> &ArgumentId {
         &self.ids[i]
     }
 
     pub fn index_of(&self, id: &str) -> Option<usize> {
-        self.index.get(id).copied()
+        let id = id.as_bytes();
+        let hash = self.hasher.hash_one(id);
+        self.index
+            .find(hash, |slot| slot.matches(id, &self.ids))
+            .map(|slot| slot.position as usize)
     }
 
     /// Base scores τ, by argument index.
@@ -207,7 +309,18 @@ impl Qbaf {
 
     /// The kind of the relation from `from` to `to`, if any.
     pub fn relation_between(&self, from: usize, to: usize) -> Option<RelationKind> {
-        self.pairs.get(&(from, to)).copied()
+        let (Ok(f), Ok(t)) = (u32::try_from(from), u32::try_from(to)) else {
+            return None;
+        };
+        self.pairs()
+            .find(self.hasher.hash_one((f, t)), |p| p.from == f && p.to == t)
+            .map(|p| p.kind)
+    }
+
+    /// The pair index, built on first use.
+    fn pairs(&self) -> &HashTable<PairSlot> {
+        self.pairs
+            .get_or_init(|| pair_table(&self.relations, &self.hasher))
     }
 
     /// Replaces one base score (already validated by [`BaseScore`]).
@@ -217,15 +330,39 @@ impl Qbaf {
 
     /// Adds an argument after construction (dynamic changes, Sec. 4.2.4).
     pub fn push_argument(&mut self, id: ArgumentId, score: BaseScore) -> Result<usize, QbafError> {
-        if self.index.contains_key(&id) {
-            return Err(QbafError::DuplicateArgument {
+        let Qbaf {
+            ids, index, hasher, ..
+        } = self;
+        let i = ids.len();
+        if i >= MAX_ARGUMENTS {
+            return Err(QbafError::InvalidId {
                 id: id.to_string(),
-                index: self.ids.len(),
+                reason: "cannot be added: a QBAF holds at most 4294967295 arguments",
             });
         }
-        let i = self.ids.len();
-        self.index.insert(id.clone(), i);
-        self.ids.push(id);
+        let bytes = id.as_str().as_bytes();
+        let hash = hasher.hash_one(bytes);
+        match index.entry(
+            hash,
+            |slot| slot.matches(bytes, ids),
+            |slot| slot.rehash(ids, hasher),
+        ) {
+            hashbrown::hash_table::Entry::Occupied(_) => {
+                return Err(QbafError::DuplicateArgument {
+                    id: id.to_string(),
+                    index: i,
+                });
+            }
+            hashbrown::hash_table::Entry::Vacant(slot) => {
+                // Ids are at most 64 bytes and `i` is below MAX_ARGUMENTS: both fit.
+                slot.insert(IdSlot {
+                    head: head(bytes),
+                    len: bytes.len() as u32,
+                    position: i as u32,
+                });
+            }
+        }
+        ids.push(id);
         self.base.push(score.get());
         Ok(i)
     }
@@ -247,28 +384,88 @@ impl Qbaf {
         };
         let f = self.index_of(from).ok_or_else(|| unknown(from))?;
         let t = self.index_of(to).ok_or_else(|| unknown(to))?;
-        match self.pairs.get(&(f, t)) {
-            Some(k) if *k == kind => Err(QbafError::DuplicateRelation {
-                index,
-                kind,
-                from: from.to_string(),
-                to: to.to_string(),
-            }),
-            Some(_) => Err(QbafError::AttackAndSupport {
-                index,
-                from: from.to_string(),
-                to: to.to_string(),
-            }),
-            None => {
-                self.pairs.insert((f, t), kind);
-                self.relations.push(Relation {
+        self.push_relation_at(kind, (from, f), (to, t), index)
+    }
+
+    /// [`Qbaf::push_relation`] once its ends are looked up: `from` is the argument at `f`, `to`
+    /// the one at `t` (their ids name the relation in an error).
+    fn push_relation_at(
+        &mut self,
+        kind: RelationKind,
+        (from, f): (&str, usize),
+        (to, t): (&str, usize),
+        index: usize,
+    ) -> Result<(), QbafError> {
+        debug_assert!(f < self.len() && t < self.len());
+        // Positions are below MAX_ARGUMENTS.
+        let (fp, tp) = (f as u32, t as u32);
+        let mut pairs = self
+            .pairs
+            .take()
+            .unwrap_or_else(|| pair_table(&self.relations, &self.hasher));
+        let hasher = &self.hasher;
+        let added = match pairs.entry(
+            hasher.hash_one((fp, tp)),
+            |p| p.from == fp && p.to == tp,
+            |p| hasher.hash_one((p.from, p.to)),
+        ) {
+            hashbrown::hash_table::Entry::Occupied(o) => Err(if o.get().kind == kind {
+                QbafError::DuplicateRelation {
+                    index,
                     kind,
-                    from: f,
-                    to: t,
+                    from: from.to_string(),
+                    to: to.to_string(),
+                }
+            } else {
+                QbafError::AttackAndSupport {
+                    index,
+                    from: from.to_string(),
+                    to: to.to_string(),
+                }
+            }),
+            hashbrown::hash_table::Entry::Vacant(slot) => {
+                slot.insert(PairSlot {
+                    from: fp,
+                    to: tp,
+                    kind,
                 });
                 Ok(())
             }
-        }
+        };
+        self.pairs = OnceLock::from(pairs);
+        added?;
+        self.relations.push(Relation {
+            kind,
+            from: f,
+            to: t,
+        });
+        Ok(())
+    }
+
+    /// Adds a relation between the arguments at `f` and `t` without checking it against the
+    /// others: a large body's relations are checked all at once by [`Qbaf::distinct_pairs`],
+    /// which the caller must ask before the QBAF is used.
+    pub(crate) fn push_relation_unchecked(&mut self, kind: RelationKind, f: usize, t: usize) {
+        debug_assert!(f < self.len() && t < self.len());
+        // An index built before would no longer cover every relation.
+        self.pairs = OnceLock::new();
+        self.relations.push(Relation {
+            kind,
+            from: f,
+            to: t,
+        });
+    }
+
+    /// Whether no two relations have the same ends (no relation twice, R⁻ and R⁺ disjoint):
+    /// the rule [`Qbaf::push_relation`] checks one relation at a time, for all at once.
+    pub(crate) fn distinct_pairs(&self) -> bool {
+        let mut keys: Vec<u64> = self
+            .relations
+            .iter()
+            .map(|r| ((r.from as u64) << 32) | r.to as u64)
+            .collect();
+        keys.sort_unstable();
+        keys.windows(2).all(|w| w[0] != w[1])
     }
 
     /// The same arguments with only the relations whose positions `keep` selects (RAE coalitions).
@@ -280,13 +477,13 @@ impl Qbaf {
             .filter(|(i, _)| keep(*i))
             .map(|(_, r)| *r)
             .collect();
-        let pairs = relations.iter().map(|r| ((r.from, r.to), r.kind)).collect();
         Qbaf {
             ids: self.ids.clone(),
             index: self.index.clone(),
             base: self.base.clone(),
             relations,
-            pairs,
+            pairs: OnceLock::new(),
+            hasher: self.hasher.clone(),
         }
     }
 }
