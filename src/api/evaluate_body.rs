@@ -19,7 +19,7 @@ use serde::de::{self, DeserializeSeed, Deserializer, IntoDeserializer, MapAccess
 
 use super::dto::ArgumentFields;
 use super::evaluate::{CheckedArgument, EvaluateRequest, FrameworkBuilder};
-use super::strict::Seed as StrictSeed;
+use super::strict::{Seed as StrictSeed, next_unique_key};
 use crate::mup::Activation;
 use crate::qbaf::RelationKind;
 
@@ -250,7 +250,7 @@ impl<'de, A: MapAccess<'de>> MapAccess<'de> for Entries<'_, 'de, A> {
         &mut self,
         seed: K,
     ) -> Result<Option<K::Value>, A::Error> {
-        let Some(key) = self.map.next_key::<String>()? else {
+        let Some(key) = next_unique_key(&mut self.map, &mut self.seen)? else {
             return Ok(None);
         };
         self.next = match key.as_str() {
@@ -258,9 +258,6 @@ impl<'de, A: MapAccess<'de>> MapAccess<'de> for Entries<'_, 'de, A> {
             "relations" => Next::Relations,
             _ => Next::Other,
         };
-        if !self.seen.insert(key.clone()) {
-            return Err(de::Error::custom("repeated key"));
-        }
         seed.deserialize(IntoDeserializer::<A::Error>::into_deserializer(key))
             .map(Some)
     }
