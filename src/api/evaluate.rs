@@ -510,6 +510,12 @@ pub struct CheckedArgument {
     scored: bool,
 }
 
+impl CheckedArgument {
+    pub fn id(&self) -> &str {
+        self.id.as_str()
+    }
+}
+
 impl FrameworkBuilder {
     /// A builder with room for about `arguments` and `relations` ([`Qbaf::with_capacity`]).
     pub fn with_capacity(arguments: usize, relations: usize) -> Self {
@@ -550,6 +556,11 @@ impl FrameworkBuilder {
         self.info.len += 1;
         self.scored.push(a.scored);
         Ok(())
+    }
+
+    /// A hint that `id` will be looked up or added soon ([`Qbaf::prefetch`]).
+    pub fn prefetch(&self, id: &str) {
+        self.qbaf.prefetch(id);
     }
 
     /// Adds `relations[i]`; its ends must be arguments added before.

@@ -32,6 +32,10 @@ const PIPELINED_BYTES: usize = 1 << 20;
 /// enough that a batch stays a small allocation (about 64 KB).
 const BATCH: usize = 512;
 
+/// How many items ahead a batch prefetches the ids it will look up: enough to cover a cache
+/// miss (a few hundred nanoseconds) with the work of the items in between.
+const AHEAD: usize = 8;
+
 /// The body's arguments and relations in `FrameworkBuilder`, and its other fields (with
 /// `arguments` and `relations` empty); `None` when the body is not one this pass accepts.
 pub fn parse_fast(body: &[u8]) -> Option<(FrameworkBuilder, EvaluateRequest)> {
@@ -129,14 +133,30 @@ impl<'de> Assembler<'de> {
     }
 
     /// A batch of items. Once the arguments are in, a batch holds only relations: their ends
-    /// are looked up first, in one tight loop whose cache misses overlap, then added, to be
-    /// checked against each other at the end.
+    /// are looked up first, then added, to be checked against each other at the end. Either
+    /// way the ids a few items ahead are prefetched, so the lookups' cache misses overlap.
     fn take_batch(&mut self, batch: Vec<Item<'de>>) -> Option<()> {
         if !self.arguments_read {
-            return batch.into_iter().try_for_each(|item| self.take(item));
+            let mut items = batch.into_iter();
+            items
+                .as_slice()
+                .iter()
+                .take(AHEAD)
+                .for_each(|i| self.hint(i));
+            while let Some(item) = items.next() {
+                if let Some(ahead) = items.as_slice().get(AHEAD - 1) {
+                    self.hint(ahead);
+                }
+                self.take(item)?;
+            }
+            return Some(());
         }
         self.ends.clear();
-        for item in &batch {
+        batch.iter().take(AHEAD).for_each(|i| self.hint(i));
+        for (k, item) in batch.iter().enumerate() {
+            if let Some(ahead) = batch.get(k + AHEAD) {
+                self.hint(ahead);
+            }
             self.ends.push(match item {
                 Item::Relation(r) => self
                     .framework
@@ -156,6 +176,18 @@ impl<'de> Assembler<'de> {
             self.relations += 1;
         }
         Some(())
+    }
+
+    /// Prefetches what adding `item` will look up.
+    fn hint(&self, item: &Item<'de>) {
+        match item {
+            Item::Argument(a) => self.framework.prefetch(a.id()),
+            Item::Relation(r) => {
+                self.framework.prefetch(&r.from.0);
+                self.framework.prefetch(&r.to.0);
+            }
+            Item::ArgumentsEnd => {}
+        }
     }
 
     fn end(mut self) -> Option<FrameworkBuilder> {

@@ -49,13 +49,15 @@ fn source(file: Option<&str>) -> String {
 
 /// Reads FILE, or standard input for `-` or none, holding `format`. An error names the file and
 /// what it should hold: a bare "No such file or directory" does not say which file was meant.
-pub fn read_input(file: Option<&str>, format: Format) -> Result<Vec<u8>, Rejection> {
+pub fn read_input(file: Option<&str>, format: Format) -> Result<Input, Rejection> {
     let body = match file {
         None | Some("-") => {
             let mut buf = Vec::new();
-            std::io::stdin().read_to_end(&mut buf).map(|_| buf)
+            std::io::stdin()
+                .read_to_end(&mut buf)
+                .map(|_| Input::Read(buf))
         }
-        Some(path) => std::fs::read(path),
+        Some(path) => read_file(path),
     };
     body.map_err(|e| {
         Rejection::new(
@@ -67,6 +69,45 @@ pub fn read_input(file: Option<&str>, format: Format) -> Result<Vec<u8>, Rejecti
             ),
         )
     })
+}
+
+/// An input's bytes: read into memory, or a large regular file mapped.
+pub enum Input {
+    Read(Vec<u8>),
+    Mapped(memmap2::Mmap),
+}
+
+impl std::ops::Deref for Input {
+    type Target = [u8];
+
+    fn deref(&self) -> &[u8] {
+        match self {
+            Input::Read(bytes) => bytes,
+            Input::Mapped(map) => map,
+        }
+    }
+}
+
+/// From this size a regular file is mapped instead of read: copying 86 MB into fresh memory
+/// (10^6 arguments) costs about 0.1 s of page faults and copying, a tenth of the command.
+const MAP_BYTES: u64 = 1 << 20;
+
+fn read_file(path: &str) -> std::io::Result<Input> {
+    let file = std::fs::File::open(path)?;
+    let meta = file.metadata()?;
+    if meta.is_file() && meta.len() >= MAP_BYTES {
+        // SAFETY: the map is only read. A file truncated while it is mapped would end the
+        // command with SIGBUS: this is the command line's own input file, and the service
+        // never maps anything.
+        let map = unsafe { memmap2::MmapOptions::new().populate().map(&file) };
+        // A file system that cannot map reads like any other.
+        if let Ok(map) = map {
+            return Ok(Input::Mapped(map));
+        }
+    }
+    let mut buf = Vec::with_capacity(usize::try_from(meta.len()).unwrap_or(0));
+    (&file).read_to_end(&mut buf)?;
+    Ok(Input::Read(buf))
 }
 
 /// The `/v1/evaluate` body an input holds.

@@ -7,6 +7,8 @@ use std::sync::OnceLock;
 use foldhash::fast::RandomState;
 use hashbrown::HashTable;
 
+use super::ids::IdIndex;
+
 use serde::{Deserialize, Serialize};
 
 /// Maximum length of an argument (or user) id.
@@ -174,52 +176,15 @@ pub enum QbafError {
 #[derive(Clone, Debug, Default)]
 pub struct Qbaf {
     ids: Vec<ArgumentId>,
-    /// Positions in `ids`, hashed by the id's text: the ids are not stored twice.
-    index: HashTable<IdSlot>,
+    /// Positions in `ids`, found by the id's text: the ids are not stored twice.
+    index: IdIndex,
     base: Vec<f64>,
     relations: Vec<Relation>,
     /// Every relation's ends and kind, hashed by `(from, to)`; built from `relations` when first
     /// needed (the evaluation never asks, and a million random inserts are a tenth of a second).
     pairs: OnceLock<HashTable<PairSlot>>,
-    /// Randomly seeded: ids come from untrusted bodies, and a fixed hash would let a client
-    /// choose colliding ones.
+    /// The pair index's hash, randomly seeded: a client could choose colliding pairs.
     hasher: RandomState,
-}
-
-/// An entry of the id index: the id's first 8 bytes and length beside its position, so a lookup
-/// of an id of at most 8 bytes (and a rehash of its entry) reads no other memory, and a longer
-/// one reads the id only when its first 8 bytes match. At 10^6 arguments the ids are cache
-/// misses; this halves them.
-#[derive(Clone, Copy, Debug)]
-struct IdSlot {
-    head: u64,
-    len: u32,
-    position: u32,
-}
-
-/// The first 8 bytes of an id, zero-padded (an id holds no zero byte).
-fn head(id: &[u8]) -> u64 {
-    let mut bytes = [0u8; 8];
-    let n = id.len().min(8);
-    bytes[..n].copy_from_slice(&id[..n]);
-    u64::from_le_bytes(bytes)
-}
-
-impl IdSlot {
-    fn matches(&self, id: &[u8], ids: &[ArgumentId]) -> bool {
-        self.len as usize == id.len()
-            && self.head == head(id)
-            && (id.len() <= 8 || ids[self.position as usize].as_str().as_bytes()[8..] == id[8..])
-    }
-
-    /// The id's hash again (on a rehash), from the slot alone when the id is short.
-    fn rehash(&self, ids: &[ArgumentId], hasher: &RandomState) -> u64 {
-        if self.len <= 8 {
-            hasher.hash_one(&self.head.to_le_bytes()[..self.len as usize])
-        } else {
-            hasher.hash_one(ids[self.position as usize].as_str().as_bytes())
-        }
-    }
 }
 
 /// An entry of the pair index: a relation's ends and kind, so neither a lookup nor a rehash
@@ -261,7 +226,7 @@ impl Qbaf {
     pub fn with_capacity(arguments: usize, relations: usize) -> Qbaf {
         Qbaf {
             ids: Vec::with_capacity(arguments),
-            index: HashTable::with_capacity(arguments),
+            index: IdIndex::with_capacity(arguments),
             base: Vec::with_capacity(arguments),
             relations: Vec::with_capacity(relations),
             pairs: OnceLock::new(),
@@ -291,11 +256,13 @@ impl Qbaf {
     }
 
     pub fn index_of(&self, id: &str) -> Option<usize> {
-        let id = id.as_bytes();
-        let hash = self.hasher.hash_one(id);
-        self.index
-            .find(hash, |slot| slot.matches(id, &self.ids))
-            .map(|slot| slot.position as usize)
+        self.index.find(id, &self.ids)
+    }
+
+    /// A hint that `id` will be looked up (or added) soon: a caller with many ids hints a few
+    /// ahead of the one it looks up, so the cache misses of a large QBAF's lookups overlap.
+    pub fn prefetch(&self, id: &str) {
+        self.index.prefetch(id);
     }
 
     /// Base scores τ, by argument index.
@@ -330,9 +297,7 @@ impl Qbaf {
 
     /// Adds an argument after construction (dynamic changes, Sec. 4.2.4).
     pub fn push_argument(&mut self, id: ArgumentId, score: BaseScore) -> Result<usize, QbafError> {
-        let Qbaf {
-            ids, index, hasher, ..
-        } = self;
+        let Qbaf { ids, index, .. } = self;
         let i = ids.len();
         if i >= MAX_ARGUMENTS {
             return Err(QbafError::InvalidId {
@@ -340,27 +305,12 @@ impl Qbaf {
                 reason: "cannot be added: a QBAF holds at most 4294967295 arguments",
             });
         }
-        let bytes = id.as_str().as_bytes();
-        let hash = hasher.hash_one(bytes);
-        match index.entry(
-            hash,
-            |slot| slot.matches(bytes, ids),
-            |slot| slot.rehash(ids, hasher),
-        ) {
-            hashbrown::hash_table::Entry::Occupied(_) => {
-                return Err(QbafError::DuplicateArgument {
-                    id: id.to_string(),
-                    index: i,
-                });
-            }
-            hashbrown::hash_table::Entry::Vacant(slot) => {
-                // Ids are at most 64 bytes and `i` is below MAX_ARGUMENTS: both fit.
-                slot.insert(IdSlot {
-                    head: head(bytes),
-                    len: bytes.len() as u32,
-                    position: i as u32,
-                });
-            }
+        // `i` is below MAX_ARGUMENTS.
+        if index.insert(id.as_str(), i as u32, ids).is_err() {
+            return Err(QbafError::DuplicateArgument {
+                id: id.to_string(),
+                index: i,
+            });
         }
         ids.push(id);
         self.base.push(score.get());

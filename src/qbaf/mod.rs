@@ -2,6 +2,7 @@
 //! and the solvers that compute strengths.
 
 pub mod graph;
+mod ids;
 pub mod incremental;
 pub mod interrupt;
 mod reach;
