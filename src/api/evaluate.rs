@@ -9,9 +9,7 @@ use crate::app::compute::{EXPLAIN_REMEDY, Estimate};
 use crate::explain::cost::{self as units, ExplainSize};
 use crate::explain::{ExplainOptions, explain_decision, explain_qbaf, rae};
 use crate::mup::{ArgumentInfo, MupFramework, Profile, State, TiePolicy};
-use crate::qbaf::{
-    ArgumentId, BaseScore, Qbaf, RelationKind, SemanticsKind, SolverOptions, Topology,
-};
+use crate::qbaf::{ArgumentId, Qbaf, RelationKind, SemanticsKind, SolverOptions, Topology};
 
 use super::dto::{ArgumentDto, ArgumentFields, Preferences, RelationDto, parse_preferences};
 pub use super::unknowns::{
@@ -502,20 +500,6 @@ pub struct FrameworkBuilder {
     scored: Vec<bool>,
 }
 
-/// An argument whose own fields are valid ([`FrameworkBuilder::check`]), not yet added.
-pub struct CheckedArgument {
-    id: ArgumentId,
-    score: BaseScore,
-    info: Option<ArgumentInfo>,
-    scored: bool,
-}
-
-impl CheckedArgument {
-    pub fn id(&self) -> &str {
-        self.id.as_str()
-    }
-}
-
 impl FrameworkBuilder {
     /// A builder with room for about `arguments` and `relations` ([`Qbaf::with_capacity`]).
     pub fn with_capacity(arguments: usize, relations: usize) -> Self {
@@ -526,35 +510,18 @@ impl FrameworkBuilder {
         }
     }
 
-    /// Adds `arguments[i]`.
+    /// Adds `arguments[i]`: refused when a field is invalid or its id is taken.
     pub fn argument(&mut self, i: usize, a: &ArgumentFields<'_>) -> Result<(), Rejection> {
-        let checked = Self::check(i, a)?;
-        self.add(i, checked)
-    }
-
-    /// The checks of `arguments[i]` that need no other argument (they can run on another
-    /// thread than the builder's).
-    pub fn check(i: usize, a: &ArgumentFields<'_>) -> Result<CheckedArgument, Rejection> {
         let (id, score) = a.check(&|| format!("arguments[{i}]"))?;
-        Ok(CheckedArgument {
-            id,
-            score,
-            info: a.info(),
-            scored: a.base_score.is_some(),
-        })
-    }
-
-    /// Adds the checked `arguments[i]`: refused when its id is taken.
-    pub fn add(&mut self, i: usize, a: CheckedArgument) -> Result<(), Rejection> {
-        self.qbaf.push_argument(a.id, a.score).map_err(|e| {
+        self.qbaf.push_argument(id, score).map_err(|e| {
             Rejection::from_qbaf(&e, "arguments", "relations")
                 .with_field(format!("arguments[{i}].id"))
         })?;
-        if let Some(info) = a.info {
+        if let Some(info) = a.info() {
             self.info.entries.push((self.info.len, info));
         }
         self.info.len += 1;
-        self.scored.push(a.scored);
+        self.scored.push(a.base_score.is_some());
         Ok(())
     }
 

@@ -1,25 +1,22 @@
 //! An evaluate body read in one pass, straight into its [`FrameworkBuilder`]: the arguments and
-//! relations are validated as they are read, their ids borrowed from the body, with no vector of
-//! wire arguments in between (`mupqbaf evaluate` of 10^6 arguments, issue 21). The other fields
-//! are small and are read by [`EvaluateRequest`]'s own derived `Deserialize`, strictly.
+//! relations are read by hand ([`Scanner`]) and validated as they are read, their ids borrowed
+//! from the body, with no vector of wire arguments in between (`mupqbaf evaluate` of 10^6
+//! arguments, issue 21). The other fields are small: their text is read by [`EvaluateRequest`]'s
+//! own derived `Deserialize`, strictly.
 //!
 //! This is only the fast way to an answer the wire type gives too: it answers `None` at the
-//! first thing it does not accept (a syntax or type error, a repeated or unknown key, an invalid
-//! argument or relation), and the caller then reads the body the usual way
-//! (`strict::parse_body` into [`EvaluateRequest`], then [`EvaluateRequest::parse`]), which names
-//! the problem. Whatever it accepts, that way accepts the same, with the same result: the same
-//! derived fields, the same strict rules, the same builder.
+//! first thing it does not accept (a syntax or type error, a repeated or unknown key, a key
+//! written with escapes, an invalid argument or relation), and the caller then reads the body
+//! the usual way (`strict::parse_body` into [`EvaluateRequest`], then
+//! [`EvaluateRequest::parse`]), which names the problem. Whatever it accepts, that way accepts
+//! the same, with the same result: the same strict rules, the same builder (property tests
+//! compare the two on random bodies and numbers).
 
 use std::borrow::Cow;
-use std::collections::HashSet;
 use std::sync::mpsc;
 
-use serde::Deserialize;
-use serde::de::{self, DeserializeSeed, Deserializer, IntoDeserializer, MapAccess, SeqAccess};
-
 use super::dto::ArgumentFields;
-use super::evaluate::{CheckedArgument, EvaluateRequest, FrameworkBuilder};
-use super::strict::{Seed as StrictSeed, next_unique_key};
+use super::evaluate::{EvaluateRequest, FrameworkBuilder};
 use crate::mup::Activation;
 use crate::qbaf::RelationKind;
 
@@ -82,10 +79,10 @@ pub fn parse_fast(body: &[u8]) -> Option<(FrameworkBuilder, EvaluateRequest)> {
 
 /// Parses `body`, handing every argument and relation to `emit` in body order.
 fn parse_with<'de>(body: &'de [u8], emit: &mut Emit<'_, 'de>) -> Option<EvaluateRequest> {
-    let mut de = serde_json::Deserializer::from_slice(body);
-    let rest = de.deserialize_map(Body { emit }).ok()?;
-    de.end().ok()?;
-    Some(rest)
+    // Checked once here, the body's strings are then borrowed without a check each (a body
+    // that is not UTF-8 is one the usual read refuses).
+    let text = std::str::from_utf8(body).ok()?;
+    Scanner { text, at: 0 }.body(emit)
 }
 
 /// Where the parse hands what it reads; `None` stops it.
@@ -93,8 +90,8 @@ type Emit<'e, 'de> = dyn FnMut(Item<'de>) -> Option<()> + 'e;
 
 /// What the parse reads, in body order.
 enum Item<'de> {
-    /// An argument, its own fields checked.
-    Argument(CheckedArgument),
+    /// An argument, checked by the builder: the parse is the slower side.
+    Argument(Argument<'de>),
     /// The `arguments` array has ended: relations after it are added as they come.
     ArgumentsEnd,
     Relation(RelationText<'de>),
@@ -117,7 +114,17 @@ impl<'de> Assembler<'de> {
     fn take(&mut self, item: Item<'de>) -> Option<()> {
         match item {
             Item::Argument(a) => {
-                self.framework.add(self.arguments, a).ok()?;
+                // An argument without an id is refused: the usual read names the field.
+                let id = a.id.as_ref()?;
+                let fields = ArgumentFields {
+                    id: &id.0,
+                    base_score: a.base_score,
+                    label: a.label.as_ref().map(|t| &*t.0),
+                    owner: a.owner.as_ref().map(|t| &*t.0),
+                    description: a.description.as_ref().map(|t| &*t.0),
+                    activation: a.activation,
+                };
+                self.framework.argument(self.arguments, &fields).ok()?;
                 self.arguments += 1;
             }
             Item::ArgumentsEnd => self.arguments_read = true,
@@ -181,7 +188,11 @@ impl<'de> Assembler<'de> {
     /// Prefetches what adding `item` will look up.
     fn hint(&self, item: &Item<'de>) {
         match item {
-            Item::Argument(a) => self.framework.prefetch(a.id()),
+            Item::Argument(a) => {
+                if let Some(id) = &a.id {
+                    self.framework.prefetch(&id.0);
+                }
+            }
             Item::Relation(r) => {
                 self.framework.prefetch(&r.from.0);
                 self.framework.prefetch(&r.to.0);
@@ -206,176 +217,6 @@ impl<'de> Assembler<'de> {
 /// A string from the body: borrowed, unless it holds escapes.
 struct Text<'de>(Cow<'de, str>);
 
-impl<'de> Deserialize<'de> for Text<'de> {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> de::Visitor<'de> for V {
-            type Value = Text<'de>;
-            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                f.write_str("a string")
-            }
-            fn visit_borrowed_str<E: de::Error>(self, v: &'de str) -> Result<Text<'de>, E> {
-                Ok(Text(Cow::Borrowed(v)))
-            }
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<Text<'de>, E> {
-                Ok(Text(Cow::Owned(v.to_string())))
-            }
-            fn visit_string<E: de::Error>(self, v: String) -> Result<Text<'de>, E> {
-                Ok(Text(Cow::Owned(v)))
-            }
-        }
-        d.deserialize_str(V)
-    }
-}
-
-/// Stopped by the receiver of the items (an invalid argument or relation): the caller reads the
-/// body again, the usual way, for the problem's words.
-fn stopped<E: de::Error>() -> E {
-    E::custom("stopped")
-}
-
-/// The top-level object.
-struct Body<'e, 'de> {
-    emit: &'e mut Emit<'e, 'de>,
-}
-
-impl<'de> de::Visitor<'de> for Body<'_, 'de> {
-    type Value = EvaluateRequest;
-
-    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("a JSON object")
-    }
-
-    fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<EvaluateRequest, A::Error> {
-        let mut entries = Entries {
-            map,
-            emit: self.emit,
-            seen: HashSet::new(),
-            next: Next::Other,
-        };
-        EvaluateRequest::deserialize(de::value::MapAccessDeserializer::new(&mut entries))
-    }
-}
-
-/// Which field the value about to be read belongs to.
-enum Next {
-    Arguments,
-    Relations,
-    Other,
-}
-
-/// The top-level entries as [`EvaluateRequest`]'s derived visitor sees them: `arguments` and
-/// `relations` are read here, into the builder, and handed on as empty lists; every other value
-/// is handed on through the strict wrapper, as `strict::parse_body` reads it.
-struct Entries<'e, 'de, A> {
-    map: A,
-    emit: &'e mut Emit<'e, 'de>,
-    /// Top-level keys so far: a repeated one is refused (as the strict parse refuses it).
-    seen: HashSet<String>,
-    next: Next,
-}
-
-impl<'de, A: MapAccess<'de>> MapAccess<'de> for Entries<'_, 'de, A> {
-    type Error = A::Error;
-
-    fn next_key_seed<K: DeserializeSeed<'de>>(
-        &mut self,
-        seed: K,
-    ) -> Result<Option<K::Value>, A::Error> {
-        let Some(key) = next_unique_key(&mut self.map, &mut self.seen)? else {
-            return Ok(None);
-        };
-        self.next = match key.as_str() {
-            "arguments" => Next::Arguments,
-            "relations" => Next::Relations,
-            _ => Next::Other,
-        };
-        seed.deserialize(IntoDeserializer::<A::Error>::into_deserializer(key))
-            .map(Some)
-    }
-
-    fn next_value_seed<V: DeserializeSeed<'de>>(&mut self, seed: V) -> Result<V::Value, A::Error> {
-        let empty = || de::value::SeqDeserializer::<_, A::Error>::new(std::iter::empty::<()>());
-        match self.next {
-            Next::Arguments => {
-                self.map.next_value_seed(Items {
-                    emit: &mut *self.emit,
-                    arguments: true,
-                })?;
-                (self.emit)(Item::ArgumentsEnd).ok_or_else(stopped)?;
-                seed.deserialize(empty())
-            }
-            Next::Relations => {
-                self.map.next_value_seed(Items {
-                    emit: &mut *self.emit,
-                    arguments: false,
-                })?;
-                seed.deserialize(empty())
-            }
-            Next::Other => self.map.next_value_seed(StrictSeed(seed)),
-        }
-    }
-}
-
-/// The `arguments` or the `relations` array, each item handed on as it is read.
-struct Items<'a, 'e, 'de> {
-    emit: &'a mut Emit<'e, 'de>,
-    arguments: bool,
-}
-
-impl<'de> DeserializeSeed<'de> for Items<'_, '_, 'de> {
-    type Value = ();
-
-    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
-        d.deserialize_seq(self)
-    }
-}
-
-impl<'de> de::Visitor<'de> for Items<'_, '_, 'de> {
-    type Value = ();
-
-    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("an array")
-    }
-
-    fn visit_seq<S: SeqAccess<'de>>(self, mut seq: S) -> Result<(), S::Error> {
-        if self.arguments {
-            let mut i = 0;
-            while let Some(a) = seq.next_element::<Argument<'de>>()? {
-                let id = a.id.ok_or_else(|| de::Error::missing_field("id"))?;
-                let fields = ArgumentFields {
-                    id: &id.0,
-                    base_score: a.base_score,
-                    label: a.label.as_ref().map(|t| &*t.0),
-                    owner: a.owner.as_ref().map(|t| &*t.0),
-                    description: a.description.as_ref().map(|t| &*t.0),
-                    activation: a.activation,
-                };
-                let checked = FrameworkBuilder::check(i, &fields).map_err(|_| stopped())?;
-                (self.emit)(Item::Argument(checked)).ok_or_else(stopped)?;
-                i += 1;
-            }
-        } else {
-            while let Some(r) = seq.next_element::<RelationText<'de>>()? {
-                (self.emit)(Item::Relation(r)).ok_or_else(stopped)?;
-            }
-        }
-        Ok(())
-    }
-}
-
-/// An argument's keys (`ArgumentDto`'s fields).
-#[derive(Clone, Copy, Deserialize)]
-#[serde(field_identifier, rename_all = "snake_case")]
-enum ArgumentKey {
-    Id,
-    BaseScore,
-    Label,
-    Owner,
-    Description,
-    Activation,
-}
-
 /// One argument object, its strings borrowed.
 #[derive(Default)]
 struct Argument<'de> {
@@ -387,51 +228,6 @@ struct Argument<'de> {
     activation: Option<Activation>,
 }
 
-impl<'de> Deserialize<'de> for Argument<'de> {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> de::Visitor<'de> for V {
-            type Value = Argument<'de>;
-            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                f.write_str("an argument object")
-            }
-            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Argument<'de>, A::Error> {
-                let mut a = Argument::default();
-                let mut seen = 0u8;
-                while let Some(key) = map.next_key::<ArgumentKey>()? {
-                    let bit = 1u8 << key as u8;
-                    if seen & bit != 0 {
-                        return Err(de::Error::custom("repeated key"));
-                    }
-                    seen |= bit;
-                    match key {
-                        ArgumentKey::Id => a.id = Some(map.next_value()?),
-                        // `null` is refused, as `ArgumentDto`'s `present_number` refuses it.
-                        ArgumentKey::BaseScore => a.base_score = Some(map.next_value()?),
-                        ArgumentKey::Label => a.label = map.next_value()?,
-                        ArgumentKey::Owner => a.owner = map.next_value()?,
-                        ArgumentKey::Description => a.description = map.next_value()?,
-                        ArgumentKey::Activation => a.activation = map.next_value()?,
-                    }
-                }
-                Ok(a)
-            }
-        }
-        // An object only: the strict parse refuses an argument written as an array.
-        d.deserialize_map(V)
-    }
-}
-
-/// A relation's keys (`RelationDto`'s fields).
-#[derive(Clone, Copy, Deserialize)]
-#[serde(field_identifier, rename_all = "snake_case")]
-enum RelationKey {
-    #[serde(rename = "type")]
-    Kind,
-    From,
-    To,
-}
-
 /// One relation object, its ids borrowed.
 struct RelationText<'de> {
     kind: RelationKind,
@@ -439,37 +235,326 @@ struct RelationText<'de> {
     to: Text<'de>,
 }
 
-impl<'de> Deserialize<'de> for RelationText<'de> {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> de::Visitor<'de> for V {
-            type Value = RelationText<'de>;
-            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                f.write_str("a relation object")
-            }
-            fn visit_map<A: MapAccess<'de>>(
-                self,
-                mut map: A,
-            ) -> Result<RelationText<'de>, A::Error> {
-                let (mut kind, mut from, mut to) = (None, None, None);
-                while let Some(key) = map.next_key::<RelationKey>()? {
-                    let repeated = match key {
-                        RelationKey::Kind => kind.replace(map.next_value()?).is_some(),
-                        RelationKey::From => from.replace(map.next_value()?).is_some(),
-                        RelationKey::To => to.replace(map.next_value()?).is_some(),
-                    };
-                    if repeated {
-                        return Err(de::Error::custom("repeated key"));
-                    }
-                }
-                Ok(RelationText {
-                    kind: kind.ok_or_else(|| de::Error::missing_field("type"))?,
-                    from: from.ok_or_else(|| de::Error::missing_field("from"))?,
-                    to: to.ok_or_else(|| de::Error::missing_field("to"))?,
-                })
+/// The body read by hand: a JSON object whose `arguments` and `relations` are arrays of flat
+/// objects. It reads their keys and values itself, a few bytes at a time, where serde_json's
+/// visitors took four times as long (0.45 s of the 10^6-argument command), and hands every
+/// other entry's text to the strict reader. It accepts only what the usual read accepts, with
+/// the same values: anything else ends it with `None`, and the caller reads the body the usual
+/// way.
+struct Scanner<'de> {
+    text: &'de str,
+    at: usize,
+}
+
+impl<'de> Scanner<'de> {
+    fn peek(&self) -> Option<u8> {
+        self.text.as_bytes().get(self.at).copied()
+    }
+
+    /// Skips JSON whitespace.
+    fn ws(&mut self) {
+        while let Some(b' ' | b'\t' | b'\n' | b'\r') = self.peek() {
+            self.at += 1;
+        }
+    }
+
+    /// Whitespace, then `byte`.
+    fn eat(&mut self, byte: u8) -> Option<()> {
+        self.ws();
+        (self.peek()? == byte).then(|| self.at += 1)
+    }
+
+    /// Whitespace, then `,` (`Some(true)`: another item follows) or `close` (`Some(false)`).
+    fn next_or(&mut self, close: u8) -> Option<bool> {
+        self.ws();
+        let b = self.peek()?;
+        self.at += 1;
+        match b {
+            b',' => Some(true),
+            b if b == close => Some(false),
+            _ => None,
+        }
+    }
+
+    /// A string; its escapes, if any, decoded by serde_json. A control character (which JSON
+    /// strings may not hold) ends the scan.
+    fn string(&mut self) -> Option<Text<'de>> {
+        self.ws();
+        if self.peek()? != b'"' {
+            return None;
+        }
+        let start = self.at;
+        let bytes = self.text.as_bytes();
+        let mut i = start + 1;
+        loop {
+            match *bytes.get(i)? {
+                b'"' => break,
+                b'\\' => return self.escaped(start),
+                b if b < 0x20 => return None,
+                _ => i += 1,
             }
         }
-        d.deserialize_map(V)
+        self.at = i + 1;
+        Some(Text(Cow::Borrowed(&self.text[start + 1..i])))
+    }
+
+    /// Where the string opening at `start` closes (its escapes skipped).
+    fn string_end(&self, start: usize) -> Option<usize> {
+        let bytes = self.text.as_bytes();
+        let mut i = start + 1;
+        loop {
+            match *bytes.get(i)? {
+                b'"' => return Some(i),
+                b'\\' => i += 2,
+                _ => i += 1,
+            }
+        }
+    }
+
+    /// The string opening at `start`, which holds an escape.
+    fn escaped(&mut self, start: usize) -> Option<Text<'de>> {
+        let end = self.string_end(start)?;
+        self.at = end + 1;
+        let decoded: String = serde_json::from_str(self.text.get(start..=end)?).ok()?;
+        Some(Text(Cow::Owned(decoded)))
+    }
+
+    /// A key without escapes (one with them is left to the usual read).
+    fn key(&mut self) -> Option<&'de str> {
+        let key = self.string()?;
+        let Cow::Borrowed(key) = key.0 else {
+            return None;
+        };
+        self.eat(b':')?;
+        Some(key)
+    }
+
+    /// A JSON number, as serde_json reads it into an `f64` (correctly rounded, as Rust's own
+    /// parse is: `float_roundtrip`).
+    fn number(&mut self) -> Option<f64> {
+        self.ws();
+        let bytes = self.text.as_bytes();
+        let start = self.at;
+        let mut i = start;
+        let digits = |i: &mut usize| {
+            let from = *i;
+            while bytes.get(*i).is_some_and(u8::is_ascii_digit) {
+                *i += 1;
+            }
+            *i > from
+        };
+        if bytes.get(i) == Some(&b'-') {
+            i += 1;
+        }
+        match bytes.get(i)? {
+            b'0' => i += 1,
+            b'1'..=b'9' => {
+                digits(&mut i);
+            }
+            _ => return None,
+        }
+        if bytes.get(i) == Some(&b'.') {
+            i += 1;
+            if !digits(&mut i) {
+                return None;
+            }
+        }
+        if let Some(b'e' | b'E') = bytes.get(i) {
+            i += 1;
+            if let Some(b'+' | b'-') = bytes.get(i) {
+                i += 1;
+            }
+            if !digits(&mut i) {
+                return None;
+            }
+        }
+        self.at = i;
+        let value: f64 = self.text[start..i].parse().ok()?;
+        // serde_json refuses a number beyond f64's range.
+        value.is_finite().then_some(value)
+    }
+
+    /// `null`, when it comes next.
+    fn null(&mut self) -> bool {
+        self.ws();
+        let null = self.text[self.at..].starts_with("null");
+        if null {
+            self.at += 4;
+        }
+        null
+    }
+
+    /// A string, or `null` for none.
+    fn optional_string(&mut self) -> Option<Option<Text<'de>>> {
+        if self.null() {
+            return Some(None);
+        }
+        self.string().map(Some)
+    }
+
+    /// Skips any JSON value and gives its text (checked later, by the strict reader).
+    fn value(&mut self) -> Option<&'de str> {
+        self.ws();
+        let bytes = self.text.as_bytes();
+        let start = self.at;
+        let mut i = start;
+        let mut depth = 0usize;
+        loop {
+            match *bytes.get(i)? {
+                b'"' => i = self.string_end(i)? + 1,
+                b'{' | b'[' => {
+                    depth += 1;
+                    i += 1;
+                }
+                b'}' | b']' if depth > 0 => {
+                    depth -= 1;
+                    i += 1;
+                }
+                b',' | b'}' | b']' | b' ' | b'\t' | b'\n' | b'\r' if depth == 0 => break,
+                _ => i += 1,
+            }
+            // A string or a container at the top ends the value; a scalar ends at a delimiter.
+            if depth == 0 && matches!(bytes[i - 1], b'"' | b'}' | b']') {
+                break;
+            }
+        }
+        self.at = i;
+        (i > start).then(|| &self.text[start..i])
+    }
+
+    /// `open item, ... close`, each item read by `item` (an array's or an object's).
+    fn items(
+        &mut self,
+        open: u8,
+        close: u8,
+        mut item: impl FnMut(&mut Self) -> Option<()>,
+    ) -> Option<()> {
+        self.eat(open)?;
+        self.ws();
+        if self.peek()? == close {
+            self.at += 1;
+            return Some(());
+        }
+        loop {
+            item(self)?;
+            if !self.next_or(close)? {
+                return Some(());
+            }
+        }
+    }
+
+    /// `[ item, ... ]`, each item read by `item`.
+    fn array(&mut self, item: impl FnMut(&mut Self) -> Option<()>) -> Option<()> {
+        self.items(b'[', b']', item)
+    }
+
+    /// `{ key: value, ... }`, each entry read by `entry` once its key is read.
+    fn object(&mut self, mut entry: impl FnMut(&mut Self, &'de str) -> Option<()>) -> Option<()> {
+        self.items(b'{', b'}', |s| {
+            let key = s.key()?;
+            entry(s, key)
+        })
+    }
+
+    /// An argument object (`ArgumentDto`'s fields, each at most once).
+    fn argument(&mut self) -> Option<Argument<'de>> {
+        let mut a = Argument::default();
+        let mut seen = 0u8;
+        self.object(|s, key| {
+            let bit = match key {
+                "id" => {
+                    a.id = Some(s.string()?);
+                    1
+                }
+                // `null` is refused, as `ArgumentDto`'s `present_number` refuses it.
+                "base_score" => {
+                    a.base_score = Some(s.number()?);
+                    2
+                }
+                "label" => {
+                    a.label = s.optional_string()?;
+                    4
+                }
+                "owner" => {
+                    a.owner = s.optional_string()?;
+                    8
+                }
+                "description" => {
+                    a.description = s.optional_string()?;
+                    16
+                }
+                "activation" => {
+                    a.activation = match s.optional_string()? {
+                        None => None,
+                        Some(t) => Some(match &*t.0 {
+                            "explicit" => Activation::Explicit,
+                            "any_supporter" => Activation::AnySupporter,
+                            _ => return None,
+                        }),
+                    };
+                    32
+                }
+                _ => return None,
+            };
+            // A repeated key is refused, as the strict read refuses it.
+            (seen & bit == 0).then(|| seen |= bit)
+        })?;
+        Some(a)
+    }
+
+    /// A relation object: `type`, `from` and `to`, each once.
+    fn relation(&mut self) -> Option<RelationText<'de>> {
+        let (mut kind, mut from, mut to) = (None, None, None);
+        self.object(|s, key| {
+            let repeated = match key {
+                "type" => kind
+                    .replace(match &*s.string()?.0 {
+                        "attack" => RelationKind::Attack,
+                        "support" => RelationKind::Support,
+                        _ => return None,
+                    })
+                    .is_some(),
+                "from" => from.replace(s.string()?).is_some(),
+                "to" => to.replace(s.string()?).is_some(),
+                _ => return None,
+            };
+            (!repeated).then_some(())
+        })?;
+        Some(RelationText {
+            kind: kind?,
+            from: from?,
+            to: to?,
+        })
+    }
+
+    /// The whole body: its arguments and relations handed to `emit`, the other fields read by
+    /// the strict reader from their own text.
+    fn body(mut self, emit: &mut Emit<'_, 'de>) -> Option<EvaluateRequest> {
+        let (mut arguments, mut relations) = (false, false);
+        let mut rest = String::from(r#"{"arguments":[]"#);
+        self.object(|s, key| match key {
+            "arguments" if !arguments => {
+                arguments = true;
+                s.array(|s| emit(Item::Argument(s.argument()?)))?;
+                emit(Item::ArgumentsEnd)
+            }
+            "relations" if !relations => {
+                relations = true;
+                s.array(|s| emit(Item::Relation(s.relation()?)))
+            }
+            "arguments" | "relations" => None,
+            _ => {
+                let value = s.value()?;
+                rest.push_str(&format!(",\"{key}\":{value}"));
+                Some(())
+            }
+        })?;
+        self.ws();
+        if !arguments || self.at != self.text.len() {
+            return None;
+        }
+        rest.push('}');
+        super::strict::parse_body(rest.as_bytes()).ok()
     }
 }
 
@@ -671,4 +756,170 @@ mod tests {
             }
         }
     }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2048))]
+
+        #[test]
+        fn a_number_reads_as_serde_json_reads_it(
+            text in "-?(0|[1-9][0-9]{0,25})(\\.[0-9]{1,25})?([eE][+-]?[0-9]{1,3})?|[-+.0-9eE]{1,12}"
+        ) {
+            let mut scanner = Scanner { text: &text, at: 0 };
+            let ours = scanner.number().filter(|_| scanner.at == text.len());
+            let theirs = serde_json::from_str::<f64>(&text).ok();
+            proptest::prop_assert_eq!(ours.map(f64::to_bits), theirs.map(f64::to_bits), "{}", text);
+        }
+
+        /// Bodies of random key orders, spacing and awkward values: what the one-pass read
+        /// accepts, the wire type accepts with the same result; what it refuses in words, the
+        /// wire type refuses in the same words.
+        #[test]
+        fn a_random_body_reads_as_the_wire_type_reads_it(
+            arguments in proptest::collection::vec(
+                proptest::collection::vec(
+                    (
+                        proptest::prop_oneof![1 => proptest::strategy::Just(0usize), 24 => 1usize..6],
+                        0usize..64,
+                    ),
+                    0..3,
+                ),
+                3..7,
+            ),
+            relations in proptest::collection::vec(
+                proptest::prop_oneof![
+                    12 => proptest::strategy::Just(Vec::new()),
+                    1 => proptest::collection::vec((0usize..4, 0usize..64), 1..2),
+                ],
+                0..6,
+            ),
+            others in proptest::collection::vec(0usize..OTHERS.len(), 0..4),
+            spaces in proptest::collection::vec(0usize..4, 64),
+            relations_first in proptest::bool::ANY,
+        ) {
+            let mut gap = spaces.iter().cycle().map(|&k| [" ", "", "\n\t", "  \r\n"][k]);
+            let object = |entries: Vec<String>, gap: &mut dyn Iterator<Item = &'static str>| {
+                let inner: Vec<String> = entries
+                    .into_iter()
+                    .map(|e| format!("{}{e}{}", gap.next().unwrap_or(""), gap.next().unwrap_or("")))
+                    .collect();
+                format!("{{{}}}", inner.join(","))
+            };
+            let args: Vec<String> = arguments
+                .iter()
+                .enumerate()
+                .map(|(n, keys)| {
+                    let mut entries = vec![format!(r#""id":"a{n}""#)];
+                    for &(k, v) in keys {
+                        let (key, values) = ARGUMENT_VALUES[k];
+                        entries.push(format!(r#""{key}":{}"#, values[v % values.len()]));
+                    }
+                    object(entries, &mut gap)
+                })
+                .collect();
+            let rels: Vec<String> = relations
+                .iter()
+                .enumerate()
+                .map(|(n, keys)| {
+                    let mut entries = vec![
+                        format!(r#""type":"{}""#, if n % 2 == 0 { "attack" } else { "support" }),
+                        format!(r#""from":"a{}""#, n % 3),
+                        format!(r#""to":"a{}""#, (n + 1) % 4),
+                    ];
+                    for &(k, v) in keys {
+                        let key = ["type", "from", "to", "weight"][k];
+                        entries.push(format!(r#""{key}":{}"#, RELATION_VALUES[v % RELATION_VALUES.len()]));
+                    }
+                    object(entries, &mut gap)
+                })
+                .collect();
+            let mut top = vec![
+                format!(r#""arguments":[{}]"#, args.join(",")),
+                format!(r#""relations":[{}]"#, rels.join(",")),
+            ];
+            if relations_first {
+                top.swap(0, 1);
+            }
+            top.extend(others.iter().map(|&o| OTHERS[o].to_string()));
+            let body = object(top, &mut gap);
+            let want = dto(&body);
+            if let Some(got) = fast(&body) {
+                match (got, want) {
+                    (Ok(got), Ok(want)) => same(&got, &want, &body),
+                    (got, want) => proptest::prop_assert_eq!(got.err(), want.err(), "{}", body),
+                }
+            }
+        }
+    }
+
+    /// Values each key of an argument may get in a random body, mostly good (`id` is given
+    /// first, so a second one is always refused).
+    const ARGUMENT_VALUES: &[(&str, &[&str])] = &[
+        ("id", &[r#""a1""#, r#""a 1""#, r#""\u0061\u0039""#]),
+        (
+            "base_score",
+            &[
+                "0.25",
+                "-0",
+                "-0.0",
+                "1",
+                "0",
+                "1e-3",
+                "0.10000000000000001",
+                "2.5E-1",
+                "1.5",
+                "null",
+            ],
+        ),
+        ("label", TEXTS),
+        ("owner", TEXTS),
+        ("description", TEXTS),
+        (
+            "activation",
+            &[
+                r#""explicit""#,
+                r#""any_supporter""#,
+                "null",
+                r#""sometimes""#,
+            ],
+        ),
+    ];
+
+    /// Strings, awkward and not.
+    const TEXTS: &[&str] = &[
+        r#""plain""#,
+        r#""a \"quoted\" label ]}""#,
+        r#""tab\tand\\""#,
+        "null",
+        r#""""#,
+        r#""caf\u00e9""#,
+        "\"caf\u{e9} ok\"",
+        "1",
+    ];
+
+    /// Values a relation's key may get in a random body.
+    const RELATION_VALUES: &[&str] = &[
+        r#""attack""#,
+        r#""support""#,
+        r#""a0""#,
+        r#""a9""#,
+        "null",
+        "1",
+        r#""a\u0031""#,
+    ];
+
+    /// Other top-level entries, good and bad.
+    const OTHERS: &[&str] = &[
+        r#""semantics":"df_quad""#,
+        r#""semantics":"nonsense""#,
+        r#""options":["a0","a1"]"#,
+        r#""options":["a]\"0"]"#,
+        r#""preferences":{"u":{"a0":"+","a1":"-"}}"#,
+        r#""explain" : true"#,
+        r#""seed":7"#,
+        r#""solver":{"max_steps":50,"epsilon":1e-6}"#,
+        r#""bogus":{"x":[1,{"y":"}"}]}"#,
+        r#""arguments":[]"#,
+        r#""relations":[]"#,
+        r#""semantics":"df_quad""#,
+    ];
 }

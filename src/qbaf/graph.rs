@@ -224,11 +224,20 @@ impl Qbaf {
     /// An empty QBAF with room for `arguments` and `relations` (a large body's estimate: its
     /// indices then never rehash; room never used costs address space, not memory).
     pub fn with_capacity(arguments: usize, relations: usize) -> Qbaf {
+        let (ids, base, relations) = (
+            Vec::with_capacity(arguments),
+            Vec::with_capacity(arguments),
+            Vec::with_capacity(relations),
+        );
+        // Fewer page faults while a large body fills them.
+        super::pages::advise(&ids);
+        super::pages::advise(&base);
+        super::pages::advise(&relations);
         Qbaf {
-            ids: Vec::with_capacity(arguments),
+            ids,
             index: IdIndex::with_capacity(arguments),
-            base: Vec::with_capacity(arguments),
-            relations: Vec::with_capacity(relations),
+            base,
+            relations,
             pairs: OnceLock::new(),
             hasher: RandomState::default(),
         }

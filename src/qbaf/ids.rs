@@ -50,6 +50,14 @@ fn slots_for(n: usize) -> usize {
     (n.saturating_mul(4) / 3 + 1).next_power_of_two().max(8)
 }
 
+/// `n` empty slots, zeroed memory on huge pages: lookups at random in a table of many 4 KB pages
+/// are TLB misses.
+fn slots(n: usize) -> Vec<Slot> {
+    let v = vec![[0; 2]; n];
+    super::pages::advise(&v);
+    v
+}
+
 #[cfg(target_arch = "x86_64")]
 fn prefetch(slot: &Slot) {
     use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
@@ -67,7 +75,7 @@ impl IdIndex {
             slots: if n == 0 {
                 Vec::new()
             } else {
-                vec![[0; 2]; slots_for(n)]
+                slots(slots_for(n))
             },
             len: 0,
             hasher: RandomState::default(),
@@ -153,7 +161,7 @@ impl IdIndex {
     /// Twice the slots (at least enough for one more id), every id placed again.
     fn grow(&mut self, ids: &[ArgumentId]) {
         let n = slots_for(self.len + 1).max(self.slots.len() * 2);
-        let old = std::mem::replace(&mut self.slots, vec![[0; 2]; n]);
+        let old = std::mem::replace(&mut self.slots, slots(n));
         let mask = n - 1;
         for slot in old.iter().filter(|s| slot_len(s) != 0) {
             let len = slot_len(slot);

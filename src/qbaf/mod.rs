@@ -5,6 +5,7 @@ pub mod graph;
 mod ids;
 pub mod incremental;
 pub mod interrupt;
+mod pages;
 mod reach;
 pub mod semantics;
 pub mod solve;

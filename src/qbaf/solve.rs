@@ -3,6 +3,7 @@
 //! (Potyka 2018) until max |dσ/dt| < ε or a step cap is hit.
 
 use super::graph::{Qbaf, RelationKind};
+use super::pages::{copied, zeroed};
 use super::semantics::{Semantics, SemanticsKind};
 use crate::with_semantics;
 
@@ -68,8 +69,8 @@ impl Topology {
         edges: impl Iterator<Item = (RelationKind, usize, usize)> + Clone,
     ) -> Self {
         // Kahn's algorithm over out-edges.
-        let mut indeg = vec![0u32; n];
-        let mut out_count = vec![0u32; n + 1];
+        let mut indeg = zeroed(n);
+        let mut out_count = zeroed(n + 1);
         for (_, f, t) in edges.clone() {
             indeg[t] += 1;
             out_count[f + 1] += 1;
@@ -77,13 +78,13 @@ impl Topology {
         for i in 0..n {
             out_count[i + 1] += out_count[i];
         }
-        let mut out = vec![0u32; out_count[n] as usize];
-        let mut fill = out_count.clone();
+        let mut out = zeroed(out_count[n] as usize);
+        let mut fill = copied(&out_count);
         for (_, f, t) in edges.clone() {
             out[fill[f] as usize] = t as u32;
             fill[f] += 1;
         }
-        let mut remaining = indeg.clone();
+        let mut remaining = copied(&indeg);
         let mut order: Vec<u32> = (0..n as u32)
             .filter(|&v| remaining[v as usize] == 0)
             .collect();
@@ -106,13 +107,13 @@ impl Topology {
         } else {
             None
         };
-        let mut pos = vec![0u32; n];
+        let mut pos = zeroed(n);
         for (p, &v) in order.iter().enumerate() {
             pos[v as usize] = p as u32;
         }
         // Incoming CSR by position, attacks before supports.
-        let mut att = vec![0u32; n];
-        let mut sup = vec![0u32; n];
+        let mut att = zeroed(n);
+        let mut sup = zeroed(n);
         for (k, _, t) in edges.clone() {
             let p = pos[t] as usize;
             match k {
@@ -120,15 +121,15 @@ impl Topology {
                 RelationKind::Support => sup[p] += 1,
             }
         }
-        let mut off = vec![0u32; n + 1];
-        let mut mid = vec![0u32; n];
+        let mut off = zeroed(n + 1);
+        let mut mid = zeroed(n);
         for p in 0..n {
             mid[p] = off[p] + att[p];
             off[p + 1] = mid[p] + sup[p];
         }
-        let mut src = vec![0u32; off[n] as usize];
-        let mut fa: Vec<u32> = off[..n].to_vec();
-        let mut fs = mid.clone();
+        let mut src = zeroed(off[n] as usize);
+        let mut fa = copied(&off[..n]);
+        let mut fs = copied(&mid);
         for (k, f, t) in edges {
             let p = pos[t] as usize;
             let slot = match k {
