@@ -1,5 +1,5 @@
 //! An evaluate body read in one pass, straight into its [`FrameworkBuilder`]: the arguments and
-//! relations are read by hand ([`Scanner`]) and validated as they are read, their ids borrowed
+//! relations are read by hand (`Scanner`) and validated as they are read, their ids borrowed
 //! from the body, with no vector of wire arguments in between (`mupqbaf evaluate` of 10^6
 //! arguments, issue 21). The other fields are small: their text is read by [`EvaluateRequest`]'s
 //! own derived `Deserialize`, strictly.
