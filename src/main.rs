@@ -228,7 +228,13 @@ fn run_evaluate(
             .and_then(|rest| rest.finish(framework))
             .and_then(evaluate_owned);
         return match result {
-            Ok(response) => print_json(&response),
+            Ok(response) => {
+                let code = print_json(&response);
+                // The process ends next: freeing a large response's ids one by one (10^6 of
+                // them) costs more than the system taking back its pages at exit.
+                std::mem::forget(response);
+                code
+            }
             Err(rejection) => cli::finish(Err(rejection)),
         };
     }
