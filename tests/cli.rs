@@ -411,3 +411,57 @@ fn evaluate_change_explains_two_files() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A file of 1 MB or more is mapped rather than read (`cli::convert::Input`) and read in one pass
+/// on two threads: it answers what the same body on standard input answers, byte for byte, and
+/// a broken one gives the same problem.
+#[test]
+fn a_large_file_answers_what_standard_input_answers() {
+    let n = 20_000;
+    let arguments: Vec<String> = (0..n)
+        .map(|i| {
+            format!(
+                r#"{{"id": "arg_{i}", "base_score": 0.{}, "label": "caf\u00e9 \"{i}\""}}"#,
+                i % 10
+            )
+        })
+        .collect();
+    let relations: Vec<String> = (1..n)
+        .map(|i| {
+            let kind = if i % 3 == 0 { "support" } else { "attack" };
+            format!(
+                r#"{{"type": "{kind}", "from": "arg_{i}", "to": "arg_{}"}}"#,
+                i / 2
+            )
+        })
+        .collect();
+    let body = format!(
+        r#"{{"arguments": [{}], "relations": [{}], "semantics": "df_quad"}}"#,
+        arguments.join(", "),
+        relations.join(", ")
+    );
+    assert!(body.len() >= 1 << 20, "{}", body.len());
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("large.json");
+    let path_arg = path.to_str().unwrap();
+    std::fs::write(&path, &body).unwrap();
+    let file = mupqbaf(&["evaluate", path_arg], None);
+    assert_eq!(
+        file.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&file.stderr)
+    );
+    assert_eq!(file.stdout, mupqbaf(&["evaluate", "-"], Some(&body)).stdout);
+    let strengths = json(&file.stdout)["strengths"].as_object().map(|s| s.len());
+    assert_eq!(strengths, Some(n));
+
+    let broken = body.replacen(r#""to": "arg_7""#, r#""to": "nowhere""#, 1);
+    std::fs::write(&path, &broken).unwrap();
+    let from_file = problem(&mupqbaf(&["evaluate", path_arg], None));
+    let from_stdin = problem(&mupqbaf(&["evaluate", "-"], Some(&broken)));
+    assert_eq!(from_file["status"], 422, "{from_file}");
+    for key in ["type", "status", "field", "argument"] {
+        assert_eq!(from_file[key], from_stdin[key], "{key}: {from_file}");
+    }
+}
