@@ -29,6 +29,10 @@ const PIPELINED_BYTES: usize = 1 << 20;
 /// enough that a batch stays a small allocation (about 64 KB).
 const BATCH: usize = 512;
 
+/// Number literals up to this length are parsed by Rust's `str::parse` (their exponent has at
+/// most a few digits); longer ones by serde_json, which reads any exponent exactly.
+const SHORT_NUMBER: usize = 32;
+
 /// How many items ahead a batch prefetches the ids it will look up: enough to cover a cache
 /// miss (a few hundred nanoseconds) with the work of the items in between.
 const AHEAD: usize = 8;
@@ -46,7 +50,7 @@ pub fn parse_fast(body: &[u8]) -> Option<(FrameworkBuilder, EvaluateRequest)> {
         let (send, receive) = mpsc::sync_channel::<Vec<Item<'_>>>(8);
         // An argument with its relation takes about 90 bytes as generators write them: room for
         // a few more than that, so the indices never rehash. Room a body of long labels leaves
-        // unused is address space, touched only by the tables' control bytes (one per slot).
+        // unused is mostly address space: the tables are zeroed memory, touched where written.
         let room = body.len() / 64;
         let builder = scope.spawn(move || {
             let mut assembler = Assembler {
@@ -329,8 +333,10 @@ impl<'de> Scanner<'de> {
         Some(key)
     }
 
-    /// A JSON number, as serde_json reads it into an `f64` (correctly rounded, as Rust's own
-    /// parse is: `float_roundtrip`).
+    /// A JSON number, as serde_json reads it into an `f64`: correctly rounded (`float_roundtrip`),
+    /// as Rust's own parse is for a short literal. A long one is left to serde_json itself: Rust
+    /// stops counting an exponent's digits at 65,536, serde_json does not, so `1` + 65,536
+    /// zeros + `e-655360` would read 1.0 here and 0.0 there.
     fn number(&mut self) -> Option<f64> {
         self.ws();
         let bytes = self.text.as_bytes();
@@ -369,7 +375,12 @@ impl<'de> Scanner<'de> {
             }
         }
         self.at = i;
-        let value: f64 = self.text[start..i].parse().ok()?;
+        let literal = &self.text[start..i];
+        let value: f64 = if literal.len() <= SHORT_NUMBER {
+            literal.parse().ok()?
+        } else {
+            serde_json::from_str(literal).ok()?
+        };
         // serde_json refuses a number beyond f64's range.
         value.is_finite().then_some(value)
     }
@@ -757,12 +768,30 @@ mod tests {
         }
     }
 
+    #[test]
+    fn a_long_number_reads_as_serde_json_reads_it() {
+        let exponent_long = format!("1{}e-655360", "0".repeat(65_536));
+        let mantissa_long = format!("0.{}1e700000", "0".repeat(700_000));
+        let digits_long = format!("0.{}", "3".repeat(400));
+        for text in [&exponent_long, &mantissa_long, &digits_long] {
+            let mut scanner = Scanner { text, at: 0 };
+            let ours = scanner.number().map(f64::to_bits);
+            assert_eq!(scanner.at, text.len());
+            let theirs = serde_json::from_str::<f64>(text).ok().map(f64::to_bits);
+            assert_eq!(ours, theirs, "{:.40}", text);
+        }
+        let body = format!(r#"{{"arguments":[{{"id":"a","base_score":{exponent_long}}}]}}"#);
+        let got = fast(&body).expect("read in one pass").expect("valid");
+        same(&got, &dto(&body).expect("valid"), "a long base score");
+        assert_eq!(got.qbaf.base_scores(), [0.0]);
+    }
+
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2048))]
 
         #[test]
         fn a_number_reads_as_serde_json_reads_it(
-            text in "-?(0|[1-9][0-9]{0,25})(\\.[0-9]{1,25})?([eE][+-]?[0-9]{1,3})?|[-+.0-9eE]{1,12}"
+            text in "-?(0|[1-9][0-9]{0,25})(\\.[0-9]{1,25})?([eE][+-]?[0-9]{1,8})?|[-+.0-9eE]{1,12}"
         ) {
             let mut scanner = Scanner { text: &text, at: 0 };
             let ours = scanner.number().filter(|_| scanner.at == text.len());

@@ -96,9 +96,10 @@ fn read_file(path: &str) -> std::io::Result<Input> {
     let file = std::fs::File::open(path)?;
     let meta = file.metadata()?;
     if meta.is_file() && meta.len() >= MAP_BYTES {
-        // SAFETY: the map is only read. A file truncated while it is mapped would end the
-        // command with SIGBUS: this is the command line's own input file, and the service
-        // never maps anything.
+        // SAFETY: the map is only read, and the bytes are taken to stay as they are while the
+        // command runs: a file truncated meanwhile would end it with SIGBUS, one rewritten in
+        // place would change the text under the parse. This is the command line's own input
+        // file, which the user does not edit while it is read; the service never maps anything.
         let map = unsafe { memmap2::MmapOptions::new().populate().map(&file) };
         // A file system that cannot map reads like any other.
         if let Ok(map) = map {

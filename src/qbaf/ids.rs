@@ -18,7 +18,7 @@ use super::graph::ArgumentId;
 /// estimate leaves unused costs address space, not memory.
 type Slot = [u64; 2];
 
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Default)]
 pub(super) struct IdIndex {
     /// A power of two many slots, or none.
     slots: Vec<Slot>,
@@ -27,6 +27,16 @@ pub(super) struct IdIndex {
     /// Randomly seeded: ids come from untrusted bodies, and a fixed hash would let a client
     /// choose colliding ones.
     hasher: RandomState,
+}
+
+/// The sizes only: a QBAF of 10^6 arguments has 2^21 slots.
+impl std::fmt::Debug for IdIndex {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("IdIndex")
+            .field("len", &self.len)
+            .field("slots", &self.slots.len())
+            .finish()
+    }
 }
 
 /// The first 8 bytes of an id, zero-padded (an id holds no zero byte).
