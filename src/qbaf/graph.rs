@@ -6,10 +6,9 @@ use std::sync::OnceLock;
 
 use foldhash::fast::RandomState;
 use hashbrown::HashTable;
+use serde::{Deserialize, Serialize};
 
 use super::ids::IdIndex;
-
-use serde::{Deserialize, Serialize};
 
 /// Maximum length of an argument (or user) id.
 pub const MAX_ID_LEN: usize = 64;
