@@ -40,7 +40,7 @@ pub struct ArgumentDto {
 
 /// An argument's fields as read from a body, borrowed: what [`ArgumentFields::check`] validates,
 /// for the DTO ([`ArgumentDto::parse`]) and for the evaluate body read in one pass
-/// (`api::evaluate::parse_fast`) alike.
+/// (`api::evaluate_body::parse_fast`) alike.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct ArgumentFields<'a> {
     pub id: &'a str,

@@ -352,10 +352,15 @@ impl Strengths {
 
     /// σ of `id`.
     pub fn get(&self, id: &str) -> Option<f64> {
+        self.position(id).map(|i| self.values[i])
+    }
+
+    /// The position of `id` in `ids`.
+    fn position(&self, id: &str) -> Option<usize> {
         self.sorted
             .binary_search_by(|&i| self.ids[i as usize].as_str().cmp(id))
             .ok()
-            .map(|k| self.values[self.sorted[k] as usize])
+            .map(|k| self.sorted[k] as usize)
     }
 
     pub fn contains_key(&self, id: &str) -> bool {
@@ -390,12 +395,9 @@ impl std::ops::Index<&str> for Strengths {
 
     /// σ of `id`; panics when it is not an argument (as a map's index does).
     fn index(&self, id: &str) -> &f64 {
-        match self
-            .sorted
-            .binary_search_by(|&i| self.ids[i as usize].as_str().cmp(id))
-        {
-            Ok(k) => &self.values[self.sorted[k] as usize],
-            Err(_) => panic!("no strength for {id:?}"),
+        match self.position(id) {
+            Some(i) => &self.values[i],
+            None => panic!("no strength for {id:?}"),
         }
     }
 }

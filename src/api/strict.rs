@@ -150,7 +150,7 @@ impl<'de, V: Visitor<'de>> Visitor<'de> for Wrap<V> {
 }
 
 /// A seed deserializing through [`Strict`].
-pub(crate) struct Seed<S>(pub(crate) S);
+struct Seed<S>(S);
 
 impl<'de, S: DeserializeSeed<'de>> DeserializeSeed<'de> for Seed<S> {
     type Value = S::Value;
@@ -177,22 +177,6 @@ impl<'de, A: SeqAccess<'de>> SeqAccess<'de> for Elements<A> {
     }
 }
 
-/// The object's next key, refused when `seen` already holds it (the strict rule on repeated
-/// keys, for every reader that walks an object's entries itself). JSON keys are strings: read
-/// it, check it, then the caller hands it to the key's own type.
-pub(crate) fn next_unique_key<'de, A: MapAccess<'de>>(
-    map: &mut A,
-    seen: &mut HashSet<String>,
-) -> Result<Option<String>, A::Error> {
-    let Some(key) = map.next_key::<String>()? else {
-        return Ok(None);
-    };
-    if !seen.insert(key.clone()) {
-        return Err(de::Error::custom(format!("{DUPLICATE}{key}")));
-    }
-    Ok(Some(key))
-}
-
 /// An object's entries, with the keys seen so far.
 struct Entries<A> {
     map: A,
@@ -206,9 +190,13 @@ impl<'de, A: MapAccess<'de>> MapAccess<'de> for Entries<A> {
         &mut self,
         seed: K,
     ) -> Result<Option<K::Value>, A::Error> {
-        let Some(key) = next_unique_key(&mut self.map, &mut self.seen)? else {
+        // JSON keys are strings: read it, check it, then hand it to the key's own type.
+        let Some(key) = self.map.next_key::<String>()? else {
             return Ok(None);
         };
+        if !self.seen.insert(key.clone()) {
+            return Err(de::Error::custom(format!("{DUPLICATE}{key}")));
+        }
         seed.deserialize(IntoDeserializer::<A::Error>::into_deserializer(key))
             .map(Some)
     }

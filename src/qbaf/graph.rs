@@ -342,19 +342,6 @@ impl Qbaf {
         };
         let f = self.index_of(from).ok_or_else(|| unknown(from))?;
         let t = self.index_of(to).ok_or_else(|| unknown(to))?;
-        self.push_relation_at(kind, (from, f), (to, t), index)
-    }
-
-    /// [`Qbaf::push_relation`] once its ends are looked up: `from` is the argument at `f`, `to`
-    /// the one at `t` (their ids name the relation in an error).
-    fn push_relation_at(
-        &mut self,
-        kind: RelationKind,
-        (from, f): (&str, usize),
-        (to, t): (&str, usize),
-        index: usize,
-    ) -> Result<(), QbafError> {
-        debug_assert!(f < self.len() && t < self.len());
         // Positions are below MAX_ARGUMENTS.
         let (fp, tp) = (f as u32, t as u32);
         let mut pairs = self
